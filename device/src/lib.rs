@@ -1,0 +1,12 @@
+//! The device side of the system: everything that owns a rehabilitation robot, real or simulated.
+//!
+//! # What belongs here
+//! - Simulated robots ([`sim`]): the plants that stand in for hardware, integrated on a fixed step,
+//!   and (with the device-process issue) the virtual patient that moves them.
+//! - The driver interface every robot implements, the fixed-rate control loop with its statistics,
+//!   the safety layer and the zenoh protocol (the device-process issue builds these on this crate).
+//!
+//! # What does not
+//! Control laws (they are pure functions in `rehab-physics`), games and rendering.
+
+pub mod sim;

@@ -1,0 +1,23 @@
+//! Simulated robot plants. Each integrates its rigid-body dynamics on sub-steps of the control
+//! period with the actuator command held (zero-order hold), the way a real amplifier holds a DAC
+//! value between control ticks. Linear dynamics are stepped exactly; friction and gravity are
+//! evaluated at each sub-step.
+
+mod admittance_rig;
+mod linear_axis;
+mod revolute_joint;
+
+pub use admittance_rig::{AdmittanceRig, AdmittanceRigSample};
+pub use linear_axis::{LinearAxisParams, LinearAxisPlant, LinearAxisState};
+pub use revolute_joint::{RevoluteJointParams, RevoluteJointPlant, RevoluteJointState};
+
+/// Errors building a simulated plant.
+#[derive(Debug, thiserror::Error)]
+pub enum PlantError {
+    /// A plant parameter is out of range.
+    #[error("plant parameter: {0}")]
+    Parameter(#[from] rehab_physics::ParameterError),
+    /// The sub-step count is zero.
+    #[error("substeps must be at least 1, got {0}")]
+    Substeps(u32),
+}

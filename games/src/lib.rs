@@ -1,0 +1,15 @@
+//! Therapy games and what is measured while they are played.
+//!
+//! # What belongs here
+//! - Games (clock, maze, activities of daily living such as the drinking task): their rules and
+//!   state, stepped on a fixed time step from the haptic state, a render-agnostic description of
+//!   what to draw, what the haptic world contains, and the events they emit.
+//! - Exercises and session structure, movement metrics (segmentation, smoothness, indicators) and
+//!   difficulty adaptation.
+//!
+//! # What does not
+//! Rendering (wgpu, egui), networking (zenoh) and hardware. A game never knows how it is drawn.
+//! The games and metrics issues fill this crate; it depends only on `rehab-physics`.
+
+/// The control core this crate builds on, re-exported so games name one path.
+pub use rehab_physics as physics;
