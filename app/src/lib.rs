@@ -56,7 +56,12 @@ pub fn bedside_release(
     every: usize,
 ) -> Result<Vec<ReleaseRow>, PlantError> {
     let dt = 1.0 / rate;
-    let mut rig = AdmittanceRig::new(admittance, PositionPd::default(), LinearAxisParams::default(), dt)?;
+    let mut rig = AdmittanceRig::new(
+        admittance,
+        PositionPd::default(),
+        LinearAxisParams::default(),
+        dt,
+    )?;
     let ticks = (duration * rate).round() as usize;
     let mut rows = Vec::with_capacity(ticks / every.max(1) + 1);
     for tick in 0..=ticks {

@@ -40,10 +40,16 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     if !(args.rate.is_finite() && (10.0..=20_000.0).contains(&args.rate)) {
-        anyhow::bail!("--rate {} Hz is out of range: expected 10 to 20000 Hz", args.rate);
+        anyhow::bail!(
+            "--rate {} Hz is out of range: expected 10 to 20000 Hz",
+            args.rate
+        );
     }
     if !(args.duration.is_finite() && (0.0..=3600.0).contains(&args.duration)) {
-        anyhow::bail!("--duration {} s is out of range: expected 0 to 3600 s", args.duration);
+        anyhow::bail!(
+            "--duration {} s is out of range: expected 0 to 3600 s",
+            args.duration
+        );
     }
     let dt = 1.0 / args.rate;
     let admittance = AdmittanceParams {

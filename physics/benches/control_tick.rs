@@ -1,6 +1,9 @@
 //! One control tick on 3 axes: admittance model + outer PD + virtual coupling + hybrid impedance
 //! control, as the device loop runs them. `cargo bench --workspace --bench control_tick`.
 
+// Test and benchmark harness code: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use rehab_physics::{
     AdmittanceModel, AdmittanceParams, AdmittanceState, AxisMode, AxisReference,
@@ -19,13 +22,20 @@ struct Tick {
 }
 
 impl Tick {
-    fn run(&mut self, position: &[f64; 3], velocity: &[f64; 3], force: &[f64; 3], proxy: &[f64; 3]) -> [f64; 3] {
+    fn run(
+        &mut self,
+        position: &[f64; 3],
+        velocity: &[f64; 3],
+        force: &[f64; 3],
+        proxy: &[f64; 3],
+    ) -> [f64; 3] {
         let coupling = self
             .coupling
             .force_on_device(position, velocity, proxy, &[0.0; 3]);
         let mut command = [0.0; 3];
         for i in 0..3 {
-            self.admittance.step(&mut self.model[i], force[i] + coupling[i], 0.0);
+            self.admittance
+                .step(&mut self.model[i], force[i] + coupling[i], 0.0);
             command[i] = self.pd.force(&self.model[i], position[i], velocity[i]);
         }
         let refs = [AxisReference::default(); 3];

@@ -92,9 +92,15 @@ impl AdmittanceModel {
     }
 
     /// Model acceleration at a state, m/s².
-    pub fn acceleration(&self, state: &AdmittanceState, force: f64, reference_position: f64) -> f64 {
+    pub fn acceleration(
+        &self,
+        state: &AdmittanceState,
+        force: f64,
+        reference_position: f64,
+    ) -> f64 {
         let u = force + self.params.stiffness * reference_position;
-        self.discrete.acceleration(state.position, state.velocity, u)
+        self.discrete
+            .acceleration(state.position, state.velocity, u)
     }
 }
 

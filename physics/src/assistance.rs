@@ -113,13 +113,22 @@ impl DeadBandAssistance {
         let sign = if x_f > x_i { 1.0 } else { -1.0 };
         let (x, v, x_prev, x_m, x_f) = (sign * x, sign * v, sign * x_prev, sign * x_m, sign * x_f);
         let (force, case) = if x < x_m {
-            (-p.stiffness * (x - x_m) - p.damping * v, DeadBandCase::BehindReference)
+            (
+                -p.stiffness * (x - x_m) - p.damping * v,
+                DeadBandCase::BehindReference,
+            )
         } else if x > x_f {
-            (-p.stiffness * (x - x_f) - p.damping * v, DeadBandCase::PastTarget)
+            (
+                -p.stiffness * (x - x_f) - p.damping * v,
+                DeadBandCase::PastTarget,
+            )
         } else if x >= x_prev {
             (0.0, DeadBandCase::InBandForward)
         } else {
-            (-p.stiffness * (x - x_prev) - p.damping * v, DeadBandCase::InBandBackward)
+            (
+                -p.stiffness * (x - x_prev) - p.damping * v,
+                DeadBandCase::InBandBackward,
+            )
         };
         (sign * force, case)
     }
@@ -140,7 +149,14 @@ impl DeadBandAssistance {
         for i in 0..N {
             let x_prev = state[i].previous_position.unwrap_or(position[i]);
             force[i] = self
-                .evaluate(position[i], velocity[i], x_prev, reference[i], start[i], target[i])
+                .evaluate(
+                    position[i],
+                    velocity[i],
+                    x_prev,
+                    reference[i],
+                    start[i],
+                    target[i],
+                )
                 .0;
             state[i].previous_position = Some(position[i]);
         }
@@ -182,8 +198,14 @@ mod tests {
         assert!((f - (-K * (0.15 - x_f) - D * 0.05)).abs() < 1e-12);
         assert!(f < 0.0);
         // Band edges belong to the band (x_m ≤ x ≤ x_f).
-        assert_eq!(l.evaluate(x_m, 0.0, x_m, x_m, x_i, x_f).1, DeadBandCase::InBandForward);
-        assert_eq!(l.evaluate(x_f, 0.0, x_f, x_m, x_i, x_f).1, DeadBandCase::InBandForward);
+        assert_eq!(
+            l.evaluate(x_m, 0.0, x_m, x_m, x_i, x_f).1,
+            DeadBandCase::InBandForward
+        );
+        assert_eq!(
+            l.evaluate(x_f, 0.0, x_f, x_m, x_i, x_f).1,
+            DeadBandCase::InBandForward
+        );
     }
 
     /// The same rows mirrored: x_i = 0 → x_f = −0.14 m; every force is the negation.
@@ -205,9 +227,18 @@ mod tests {
             assert!((f + f_fwd).abs() < 1e-12, "{expect:?}: {f} vs {f_fwd}");
         }
         // Direction checks in absolute terms.
-        assert!(l.evaluate(-0.03, 0.0, -0.03, x_m, x_i, x_f).0 < 0.0, "pulled toward −x");
-        assert!(l.evaluate(-0.15, 0.0, -0.15, x_m, x_i, x_f).0 > 0.0, "pulled back from past target");
-        assert!(l.evaluate(-0.08, 0.1, -0.0801, x_m, x_i, x_f).0 < 0.0, "ratchet resists +x");
+        assert!(
+            l.evaluate(-0.03, 0.0, -0.03, x_m, x_i, x_f).0 < 0.0,
+            "pulled toward −x"
+        );
+        assert!(
+            l.evaluate(-0.15, 0.0, -0.15, x_m, x_i, x_f).0 > 0.0,
+            "pulled back from past target"
+        );
+        assert!(
+            l.evaluate(-0.08, 0.1, -0.0801, x_m, x_i, x_f).0 < 0.0,
+            "ratchet resists +x"
+        );
     }
 
     /// An axis with start = target is a side spring of 5000 N/m (004's planar clock vertical axis).
@@ -225,11 +256,31 @@ mod tests {
     fn step_keeps_previous_position_per_axis() {
         let l = law();
         let mut s = [DeadBandAxisState::default(); 2];
-        let f0 = l.step(&mut s, &[0.08, 0.0], &[0.0, 0.0], &[0.05, 0.0], &[0.0, 0.0], &[0.14, 0.0]);
+        let f0 = l.step(
+            &mut s,
+            &[0.08, 0.0],
+            &[0.0, 0.0],
+            &[0.05, 0.0],
+            &[0.0, 0.0],
+            &[0.14, 0.0],
+        );
         assert_eq!(f0[0], 0.0);
         assert_eq!(s[0].previous_position, Some(0.08));
-        let f1 = l.step(&mut s, &[0.079, 0.0], &[-0.1, 0.0], &[0.05, 0.0], &[0.0, 0.0], &[0.14, 0.0]);
+        let f1 = l.step(
+            &mut s,
+            &[0.079, 0.0],
+            &[-0.1, 0.0],
+            &[0.05, 0.0],
+            &[0.0, 0.0],
+            &[0.14, 0.0],
+        );
         assert!(f1[0] > 0.0, "ratchet after moving back");
-        assert!(DeadBandAssistance::new(DeadBandParams { stiffness: -1.0, ..Default::default() }).is_err());
+        assert!(
+            DeadBandAssistance::new(DeadBandParams {
+                stiffness: -1.0,
+                ..Default::default()
+            })
+            .is_err()
+        );
     }
 }

@@ -127,8 +127,8 @@ impl CouplingImpedanceFilter {
     /// Takes the velocity sample `v_k` (m/s) and returns the force `f_k` (N).
     #[inline]
     pub fn step(&mut self, velocity: f64) -> f64 {
-        let f = self.feedback * self.previous_force
-            + self.gain * (velocity - self.previous_velocity);
+        let f =
+            self.feedback * self.previous_force + self.gain * (velocity - self.previous_velocity);
         self.previous_force = f;
         self.previous_velocity = velocity;
         f

@@ -60,7 +60,12 @@ impl DiscreteSecondOrder {
                 )
             }
         };
-        if phi.iter().flatten().chain(gamma.iter()).any(|x| !x.is_finite()) {
+        if phi
+            .iter()
+            .flatten()
+            .chain(gamma.iter())
+            .any(|x| !x.is_finite())
+        {
             return Err(ParameterError::Inconsistent(format!(
                 "discretising m = {m} kg, b = {b} N·s/m, k = {k} N/m at dt = {t} s overflowed"
             )));
@@ -213,9 +218,14 @@ mod tests {
         assert!(sie(0.0012) < 1.0);
         assert!(sie(0.00123) > 1.0);
         assert!(sie(0.0013) > 1.0);
-        let exact =
-            DiscreteSecondOrder::new(0.005, 2.0, 1.0e4, 0.0013, Discretisation::ExactZeroOrderHold)
-                .unwrap();
+        let exact = DiscreteSecondOrder::new(
+            0.005,
+            2.0,
+            1.0e4,
+            0.0013,
+            Discretisation::ExactZeroOrderHold,
+        )
+        .unwrap();
         assert!(exact.spectral_radius() < 1.0);
     }
 

@@ -37,11 +37,7 @@ pub enum ParameterError {
 
 impl ParameterError {
     /// Checks `0 < value < ∞`; returns the value. For other crates' parameter structs.
-    pub fn check_positive(
-        name: &'static str,
-        value: f64,
-        unit: &'static str,
-    ) -> Result<f64, Self> {
+    pub fn check_positive(name: &'static str, value: f64, unit: &'static str) -> Result<f64, Self> {
         positive(name, value, f64::INFINITY, unit)
     }
 

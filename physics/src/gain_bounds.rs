@@ -78,7 +78,9 @@ pub enum GainBoundViolation {
         min_damping: f64,
     },
     /// V_max above the device's.
-    #[error("maximum velocity V_max = {max_velocity} m/s exceeds the device's {device_max_velocity} m/s")]
+    #[error(
+        "maximum velocity V_max = {max_velocity} m/s exceeds the device's {device_max_velocity} m/s"
+    )]
     VelocityAboveDevice {
         /// Requested V_max, m/s.
         max_velocity: f64,
@@ -137,7 +139,8 @@ impl DeviceLimits {
         cfg("mass", config.mass, "kg")?;
         cfg("damping", config.damping, "N·s/m")?;
         cfg("stiffness", config.stiffness, "N/m")?;
-        lim("max_velocity", config.max_velocity, "m/s").map_err(GainBoundViolation::InvalidConfig)?;
+        lim("max_velocity", config.max_velocity, "m/s")
+            .map_err(GainBoundViolation::InvalidConfig)?;
         lim("max_force", config.max_force, "N").map_err(GainBoundViolation::InvalidConfig)?;
 
         if config.mass < self.min_mass {
@@ -232,15 +235,39 @@ mod tests {
         ));
         let mut c = thesis_config(0.1, 0.05);
         c.mass = 0.5;
-        assert!(limits.check(&c).unwrap_err().to_string().contains("m_min = 1 kg"));
+        assert!(
+            limits
+                .check(&c)
+                .unwrap_err()
+                .to_string()
+                .contains("m_min = 1 kg")
+        );
         let mut c = thesis_config(0.1, 0.05);
         c.max_velocity = 2.5;
-        assert!(limits.check(&c).unwrap_err().to_string().contains("V_max = 2.5 m/s"));
+        assert!(
+            limits
+                .check(&c)
+                .unwrap_err()
+                .to_string()
+                .contains("V_max = 2.5 m/s")
+        );
         let mut c = thesis_config(0.1, 0.05);
         c.max_force = 300.0;
-        assert!(limits.check(&c).unwrap_err().to_string().contains("F_max = 300 N"));
+        assert!(
+            limits
+                .check(&c)
+                .unwrap_err()
+                .to_string()
+                .contains("F_max = 300 N")
+        );
         let mut c = thesis_config(0.1, 0.05);
         c.stiffness = f64::NAN;
-        assert!(limits.check(&c).unwrap_err().to_string().contains("stiffness must be a finite"));
+        assert!(
+            limits
+                .check(&c)
+                .unwrap_err()
+                .to_string()
+                .contains("stiffness must be a finite")
+        );
     }
 }

@@ -117,9 +117,8 @@ pub struct HybridImpedanceAxis {
 impl HybridImpedanceAxis {
     /// Validates the gains and discretises for the step `dt` (s).
     pub fn new(params: HybridImpedanceParams, dt: f64) -> Result<Self, ParameterError> {
-        let d = |k| {
-            DiscreteSecondOrder::new(params.mass, params.damping, k, dt, params.discretisation)
-        };
+        let d =
+            |k| DiscreteSecondOrder::new(params.mass, params.damping, k, dt, params.discretisation);
         Ok(Self {
             params,
             position_mode: d(params.stiffness)?,
@@ -237,7 +236,10 @@ mod tests {
             sp = axis.step(&mut s, AxisMode::Position, &r, 1.0, 0.0);
         }
         // Steady offset f_h/K_d = 1e-4 on top of the reference.
-        assert!((sp.position - (0.3 * 2.0_f64.sin() + 1e-4)).abs() < 1e-7, "{sp:?}");
+        assert!(
+            (sp.position - (0.3 * 2.0_f64.sin() + 1e-4)).abs() < 1e-7,
+            "{sp:?}"
+        );
     }
 
     #[test]
@@ -258,8 +260,8 @@ mod tests {
 
     #[test]
     fn mixed_modes_on_three_axes() {
-        let c = HybridImpedanceController::new([HybridImpedanceParams::default(); 3], 0.001)
-            .unwrap();
+        let c =
+            HybridImpedanceController::new([HybridImpedanceParams::default(); 3], 0.001).unwrap();
         let mut s = [HybridImpedanceState::at_rest(0.0); 3];
         let modes = [AxisMode::Position, AxisMode::Force, AxisMode::Position];
         let refs = [AxisReference {
@@ -270,7 +272,10 @@ mod tests {
             c.step(&mut s, &modes, &refs, &[0.0; 3], &[1.0; 3]);
         }
         assert!((s[0].position - 0.2).abs() < 1e-9);
-        assert!(s[1].position > 0.2, "force axis moves under F_d, not toward x_d");
+        assert!(
+            s[1].position > 0.2,
+            "force axis moves under F_d, not toward x_d"
+        );
         assert!((s[2].position - 0.2).abs() < 1e-9);
     }
 }

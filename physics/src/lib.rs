@@ -43,8 +43,8 @@ pub use hybrid_impedance::{
     AxisMode, AxisReference, AxisSetpoint, HybridImpedanceAxis, HybridImpedanceController,
     HybridImpedanceParams, HybridImpedanceState,
 };
-pub use minimum_jerk::MinimumJerk;
-pub use passivity::{PassivityController, PassivityParams, PassivityState};
 pub use limits::{Limited, Workspace, WorkspaceViolation};
+pub use minimum_jerk::MinimumJerk;
 pub use passivity::colgate_wall_is_passive;
+pub use passivity::{PassivityController, PassivityParams, PassivityState};
 pub use trajectory::{CubicSplinePath, LogisticCircle, LogisticCircleParams, SplineLimits};

@@ -29,7 +29,11 @@ pub fn limit_norm<const N: usize>(vector: [f64; N], max_norm: f64) -> Limited<N>
             limited: false,
         };
     }
-    let scale = if norm > 0.0 { max_norm.max(0.0) / norm } else { 0.0 };
+    let scale = if norm > 0.0 {
+        max_norm.max(0.0) / norm
+    } else {
+        0.0
+    };
     Limited {
         value: vector.map(|x| x * scale),
         limited: true,
@@ -106,11 +110,11 @@ impl<const N: usize> Workspace<N> {
     /// The worst axis outside the box, if any. A non-finite coordinate is an infinite violation.
     pub fn violation(&self, p: &[f64; N]) -> Option<WorkspaceViolation> {
         let mut worst: Option<WorkspaceViolation> = None;
-        for i in 0..N {
-            let d = if !p[i].is_finite() {
+        for (i, ((x, lo), hi)) in p.iter().zip(&self.min).zip(&self.max).enumerate() {
+            let d = if !x.is_finite() {
                 f64::INFINITY
             } else {
-                (self.min[i] - p[i]).max(p[i] - self.max[i])
+                (lo - x).max(x - hi)
             };
             if d > 0.0 && worst.is_none_or(|w| d > w.distance) {
                 worst = Some(WorkspaceViolation {
@@ -189,12 +193,19 @@ mod tests {
         assert_eq!(v.axis, 1);
         assert!((v.distance - 0.2).abs() < 1e-12);
         assert_eq!(w.clamp(&[0.25, -0.3]), [0.2, -0.1]);
-        let f = w.boundary_force(&[0.25, 0.0], &[0.1, 0.0], 1000.0, 10.0).unwrap();
+        let f = w
+            .boundary_force(&[0.25, 0.0], &[0.1, 0.0], 1000.0, 10.0)
+            .unwrap();
         assert!((f[0] - (-50.0 - 1.0)).abs() < 1e-9 && f[1] == 0.0);
         // Moving back inside: no damping pull.
-        let f = w.boundary_force(&[0.25, 0.0], &[-0.1, 0.0], 1000.0, 10.0).unwrap();
+        let f = w
+            .boundary_force(&[0.25, 0.0], &[-0.1, 0.0], 1000.0, 10.0)
+            .unwrap();
         assert!((f[0] + 50.0).abs() < 1e-9);
         assert!(Workspace::new([0.0], [0.0]).is_err());
-        assert_eq!(w.violation(&[f64::NAN, 0.0]).unwrap().distance, f64::INFINITY);
+        assert_eq!(
+            w.violation(&[f64::NAN, 0.0]).unwrap().distance,
+            f64::INFINITY
+        );
     }
 }

@@ -96,14 +96,20 @@ mod tests {
             };
             let n = 100_000;
             let dt = tm / f64::from(n);
-            let peak = (0..=n).map(|i| speed(f64::from(i) * dt)).fold(0.0, f64::max);
+            let peak = (0..=n)
+                .map(|i| speed(f64::from(i) * dt))
+                .fold(0.0, f64::max);
             assert!((peak - 1.875 * l / tm).abs() < 1e-9, "tm {tm}: peak {peak}");
             // Time above 10 % of peak speed: 0.827 t_m (to the 3 digits published).
             let above = (0..n)
                 .filter(|&i| speed((f64::from(i) + 0.5) * dt) > 0.1 * peak)
                 .count();
             let duration = f64::from(u32::try_from(above).unwrap()) * dt;
-            assert!((duration / tm - 0.827).abs() < 5e-4, "tm {tm}: {}", duration / tm);
+            assert!(
+                (duration / tm - 0.827).abs() < 5e-4,
+                "tm {tm}: {}",
+                duration / tm
+            );
             // Peak acceleration 5.7735 L/t_m².
             let peak_acc = (0..=n)
                 .map(|i| mj.sample(f64::from(i) * dt).2[0].abs())

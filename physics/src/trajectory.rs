@@ -49,7 +49,12 @@ impl<const D: usize> CubicSplinePath<D> {
         let (lo, hi) = limits.speed_range;
         positive("speed_range.min", lo, f64::INFINITY, "m/s")?;
         in_range("max_speed", limits.max_speed, lo, hi, "m/s")?;
-        positive("max_acceleration", limits.max_acceleration, f64::INFINITY, "m/s²")?;
+        positive(
+            "max_acceleration",
+            limits.max_acceleration,
+            f64::INFINITY,
+            "m/s²",
+        )?;
         if points.len() < 2 {
             return Err(ParameterError::Inconsistent(format!(
                 "a spline path needs at least 2 via points, got {}",
@@ -146,11 +151,7 @@ impl<const D: usize> CubicSplinePath<D> {
             peak_speed: 0.0,
             peak_acceleration: 0.0,
         };
-        path.peak_acceleration = path
-            .moments
-            .iter()
-            .map(norm)
-            .fold(0.0, f64::max);
+        path.peak_acceleration = path.moments.iter().map(norm).fold(0.0, f64::max);
         path.peak_speed = path.find_peak_speed();
         path
     }
@@ -207,18 +208,23 @@ impl<const D: usize> CubicSplinePath<D> {
         self.peak_acceleration
     }
 
-    /// Position, velocity and acceleration at time `t` (s); held at the ends outside the path.
+    /// Position, velocity and acceleration at time `t` (s); at rest at the end points outside
+    /// `[0, duration]` (at the end times themselves the acceleration is the spline's one-sided value).
     pub fn sample(&self, t: f64) -> ([f64; D], [f64; D], [f64; D]) {
         let zero = [0.0; D];
         let last = self.points.len() - 1;
-        if t <= 0.0 {
+        if t < 0.0 {
             return (self.points[0], zero, zero);
         }
-        if t >= self.duration() {
+        if t > self.duration() {
             return (self.points[last], zero, zero);
         }
         // Segment i with times[i] ≤ t < times[i+1].
-        let i = self.times.partition_point(|&ti| ti <= t).saturating_sub(1).min(last - 1);
+        let i = self
+            .times
+            .partition_point(|&ti| ti <= t)
+            .saturating_sub(1)
+            .min(last - 1);
         let (t0, t1) = (self.times[i], self.times[i + 1]);
         let h = t1 - t0;
         let (a, b) = (t1 - t, t - t0);
@@ -241,7 +247,11 @@ impl<const D: usize> CubicSplinePath<D> {
 }
 
 fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
-    a.iter().zip(b.iter()).map(|(x, y)| (y - x) * (y - x)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b.iter())
+        .map(|(x, y)| (y - x) * (y - x))
+        .sum::<f64>()
+        .sqrt()
 }
 
 fn norm<const D: usize>(a: &[f64; D]) -> f64 {
@@ -315,7 +325,13 @@ impl LogisticCircle {
         positive("radius", params.radius, f64::INFINITY, "m")?;
         positive("max_speed", params.max_speed, f64::INFINITY, "m/s")?;
         positive("rate", params.rate, f64::INFINITY, "1/s")?;
-        in_range("acceleration_time", params.acceleration_time, 0.0, f64::MAX, "s")?;
+        in_range(
+            "acceleration_time",
+            params.acceleration_time,
+            0.0,
+            f64::MAX,
+            "s",
+        )?;
         in_range(
             "deceleration_time",
             params.deceleration_time,
@@ -459,7 +475,11 @@ mod tests {
             ..l
         };
         let e = CubicSplinePath::new(vec![[0.0; 2], [1.0; 2]], fast).unwrap_err();
-        assert!(e.to_string().contains("max_speed = 0.1 m/s is out of range"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("max_speed = 0.1 m/s is out of range"),
+            "{e}"
+        );
         let e = CubicSplinePath::new(vec![[0.0; 2], [f64::NAN, 0.0]], l).unwrap_err();
         assert!(e.to_string().contains("via point 1"));
     }
@@ -489,7 +509,9 @@ mod tests {
         assert!((total - 0.4 * 94.0).abs() < 1e-6, "{total}");
         // Numerical integral of the speed agrees with the closed form.
         let dt = 1e-3;
-        let integral: f64 = (0..20_000).map(|i| c.speed((f64::from(i) + 0.5) * dt) * dt).sum();
+        let integral: f64 = (0..20_000)
+            .map(|i| c.speed((f64::from(i) + 0.5) * dt) * dt)
+            .sum();
         assert!((integral - c.distance(20.0)).abs() < 1e-6);
     }
 
@@ -501,6 +523,9 @@ mod tests {
             ..Default::default()
         };
         let e = LogisticCircle::new(p).unwrap_err();
-        assert!(e.to_string().contains("deceleration_time = 5 s is out of range"));
+        assert!(
+            e.to_string()
+                .contains("deceleration_time = 5 s is out of range")
+        );
     }
 }

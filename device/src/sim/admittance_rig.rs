@@ -67,8 +67,11 @@ impl AdmittanceRig {
         // Write actuators (held over the tick), then advance the model for the next tick.
         self.plant
             .step(&mut self.device_state, sample.motor_force, person_force);
-        self.model
-            .step(&mut self.model_state, sample.measured_force, reference_position);
+        self.model.step(
+            &mut self.model_state,
+            sample.measured_force,
+            reference_position,
+        );
         sample
     }
 }

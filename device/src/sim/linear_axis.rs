@@ -61,7 +61,11 @@ impl LinearAxisPlant {
             params.coulomb_friction,
             "N",
         )?;
-        rehab_physics::ParameterError::check_positive("coulomb_speed", params.coulomb_speed, "m/s")?;
+        rehab_physics::ParameterError::check_positive(
+            "coulomb_speed",
+            params.coulomb_speed,
+            "m/s",
+        )?;
         rehab_physics::ParameterError::check_positive("max_force", params.max_force, "N")?;
         let substep = DiscreteSecondOrder::new(
             params.mass,

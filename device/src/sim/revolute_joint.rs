@@ -74,7 +74,11 @@ impl RevoluteJointPlant {
             return Err(PlantError::Substeps(0));
         }
         rehab_physics::ParameterError::check_non_negative("link_mass", params.link_mass, "kg")?;
-        rehab_physics::ParameterError::check_non_negative("com_distance", params.com_distance, "m")?;
+        rehab_physics::ParameterError::check_non_negative(
+            "com_distance",
+            params.com_distance,
+            "m",
+        )?;
         rehab_physics::ParameterError::check_non_negative("gravity", params.gravity, "m/s²")?;
         rehab_physics::ParameterError::check_positive("max_torque", params.max_torque, "N·m")?;
         let substep = DiscreteSecondOrder::new(
