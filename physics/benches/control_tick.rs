@@ -78,5 +78,21 @@ fn control_tick(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, control_tick);
+/// Baseline in the same run: the same admittance work when the discretisation is recomputed every
+/// tick (what a law that re-derives its coefficients from changing gains would pay).
+fn rediscretise_each_tick(c: &mut Criterion) {
+    let mut state = [AdmittanceState::default(); 3];
+    c.bench_function("admittance_3_axes_rediscretised_each_tick", |b| {
+        b.iter(|| {
+            let model =
+                AdmittanceModel::new(black_box(AdmittanceParams::default()), 0.001).unwrap();
+            for s in &mut state {
+                model.step(s, black_box(1.0), 0.0);
+            }
+            black_box(state)
+        });
+    });
+}
+
+criterion_group!(benches, control_tick, rediscretise_each_tick);
 criterion_main!(benches);

@@ -1,0 +1,130 @@
+//! The control core does not allocate per tick: one 3-axis tick of every law the device loop runs
+//! (admittance + PD, virtual coupling, hybrid impedance, dead-band assistance, minimum-jerk and
+//! spline references, passivity controller, limits) is counted by a global allocator after warm-up.
+
+// A counting global allocator needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
+#![allow(unsafe_code)]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rehab_device::sim::{AdmittanceRig, LinearAxisParams};
+use rehab_physics::limits::{limit_force, limit_velocity};
+use rehab_physics::{
+    AdmittanceParams, AxisMode, AxisReference, CubicSplinePath, DeadBandAssistance,
+    DeadBandAxisState, DeadBandParams, HybridImpedanceController, HybridImpedanceParams,
+    HybridImpedanceState, MinimumJerk, PassivityController, PassivityParams, PassivityState,
+    PositionPd, SplineLimits, VirtualCoupling,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct CountingAllocator;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+// SAFETY: every call is forwarded unchanged to the system allocator; counting has no effect on
+// the memory handed out.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn count_allocations(f: impl FnOnce()) -> usize {
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.load(Ordering::SeqCst)
+}
+
+#[test]
+fn control_tick_allocates_nothing_after_warm_up() {
+    let dt = 0.001;
+    let mut rig = AdmittanceRig::new(
+        AdmittanceParams::default(),
+        PositionPd::default(),
+        LinearAxisParams::default(),
+        dt,
+    )
+    .unwrap();
+    let coupling = VirtualCoupling::default();
+    let hic = HybridImpedanceController::new([HybridImpedanceParams::default(); 3], dt).unwrap();
+    let mut hic_state = [HybridImpedanceState::at_rest(0.0); 3];
+    let assistance = DeadBandAssistance::new(DeadBandParams::default()).unwrap();
+    let mut assist_state = [DeadBandAxisState::default(); 3];
+    let reference = MinimumJerk::new([0.0; 3], [0.14, 0.0, 0.0], 5.0).unwrap();
+    let spline = CubicSplinePath::new(
+        vec![[0.0; 3], [0.05, 0.02, 0.0], [0.1, 0.0, 0.03]],
+        SplineLimits::default(),
+    )
+    .unwrap();
+    let pc = PassivityController::new(PassivityParams::default()).unwrap();
+    let mut pc_state = PassivityState::default();
+
+    let mut tick = |n: u32| {
+        let t = f64::from(n) * dt;
+        let s = rig.tick(1.0, 0.1);
+        let x = [s.device_position, 0.0, 0.0];
+        let v = [s.device_velocity, 0.0, 0.0];
+        let (x_m, _, _) = reference.sample(t);
+        let (x_s, v_s, a_s) = spline.sample(t);
+        let fc = coupling.force_on_device(&x, &v, &x_s, &v_s);
+        let refs = [0, 1, 2].map(|i| AxisReference {
+            position: x_s[i],
+            velocity: v_s[i],
+            acceleration: a_s[i],
+        });
+        let sp = hic.step(
+            &mut hic_state,
+            &[AxisMode::Position, AxisMode::Force, AxisMode::Position],
+            &refs,
+            &fc,
+            &[0.5; 3],
+        );
+        let fa = assistance.step(
+            &mut assist_state,
+            &x,
+            &v,
+            &x_m,
+            &[0.0; 3],
+            &[0.14, 0.0, 0.0],
+        );
+        let wall = pc.step(&mut pc_state, v[0], -fa[0] - sp[0].position);
+        let f = limit_force([wall, fc[1], fc[2]], 50.0);
+        std::hint::black_box((f, limit_velocity(v, 2.0)));
+    };
+    for n in 0..100 {
+        tick(n);
+    }
+    let allocations = count_allocations(|| {
+        for n in 100..5100 {
+            tick(n);
+        }
+    });
+    assert_eq!(allocations, 0, "allocations in 5000 control ticks");
+    // The counter works: a Vec allocates.
+    assert!(count_allocations(|| drop(std::hint::black_box(vec![1_u8; 16]))) > 0);
+}
