@@ -9,4 +9,9 @@
 //! # What does not
 //! Control laws (they are pure functions in `rehab-physics`), games and rendering.
 
+pub mod control_loop;
+pub mod driver;
+pub mod patient;
+pub mod profile;
 pub mod sim;
+pub mod stats;

@@ -1,0 +1,649 @@
+//! One tick of the device's control loop, as a pure function of the loop's own state, a sensor
+//! reading and the commands received: read sensors → references → control → safety → actuators
+//! → publish. The thread that runs it at a fixed rate is in [`crate::runner`]; this part has no
+//! clock, no I/O and no allocation, so it is tested tick by tick.
+//!
+//! Control: the admittance model (from `rehab-physics`) is driven by the person's measured force,
+//! the coupling force to the app's proxy (computed here from the device's own fresh position,
+//! so the network delays only the proxy) with its contact planes, and the soft workspace boundary;
+//! the outer PD loop renders it. The rendered environment force passes the passivity controller
+//! and the force limit.
+//!
+//! Safety: a state machine. The device starts [`SafetyState::Idle`] (damped hold, no coupling)
+//! and runs the coupling only when [`SafetyState::Armed`]. The watchdog drops it back to idle;
+//! stop conditions bring it to rest with a controlled deceleration ([`SafetyState::Stopping`])
+//! and latch [`SafetyState::Stopped`]; sensor faults latch [`SafetyState::Fault`] with the motor
+//! off. Stops and faults need an explicit reset, and then an explicit arm.
+
+use crate::driver::{ActuatorCommand, DriverError, SensorReading};
+use crate::profile::{AxisKind, DeviceProfile, MAX_DOF};
+use rehab_physics::limits::limit_force;
+use rehab_physics::{
+    AdmittanceModel, AdmittanceParams, AdmittanceState, ParameterError, PassivityController,
+    PassivityParams, PassivityState,
+};
+
+/// Largest number of contact planes in one proxy command.
+pub const MAX_PLANES: usize = 4;
+
+/// A contact constraint at the proxy: free space is `normal·x ≥ offset`; behind it a spring of
+/// `stiffness` pushes back along `normal` (units of the axes).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ConstraintPlane {
+    /// Unit normal pointing into free space (first `dof` entries used).
+    pub normal: [f64; MAX_DOF],
+    /// Plane offset, m (or rad).
+    pub offset: f64,
+    /// Stiffness, N/m (or N·m/rad).
+    pub stiffness: f64,
+}
+
+/// The app's proxy: its state, the coupling gains and the planes it touches.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ProxyCommand {
+    /// Sequence number from the sender.
+    pub sequence: u64,
+    /// Proxy position.
+    pub position: [f64; MAX_DOF],
+    /// Proxy velocity.
+    pub velocity: [f64; MAX_DOF],
+    /// Coupling stiffness.
+    pub coupling_stiffness: f64,
+    /// Coupling damping.
+    pub coupling_damping: f64,
+    /// Contact planes (the first `plane_count`).
+    pub planes: [ConstraintPlane; MAX_PLANES],
+    /// Number of planes in use.
+    pub plane_count: usize,
+}
+
+/// Who asked for an emergency stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopSource {
+    /// A zenoh message from a participant (the app's stop button, a therapist's console).
+    Message,
+    /// The device-side input.
+    Button,
+}
+
+/// A command, already validated, handed to the loop.
+// Queue slots are fixed-size and preallocated; boxing the proxy would allocate per command.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoopCommand {
+    /// New proxy state (also counts as a heartbeat).
+    Proxy(ProxyCommand),
+    /// The controlling app is alive.
+    Heartbeat,
+    /// Start rendering the coupling (needs a fresh heartbeat and no latched stop).
+    Arm,
+    /// Stop rendering the coupling and hold.
+    Disarm,
+    /// Clear a latched stop or fault (back to idle).
+    Reset,
+    /// Emergency stop.
+    EmergencyStop(StopSource),
+    /// New admittance parameters (already checked against the profile's bounds).
+    SetAdmittance(AdmittanceParams),
+}
+
+/// Safety state, as published.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(u8)]
+pub enum SafetyState {
+    /// Damped hold, no coupling: waiting to be armed.
+    #[default]
+    Idle = 0,
+    /// Rendering the coupling.
+    Armed = 1,
+    /// Decelerating to rest after a stop condition.
+    Stopping = 2,
+    /// At rest, no active force, latched until reset.
+    Stopped = 3,
+    /// A sensor fault: motor off, latched until reset.
+    Fault = 4,
+}
+
+/// Why the safety state last changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(u8)]
+pub enum SafetyCause {
+    /// Nothing happened.
+    #[default]
+    None = 0,
+    /// No heartbeat or proxy command within the timeout.
+    Watchdog = 1,
+    /// An emergency-stop message.
+    StopMessage = 2,
+    /// The device-side stop input.
+    StopButton = 3,
+    /// Interaction force above the limit.
+    ForceLimit = 4,
+    /// Speed above the limit.
+    VelocityLimit = 5,
+    /// Past the soft boundary toward the hard stop.
+    RangeOfMotion = 6,
+    /// The limb is no longer attached (presence sensor, breakaway).
+    PresenceLost = 7,
+    /// A sensor read NaN or infinity.
+    SensorNotFinite = 8,
+    /// A position jumped more than physically possible in one tick.
+    SensorSpike = 9,
+    /// The encoder did not move while the motor pushed.
+    EncoderStuck = 10,
+    /// The sensors stopped answering.
+    SensorDropout = 11,
+    /// Armed by a command.
+    Armed = 12,
+    /// Disarmed or reset by a command.
+    Commanded = 13,
+}
+
+impl SafetyCause {
+    /// A short description for people.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Watchdog => {
+                "watchdog: no heartbeat or proxy command from the controlling app within the timeout"
+            }
+            Self::StopMessage => "emergency stop message",
+            Self::StopButton => "device stop button",
+            Self::ForceLimit => "interaction force above the limit",
+            Self::VelocityLimit => "speed above the limit",
+            Self::RangeOfMotion => "range-of-motion limit reached",
+            Self::PresenceLost => "limb not attached (presence sensor)",
+            Self::SensorNotFinite => "sensor read NaN or infinity",
+            Self::SensorSpike => "sensor spike: position jumped",
+            Self::EncoderStuck => "encoder stuck while the motor pushed",
+            Self::SensorDropout => "sensors stopped answering",
+            Self::Armed => "armed",
+            Self::Commanded => "commanded",
+        }
+    }
+}
+
+/// One published state sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StateSample {
+    /// Tick counter.
+    pub sequence: u64,
+    /// Device time, s since start.
+    pub time: f64,
+    /// Measured position.
+    pub position: [f64; MAX_DOF],
+    /// Estimated velocity.
+    pub velocity: [f64; MAX_DOF],
+    /// Person's force (force sensor).
+    pub measured_force: [f64; MAX_DOF],
+    /// Environment force rendered (coupling + planes, after passivity and limits).
+    pub rendered_force: [f64; MAX_DOF],
+    /// Motor command.
+    pub motor_force: [f64; MAX_DOF],
+    /// Safety state.
+    pub safety: SafetyState,
+    /// Its cause.
+    pub cause: SafetyCause,
+    /// Coupling fade factor, 0–1.
+    pub coupling_gain: f64,
+    /// Age of the proxy state used, s (infinite when none).
+    pub proxy_age: f64,
+    /// Sequence number of the last proxy command applied.
+    pub proxy_sequence: u64,
+}
+
+/// Counters the loop keeps for statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoopCounters {
+    /// Rendered forces clipped by the force limit.
+    pub force_limited: u64,
+    /// Ticks where the passivity controller added damping.
+    pub passivity_active: u64,
+    /// Sensor dropouts.
+    pub dropouts: u64,
+    /// Commands applied.
+    pub commands: u64,
+}
+
+/// The loop's state.
+#[derive(Debug, Clone)]
+pub struct ControlLoop {
+    profile: DeviceProfile,
+    dof: usize,
+    dt: f64,
+    admittance: AdmittanceModel,
+    hold: AdmittanceModel,
+    passivity: PassivityController,
+    model: [AdmittanceState; MAX_DOF],
+    /// Passivity observers of the coupling (relative port) and of the planes (device port).
+    passivity_state: [PassivityState; MAX_DOF],
+    plane_passivity_state: [PassivityState; MAX_DOF],
+    /// The proxy point the coupling used last tick (to observe the proxy's motion).
+    previous_proxy_point: Option<[f64; MAX_DOF]>,
+    position: [f64; MAX_DOF],
+    velocity: [f64; MAX_DOF],
+    motor: [f64; MAX_DOF],
+    initialised: bool,
+    proxy: Option<(f64, ProxyCommand)>,
+    last_alive: f64,
+    coupling_gain: f64,
+    state: SafetyState,
+    cause: SafetyCause,
+    stuck_since: [Option<(f64, f64)>; MAX_DOF],
+    consecutive_dropouts: u32,
+    sequence: u64,
+    time: f64,
+    /// Counters.
+    pub counters: LoopCounters,
+}
+
+/// Velocity estimate low-pass cut-off, Hz.
+const VELOCITY_CUTOFF: f64 = 100.0;
+/// Consecutive dropouts that latch a fault.
+const DROPOUT_LIMIT: u32 = 3;
+
+impl ControlLoop {
+    /// A loop for `profile` at period `dt` (s).
+    pub fn new(profile: DeviceProfile, dt: f64) -> Result<Self, ParameterError> {
+        let admittance = AdmittanceModel::new(profile.admittance(), dt)?;
+        let hold = AdmittanceModel::new(
+            AdmittanceParams {
+                damping: profile.safety.hold_damping,
+                stiffness: 0.0,
+                ..profile.admittance()
+            },
+            dt,
+        )?;
+        let passivity = PassivityController::new(PassivityParams {
+            dt,
+            ..PassivityParams::default()
+        })?;
+        let dof = profile.dof().min(MAX_DOF);
+        Ok(Self {
+            profile,
+            dof,
+            dt,
+            admittance,
+            hold,
+            passivity,
+            model: [AdmittanceState::default(); MAX_DOF],
+            passivity_state: [PassivityState::default(); MAX_DOF],
+            plane_passivity_state: [PassivityState::default(); MAX_DOF],
+            previous_proxy_point: None,
+            position: [0.0; MAX_DOF],
+            velocity: [0.0; MAX_DOF],
+            motor: [0.0; MAX_DOF],
+            initialised: false,
+            proxy: None,
+            last_alive: f64::NEG_INFINITY,
+            coupling_gain: 0.0,
+            state: SafetyState::Idle,
+            cause: SafetyCause::None,
+            stuck_since: [None; MAX_DOF],
+            consecutive_dropouts: 0,
+            sequence: 0,
+            time: 0.0,
+            counters: LoopCounters::default(),
+        })
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> &DeviceProfile {
+        &self.profile
+    }
+
+    /// Current safety state and cause.
+    pub fn safety(&self) -> (SafetyState, SafetyCause) {
+        (self.state, self.cause)
+    }
+
+    /// Device time of the next tick, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn enter(&mut self, state: SafetyState, cause: SafetyCause) {
+        self.state = state;
+        self.cause = cause;
+    }
+
+    /// Begins a controlled stop unless already stopping, stopped or faulted.
+    fn stop(&mut self, cause: SafetyCause) {
+        if matches!(self.state, SafetyState::Idle | SafetyState::Armed) {
+            self.enter(SafetyState::Stopping, cause);
+        }
+    }
+
+    /// Latches a sensor fault: motor off at once.
+    fn fault(&mut self, cause: SafetyCause) {
+        if self.state != SafetyState::Fault {
+            self.enter(SafetyState::Fault, cause);
+        }
+    }
+
+    /// Applies one command (received at the current time).
+    pub fn apply(&mut self, command: &LoopCommand) {
+        self.counters.commands += 1;
+        let now = self.time;
+        match command {
+            LoopCommand::Proxy(p) => {
+                self.proxy = Some((now, *p));
+                self.last_alive = now;
+            }
+            LoopCommand::Heartbeat => self.last_alive = now,
+            LoopCommand::Arm => {
+                let alive = now - self.last_alive <= self.profile.safety.watchdog_timeout;
+                if self.state == SafetyState::Idle && alive {
+                    self.passivity_state = [PassivityState::default(); MAX_DOF];
+                    self.plane_passivity_state = [PassivityState::default(); MAX_DOF];
+                    self.enter(SafetyState::Armed, SafetyCause::Armed);
+                }
+            }
+            LoopCommand::Disarm => {
+                if self.state == SafetyState::Armed {
+                    self.enter(SafetyState::Idle, SafetyCause::Commanded);
+                }
+            }
+            LoopCommand::Reset => {
+                if matches!(self.state, SafetyState::Stopped | SafetyState::Fault) {
+                    self.stuck_since = [None; MAX_DOF];
+                    self.consecutive_dropouts = 0;
+                    self.sync_model_to_measurement();
+                    self.enter(SafetyState::Idle, SafetyCause::Commanded);
+                }
+            }
+            LoopCommand::EmergencyStop(source) => self.stop(match source {
+                StopSource::Message => SafetyCause::StopMessage,
+                StopSource::Button => SafetyCause::StopButton,
+            }),
+            LoopCommand::SetAdmittance(params) => {
+                if let Ok(model) = AdmittanceModel::new(*params, self.dt) {
+                    self.admittance = model;
+                }
+            }
+        }
+    }
+
+    fn sync_model_to_measurement(&mut self) {
+        for i in 0..self.dof {
+            self.model[i] = AdmittanceState {
+                position: self.position[i],
+                velocity: 0.0,
+            };
+        }
+    }
+
+    /// One tick. `reading` is this tick's sensor read; returns what to write to the actuators and
+    /// the sample to publish.
+    pub fn tick(
+        &mut self,
+        reading: Result<SensorReading, DriverError>,
+    ) -> (ActuatorCommand, StateSample) {
+        let dof = self.dof;
+        let dt = self.dt;
+        let safety = self.profile.safety;
+        let now = self.time;
+
+        // 1. Read sensors, and check them.
+        let mut measured_force = [0.0; MAX_DOF];
+        match reading {
+            Err(_) => {
+                self.counters.dropouts += 1;
+                self.consecutive_dropouts += 1;
+                if self.consecutive_dropouts >= DROPOUT_LIMIT {
+                    self.fault(SafetyCause::SensorDropout);
+                }
+            }
+            Ok(r) => {
+                self.consecutive_dropouts = 0;
+                let finite = r
+                    .position
+                    .iter()
+                    .take(dof)
+                    .chain(r.force.iter().take(dof))
+                    .all(|x| x.is_finite());
+                if !finite {
+                    self.fault(SafetyCause::SensorNotFinite);
+                } else {
+                    let alpha = (-std::f64::consts::TAU * VELOCITY_CUTOFF * dt).exp();
+                    for i in 0..dof {
+                        let x = r.position[i];
+                        if self.initialised && (x - self.position[i]).abs() > safety.spike_threshold
+                        {
+                            self.fault(SafetyCause::SensorSpike);
+                            break;
+                        }
+                        let raw_v = if self.initialised {
+                            (x - self.position[i]) / dt
+                        } else {
+                            0.0
+                        };
+                        self.velocity[i] = alpha * self.velocity[i] + (1.0 - alpha) * raw_v;
+                        // Stuck encoder: the motor pushes hard, the model moves away, no count changes.
+                        let axis = &self.profile.axes[i];
+                        let pushing = self.motor[i].abs() > safety.stuck_force
+                            && (self.model[i].position - x).abs() > 20.0 * axis.encoder_resolution;
+                        if pushing && self.initialised && x == self.position[i] {
+                            let since = self.stuck_since[i].get_or_insert((now, x)).0;
+                            if now - since >= safety.stuck_time {
+                                self.fault(SafetyCause::EncoderStuck);
+                            }
+                        } else {
+                            self.stuck_since[i] = None;
+                        }
+                        self.position[i] = x;
+                        measured_force[i] = r.force[i];
+                    }
+                    if !self.initialised {
+                        self.initialised = true;
+                        self.sync_model_to_measurement();
+                    }
+                    if !r.limb_present {
+                        self.stop(SafetyCause::PresenceLost);
+                    }
+                    if r.stop_button {
+                        self.stop(SafetyCause::StopButton);
+                    }
+                }
+            }
+        }
+
+        // 2. References: the proxy, extrapolated briefly when late; the watchdog.
+        if self.state == SafetyState::Armed && now - self.last_alive > safety.watchdog_timeout {
+            self.enter(SafetyState::Idle, SafetyCause::Watchdog);
+        }
+        let proxy_age = self.proxy.map_or(f64::INFINITY, |(t, _)| now - t);
+        let fresh = proxy_age <= safety.watchdog_timeout;
+        let target_gain = if self.state == SafetyState::Armed && fresh {
+            1.0
+        } else {
+            0.0
+        };
+        let ramp = dt / safety.coupling_fade;
+        if target_gain > self.coupling_gain {
+            self.coupling_gain = (self.coupling_gain + ramp).min(1.0);
+        } else if target_gain < self.coupling_gain {
+            self.coupling_gain = (self.coupling_gain - ramp).max(0.0);
+        }
+
+        // 3. Control: the environment force at the device's fresh position. The passivity
+        // controller guards the coupling as a two-port (power F_c·(v_proxy − v_device), so a proxy
+        // the app moves counts as input) and the planes at the device port.
+        let mut environment = [0.0; MAX_DOF];
+        let mut proxy_sequence = 0;
+        let mut passivity_active = false;
+        if let Some((_, p)) = &self.proxy {
+            proxy_sequence = p.sequence;
+        }
+        if self.coupling_gain == 0.0 {
+            // Faded out: nothing rendered; the observers start afresh when the coupling returns.
+            self.passivity_state = [PassivityState::default(); MAX_DOF];
+            self.plane_passivity_state = [PassivityState::default(); MAX_DOF];
+            self.previous_proxy_point = None;
+        } else if let Some((_, p)) = &self.proxy {
+            let lead = proxy_age.min(safety.proxy_extrapolation);
+            let mut point = [0.0; MAX_DOF];
+            for i in 0..dof {
+                point[i] = p.position[i] + p.velocity[i] * lead;
+            }
+            let previous = self.previous_proxy_point.unwrap_or(point);
+            self.previous_proxy_point = Some(point);
+            let gain = self.coupling_gain;
+            let mut planes = [0.0; MAX_DOF];
+            for plane in p.planes.iter().take(p.plane_count.min(MAX_PLANES)) {
+                let along: f64 = (0..dof).map(|i| plane.normal[i] * self.position[i]).sum();
+                let depth = plane.offset - along;
+                if depth > 0.0 {
+                    for i in 0..dof {
+                        planes[i] += plane.stiffness * depth * plane.normal[i];
+                    }
+                }
+            }
+            for i in 0..dof {
+                let coupling = gain
+                    * (p.coupling_stiffness * (point[i] - self.position[i])
+                        + p.coupling_damping * (p.velocity[i] - self.velocity[i]));
+                let proxy_velocity = (point[i] - previous[i]) / dt;
+                let relative = self.velocity[i] - proxy_velocity;
+                let coupling =
+                    self.passivity
+                        .step(&mut self.passivity_state[i], relative, coupling);
+                let plane = self.passivity.step(
+                    &mut self.plane_passivity_state[i],
+                    self.velocity[i],
+                    gain * planes[i],
+                );
+                passivity_active |= self.passivity_state[i].last_damping > 0.0
+                    || self.plane_passivity_state[i].last_damping > 0.0;
+                environment[i] = coupling + plane;
+            }
+        }
+        if passivity_active {
+            self.counters.passivity_active += 1;
+        }
+        let limited = limit_force(environment, safety.max_force);
+        if limited.limited {
+            self.counters.force_limited += 1;
+        }
+        let environment = limited.value;
+
+        // Soft boundary before each hard stop; past three quarters of it, a range-of-motion stop.
+        let mut boundary = [0.0; MAX_DOF];
+        for i in 0..dof {
+            let a = &self.profile.axes[i];
+            let (lo, hi) = (
+                a.min_position + a.soft_boundary,
+                a.max_position - a.soft_boundary,
+            );
+            let x = self.position[i];
+            let v = self.velocity[i];
+            if x < lo {
+                boundary[i] =
+                    safety.boundary_stiffness * (lo - x) - safety.hold_damping * v.min(0.0);
+            } else if x > hi {
+                boundary[i] =
+                    -safety.boundary_stiffness * (x - hi) - safety.hold_damping * v.max(0.0);
+            }
+            let trip = 0.75 * a.soft_boundary;
+            if x < lo - trip || x > hi + trip {
+                self.stop(SafetyCause::RangeOfMotion);
+            }
+        }
+
+        // 4. Safety checks on the interaction.
+        let force_norm = measured_force
+            .iter()
+            .take(dof)
+            .map(|f| f * f)
+            .sum::<f64>()
+            .sqrt();
+        if force_norm > safety.max_force {
+            self.stop(SafetyCause::ForceLimit);
+        }
+        let speed = self
+            .velocity
+            .iter()
+            .take(dof)
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt();
+        if speed > safety.max_velocity {
+            self.stop(SafetyCause::VelocityLimit);
+        }
+
+        // The model for this state, then the outer PD.
+        let v_max = self.profile.gain_limits.max_velocity;
+        match self.state {
+            SafetyState::Armed | SafetyState::Idle => {
+                let model = if self.state == SafetyState::Armed {
+                    &self.admittance
+                } else {
+                    &self.hold
+                };
+                let reference: [f64; MAX_DOF] = {
+                    let mut r = [0.0; MAX_DOF];
+                    for (ri, a) in r.iter_mut().zip(self.profile.axes.iter()) {
+                        *ri = a.home;
+                    }
+                    r
+                };
+                for i in 0..dof {
+                    let input = measured_force[i] + environment[i] + boundary[i];
+                    model.step(&mut self.model[i], input, reference[i]);
+                    self.model[i].velocity = self.model[i].velocity.clamp(-v_max, v_max);
+                }
+            }
+            SafetyState::Stopping => {
+                let dv = safety.stop_deceleration * dt;
+                let mut at_rest = true;
+                for i in 0..dof {
+                    let m = &mut self.model[i];
+                    m.velocity -= m.velocity.signum() * m.velocity.abs().min(dv);
+                    m.position += m.velocity * dt;
+                    at_rest &= m.velocity == 0.0;
+                }
+                if at_rest && speed < 0.01 * safety.max_velocity {
+                    self.state = SafetyState::Stopped;
+                }
+            }
+            SafetyState::Stopped | SafetyState::Fault => self.sync_model_to_measurement(),
+        }
+        let enabled = !matches!(self.state, SafetyState::Stopped | SafetyState::Fault);
+        let mut command = ActuatorCommand {
+            force: [0.0; MAX_DOF],
+            enabled,
+        };
+        if enabled {
+            for i in 0..dof {
+                let a = &self.profile.axes[i];
+                let gravity = match a.kind {
+                    AxisKind::Rotary => a.gravity_load * self.position[i].sin(),
+                    AxisKind::Linear => 0.0,
+                };
+                let pd = self.profile.axis_pd(i);
+                command.force[i] =
+                    pd.force(&self.model[i], self.position[i], self.velocity[i]) + gravity;
+            }
+        }
+        self.motor = command.force;
+
+        // 6. Publish.
+        let sample = StateSample {
+            sequence: self.sequence,
+            time: now,
+            position: self.position,
+            velocity: self.velocity,
+            measured_force,
+            rendered_force: environment,
+            motor_force: command.force,
+            safety: self.state,
+            cause: self.cause,
+            coupling_gain: self.coupling_gain,
+            proxy_age,
+            proxy_sequence,
+        };
+        self.sequence += 1;
+        self.time += dt;
+        (command, sample)
+    }
+}

@@ -1,0 +1,47 @@
+//! The one interface every robot implements, simulated or real: the control loop reads sensors
+//! and writes actuators through it and knows nothing else about the hardware.
+
+use crate::profile::{DeviceProfile, MAX_DOF};
+
+/// What the sensors read at one tick, in the profile's units per axis.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorReading {
+    /// Encoder positions, m or rad (quantised).
+    pub position: [f64; MAX_DOF],
+    /// Force sensor: the person's force on the handle, N or N·m.
+    pub force: [f64; MAX_DOF],
+    /// Presence/attachment sensor (true when the device has none).
+    pub limb_present: bool,
+    /// The device-side emergency-stop input (a hand-held button, a frame switch).
+    pub stop_button: bool,
+}
+
+/// What the loop commands.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorCommand {
+    /// Motor force or torque per axis, N or N·m (the driver saturates at its actuator limit).
+    pub force: [f64; MAX_DOF],
+    /// Whether the power stage is enabled. When false the driver applies no active force.
+    pub enabled: bool,
+}
+
+/// Errors a driver reports.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DriverError {
+    /// No answer from the hardware within the tick (a dropout).
+    #[error("no sensor data this tick (dropout)")]
+    Dropout,
+    /// The hardware reported an error.
+    #[error("driver error: {0}")]
+    Hardware(String),
+}
+
+/// A rehabilitation robot as the control loop sees it.
+pub trait Device: Send {
+    /// The robot's profile.
+    fn profile(&self) -> &DeviceProfile;
+    /// Reads the sensors for this tick.
+    fn read(&mut self) -> Result<SensorReading, DriverError>;
+    /// Writes the actuators; the command holds until the next write (one control period).
+    fn write(&mut self, command: &ActuatorCommand) -> Result<(), DriverError>;
+}

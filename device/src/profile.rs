@@ -1,0 +1,591 @@
+//! Device profiles: what a robot is, read from a TOML file in `assets/devices/`.
+//!
+//! A profile gives the degrees of freedom (each a linear axis in m/N/kg or a rotary one in
+//! rad/N·m/kg·m²), their dynamics for the simulator, their travel, the default control gains,
+//! the gain bounds therapists' settings are checked against, and the safety thresholds. Every
+//! number is validated when the file is read, and an error names the file and the field.
+
+use rehab_physics::{
+    AdmittanceConfig, AdmittanceParams, DeviceLimits, PositionPd, VirtualCoupling,
+};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Largest number of degrees of freedom a profile may have; state arrays are this long so the
+/// control loop never allocates.
+pub const MAX_DOF: usize = 6;
+
+/// Errors reading a profile.
+#[derive(Debug, thiserror::Error)]
+pub enum ProfileError {
+    /// The file could not be read.
+    #[error("cannot read device profile {path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The TOML does not parse or does not match the schema.
+    #[error("device profile {path}: {source}")]
+    Parse {
+        /// File.
+        path: PathBuf,
+        /// Cause, with line and column.
+        source: Box<toml::de::Error>,
+    },
+    /// A value is out of its range.
+    #[error("device profile {path}: {field}: {message}")]
+    Invalid {
+        /// File.
+        path: PathBuf,
+        /// The offending field, as a TOML path (`axes[1].mass`).
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// No profile with this name.
+    #[error("no device profile named {name:?} in {dir}; available: {available}")]
+    NotFound {
+        /// Name asked for.
+        name: String,
+        /// Directory searched.
+        dir: PathBuf,
+        /// Names found there.
+        available: String,
+    },
+}
+
+/// Linear or rotary degree of freedom.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AxisKind {
+    /// Prismatic: m, m/s, N, kg.
+    Linear,
+    /// Revolute: rad, rad/s, N·m, kg·m².
+    Rotary,
+}
+
+/// One degree of freedom.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisProfile {
+    /// Name shown to people (`knee`, `x`, `flexion`).
+    pub name: String,
+    /// Linear or rotary.
+    pub kind: AxisKind,
+    /// Moving mass (kg) or inertia about the axis (kg·m²) the simulator integrates, > 0.
+    pub mass: f64,
+    /// Viscous friction, N·s/m or N·m·s/rad, ≥ 0.
+    pub viscous_friction: f64,
+    /// Coulomb friction, N or N·m, ≥ 0.
+    pub coulomb_friction: f64,
+    /// Gravity load at its maximum (`m·g·l` of a rotary link, N·m), applied as `g_max·sin(q)`; 0
+    /// for axes that move in a horizontal plane or are gravity balanced.
+    #[serde(default)]
+    pub gravity_load: f64,
+    /// Actuator force or torque limit, N or N·m, > 0.
+    pub max_actuator_force: f64,
+    /// Lower end of travel (the hard stop), m or rad.
+    pub min_position: f64,
+    /// Upper end of travel, m or rad.
+    pub max_position: f64,
+    /// Width of the soft boundary inside each hard stop, m or rad, ≥ 0.
+    pub soft_boundary: f64,
+    /// Encoder resolution, m or rad per count, > 0.
+    pub encoder_resolution: f64,
+    /// Force-sensor noise, standard deviation, N or N·m, ≥ 0.
+    pub force_noise: f64,
+    /// Where the axis starts, m or rad (inside the travel).
+    #[serde(default)]
+    pub home: f64,
+    /// Outer PD proportional gain for this axis, overriding `control.pd_p` (axes of one robot can
+    /// differ in inertia by orders of magnitude).
+    #[serde(default)]
+    pub pd_p: Option<f64>,
+    /// Outer PD derivative gain for this axis, overriding `control.pd_d`.
+    #[serde(default)]
+    pub pd_d: Option<f64>,
+}
+
+/// Default gains.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlProfile {
+    /// Admittance mass, kg or kg·m².
+    pub admittance_mass: f64,
+    /// Admittance damping, N·s/m or N·m·s/rad.
+    pub admittance_damping: f64,
+    /// Admittance stiffness about home, N/m or N·m/rad.
+    pub admittance_stiffness: f64,
+    /// Outer PD proportional gain, N/m or N·m/rad.
+    pub pd_p: f64,
+    /// Outer PD derivative gain, N·s/m or N·m·s/rad.
+    pub pd_d: f64,
+    /// Default coupling stiffness to the app's proxy, N/m or N·m/rad.
+    pub coupling_stiffness: f64,
+    /// Default coupling damping, N·s/m or N·m·s/rad.
+    pub coupling_damping: f64,
+}
+
+/// Bounds on therapist-set gains (003 §3.4), per axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainLimitsProfile {
+    /// F_max, N.
+    pub max_force: f64,
+    /// e_max, m.
+    pub max_position_error: f64,
+    /// V_max, m/s.
+    pub max_velocity: f64,
+    /// B_min, N·s/m.
+    pub min_damping: f64,
+    /// m_min, kg.
+    pub min_mass: f64,
+    /// Largest coupling stiffness a command may ask for, N/m.
+    pub max_coupling_stiffness: f64,
+    /// Largest coupling damping a command may ask for, N·s/m.
+    pub max_coupling_damping: f64,
+}
+
+/// Safety thresholds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SafetyProfile {
+    /// Largest rendered force (norm over the axes), N or N·m. 15 N halts the planar robot (004).
+    pub max_force: f64,
+    /// Largest speed (norm), m/s or rad/s; above it the device stops.
+    pub max_velocity: f64,
+    /// Heartbeat/command timeout before the watchdog trips, s. Default 0.02 s.
+    pub watchdog_timeout: f64,
+    /// Ramp over which the coupling force fades when the proxy goes stale or the watchdog trips, s.
+    pub coupling_fade: f64,
+    /// Proxy updates older than this are extrapolated; older than `watchdog_timeout` fade out, s.
+    pub proxy_extrapolation: f64,
+    /// Deceleration of the controlled stop on an emergency stop, m/s² or rad/s², > 0.
+    pub stop_deceleration: f64,
+    /// Damping of the safe hold state after a stop or watchdog trip, N·s/m.
+    pub hold_damping: f64,
+    /// Stiffness of the soft boundary before the hard stop, N/m or N·m/rad.
+    pub boundary_stiffness: f64,
+    /// Whether the device senses the limb's presence (003's foot sensor, a breakaway magnet).
+    pub presence_sensor: bool,
+    /// Force on the attachment above which it breaks away (NeReBot 30/50 N), N; 0 = none.
+    pub breakaway_force: f64,
+    /// A position jump per tick above this is a sensor spike, m or rad.
+    pub spike_threshold: f64,
+    /// The encoder counts as stuck when commanded to move (|force| above `stuck_force`) for this
+    /// long without a count changing, s.
+    pub stuck_time: f64,
+    /// Actuator force above which a stuck encoder is suspected, N.
+    pub stuck_force: f64,
+}
+
+/// Forward kinematics to the hand point shown in the app.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum KinematicsProfile {
+    /// Axes are Cartesian coordinates of the hand (end-effector robots).
+    Cartesian,
+    /// A single joint; the hand point is not meaningful beyond the angle.
+    Joint,
+    /// A planar serial arm with rotary joints (ELISE 3R): link lengths in m.
+    PlanarSerial {
+        /// Link lengths a1, a2, …, m.
+        link_lengths: Vec<f64>,
+    },
+}
+
+/// A whole device profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeviceProfile {
+    /// Short name, as in `--sim <name>`.
+    pub name: String,
+    /// What the device is.
+    pub description: String,
+    /// Where the numbers come from.
+    pub source: String,
+    /// Default control rate, Hz.
+    pub rate_hz: f64,
+    /// Degrees of freedom.
+    pub axes: Vec<AxisProfile>,
+    /// Kinematics.
+    pub kinematics: KinematicsProfile,
+    /// Default gains.
+    pub control: ControlProfile,
+    /// Gain bounds.
+    pub gain_limits: GainLimitsProfile,
+    /// Safety thresholds.
+    pub safety: SafetyProfile,
+}
+
+impl DeviceProfile {
+    /// Reads and validates a profile file.
+    pub fn from_file(path: &Path) -> Result<Self, ProfileError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ProfileError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parses and validates profile text; `path` is only used in messages.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self, ProfileError> {
+        let profile: Self = toml::from_str(text).map_err(|source| ProfileError::Parse {
+            path: path.to_owned(),
+            source: Box::new(source),
+        })?;
+        profile.validate(path)?;
+        Ok(profile)
+    }
+
+    /// Finds `name` (a file stem, or a path to a `.toml` file) in `dir`.
+    pub fn find(name: &str, dir: &Path) -> Result<Self, ProfileError> {
+        let as_path = Path::new(name);
+        if as_path.extension().is_some_and(|e| e == "toml") && as_path.exists() {
+            return Self::from_file(as_path);
+        }
+        let candidate = dir.join(format!("{name}.toml"));
+        if candidate.exists() {
+            return Self::from_file(&candidate);
+        }
+        Err(ProfileError::NotFound {
+            name: name.to_owned(),
+            dir: dir.to_owned(),
+            available: Self::available(dir).join(", "),
+        })
+    }
+
+    /// Names of the profiles in `dir`, sorted.
+    pub fn available(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|e| {
+                let p = e.path();
+                (p.extension()? == "toml").then(|| p.file_stem()?.to_str().map(str::to_owned))?
+            })
+            .collect();
+        names.sort();
+        names
+    }
+
+    /// Number of degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.axes.len()
+    }
+
+    /// The default admittance parameters.
+    pub fn admittance(&self) -> AdmittanceParams {
+        AdmittanceParams {
+            mass: self.control.admittance_mass,
+            damping: self.control.admittance_damping,
+            stiffness: self.control.admittance_stiffness,
+            ..AdmittanceParams::default()
+        }
+    }
+
+    /// The default PD gains.
+    pub fn pd(&self) -> PositionPd {
+        PositionPd {
+            p: self.control.pd_p,
+            d: self.control.pd_d,
+        }
+    }
+
+    /// The outer PD gains of axis `i` (its override, else the profile's).
+    pub fn axis_pd(&self, i: usize) -> PositionPd {
+        let axis = self.axes.get(i);
+        PositionPd {
+            p: axis.and_then(|a| a.pd_p).unwrap_or(self.control.pd_p),
+            d: axis.and_then(|a| a.pd_d).unwrap_or(self.control.pd_d),
+        }
+    }
+
+    /// The default coupling.
+    pub fn coupling(&self) -> VirtualCoupling {
+        VirtualCoupling {
+            stiffness: self.control.coupling_stiffness,
+            damping: self.control.coupling_damping,
+        }
+    }
+
+    /// The gain bounds as the physics crate checks them.
+    pub fn device_limits(&self) -> DeviceLimits {
+        let g = &self.gain_limits;
+        DeviceLimits {
+            max_force: g.max_force,
+            max_position_error: g.max_position_error,
+            max_velocity: g.max_velocity,
+            min_damping: g.min_damping,
+            min_mass: g.min_mass,
+        }
+    }
+
+    fn validate(&self, path: &Path) -> Result<(), ProfileError> {
+        let invalid = |field: String, message: String| ProfileError::Invalid {
+            path: path.to_owned(),
+            field,
+            message,
+        };
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(
+                    field.to_owned(),
+                    format!("must be a positive number, got {v}"),
+                ))
+            }
+        };
+        let non_negative = |field: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(field.to_owned(), format!("must be ≥ 0, got {v}")))
+            }
+        };
+        if self.axes.is_empty() || self.axes.len() > MAX_DOF {
+            return Err(invalid(
+                "axes".into(),
+                format!("need 1 to {MAX_DOF} axes, got {}", self.axes.len()),
+            ));
+        }
+        if !(self.rate_hz.is_finite() && (100.0..=10_000.0).contains(&self.rate_hz)) {
+            return Err(invalid(
+                "rate_hz".into(),
+                format!("expected 100 to 10000 Hz, got {}", self.rate_hz),
+            ));
+        }
+        for (i, a) in self.axes.iter().enumerate() {
+            let f = |name: &str| format!("axes[{i}].{name}");
+            positive(&f("mass"), a.mass)?;
+            non_negative(&f("viscous_friction"), a.viscous_friction)?;
+            non_negative(&f("coulomb_friction"), a.coulomb_friction)?;
+            non_negative(&f("gravity_load"), a.gravity_load)?;
+            positive(&f("max_actuator_force"), a.max_actuator_force)?;
+            positive(&f("encoder_resolution"), a.encoder_resolution)?;
+            non_negative(&f("force_noise"), a.force_noise)?;
+            non_negative(&f("soft_boundary"), a.soft_boundary)?;
+            if !(a.min_position.is_finite()
+                && a.max_position.is_finite()
+                && a.min_position < a.max_position)
+            {
+                return Err(invalid(
+                    f("min_position"),
+                    format!(
+                        "need finite min_position < max_position, got [{}, {}]",
+                        a.min_position, a.max_position
+                    ),
+                ));
+            }
+            if 2.0 * a.soft_boundary >= a.max_position - a.min_position {
+                return Err(invalid(
+                    f("soft_boundary"),
+                    format!("{} leaves no free travel", a.soft_boundary),
+                ));
+            }
+            if !(a.home.is_finite()
+                && a.home >= a.min_position + a.soft_boundary
+                && a.home <= a.max_position - a.soft_boundary)
+            {
+                return Err(invalid(
+                    f("home"),
+                    format!("{} is not inside the free travel", a.home),
+                ));
+            }
+            // The PD at this rate must be stable on this axis' mass (sampled PD: d·T/m and p·T²/m).
+            let pd = self.axis_pd(i);
+            let t = 1.0 / self.rate_hz;
+            positive(&f("pd_p"), pd.p)?;
+            non_negative(&f("pd_d"), pd.d)?;
+            if pd.d * t / a.mass > 1.0 || pd.p * t * t / a.mass > 0.25 {
+                return Err(invalid(
+                    f("pd_d"),
+                    format!(
+                        "PD gains p = {}, d = {} are unstable on mass {} at {} Hz (need d·T/m ≤ 1 and p·T²/m ≤ 0.25); set axes[{i}].pd_p/pd_d",
+                        pd.p, pd.d, a.mass, self.rate_hz
+                    ),
+                ));
+            }
+            if a.gravity_load > 0.0 && a.kind == AxisKind::Linear {
+                return Err(invalid(
+                    f("gravity_load"),
+                    "only rotary axes carry a gravity load".into(),
+                ));
+            }
+        }
+        let c = &self.control;
+        positive("control.admittance_mass", c.admittance_mass)?;
+        non_negative("control.admittance_damping", c.admittance_damping)?;
+        non_negative("control.admittance_stiffness", c.admittance_stiffness)?;
+        positive("control.pd_p", c.pd_p)?;
+        non_negative("control.pd_d", c.pd_d)?;
+        non_negative("control.coupling_stiffness", c.coupling_stiffness)?;
+        non_negative("control.coupling_damping", c.coupling_damping)?;
+        let g = &self.gain_limits;
+        positive(
+            "gain_limits.max_coupling_stiffness",
+            g.max_coupling_stiffness,
+        )?;
+        positive("gain_limits.max_coupling_damping", g.max_coupling_damping)?;
+        // The default gains must lie inside the profile's own bounds.
+        self.device_limits()
+            .check(&AdmittanceConfig {
+                mass: c.admittance_mass,
+                damping: c.admittance_damping,
+                stiffness: c.admittance_stiffness,
+                max_velocity: g.max_velocity,
+                max_force: g.max_force,
+            })
+            .map_err(|e| invalid("control".into(), e.to_string()))?;
+        if c.coupling_stiffness > g.max_coupling_stiffness
+            || c.coupling_damping > g.max_coupling_damping
+        {
+            return Err(invalid(
+                "control.coupling_stiffness".into(),
+                "default coupling exceeds gain_limits".into(),
+            ));
+        }
+        let s = &self.safety;
+        positive("safety.max_force", s.max_force)?;
+        positive("safety.max_velocity", s.max_velocity)?;
+        positive("safety.watchdog_timeout", s.watchdog_timeout)?;
+        positive("safety.coupling_fade", s.coupling_fade)?;
+        non_negative("safety.proxy_extrapolation", s.proxy_extrapolation)?;
+        if s.proxy_extrapolation >= s.watchdog_timeout {
+            return Err(invalid(
+                "safety.proxy_extrapolation".into(),
+                format!(
+                    "{} s must be shorter than watchdog_timeout {} s",
+                    s.proxy_extrapolation, s.watchdog_timeout
+                ),
+            ));
+        }
+        positive("safety.stop_deceleration", s.stop_deceleration)?;
+        positive("safety.hold_damping", s.hold_damping)?;
+        non_negative("safety.boundary_stiffness", s.boundary_stiffness)?;
+        non_negative("safety.breakaway_force", s.breakaway_force)?;
+        positive("safety.spike_threshold", s.spike_threshold)?;
+        positive("safety.stuck_time", s.stuck_time)?;
+        positive("safety.stuck_force", s.stuck_force)?;
+        if let KinematicsProfile::PlanarSerial { link_lengths } = &self.kinematics {
+            if link_lengths.len() != self.axes.len() {
+                return Err(invalid(
+                    "kinematics.link_lengths".into(),
+                    format!(
+                        "{} lengths for {} axes",
+                        link_lengths.len(),
+                        self.axes.len()
+                    ),
+                ));
+            }
+            for (i, l) in link_lengths.iter().enumerate() {
+                positive(&format!("kinematics.link_lengths[{i}]"), *l)?;
+            }
+            if self.axes.iter().any(|a| a.kind != AxisKind::Rotary) {
+                return Err(invalid(
+                    "kinematics".into(),
+                    "a planar serial arm has rotary axes only".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The hand point for joint or Cartesian coordinates `q` (first `dof` entries used), m.
+    pub fn hand_point(&self, q: &[f64; MAX_DOF]) -> [f64; 3] {
+        match &self.kinematics {
+            KinematicsProfile::Cartesian => {
+                let mut p = [0.0; 3];
+                for (out, x) in p.iter_mut().zip(q.iter().take(self.dof())) {
+                    *out = *x;
+                }
+                p
+            }
+            KinematicsProfile::Joint => [q[0], 0.0, 0.0],
+            KinematicsProfile::PlanarSerial { link_lengths } => {
+                let (mut x, mut y, mut angle) = (0.0, 0.0, 0.0);
+                for (l, qi) in link_lengths.iter().zip(q.iter()) {
+                    angle += qi;
+                    x += l * angle.cos();
+                    y += l * angle.sin();
+                }
+                [x, y, 0.0]
+            }
+        }
+    }
+}
+
+/// The directory with the shipped profiles: `$REHAB_ASSETS/devices`, else `assets/devices` found
+/// from the current directory or next to the executable's workspace.
+pub fn default_profile_dir() -> PathBuf {
+    if let Some(dir) = std::env::var_os("REHAB_ASSETS") {
+        return PathBuf::from(dir).join("devices");
+    }
+    let compiled = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/devices");
+    let local = PathBuf::from("assets/devices");
+    if local.is_dir() { local } else { compiled }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped() -> Vec<DeviceProfile> {
+        let dir = default_profile_dir();
+        DeviceProfile::available(&dir)
+            .iter()
+            .map(|n| DeviceProfile::find(n, &dir).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn every_shipped_profile_loads() {
+        let names: Vec<String> = shipped().into_iter().map(|p| p.name).collect();
+        for expected in ["bedside", "planar", "endpoint3d", "elise3r", "wrist"] {
+            assert!(
+                names.iter().any(|n| n == expected),
+                "missing {expected}: {names:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn elise_forward_kinematics_matches_the_spec_check() {
+        // devices-and-safety.md: φ = (−1, 1.9008, 0.8899) rad → end point (0.3016, 0.0893) m.
+        let p = DeviceProfile::find("elise3r", &default_profile_dir()).unwrap();
+        let mut q = [0.0; MAX_DOF];
+        q[..3].copy_from_slice(&[-1.0, 1.9008, 0.8899]);
+        let hand = p.hand_point(&q);
+        assert!(
+            (hand[0] - 0.3016).abs() < 5e-4 && (hand[1] - 0.0893).abs() < 5e-4,
+            "{hand:?}"
+        );
+    }
+
+    #[test]
+    fn errors_name_file_and_field() {
+        let dir = default_profile_dir();
+        let text = std::fs::read_to_string(dir.join("planar.toml")).unwrap();
+        let bad = text.replacen("mass = 2.0", "mass = -2.0", 1);
+        let e = DeviceProfile::from_toml(&bad, Path::new("bad.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("bad.toml") && e.contains("axes[0].mass") && e.contains("-2"),
+            "{e}"
+        );
+        let typo = text.replacen("viscous_friction", "viscous_fricton", 1);
+        let e = DeviceProfile::from_toml(&typo, Path::new("t.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("viscous_fricton"), "{e}");
+        let e = DeviceProfile::find("nonexistent", &dir)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("available: bedside"), "{e}");
+    }
+}

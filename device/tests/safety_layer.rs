@@ -1,0 +1,424 @@
+//! The safety layer, each function tripped on a simulated robot, tick by tick (no threads, no
+//! network): watchdog, emergency stop (message and button), force, velocity and range-of-motion
+//! limits, presence and breakaway, and the sensor faults (NaN, spike, stuck encoder, dropout).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rehab_device::control_loop::{
+    ConstraintPlane, ControlLoop, LoopCommand, ProxyCommand, SafetyCause, SafetyState, StateSample,
+    StopSource,
+};
+use rehab_device::driver::Device;
+use rehab_device::patient::{PatientPreset, VirtualPatient};
+use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
+use rehab_device::sim::{SimFault, SimulatedRobot};
+
+const DT: f64 = 0.001;
+
+/// A stop condition: stopping, or already at rest and stopped if the device was not moving.
+fn assert_stop(s: &StateSample, cause: SafetyCause) {
+    assert!(
+        matches!(s.safety, SafetyState::Stopping | SafetyState::Stopped) && s.cause == cause,
+        "expected a stop for {cause:?}, got {:?} / {:?}",
+        s.safety,
+        s.cause
+    );
+}
+
+struct Rig {
+    robot: SimulatedRobot,
+    control: ControlLoop,
+    last: StateSample,
+}
+
+impl Rig {
+    fn new(profile: &str) -> Self {
+        Self::with_profile(DeviceProfile::find(profile, &default_profile_dir()).unwrap())
+    }
+
+    fn with_profile(profile: DeviceProfile) -> Self {
+        Self {
+            robot: SimulatedRobot::new(profile.clone(), DT, 11).unwrap(),
+            control: ControlLoop::new(profile, DT).unwrap(),
+            last: StateSample::default(),
+        }
+    }
+
+    fn tick(&mut self, commands: &[LoopCommand]) -> StateSample {
+        for c in commands {
+            self.control.apply(c);
+        }
+        let reading = self.robot.read();
+        let (command, sample) = self.control.tick(reading);
+        self.robot.write(&command).unwrap();
+        self.last = sample;
+        sample
+    }
+
+    fn run(&mut self, seconds: f64, commands: &[LoopCommand]) -> StateSample {
+        let n = (seconds / DT).round() as usize;
+        for _ in 0..n {
+            self.tick(commands);
+        }
+        self.last
+    }
+
+    /// A proxy at `position` (first axes), with the profile's default coupling.
+    fn proxy(&self, position: &[f64]) -> LoopCommand {
+        let p = self.control.profile();
+        let mut cmd = ProxyCommand {
+            coupling_stiffness: p.control.coupling_stiffness,
+            coupling_damping: p.control.coupling_damping,
+            ..ProxyCommand::default()
+        };
+        cmd.position[..position.len()].copy_from_slice(position);
+        LoopCommand::Proxy(cmd)
+    }
+
+    fn armed(profile: &str) -> Self {
+        let mut rig = Self::new(profile);
+        let hold = rig.proxy(&[0.0]);
+        rig.tick(&[hold, LoopCommand::Arm]);
+        assert_eq!(rig.last.safety, SafetyState::Armed);
+        rig
+    }
+}
+
+#[test]
+fn starts_idle_and_arms_only_with_a_fresh_heartbeat() {
+    let mut rig = Rig::new("planar");
+    assert_eq!(
+        rig.tick(&[LoopCommand::Arm]).safety,
+        SafetyState::Idle,
+        "no heartbeat yet"
+    );
+    assert_eq!(
+        rig.tick(&[LoopCommand::Heartbeat, LoopCommand::Arm]).safety,
+        SafetyState::Armed
+    );
+}
+
+#[test]
+fn watchdog_trips_within_its_timeout_and_fades_the_coupling() {
+    let mut rig = Rig::armed("planar");
+    let proxy = rig.proxy(&[0.05]);
+    let before = rig.run(0.2, &[proxy]);
+
+    assert_eq!(before.safety, SafetyState::Armed);
+    assert!((before.coupling_gain - 1.0).abs() < 1e-12);
+    // The app stops sending. The watchdog (20 ms) trips on the first tick past it.
+    let timeout = rig.control.profile().safety.watchdog_timeout;
+    let mut tripped_at = None;
+    for n in 1..=100 {
+        let s = rig.tick(&[]);
+        if s.safety == SafetyState::Idle && tripped_at.is_none() {
+            assert_eq!(s.cause, SafetyCause::Watchdog);
+            tripped_at = Some(f64::from(n) * DT);
+        }
+    }
+    let t = tripped_at.expect("watchdog tripped");
+    assert!(
+        t > timeout - DT && t <= timeout + 2.0 * DT,
+        "tripped after {t} s"
+    );
+    // The coupling faded over the ramp, not at once.
+    assert_eq!(rig.last.coupling_gain, 0.0);
+    assert!(rig.last.rendered_force.iter().all(|f| *f == 0.0));
+    // Reconnection needs an explicit re-arm: heartbeats alone do not re-arm.
+    assert_eq!(
+        rig.run(0.05, &[LoopCommand::Heartbeat]).safety,
+        SafetyState::Idle
+    );
+    assert_eq!(rig.tick(&[LoopCommand::Arm]).safety, SafetyState::Armed);
+}
+
+#[test]
+fn coupling_fade_is_a_ramp() {
+    let mut rig = Rig::armed("planar");
+    let proxy = rig.proxy(&[0.02]);
+    rig.run(0.1, &[proxy]);
+    let fade = rig.control.profile().safety.coupling_fade;
+    rig.tick(&[LoopCommand::Disarm]);
+    let mut gains = vec![rig.last.coupling_gain];
+    for _ in 0..(fade / DT) as usize + 5 {
+        gains.push(rig.tick(&[LoopCommand::Heartbeat]).coupling_gain);
+    }
+    assert!(gains.windows(2).all(|w| w[1] <= w[0]));
+    assert!(gains[5] > 0.5, "faded too fast: {gains:?}");
+    assert_eq!(*gains.last().unwrap(), 0.0);
+}
+
+/// An emergency stop while moving: controlled deceleration (not an abrupt drop), then no active
+/// force, latched until reset.
+#[test]
+fn emergency_stop_decelerates_then_latches() {
+    let mut rig = Rig::armed("planar");
+    let proxy = LoopCommand::Heartbeat;
+    // The person pushes the hand along +x; stop while it moves.
+    rig.robot.external_force[0] = 10.0;
+    let mut moving = rig.last;
+    for _ in 0..300 {
+        moving = rig.tick(&[proxy]);
+        if moving.velocity[0] > 0.2 {
+            break;
+        }
+    }
+    assert!(
+        moving.velocity[0] > 0.2,
+        "not moving: {}",
+        moving.velocity[0]
+    );
+    let v0 = rig.robot.state().velocity[0];
+    let s = rig.tick(&[proxy, LoopCommand::EmergencyStop(StopSource::Message)]);
+    rig.robot.external_force[0] = 0.0;
+    assert_stop(&s, SafetyCause::StopMessage);
+    let decel = rig.control.profile().safety.stop_deceleration;
+    let mut t = 0.0;
+    while rig.last.safety == SafetyState::Stopping {
+        rig.tick(&[proxy]);
+        t += DT;
+        assert!(t < 2.0, "never came to rest");
+    }
+    assert_eq!(rig.last.safety, SafetyState::Stopped);
+    // Took about v0/decel (controlled), not one tick.
+    assert!(t > 0.5 * v0 / decel, "stopped in {t} s from {v0} m/s");
+    assert!(rig.robot.state().velocity[0].abs() < 0.02);
+    assert!(
+        rig.last.motor_force.iter().all(|f| *f == 0.0),
+        "no active force once stopped"
+    );
+    // Latched: arming does nothing until reset.
+    assert_eq!(
+        rig.tick(&[proxy, LoopCommand::Arm]).safety,
+        SafetyState::Stopped
+    );
+    assert_eq!(rig.tick(&[LoopCommand::Reset]).safety, SafetyState::Idle);
+    assert_eq!(
+        rig.tick(&[proxy, LoopCommand::Arm]).safety,
+        SafetyState::Armed
+    );
+}
+
+#[test]
+fn stop_button_on_the_device_stops() {
+    let mut rig = Rig::armed("bedside");
+    rig.robot.inject(SimFault::StopButton);
+    let s = rig.tick(&[LoopCommand::Heartbeat]);
+    assert_stop(&s, SafetyCause::StopButton);
+}
+
+#[test]
+fn force_limit_trips() {
+    let mut rig = Rig::armed("planar");
+    let limit = rig.control.profile().safety.max_force;
+    rig.robot.external_force[0] = limit * 1.2;
+    let s = rig.tick(&[LoopCommand::Heartbeat]);
+    assert_stop(&s, SafetyCause::ForceLimit);
+}
+
+#[test]
+fn rendered_force_is_limited_and_computed_from_the_fresh_position() {
+    let mut rig = Rig::armed("planar");
+    // A wall plane at x = 0.05 (free space x ≤ 0.05: normal −x, offset −0.05) of 5000 N/m, with the
+    // proxy far inside it: the rendered force must not exceed the 15 N limit.
+    let mut cmd = ProxyCommand {
+        coupling_stiffness: 0.0,
+        coupling_damping: 0.0,
+        plane_count: 1,
+        ..Default::default()
+    };
+    let mut normal = [0.0; MAX_DOF];
+    normal[0] = -1.0;
+    cmd.planes[0] = ConstraintPlane {
+        normal,
+        offset: -0.05,
+        stiffness: 5000.0,
+    };
+    rig.robot.external_force[0] = 10.0;
+    let mut peak: f64 = 0.0;
+    let mut forces = Vec::new();
+    for _ in 0..500 {
+        // Same command every tick: any change in force comes from the device's own motion.
+        let s = rig.tick(&[LoopCommand::Proxy(cmd)]);
+        peak = peak.max(s.rendered_force[0].abs());
+        forces.push((s.position[0], s.rendered_force[0]));
+    }
+    assert!(peak <= 15.0 + 1e-9, "{peak}");
+    // In contact, the force follows the fresh position: F = −5000·(x − 0.05).
+    let (x, f) = forces
+        .iter()
+        .rev()
+        .find(|(x, _)| *x > 0.05)
+        .copied()
+        .expect("reached the wall");
+    assert!(
+        (f + (5000.0 * (x - 0.05)).min(15.0)).abs() < 0.5,
+        "x {x}, f {f}"
+    );
+    assert_eq!(rig.last.safety, SafetyState::Armed, "{:?}", rig.last.cause);
+}
+
+#[test]
+fn velocity_limit_trips() {
+    let mut rig = Rig::armed("bedside");
+    rig.robot.external_force[0] = 30.0; // below the force limit; the admittance runs away to 0.6 m/s
+    let mut s = rig.last;
+    for _ in 0..2000 {
+        s = rig.tick(&[LoopCommand::Heartbeat]);
+        if s.safety != SafetyState::Armed {
+            break;
+        }
+    }
+    assert_stop(&s, SafetyCause::VelocityLimit);
+}
+
+#[test]
+fn range_of_motion_soft_boundary_then_stop() {
+    let mut profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
+    profile.safety.boundary_stiffness = 200.0;
+    let mut rig = Rig::with_profile(profile);
+    rig.robot.external_force[0] = 8.0;
+    let mut s = rig.last;
+    let mut felt_boundary = false;
+    for _ in 0..5000 {
+        s = rig.tick(&[]);
+        felt_boundary |= s.position[0] > 0.18 && s.velocity[0] < 0.1;
+        if s.safety != SafetyState::Idle {
+            break;
+        }
+    }
+    assert!(felt_boundary, "the soft boundary slowed the hand first");
+    assert_stop(&s, SafetyCause::RangeOfMotion);
+    assert!(
+        rig.robot.state().position[0] < 0.2,
+        "stopped before the hard stop"
+    );
+}
+
+#[test]
+fn presence_lost_and_breakaway_stop() {
+    let mut rig = Rig::armed("bedside");
+    rig.robot.inject(SimFault::Detach);
+    let s = rig.tick(&[LoopCommand::Heartbeat]);
+    assert_stop(&s, SafetyCause::PresenceLost);
+
+    // Breakaway: a 35 N pull on the planar robot's 30 N magnet detaches the hand.
+    let mut rig = Rig::armed("planar");
+    rig.robot.external_force[1] = 35.0;
+    let s = rig.tick(&[LoopCommand::Heartbeat]);
+    assert!(!rig.robot.attached());
+    assert_stop(&s, SafetyCause::PresenceLost);
+}
+
+#[test]
+fn sensor_faults_latch() {
+    for (fault, cause) in [
+        (
+            SimFault::NanPosition { axis: 1 },
+            SafetyCause::SensorNotFinite,
+        ),
+        (
+            SimFault::Spike {
+                axis: 0,
+                jump: 0.05,
+            },
+            SafetyCause::SensorSpike,
+        ),
+        (SimFault::Dropout, SafetyCause::SensorDropout),
+    ] {
+        let mut rig = Rig::armed("planar");
+        rig.run(0.05, &[LoopCommand::Heartbeat]);
+        rig.robot.inject(fault);
+        let s = rig.run(0.01, &[LoopCommand::Heartbeat]);
+        assert_eq!(
+            (s.safety, s.cause),
+            (SafetyState::Fault, cause),
+            "{fault:?}"
+        );
+        assert!(s.motor_force.iter().all(|f| *f == 0.0));
+        // Latched even after the fault clears, until reset.
+        rig.robot.clear_faults();
+        assert_eq!(
+            rig.run(0.05, &[LoopCommand::Heartbeat]).safety,
+            SafetyState::Fault
+        );
+        assert_eq!(rig.tick(&[LoopCommand::Reset]).safety, SafetyState::Idle);
+    }
+}
+
+#[test]
+fn stuck_encoder_latches() {
+    let mut rig = Rig::armed("planar");
+    rig.robot.inject(SimFault::StuckEncoder { axis: 0 });
+    let proxy = rig.proxy(&[0.1]);
+    let s = rig.run(0.5, &[proxy]);
+    assert_eq!(
+        (s.safety, s.cause),
+        (SafetyState::Fault, SafetyCause::EncoderStuck)
+    );
+}
+
+#[test]
+fn every_profile_runs_with_every_patient_preset() {
+    let dir = default_profile_dir();
+    for name in DeviceProfile::available(&dir) {
+        let profile = DeviceProfile::find(&name, &dir).unwrap();
+        for preset in PatientPreset::ALL {
+            let mut patient = VirtualPatient::new(preset.params(), &profile, 5);
+            let mut home = [0.0; MAX_DOF];
+            let mut target = [0.0; MAX_DOF];
+            for (i, a) in profile.axes.iter().enumerate() {
+                home[i] = a.home;
+                target[i] = a.home + 0.25 * (a.max_position - a.soft_boundary - a.home);
+            }
+            patient.set_target(0.0, &home, &target, Some(2.0));
+            let mut rig = Rig::with_profile(profile.clone());
+            rig.robot = SimulatedRobot::new(profile.clone(), DT, 5)
+                .unwrap()
+                .with_patient(patient);
+            let s = rig.run(6.0, &[]);
+            assert_eq!(
+                s.safety,
+                SafetyState::Idle,
+                "{name}/{}: {:?}",
+                preset.name(),
+                s.cause
+            );
+            let moved = (s.position[0] - home[0]) / (target[0] - home[0]);
+            match preset {
+                PatientPreset::Passive => {
+                    assert!(moved.abs() < 0.1, "{name}/passive moved {moved}")
+                }
+                PatientPreset::Healthy | PatientPreset::Mild => {
+                    assert!(
+                        moved > 0.5,
+                        "{name}/{}: reached {moved} of the way",
+                        preset.name()
+                    )
+                }
+                _ => assert!(
+                    moved > 0.05,
+                    "{name}/{}: reached {moved} of the way",
+                    preset.name()
+                ),
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_replays_bit_for_bit() {
+    let run = || {
+        let profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
+        let mut patient = VirtualPatient::new(PatientPreset::Moderate.params(), &profile, 9);
+        patient.set_target(0.0, &[0.0; MAX_DOF], &[0.1, 0.05, 0.0, 0.0, 0.0, 0.0], None);
+        let mut rig = Rig::with_profile(profile.clone());
+        rig.robot = SimulatedRobot::new(profile, DT, 9)
+            .unwrap()
+            .with_patient(patient);
+        (0..3000)
+            .map(|_| rig.tick(&[]).position[0].to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(), run());
+}
