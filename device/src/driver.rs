@@ -2,6 +2,7 @@
 //! and writes actuators through it and knows nothing else about the hardware.
 
 use crate::profile::{DeviceProfile, MAX_DOF};
+use crate::sim::SimFault;
 
 /// What the sensors read at one tick, in the profile's units per axis.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -44,4 +45,16 @@ pub trait Device: Send {
     fn read(&mut self) -> Result<SensorReading, DriverError>;
     /// Writes the actuators; the command holds until the next write (one control period).
     fn write(&mut self, command: &ActuatorCommand) -> Result<(), DriverError>;
+    /// Gives a simulated device's virtual patient a target; real devices return false.
+    fn set_patient_target(
+        &mut self,
+        _target: &[f64; MAX_DOF],
+        _movement_time: Option<f64>,
+    ) -> bool {
+        false
+    }
+    /// Injects a fault into a simulated device; real devices return false.
+    fn inject_fault(&mut self, _fault: SimFault) -> bool {
+        false
+    }
 }

@@ -9,9 +9,15 @@
 //! # What does not
 //! Control laws (they are pure functions in `rehab-physics`), games and rendering.
 
+pub mod client;
+pub mod clock;
 pub mod control_loop;
 pub mod driver;
+pub mod network;
 pub mod patient;
 pub mod profile;
+pub mod protocol;
+pub mod runner;
 pub mod sim;
 pub mod stats;
+pub mod zenoh_config;

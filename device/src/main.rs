@@ -1,88 +1,155 @@
-//! `rehab-device`: the process that owns a rehabilitation robot.
-//!
-//! Today it runs the simulated bedside 1-DOF robot under admittance control with its outer PD
-//! loop on a fixed step and prints the trajectory as CSV; the device-process issue adds the
-//! real-time loop, the zenoh protocol, the safety layer and the other robots.
+//! `rehab-device`: the process that owns a rehabilitation robot (here: a simulated one) and
+//! serves it over zenoh. See `docs/protocol.md` for the keys and messages.
 
 use anyhow::Context as _;
 use clap::Parser;
-use rehab_device::sim::{AdmittanceRig, LinearAxisParams};
-use rehab_physics::{AdmittanceParams, PositionPd};
-use std::io::Write as _;
+use rehab_device::control_loop::ControlLoop;
+use rehab_device::network::DeviceNode;
+use rehab_device::patient::{PatientPreset, VirtualPatient};
+use rehab_device::profile::{DeviceProfile, default_profile_dir};
+use rehab_device::protocol::DeviceKeys;
+use rehab_device::runner::{LoopChannels, RunnerConfig, spawn_control_loop};
+use rehab_device::sim::{SimFault, SimulatedRobot};
+use rehab_device::zenoh_config::{DEFAULT_DEVICE_ENDPOINT, ZenohArgs};
+use std::sync::atomic::Ordering;
+use zenoh::Wait;
 
-/// Simulated bedside robot under admittance control; prints `t,x_model,x_device,force` CSV.
+/// Runs a rehabilitation robot (simulated) and serves it over zenoh.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(
+    version,
+    about,
+    after_help = "Profiles: assets/devices/*.toml (bedside, planar, endpoint3d, elise3r, wrist).\nPatients: healthy, mild, moderate, severe, passive.\nKeys: rehab/device/<id>/… (docs/protocol.md)."
+)]
 struct Args {
-    /// Control rate, Hz (10–20000).
-    #[arg(long, default_value_t = 1000.0)]
-    rate: f64,
-    /// Simulated duration, s (0–3600).
-    #[arg(long, default_value_t = 3.0)]
-    duration: f64,
-    /// Spring reference the model is released toward, m.
-    #[arg(long, default_value_t = 0.2)]
-    reference: f64,
-    /// Admittance mass, kg.
-    #[arg(long, default_value_t = AdmittanceParams::default().mass)]
-    mass: f64,
-    /// Admittance damping, N·s/m.
-    #[arg(long, default_value_t = AdmittanceParams::default().damping)]
-    damping: f64,
-    /// Admittance stiffness, N/m.
-    #[arg(long, default_value_t = AdmittanceParams::default().stiffness)]
-    stiffness: f64,
-    /// Print every n-th control tick.
-    #[arg(long, default_value_t = 10)]
-    every: u32,
+    /// Simulated device profile: a name in assets/devices or a path to a .toml file.
+    #[arg(long)]
+    sim: String,
+    /// Virtual patient on the handle (healthy, mild, moderate, severe, passive).
+    #[arg(long)]
+    patient: Option<String>,
+    /// Device id in the key expressions (default: the profile name).
+    #[arg(long)]
+    id: Option<String>,
+    /// Control rate, Hz (default: the profile's, 1000).
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Seed for sensor noise and the virtual patient.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Inject a fault at a device time, KIND@SECONDS, KIND one of nan, stuck, dropout, spike,
+    /// detach, button (axis 0). Repeatable. For tests of the safety layer.
+    #[arg(long = "inject-fault")]
+    inject_fault: Vec<String>,
+    #[command(flatten)]
+    zenoh: ZenohArgs,
+}
+
+fn parse_fault(text: &str) -> anyhow::Result<(f64, SimFault)> {
+    let (kind, at) = text
+        .split_once('@')
+        .with_context(|| format!("--inject-fault {text:?}: expected KIND@SECONDS"))?;
+    let at: f64 = at
+        .parse()
+        .with_context(|| format!("--inject-fault {text:?}: {at:?} is not a time in s"))?;
+    let fault = match kind {
+        "nan" => SimFault::NanPosition { axis: 0 },
+        "stuck" => SimFault::StuckEncoder { axis: 0 },
+        "dropout" => SimFault::Dropout,
+        "spike" => SimFault::Spike { axis: 0, jump: 1.0 },
+        "detach" => SimFault::Detach,
+        "button" => SimFault::StopButton,
+        other => anyhow::bail!(
+            "--inject-fault: unknown fault {other:?} (nan, stuck, dropout, spike, detach, button)"
+        ),
+    };
+    Ok((at, fault))
 }
 
 fn main() -> anyhow::Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info,zenoh=warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
     let args = Args::parse();
-    if !(args.rate.is_finite() && (10.0..=20_000.0).contains(&args.rate)) {
-        anyhow::bail!(
-            "--rate {} Hz is out of range: expected 10 to 20000 Hz",
-            args.rate
-        );
+    let profile = DeviceProfile::find(&args.sim, &default_profile_dir())?;
+    let rate = args.rate.unwrap_or(profile.rate_hz);
+    if !(rate.is_finite() && (100.0..=10_000.0).contains(&rate)) {
+        anyhow::bail!("--rate {rate} Hz is out of range: expected 100 to 10000 Hz");
     }
-    if !(args.duration.is_finite() && (0.0..=3600.0).contains(&args.duration)) {
-        anyhow::bail!(
-            "--duration {} s is out of range: expected 0 to 3600 s",
-            args.duration
-        );
+    if let Some(d) = args.duration
+        && !(d.is_finite() && d > 0.0)
+    {
+        anyhow::bail!("--duration {d} s must be a positive number of seconds");
     }
-    let dt = 1.0 / args.rate;
-    let admittance = AdmittanceParams {
-        mass: args.mass,
-        damping: args.damping,
-        stiffness: args.stiffness,
-        ..AdmittanceParams::default()
-    };
-    let mut rig = AdmittanceRig::new(
-        admittance,
-        PositionPd::default(),
-        LinearAxisParams::default(),
-        dt,
-    )
-    .context("building the simulated bedside robot")?;
-    // Whole ticks in the duration; the range check above keeps this well inside u64.
-    let ticks = (args.duration * args.rate).round() as u64;
-    let every = u64::from(args.every.max(1));
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    writeln!(out, "t_s,x_model_m,x_device_m,motor_force_n")?;
-    for tick in 0..=ticks {
-        let s = rig.tick(0.0, args.reference);
-        if tick % every == 0 {
-            writeln!(
-                out,
-                "{:.4},{:.6},{:.6},{:.3}",
-                tick as f64 * dt,
-                s.model.position,
-                s.device_position,
-                s.motor_force
-            )?;
-        }
+    let mut faults = args
+        .inject_fault
+        .iter()
+        .map(|f| parse_fault(f))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    faults.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let id = args.id.clone().unwrap_or_else(|| profile.name.clone());
+    let keys = DeviceKeys::new(&id).map_err(anyhow::Error::msg)?;
+    let dt = 1.0 / rate;
+
+    let mut robot = SimulatedRobot::new(profile.clone(), dt, args.seed)
+        .context("building the simulated robot")?;
+    if let Some(name) = &args.patient {
+        let preset = PatientPreset::from_name(name).with_context(|| {
+            format!("--patient {name:?}: expected one of healthy, mild, moderate, severe, passive")
+        })?;
+        robot = robot.with_patient(VirtualPatient::new(preset.params(), &profile, args.seed));
     }
-    out.flush()?;
+    let control = ControlLoop::new(profile.clone(), dt).context("control gains of the profile")?;
+
+    let mut zenoh_args = args.zenoh.clone();
+    if zenoh_args.listen.is_empty() && zenoh_args.connect.is_empty() {
+        zenoh_args.listen.push(DEFAULT_DEVICE_ENDPOINT.to_owned());
+    }
+    let session = zenoh::open(zenoh_args.config()?)
+        .wait()
+        .map_err(|e| anyhow::anyhow!("opening the zenoh session: {e}"))?;
+    let channels = LoopChannels::new(rate);
+    let node = DeviceNode::start(&session, &keys, &profile, &channels)?;
+    let handle = spawn_control_loop(
+        Box::new(robot),
+        control,
+        RunnerConfig {
+            rate_hz: rate,
+            spin: 200e-6,
+            duration: args.duration,
+            faults,
+        },
+        channels.clone(),
+        node.publisher(),
+    )?;
+    tracing::info!(id = %id, profile = %profile.name, rate_hz = rate, listen = ?zenoh_args.listen, "device running");
+
+    // The loop runs until --duration (or until the process is terminated: SIGTERM/SIGINT end it,
+    // the OS closes the zenoh sockets and clients see the liveliness token go).
+    let stop = channels.stop.clone();
+    let report = handle
+        .join()
+        .map_err(|_| anyhow::anyhow!("the control-loop thread panicked"))?;
+    stop.store(true, Ordering::Relaxed);
+    node.join();
+    let s = report.statistics.summary();
+    tracing::info!(
+        ticks = s.ticks,
+        overruns = s.overruns,
+        p50_us = s.p50 * 1e6,
+        p99_us = s.p99 * 1e6,
+        p999_us = s.p999 * 1e6,
+        max_us = s.max * 1e6,
+        state = ?report.safety,
+        "device stopped"
+    );
+    drop(session);
     Ok(())
 }

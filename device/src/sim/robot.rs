@@ -276,4 +276,20 @@ impl Device for SimulatedRobot {
         self.state.time += self.dt;
         Ok(())
     }
+
+    fn set_patient_target(&mut self, target: &[f64; MAX_DOF], movement_time: Option<f64>) -> bool {
+        let (time, position) = (self.state.time, self.state.position);
+        match self.patient.as_mut() {
+            Some(p) => {
+                p.set_target(time, &position, target, movement_time);
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn inject_fault(&mut self, fault: SimFault) -> bool {
+        self.inject(fault);
+        true
+    }
 }

@@ -1,0 +1,278 @@
+//! A client of a device over zenoh: what the app's haptic thread, the tests and the benchmarks use
+//! to read state and send commands. It speaks only the documented protocol.
+
+#![allow(clippy::disallowed_methods)] // Network timeouts read the wall clock; no control law does.
+
+use crate::profile::DeviceProfile;
+use crate::protocol::{
+    self, ControlAction, ControlMsg, DeviceKeys, DeviceStateMsg, EmergencyStopMsg, HeartbeatMsg,
+    PROTOCOL_VERSION, PatientTargetMsg, ProxyCommandMsg, RejectedMsg, StatusMsg,
+};
+use std::sync::mpsc;
+use std::time::Duration;
+use zenoh::Wait;
+use zenoh::qos::{CongestionControl, Priority};
+
+/// Errors of the client.
+#[derive(Debug, thiserror::Error)]
+pub enum ClientError {
+    /// A zenoh call failed.
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+    /// No reply in time.
+    #[error("no reply from {0} in time")]
+    Timeout(String),
+    /// A reply did not decode.
+    #[error("{0}")]
+    Message(#[from] protocol::MessageError),
+}
+
+fn zerr(e: zenoh::Error) -> ClientError {
+    ClientError::Zenoh(e.to_string())
+}
+
+/// A client of one device.
+pub struct DeviceClient {
+    session: zenoh::Session,
+    keys: DeviceKeys,
+    proxy: zenoh::pubsub::Publisher<'static>,
+    heartbeat: zenoh::pubsub::Publisher<'static>,
+    ping: zenoh::pubsub::Publisher<'static>,
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+}
+
+/// What the client receives, through channels.
+pub struct DeviceStreams {
+    /// State samples.
+    pub state: mpsc::Receiver<DeviceStateMsg>,
+    /// Status changes.
+    pub status: mpsc::Receiver<StatusMsg>,
+    /// Refused commands.
+    pub rejected: mpsc::Receiver<RejectedMsg>,
+    /// Pong echoes of pings.
+    pub pong: mpsc::Receiver<HeartbeatMsg>,
+}
+
+impl DeviceClient {
+    /// Opens a session with `config` and subscribes to device `id`.
+    pub fn connect(config: zenoh::Config, id: &str) -> Result<(Self, DeviceStreams), ClientError> {
+        let keys = DeviceKeys::new(id).map_err(ClientError::Zenoh)?;
+        let session = zenoh::open(config).wait().map_err(zerr)?;
+        let fast = |key: &str| {
+            session
+                .declare_publisher(key.to_owned())
+                .congestion_control(CongestionControl::Drop)
+                .priority(Priority::RealTime)
+                .express(true)
+                .wait()
+                .map_err(zerr)
+        };
+        let proxy = fast(&keys.proxy)?;
+        let heartbeat = fast(&keys.heartbeat)?;
+        let ping = fast(&keys.ping)?;
+        let (state_tx, state) = mpsc::channel();
+        let (status_tx, status) = mpsc::channel();
+        let (rejected_tx, rejected) = mpsc::channel();
+        let (pong_tx, pong) = mpsc::channel();
+        let mut subscribers = Vec::new();
+        subscribers.push(
+            session
+                .declare_subscriber(&keys.state)
+                .callback(move |s| {
+                    if let Ok(m) =
+                        protocol::decode_cdr::<DeviceStateMsg>(&s.payload().to_bytes(), "state")
+                    {
+                        let _ = state_tx.send(m);
+                    }
+                })
+                .wait()
+                .map_err(zerr)?,
+        );
+        subscribers.push(
+            session
+                .declare_subscriber(&keys.status)
+                .callback(move |s| {
+                    if let Ok(m) =
+                        protocol::decode_json::<StatusMsg>(&s.payload().to_bytes(), "status")
+                    {
+                        let _ = status_tx.send(m);
+                    }
+                })
+                .wait()
+                .map_err(zerr)?,
+        );
+        subscribers.push(
+            session
+                .declare_subscriber(&keys.rejected)
+                .callback(move |s| {
+                    if let Ok(m) =
+                        protocol::decode_json::<RejectedMsg>(&s.payload().to_bytes(), "rejected")
+                    {
+                        let _ = rejected_tx.send(m);
+                    }
+                })
+                .wait()
+                .map_err(zerr)?,
+        );
+        subscribers.push(
+            session
+                .declare_subscriber(&keys.pong)
+                .callback(move |s| {
+                    if let Ok(m) =
+                        protocol::decode_cdr::<HeartbeatMsg>(&s.payload().to_bytes(), "pong")
+                    {
+                        let _ = pong_tx.send(m);
+                    }
+                })
+                .wait()
+                .map_err(zerr)?,
+        );
+        Ok((
+            Self {
+                session,
+                keys,
+                proxy,
+                heartbeat,
+                ping,
+                _subscribers: subscribers,
+            },
+            DeviceStreams {
+                state,
+                status,
+                rejected,
+                pong,
+            },
+        ))
+    }
+
+    /// The device's keys.
+    pub fn keys(&self) -> &DeviceKeys {
+        &self.keys
+    }
+
+    /// Waits until the device's liveliness token is seen.
+    pub fn wait_alive(&self, timeout: Duration) -> Result<(), ClientError> {
+        let deadline = std::time::Instant::now() + timeout;
+        while std::time::Instant::now() < deadline {
+            let replies = self
+                .session
+                .liveliness()
+                .get(&self.keys.alive)
+                .timeout(Duration::from_millis(200))
+                .wait()
+                .map_err(zerr)?;
+            if replies.recv().is_ok_and(|r| r.result().is_ok()) {
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        Err(ClientError::Timeout(self.keys.alive.clone()))
+    }
+
+    /// Queries the device's profile.
+    pub fn profile(&self, timeout: Duration) -> Result<DeviceProfile, ClientError> {
+        let replies = self
+            .session
+            .get(&self.keys.profile)
+            .timeout(timeout)
+            .wait()
+            .map_err(zerr)?;
+        let reply = replies
+            .recv()
+            .map_err(|_| ClientError::Timeout(self.keys.profile.clone()))?;
+        let sample = reply
+            .result()
+            .map_err(|e| ClientError::Zenoh(format!("{e:?}")))?;
+        Ok(protocol::decode_json(
+            &sample.payload().to_bytes(),
+            "profile",
+        )?)
+    }
+
+    /// Sends the proxy state.
+    pub fn send_proxy(&self, msg: &ProxyCommandMsg) -> Result<(), ClientError> {
+        self.proxy
+            .put(protocol::encode_cdr(msg))
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// Sends raw bytes on a command key (for tests of malformed messages).
+    pub fn send_raw(&self, key: &str, bytes: Vec<u8>) -> Result<(), ClientError> {
+        self.session.put(key, bytes).wait().map_err(zerr)
+    }
+
+    /// Sends a heartbeat.
+    pub fn heartbeat(&self, sequence: u64) -> Result<(), ClientError> {
+        let msg = HeartbeatMsg {
+            version: PROTOCOL_VERSION,
+            reserved: 0,
+            sequence,
+            sender_time: 0.0,
+        };
+        self.heartbeat
+            .put(protocol::encode_cdr(&msg))
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// Sends a ping (echoed on the pong stream).
+    pub fn ping(&self, sequence: u64, sender_time: f64) -> Result<(), ClientError> {
+        let msg = HeartbeatMsg {
+            version: PROTOCOL_VERSION,
+            reserved: 0,
+            sequence,
+            sender_time,
+        };
+        self.ping
+            .put(protocol::encode_cdr(&msg))
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// Sends a control action.
+    pub fn control(&self, action: ControlAction) -> Result<(), ClientError> {
+        let msg = ControlMsg {
+            version: PROTOCOL_VERSION,
+            action,
+        };
+        let json = serde_json::to_string(&msg).map_err(|e| ClientError::Zenoh(e.to_string()))?;
+        self.session
+            .put(&self.keys.control, json)
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// Gives the virtual patient a target.
+    pub fn patient_target(
+        &self,
+        target: &[f64],
+        movement_time: Option<f64>,
+    ) -> Result<(), ClientError> {
+        let msg = PatientTargetMsg {
+            version: PROTOCOL_VERSION,
+            target: target.to_vec(),
+            movement_time,
+        };
+        let json = serde_json::to_string(&msg).map_err(|e| ClientError::Zenoh(e.to_string()))?;
+        self.session
+            .put(&self.keys.patient, json)
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// Emergency stop on this device's key.
+    pub fn emergency_stop(&self, source: &str, reason: &str) -> Result<(), ClientError> {
+        let msg = EmergencyStopMsg {
+            version: PROTOCOL_VERSION,
+            source: source.into(),
+            reason: reason.into(),
+        };
+        let json = serde_json::to_string(&msg).map_err(|e| ClientError::Zenoh(e.to_string()))?;
+        self.session
+            .put(&self.keys.estop, json)
+            .congestion_control(CongestionControl::Block)
+            .wait()
+            .map_err(zerr)
+    }
+}

@@ -1,0 +1,360 @@
+//! End to end across processes: `rehab-device --sim planar` in its own process, a client over
+//! zenoh on loopback. State arrives at the control rate with no sequence gaps; the virtual patient
+//! moves the handle; the watchdog trips within its timeout when the controlling client goes away;
+//! an emergency stop brings the handle to rest; every malformed command is rejected with a reason
+//! and leaves the state unchanged; the profile is served by the queryable.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::disallowed_methods)] // Wall-clock timeouts of a test harness.
+
+use rehab_device::client::{DeviceClient, DeviceStreams};
+use rehab_device::control_loop::{SafetyCause, SafetyState};
+use rehab_device::profile::MAX_DOF;
+use rehab_device::protocol::{
+    ControlAction, DeviceStateMsg, PROTOCOL_VERSION, PlaneMsg, ProxyCommandMsg, encode_cdr,
+};
+use rehab_device::zenoh_config::ZenohArgs;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The workspace's `rehab-device` binary, next to this test's executable.
+fn device_binary() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().and_then(|d| d.parent()).unwrap();
+    let bin = dir.join(format!("rehab-device{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        bin.exists(),
+        "{} not built: run the tests with `cargo test --workspace`",
+        bin.display()
+    );
+    bin
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+struct DeviceProcess {
+    child: Child,
+    endpoint: String,
+    id: String,
+}
+
+impl DeviceProcess {
+    fn start(profile: &str, extra: &[&str]) -> Self {
+        let port = free_port();
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let id = format!("{profile}-{port}");
+        let child = Command::new(device_binary())
+            .args([
+                "--sim",
+                profile,
+                "--id",
+                &id,
+                "--listen",
+                &endpoint,
+                "--duration",
+                "60",
+            ])
+            .args(extra)
+            .env(
+                "REHAB_ASSETS",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
+            )
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("starting rehab-device");
+        Self {
+            child,
+            endpoint,
+            id,
+        }
+    }
+
+    fn client(&self) -> (DeviceClient, DeviceStreams) {
+        let (client, streams) = DeviceClient::connect(
+            ZenohArgs::client_of(&self.endpoint).config().unwrap(),
+            &self.id,
+        )
+        .unwrap();
+        client
+            .wait_alive(Duration::from_secs(20))
+            .expect("device came up");
+        (client, streams)
+    }
+}
+
+impl Drop for DeviceProcess {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn drain(streams: &DeviceStreams) -> Vec<DeviceStateMsg> {
+    streams.state.try_iter().collect()
+}
+
+/// Collects state for `seconds` of wall time.
+fn collect(streams: &DeviceStreams, seconds: f64) -> Vec<DeviceStateMsg> {
+    let end = Instant::now() + Duration::from_secs_f64(seconds);
+    let mut out = Vec::new();
+    while Instant::now() < end {
+        if let Ok(s) = streams.state.recv_timeout(Duration::from_millis(50)) {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// Waits until a state sample satisfies `f`, keeping a client alive meanwhile with `keep_alive`.
+fn wait_for(
+    streams: &DeviceStreams,
+    timeout: f64,
+    mut keep_alive: impl FnMut(),
+    f: impl Fn(&DeviceStateMsg) -> bool,
+) -> Option<DeviceStateMsg> {
+    let end = Instant::now() + Duration::from_secs_f64(timeout);
+    while Instant::now() < end {
+        keep_alive();
+        for s in streams.state.try_iter() {
+            if f(&s) {
+                return Some(s);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    None
+}
+
+fn proxy_at(position: [f64; MAX_DOF], sequence: u64) -> ProxyCommandMsg {
+    ProxyCommandMsg {
+        version: PROTOCOL_VERSION,
+        plane_count: 0,
+        sequence,
+        position,
+        velocity: [0.0; MAX_DOF],
+        coupling_stiffness: 0.0,
+        coupling_damping: 0.0,
+        planes: [PlaneMsg::default(); 4],
+    }
+}
+
+#[test]
+fn planar_device_over_zenoh_end_to_end() {
+    let device = DeviceProcess::start("planar", &["--patient", "healthy"]);
+    let (client, streams) = device.client();
+
+    // The profile, from the queryable.
+    let profile = client.profile(Duration::from_secs(5)).unwrap();
+    assert_eq!(profile.name, "planar");
+
+    // State at the control rate with no sequence gaps.
+    drain(&streams);
+    let samples = collect(&streams, 1.0);
+    assert!(
+        samples.len() > 500,
+        "only {} state samples in 1 s",
+        samples.len()
+    );
+    let gaps = samples
+        .windows(2)
+        .filter(|w| w[1].sequence != w[0].sequence + 1)
+        .count();
+    assert_eq!(gaps, 0, "sequence gaps in {} samples", samples.len());
+    let span = samples.last().unwrap().time - samples[0].time;
+    assert!(
+        (span - (samples.len() - 1) as f64 * 0.001).abs() < 1e-6,
+        "1 ms per sample"
+    );
+
+    // The virtual patient reaches for a target.
+    client.patient_target(&[0.1, 0.0, 0.0], Some(1.0)).unwrap();
+    let reached = wait_for(&streams, 10.0, || {}, |s| s.position[0] > 0.05);
+    assert!(reached.is_some(), "the patient did not move the handle");
+
+    // Arm with a controlling client that then goes away: the watchdog trips within its timeout.
+    {
+        let (controller, _controller_streams) = device.client();
+        let mut seq = 0;
+        let mut alive = || {
+            seq += 1;
+            controller.heartbeat(seq).unwrap();
+            controller
+                .send_proxy(&proxy_at([0.1, 0.0, 0.0, 0.0, 0.0, 0.0], seq))
+                .unwrap();
+        };
+        alive();
+        controller.control(ControlAction::Arm).unwrap();
+        let armed = wait_for(&streams, 5.0, &mut alive, |s| {
+            s.safety_state == SafetyState::Armed as u8
+        });
+        assert!(armed.is_some(), "device did not arm");
+        // Keep it alive a little, then the controller disappears (dropped with its session).
+        let _ = wait_for(&streams, 0.2, &mut alive, |_| false);
+    }
+    let tripped = wait_for(
+        &streams,
+        5.0,
+        || {},
+        |s| s.safety_state == SafetyState::Idle as u8,
+    )
+    .expect("the watchdog tripped");
+    assert_eq!(tripped.safety_cause, SafetyCause::Watchdog as u8);
+    // Device time since the last command at the trip: the 20 ms timeout plus at most a tick.
+    assert!(
+        tripped.proxy_age > 0.020 && tripped.proxy_age <= 0.0221,
+        "tripped at age {} s",
+        tripped.proxy_age
+    );
+
+    // Emergency stop while the patient moves the handle: controlled stop to rest, latched.
+    client.patient_target(&[-0.1, 0.0, 0.0], Some(0.8)).unwrap();
+    let moving = wait_for(&streams, 5.0, || {}, |s| s.velocity[0] < -0.05).expect("moving");
+    client
+        .emergency_stop("e2e test", "stop while moving")
+        .unwrap();
+    let stopping = wait_for(
+        &streams,
+        5.0,
+        || {},
+        |s| s.safety_state != SafetyState::Idle as u8,
+    )
+    .expect("e-stop seen");
+    assert_eq!(stopping.safety_cause, SafetyCause::StopMessage as u8);
+    let stopped = wait_for(
+        &streams,
+        5.0,
+        || {},
+        |s| s.safety_state == SafetyState::Stopped as u8,
+    )
+    .expect("came to rest");
+    let time_to_rest = stopped.time - stopping.time;
+    eprintln!(
+        "e-stop: {:.3} m/s → rest in {:.3} s (device time)",
+        moving.velocity[0], time_to_rest
+    );
+    assert!(stopped.velocity[0].abs() < 0.02);
+    assert!(time_to_rest < 1.0);
+    // Latched: an arm does nothing until reset.
+    client.heartbeat(1000).unwrap();
+    client.control(ControlAction::Arm).unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    assert_eq!(
+        drain(&streams).last().unwrap().safety_state,
+        SafetyState::Stopped as u8
+    );
+    client.control(ControlAction::Reset).unwrap();
+    assert!(
+        wait_for(
+            &streams,
+            5.0,
+            || {},
+            |s| s.safety_state == SafetyState::Idle as u8
+        )
+        .is_some()
+    );
+
+    // Malformed commands: each rejected with its reason; the loop keeps its last good state.
+    let before = drain(&streams)
+        .last()
+        .copied()
+        .or_else(|| streams.state.recv_timeout(Duration::from_secs(1)).ok())
+        .unwrap();
+    let keys = client.keys().clone();
+    let mut nan = proxy_at([0.0; MAX_DOF], 77);
+    nan.position[1] = f64::NAN;
+    let cases: Vec<(String, Vec<u8>, &str)> = vec![
+        (keys.proxy.clone(), encode_cdr(&nan), "position[1] = NaN"),
+        (
+            keys.proxy.clone(),
+            encode_cdr(&ProxyCommandMsg {
+                version: 9,
+                ..proxy_at([0.0; MAX_DOF], 78)
+            }),
+            "version 9",
+        ),
+        (
+            keys.proxy.clone(),
+            encode_cdr(&ProxyCommandMsg {
+                coupling_stiffness: 1e9,
+                ..proxy_at([0.0; MAX_DOF], 79)
+            }),
+            "coupling_stiffness",
+        ),
+        (
+            keys.proxy.clone(),
+            encode_cdr(&proxy_at([0.0; MAX_DOF], 80))[..40].to_vec(),
+            "cannot decode",
+        ),
+        (
+            keys.control.clone(),
+            br#"{"version":1,"action":"fly"}"#.to_vec(),
+            "unknown action",
+        ),
+        (keys.control.clone(), b"{".to_vec(), "cannot decode control"),
+        (
+            keys.heartbeat.clone(),
+            vec![1, 2, 3],
+            "cannot decode heartbeat",
+        ),
+        (
+            keys.patient.clone(),
+            br#"{"version":1,"target":[9.0,0.0,0.0]}"#.to_vec(),
+            "outside the travel",
+        ),
+    ];
+    for (key, bytes, expect) in &cases {
+        client.send_raw(key, bytes.clone()).unwrap();
+        let r = streams
+            .rejected
+            .recv_timeout(Duration::from_secs(5))
+            .expect("a rejection");
+        assert!(
+            r.reason.contains(expect),
+            "{key}: {} (expected {expect})",
+            r.reason
+        );
+        assert_eq!(&r.key, key);
+    }
+    let after = wait_for(&streams, 1.0, || {}, |_| true).unwrap();
+    assert_eq!(
+        after.proxy_sequence, before.proxy_sequence,
+        "no malformed proxy was applied"
+    );
+    assert_eq!(after.safety_state, before.safety_state);
+}
+
+#[test]
+fn global_emergency_stop_stops_every_device_and_two_devices_share_a_machine() {
+    let a = DeviceProcess::start("bedside", &[]);
+    let b = DeviceProcess::start("wrist", &[]);
+    let (client_a, streams_a) = a.client();
+    let (_client_b, streams_b) = b.client();
+    // One client publishes on rehab/estop through device a's peer; b hears it via its own client?
+    // Each device only hears what reaches its peer, so send the global stop to both endpoints.
+    let mut args = ZenohArgs::client_of(&a.endpoint);
+    args.connect.push(b.endpoint.clone());
+    let (stopper, _s) = DeviceClient::connect(args.config().unwrap(), &a.id).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    stopper
+        .send_raw(rehab_device::protocol::GLOBAL_ESTOP_KEY, b"stop".to_vec())
+        .unwrap();
+    for streams in [&streams_a, &streams_b] {
+        let s = wait_for(
+            streams,
+            5.0,
+            || {},
+            |s| s.safety_state >= SafetyState::Stopping as u8,
+        )
+        .expect("stopped");
+        assert_eq!(s.safety_cause, SafetyCause::StopMessage as u8);
+    }
+    drop(client_a);
+}
