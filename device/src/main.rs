@@ -37,6 +37,10 @@ struct Args {
     /// Seed for sensor noise and the virtual patient.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Sleep until this many µs before each deadline, then spin (0: sleep only). Spinning costs
+    /// that fraction of a core per period and buys a timely wake-up.
+    #[arg(long = "spin-us", default_value_t = 200.0)]
+    spin_us: f64,
     /// Stop after this many seconds.
     #[arg(long)]
     duration: Option<f64>,
@@ -82,6 +86,13 @@ fn main() -> anyhow::Result<()> {
     let rate = args.rate.unwrap_or(profile.rate_hz);
     if !(rate.is_finite() && (100.0..=10_000.0).contains(&rate)) {
         anyhow::bail!("--rate {rate} Hz is out of range: expected 100 to 10000 Hz");
+    }
+    if !(args.spin_us.is_finite() && (0.0..=1e6 / rate).contains(&args.spin_us)) {
+        anyhow::bail!(
+            "--spin-us {} is out of range: expected 0 to one period ({} µs)",
+            args.spin_us,
+            1e6 / rate
+        );
     }
     if let Some(d) = args.duration
         && !(d.is_finite() && d > 0.0)

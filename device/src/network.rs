@@ -195,11 +195,12 @@ fn spawn_publisher(
     channels: LoopChannels,
     rejects: mpsc::Receiver<RejectedMsg>,
 ) -> Result<JoinHandle<()>, NetworkError> {
+    // Block, not Drop: this thread may wait on a congested link (the loop never does; its
+    // one-second queue absorbs it and counts what it cannot), so no sample is lost silently.
     let state = session
         .declare_publisher(keys.state.clone())
-        .congestion_control(CongestionControl::Drop)
+        .congestion_control(CongestionControl::Block)
         .priority(Priority::RealTime)
-        .express(true)
         .wait()
         .map_err(zerr(&keys.state))?;
     let status = session

@@ -6,7 +6,11 @@
 #![allow(unsafe_code)]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_device::sim::{AdmittanceRig, LinearAxisParams};
+use rehab_device::control_loop::{ControlLoop, LoopCommand, ProxyCommand};
+use rehab_device::driver::Device;
+use rehab_device::patient::{PatientPreset, VirtualPatient};
+use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
+use rehab_device::sim::{AdmittanceRig, LinearAxisParams, SimulatedRobot};
 use rehab_physics::limits::{limit_force, limit_velocity};
 use rehab_physics::{
     AdmittanceParams, AxisMode, AxisReference, CubicSplinePath, DeadBandAssistance,
@@ -16,14 +20,13 @@ use rehab_physics::{
 };
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct CountingAllocator;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
+// Per thread: tests run in parallel, each counts only its own allocations.
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
 }
 
 // SAFETY: every call is forwarded unchanged to the system allocator; counting has no effect on
@@ -31,7 +34,7 @@ thread_local! {
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if COUNTING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            ALLOCATIONS.with(|a| a.set(a.get() + 1));
         }
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
@@ -42,7 +45,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         if COUNTING.with(Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            ALLOCATIONS.with(|a| a.set(a.get() + 1));
         }
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -53,11 +56,11 @@ unsafe impl GlobalAlloc for CountingAllocator {
 static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn count_allocations(f: impl FnOnce()) -> usize {
-    ALLOCATIONS.store(0, Ordering::SeqCst);
+    ALLOCATIONS.with(|a| a.set(0));
     COUNTING.with(|c| c.set(true));
     f();
     COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst)
+    ALLOCATIONS.with(Cell::get)
 }
 
 #[test]
@@ -127,4 +130,49 @@ fn control_tick_allocates_nothing_after_warm_up() {
     assert_eq!(allocations, 0, "allocations in 5000 control ticks");
     // The counter works: a Vec allocates.
     assert!(count_allocations(|| drop(std::hint::black_box(vec![1_u8; 16]))) > 0);
+}
+
+#[test]
+fn device_control_loop_allocates_nothing_after_warm_up() {
+    let profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
+    let dt = 0.001;
+    let mut patient = VirtualPatient::new(PatientPreset::Severe.params(), &profile, 3);
+    patient.set_target(0.0, &[0.0; MAX_DOF], &[0.1, 0.05, 0.0, 0.0, 0.0, 0.0], None);
+    let mut robot = SimulatedRobot::new(profile.clone(), dt, 3)
+        .unwrap()
+        .with_patient(patient);
+    let mut control = ControlLoop::new(profile, dt).unwrap();
+    let mut proxy = ProxyCommand {
+        coupling_stiffness: 500.0,
+        coupling_damping: 5.0,
+        plane_count: 1,
+        ..Default::default()
+    };
+    proxy.planes[0].normal[0] = -1.0;
+    proxy.planes[0].offset = -0.08;
+    proxy.planes[0].stiffness = 2000.0;
+    let mut tick = |n: u64| {
+        proxy.sequence = n;
+        proxy.position[0] = robot.state().position[0];
+        control.apply(&LoopCommand::Proxy(proxy));
+        if n == 1 {
+            control.apply(&LoopCommand::Arm);
+        }
+        let reading = robot.read();
+        let (command, sample) = control.tick(reading);
+        robot.write(&command).unwrap();
+        std::hint::black_box(sample);
+    };
+    for n in 0..100 {
+        tick(n);
+    }
+    let allocations = count_allocations(|| {
+        for n in 100..5100 {
+            tick(n);
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "allocations in 5000 device control-loop ticks"
+    );
 }

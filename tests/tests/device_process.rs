@@ -39,6 +39,16 @@ fn free_port() -> u16 {
         .port()
 }
 
+/// Device processes spin before each deadline; on a 2-core CI machine several at once starve each
+/// other (and this test process) and drop samples. The tests here take turns.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 struct DeviceProcess {
     child: Child,
     endpoint: String,
@@ -148,6 +158,7 @@ fn proxy_at(position: [f64; MAX_DOF], sequence: u64) -> ProxyCommandMsg {
 
 #[test]
 fn planar_device_over_zenoh_end_to_end() {
+    let _turn = serial();
     let device = DeviceProcess::start("planar", &["--patient", "healthy"]);
     let (client, streams) = device.client();
 
@@ -333,8 +344,9 @@ fn planar_device_over_zenoh_end_to_end() {
 
 #[test]
 fn global_emergency_stop_stops_every_device_and_two_devices_share_a_machine() {
-    let a = DeviceProcess::start("bedside", &[]);
-    let b = DeviceProcess::start("wrist", &[]);
+    let _turn = serial();
+    let a = DeviceProcess::start("bedside", &["--spin-us", "0"]);
+    let b = DeviceProcess::start("wrist", &["--spin-us", "0"]);
     let (client_a, streams_a) = a.client();
     let (_client_b, streams_b) = b.client();
     // One client publishes on rehab/estop through device a's peer; b hears it via its own client?
@@ -357,4 +369,68 @@ fn global_emergency_stop_stops_every_device_and_two_devices_share_a_machine() {
         assert_eq!(s.safety_cause, SafetyCause::StopMessage as u8);
     }
     drop(client_a);
+}
+
+/// 2 kHz works: samples 0.5 ms apart in device time, no gaps.
+#[test]
+fn device_runs_at_2_khz() {
+    let _turn = serial();
+    let device = DeviceProcess::start("bedside", &["--rate", "2000", "--patient", "mild"]);
+    let (_client, streams) = device.client();
+    drain(&streams);
+    let samples = collect(&streams, 1.0);
+    assert!(
+        samples.len() > 1000,
+        "only {} samples in 1 s at 2 kHz",
+        samples.len()
+    );
+    let gaps: Vec<(u64, u64)> = samples
+        .windows(2)
+        .filter(|w| w[1].sequence != w[0].sequence + 1)
+        .map(|w| (w[0].sequence, w[1].sequence))
+        .collect();
+    assert!(
+        gaps.is_empty(),
+        "sequence gaps {gaps:?} in {} samples",
+        samples.len()
+    );
+    let dt = (samples.last().unwrap().time - samples[0].time) / (samples.len() - 1) as f64;
+    assert!((dt - 0.0005).abs() < 1e-9, "period {dt} s");
+}
+
+/// Every shipped profile runs as a process (each with a different patient preset; every
+/// combination runs in-process in `device/tests/safety_layer.rs`) and answers with its profile.
+#[test]
+fn every_profile_runs_as_a_process() {
+    let _turn = serial();
+    let presets = ["healthy", "mild", "moderate", "severe", "passive"];
+    let profiles = ["bedside", "planar", "endpoint3d", "elise3r", "wrist"];
+    let devices: Vec<DeviceProcess> = profiles
+        .iter()
+        .zip(presets.iter())
+        .map(|(profile, preset)| {
+            DeviceProcess::start(profile, &["--patient", preset, "--spin-us", "0"])
+        })
+        .collect();
+    for (device, profile) in devices.iter().zip(profiles) {
+        let (client, streams) = device.client();
+        assert_eq!(
+            client.profile(Duration::from_secs(5)).unwrap().name,
+            profile
+        );
+        let s = streams
+            .state
+            .recv_timeout(Duration::from_secs(5))
+            .expect("state");
+        assert_eq!(
+            s.dof as usize,
+            client.profile(Duration::from_secs(5)).unwrap().axes.len()
+        );
+        assert_eq!(
+            s.safety_state,
+            SafetyState::Idle as u8,
+            "{profile}: cause {}",
+            s.safety_cause
+        );
+    }
 }

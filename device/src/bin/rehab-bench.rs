@@ -1,0 +1,355 @@
+//! `rehab-bench`: the device's hand-run benchmarks (never run in CI), each against a baseline
+//! measured in the same command. Results go to BENCHMARKS.md with the command line.
+//!
+//! - `loop-jitter`: the control loop (simulated planar robot, full tick) at a rate, against two
+//!   bare timing loops: plain sleep, and sleep-then-spin with 1 ns timer slack.
+//! - `rtt`: round trip client → device → client over zenoh on loopback (the device's ping echo),
+//!   against a raw UDP ping-pong on loopback.
+//! - `wall`: the rendered stiffness and stability of a virtual wall held by the app-side proxy,
+//!   with the proxy delayed by the measured network latency, against zero delay.
+
+#![allow(clippy::disallowed_methods)] // A benchmark reads the wall clock.
+
+use anyhow::Context as _;
+use clap::{Parser, Subcommand};
+use rehab_device::client::DeviceClient;
+use rehab_device::clock::{MonotonicClock, set_timer_slack};
+use rehab_device::control_loop::{ConstraintPlane, ControlLoop, LoopCommand, ProxyCommand};
+use rehab_device::driver::Device;
+use rehab_device::network::DeviceNode;
+use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
+use rehab_device::protocol::DeviceKeys;
+use rehab_device::runner::{LoopChannels, RunnerConfig, spawn_control_loop};
+use rehab_device::sim::SimulatedRobot;
+use rehab_device::stats::LoopStatistics;
+use rehab_device::zenoh_config::ZenohArgs;
+use std::time::{Duration, Instant};
+use zenoh::Wait;
+
+#[derive(Debug, Parser)]
+#[command(about = "Device benchmarks (hand-run; see BENCHMARKS.md)")]
+struct Args {
+    #[command(subcommand)]
+    bench: Bench,
+}
+
+#[derive(Debug, Subcommand)]
+enum Bench {
+    /// Control-loop period jitter against bare sleep and sleep-then-spin loops.
+    LoopJitter {
+        /// Rate, Hz.
+        #[arg(long, default_value_t = 1000.0)]
+        rate: f64,
+        /// Seconds per loop.
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+    },
+    /// zenoh round trip on loopback against raw UDP.
+    Rtt {
+        /// Round trips per transport.
+        #[arg(long, default_value_t = 10_000)]
+        samples: usize,
+        /// Interval between pings, s.
+        #[arg(long, default_value_t = 0.001)]
+        interval: f64,
+        /// zenoh's low-latency transport (QoS off).
+        #[arg(long)]
+        low_latency: bool,
+    },
+    /// Virtual wall rendered with a delayed proxy against zero delay.
+    Wall {
+        /// Proxy delay, s (use the measured zenoh p99).
+        #[arg(long, default_value_t = 0.0007)]
+        delay: f64,
+    },
+}
+
+fn percentiles(mut v: Vec<f64>) -> String {
+    v.sort_by(f64::total_cmp);
+    let q = |p: f64| {
+        v.get(((p * v.len() as f64) as usize).min(v.len().saturating_sub(1)))
+            .copied()
+            .unwrap_or(f64::NAN)
+            * 1e6
+    };
+    format!(
+        "n={} p50={:.1} µs p99={:.1} µs p99.9={:.1} µs max={:.1} µs",
+        v.len(),
+        q(0.5),
+        q(0.99),
+        q(0.999),
+        v.last().copied().unwrap_or(f64::NAN) * 1e6
+    )
+}
+
+fn report(name: &str, s: &LoopStatistics) {
+    let m = s.summary();
+    println!(
+        "{name:<28} ticks={} overruns={} lateness p50={:.0} µs p99={:.0} µs p99.9={:.0} µs max={:.0} µs work mean={:.1} µs max={:.1} µs",
+        m.ticks,
+        m.overruns,
+        m.p50 * 1e6,
+        m.p99 * 1e6,
+        m.p999 * 1e6,
+        m.max * 1e6,
+        m.mean_work * 1e6,
+        m.max_work * 1e6
+    );
+}
+
+fn bare_loop(rate: f64, seconds: f64, spin: Option<f64>) -> LoopStatistics {
+    std::thread::Builder::new()
+        .name("bare-loop".into())
+        .spawn(move || {
+            let clock = MonotonicClock::new();
+            if spin.is_some() {
+                set_timer_slack(1);
+            }
+            let period = 1.0 / rate;
+            let mut s = LoopStatistics::default();
+            let mut deadline = clock.now() + period;
+            let end = clock.now() + seconds;
+            while clock.now() < end {
+                let woke = match spin {
+                    Some(spin) => clock.wait_until(deadline, spin),
+                    None => {
+                        let d = deadline - clock.now();
+                        if d > 0.0 {
+                            std::thread::sleep(Duration::from_secs_f64(d));
+                        }
+                        clock.now()
+                    }
+                };
+                s.record(woke - deadline, clock.now() - woke, period);
+                deadline += period;
+            }
+            s
+        })
+        .map(|h| h.join().unwrap_or_default())
+        .unwrap_or_default()
+}
+
+fn loop_jitter(rate: f64, seconds: f64) -> anyhow::Result<()> {
+    println!("loop jitter at {rate} Hz, {seconds} s each");
+    report("plain sleep", &bare_loop(rate, seconds, None));
+    report(
+        "sleep+spin, 1 ns slack",
+        &bare_loop(rate, seconds, Some(200e-6)),
+    );
+    let profile = DeviceProfile::find("planar", &default_profile_dir())?;
+    let dt = 1.0 / rate;
+    let robot = SimulatedRobot::new(profile.clone(), dt, 1)?;
+    let control = ControlLoop::new(profile, dt)?;
+    let channels = LoopChannels::new(rate);
+    // A consumer that drains the samples, as the publisher would.
+    let drain = channels.clone();
+    let consumer = std::thread::Builder::new()
+        .name("drain".into())
+        .spawn(move || {
+            while !drain.stop.load(std::sync::atomic::Ordering::Relaxed) {
+                while drain.outbound.pop().is_some() {}
+                std::thread::park_timeout(Duration::from_millis(5));
+            }
+        })?;
+    let handle = spawn_control_loop(
+        Box::new(robot),
+        control,
+        RunnerConfig {
+            rate_hz: rate,
+            spin: 200e-6,
+            duration: Some(seconds),
+            faults: vec![],
+        },
+        channels.clone(),
+        Some(consumer.thread().clone()),
+    )?;
+    let r = handle
+        .join()
+        .map_err(|_| anyhow::anyhow!("loop panicked"))?;
+    channels
+        .stop
+        .store(true, std::sync::atomic::Ordering::Relaxed);
+    let _ = consumer.join();
+    report("control loop (planar sim)", &r.statistics);
+    println!("samples dropped: {}", r.samples_dropped);
+    Ok(())
+}
+
+fn udp_rtt(samples: usize, interval: f64) -> anyhow::Result<Vec<f64>> {
+    let server = std::net::UdpSocket::bind("127.0.0.1:0")?;
+    let addr = server.local_addr()?;
+    std::thread::Builder::new()
+        .name("udp-echo".into())
+        .spawn(move || {
+            let mut buf = [0_u8; 64];
+            while let Ok((n, from)) = server.recv_from(&mut buf) {
+                let _ = server.send_to(&buf[..n], from);
+            }
+        })?;
+    let client = std::net::UdpSocket::bind("127.0.0.1:0")?;
+    client.connect(addr)?;
+    client.set_read_timeout(Some(Duration::from_secs(1)))?;
+    let mut out = Vec::with_capacity(samples);
+    let mut buf = [0_u8; 64];
+    for i in 0..samples + 100 {
+        let t0 = Instant::now();
+        client.send(&[7_u8; 64])?;
+        client.recv(&mut buf)?;
+        if i >= 100 {
+            out.push(t0.elapsed().as_secs_f64());
+        }
+        std::thread::sleep(Duration::from_secs_f64(interval));
+    }
+    Ok(out)
+}
+
+fn zenoh_rtt(samples: usize, interval: f64, low_latency: bool) -> anyhow::Result<Vec<f64>> {
+    let profile = DeviceProfile::find("planar", &default_profile_dir())?;
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?
+        .local_addr()?
+        .port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let keys = DeviceKeys::new("bench").map_err(anyhow::Error::msg)?;
+    let mut device_args = ZenohArgs {
+        listen: vec![endpoint.clone()],
+        mode: "peer".into(),
+        low_latency,
+        ..Default::default()
+    };
+    device_args.low_latency = low_latency;
+    let session = zenoh::open(device_args.config()?)
+        .wait()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let channels = LoopChannels::new(1000.0);
+    let node = DeviceNode::start(&session, &keys, &profile, &channels)?;
+    let mut client_args = ZenohArgs::client_of(&endpoint);
+    client_args.low_latency = low_latency;
+    let (client, streams) = DeviceClient::connect(client_args.config()?, "bench")?;
+    std::thread::sleep(Duration::from_millis(500));
+    let mut out = Vec::with_capacity(samples);
+    for i in 0..samples + 100 {
+        let t0 = Instant::now();
+        client.ping(i as u64, 0.0)?;
+        let pong = streams
+            .pong
+            .recv_timeout(Duration::from_secs(1))
+            .context("no pong")?;
+        if pong.sequence == i as u64 && i >= 100 {
+            out.push(t0.elapsed().as_secs_f64());
+        }
+        std::thread::sleep(Duration::from_secs_f64(interval));
+    }
+    channels
+        .stop
+        .store(true, std::sync::atomic::Ordering::Relaxed);
+    node.join();
+    Ok(out)
+}
+
+/// A wall at x = 0.05 m (5000 N/m) on the planar robot pushed by a steady 10 N hand.
+/// (a) The project's design, through the real control loop: the app's proxy (a god-object held at
+/// the surface) sends the wall as a plane constraint; its updates arrive `delay` late; the device
+/// computes the wall force from its own fresh position. (b) The stiffness loop through the
+/// network: the planar admittance (same M, B) with the wall force computed from a position
+/// `delay` old. Each at the delay and at zero delay. After settling (last 2 s of 5 s): mean
+/// penetration, apparent stiffness (10 N / penetration), and the oscillation (std of position).
+fn wall(delay: f64) -> anyhow::Result<()> {
+    let profile = DeviceProfile::find("planar", &default_profile_dir())?;
+    let dt = 0.001;
+    let settle = |positions: &[f64]| {
+        let tail = &positions[3000..];
+        let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+        let std =
+            (tail.iter().map(|p| (p - mean) * (p - mean)).sum::<f64>() / tail.len() as f64).sqrt();
+        let peak = positions.iter().fold(0.0_f64, |a, p| a.max(*p));
+        (mean, std, peak)
+    };
+    let design = |delay_ticks: usize| -> anyhow::Result<Vec<f64>> {
+        let mut robot = SimulatedRobot::new(profile.clone(), dt, 1)?;
+        let mut control = ControlLoop::new(profile.clone(), dt)?;
+        let mut history = vec![0.0_f64; delay_ticks + 1];
+        let len = history.len();
+        let mut normal = [0.0; MAX_DOF];
+        normal[0] = -1.0;
+        robot.external_force[0] = 10.0;
+        let mut out = Vec::with_capacity(5000);
+        for tick in 0..5000 {
+            let x_old = history[tick % len];
+            let mut cmd = ProxyCommand {
+                sequence: tick as u64,
+                coupling_stiffness: 200.0,
+                coupling_damping: 2.0,
+                plane_count: 1,
+                ..Default::default()
+            };
+            cmd.position[0] = x_old.min(0.05);
+            cmd.planes[0] = ConstraintPlane {
+                normal,
+                offset: -0.05,
+                stiffness: 5000.0,
+            };
+            control.apply(&LoopCommand::Proxy(cmd));
+            if tick == 0 {
+                control.apply(&LoopCommand::Arm);
+            }
+            let reading = robot.read()?;
+            let (c, _) = control.tick(Ok(reading));
+            robot.write(&c)?;
+            history[tick % len] = robot.state().position[0];
+            out.push(robot.state().position[0] - 0.05);
+        }
+        Ok(out)
+    };
+    let remote = |delay_ticks: usize| -> anyhow::Result<Vec<f64>> {
+        let model = rehab_physics::AdmittanceModel::new(profile.admittance(), dt)?;
+        let mut state = rehab_physics::AdmittanceState::default();
+        let mut history = vec![0.0_f64; delay_ticks + 1];
+        let len = history.len();
+        let mut out = Vec::with_capacity(5000);
+        for tick in 0..5000 {
+            let wall = -5000.0 * (history[tick % len] - 0.05).max(0.0);
+            model.step(&mut state, 10.0 + wall, 0.0);
+            history[tick % len] = state.position;
+            out.push(state.position - 0.05);
+        }
+        Ok(out)
+    };
+    let delay_ticks = (delay / dt).ceil() as usize;
+    for (name, is_design) in [
+        ("plane at the device (design)", true),
+        ("wall force over the network", false),
+    ] {
+        for d in [0, delay_ticks] {
+            let positions = if is_design { design(d)? } else { remote(d)? };
+            let (mean, std, peak) = settle(&positions);
+            println!(
+                "{name:<30} delay={:>4.1} ms  penetration mean={:.3} mm peak={:.3} mm  apparent stiffness={:.0} N/m  oscillation std={:.4} mm",
+                d as f64 * dt * 1e3,
+                mean * 1e3,
+                peak * 1e3,
+                10.0 / mean.max(1e-12),
+                std * 1e3
+            );
+        }
+    }
+    Ok(())
+}
+
+fn main() -> anyhow::Result<()> {
+    match Args::parse().bench {
+        Bench::LoopJitter { rate, seconds } => loop_jitter(rate, seconds)?,
+        Bench::Rtt {
+            samples,
+            interval,
+            low_latency,
+        } => {
+            println!("raw UDP   {}", percentiles(udp_rtt(samples, interval)?));
+            println!(
+                "zenoh     {} (low-latency: {low_latency})",
+                percentiles(zenoh_rtt(samples, interval, low_latency)?)
+            );
+        }
+        Bench::Wall { delay } => wall(delay)?,
+    }
+    Ok(())
+}
