@@ -9,7 +9,10 @@
 //!
 //! # What does not
 //! Rendering (wgpu, egui), networking (zenoh) and hardware. A game never knows how it is drawn.
-//! The games and metrics issues fill this crate; it depends only on `rehab-physics`.
+//! The movement metrics ([`metrics`]) are here; the games issue adds the games. Depends on
+//! `rehab-physics`, and on `rustfft` for spectra.
+
+pub mod metrics;
 
 /// The control core this crate builds on, re-exported so games name one path.
 pub use rehab_physics as physics;
