@@ -5,6 +5,8 @@
 //! console, the haptic thread that steps games against the device over zenoh, the 3D scene
 //! renderer, recording to MCAP and headless replay rendering.
 //!
+//! The `rehab analyze` command ([`analysis`]) computes the movement indicators of a recording.
+//!
 //! # What does not
 //! Control laws (`rehab-physics`), hardware and the control loop (`rehab-device`), game rules and
 //! metrics (`rehab-games`).
@@ -12,6 +14,8 @@
 //! Until the window exists, the `rehab` binary runs the control core's headline check: the
 //! simulated bedside robot released from a 0.2 m spring offset, against the analytic
 //! mass-spring-damper response ([`bedside_release`]).
+
+pub mod analysis;
 
 use rehab_device::sim::{AdmittanceRig, LinearAxisParams, PlantError};
 use rehab_physics::{AdmittanceParams, PositionPd};
