@@ -5,10 +5,14 @@
 //! - [`segmentation`]: movement onset/offset, by a fraction of peak speed or the InMotion rule;
 //! - [`smoothness`]: SPARC, dimensionless jerk, LDLJ, normalised jerk;
 //! - [`hand`]: the hand-movement indicators of one reach;
+//! - [`joints`]: range of motion, inter-joint coordination, CMC, manipulability;
+//! - [`emg`]: EMG envelope, band-pass, RMS, power, median frequency, co-contraction, fatigue;
 //! - [`scores`]: normalisation, the global scores C_K and C_t, levels and the adaptation laws;
 //! - [`mdc`]: minimal detectable change of an indicator between sessions.
 
+pub mod emg;
 pub mod hand;
+pub mod joints;
 pub mod mdc;
 pub mod scores;
 pub mod segmentation;
