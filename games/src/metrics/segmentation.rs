@@ -203,3 +203,56 @@ pub fn segment_recording(
     }
     movements
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rehab_physics::MinimumJerk;
+
+    /// Three minimum-jerk reaches of 2 s with 1 s rests, at 200 Hz (the InMotion2 rate).
+    fn three_reaches() -> Trajectory {
+        let fs = 200.0;
+        let legs = [([0.0, 0.0, 0.0], [0.14, 0.0, 0.0]), ([0.14, 0.0, 0.0], [0.0, 0.0, 0.0]), ([0.0, 0.0, 0.0], [0.0, 0.14, 0.0])];
+        let (mut time, mut position) = (Vec::new(), Vec::new());
+        for (k, (a, b)) in legs.iter().enumerate() {
+            let mj = MinimumJerk::new(*a, *b, 2.0).unwrap();
+            for i in 0..600 {
+                let t = f64::from(i) / fs;
+                time.push(k as f64 * 3.0 + t);
+                position.push(mj.sample(t).0);
+            }
+        }
+        Trajectory::new(time, position, None).unwrap()
+    }
+
+    #[test]
+    fn splits_a_recording_at_rests() {
+        let traj = three_reaches();
+        let m = segment_recording(&traj, SegmentationRule::default(), 0.002, 0.3);
+        assert_eq!(m.len(), 3, "{m:?}");
+        for (k, mv) in m.iter().enumerate() {
+            // 10 % window of a 2 s minimum-jerk reach: 0.827·2 s, starting at 0.0865·2 s.
+            assert!((mv.duration(&traj) - 1.654).abs() < 0.02, "{k}: {}", mv.duration(&traj));
+            let onset_t = traj.time()[mv.onset] - k as f64 * 3.0;
+            assert!((onset_t - 0.173).abs() < 0.01, "{k}: onset {onset_t}");
+        }
+    }
+
+    #[test]
+    fn inmotion_rule_onset_at_5_cm_offset_after_15_slow_samples() {
+        let traj = three_reaches().slice(0..600).unwrap();
+        let m = segment_movement(&traj, SegmentationRule::inmotion()).unwrap();
+        let p = traj.position();
+        assert!(p[m.onset][0] > 0.05 && p[m.onset - 1][0] <= 0.05, "onset at the first sample past 5 cm");
+        let speed = traj.speed();
+        assert!(speed[m.offset..m.offset + 15].iter().all(|v| *v < 0.05 * m.peak_speed));
+        assert!(speed[m.offset - 1] >= 0.05 * m.peak_speed);
+        assert!(m.rule.describe().starts_with("InMotion"));
+    }
+
+    #[test]
+    fn no_movement_is_an_error() {
+        let still = Trajectory::new(vec![0.0, 0.01, 0.02], vec![[0.0; 3]; 3], None).unwrap();
+        assert!(segment_movement(&still, SegmentationRule::default()).is_err());
+    }
+}
