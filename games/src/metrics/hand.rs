@@ -348,6 +348,21 @@ mod tests {
     }
 
     #[test]
+    fn session_comparison_uses_the_mdc() {
+        let opts = HandOptions::default();
+        let first =
+            hand_indicators(&minimum_jerk_reach(), [0.0; 3], [0.14, 0.0, 0.0], &opts).unwrap();
+        let mut second = first.clone();
+        second.movement_duration_s *= 0.5; // twice as fast: beyond a 42.6 % MDC
+        second.peak_speed_m_s *= 1.1; // 10 %: within it
+        let rows = crate::metrics::mdc::compare(&first, &second, crate::metrics::mdc::default_mdc);
+        let row = |k: &str| rows.iter().find(|r| r.indicator == k).unwrap().real_change;
+        assert_eq!(row("movement_duration_s"), Some(true));
+        assert_eq!(row("peak_speed_m_s"), Some(false));
+        assert_eq!(row("sparc"), None);
+    }
+
+    #[test]
     fn force_indicators_project_on_the_target_direction() {
         let mj = MinimumJerk::new([0.0, 0.0, 0.0], [0.1, 0.0, 0.0], 1.0).unwrap();
         let n = 1000;

@@ -212,7 +212,11 @@ mod tests {
     /// Three minimum-jerk reaches of 2 s with 1 s rests, at 200 Hz (the InMotion2 rate).
     fn three_reaches() -> Trajectory {
         let fs = 200.0;
-        let legs = [([0.0, 0.0, 0.0], [0.14, 0.0, 0.0]), ([0.14, 0.0, 0.0], [0.0, 0.0, 0.0]), ([0.0, 0.0, 0.0], [0.0, 0.14, 0.0])];
+        let legs = [
+            ([0.0, 0.0, 0.0], [0.14, 0.0, 0.0]),
+            ([0.14, 0.0, 0.0], [0.0, 0.0, 0.0]),
+            ([0.0, 0.0, 0.0], [0.0, 0.14, 0.0]),
+        ];
         let (mut time, mut position) = (Vec::new(), Vec::new());
         for (k, (a, b)) in legs.iter().enumerate() {
             let mj = MinimumJerk::new(*a, *b, 2.0).unwrap();
@@ -232,7 +236,11 @@ mod tests {
         assert_eq!(m.len(), 3, "{m:?}");
         for (k, mv) in m.iter().enumerate() {
             // 10 % window of a 2 s minimum-jerk reach: 0.827·2 s, starting at 0.0865·2 s.
-            assert!((mv.duration(&traj) - 1.654).abs() < 0.02, "{k}: {}", mv.duration(&traj));
+            assert!(
+                (mv.duration(&traj) - 1.654).abs() < 0.02,
+                "{k}: {}",
+                mv.duration(&traj)
+            );
             let onset_t = traj.time()[mv.onset] - k as f64 * 3.0;
             assert!((onset_t - 0.173).abs() < 0.01, "{k}: onset {onset_t}");
         }
@@ -243,9 +251,16 @@ mod tests {
         let traj = three_reaches().slice(0..600).unwrap();
         let m = segment_movement(&traj, SegmentationRule::inmotion()).unwrap();
         let p = traj.position();
-        assert!(p[m.onset][0] > 0.05 && p[m.onset - 1][0] <= 0.05, "onset at the first sample past 5 cm");
+        assert!(
+            p[m.onset][0] > 0.05 && p[m.onset - 1][0] <= 0.05,
+            "onset at the first sample past 5 cm"
+        );
         let speed = traj.speed();
-        assert!(speed[m.offset..m.offset + 15].iter().all(|v| *v < 0.05 * m.peak_speed));
+        assert!(
+            speed[m.offset..m.offset + 15]
+                .iter()
+                .all(|v| *v < 0.05 * m.peak_speed)
+        );
         assert!(speed[m.offset - 1] >= 0.05 * m.peak_speed);
         assert!(m.rule.describe().starts_with("InMotion"));
     }
