@@ -20,7 +20,8 @@ fn session() -> (Trajectory, Vec<Reach>) {
     let mut time = Vec::with_capacity(1_800_000);
     let mut position = Vec::with_capacity(1_800_000);
     for k in 0..n {
-        let angle = f64::from(k % 8) * std::f64::consts::FRAC_PI_4;
+        // Out to a clock target and back to the centre: targets change every two reaches.
+        let angle = f64::from((k / 2) % 8) * std::f64::consts::FRAC_PI_4;
         let target = [0.14 * angle.cos(), 0.14 * angle.sin(), 0.0];
         let (from, to) = if k % 2 == 0 {
             ([0.0; 3], target)
