@@ -12,7 +12,10 @@
 //! The movement metrics ([`metrics`]) are here; the games issue adds the games. Depends on
 //! `rehab-physics`, and on `rustfft` for spectra.
 
+pub mod clock;
+pub mod event;
 pub mod metrics;
+pub mod scene;
 
 /// The control core this crate builds on, re-exported so games name one path.
 pub use rehab_physics as physics;

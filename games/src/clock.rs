@@ -1,0 +1,877 @@
+//! The clock game (004 §3.1.4 and ch. 5; spec `games-and-exercises.md`): centre-out and back
+//! reaches to 8 targets 45° apart (planar) or 4 targets 90° apart (3D), 0.14 m from the centre,
+//! with a minimum-jerk reference per reach, the dead-band assistance law, and adaptation of the
+//! assistance stiffness K and movement time t after each outward reach, per direction.
+//!
+//! Geometry: x to the patient's right (east), y forward (north), z up. Planar targets lie in the
+//! horizontal plane, N first and clockwise (N, NE, E, SE, S, SW, W, NW). The plane of the 3D
+//! targets is open in 004 (GAP): chosen here the frontal plane (x–z) in front of the centre, NE, SE,
+//! SW, NW meaning up-right, down-right, down-left, up-left. Left-side play mirrors x.
+//!
+//! Scores: 004's C_K and C_t weigh the aiming angle and MAPR by ½ and four joint and force
+//! indicators by ⅛ each. The game has only the hand, so by default ([`HandScorer`]) the missing terms
+//! are dropped and the remaining weights renormalised: C_K = φ', C_t = MAPR'. A scorer that has the
+//! reconstructed arm and the force can be plugged in through [`ReachScorer`].
+
+use crate::event::{EventKind, GameEvent};
+use crate::metrics::hand::{HandOptions, hand_indicators};
+use crate::metrics::scores::{
+    ContinuousAdaptation, duration_for_level, level, normalise_aiming, stiffness_for_level,
+};
+use crate::metrics::trajectory::Trajectory;
+use crate::scene::{Colour, Scene, SceneItem, Shape};
+use rehab_physics::{DeadBandAssistance, DeadBandAxisState, DeadBandParams, MinimumJerk};
+use serde::{Deserialize, Serialize};
+
+/// Planar (8 targets) or 3D (4 targets).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClockLayout {
+    /// 8 targets 45° apart in the horizontal plane.
+    Planar,
+    /// 4 targets 90° apart in the frontal plane.
+    Spatial,
+}
+
+/// Order of the targets in a round.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetOrder {
+    /// Clockwise from N (or NE in 3D).
+    InOrder,
+    /// Shuffled every round from the seed.
+    Randomised,
+}
+
+/// Which arm plays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// Right arm.
+    Right,
+    /// Left arm (x mirrored).
+    Left,
+}
+
+/// How assistance adapts after each outward reach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AdaptationMode {
+    /// The three levels of 004 eq 5.3 → (K, t).
+    Levels,
+    /// 004 eqs 3.6–3.7 with clamping.
+    Continuous,
+    /// Keep the initial K and t.
+    Off,
+}
+
+/// The clock game's configuration (TOML-loadable; every field validated).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ClockConfig {
+    /// Planar or 3D.
+    pub layout: ClockLayout,
+    /// Distance of the targets from the centre, m (0.02–0.4). Default 0.14 m (004).
+    pub reach: f64,
+    /// Workspace scaling to the patient's reach (0.3–2), multiplies `reach`. Default 1.
+    pub scale: f64,
+    /// Rounds through all targets (1–100). Default 1.
+    pub rounds: u32,
+    /// Target order.
+    pub order: TargetOrder,
+    /// Seed of the randomised order.
+    pub seed: u64,
+    /// Distance to the target that counts as reached, m (0.002–0.05). Default 0.01 m (GAP).
+    pub target_tolerance: f64,
+    /// Time to stay within the tolerance, s (0–2). Default 0.2 s (GAP).
+    pub dwell: f64,
+    /// A reach times out after this many movement times (1–10). Default 2.
+    pub timeout_factor: f64,
+    /// Which arm.
+    pub side: Side,
+    /// Centre of the clock in device coordinates, m.
+    pub centre: [f64; 3],
+    /// Adaptation.
+    pub adaptation: AdaptationMode,
+    /// Starting assistance stiffness, N/m (0–2000). Default 300 N/m (level 2).
+    pub initial_stiffness: f64,
+    /// Starting movement time, s (1–20). Default 7.5 s (level 2).
+    pub initial_movement_time: f64,
+    /// Assistance damping d, N·s/m (0–100). Default 5.
+    pub assistance_damping: f64,
+    /// Stiffness of the axis out of the game's plane, N/m (0–10000). Default 5000 (004).
+    pub out_of_plane_stiffness: f64,
+    /// Haptic step, s (1e-4–0.01). Default 0.001 s.
+    pub dt: f64,
+}
+
+impl Default for ClockConfig {
+    fn default() -> Self {
+        Self {
+            layout: ClockLayout::Planar,
+            reach: 0.14,
+            scale: 1.0,
+            rounds: 1,
+            order: TargetOrder::InOrder,
+            seed: 1,
+            target_tolerance: 0.01,
+            dwell: 0.2,
+            timeout_factor: 2.0,
+            side: Side::Right,
+            centre: [0.0; 3],
+            adaptation: AdaptationMode::Levels,
+            initial_stiffness: 300.0,
+            initial_movement_time: 7.5,
+            assistance_damping: 5.0,
+            out_of_plane_stiffness: 5000.0,
+            dt: 0.001,
+        }
+    }
+}
+
+/// A configuration value out of range, naming the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{game} configuration: {field} = {value}: {message}")]
+pub struct ConfigError {
+    /// The game.
+    pub game: &'static str,
+    /// The field.
+    pub field: &'static str,
+    /// Its value, as written.
+    pub value: String,
+    /// What is accepted.
+    pub message: String,
+}
+
+impl ClockConfig {
+    /// Parses TOML text and validates it.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError {
+            game: "clock",
+            field: "toml",
+            value: String::new(),
+            message: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let range = |field: &'static str, value: f64, lo: f64, hi: f64| {
+            if value.is_finite() && (lo..=hi).contains(&value) {
+                Ok(())
+            } else {
+                Err(ConfigError {
+                    game: "clock",
+                    field,
+                    value: value.to_string(),
+                    message: format!("expected {lo} to {hi}"),
+                })
+            }
+        };
+        range("reach", self.reach, 0.02, 0.4)?;
+        range("scale", self.scale, 0.3, 2.0)?;
+        range("rounds", f64::from(self.rounds), 1.0, 100.0)?;
+        range("target_tolerance", self.target_tolerance, 0.002, 0.05)?;
+        range("dwell", self.dwell, 0.0, 2.0)?;
+        range("timeout_factor", self.timeout_factor, 1.0, 10.0)?;
+        range("initial_stiffness", self.initial_stiffness, 0.0, 2000.0)?;
+        range(
+            "initial_movement_time",
+            self.initial_movement_time,
+            1.0,
+            20.0,
+        )?;
+        range("assistance_damping", self.assistance_damping, 0.0, 100.0)?;
+        range(
+            "out_of_plane_stiffness",
+            self.out_of_plane_stiffness,
+            0.0,
+            10_000.0,
+        )?;
+        range("dt", self.dt, 1e-4, 0.01)?;
+        for c in self.centre {
+            range("centre", c, -1.0, 1.0)?;
+        }
+        if self.target_tolerance >= 0.5 * self.reach * self.scale {
+            return Err(ConfigError {
+                game: "clock",
+                field: "target_tolerance",
+                value: self.target_tolerance.to_string(),
+                message: format!(
+                    "must be under half the scaled reach ({} m)",
+                    0.5 * self.reach * self.scale
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Direction names and unit vectors of the targets, in order, before mirroring.
+    pub fn directions(&self) -> Vec<(&'static str, [f64; 3])> {
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        match self.layout {
+            ClockLayout::Planar => vec![
+                ("N", [0.0, 1.0, 0.0]),
+                ("NE", [s, s, 0.0]),
+                ("E", [1.0, 0.0, 0.0]),
+                ("SE", [s, -s, 0.0]),
+                ("S", [0.0, -1.0, 0.0]),
+                ("SW", [-s, -s, 0.0]),
+                ("W", [-1.0, 0.0, 0.0]),
+                ("NW", [-s, s, 0.0]),
+            ],
+            ClockLayout::Spatial => vec![
+                ("NE", [s, 0.0, s]),
+                ("SE", [s, 0.0, -s]),
+                ("SW", [-s, 0.0, -s]),
+                ("NW", [-s, 0.0, s]),
+            ],
+        }
+    }
+
+    /// Target positions, m, in device coordinates (scaled, mirrored for the left side).
+    pub fn targets(&self) -> Vec<(&'static str, [f64; 3])> {
+        let r = self.reach * self.scale;
+        let mirror = if self.side == Side::Left { -1.0 } else { 1.0 };
+        self.directions()
+            .into_iter()
+            .map(|(name, d)| {
+                (
+                    name,
+                    [
+                        self.centre[0] + mirror * r * d[0],
+                        self.centre[1] + r * d[1],
+                        self.centre[2] + r * d[2],
+                    ],
+                )
+            })
+            .collect()
+    }
+}
+
+/// The hand as the game sees it at a haptic tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HandState {
+    /// Position, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+}
+
+/// Scores of one outward reach: (C_K, C_t), each in [0, 1].
+pub trait ReachScorer: Send {
+    /// Scores a reach recorded as `trajectory` from `start` to `target`.
+    fn score(
+        &mut self,
+        trajectory: &Trajectory,
+        start: [f64; 3],
+        target: [f64; 3],
+    ) -> Option<(f64, f64)>;
+}
+
+/// The hand-only scorer: C_K = φ', C_t = MAPR' (see the module docs).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct HandScorer;
+
+impl ReachScorer for HandScorer {
+    fn score(
+        &mut self,
+        trajectory: &Trajectory,
+        start: [f64; 3],
+        target: [f64; 3],
+    ) -> Option<(f64, f64)> {
+        let Ok(h) = hand_indicators(trajectory, start, target, &HandOptions::default()) else {
+            // No movement at all: the worst score.
+            return Some((0.0, 0.0));
+        };
+        // A reach that never arrives scores its aiming, but its MAPR says nothing of success: use
+        // the fraction of the distance covered as a ceiling.
+        let covered = 1.0
+            - (h.final_distance_m
+                / crate::metrics::trajectory::norm(&crate::metrics::trajectory::sub(
+                    &target, &start,
+                )))
+            .clamp(0.0, 1.0);
+        Some((
+            normalise_aiming(h.aiming_angle_rad) * covered,
+            h.mapr * covered,
+        ))
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Reach {
+    direction: usize,
+    outward: bool,
+    start: [f64; 3],
+    goal: [f64; 3],
+}
+
+/// Per-direction assistance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DirectionAssistance {
+    /// K, N/m.
+    pub stiffness: f64,
+    /// t, s.
+    pub movement_time: f64,
+    /// Last scores (C_K, C_t), for the continuous law.
+    pub last_scores: Option<(f64, f64)>,
+}
+
+/// The clock game's state.
+pub struct ClockGame {
+    config: ClockConfig,
+    targets: Vec<(&'static str, [f64; 3])>,
+    reaches: Vec<Reach>,
+    current: usize,
+    reach_started: f64,
+    reference: MinimumJerk<3>,
+    inside_since: Option<f64>,
+    reached: usize,
+    time: f64,
+    assistance: Vec<DirectionAssistance>,
+    dead_band: [DeadBandAxisState; 3],
+    recorded_time: Vec<f64>,
+    recorded_position: Vec<[f64; 3]>,
+    scorer: Box<dyn ReachScorer>,
+    done: bool,
+    path_done: bool,
+}
+
+impl ClockGame {
+    /// A game from a validated configuration, with the hand-only scorer.
+    pub fn new(config: ClockConfig) -> Result<Self, ConfigError> {
+        Self::with_scorer(config, Box::new(HandScorer))
+    }
+
+    /// A game with another scorer.
+    pub fn with_scorer(
+        config: ClockConfig,
+        scorer: Box<dyn ReachScorer>,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let targets = config.targets();
+        let mut order: Vec<usize> = (0..targets.len()).collect();
+        let mut rng = config.seed.max(1);
+        let mut reaches = Vec::new();
+        for _ in 0..config.rounds {
+            if config.order == TargetOrder::Randomised {
+                // Fisher–Yates with a xorshift stream from the seed (deterministic, no dependency).
+                for i in (1..order.len()).rev() {
+                    rng ^= rng << 13;
+                    rng ^= rng >> 7;
+                    rng ^= rng << 17;
+                    order.swap(i, (rng % (i as u64 + 1)) as usize);
+                }
+            }
+            for &d in &order {
+                reaches.push(Reach {
+                    direction: d,
+                    outward: true,
+                    start: config.centre,
+                    goal: targets[d].1,
+                });
+                reaches.push(Reach {
+                    direction: d,
+                    outward: false,
+                    start: targets[d].1,
+                    goal: config.centre,
+                });
+            }
+        }
+        let assistance = vec![
+            DirectionAssistance {
+                stiffness: config.initial_stiffness,
+                movement_time: config.initial_movement_time,
+                last_scores: None
+            };
+            targets.len()
+        ];
+        let capacity = (config.timeout_factor * 20.0 / config.dt) as usize;
+        let first = &reaches[0];
+        let reference = MinimumJerk::new(first.start, first.goal, config.initial_movement_time)
+            .map_err(|e| ConfigError {
+                game: "clock",
+                field: "initial_movement_time",
+                value: config.initial_movement_time.to_string(),
+                message: e.to_string(),
+            })?;
+        Ok(Self {
+            config,
+            targets,
+            reaches,
+            current: 0,
+            reach_started: 0.0,
+            reference,
+            inside_since: None,
+            reached: 0,
+            time: 0.0,
+            assistance,
+            dead_band: [DeadBandAxisState::default(); 3],
+            recorded_time: Vec::with_capacity(capacity),
+            recorded_position: Vec::with_capacity(capacity),
+            scorer,
+            done: false,
+            path_done: false,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ClockConfig {
+        &self.config
+    }
+
+    /// Number of reaches (out and back count separately).
+    pub fn total_reaches(&self) -> usize {
+        self.reaches.len()
+    }
+
+    /// Reaches that reached their target so far.
+    pub fn reached(&self) -> usize {
+        self.reached
+    }
+
+    /// Whether the game is over.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// Assistance per direction (same order as the targets).
+    pub fn assistance(&self) -> &[DirectionAssistance] {
+        &self.assistance
+    }
+
+    /// Targets (direction name, position).
+    pub fn targets(&self) -> &[(&'static str, [f64; 3])] {
+        &self.targets
+    }
+
+    fn begin_reach(&mut self, events: &mut Vec<GameEvent>) {
+        let Some(r) = self.reaches.get(self.current) else {
+            return;
+        };
+        let a = self.assistance[r.direction];
+        if let Ok(reference) = MinimumJerk::new(r.start, r.goal, a.movement_time) {
+            self.reference = reference;
+        }
+        self.reach_started = self.time;
+        self.inside_since = None;
+        self.dead_band = [DeadBandAxisState::default(); 3];
+        self.recorded_time.clear();
+        self.recorded_position.clear();
+        self.path_done = false;
+        let direction = if r.outward {
+            self.targets[r.direction].0.to_owned()
+        } else {
+            "centre".to_owned()
+        };
+        events.push(GameEvent {
+            time: self.time,
+            kind: EventKind::TargetShown {
+                reach: self.current,
+                direction,
+            },
+        });
+    }
+
+    fn adapt(&mut self, events: &mut Vec<GameEvent>) {
+        let Some(r) = self.reaches.get(self.current).cloned() else {
+            return;
+        };
+        if !r.outward
+            || self.config.adaptation == AdaptationMode::Off
+            || self.recorded_time.len() < 8
+        {
+            return;
+        }
+        let Ok(trajectory) = Trajectory::new(
+            self.recorded_time.clone(),
+            self.recorded_position.clone(),
+            None,
+        ) else {
+            return;
+        };
+        let Some((ck, ct)) = self.scorer.score(&trajectory, r.start, r.goal) else {
+            return;
+        };
+        let a = &mut self.assistance[r.direction];
+        let (k, t) = match self.config.adaptation {
+            AdaptationMode::Levels => (
+                stiffness_for_level(level(ck)),
+                duration_for_level(level(ct)),
+            ),
+            AdaptationMode::Continuous => {
+                let law = ContinuousAdaptation::default();
+                let (pk, pt) = a.last_scores.unwrap_or((ck, ct));
+                (
+                    law.stiffness(a.stiffness, ck, pk),
+                    law.duration(a.movement_time, ct, pt),
+                )
+            }
+            AdaptationMode::Off => (a.stiffness, a.movement_time),
+        };
+        a.last_scores = Some((ck, ct));
+        if (k, t) != (a.stiffness, a.movement_time) {
+            a.stiffness = k;
+            a.movement_time = t;
+            events.push(GameEvent {
+                time: self.time,
+                kind: EventKind::AssistanceChanged {
+                    direction: self.targets[r.direction].0.to_owned(),
+                    stiffness: k,
+                    movement_time: t,
+                },
+            });
+        }
+    }
+
+    /// One haptic step: takes the hand, returns the assistance force (N) to render and appends any
+    /// events to `events` (caller-owned, so a reused buffer does not allocate).
+    pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> [f64; 3] {
+        if self.done {
+            return [0.0; 3];
+        }
+        if self.time == 0.0 && self.current == 0 && self.recorded_time.is_empty() {
+            self.begin_reach(events);
+        }
+        let Some(r) = self.reaches.get(self.current).cloned() else {
+            return [0.0; 3];
+        };
+        let a = self.assistance[r.direction];
+        let elapsed = self.time - self.reach_started;
+        let (x_m, _, _) = self.reference.sample(elapsed);
+        // In-plane axes that do not move in this reach get the reach's stiffness as side spring;
+        // the out-of-plane axis gets the stiff spring of 004.
+        let out_of_plane = match self.config.layout {
+            ClockLayout::Planar => 2,
+            ClockLayout::Spatial => 1,
+        };
+        let mut force = [0.0; 3];
+        for axis in 0..3 {
+            let side = if axis == out_of_plane {
+                self.config.out_of_plane_stiffness
+            } else {
+                a.stiffness
+            };
+            let law = DeadBandAssistance::new(DeadBandParams {
+                stiffness: a.stiffness,
+                damping: self.config.assistance_damping,
+                side_stiffness: side,
+                side_damping: self.config.assistance_damping,
+                ..DeadBandParams::default()
+            });
+            if let Ok(law) = law {
+                let mut state = [self.dead_band[axis]];
+                force[axis] = law.step(
+                    &mut state,
+                    &[hand.position[axis]],
+                    &[hand.velocity[axis]],
+                    &[x_m[axis]],
+                    &[r.start[axis]],
+                    &[r.goal[axis]],
+                )[0];
+                self.dead_band[axis] = state[0];
+            }
+        }
+        if self.recorded_time.len() < self.recorded_time.capacity() {
+            self.recorded_time.push(elapsed);
+            self.recorded_position.push(hand.position);
+        }
+        // Reached: within tolerance for the dwell time.
+        let distance = crate::metrics::trajectory::norm(&crate::metrics::trajectory::sub(
+            &hand.position,
+            &r.goal,
+        ));
+        let mut finished = false;
+        if distance <= self.config.target_tolerance {
+            let since = *self.inside_since.get_or_insert(self.time);
+            self.path_done = true;
+            if self.time - since >= self.config.dwell {
+                self.reached += 1;
+                events.push(GameEvent {
+                    time: self.time,
+                    kind: EventKind::TargetReached {
+                        reach: self.current,
+                        duration: elapsed,
+                    },
+                });
+                finished = true;
+            }
+        } else {
+            self.inside_since = None;
+        }
+        if !finished && elapsed >= self.config.timeout_factor * a.movement_time {
+            events.push(GameEvent {
+                time: self.time,
+                kind: EventKind::ReachTimedOut {
+                    reach: self.current,
+                },
+            });
+            finished = true;
+        }
+        if finished {
+            self.adapt(events);
+            self.current += 1;
+            if self.current >= self.reaches.len() {
+                self.done = true;
+                events.push(GameEvent {
+                    time: self.time,
+                    kind: EventKind::Completed {
+                        reached: self.reached,
+                        total: self.reaches.len(),
+                    },
+                });
+            } else {
+                self.time += self.config.dt;
+                self.begin_reach(events);
+                return force;
+            }
+        }
+        self.time += self.config.dt;
+        force
+    }
+
+    /// The minimum-jerk reference of the current reach now: position (m) and velocity (m/s).
+    pub fn reference(&self) -> ([f64; 3], [f64; 3]) {
+        let (p, v, _) = self.reference.sample(self.time - self.reach_started);
+        (p, v)
+    }
+
+    /// What to draw now.
+    pub fn scene(&self, hand: &HandState) -> Scene {
+        let mut items = Vec::with_capacity(self.targets.len() + 3);
+        let active = self.reaches.get(self.current);
+        for (i, (name, p)) in self.targets.iter().enumerate() {
+            let is_active = active.is_some_and(|r| r.outward && r.direction == i);
+            items.push(SceneItem {
+                name: format!("target_{name}"),
+                shape: Shape::Sphere {
+                    radius: self.config.target_tolerance.max(0.01),
+                },
+                position: *p,
+                colour: if is_active {
+                    Colour::TARGET
+                } else {
+                    Colour::INACTIVE
+                },
+            });
+        }
+        items.push(SceneItem {
+            name: "centre".into(),
+            shape: Shape::Sphere {
+                radius: self.config.target_tolerance.max(0.01),
+            },
+            position: self.config.centre,
+            colour: if active.is_some_and(|r| !r.outward) {
+                Colour::TARGET
+            } else {
+                Colour::INACTIVE
+            },
+        });
+        if let Some(r) = active {
+            items.push(SceneItem {
+                name: "path".into(),
+                shape: Shape::Segment {
+                    from: r.start,
+                    to: r.goal,
+                    width: 0.004,
+                },
+                position: r.start,
+                colour: if self.path_done {
+                    Colour::PATH_DONE
+                } else {
+                    Colour::PATH_PENDING
+                },
+            });
+        }
+        items.push(SceneItem {
+            name: "hand".into(),
+            shape: Shape::Sphere { radius: 0.008 },
+            position: hand.position,
+            colour: Colour::HAND,
+        });
+        let text = if self.done {
+            vec![format!(
+                "Well done: {} of {} reached",
+                self.reached,
+                self.reaches.len()
+            )]
+        } else {
+            vec![format!(
+                "Reach for the yellow target — {} of {}",
+                self.current + 1,
+                self.reaches.len()
+            )]
+        };
+        Scene { items, text }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eight_planar_and_four_spatial_targets() {
+        let c = ClockConfig::default();
+        let t = c.targets();
+        assert_eq!(t.len(), 8);
+        assert_eq!(t[0].0, "N");
+        for (i, (_, p)) in t.iter().enumerate() {
+            assert!((crate::metrics::trajectory::norm(p) - 0.14).abs() < 1e-12);
+            let angle = p[0].atan2(p[1]);
+            let expect = (i as f64 * 45.0).to_radians();
+            assert!(
+                ((angle - expect + 3.0 * std::f64::consts::PI) % (2.0 * std::f64::consts::PI)
+                    - std::f64::consts::PI)
+                    .abs()
+                    < 1e-12
+            );
+        }
+        let s = ClockConfig {
+            layout: ClockLayout::Spatial,
+            ..ClockConfig::default()
+        }
+        .targets();
+        assert_eq!(s.len(), 4);
+        assert!(s.iter().all(|(_, p)| p[1] == 0.0));
+        let left = ClockConfig {
+            side: Side::Left,
+            ..ClockConfig::default()
+        }
+        .targets();
+        assert!(
+            (left[2].1[0] + 0.14).abs() < 1e-12,
+            "E is mirrored for the left arm"
+        );
+    }
+
+    #[test]
+    fn bad_configuration_names_the_field() {
+        let bad = [
+            ("reach = -0.1", "reach = -0.1"),
+            ("rounds = 0", "rounds = 0"),
+            ("target_tolerance = 0.06", "target_tolerance = 0.06"),
+            ("initial_stiffness = 5000.0", "initial_stiffness = 5000"),
+            ("colour = 3", "unknown field `colour`"),
+        ];
+        for (toml_line, expect) in bad {
+            let e = ClockConfig::from_toml(toml_line).unwrap_err().to_string();
+            assert!(e.contains(expect), "{toml_line}: {e}");
+        }
+        assert!(ClockConfig::from_toml("layout = \"spatial\"\nrounds = 2").is_ok());
+    }
+
+    /// A hand that follows the reference exactly reaches every target, feels no assistance inside
+    /// the band, and the path turns green.
+    #[test]
+    fn a_perfect_hand_completes_every_reach() {
+        let mut game = ClockGame::new(ClockConfig {
+            initial_movement_time: 2.0,
+            adaptation: AdaptationMode::Off,
+            ..ClockConfig::default()
+        })
+        .unwrap();
+        let mut events = Vec::new();
+        let mut hand = HandState::default();
+        let mut max_force: f64 = 0.0;
+        for _ in 0..200_000 {
+            if game.is_done() {
+                break;
+            }
+            (hand.position, hand.velocity) = game.reference();
+            let f = game.step(&hand, &mut events);
+            max_force = max_force.max(crate::metrics::trajectory::norm(&f));
+        }
+        assert!(game.is_done());
+        assert_eq!(game.reached(), 16);
+        assert!(matches!(
+            events.last().unwrap().kind,
+            EventKind::Completed {
+                reached: 16,
+                total: 16
+            }
+        ));
+        assert!(
+            max_force < 1.0,
+            "assistance while on the reference: {max_force} N"
+        );
+        assert!(
+            events
+                .iter()
+                .all(|e| !matches!(e.kind, EventKind::ReachTimedOut { .. }))
+        );
+    }
+
+    /// A hand that does not move times out on every reach and the levels raise the assistance to
+    /// level 1 (1000 N/m, 10 s) for every direction tried.
+    #[test]
+    fn a_still_hand_times_out_and_assistance_rises() {
+        let mut game = ClockGame::new(ClockConfig {
+            initial_movement_time: 1.0,
+            ..ClockConfig::default()
+        })
+        .unwrap();
+        let mut events = Vec::new();
+        let hand = HandState::default();
+        let mut pushed = 0.0_f64;
+        while !game.is_done() {
+            let f = game.step(&hand, &mut events);
+            pushed = pushed.max(f[1]);
+        }
+        assert_eq!(
+            game.reached(),
+            8,
+            "only the returns (already at the centre) succeed"
+        );
+        assert!(
+            pushed > 10.0,
+            "the assistance pulled toward the target: {pushed} N"
+        );
+        assert!(
+            game.assistance()
+                .iter()
+                .all(|a| a.stiffness == 1000.0 && a.movement_time == 10.0),
+            "{:?}",
+            game.assistance()
+        );
+    }
+
+    #[test]
+    fn randomised_order_is_deterministic_by_seed() {
+        let order = |seed| {
+            let mut g = ClockGame::new(ClockConfig {
+                order: TargetOrder::Randomised,
+                seed,
+                initial_movement_time: 1.0,
+                dwell: 0.0,
+                ..ClockConfig::default()
+            })
+            .unwrap();
+            let mut events = Vec::new();
+            g.step(&HandState::default(), &mut events);
+            g.reaches.iter().map(|r| r.direction).collect::<Vec<_>>()
+        };
+        assert_eq!(order(5), order(5));
+        assert_ne!(order(5), order(6));
+    }
+
+    #[test]
+    fn scene_shows_targets_path_and_hand() {
+        let game = ClockGame::new(ClockConfig::default()).unwrap();
+        let scene = game.scene(&HandState::default());
+        assert_eq!(
+            scene
+                .items
+                .iter()
+                .filter(|i| i.name.starts_with("target_"))
+                .count(),
+            8
+        );
+        let path = scene.items.iter().find(|i| i.name == "path").unwrap();
+        assert_eq!(path.colour, Colour::PATH_PENDING);
+        assert!(scene.text[0].contains("1 of 16"));
+    }
+}

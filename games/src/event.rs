@@ -1,0 +1,53 @@
+//! What happens in a game, for the recording, the HUD and the therapist.
+
+use serde::{Deserialize, Serialize};
+
+/// A game event at a game time (s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GameEvent {
+    /// Game time, s.
+    pub time: f64,
+    /// What happened.
+    pub kind: EventKind,
+}
+
+/// Kinds of event.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum EventKind {
+    /// A new target is shown.
+    TargetShown {
+        /// Reach number (0-based).
+        reach: usize,
+        /// Direction name (N, NE, …) or "centre".
+        direction: String,
+    },
+    /// The target was reached.
+    TargetReached {
+        /// Reach number.
+        reach: usize,
+        /// Time from shown to reached, s.
+        duration: f64,
+    },
+    /// The reach ran out of time.
+    ReachTimedOut {
+        /// Reach number.
+        reach: usize,
+    },
+    /// Assistance for a direction changed after adaptation.
+    AssistanceChanged {
+        /// Direction name.
+        direction: String,
+        /// New stiffness, N/m.
+        stiffness: f64,
+        /// New movement time, s.
+        movement_time: f64,
+    },
+    /// The game is over.
+    Completed {
+        /// Reaches that reached their target.
+        reached: usize,
+        /// Reaches in total.
+        total: usize,
+    },
+}

@@ -1,0 +1,84 @@
+//! What a game asks to be drawn, independent of any renderer: shapes or meshes by asset name,
+//! colours, text and a camera preset. The app's renderer turns it into pixels; tests read it.
+
+use serde::{Deserialize, Serialize};
+
+/// Linear RGBA, 0–1.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Colour(pub [f32; 4]);
+
+impl Colour {
+    /// The desired path before the target is reached.
+    pub const PATH_PENDING: Self = Self([0.85, 0.2, 0.2, 1.0]);
+    /// The desired path once the target is reached.
+    pub const PATH_DONE: Self = Self([0.2, 0.75, 0.3, 1.0]);
+    /// A target waiting to be reached.
+    pub const TARGET: Self = Self([0.95, 0.75, 0.2, 1.0]);
+    /// Inactive targets.
+    pub const INACTIVE: Self = Self([0.6, 0.6, 0.65, 1.0]);
+    /// The hand cursor.
+    pub const HAND: Self = Self([0.2, 0.45, 0.9, 1.0]);
+}
+
+/// A shape, in metres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Shape {
+    /// A sphere.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A line segment (drawn as a tube).
+    Segment {
+        /// Start, m.
+        from: [f64; 3],
+        /// End, m.
+        to: [f64; 3],
+        /// Width, m.
+        width: f64,
+    },
+    /// A box.
+    Cuboid {
+        /// Half extents, m.
+        half_extents: [f64; 3],
+    },
+    /// A mesh from `assets/` by name.
+    Mesh {
+        /// Asset name.
+        asset: String,
+    },
+}
+
+/// One thing to draw.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneItem {
+    /// Stable name (for tests and for the renderer's caches).
+    pub name: String,
+    /// Shape.
+    pub shape: Shape,
+    /// Position of its origin, m.
+    pub position: [f64; 3],
+    /// Colour.
+    pub colour: Colour,
+}
+
+/// Camera presets a game offers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraPreset {
+    /// Looking down on the workspace.
+    Top,
+    /// A perspective view from in front and above.
+    Perspective,
+    /// From the patient's eyes.
+    FirstPerson,
+}
+
+/// A whole frame's description.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Scene {
+    /// Items.
+    pub items: Vec<SceneItem>,
+    /// Lines of text for the HUD (large, one thing at a time).
+    pub text: Vec<String>,
+}
