@@ -202,6 +202,16 @@ impl DeviceClient {
         self.session.put(key, bytes).wait().map_err(zerr)
     }
 
+    /// Sends an assistance command.
+    pub fn send_assistance(&self, msg: &protocol::AssistanceMsg) -> Result<(), ClientError> {
+        self.session
+            .put(&self.keys.assistance, protocol::encode_cdr(msg))
+            .congestion_control(CongestionControl::Drop)
+            .express(true)
+            .wait()
+            .map_err(zerr)
+    }
+
     /// Sends a heartbeat.
     pub fn heartbeat(&self, sequence: u64) -> Result<(), ClientError> {
         let msg = HeartbeatMsg {

@@ -19,8 +19,8 @@ use crate::driver::{ActuatorCommand, DriverError, SensorReading};
 use crate::profile::{AxisKind, DeviceProfile, MAX_DOF};
 use rehab_physics::limits::limit_force;
 use rehab_physics::{
-    AdmittanceModel, AdmittanceParams, AdmittanceState, ParameterError, PassivityController,
-    PassivityParams, PassivityState,
+    AdmittanceModel, AdmittanceParams, AdmittanceState, DeadBandAssistance, DeadBandParams,
+    ParameterError, PassivityController, PassivityParams, PassivityState,
 };
 
 /// Largest number of contact planes in one proxy command.
@@ -57,6 +57,30 @@ pub struct ProxyCommand {
     pub plane_count: usize,
 }
 
+/// Assist-as-needed from the game, rendered here from the device's fresh position: the dead-band
+/// law of 004 (see `rehab_physics::DeadBandAssistance`) about a moving minimum-jerk reference. It is
+/// an intended energy source (it moves the patient), so it is not passed through the passivity
+/// controller; it fades with the coupling and counts toward the force limit.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AssistanceCommand {
+    /// Sender's sequence number.
+    pub sequence: u64,
+    /// The reference x_m,j when sent (extrapolated with its velocity like the proxy).
+    pub reference_position: [f64; MAX_DOF],
+    /// Reference velocity.
+    pub reference_velocity: [f64; MAX_DOF],
+    /// Start of the movement x_i.
+    pub start: [f64; MAX_DOF],
+    /// Target x_f.
+    pub target: [f64; MAX_DOF],
+    /// k, N/m.
+    pub stiffness: f64,
+    /// d, N·s/m.
+    pub damping: f64,
+    /// Side-spring stiffness per axis for axes whose start equals the target, N/m.
+    pub side_stiffness: [f64; MAX_DOF],
+}
+
 /// Who asked for an emergency stop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopSource {
@@ -85,6 +109,10 @@ pub enum LoopCommand {
     EmergencyStop(StopSource),
     /// New admittance parameters (already checked against the profile's bounds).
     SetAdmittance(AdmittanceParams),
+    /// Assistance from the game (also counts as a heartbeat).
+    Assistance(AssistanceCommand),
+    /// No more assistance.
+    ClearAssistance,
 }
 
 /// Safety state, as published.
@@ -225,6 +253,8 @@ pub struct ControlLoop {
     motor: [f64; MAX_DOF],
     initialised: bool,
     proxy: Option<(f64, ProxyCommand)>,
+    assistance: Option<(f64, AssistanceCommand)>,
+    assistance_previous: [Option<f64>; MAX_DOF],
     last_alive: f64,
     coupling_gain: f64,
     state: SafetyState,
@@ -275,6 +305,8 @@ impl ControlLoop {
             motor: [0.0; MAX_DOF],
             initialised: false,
             proxy: None,
+            assistance: None,
+            assistance_previous: [None; MAX_DOF],
             last_alive: f64::NEG_INFINITY,
             coupling_gain: 0.0,
             state: SafetyState::Idle,
@@ -331,6 +363,11 @@ impl ControlLoop {
                 self.last_alive = now;
             }
             LoopCommand::Heartbeat => self.last_alive = now,
+            LoopCommand::Assistance(a) => {
+                self.assistance = Some((now, *a));
+                self.last_alive = now;
+            }
+            LoopCommand::ClearAssistance => self.assistance = None,
             LoopCommand::Arm => {
                 let alive = now - self.last_alive <= self.profile.safety.watchdog_timeout;
                 if self.state == SafetyState::Idle && alive {
@@ -453,7 +490,9 @@ impl ControlLoop {
             self.enter(SafetyState::Idle, SafetyCause::Watchdog);
         }
         let proxy_age = self.proxy.map_or(f64::INFINITY, |(t, _)| now - t);
-        let fresh = proxy_age <= safety.watchdog_timeout;
+        let assistance_age = self.assistance.map_or(f64::INFINITY, |(t, _)| now - t);
+        // The coupling (and assistance) render while either command is fresh.
+        let fresh = proxy_age.min(assistance_age) <= safety.watchdog_timeout;
         let target_gain = if self.state == SafetyState::Armed && fresh {
             1.0
         } else {
@@ -520,6 +559,33 @@ impl ControlLoop {
         }
         if passivity_active {
             self.counters.passivity_active += 1;
+        }
+        // Assistance: the dead-band law at the fresh position, about the extrapolated reference.
+        if let Some((received, a)) = &self.assistance
+            && self.coupling_gain > 0.0
+            && now - received <= safety.watchdog_timeout
+        {
+            let lead = (now - received).min(safety.proxy_extrapolation);
+            for i in 0..dof {
+                let law = DeadBandAssistance::new(DeadBandParams {
+                    stiffness: a.stiffness,
+                    damping: a.damping,
+                    side_stiffness: a.side_stiffness[i],
+                    side_damping: a.damping,
+                    ..DeadBandParams::default()
+                });
+                if let Ok(law) = law {
+                    let x = self.position[i];
+                    let x_prev = self.assistance_previous[i].unwrap_or(x);
+                    let x_m = a.reference_position[i] + a.reference_velocity[i] * lead;
+                    let (f, _) =
+                        law.evaluate(x, self.velocity[i], x_prev, x_m, a.start[i], a.target[i]);
+                    environment[i] += self.coupling_gain * f;
+                }
+                self.assistance_previous[i] = Some(self.position[i]);
+            }
+        } else {
+            self.assistance_previous = [None; MAX_DOF];
         }
         let limited = limit_force(environment, safety.max_force);
         if limited.limited {

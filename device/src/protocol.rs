@@ -8,7 +8,8 @@
 //! `version` = [`PROTOCOL_VERSION`].
 
 use crate::control_loop::{
-    ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause, SafetyState, StateSample,
+    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause,
+    SafetyState, StateSample,
 };
 use crate::profile::{DeviceProfile, MAX_DOF};
 use rehab_physics::{AdmittanceConfig, AdmittanceParams};
@@ -32,6 +33,8 @@ pub struct DeviceKeys {
     pub proxy: String,
     /// `rehab/device/<id>/cmd/heartbeat`: [`HeartbeatMsg`] (CDR) from the controlling app.
     pub heartbeat: String,
+    /// `rehab/device/<id>/cmd/assistance`: [`AssistanceMsg`] (CDR) from the controlling app.
+    pub assistance: String,
     /// `rehab/device/<id>/cmd/control`: [`ControlMsg`] (JSON): arm, disarm, reset, gains.
     pub control: String,
     /// `rehab/device/<id>/cmd/patient`: [`PatientTargetMsg`] (JSON), simulated devices only.
@@ -73,6 +76,7 @@ impl DeviceKeys {
             stats: k("stats"),
             proxy: k("cmd/proxy"),
             heartbeat: k("cmd/heartbeat"),
+            assistance: k("cmd/assistance"),
             control: k("cmd/control"),
             patient: k("cmd/patient"),
             ping: k("cmd/ping"),
@@ -210,6 +214,31 @@ pub struct ProxyCommandMsg {
     pub coupling_damping: f64,
     /// Planes; entries past `plane_count` are ignored.
     pub planes: [PlaneMsg; MAX_PLANES],
+}
+
+/// Assist-as-needed (CDR): the dead-band law the device renders from its fresh position.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AssistanceMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// 1 = assist, 0 = stop assisting.
+    pub enabled: u32,
+    /// Sender's sequence number.
+    pub sequence: u64,
+    /// Minimum-jerk reference x_m,j now.
+    pub reference_position: [f64; MAX_DOF],
+    /// Its velocity.
+    pub reference_velocity: [f64; MAX_DOF],
+    /// Start x_i.
+    pub start: [f64; MAX_DOF],
+    /// Target x_f.
+    pub target: [f64; MAX_DOF],
+    /// k, N/m or N·m/rad.
+    pub stiffness: f64,
+    /// d, N·s/m or N·m·s/rad.
+    pub damping: f64,
+    /// Side-spring stiffness per axis (axes whose start equals the target).
+    pub side_stiffness: [f64; MAX_DOF],
 }
 
 /// Heartbeat (and ping) (CDR).
@@ -536,6 +565,83 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
     }))
 }
 
+/// Validates an assistance command against the profile.
+pub fn validate_assistance(
+    bytes: &[u8],
+    profile: &DeviceProfile,
+) -> Result<LoopCommand, MessageError> {
+    const KIND: &str = "assistance";
+    let m: AssistanceMsg = decode_cdr(bytes, KIND)?;
+    check_version(KIND, m.version)?;
+    if m.enabled == 0 {
+        return Ok(LoopCommand::ClearAssistance);
+    }
+    for (name, values) in [
+        ("reference_position", &m.reference_position),
+        ("reference_velocity", &m.reference_velocity),
+        ("start", &m.start),
+        ("target", &m.target),
+        ("side_stiffness", &m.side_stiffness),
+    ] {
+        finite_all(KIND, name, values)?;
+    }
+    let max_k = profile.gain_limits.max_coupling_stiffness;
+    let max_d = profile.gain_limits.max_coupling_damping;
+    if !(m.stiffness.is_finite() && (0.0..=max_k).contains(&m.stiffness)) {
+        return Err(invalid(
+            KIND,
+            "stiffness".into(),
+            m.stiffness,
+            format!("outside [0, {max_k}]"),
+        ));
+    }
+    if !(m.damping.is_finite() && (0.0..=max_d).contains(&m.damping)) {
+        return Err(invalid(
+            KIND,
+            "damping".into(),
+            m.damping,
+            format!("outside [0, {max_d}]"),
+        ));
+    }
+    for (i, a) in profile.axes.iter().enumerate() {
+        if !(0.0..=max_k).contains(&m.side_stiffness[i]) {
+            return Err(invalid(
+                KIND,
+                format!("side_stiffness[{i}]"),
+                m.side_stiffness[i],
+                format!("outside [0, {max_k}]"),
+            ));
+        }
+        for (name, v) in [
+            ("reference_position", m.reference_position[i]),
+            ("start", m.start[i]),
+            ("target", m.target[i]),
+        ] {
+            if !(a.min_position..=a.max_position).contains(&v) {
+                return Err(invalid(
+                    KIND,
+                    format!("{name}[{i}]"),
+                    v,
+                    format!(
+                        "outside the travel [{}, {}] (axis {})",
+                        a.min_position, a.max_position, a.name
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(LoopCommand::Assistance(AssistanceCommand {
+        sequence: m.sequence,
+        reference_position: m.reference_position,
+        reference_velocity: m.reference_velocity,
+        start: m.start,
+        target: m.target,
+        stiffness: m.stiffness,
+        damping: m.damping,
+        side_stiffness: m.side_stiffness,
+    }))
+}
+
 /// Validates a heartbeat.
 pub fn validate_heartbeat(bytes: &[u8]) -> Result<HeartbeatMsg, MessageError> {
     let m: HeartbeatMsg = decode_cdr(bytes, "heartbeat")?;
@@ -799,6 +905,49 @@ mod tests {
             .is_ok()
         );
         assert!(validate_control(b"not json", &p).is_err());
+    }
+
+    #[test]
+    fn assistance_validation() {
+        let p = planar();
+        let ok = AssistanceMsg {
+            version: 1,
+            enabled: 1,
+            sequence: 1,
+            reference_position: [0.0; MAX_DOF],
+            reference_velocity: [0.0; MAX_DOF],
+            start: [0.0; MAX_DOF],
+            target: [0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
+            stiffness: 1000.0,
+            damping: 5.0,
+            side_stiffness: [1000.0, 1000.0, 5000.0, 0.0, 0.0, 0.0],
+        };
+        assert!(matches!(
+            validate_assistance(&encode_cdr(&ok), &p),
+            Ok(LoopCommand::Assistance(_))
+        ));
+        assert_eq!(
+            validate_assistance(&encode_cdr(&AssistanceMsg { enabled: 0, ..ok }), &p),
+            Ok(LoopCommand::ClearAssistance)
+        );
+        let e = validate_assistance(
+            &encode_cdr(&AssistanceMsg {
+                stiffness: 1e5,
+                ..ok
+            }),
+            &p,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("stiffness = 100000"), "{e}");
+        let mut far = ok;
+        far.target[0] = 3.0;
+        assert!(
+            validate_assistance(&encode_cdr(&far), &p)
+                .unwrap_err()
+                .to_string()
+                .contains("target[0] = 3")
+        );
     }
 
     #[test]

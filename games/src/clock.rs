@@ -320,6 +320,26 @@ pub struct DirectionAssistance {
     pub last_scores: Option<(f64, f64)>,
 }
 
+/// The assistance of the current reach, for a device that renders the dead-band law itself from
+/// its fresh position (the protocol's `cmd/assistance`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssistanceSpec {
+    /// Minimum-jerk reference now, m.
+    pub reference_position: [f64; 3],
+    /// Its velocity, m/s.
+    pub reference_velocity: [f64; 3],
+    /// Start of the reach, m.
+    pub start: [f64; 3],
+    /// Target of the reach, m.
+    pub target: [f64; 3],
+    /// k, N/m.
+    pub stiffness: f64,
+    /// d, N·s/m.
+    pub damping: f64,
+    /// Side-spring stiffness per axis, N/m.
+    pub side_stiffness: [f64; 3],
+}
+
 /// The clock game's state.
 pub struct ClockGame {
     config: ClockConfig,
@@ -525,6 +545,37 @@ impl ClockGame {
                 },
             });
         }
+    }
+
+    /// Side-spring stiffness per axis for a reach with assistance stiffness `k`: in-plane axes that
+    /// do not move in the reach get `k`; the out-of-plane axis the stiff spring of 004.
+    fn side_stiffness(&self, k: f64) -> [f64; 3] {
+        let out_of_plane = match self.config.layout {
+            ClockLayout::Planar => 2,
+            ClockLayout::Spatial => 1,
+        };
+        let mut side = [k; 3];
+        side[out_of_plane] = self.config.out_of_plane_stiffness;
+        side
+    }
+
+    /// The assistance of the current reach now (`None` once the game is over).
+    pub fn assistance_spec(&self) -> Option<AssistanceSpec> {
+        if self.done {
+            return None;
+        }
+        let r = self.reaches.get(self.current)?;
+        let a = self.assistance.get(r.direction)?;
+        let (reference_position, reference_velocity) = self.reference();
+        Some(AssistanceSpec {
+            reference_position,
+            reference_velocity,
+            start: r.start,
+            target: r.goal,
+            stiffness: a.stiffness,
+            damping: self.config.assistance_damping,
+            side_stiffness: self.side_stiffness(a.stiffness),
+        })
     }
 
     /// One haptic step: takes the hand, returns the assistance force (N) to render and appends any
