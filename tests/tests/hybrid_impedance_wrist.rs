@@ -21,6 +21,18 @@ use std::f64::consts::PI;
 const DT: f64 = 0.001;
 const LEVER: f64 = 0.1;
 
+/// The wrist robot's published gains (M_d = 0.005, B_d = 2, K_d = 10000), discretised.
+fn wrist_law(discretisation: Discretisation, dt: f64) -> HybridImpedanceAxis {
+    HybridImpedanceAxis::new(
+        HybridImpedanceParams {
+            discretisation,
+            ..HybridImpedanceParams::default()
+        },
+        dt,
+    )
+    .unwrap()
+}
+
 struct WristRig {
     plant: RevoluteJointPlant,
     hic: HybridImpedanceAxis,
@@ -32,14 +44,7 @@ struct WristRig {
 impl WristRig {
     fn new(discretisation: Discretisation, dt: f64) -> Self {
         let plant = RevoluteJointPlant::new(RevoluteJointParams::default(), dt).unwrap();
-        let hic = HybridImpedanceAxis::new(
-            HybridImpedanceParams {
-                discretisation,
-                ..HybridImpedanceParams::default()
-            },
-            dt,
-        )
-        .unwrap();
+        let hic = wrist_law(discretisation, dt);
         let model_inertia = 1.1 * plant.params().joint_inertia();
         Self {
             plant,
@@ -148,14 +153,7 @@ fn force_mode_moves_toward_the_larger_force_and_holds_when_equal() {
 #[test]
 fn semi_implicit_euler_at_1_3_ms_diverges_exact_at_1_ms_does_not() {
     let run = |discretisation, dt: f64| {
-        let hic = HybridImpedanceAxis::new(
-            HybridImpedanceParams {
-                discretisation,
-                ..HybridImpedanceParams::default()
-            },
-            dt,
-        )
-        .unwrap();
+        let hic = wrist_law(discretisation, dt);
         let mut s = HybridImpedanceState::at_rest(0.0);
         let mut worst = 0.0_f64;
         let steps = (2.0 / dt) as usize;
