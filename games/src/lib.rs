@@ -12,8 +12,10 @@
 //! The movement metrics ([`metrics`]) are here; the games issue adds the games. Depends on
 //! `rehab-physics`, and on `rustfft` for spectra.
 
+pub mod circle;
 pub mod clock;
 pub mod event;
+pub mod exercise;
 pub mod metrics;
 pub mod scene;
 

@@ -1,0 +1,117 @@
+//! Exercise configuration: one serde type for every game's parameters, validated, loadable from
+//! TOML (presets in `assets/exercises/`). The `game` key selects the game:
+//!
+//! ```toml
+//! game = "clock"
+//! layout = "planar"
+//! rounds = 2
+//! ```
+
+use crate::circle::CircleConfig;
+use crate::clock::{ClockConfig, ConfigError};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// An exercise: which game, with its parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "game", rename_all = "snake_case")]
+pub enum Exercise {
+    /// The clock game.
+    Clock(ClockConfig),
+    /// The circle-drawing assessment.
+    Circle(CircleConfig),
+}
+
+/// Errors loading an exercise.
+#[derive(Debug, thiserror::Error)]
+pub enum ExerciseError {
+    /// The file cannot be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed or does not match.
+    #[error("{path}: {message}")]
+    Parse {
+        /// File.
+        path: PathBuf,
+        /// Cause, with line and column.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("{path}: {source}")]
+    Invalid {
+        /// File.
+        path: PathBuf,
+        /// Which field.
+        source: ConfigError,
+    },
+}
+
+impl Exercise {
+    /// Parses and validates TOML; `path` names the source in errors.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self, ExerciseError> {
+        let exercise: Self = toml::from_str(text).map_err(|e| ExerciseError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        exercise
+            .validate()
+            .map_err(|source| ExerciseError::Invalid {
+                path: path.to_owned(),
+                source,
+            })?;
+        Ok(exercise)
+    }
+
+    /// Reads a file.
+    pub fn from_file(path: &Path) -> Result<Self, ExerciseError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ExerciseError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Checks the parameters.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        match self {
+            Self::Clock(c) => c.validate(),
+            Self::Circle(c) => c.validate(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_preset_loads() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                Exercise::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+                n += 1;
+            }
+        }
+        assert!(n >= 3, "{n} presets");
+    }
+
+    #[test]
+    fn errors_name_file_and_field() {
+        let e = Exercise::from_toml("game = \"clock\"\nreach = -0.1", Path::new("x.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("x.toml") && e.contains("reach = -0.1"), "{e}");
+        let e = Exercise::from_toml("game = \"darts\"", Path::new("y.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("y.toml") && e.contains("darts"), "{e}");
+    }
+}
