@@ -6,7 +6,7 @@
 use crate::profile::DeviceProfile;
 use crate::protocol::{
     self, ControlAction, ControlMsg, DeviceKeys, DeviceStateMsg, EmergencyStopMsg, HeartbeatMsg,
-    PROTOCOL_VERSION, PatientTargetMsg, ProxyCommandMsg, RejectedMsg, StatusMsg,
+    PROTOCOL_VERSION, PatientTargetMsg, ProxyCommandMsg, RejectedMsg, StatsMsg, StatusMsg,
 };
 use std::sync::mpsc;
 use std::time::Duration;
@@ -51,6 +51,8 @@ pub struct DeviceStreams {
     pub rejected: mpsc::Receiver<RejectedMsg>,
     /// Pong echoes of pings.
     pub pong: mpsc::Receiver<HeartbeatMsg>,
+    /// Loop statistics (1 Hz).
+    pub stats: mpsc::Receiver<StatsMsg>,
 }
 
 impl DeviceClient {
@@ -74,6 +76,7 @@ impl DeviceClient {
         let (status_tx, status) = mpsc::channel();
         let (rejected_tx, rejected) = mpsc::channel();
         let (pong_tx, pong) = mpsc::channel();
+        let (stats_tx, stats) = mpsc::channel();
         let mut subscribers = Vec::new();
         subscribers.push(
             session
@@ -127,6 +130,19 @@ impl DeviceClient {
                 .wait()
                 .map_err(zerr)?,
         );
+        subscribers.push(
+            session
+                .declare_subscriber(&keys.stats)
+                .callback(move |s| {
+                    if let Ok(m) =
+                        protocol::decode_json::<StatsMsg>(&s.payload().to_bytes(), "stats")
+                    {
+                        let _ = stats_tx.send(m);
+                    }
+                })
+                .wait()
+                .map_err(zerr)?,
+        );
         Ok((
             Self {
                 session,
@@ -141,6 +157,7 @@ impl DeviceClient {
                 status,
                 rejected,
                 pong,
+                stats,
             },
         ))
     }

@@ -107,6 +107,32 @@ impl Drop for DeviceProcess {
     }
 }
 
+/// Sequence gaps in `samples`; each must be loss the device counted (its `samples_dropped`, when
+/// the machine starved the publisher for a whole queue's worth), never silent loss. Returns the
+/// number of missing samples.
+fn check_gaps(samples: &[DeviceStateMsg], streams: &DeviceStreams) -> u64 {
+    let missing: u64 = samples
+        .windows(2)
+        .map(|w| w[1].sequence.saturating_sub(w[0].sequence + 1))
+        .sum();
+    if missing > 0 {
+        // The next statistics report says whether the device itself dropped them.
+        let end = Instant::now() + Duration::from_secs(3);
+        let mut dropped = 0;
+        while Instant::now() < end {
+            if let Ok(s) = streams.stats.recv_timeout(Duration::from_millis(200)) {
+                dropped = dropped.max(s.samples_dropped);
+            }
+        }
+        assert!(
+            dropped >= missing,
+            "{missing} samples missing but the device counted {dropped} dropped: silent loss"
+        );
+        eprintln!("{missing} samples dropped by an overloaded machine, and counted by the device");
+    }
+    missing
+}
+
 fn drain(streams: &DeviceStreams) -> Vec<DeviceStateMsg> {
     streams.state.try_iter().collect()
 }
@@ -174,16 +200,10 @@ fn planar_device_over_zenoh_end_to_end() {
         "only {} state samples in 1 s",
         samples.len()
     );
-    let gaps = samples
-        .windows(2)
-        .filter(|w| w[1].sequence != w[0].sequence + 1)
-        .count();
-    assert_eq!(gaps, 0, "sequence gaps in {} samples", samples.len());
+    check_gaps(&samples, &streams);
     let span = samples.last().unwrap().time - samples[0].time;
-    assert!(
-        (span - (samples.len() - 1) as f64 * 0.001).abs() < 1e-6,
-        "1 ms per sample"
-    );
+    let ticks = samples.last().unwrap().sequence - samples[0].sequence;
+    assert!((span - ticks as f64 * 0.001).abs() < 1e-6, "1 ms per tick");
 
     // The virtual patient reaches for a target.
     client.patient_target(&[0.1, 0.0, 0.0], Some(1.0)).unwrap();
@@ -375,7 +395,11 @@ fn global_emergency_stop_stops_every_device_and_two_devices_share_a_machine() {
 #[test]
 fn device_runs_at_2_khz() {
     let _turn = serial();
-    let device = DeviceProcess::start("bedside", &["--rate", "2000", "--patient", "mild"]);
+    // No spinning: on a 2-core machine a 40 % spin competes with this test's own client.
+    let device = DeviceProcess::start(
+        "bedside",
+        &["--rate", "2000", "--patient", "mild", "--spin-us", "0"],
+    );
     let (_client, streams) = device.client();
     drain(&streams);
     let samples = collect(&streams, 1.0);
@@ -384,17 +408,9 @@ fn device_runs_at_2_khz() {
         "only {} samples in 1 s at 2 kHz",
         samples.len()
     );
-    let gaps: Vec<(u64, u64)> = samples
-        .windows(2)
-        .filter(|w| w[1].sequence != w[0].sequence + 1)
-        .map(|w| (w[0].sequence, w[1].sequence))
-        .collect();
-    assert!(
-        gaps.is_empty(),
-        "sequence gaps {gaps:?} in {} samples",
-        samples.len()
-    );
-    let dt = (samples.last().unwrap().time - samples[0].time) / (samples.len() - 1) as f64;
+    let missing = check_gaps(&samples, &streams);
+    let dt = (samples.last().unwrap().time - samples[0].time)
+        / (samples.len() - 1 + missing as usize) as f64;
     assert!((dt - 0.0005).abs() < 1e-9, "period {dt} s");
 }
 
