@@ -374,16 +374,14 @@ impl ClockGame {
         config.validate()?;
         let targets = config.targets();
         let mut order: Vec<usize> = (0..targets.len()).collect();
-        let mut rng = config.seed.max(1);
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(config.seed);
         let mut reaches = Vec::new();
         for _ in 0..config.rounds {
             if config.order == TargetOrder::Randomised {
-                // Fisher–Yates with a xorshift stream from the seed (deterministic, no dependency).
+                // Fisher–Yates from the seeded stream: the same seed gives the same order.
+                use rand::RngExt;
                 for i in (1..order.len()).rev() {
-                    rng ^= rng << 13;
-                    rng ^= rng >> 7;
-                    rng ^= rng << 17;
-                    order.swap(i, (rng % (i as u64 + 1)) as usize);
+                    order.swap(i, rng.random_range(0..=i));
                 }
             }
             for &d in &order {

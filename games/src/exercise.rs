@@ -9,6 +9,7 @@
 
 use crate::circle::CircleConfig;
 use crate::clock::{ClockConfig, ConfigError};
+use crate::maze::MazeConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -20,6 +21,8 @@ pub enum Exercise {
     Clock(ClockConfig),
     /// The circle-drawing assessment.
     Circle(CircleConfig),
+    /// The maze.
+    Maze(MazeConfig),
 }
 
 /// Errors loading an exercise.
@@ -81,6 +84,7 @@ impl Exercise {
         match self {
             Self::Clock(c) => c.validate(),
             Self::Circle(c) => c.validate(),
+            Self::Maze(c) => c.validate(),
         }
     }
 }

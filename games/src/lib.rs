@@ -16,6 +16,7 @@ pub mod circle;
 pub mod clock;
 pub mod event;
 pub mod exercise;
+pub mod maze;
 pub mod metrics;
 pub mod scene;
 
