@@ -31,6 +31,28 @@ fn zerr(e: zenoh::Error) -> ClientError {
     ClientError::Zenoh(e.to_string())
 }
 
+/// Subscribes to `key`, decoding each sample with `decode` into a channel; undecodable samples are
+/// skipped. The subscriber is kept in `subscribers` (dropping it ends the stream).
+fn subscribe<T: Send + 'static>(
+    session: &zenoh::Session,
+    key: &str,
+    decode: fn(&[u8]) -> Option<T>,
+    subscribers: &mut Vec<zenoh::pubsub::Subscriber<()>>,
+) -> Result<mpsc::Receiver<T>, ClientError> {
+    let (tx, rx) = mpsc::channel();
+    let subscriber = session
+        .declare_subscriber(key)
+        .callback(move |sample| {
+            if let Some(m) = decode(&sample.payload().to_bytes()) {
+                let _ = tx.send(m);
+            }
+        })
+        .wait()
+        .map_err(zerr)?;
+    subscribers.push(subscriber);
+    Ok(rx)
+}
+
 /// A client of one device.
 pub struct DeviceClient {
     session: zenoh::Session,
@@ -72,77 +94,37 @@ impl DeviceClient {
         let proxy = fast(&keys.proxy)?;
         let heartbeat = fast(&keys.heartbeat)?;
         let ping = fast(&keys.ping)?;
-        let (state_tx, state) = mpsc::channel();
-        let (status_tx, status) = mpsc::channel();
-        let (rejected_tx, rejected) = mpsc::channel();
-        let (pong_tx, pong) = mpsc::channel();
-        let (stats_tx, stats) = mpsc::channel();
         let mut subscribers = Vec::new();
-        subscribers.push(
-            session
-                .declare_subscriber(&keys.state)
-                .callback(move |s| {
-                    if let Ok(m) =
-                        protocol::decode_cdr::<DeviceStateMsg>(&s.payload().to_bytes(), "state")
-                    {
-                        let _ = state_tx.send(m);
-                    }
-                })
-                .wait()
-                .map_err(zerr)?,
-        );
-        subscribers.push(
-            session
-                .declare_subscriber(&keys.status)
-                .callback(move |s| {
-                    if let Ok(m) =
-                        protocol::decode_json::<StatusMsg>(&s.payload().to_bytes(), "status")
-                    {
-                        let _ = status_tx.send(m);
-                    }
-                })
-                .wait()
-                .map_err(zerr)?,
-        );
-        subscribers.push(
-            session
-                .declare_subscriber(&keys.rejected)
-                .callback(move |s| {
-                    if let Ok(m) =
-                        protocol::decode_json::<RejectedMsg>(&s.payload().to_bytes(), "rejected")
-                    {
-                        let _ = rejected_tx.send(m);
-                    }
-                })
-                .wait()
-                .map_err(zerr)?,
-        );
-        subscribers.push(
-            session
-                .declare_subscriber(&keys.pong)
-                .callback(move |s| {
-                    if let Ok(m) =
-                        protocol::decode_cdr::<HeartbeatMsg>(&s.payload().to_bytes(), "pong")
-                    {
-                        let _ = pong_tx.send(m);
-                    }
-                })
-                .wait()
-                .map_err(zerr)?,
-        );
-        subscribers.push(
-            session
-                .declare_subscriber(&keys.stats)
-                .callback(move |s| {
-                    if let Ok(m) =
-                        protocol::decode_json::<StatsMsg>(&s.payload().to_bytes(), "stats")
-                    {
-                        let _ = stats_tx.send(m);
-                    }
-                })
-                .wait()
-                .map_err(zerr)?,
-        );
+        let state = subscribe(
+            &session,
+            &keys.state,
+            |b| protocol::decode_cdr::<DeviceStateMsg>(b, "state").ok(),
+            &mut subscribers,
+        )?;
+        let status = subscribe(
+            &session,
+            &keys.status,
+            |b| protocol::decode_json::<StatusMsg>(b, "status").ok(),
+            &mut subscribers,
+        )?;
+        let rejected = subscribe(
+            &session,
+            &keys.rejected,
+            |b| protocol::decode_json::<RejectedMsg>(b, "rejected").ok(),
+            &mut subscribers,
+        )?;
+        let pong = subscribe(
+            &session,
+            &keys.pong,
+            |b| protocol::decode_cdr::<HeartbeatMsg>(b, "pong").ok(),
+            &mut subscribers,
+        )?;
+        let stats = subscribe(
+            &session,
+            &keys.stats,
+            |b| protocol::decode_json::<StatsMsg>(b, "stats").ok(),
+            &mut subscribers,
+        )?;
         Ok((
             Self {
                 session,

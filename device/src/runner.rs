@@ -124,8 +124,6 @@ pub fn spawn_control_loop(
             let mut next_fault = 0;
             let mut last_safety = (SafetyState::Idle, SafetyCause::None);
             let mut next_report = 0.0;
-            let dof = device.profile().dof();
-            let _ = dof;
             let mut deadline = clock.now() + period;
             let _ = channels.outbound.push(Outbound::Status {
                 time: 0.0,

@@ -43,18 +43,7 @@ impl Default for CircleConfig {
 impl CircleConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let range = |field: &'static str, value: f64, lo: f64, hi: f64| {
-            if value.is_finite() && (lo..=hi).contains(&value) {
-                Ok(())
-            } else {
-                Err(ConfigError {
-                    game: "circle",
-                    field,
-                    value: value.to_string(),
-                    message: format!("expected {lo} to {hi}"),
-                })
-            }
-        };
+        let range = |field, value, lo, hi| ConfigError::check_range("circle", field, value, lo, hi);
         range("radius", self.radius, 0.02, 0.3)?;
         range("repetitions", f64::from(self.repetitions), 1.0, 50.0)?;
         range("repetition_timeout", self.repetition_timeout, 1.0, 120.0)?;

@@ -143,6 +143,28 @@ pub struct ConfigError {
     pub message: String,
 }
 
+impl ConfigError {
+    /// `Ok` when `value` is finite and in `[lo, hi]`, else the error naming `game` and `field`.
+    pub fn check_range(
+        game: &'static str,
+        field: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+    ) -> Result<(), Self> {
+        if value.is_finite() && (lo..=hi).contains(&value) {
+            Ok(())
+        } else {
+            Err(Self {
+                game,
+                field,
+                value: value.to_string(),
+                message: format!("expected {lo} to {hi}"),
+            })
+        }
+    }
+}
+
 impl ClockConfig {
     /// Parses TOML text and validates it.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
@@ -158,18 +180,7 @@ impl ClockConfig {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let range = |field: &'static str, value: f64, lo: f64, hi: f64| {
-            if value.is_finite() && (lo..=hi).contains(&value) {
-                Ok(())
-            } else {
-                Err(ConfigError {
-                    game: "clock",
-                    field,
-                    value: value.to_string(),
-                    message: format!("expected {lo} to {hi}"),
-                })
-            }
-        };
+        let range = |field, value, lo, hi| ConfigError::check_range("clock", field, value, lo, hi);
         range("reach", self.reach, 0.02, 0.4)?;
         range("scale", self.scale, 0.3, 2.0)?;
         range("rounds", f64::from(self.rounds), 1.0, 100.0)?;

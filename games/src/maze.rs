@@ -56,18 +56,7 @@ impl Default for MazeConfig {
 impl MazeConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let range = |field: &'static str, value: f64, lo: f64, hi: f64| {
-            if value.is_finite() && (lo..=hi).contains(&value) {
-                Ok(())
-            } else {
-                Err(ConfigError {
-                    game: "maze",
-                    field,
-                    value: value.to_string(),
-                    message: format!("expected {lo} to {hi}"),
-                })
-            }
-        };
+        let range = |field, value, lo, hi| ConfigError::check_range("maze", field, value, lo, hi);
         range("columns", f64::from(self.columns), 2.0, 40.0)?;
         range("rows", f64::from(self.rows), 2.0, 40.0)?;
         range("wall_thickness", self.wall_thickness, 0.001, 0.05)?;

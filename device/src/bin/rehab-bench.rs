@@ -210,13 +210,12 @@ fn zenoh_rtt(samples: usize, interval: f64, low_latency: bool) -> anyhow::Result
         .port();
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let keys = DeviceKeys::new("bench").map_err(anyhow::Error::msg)?;
-    let mut device_args = ZenohArgs {
+    let device_args = ZenohArgs {
         listen: vec![endpoint.clone()],
         mode: "peer".into(),
         low_latency,
         ..Default::default()
     };
-    device_args.low_latency = low_latency;
     let session = zenoh::open(device_args.config()?)
         .wait()
         .map_err(|e| anyhow::anyhow!("{e}"))?;
