@@ -27,6 +27,7 @@ pub mod coupling;
 pub mod discrete;
 pub mod error;
 pub mod gain_bounds;
+pub mod haptic_world;
 pub mod hybrid_impedance;
 pub mod limits;
 pub mod minimum_jerk;
@@ -39,6 +40,10 @@ pub use coupling::{CouplingImpedance, CouplingImpedanceFilter, VirtualCoupling};
 pub use discrete::{DiscreteSecondOrder, Discretisation};
 pub use error::ParameterError;
 pub use gain_bounds::{AdmittanceConfig, DeviceLimits, GainBoundViolation};
+pub use haptic_world::{
+    BodyId, ContactPlane, HandleState, HapticFrame, HapticWorld, HapticWorldConfig,
+    HapticWorldError, ObjectSpec, ObjectState, ObstacleShape,
+};
 pub use hybrid_impedance::{
     AxisMode, AxisReference, AxisSetpoint, HybridImpedanceAxis, HybridImpedanceController,
     HybridImpedanceParams, HybridImpedanceState,

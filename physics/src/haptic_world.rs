@@ -1,0 +1,912 @@
+//! The haptic world: a rapier scene stepped at the haptic rate with a **proxy** (god-object) tied
+//! to the device's handle by the [`VirtualCoupling`], static obstacles (maze walls, a table, a
+//! shelf) and dynamic objects (a glass the hand can hold).
+//!
+//! Each [`HapticWorld::step`] takes the latest handle state the app has from the device, applies
+//! the coupling force `K_c(x_h − x_p) + B_c(v_h − v_p)` to the proxy (the equal and opposite of
+//! what the device renders), steps rapier by one fixed step and returns a [`HapticFrame`]: what the
+//! device needs to render the coupling itself from its own fresh position (proxy position and
+//! velocity, coupling gains, and the contacts active at the proxy as [`ContactPlane`]s with
+//! stiffness). The network therefore never sits inside the stiffness loop (spec `control.md` §2).
+//!
+//! # Frame and units
+//! The device frame: x to the patient's right, y forward (away from the patient), z up; metres,
+//! kilograms, seconds; gravity −9.81 m/s² along z by default. Planar games (the maze) lock the
+//! proxy's z translation, so one 3D world serves both the planar and the 3D games (see
+//! [`HapticWorldConfig::planar`]); this is why the project uses `rapier3d-f64` only.
+//!
+//! # Contact planes
+//! For the proxy and for a held object, every collider rapier's broad phase pairs it with is
+//! checked with parry's exact `contact` query (within [`HapticWorldConfig::contact_margin`]). A
+//! contact with unit normal `n` (into free space for the hand) and signed distance `d` becomes the
+//! plane `n·x ≥ n·x_p − d` *in handle coordinates*: the hand may go as far as the proxy is now,
+//! minus the gap. The device renders `k·max(0, offset − n·x)·n` from its own position.
+//!
+//! # Determinism
+//! No clock, no randomness, insertion order fixed by the caller; rapier's
+//! `enhanced-determinism` feature makes the step bit-identical across platforms. Same inputs →
+//! bit-identical frames (tested below and in `tests/`).
+//!
+//! # Real time
+//! The step does not log or lock. Rapier may allocate inside a step (its contact buffers grow to
+//! their high-water mark and stay); this runs on the app's haptic thread, never on the device's
+//! control loop.
+
+use crate::coupling::VirtualCoupling;
+use crate::error::{ParameterError, in_range as check_range, non_negative};
+use rapier3d_f64::parry::query;
+use rapier3d_f64::prelude::*;
+
+/// Largest number of contact planes in one frame (the device protocol carries 4).
+pub const MAX_CONTACT_PLANES: usize = 4;
+
+/// Configuration of the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HapticWorldConfig {
+    /// Fixed step, s (1e-4–0.01). Default 0.001 s (1 kHz).
+    pub dt: f64,
+    /// Radius of the proxy sphere, m (0.002–0.05). Default 0.006 m.
+    pub proxy_radius: f64,
+    /// Mass of the proxy, kg (0.005–2). Default 0.05 kg. With the coupling gains it sets the
+    /// proxy's own resonance `√(K_c/m)`, which must stay well under the step's Nyquist rate.
+    pub proxy_mass: f64,
+    /// Coupling gains the device renders and the proxy feels.
+    pub coupling: VirtualCoupling,
+    /// Lock the proxy to the horizontal plane z = this height (m): planar games. `None`: 3D.
+    pub planar: Option<f64>,
+    /// Gravity, m/s², acting on dynamic objects (never on the proxy). Default (0, 0, −9.81).
+    pub gravity: [f64; 3],
+    /// Contacts within this gap are reported as planes, m (0–0.01). Default 0.001 m.
+    pub contact_margin: f64,
+    /// Where the proxy starts, m.
+    pub proxy_start: [f64; 3],
+}
+
+impl Default for HapticWorldConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.001,
+            proxy_radius: 0.006,
+            proxy_mass: 0.05,
+            coupling: VirtualCoupling::default(),
+            planar: None,
+            gravity: [0.0, 0.0, -9.81],
+            contact_margin: 0.001,
+            proxy_start: [0.0; 3],
+        }
+    }
+}
+
+impl HapticWorldConfig {
+    /// Checks every field; the error names it.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        check_range("dt", self.dt, 1e-4, 0.01, "s")?;
+        check_range("proxy_radius", self.proxy_radius, 0.002, 0.05, "m")?;
+        check_range("proxy_mass", self.proxy_mass, 0.005, 2.0, "kg")?;
+        non_negative("coupling_stiffness", self.coupling.stiffness, "N/m")?;
+        non_negative("coupling_damping", self.coupling.damping, "N·s/m")?;
+        check_range("contact_margin", self.contact_margin, 0.0, 0.01, "m")?;
+        // Explicit coupling on the proxy: keep ω·dt small (the proxy is integrated by rapier's
+        // symplectic Euler, stable below ω·dt = 2; we ask for 10× margin).
+        let omega_dt = (self.coupling.stiffness / self.proxy_mass).sqrt() * self.dt;
+        if omega_dt > 0.2 {
+            return Err(ParameterError::Inconsistent(format!(
+                "proxy_mass = {} kg is too light for coupling_stiffness = {} N/m at dt = {} s: \
+                 √(K_c/m)·dt = {omega_dt:.3} must be ≤ 0.2; use ≥ {:.4} kg",
+                self.proxy_mass,
+                self.coupling.stiffness,
+                self.dt,
+                self.coupling.stiffness * (self.dt / 0.2).powi(2)
+            )));
+        }
+        for g in self.gravity {
+            check_range("gravity", g, -50.0, 50.0, "m/s²")?;
+        }
+        for p in self.proxy_start {
+            check_range("proxy_start", p, -5.0, 5.0, "m")?;
+        }
+        if let Some(z) = self.planar {
+            check_range("planar", z, -5.0, 5.0, "m")?;
+        }
+        Ok(())
+    }
+}
+
+/// A collider's shape, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObstacleShape {
+    /// A box with half extents.
+    Cuboid {
+        /// Half extents, m.
+        half_extents: [f64; 3],
+    },
+    /// An upright (z-axis) cylinder.
+    Cylinder {
+        /// Half height, m.
+        half_height: f64,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A sphere.
+    Ball {
+        /// Radius, m.
+        radius: f64,
+    },
+}
+
+impl ObstacleShape {
+    fn validate(&self) -> Result<(), ParameterError> {
+        match *self {
+            Self::Cuboid { half_extents } => {
+                for h in half_extents {
+                    check_range("half_extents", h, 1e-4, 10.0, "m")?;
+                }
+            }
+            Self::Cylinder {
+                half_height,
+                radius,
+            } => {
+                check_range("half_height", half_height, 1e-4, 10.0, "m")?;
+                check_range("radius", radius, 1e-4, 10.0, "m")?;
+            }
+            Self::Ball { radius } => {
+                check_range("radius", radius, 1e-4, 10.0, "m")?;
+            }
+        }
+        Ok(())
+    }
+
+    fn collider(&self) -> ColliderBuilder {
+        match *self {
+            Self::Cuboid { half_extents: h } => ColliderBuilder::cuboid(h[0], h[1], h[2]),
+            // rapier's cylinders stand on y; ours stand on z.
+            Self::Cylinder {
+                half_height,
+                radius,
+            } => ColliderBuilder::cylinder(half_height, radius).rotation(Vector::new(
+                std::f64::consts::FRAC_PI_2,
+                0.0,
+                0.0,
+            )),
+            Self::Ball { radius } => ColliderBuilder::ball(radius),
+        }
+    }
+}
+
+/// Which obstacle or object a contact is with (the order they were added, from 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub struct BodyId(pub u32);
+
+/// A contact at the proxy (or at the object it holds) as a plane in handle coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactPlane {
+    /// Unit normal into free space.
+    pub normal: [f64; 3],
+    /// Offset, m: the hand is inside when `normal·x < offset`.
+    pub offset: f64,
+    /// Stiffness the device renders, N/m.
+    pub stiffness: f64,
+    /// What is touched.
+    pub body: BodyId,
+    /// Signed gap at the proxy (negative: penetration), m.
+    pub gap: f64,
+}
+
+/// What one step produces.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HapticFrame {
+    /// Step number (from 1).
+    pub step: u64,
+    /// Proxy position after the step, m.
+    pub proxy_position: [f64; 3],
+    /// Proxy velocity after the step, m/s.
+    pub proxy_velocity: [f64; 3],
+    /// The coupling gains for the device.
+    pub coupling: VirtualCoupling,
+    /// The force the coupling applied to the proxy during this step, N (the device renders the
+    /// opposite on the hand, from its own fresher position).
+    pub coupling_force_on_proxy: [f64; 3],
+    /// Contact planes (the first `plane_count`).
+    pub planes: [ContactPlane; MAX_CONTACT_PLANES],
+    /// Planes in use.
+    pub plane_count: usize,
+}
+
+impl HapticFrame {
+    /// The planes in use.
+    pub fn planes(&self) -> &[ContactPlane] {
+        &self.planes[..self.plane_count.min(MAX_CONTACT_PLANES)]
+    }
+
+    /// The force the device would render at `hand` (coupling + planes), N: what the patient
+    /// feels, for tests and for logging; the device computes it itself.
+    pub fn force_on_hand(&self, hand: &HandleState) -> [f64; 3] {
+        let mut f = self.coupling.force_on_device(
+            &hand.position,
+            &hand.velocity,
+            &self.proxy_position,
+            &self.proxy_velocity,
+        );
+        for p in self.planes() {
+            let depth = p.offset - dot(&p.normal, &hand.position);
+            if depth > 0.0 {
+                for (fi, ni) in f.iter_mut().zip(p.normal) {
+                    *fi += p.stiffness * depth * ni;
+                }
+            }
+        }
+        f
+    }
+}
+
+/// The device's handle as the world last heard of it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HandleState {
+    /// Position, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+}
+
+/// A dynamic object's description.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectSpec {
+    /// Shape.
+    pub shape: ObstacleShape,
+    /// Initial position of its centre, m.
+    pub position: [f64; 3],
+    /// Mass, kg (0.001–10).
+    pub mass: f64,
+    /// Friction coefficient (0–2).
+    pub friction: f64,
+    /// Stiffness the hand feels when the object touches something while held, or when the proxy
+    /// pushes it, N/m.
+    pub stiffness: f64,
+}
+
+/// A dynamic object's state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ObjectState {
+    /// Centre, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Orientation as a unit quaternion (x, y, z, w).
+    pub rotation: [f64; 4],
+    /// Angle between the object's z axis and the world's z axis, rad (tilt).
+    pub tilt: f64,
+}
+
+/// Errors of the world's operations.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum HapticWorldError {
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// No such object.
+    #[error("no dynamic object {0:?} in the haptic world")]
+    NoSuchObject(BodyId),
+    /// The hand already holds something.
+    #[error("the proxy already holds {0:?}")]
+    AlreadyHolding(BodyId),
+}
+
+#[derive(Debug, Clone, Copy)]
+struct BodyInfo {
+    collider: ColliderHandle,
+    body: Option<RigidBodyHandle>,
+    stiffness: f64,
+}
+
+/// The world. See the module documentation.
+pub struct HapticWorld {
+    config: HapticWorldConfig,
+    world: PhysicsWorld,
+    proxy_body: RigidBodyHandle,
+    proxy_collider: ColliderHandle,
+    bodies: Vec<BodyInfo>,
+    held: Option<(BodyId, ImpulseJointHandle)>,
+    step: u64,
+}
+
+impl std::fmt::Debug for HapticWorld {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HapticWorld")
+            .field("config", &self.config)
+            .field("bodies", &self.bodies.len())
+            .field("held", &self.held.map(|h| h.0))
+            .field("step", &self.step)
+            .finish()
+    }
+}
+
+/// Natural frequency of contacts, Hz (rapier's default is 60 Hz against fixed bodies). Far above
+/// the step rate, rapier's soft contact becomes a rigid one: measured, a proxy pushed with 36 N
+/// into a wall crept 4 mm in at 400 Hz and stays put (< 1 µm) at this value.
+const CONTACT_FREQUENCY: f64 = 1.0e5;
+/// Their damping ratio (rapier's default is 10).
+const CONTACT_DAMPING_RATIO: f64 = 1.0;
+
+const PROXY_USER_DATA: u128 = u128::MAX;
+
+impl HapticWorld {
+    /// An empty world with the proxy at `config.proxy_start`.
+    pub fn new(config: HapticWorldConfig) -> Result<Self, HapticWorldError> {
+        config.validate()?;
+        let mut world = PhysicsWorld::new();
+        world.gravity = to_vector(config.gravity);
+        world.integration_parameters.dt = config.dt;
+        // Our scenes are centimetres, not metres: scale rapier's tolerances to them.
+        world.integration_parameters.length_unit = 0.01;
+        // Predictive contacts out to 5 mm: at 1 kHz a proxy moving 1 m/s travels 1 mm a step,
+        // so a contact exists before the proxy reaches the surface and it does not sink in.
+        world.integration_parameters.normalized_prediction_distance = 0.5;
+        // Rapier's contacts are soft springs (60 Hz against fixed bodies by default): a proxy
+        // pushed by tens of newtons would sink millimetres into a wall. A god-object must not:
+        // make the contact with fixed bodies near-rigid at the haptic rate.
+        world.integration_parameters.static_contact_softness =
+            SpringCoefficients::new(CONTACT_FREQUENCY, CONTACT_DAMPING_RATIO);
+        world.integration_parameters.contact_softness =
+            SpringCoefficients::new(CONTACT_FREQUENCY / 2.0, CONTACT_DAMPING_RATIO);
+        let mut start = config.proxy_start;
+        let mut locked = LockedAxes::ROTATION_LOCKED;
+        if let Some(z) = config.planar {
+            start[2] = z;
+            locked |= LockedAxes::TRANSLATION_LOCKED_Z;
+        }
+        let (proxy_body, proxy_collider) = world.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(to_vector(start))
+                .gravity_scale(0.0)
+                .locked_axes(locked)
+                .ccd_enabled(true)
+                .can_sleep(false),
+            ColliderBuilder::ball(config.proxy_radius)
+                .mass(config.proxy_mass)
+                .friction(0.0)
+                .user_data(PROXY_USER_DATA),
+        );
+        Ok(Self {
+            config,
+            world,
+            proxy_body,
+            proxy_collider,
+            bodies: Vec::new(),
+            held: None,
+            step: 0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &HapticWorldConfig {
+        &self.config
+    }
+
+    /// Adds a fixed obstacle (a wall, the table) whose surface the hand feels with `stiffness`
+    /// (N/m, 0–20 000; the device limits it further).
+    pub fn add_obstacle(
+        &mut self,
+        shape: ObstacleShape,
+        position: [f64; 3],
+        stiffness: f64,
+    ) -> Result<BodyId, HapticWorldError> {
+        shape.validate()?;
+        check_range("stiffness", stiffness, 0.0, 20_000.0, "N/m")?;
+        for p in position {
+            check_range("position", p, -10.0, 10.0, "m")?;
+        }
+        let id = BodyId(self.bodies.len() as u32);
+        let collider = self.world.insert_collider(
+            shape
+                .collider()
+                .translation(to_vector(position))
+                .friction(0.3)
+                .user_data(u128::from(id.0)),
+            None,
+        );
+        self.bodies.push(BodyInfo {
+            collider,
+            body: None,
+            stiffness,
+        });
+        Ok(id)
+    }
+
+    /// Adds a dynamic object (a glass).
+    pub fn add_object(&mut self, spec: &ObjectSpec) -> Result<BodyId, HapticWorldError> {
+        spec.shape.validate()?;
+        check_range("mass", spec.mass, 0.001, 10.0, "kg")?;
+        check_range("friction", spec.friction, 0.0, 2.0, "")?;
+        check_range("stiffness", spec.stiffness, 0.0, 20_000.0, "N/m")?;
+        for p in spec.position {
+            check_range("position", p, -10.0, 10.0, "m")?;
+        }
+        let id = BodyId(self.bodies.len() as u32);
+        let (body, collider) = self.world.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(to_vector(spec.position))
+                .can_sleep(false),
+            spec.shape
+                .collider()
+                .mass(spec.mass)
+                .friction(spec.friction)
+                .user_data(u128::from(id.0)),
+        );
+        self.bodies.push(BodyInfo {
+            collider,
+            body: Some(body),
+            stiffness: spec.stiffness,
+        });
+        Ok(id)
+    }
+
+    /// Number of obstacles and objects.
+    pub fn body_count(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Holds a dynamic object rigidly at its present pose relative to the proxy (a grasp). The
+    /// hand then feels its weight and its contacts.
+    pub fn grasp(&mut self, id: BodyId) -> Result<(), HapticWorldError> {
+        if let Some((held, _)) = self.held {
+            return Err(HapticWorldError::AlreadyHolding(held));
+        }
+        let body = self
+            .bodies
+            .get(id.0 as usize)
+            .and_then(|b| b.body)
+            .ok_or(HapticWorldError::NoSuchObject(id))?;
+        let (proxy_pose, object_pose) = match (
+            self.world.bodies.get(self.proxy_body),
+            self.world.bodies.get(body),
+        ) {
+            (Some(p), Some(o)) => (*p.position(), *o.position()),
+            _ => return Err(HapticWorldError::NoSuchObject(id)),
+        };
+        // Joint frames: the proxy's frame at the identity, the object's frame at the proxy's pose
+        // seen from the object, so the joint holds the present relative pose.
+        let joint = FixedJointBuilder::new()
+            .local_frame1(Pose::IDENTITY)
+            .local_frame2(object_pose.inv_mul(&proxy_pose))
+            .contacts_enabled(false);
+        let handle = self
+            .world
+            .insert_impulse_joint(self.proxy_body, body, joint);
+        self.held = Some((id, handle));
+        Ok(())
+    }
+
+    /// Lets go of what the proxy holds (nothing if it holds nothing); returns what it held.
+    pub fn release(&mut self) -> Option<BodyId> {
+        let (id, handle) = self.held.take()?;
+        self.world.remove_impulse_joint(handle);
+        Some(id)
+    }
+
+    /// What the proxy holds.
+    pub fn held(&self) -> Option<BodyId> {
+        self.held.map(|h| h.0)
+    }
+
+    /// A dynamic object's state.
+    pub fn object_state(&self, id: BodyId) -> Result<ObjectState, HapticWorldError> {
+        let body = self
+            .bodies
+            .get(id.0 as usize)
+            .and_then(|b| b.body)
+            .and_then(|h| self.world.bodies.get(h))
+            .ok_or(HapticWorldError::NoSuchObject(id))?;
+        let r = body.rotation();
+        let up = *r * Vector::Z;
+        Ok(ObjectState {
+            position: from_vector(body.translation()),
+            velocity: from_vector(body.linvel()),
+            rotation: [r.x, r.y, r.z, r.w],
+            tilt: up.z.clamp(-1.0, 1.0).acos(),
+        })
+    }
+
+    /// The proxy's position, m.
+    pub fn proxy_position(&self) -> [f64; 3] {
+        self.world
+            .bodies
+            .get(self.proxy_body)
+            .map_or([0.0; 3], |b| from_vector(b.translation()))
+    }
+
+    /// Moves the proxy (and what it holds) to `position` at rest, e.g. to the handle at the start
+    /// of a game so the coupling does not jerk.
+    pub fn reset_proxy(&mut self, position: [f64; 3]) {
+        let mut position = position;
+        if let Some(z) = self.config.planar {
+            position[2] = z;
+        }
+        if let Some(b) = self.world.bodies.get_mut(self.proxy_body) {
+            b.set_translation(to_vector(position), true);
+            b.set_linvel(Vector::ZERO, true);
+        }
+    }
+
+    /// Signed distance from the proxy's surface to the nearest obstacle (negative: penetration),
+    /// m, looking no further than `max`; `None` when nothing is within `max`. For tests and the
+    /// maze's penetration check.
+    pub fn proxy_clearance(&self, max: f64) -> Option<f64> {
+        let proxy = self.world.colliders.get(self.proxy_collider)?;
+        let mut best: Option<f64> = None;
+        for info in self.bodies.iter().filter(|b| b.body.is_none()) {
+            let Some(other) = self.world.colliders.get(info.collider) else {
+                continue;
+            };
+            if let Ok(Some(c)) = query::contact(
+                proxy.position(),
+                proxy.shape(),
+                other.position(),
+                other.shape(),
+                max,
+            ) {
+                best = Some(best.map_or(c.dist, |b: f64| b.min(c.dist)));
+            }
+        }
+        best
+    }
+
+    /// One fixed step from the latest handle state.
+    pub fn step(&mut self, handle: &HandleState) -> HapticFrame {
+        let mut handle = *handle;
+        if let Some(z) = self.config.planar {
+            handle.position[2] = z;
+            handle.velocity[2] = 0.0;
+        }
+        let (x_p, v_p) = self
+            .world
+            .bodies
+            .get(self.proxy_body)
+            .map_or(([0.0; 3], [0.0; 3]), |b| {
+                (from_vector(b.translation()), from_vector(b.linvel()))
+            });
+        let on_device =
+            self.config
+                .coupling
+                .force_on_device(&handle.position, &handle.velocity, &x_p, &v_p);
+        let on_proxy = on_device.map(|f| -f);
+        if let Some(b) = self.world.bodies.get_mut(self.proxy_body) {
+            b.reset_forces(false);
+            b.add_force(to_vector(on_proxy), true);
+        }
+        self.world.step();
+        self.step += 1;
+
+        let mut frame = HapticFrame {
+            step: self.step,
+            coupling: self.config.coupling,
+            coupling_force_on_proxy: on_proxy,
+            ..HapticFrame::default()
+        };
+        if let Some(b) = self.world.bodies.get(self.proxy_body) {
+            frame.proxy_position = from_vector(b.translation());
+            frame.proxy_velocity = from_vector(b.linvel());
+        }
+        self.collect_planes(&mut frame);
+        frame
+    }
+
+    /// The contacts of the proxy and of what it holds, as planes through the proxy (deepest first;
+    /// planes with nearly the same normal merged, keeping the deeper).
+    fn collect_planes(&self, frame: &mut HapticFrame) {
+        let proxy_position = frame.proxy_position;
+        let held_collider = self
+            .held
+            .and_then(|(id, _)| self.bodies.get(id.0 as usize))
+            .map(|b| b.collider);
+        let margin = self.config.contact_margin;
+        for own in std::iter::once(self.proxy_collider).chain(held_collider) {
+            let Some(own_collider) = self.world.colliders.get(own) else {
+                continue;
+            };
+            for pair in self.world.contact_pairs_with(own) {
+                let other = if pair.collider1 == own {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                if Some(other) == held_collider || other == self.proxy_collider {
+                    continue;
+                }
+                let Some(other_collider) = self.world.colliders.get(other) else {
+                    continue;
+                };
+                let Some(info) = self.bodies.get(other_collider.user_data as usize) else {
+                    continue;
+                };
+                let Ok(Some(contact)) = query::contact(
+                    own_collider.position(),
+                    own_collider.shape(),
+                    other_collider.position(),
+                    other_collider.shape(),
+                    margin,
+                ) else {
+                    continue;
+                };
+                // normal1 points from our shape toward the other: free space is the opposite.
+                let n = from_vector(-contact.normal1);
+                let plane = ContactPlane {
+                    normal: n,
+                    offset: dot(&n, &proxy_position) - contact.dist,
+                    stiffness: info.stiffness,
+                    body: BodyId(other_collider.user_data as u32),
+                    gap: contact.dist,
+                };
+                insert_plane(frame, plane);
+            }
+        }
+    }
+}
+
+/// Adds a plane: merges with one of nearly the same normal (cos > 0.999, keeps the larger
+/// offset), else inserts it keeping the deepest `MAX_CONTACT_PLANES` (smallest gap first). Ties
+/// are broken by body id so the result does not depend on rapier's pair order.
+fn insert_plane(frame: &mut HapticFrame, plane: ContactPlane) {
+    let n = frame.plane_count.min(MAX_CONTACT_PLANES);
+    for existing in frame.planes.iter_mut().take(n) {
+        if dot(&existing.normal, &plane.normal) > 0.999 {
+            if (plane.gap, plane.body) < (existing.gap, existing.body) {
+                *existing = plane;
+            }
+            return;
+        }
+    }
+    let mut at = n;
+    while at > 0 {
+        let prev = frame.planes[at - 1];
+        if (prev.gap, prev.body) <= (plane.gap, plane.body) {
+            break;
+        }
+        at -= 1;
+    }
+    if at >= MAX_CONTACT_PLANES {
+        return;
+    }
+    let last = (n + 1).min(MAX_CONTACT_PLANES);
+    for i in (at + 1..last).rev() {
+        frame.planes[i] = frame.planes[i - 1];
+    }
+    frame.planes[at] = plane;
+    frame.plane_count = last;
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn to_vector(v: [f64; 3]) -> Vector {
+    Vector::new(v[0], v[1], v[2])
+}
+
+fn from_vector(v: Vector) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wall_world() -> HapticWorld {
+        let mut w = HapticWorld::new(HapticWorldConfig {
+            planar: Some(0.0),
+            ..HapticWorldConfig::default()
+        })
+        .unwrap();
+        // A wall whose face is at x = 0.05.
+        w.add_obstacle(
+            ObstacleShape::Cuboid {
+                half_extents: [0.01, 0.2, 0.05],
+            },
+            [0.06, 0.0, 0.0],
+            2000.0,
+        )
+        .unwrap();
+        w
+    }
+
+    #[test]
+    fn proxy_follows_the_handle_in_free_space() {
+        let mut w = HapticWorld::new(HapticWorldConfig::default()).unwrap();
+        let hand = HandleState {
+            position: [0.02, -0.01, 0.03],
+            velocity: [0.0; 3],
+        };
+        let mut f = HapticFrame::default();
+        for _ in 0..2000 {
+            f = w.step(&hand);
+        }
+        for i in 0..3 {
+            assert!(
+                (f.proxy_position[i] - hand.position[i]).abs() < 1e-4,
+                "{f:?}"
+            );
+        }
+        assert_eq!(f.plane_count, 0);
+    }
+
+    #[test]
+    fn proxy_stays_outside_a_wall_and_reports_its_plane() {
+        let mut w = wall_world();
+        // The hand pushes 3 cm into the wall.
+        let hand = HandleState {
+            position: [0.08, 0.0, 0.0],
+            velocity: [0.0; 3],
+        };
+        let mut f = HapticFrame::default();
+        for _ in 0..3000 {
+            f = w.step(&hand);
+            // The proxy's centre never passes the face minus its radius (by more than 1 mm).
+            assert!(f.proxy_position[0] < 0.05 - 0.006 + 0.001, "{f:?}");
+        }
+        assert_eq!(f.plane_count, 1, "{f:?}");
+        let p = f.planes[0];
+        assert!((p.normal[0] + 1.0).abs() < 1e-9, "{p:?}");
+        // The plane passes where the proxy's centre touches: x = 0.044, normal −x → offset −0.044.
+        assert!((p.offset + 0.044).abs() < 1e-3, "{p:?}");
+        assert_eq!(p.stiffness, 2000.0);
+        // What the hand feels: pushed back (−x) by coupling and wall together.
+        let force = f.force_on_hand(&hand);
+        assert!(force[0] < -(1000.0 + 2000.0) * 0.035 * 0.95, "{force:?}");
+        let clearance = w.proxy_clearance(0.01).unwrap();
+        assert!(clearance > -0.001, "{clearance}");
+    }
+
+    #[test]
+    fn fast_hand_does_not_tunnel_through_a_thin_wall() {
+        let mut w = HapticWorld::new(HapticWorldConfig {
+            planar: Some(0.0),
+            ..HapticWorldConfig::default()
+        })
+        .unwrap();
+        w.add_obstacle(
+            ObstacleShape::Cuboid {
+                half_extents: [0.002, 0.2, 0.05],
+            },
+            [0.05, 0.0, 0.0],
+            2000.0,
+        )
+        .unwrap();
+        // The handle jumps 20 cm past the wall (a proxy force of 200 N).
+        let hand = HandleState {
+            position: [0.2, 0.0, 0.0],
+            velocity: [0.0; 3],
+        };
+        for _ in 0..2000 {
+            let f = w.step(&hand);
+            assert!(f.proxy_position[0] < 0.05, "tunnelled: {f:?}");
+        }
+    }
+
+    #[test]
+    fn same_inputs_give_bit_identical_frames() {
+        let run = || {
+            let mut w = wall_world();
+            let mut out = Vec::new();
+            for i in 0..1500 {
+                let t = f64::from(i) * 0.001;
+                let hand = HandleState {
+                    position: [0.07 * (3.0 * t).sin(), 0.03 * (5.0 * t).cos(), 0.0],
+                    velocity: [0.21 * (3.0 * t).cos(), -0.15 * (5.0 * t).sin(), 0.0],
+                };
+                out.push(w.step(&hand));
+            }
+            out
+        };
+        let (a, b) = (run(), run());
+        assert!(
+            a.iter().any(|f| f.plane_count > 0),
+            "the run touches the wall"
+        );
+        for (fa, fb) in a.iter().zip(&b) {
+            assert_eq!(
+                fa.proxy_position.map(f64::to_bits),
+                fb.proxy_position.map(f64::to_bits)
+            );
+            assert_eq!(
+                fa.coupling_force_on_proxy.map(f64::to_bits),
+                fb.coupling_force_on_proxy.map(f64::to_bits)
+            );
+            assert_eq!(fa, fb);
+        }
+    }
+
+    #[test]
+    fn held_object_weighs_on_the_hand_and_feels_the_table() {
+        let mut w = HapticWorld::new(HapticWorldConfig {
+            proxy_start: [0.0, 0.0, 0.1],
+            ..HapticWorldConfig::default()
+        })
+        .unwrap();
+        // Table top at z = 0.
+        w.add_obstacle(
+            ObstacleShape::Cuboid {
+                half_extents: [0.3, 0.3, 0.02],
+            },
+            [0.0, 0.0, -0.02],
+            3000.0,
+        )
+        .unwrap();
+        let glass = w
+            .add_object(&ObjectSpec {
+                shape: ObstacleShape::Cylinder {
+                    half_height: 0.06,
+                    radius: 0.035,
+                },
+                position: [0.0, 0.045, 0.1],
+                mass: 0.3,
+                friction: 0.8,
+                stiffness: 3000.0,
+            })
+            .unwrap();
+        w.grasp(glass).unwrap();
+        assert_eq!(w.grasp(glass), Err(HapticWorldError::AlreadyHolding(glass)));
+        let hand = HandleState {
+            position: [0.0, 0.0, 0.1],
+            velocity: [0.0; 3],
+        };
+        let mut f = HapticFrame::default();
+        for _ in 0..3000 {
+            f = w.step(&hand);
+        }
+        // Weight: the proxy hangs below the hand by m·g/K, the hand is pulled down by m·g.
+        let force = f.force_on_hand(&hand);
+        assert!((force[2] + 0.3 * 9.81).abs() < 0.05, "{force:?}");
+        let g = w.object_state(glass).unwrap();
+        assert!((g.position[1] - 0.045).abs() < 1e-3, "{g:?}");
+        assert!(g.tilt < 0.01, "{g:?}");
+        // Lower the hand until the glass stands on the table: a plane with +z normal appears.
+        let low = HandleState {
+            position: [0.0, 0.0, 0.04],
+            velocity: [0.0; 3],
+        };
+        for _ in 0..3000 {
+            f = w.step(&low);
+        }
+        assert!(
+            f.planes().iter().any(|p| p.normal[2] > 0.99),
+            "table plane under the held glass: {f:?}"
+        );
+        let g = w.object_state(glass).unwrap();
+        assert!(
+            (g.position[2] - 0.06).abs() < 2e-3,
+            "glass on the table: {g:?}"
+        );
+        assert_eq!(w.release(), Some(glass));
+        assert_eq!(w.release(), None);
+    }
+
+    #[test]
+    fn bad_configuration_names_the_field() {
+        let e = HapticWorld::new(HapticWorldConfig {
+            proxy_mass: 0.001,
+            ..HapticWorldConfig::default()
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("proxy_mass"), "{e}");
+        let e = HapticWorld::new(HapticWorldConfig {
+            coupling: VirtualCoupling {
+                stiffness: 100.0,
+                damping: -1.0,
+            },
+            ..HapticWorldConfig::default()
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("coupling_damping"), "{e}");
+        let mut w = HapticWorld::new(HapticWorldConfig::default()).unwrap();
+        let e = w
+            .add_obstacle(ObstacleShape::Ball { radius: -0.1 }, [0.0; 3], 1000.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("radius"), "{e}");
+        assert_eq!(
+            w.grasp(BodyId(7)),
+            Err(HapticWorldError::NoSuchObject(BodyId(7)))
+        );
+    }
+}
