@@ -233,7 +233,11 @@ impl CircleAssessment {
             (self.completed() + 1).min(self.config.repetitions as usize),
             self.config.repetitions
         )];
-        Scene { items, text }
+        Scene {
+            items,
+            text,
+            camera: crate::scene::CameraPreset::Top,
+        }
     }
 }
 

@@ -765,7 +765,14 @@ impl ClockGame {
                 self.reaches.len()
             )]
         };
-        Scene { items, text }
+        Scene {
+            items,
+            text,
+            camera: match self.config.layout {
+                ClockLayout::Planar => crate::scene::CameraPreset::Top,
+                ClockLayout::Spatial => crate::scene::CameraPreset::Perspective,
+            },
+        }
     }
 }
 

@@ -43,6 +43,32 @@ pub enum EventKind {
         /// New movement time, s.
         movement_time: f64,
     },
+    /// The hand (its proxy, or what it holds) started touching something.
+    Collision {
+        /// What was touched ("wall", "table", "glass", …).
+        object: String,
+    },
+    /// Liquid spilled from a held container.
+    Spill {
+        /// Fraction of the full container lost in this spill, 0–1.
+        fraction: f64,
+        /// What remains, 0–1.
+        remaining: f64,
+    },
+    /// A multi-phase task moved to its next phase.
+    PhaseChanged {
+        /// The phase now (snake_case name).
+        phase: String,
+        /// Time spent in the previous phase, s.
+        previous_duration: f64,
+    },
+    /// A score for the game or a part of it, 0–1.
+    Score {
+        /// What is scored ("maze", "drinking", "wiping", a phase name).
+        what: String,
+        /// The score, 0–1.
+        score: f64,
+    },
     /// The game is over.
     Completed {
         /// Reaches that reached their target.

@@ -18,6 +18,16 @@ impl Colour {
     pub const INACTIVE: Self = Self([0.6, 0.6, 0.65, 1.0]);
     /// The hand cursor.
     pub const HAND: Self = Self([0.2, 0.45, 0.9, 1.0]);
+    /// Walls and furniture.
+    pub const WALL: Self = Self([0.45, 0.5, 0.6, 1.0]);
+    /// A goal or a place to put something.
+    pub const GOAL: Self = Self([0.2, 0.75, 0.3, 1.0]);
+    /// A table top.
+    pub const TABLE: Self = Self([0.72, 0.62, 0.5, 1.0]);
+    /// A glass (translucent).
+    pub const GLASS: Self = Self([0.7, 0.85, 0.95, 0.6]);
+    /// Something still to be done (dirt to wipe).
+    pub const DIRT: Self = Self([0.5, 0.38, 0.25, 1.0]);
 }
 
 /// A shape, in metres.
@@ -42,6 +52,16 @@ pub enum Shape {
         /// Half extents, m.
         half_extents: [f64; 3],
     },
+    /// A cylinder about `axis` (a unit vector; (0, 0, 1) stands upright), centred on the item's
+    /// position.
+    Cylinder {
+        /// Half height, m.
+        half_height: f64,
+        /// Radius, m.
+        radius: f64,
+        /// Axis direction.
+        axis: [f64; 3],
+    },
     /// A mesh from `assets/` by name.
     Mesh {
         /// Asset name.
@@ -63,10 +83,11 @@ pub struct SceneItem {
 }
 
 /// Camera presets a game offers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CameraPreset {
     /// Looking down on the workspace.
+    #[default]
     Top,
     /// A perspective view from in front and above.
     Perspective,
@@ -81,4 +102,6 @@ pub struct Scene {
     pub items: Vec<SceneItem>,
     /// Lines of text for the HUD (large, one thing at a time).
     pub text: Vec<String>,
+    /// The camera this game suggests now (the patient may choose another).
+    pub camera: CameraPreset,
 }

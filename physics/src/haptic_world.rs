@@ -306,6 +306,7 @@ pub struct HapticWorld {
     proxy_collider: ColliderHandle,
     bodies: Vec<BodyInfo>,
     held: Option<(BodyId, ImpulseJointHandle)>,
+    external_force: [f64; 3],
     step: u64,
 }
 
@@ -373,6 +374,7 @@ impl HapticWorld {
             proxy_collider,
             bodies: Vec::new(),
             held: None,
+            external_force: [0.0; 3],
             step: 0,
         })
     }
@@ -483,6 +485,12 @@ impl HapticWorld {
         Some(id)
     }
 
+    /// A force on the proxy besides the coupling, N, applied at every step until changed: a game's
+    /// guidance (the coupling then carries it to the hand). Non-finite components count as 0.
+    pub fn set_proxy_external_force(&mut self, force: [f64; 3]) {
+        self.external_force = force.map(|f| if f.is_finite() { f } else { 0.0 });
+    }
+
     /// What the proxy holds.
     pub fn held(&self) -> Option<BodyId> {
         self.held.map(|h| h.0)
@@ -572,6 +580,7 @@ impl HapticWorld {
         if let Some(b) = self.world.bodies.get_mut(self.proxy_body) {
             b.reset_forces(false);
             b.add_force(to_vector(on_proxy), true);
+            b.add_force(to_vector(self.external_force), true);
         }
         self.world.step();
         self.step += 1;

@@ -6,6 +6,10 @@
 //! `origin` (the lower-left corner, in the horizontal plane, m); the start is the lower-left cell,
 //! the goal the upper-right one.
 
+mod game;
+
+pub use game::{MazeGame, MazeOutcome};
+
 use crate::clock::ConfigError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -33,8 +37,26 @@ pub struct MazeConfig {
     /// Wall stiffness rendered at the proxy, N/m (100–10000; the device limits it further).
     /// Default 2000 N/m.
     pub wall_stiffness: f64,
-    /// Guidance along the solution path (assist-as-needed), N/m; 0 = none. Default 0.
+    /// Guidance along the solution path (assist-as-needed), N/m; 0 = none. Default 0. When the
+    /// hand has stalled for `guidance_delay`, a spring of this stiffness pulls the proxy toward the
+    /// next cell on the way to the goal (at most `guidance_max_force`), until the hand reaches it.
     pub guidance_stiffness: f64,
+    /// Stall time before guidance engages, s (0.2–30). Default 1.5 s.
+    pub guidance_delay: f64,
+    /// Largest guidance force, N (0–10). Default 4 N.
+    pub guidance_max_force: f64,
+    /// Height of the maze's plane, m. Default 0.
+    pub plane_height: f64,
+    /// Virtual coupling stiffness between hand and proxy, N/m (100–5000). Default 1000 N/m.
+    pub coupling_stiffness: f64,
+    /// Virtual coupling damping, N·s/m (0–50). Default 10 N·s/m.
+    pub coupling_damping: f64,
+    /// Speed the time score expects along the solution, m/s (0.005–0.5). Default 0.04 m/s.
+    pub reference_speed: f64,
+    /// Time allowed, s (10–1800). Default 300 s.
+    pub time_limit: f64,
+    /// Haptic step, s. Default 0.001 s.
+    pub dt: f64,
 }
 
 impl Default for MazeConfig {
@@ -49,6 +71,14 @@ impl Default for MazeConfig {
             origin: [-0.102, -0.102],
             wall_stiffness: 2000.0,
             guidance_stiffness: 0.0,
+            guidance_delay: 1.5,
+            guidance_max_force: 4.0,
+            plane_height: 0.0,
+            coupling_stiffness: 1000.0,
+            coupling_damping: 10.0,
+            reference_speed: 0.04,
+            time_limit: 300.0,
+            dt: 0.001,
         }
     }
 }
@@ -64,6 +94,14 @@ impl MazeConfig {
         range("corridor_width", self.corridor_width, 0.005, 0.2)?;
         range("wall_stiffness", self.wall_stiffness, 100.0, 10_000.0)?;
         range("guidance_stiffness", self.guidance_stiffness, 0.0, 2000.0)?;
+        range("guidance_delay", self.guidance_delay, 0.2, 30.0)?;
+        range("guidance_max_force", self.guidance_max_force, 0.0, 10.0)?;
+        range("plane_height", self.plane_height, -1.0, 1.0)?;
+        range("coupling_stiffness", self.coupling_stiffness, 100.0, 5000.0)?;
+        range("coupling_damping", self.coupling_damping, 0.0, 50.0)?;
+        range("reference_speed", self.reference_speed, 0.005, 0.5)?;
+        range("time_limit", self.time_limit, 10.0, 1800.0)?;
+        range("dt", self.dt, 1e-4, 0.01)?;
         for o in self.origin {
             range("origin", o, -1.0, 1.0)?;
         }
@@ -108,6 +146,8 @@ pub struct Maze {
     /// Open sides per cell (bitmask of N, E, S, W), row-major.
     open: Vec<u8>,
     solution: Vec<(u32, u32)>,
+    /// For every cell, the neighbouring cell one step closer to the goal (the goal maps to itself).
+    toward_goal: Vec<usize>,
 }
 
 impl Maze {
@@ -151,10 +191,12 @@ impl Maze {
             visited[nr * w + nc] = true;
             stack.push((nc, nr));
         }
-        // Breadth-first search from the start to the goal.
+        // Breadth-first search from the goal: every cell learns its neighbour toward the goal; the
+        // solution is that chain from the start.
+        let goal = w * h - 1;
         let mut previous = vec![usize::MAX; w * h];
-        let mut queue = std::collections::VecDeque::from([0_usize]);
-        previous[0] = 0;
+        let mut queue = std::collections::VecDeque::from([goal]);
+        previous[goal] = goal;
         while let Some(i) = queue.pop_front() {
             let (c, r) = (i % w, i / w);
             for (side, j) in [
@@ -175,18 +217,17 @@ impl Maze {
                 }
             }
         }
-        let mut solution = Vec::new();
-        let mut i = w * h - 1;
-        while i != 0 {
-            solution.push(((i % w) as u32, (i / w) as u32));
+        let mut solution = vec![(0, 0)];
+        let mut i = 0;
+        while i != goal {
             i = previous[i];
+            solution.push(((i % w) as u32, (i / w) as u32));
         }
-        solution.push((0, 0));
-        solution.reverse();
         Ok(Self {
             config,
             open,
             solution,
+            toward_goal: previous,
         })
     }
 
@@ -212,6 +253,35 @@ impl Maze {
             .copied()
             .unwrap_or(0);
         self.open.get(i).is_some_and(|o| o & bit != 0)
+    }
+
+    /// The cell containing a point (clamped to the maze).
+    pub fn cell_at(&self, point: [f64; 2]) -> (u32, u32) {
+        let s = self.config.cell_size();
+        let clamp = |v: f64, n: u32| {
+            let i = ((v / s).floor()).max(0.0);
+            (i as u32).min(n - 1)
+        };
+        (
+            clamp(point[0] - self.config.origin[0], self.config.columns),
+            clamp(point[1] - self.config.origin[1], self.config.rows),
+        )
+    }
+
+    /// The neighbouring cell one step closer to the goal (the goal itself for the goal).
+    pub fn next_toward_goal(&self, column: u32, row: u32) -> (u32, u32) {
+        let w = self.config.columns as usize;
+        let i = row as usize * w + column as usize;
+        let j = self.toward_goal.get(i).copied().unwrap_or(i);
+        ((j % w) as u32, (j / w) as u32)
+    }
+
+    /// The start cell's and the goal cell's centres, m.
+    pub fn start_and_goal(&self) -> ([f64; 2], [f64; 2]) {
+        (
+            self.cell_centre(0, 0),
+            self.cell_centre(self.config.columns - 1, self.config.rows - 1),
+        )
     }
 
     /// The cells from start to goal.
@@ -379,6 +449,28 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("columns = 0"), "{e}");
+    }
+
+    #[test]
+    fn every_cell_leads_to_the_goal() {
+        let m = Maze::generate(MazeConfig {
+            columns: 7,
+            rows: 5,
+            seed: 9,
+            ..MazeConfig::default()
+        })
+        .unwrap();
+        for r in 0..5 {
+            for c in 0..7 {
+                let mut cell = (c, r);
+                for _ in 0..35 {
+                    cell = m.next_toward_goal(cell.0, cell.1);
+                }
+                assert_eq!(cell, (6, 4), "from {c},{r}");
+            }
+        }
+        assert_eq!(m.cell_at(m.cell_centre(3, 2)), (3, 2));
+        assert_eq!(m.cell_at([-5.0, 5.0]), (0, 4));
     }
 
     #[test]

@@ -1,0 +1,510 @@
+//! The maze as a haptic game: its walls are obstacles of a planar [`HapticWorld`], the hand's proxy
+//! cannot pass through them and the hand feels them (coupling + wall planes rendered by the device
+//! within its limits); optional assist-as-needed guidance pulls the proxy along the way to the
+//! goal when the hand stalls. Score: [`maze_score`] from time, wall contacts and path length.
+
+use super::{Maze, MazeConfig, maze_score};
+use crate::clock::{ConfigError, HandState};
+use crate::event::{EventKind, GameEvent};
+use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use rehab_physics::haptic_world::{
+    HandleState, HapticFrame, HapticWorld, HapticWorldConfig, ObstacleShape,
+};
+use rehab_physics::VirtualCoupling;
+
+/// Height of the wall boxes, m (only drawn; the proxy moves in the plane).
+const WALL_HEIGHT: f64 = 0.03;
+/// A contact ends after this long without touching, s (so sliding along a wall is one contact).
+const CONTACT_RELEASE: f64 = 0.05;
+/// The hand counts as stalled below this speed, m/s.
+const STALL_SPEED: f64 = 0.01;
+
+/// How a maze ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MazeOutcome {
+    /// Whether the goal was reached.
+    pub solved: bool,
+    /// Time taken, s.
+    pub time: f64,
+    /// Wall contacts.
+    pub wall_contacts: u32,
+    /// Path length of the proxy, m.
+    pub path_length: f64,
+    /// Length of the solution through cell centres, m.
+    pub solution_length: f64,
+    /// Deepest penetration of the proxy into a wall seen, m (≥ 0).
+    pub max_penetration: f64,
+    /// Time with guidance engaged, s.
+    pub guided_time: f64,
+    /// The score, 0–1.
+    pub score: f64,
+}
+
+/// The maze game.
+#[derive(Debug)]
+pub struct MazeGame {
+    maze: Maze,
+    world: HapticWorld,
+    time: f64,
+    last_proxy: [f64; 3],
+    path_length: f64,
+    wall_contacts: u32,
+    touching: bool,
+    last_touch: f64,
+    max_penetration: f64,
+    still_since: f64,
+    guiding_to: Option<(u32, u32)>,
+    guided_time: f64,
+    started: bool,
+    outcome: Option<MazeOutcome>,
+    frame: HapticFrame,
+}
+
+impl MazeGame {
+    /// Generates the maze and builds its haptic world: every wall a box, the proxy at the start.
+    pub fn new(config: MazeConfig) -> Result<Self, ConfigError> {
+        let maze = Maze::generate(config)?;
+        let c = maze.config().clone();
+        let (start, _) = maze.start_and_goal();
+        let world_error = |e: rehab_physics::haptic_world::HapticWorldError| ConfigError {
+            game: "maze",
+            field: "haptic world",
+            value: String::new(),
+            message: e.to_string(),
+        };
+        let mut world = HapticWorld::new(HapticWorldConfig {
+            dt: c.dt,
+            proxy_radius: c.proxy_radius,
+            coupling: VirtualCoupling {
+                stiffness: c.coupling_stiffness,
+                damping: c.coupling_damping,
+            },
+            planar: Some(c.plane_height),
+            proxy_start: [start[0], start[1], c.plane_height],
+            // Heavy enough for the stiffest coupling allowed at the slowest step.
+            proxy_mass: (c.coupling_stiffness * (c.dt / 0.2).powi(2)).max(0.05),
+            ..HapticWorldConfig::default()
+        })
+        .map_err(world_error)?;
+        let half_thickness = c.wall_thickness / 2.0;
+        for wall in maze.walls() {
+            let centre = [
+                (wall.from[0] + wall.to[0]) / 2.0,
+                (wall.from[1] + wall.to[1]) / 2.0,
+                c.plane_height,
+            ];
+            let length = ((wall.to[0] - wall.from[0]).powi(2) + (wall.to[1] - wall.from[1]).powi(2))
+                .sqrt();
+            // Walls are axis-aligned; each box spans its segment plus the corner squares.
+            let along_x = (wall.to[0] - wall.from[0]).abs() > (wall.to[1] - wall.from[1]).abs();
+            let half_length = length / 2.0 + half_thickness;
+            let half_extents = if along_x {
+                [half_length, half_thickness, WALL_HEIGHT / 2.0]
+            } else {
+                [half_thickness, half_length, WALL_HEIGHT / 2.0]
+            };
+            world
+                .add_obstacle(
+                    ObstacleShape::Cuboid { half_extents },
+                    centre,
+                    c.wall_stiffness,
+                )
+                .map_err(world_error)?;
+        }
+        let start3 = [start[0], start[1], c.plane_height];
+        Ok(Self {
+            maze,
+            world,
+            time: 0.0,
+            last_proxy: start3,
+            path_length: 0.0,
+            wall_contacts: 0,
+            touching: false,
+            last_touch: f64::NEG_INFINITY,
+            max_penetration: 0.0,
+            still_since: 0.0,
+            guiding_to: None,
+            guided_time: 0.0,
+            started: false,
+            outcome: None,
+            frame: HapticFrame::default(),
+        })
+    }
+
+    /// The maze.
+    pub fn maze(&self) -> &Maze {
+        &self.maze
+    }
+
+    /// The haptic world (what it contains, for the renderer and tests).
+    pub fn world(&self) -> &HapticWorld {
+        &self.world
+    }
+
+    /// The start position, m (where the hand should be when the game starts).
+    pub fn start_position(&self) -> [f64; 3] {
+        let (s, _) = self.maze.start_and_goal();
+        [s[0], s[1], self.maze.config().plane_height]
+    }
+
+    /// The goal position, m.
+    pub fn goal_position(&self) -> [f64; 3] {
+        let (_, g) = self.maze.start_and_goal();
+        [g[0], g[1], self.maze.config().plane_height]
+    }
+
+    /// Whether the game is over.
+    pub fn is_done(&self) -> bool {
+        self.outcome.is_some()
+    }
+
+    /// The result, once over.
+    pub fn outcome(&self) -> Option<&MazeOutcome> {
+        self.outcome.as_ref()
+    }
+
+    /// Wall contacts so far.
+    pub fn wall_contacts(&self) -> u32 {
+        self.wall_contacts
+    }
+
+    /// Whether guidance pulls now.
+    pub fn guiding(&self) -> bool {
+        self.guiding_to.is_some()
+    }
+
+    /// The last haptic frame.
+    pub fn frame(&self) -> &HapticFrame {
+        &self.frame
+    }
+
+    /// One haptic step from the hand's state: steps the world, then the rules. Returns the frame
+    /// the device renders.
+    pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> HapticFrame {
+        let c = self.maze.config().clone();
+        if !self.started {
+            self.started = true;
+            events.push(GameEvent {
+                time: 0.0,
+                kind: EventKind::TargetShown {
+                    reach: 0,
+                    direction: "goal".into(),
+                },
+            });
+        }
+        self.update_guidance(hand, &c);
+        let frame = self.world.step(&HandleState {
+            position: hand.position,
+            velocity: hand.velocity,
+        });
+        self.frame = frame;
+        if self.outcome.is_some() {
+            return frame;
+        }
+        self.time += c.dt;
+        if self.guiding_to.is_some() {
+            self.guided_time += c.dt;
+        }
+        let p = frame.proxy_position;
+        self.path_length += ((p[0] - self.last_proxy[0]).powi(2)
+            + (p[1] - self.last_proxy[1]).powi(2))
+        .sqrt();
+        self.last_proxy = p;
+        // Contacts: one per touch, however long it slides; penetration from the planes' gaps.
+        if frame.plane_count > 0 {
+            if !self.touching {
+                self.touching = true;
+                self.wall_contacts += 1;
+                events.push(GameEvent {
+                    time: self.time,
+                    kind: EventKind::Collision {
+                        object: "wall".into(),
+                    },
+                });
+            }
+            self.last_touch = self.time;
+            for plane in frame.planes() {
+                self.max_penetration = self.max_penetration.max(-plane.gap);
+            }
+        } else if self.touching && self.time - self.last_touch > CONTACT_RELEASE {
+            self.touching = false;
+        }
+        let goal = self.goal_position();
+        let at_goal = distance2(p, [goal[0], goal[1]]) < c.corridor_width / 2.0;
+        if at_goal || self.time >= c.time_limit {
+            self.finish(at_goal, events);
+        }
+        frame
+    }
+
+    fn update_guidance(&mut self, hand: &HandState, c: &MazeConfig) {
+        if c.guidance_stiffness <= 0.0 || self.outcome.is_some() {
+            self.world.set_proxy_external_force([0.0; 3]);
+            return;
+        }
+        let speed = (hand.velocity[0].powi(2) + hand.velocity[1].powi(2)).sqrt();
+        if speed > STALL_SPEED {
+            self.still_since = self.time;
+        }
+        let p = self.world.proxy_position();
+        let here = self.maze.cell_at([p[0], p[1]]);
+        if let Some((column, row)) = self.guiding_to
+            && distance2(p, self.maze.cell_centre(column, row)) < c.corridor_width / 4.0
+        {
+            // Reached the middle of the cell it was pulled to: let the patient try again.
+            self.guiding_to = None;
+            self.still_since = self.time;
+        }
+        if self.guiding_to.is_none() && self.time - self.still_since >= c.guidance_delay {
+            let next = self.maze.next_toward_goal(here.0, here.1);
+            if next != here {
+                self.guiding_to = Some(next);
+            }
+        }
+        let force = match self.guiding_to {
+            Some((column, row)) => {
+                let t = self.maze.cell_centre(column, row);
+                let d = [t[0] - p[0], t[1] - p[1]];
+                let f = [c.guidance_stiffness * d[0], c.guidance_stiffness * d[1]];
+                let size = (f[0] * f[0] + f[1] * f[1]).sqrt();
+                let scale = if size > c.guidance_max_force {
+                    c.guidance_max_force / size
+                } else {
+                    1.0
+                };
+                [f[0] * scale, f[1] * scale, 0.0]
+            }
+            None => [0.0; 3],
+        };
+        self.world.set_proxy_external_force(force);
+    }
+
+    fn finish(&mut self, solved: bool, events: &mut Vec<GameEvent>) {
+        let c = self.maze.config();
+        let solution_length = self.maze.solution_length();
+        let reference_time = solution_length / c.reference_speed;
+        let score = if solved {
+            maze_score(
+                self.time,
+                reference_time,
+                self.wall_contacts,
+                self.path_length,
+                solution_length,
+            )
+        } else {
+            0.0
+        };
+        let outcome = MazeOutcome {
+            solved,
+            time: self.time,
+            wall_contacts: self.wall_contacts,
+            path_length: self.path_length,
+            solution_length,
+            max_penetration: self.max_penetration,
+            guided_time: self.guided_time,
+            score,
+        };
+        self.world.set_proxy_external_force([0.0; 3]);
+        events.push(GameEvent {
+            time: self.time,
+            kind: if solved {
+                EventKind::TargetReached {
+                    reach: 0,
+                    duration: self.time,
+                }
+            } else {
+                EventKind::ReachTimedOut { reach: 0 }
+            },
+        });
+        events.push(GameEvent {
+            time: self.time,
+            kind: EventKind::Score {
+                what: "maze".into(),
+                score,
+            },
+        });
+        events.push(GameEvent {
+            time: self.time,
+            kind: EventKind::Completed {
+                reached: usize::from(solved),
+                total: 1,
+            },
+        });
+        self.outcome = Some(outcome);
+    }
+
+    /// What to draw: walls, start, goal, the proxy as the hand, and the way ahead while guiding.
+    pub fn scene(&self) -> Scene {
+        let c = self.maze.config();
+        let z = c.plane_height;
+        let mut items = Vec::new();
+        for (i, wall) in self.maze.walls().iter().enumerate() {
+            items.push(SceneItem {
+                name: format!("wall_{i}"),
+                shape: Shape::Segment {
+                    from: [wall.from[0], wall.from[1], z],
+                    to: [wall.to[0], wall.to[1], z],
+                    width: c.wall_thickness,
+                },
+                position: [wall.from[0], wall.from[1], z],
+                colour: Colour::WALL,
+            });
+        }
+        items.push(SceneItem {
+            name: "start".into(),
+            shape: Shape::Sphere {
+                radius: c.corridor_width / 3.0,
+            },
+            position: self.start_position(),
+            colour: Colour::INACTIVE,
+        });
+        items.push(SceneItem {
+            name: "goal".into(),
+            shape: Shape::Sphere {
+                radius: c.corridor_width / 2.0,
+            },
+            position: self.goal_position(),
+            colour: Colour::GOAL,
+        });
+        if let Some((column, row)) = self.guiding_to {
+            let p = self.world.proxy_position();
+            let t = self.maze.cell_centre(column, row);
+            items.push(SceneItem {
+                name: "guidance".into(),
+                shape: Shape::Segment {
+                    from: p,
+                    to: [t[0], t[1], z],
+                    width: 0.003,
+                },
+                position: p,
+                colour: Colour::PATH_PENDING,
+            });
+        }
+        items.push(SceneItem {
+            name: "hand".into(),
+            shape: Shape::Sphere {
+                radius: c.proxy_radius,
+            },
+            position: self.world.proxy_position(),
+            colour: Colour::HAND,
+        });
+        let text = match &self.outcome {
+            Some(o) if o.solved => vec![format!(
+                "Well done! Score {:.0} %, {} wall touches",
+                o.score * 100.0,
+                o.wall_contacts
+            )],
+            Some(_) => vec!["Time is up — good effort".into()],
+            None => vec!["Find the way to the green goal".into()],
+        };
+        Scene {
+            items,
+            text,
+            camera: CameraPreset::Top,
+        }
+    }
+}
+
+/// Distance in the plane, m.
+fn distance2(p: [f64; 3], q: [f64; 2]) -> f64 {
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hand that follows the solution path cell by cell (a perfect, kinematic patient).
+    #[test]
+    fn following_the_solution_solves_it_without_touching() {
+        let mut game = MazeGame::new(MazeConfig::default()).unwrap();
+        let path = game.maze().solution_path();
+        let mut events = Vec::new();
+        let mut hand = HandState {
+            position: game.start_position(),
+            velocity: [0.0; 3],
+        };
+        let speed: f64 = 0.05;
+        let dt = 0.001;
+        let mut waypoint = 1;
+        for _ in 0..200_000 {
+            if game.is_done() {
+                break;
+            }
+            let Some(w) = path.get(waypoint) else { break };
+            let d = [w[0] - hand.position[0], w[1] - hand.position[1]];
+            let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            if dist < 1e-3 {
+                waypoint += 1;
+                continue;
+            }
+            let step = (speed * dt).min(dist);
+            hand.velocity = [d[0] / dist * speed, d[1] / dist * speed, 0.0];
+            hand.position[0] += d[0] / dist * step;
+            hand.position[1] += d[1] / dist * step;
+            game.step(&hand, &mut events);
+        }
+        let o = game.outcome().copied().unwrap_or_else(|| panic!("not done"));
+        assert!(o.solved, "{o:?}");
+        assert_eq!(o.wall_contacts, 0, "{o:?}");
+        assert!(o.score > 0.9, "{o:?}");
+        assert!(events.iter().any(|e| matches!(e.kind, EventKind::Completed { reached: 1, .. })));
+    }
+
+    #[test]
+    fn a_hand_pushing_straight_at_the_goal_is_held_by_the_walls() {
+        let mut game = MazeGame::new(MazeConfig::default()).unwrap();
+        let goal = game.goal_position();
+        let mut events = Vec::new();
+        // The hand sits on the goal from the start: the proxy is pulled hard through the maze.
+        let hand = HandState {
+            position: goal,
+            velocity: [0.0; 3],
+        };
+        for _ in 0..3000 {
+            let f = game.step(&hand, &mut events);
+            assert!(game.world().proxy_clearance(0.01).unwrap_or(1.0) > -5e-4, "{f:?}");
+        }
+        assert!(!game.is_done(), "the proxy went through walls");
+        assert!(game.wall_contacts() >= 1);
+        // The hand feels the wall: the force on it points back toward the proxy, at least K·d.
+        let f = game.frame().force_on_hand(&HandleState {
+            position: goal,
+            velocity: [0.0; 3],
+        });
+        assert!((f[0] * f[0] + f[1] * f[1]).sqrt() > 10.0, "{f:?}");
+    }
+
+    #[test]
+    fn guidance_leads_a_still_hand_toward_the_goal() {
+        let config = MazeConfig {
+            guidance_stiffness: 400.0,
+            guidance_delay: 0.5,
+            ..MazeConfig::default()
+        };
+        let mut game = MazeGame::new(config).unwrap();
+        let mut events = Vec::new();
+        // A passive hand: it goes where the proxy pulls it (it follows the proxy with a lag).
+        let mut hand = HandState {
+            position: game.start_position(),
+            velocity: [0.0; 3],
+        };
+        for _ in 0..120_000 {
+            if game.is_done() {
+                break;
+            }
+            let f = game.step(&hand, &mut events);
+            let p = f.proxy_position;
+            let v = [
+                (p[0] - hand.position[0]) * 2.0,
+                (p[1] - hand.position[1]) * 2.0,
+                0.0,
+            ];
+            hand.position[0] += v[0] * 0.001;
+            hand.position[1] += v[1] * 0.001;
+            hand.velocity = v;
+        }
+        let o = game.outcome().copied().unwrap_or_else(|| panic!("not done"));
+        assert!(o.solved && o.guided_time > 1.0, "{o:?}");
+    }
+}
