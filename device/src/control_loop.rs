@@ -57,6 +57,29 @@ pub struct ProxyCommand {
     pub plane_count: usize,
 }
 
+impl ProxyCommand {
+    /// The command for one frame of the app's haptic world: the proxy's state, the coupling
+    /// gains and its contact planes, on the first three axes (the world is Cartesian, x y z).
+    pub fn from_haptic_frame(frame: &rehab_physics::HapticFrame, sequence: u64) -> Self {
+        let mut command = Self {
+            sequence,
+            coupling_stiffness: frame.coupling.stiffness,
+            coupling_damping: frame.coupling.damping,
+            ..Self::default()
+        };
+        command.position[..3].copy_from_slice(&frame.proxy_position);
+        command.velocity[..3].copy_from_slice(&frame.proxy_velocity);
+        let planes = frame.planes();
+        for (out, plane) in command.planes.iter_mut().zip(planes) {
+            out.normal[..3].copy_from_slice(&plane.normal);
+            out.offset = plane.offset;
+            out.stiffness = plane.stiffness;
+        }
+        command.plane_count = planes.len().min(MAX_PLANES);
+        command
+    }
+}
+
 /// Assist-as-needed from the game, rendered here from the device's fresh position: the dead-band
 /// law of 004 (see `rehab_physics::DeadBandAssistance`) about a moving minimum-jerk reference. It is
 /// an intended energy source (it moves the patient), so it is not passed through the passivity

@@ -7,17 +7,15 @@ use super::{Maze, MazeConfig, maze_score};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use rehab_physics::VirtualCoupling;
 use rehab_physics::haptic_world::{
     HandleState, HapticFrame, HapticWorld, HapticWorldConfig, ObstacleShape,
 };
-use rehab_physics::VirtualCoupling;
 
 /// Height of the wall boxes, m (only drawn; the proxy moves in the plane).
 const WALL_HEIGHT: f64 = 0.03;
 /// A contact ends after this long without touching, s (so sliding along a wall is one contact).
 const CONTACT_RELEASE: f64 = 0.05;
-/// The hand counts as stalled below this speed, m/s.
-const STALL_SPEED: f64 = 0.01;
 
 /// How a maze ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,7 +50,8 @@ pub struct MazeGame {
     touching: bool,
     last_touch: f64,
     max_penetration: f64,
-    still_since: f64,
+    /// Fewest steps to the goal reached so far, and when (stall detection).
+    best_progress: (u32, f64),
     guiding_to: Option<(u32, u32)>,
     guided_time: f64,
     started: bool,
@@ -93,8 +92,8 @@ impl MazeGame {
                 (wall.from[1] + wall.to[1]) / 2.0,
                 c.plane_height,
             ];
-            let length = ((wall.to[0] - wall.from[0]).powi(2) + (wall.to[1] - wall.from[1]).powi(2))
-                .sqrt();
+            let length =
+                ((wall.to[0] - wall.from[0]).powi(2) + (wall.to[1] - wall.from[1]).powi(2)).sqrt();
             // Walls are axis-aligned; each box spans its segment plus the corner squares.
             let along_x = (wall.to[0] - wall.from[0]).abs() > (wall.to[1] - wall.from[1]).abs();
             let half_length = length / 2.0 + half_thickness;
@@ -122,7 +121,7 @@ impl MazeGame {
             touching: false,
             last_touch: f64::NEG_INFINITY,
             max_penetration: 0.0,
-            still_since: 0.0,
+            best_progress: (u32::MAX, 0.0),
             guiding_to: None,
             guided_time: 0.0,
             started: false,
@@ -184,6 +183,15 @@ impl MazeGame {
         let c = self.maze.config().clone();
         if !self.started {
             self.started = true;
+            // A hand already in the start cell takes its proxy there: no jerk at the start.
+            let (start, _) = self.maze.start_and_goal();
+            let free = c.corridor_width / 2.0 - c.proxy_radius;
+            if (hand.position[0] - start[0]).abs() < free
+                && (hand.position[1] - start[1]).abs() < free
+            {
+                self.world.reset_proxy(hand.position);
+                self.last_proxy = self.world.proxy_position();
+            }
             events.push(GameEvent {
                 time: 0.0,
                 kind: EventKind::TargetShown {
@@ -192,7 +200,7 @@ impl MazeGame {
                 },
             });
         }
-        self.update_guidance(hand, &c);
+        self.update_guidance(&c);
         let frame = self.world.step(&HandleState {
             position: hand.position,
             velocity: hand.velocity,
@@ -206,9 +214,8 @@ impl MazeGame {
             self.guided_time += c.dt;
         }
         let p = frame.proxy_position;
-        self.path_length += ((p[0] - self.last_proxy[0]).powi(2)
-            + (p[1] - self.last_proxy[1]).powi(2))
-        .sqrt();
+        self.path_length +=
+            ((p[0] - self.last_proxy[0]).powi(2) + (p[1] - self.last_proxy[1]).powi(2)).sqrt();
         self.last_proxy = p;
         // Contacts: one per touch, however long it slides; penetration from the planes' gaps.
         if frame.plane_count > 0 {
@@ -237,25 +244,27 @@ impl MazeGame {
         frame
     }
 
-    fn update_guidance(&mut self, hand: &HandState, c: &MazeConfig) {
+    fn update_guidance(&mut self, c: &MazeConfig) {
         if c.guidance_stiffness <= 0.0 || self.outcome.is_some() {
             self.world.set_proxy_external_force([0.0; 3]);
             return;
         }
-        let speed = (hand.velocity[0].powi(2) + hand.velocity[1].powi(2)).sqrt();
-        if speed > STALL_SPEED {
-            self.still_since = self.time;
-        }
+        // Stalled: the proxy has come no cell closer to the goal for `guidance_delay` (a speed
+        // test would be fooled by tremor, a distance test by drifting back and forth).
         let p = self.world.proxy_position();
         let here = self.maze.cell_at([p[0], p[1]]);
+        let steps = self.maze.steps_to_goal(here.0, here.1);
+        if steps < self.best_progress.0 {
+            self.best_progress = (steps, self.time);
+        }
         if let Some((column, row)) = self.guiding_to
             && distance2(p, self.maze.cell_centre(column, row)) < c.corridor_width / 4.0
         {
             // Reached the middle of the cell it was pulled to: let the patient try again.
             self.guiding_to = None;
-            self.still_since = self.time;
+            self.best_progress.1 = self.time;
         }
-        if self.guiding_to.is_none() && self.time - self.still_since >= c.guidance_delay {
+        if self.guiding_to.is_none() && self.time - self.best_progress.1 >= c.guidance_delay {
             let next = self.maze.next_toward_goal(here.0, here.1);
             if next != here {
                 self.guiding_to = Some(next);
@@ -444,11 +453,18 @@ mod tests {
             hand.position[1] += d[1] / dist * step;
             game.step(&hand, &mut events);
         }
-        let o = game.outcome().copied().unwrap_or_else(|| panic!("not done"));
+        let o = game
+            .outcome()
+            .copied()
+            .unwrap_or_else(|| panic!("not done"));
         assert!(o.solved, "{o:?}");
         assert_eq!(o.wall_contacts, 0, "{o:?}");
         assert!(o.score > 0.9, "{o:?}");
-        assert!(events.iter().any(|e| matches!(e.kind, EventKind::Completed { reached: 1, .. })));
+        assert!(
+            events
+                .iter()
+                .any(|e| matches!(e.kind, EventKind::Completed { reached: 1, .. }))
+        );
     }
 
     #[test]
@@ -463,7 +479,10 @@ mod tests {
         };
         for _ in 0..3000 {
             let f = game.step(&hand, &mut events);
-            assert!(game.world().proxy_clearance(0.01).unwrap_or(1.0) > -5e-4, "{f:?}");
+            assert!(
+                game.world().proxy_clearance(0.01).unwrap_or(1.0) > -5e-4,
+                "{f:?}"
+            );
         }
         assert!(!game.is_done(), "the proxy went through walls");
         assert!(game.wall_contacts() >= 1);
@@ -504,7 +523,10 @@ mod tests {
             hand.position[1] += v[1] * 0.001;
             hand.velocity = v;
         }
-        let o = game.outcome().copied().unwrap_or_else(|| panic!("not done"));
+        let o = game
+            .outcome()
+            .copied()
+            .unwrap_or_else(|| panic!("not done"));
         assert!(o.solved && o.guided_time > 1.0, "{o:?}");
     }
 }

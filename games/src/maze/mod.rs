@@ -148,6 +148,8 @@ pub struct Maze {
     solution: Vec<(u32, u32)>,
     /// For every cell, the neighbouring cell one step closer to the goal (the goal maps to itself).
     toward_goal: Vec<usize>,
+    /// For every cell, the number of steps to the goal.
+    steps_to_goal: Vec<u32>,
 }
 
 impl Maze {
@@ -217,6 +219,15 @@ impl Maze {
                 }
             }
         }
+        let mut steps_to_goal = vec![0_u32; w * h];
+        for start in 0..w * h {
+            let (mut i, mut n) = (start, 0);
+            while i != goal && n <= w * h {
+                i = previous[i];
+                n += 1;
+            }
+            steps_to_goal[start] = n as u32;
+        }
         let mut solution = vec![(0, 0)];
         let mut i = 0;
         while i != goal {
@@ -228,6 +239,7 @@ impl Maze {
             open,
             solution,
             toward_goal: previous,
+            steps_to_goal,
         })
     }
 
@@ -274,6 +286,12 @@ impl Maze {
         let i = row as usize * w + column as usize;
         let j = self.toward_goal.get(i).copied().unwrap_or(i);
         ((j % w) as u32, (j / w) as u32)
+    }
+
+    /// Steps from a cell to the goal along the maze (0 at the goal).
+    pub fn steps_to_goal(&self, column: u32, row: u32) -> u32 {
+        let i = row as usize * self.config.columns as usize + column as usize;
+        self.steps_to_goal.get(i).copied().unwrap_or(u32::MAX)
     }
 
     /// The start cell's and the goal cell's centres, m.
@@ -467,6 +485,10 @@ mod tests {
                     cell = m.next_toward_goal(cell.0, cell.1);
                 }
                 assert_eq!(cell, (6, 4), "from {c},{r}");
+                let next = m.next_toward_goal(c, r);
+                if (c, r) != (6, 4) {
+                    assert_eq!(m.steps_to_goal(next.0, next.1) + 1, m.steps_to_goal(c, r));
+                }
             }
         }
         assert_eq!(m.cell_at(m.cell_centre(3, 2)), (3, 2));
