@@ -12,13 +12,16 @@
 //! The movement metrics ([`metrics`]) are here; the games issue adds the games. Depends on
 //! `rehab-physics`, and on `rustfft` for spectra.
 
+pub mod body;
 pub mod circle;
 pub mod clock;
+pub mod drinking;
 pub mod event;
 pub mod exercise;
 pub mod maze;
 pub mod metrics;
 pub mod scene;
+pub mod slosh;
 
 /// The control core this crate builds on, re-exported so games name one path.
 pub use rehab_physics as physics;

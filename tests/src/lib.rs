@@ -51,6 +51,17 @@ impl ClosedLoopRig {
         self.robot.set_patient_target(&t, movement_time);
     }
 
+    /// The patient moves the hand to `target` with the device armed but no proxy (heartbeats
+    /// only) for `seconds`; returns where the hand ended.
+    pub fn settle_at(&mut self, target: [f64; 3], seconds: f64) -> HandState {
+        self.aim(target, Some(seconds * 0.5));
+        let ticks = (seconds * 1000.0) as usize;
+        for _ in 0..ticks {
+            self.tick(None);
+        }
+        self.hand()
+    }
+
     /// Sends the frame as the proxy command (or a heartbeat), runs one control tick, and returns
     /// the hand the game sees next. Panics if the safety layer stopped the device.
     pub fn tick(&mut self, frame: Option<&HapticFrame>) -> HandState {

@@ -18,11 +18,7 @@ const PENETRATION_TOLERANCE: f64 = 5e-4;
 
 fn bring_hand_to(rig: &mut ClosedLoopRig, target: [f64; 3]) {
     // The game takes its proxy to the hand if the hand is inside the start cell's free square.
-    rig.aim(target, Some(2.0));
-    for _ in 0..5000 {
-        rig.tick(None);
-    }
-    let h = rig.hand();
+    let h = rig.settle_at(target, 5.0);
     assert!(
         (h.position[0] - target[0]).abs() < 0.009 && (h.position[1] - target[1]).abs() < 0.009,
         "the patient did not reach the start: {h:?}"
