@@ -62,6 +62,11 @@ pub enum EventKind {
         /// Time spent in the previous phase, s.
         previous_duration: f64,
     },
+    /// A cue for the patient about how they move (shown and spoken by the app).
+    Feedback {
+        /// What to do ("press_harder", "press_lighter", …).
+        cue: String,
+    },
     /// A score for the game or a part of it, 0–1.
     Score {
         /// What is scored ("maze", "drinking", "wiping", a phase name).

@@ -22,6 +22,7 @@ pub mod maze;
 pub mod metrics;
 pub mod scene;
 pub mod slosh;
+pub mod wiping;
 
 /// The control core this crate builds on, re-exported so games name one path.
 pub use rehab_physics as physics;
