@@ -9,7 +9,9 @@
 
 use crate::circle::CircleConfig;
 use crate::clock::{ClockConfig, ConfigError};
+use crate::drinking::DrinkingConfig;
 use crate::maze::MazeConfig;
+use crate::wiping::WipingConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -23,6 +25,10 @@ pub enum Exercise {
     Circle(CircleConfig),
     /// The maze.
     Maze(MazeConfig),
+    /// The drinking task.
+    Drinking(DrinkingConfig),
+    /// Wiping the table.
+    Wiping(WipingConfig),
 }
 
 /// Errors loading an exercise.
@@ -85,6 +91,8 @@ impl Exercise {
             Self::Clock(c) => c.validate(),
             Self::Circle(c) => c.validate(),
             Self::Maze(c) => c.validate(),
+            Self::Drinking(c) => c.validate(),
+            Self::Wiping(c) => c.validate(),
         }
     }
 }
@@ -104,7 +112,31 @@ mod tests {
                 n += 1;
             }
         }
-        assert!(n >= 3, "{n} presets");
+        assert!(n >= 7, "{n} presets");
+    }
+
+    #[test]
+    fn nested_tables_and_bad_gains_are_checked() {
+        let e = Exercise::from_toml(
+            "game = \"drinking\"\n[arm]\nside = \"left\"\nupper_arm_length = 0.9",
+            Path::new("d.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("upper_arm_length = 0.9"), "{e}");
+        let e = Exercise::from_toml(
+            "game = \"maze\"\ncoupling_stiffness = 90000.0",
+            Path::new("m.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("coupling_stiffness = 90000"), "{e}");
+        // The clock's target count follows its layout (8 planar, 4 in 3D): zero reaches is
+        // `rounds = 0`.
+        let e = Exercise::from_toml("game = \"clock\"\nrounds = 0", Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("c.toml") && e.contains("rounds = 0"), "{e}");
     }
 
     #[test]

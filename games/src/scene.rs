@@ -95,6 +95,25 @@ pub enum CameraPreset {
     FirstPerson,
 }
 
+impl Scene {
+    /// The scene mirrored about x = 0 (left-arm play of a layout made for the right arm).
+    pub fn mirrored_x(mut self) -> Self {
+        let flip = |p: &mut [f64; 3]| p[0] = -p[0];
+        for item in &mut self.items {
+            flip(&mut item.position);
+            match &mut item.shape {
+                Shape::Segment { from, to, .. } => {
+                    flip(from);
+                    flip(to);
+                }
+                Shape::Cylinder { axis, .. } => flip(axis),
+                Shape::Sphere { .. } | Shape::Cuboid { .. } | Shape::Mesh { .. } => {}
+            }
+        }
+        self
+    }
+}
+
 /// A whole frame's description.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Scene {

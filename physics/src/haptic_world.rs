@@ -218,6 +218,20 @@ impl HapticFrame {
         &self.planes[..self.plane_count.min(MAX_CONTACT_PLANES)]
     }
 
+    /// The same frame seen in a world mirrored about the plane x = 0 (left-arm play of a scene
+    /// built for the right arm): x of positions, velocities, forces and normals negated; plane
+    /// offsets are unchanged (n·x is invariant when both flip).
+    pub fn mirrored_x(&self) -> Self {
+        let mut m = *self;
+        m.proxy_position[0] = -m.proxy_position[0];
+        m.proxy_velocity[0] = -m.proxy_velocity[0];
+        m.coupling_force_on_proxy[0] = -m.coupling_force_on_proxy[0];
+        for p in m.planes.iter_mut() {
+            p.normal[0] = -p.normal[0];
+        }
+        m
+    }
+
     /// The force the device would render at `hand` (coupling + planes), N: what the patient
     /// feels, for tests and for logging; the device computes it itself.
     pub fn force_on_hand(&self, hand: &HandleState) -> [f64; 3] {
@@ -886,6 +900,30 @@ mod tests {
         );
         assert_eq!(w.release(), Some(glass));
         assert_eq!(w.release(), None);
+    }
+
+    #[test]
+    fn mirrored_frame_renders_the_mirrored_force() {
+        let mut w = wall_world();
+        let hand = HandleState {
+            position: [0.06, 0.01, 0.0],
+            velocity: [0.01, 0.0, 0.0],
+        };
+        let mut f = HapticFrame::default();
+        for _ in 0..500 {
+            f = w.step(&hand);
+        }
+        let mirrored_hand = HandleState {
+            position: [-0.06, 0.01, 0.0],
+            velocity: [-0.01, 0.0, 0.0],
+        };
+        let a = f.force_on_hand(&hand);
+        let b = f.mirrored_x().force_on_hand(&mirrored_hand);
+        assert!(f.plane_count > 0);
+        assert!(
+            (a[0] + b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
+            "{a:?} {b:?}"
+        );
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! goal when the hand stalls. Score: [`maze_score`] from time, wall contacts and path length.
 
 use super::{Maze, MazeConfig, maze_score};
-use crate::clock::{ConfigError, HandState};
+use crate::clock::{ConfigError, HandState, Side};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use rehab_physics::VirtualCoupling;
@@ -140,14 +140,36 @@ impl MazeGame {
         &self.world
     }
 
-    /// The start position, m (where the hand should be when the game starts).
+    /// The start position in device coordinates, m (where the hand should be at the start).
     pub fn start_position(&self) -> [f64; 3] {
+        self.mirror_point(self.layout_start())
+    }
+
+    /// The goal position in device coordinates, m.
+    pub fn goal_position(&self) -> [f64; 3] {
+        self.mirror_point(self.layout_goal())
+    }
+
+    /// The maze is laid out for the right arm; the left arm plays it mirrored about x = 0. Hand
+    /// state comes in and frames and scenes go out through this mirror.
+    fn mirrored(&self) -> bool {
+        self.maze.config().side == Side::Left
+    }
+
+    fn mirror_point(&self, p: [f64; 3]) -> [f64; 3] {
+        if self.mirrored() {
+            [-p[0], p[1], p[2]]
+        } else {
+            p
+        }
+    }
+
+    fn layout_start(&self) -> [f64; 3] {
         let (s, _) = self.maze.start_and_goal();
         [s[0], s[1], self.maze.config().plane_height]
     }
 
-    /// The goal position, m.
-    pub fn goal_position(&self) -> [f64; 3] {
+    fn layout_goal(&self) -> [f64; 3] {
         let (_, g) = self.maze.start_and_goal();
         [g[0], g[1], self.maze.config().plane_height]
     }
@@ -177,9 +199,22 @@ impl MazeGame {
         &self.frame
     }
 
-    /// One haptic step from the hand's state: steps the world, then the rules. Returns the frame
-    /// the device renders.
+    /// One haptic step from the hand's state (device coordinates): steps the world, then the
+    /// rules. Returns the frame the device renders.
     pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> HapticFrame {
+        let frame = if self.mirrored() {
+            let mut h = *hand;
+            h.position[0] = -h.position[0];
+            h.velocity[0] = -h.velocity[0];
+            self.step_layout(&h, events).mirrored_x()
+        } else {
+            self.step_layout(hand, events)
+        };
+        self.frame = frame;
+        frame
+    }
+
+    fn step_layout(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> HapticFrame {
         let c = self.maze.config().clone();
         if !self.started {
             self.started = true;
@@ -205,7 +240,6 @@ impl MazeGame {
             position: hand.position,
             velocity: hand.velocity,
         });
-        self.frame = frame;
         if self.outcome.is_some() {
             return frame;
         }
@@ -236,7 +270,7 @@ impl MazeGame {
         } else if self.touching && self.time - self.last_touch > CONTACT_RELEASE {
             self.touching = false;
         }
-        let goal = self.goal_position();
+        let goal = self.layout_goal();
         let at_goal = distance2(p, [goal[0], goal[1]]) < c.corridor_width / 2.0;
         if at_goal || self.time >= c.time_limit {
             self.finish(at_goal, events);
@@ -364,7 +398,7 @@ impl MazeGame {
             shape: Shape::Sphere {
                 radius: c.corridor_width / 3.0,
             },
-            position: self.start_position(),
+            position: self.layout_start(),
             colour: Colour::INACTIVE,
         });
         items.push(SceneItem {
@@ -372,7 +406,7 @@ impl MazeGame {
             shape: Shape::Sphere {
                 radius: c.corridor_width / 2.0,
             },
-            position: self.goal_position(),
+            position: self.layout_goal(),
             colour: Colour::GOAL,
         });
         if let Some((column, row)) = self.guiding_to {
@@ -406,10 +440,15 @@ impl MazeGame {
             Some(_) => vec!["Time is up — good effort".into()],
             None => vec!["Find the way to the green goal".into()],
         };
-        Scene {
+        let scene = Scene {
             items,
             text,
             camera: CameraPreset::Top,
+        };
+        if self.mirrored() {
+            scene.mirrored_x()
+        } else {
+            scene
         }
     }
 }
@@ -465,6 +504,37 @@ mod tests {
                 .iter()
                 .any(|e| matches!(e.kind, EventKind::Completed { reached: 1, .. }))
         );
+    }
+
+    #[test]
+    fn the_left_arm_plays_the_mirror_image() {
+        let right = MazeGame::new(MazeConfig::default()).unwrap();
+        let mut left = MazeGame::new(MazeConfig {
+            side: Side::Left,
+            ..MazeConfig::default()
+        })
+        .unwrap();
+        let (rs, ls) = (right.start_position(), left.start_position());
+        assert!((rs[0] + ls[0]).abs() < 1e-12 && rs[1] == ls[1]);
+        // A hand pushing left-arm "east" (−x) from the start meets the mirror of the right arm's
+        // wall (the start cell's west side is the boundary in both).
+        let hand = HandState {
+            position: [ls[0] + 0.03, ls[1], 0.0],
+            velocity: [0.0; 3],
+        };
+        let mut events = Vec::new();
+        let mut f = HapticFrame::default();
+        for _ in 0..1000 {
+            f = left.step(&hand, &mut events);
+        }
+        assert!(
+            f.proxy_position[0] < hand.position[0] - 0.01,
+            "held by the outer wall: {f:?}"
+        );
+        assert!(f.planes().iter().any(|p| p.normal[0] < -0.99), "{f:?}");
+        let scene = left.scene();
+        let start = scene.items.iter().find(|i| i.name == "start").unwrap();
+        assert!((start.position[0] - ls[0]).abs() < 1e-12);
     }
 
     #[test]

@@ -10,7 +10,7 @@ mod game;
 
 pub use game::{MazeGame, MazeOutcome};
 
-use crate::clock::ConfigError;
+use crate::clock::{ConfigError, Side};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -55,6 +55,9 @@ pub struct MazeConfig {
     pub reference_speed: f64,
     /// Time allowed, s (10–1800). Default 300 s.
     pub time_limit: f64,
+    /// Which arm plays: the left arm plays the maze mirrored about x = 0 (its start on the
+    /// right). Default right.
+    pub side: Side,
     /// Haptic step, s. Default 0.001 s.
     pub dt: f64,
 }
@@ -78,6 +81,7 @@ impl Default for MazeConfig {
             coupling_damping: 10.0,
             reference_speed: 0.04,
             time_limit: 300.0,
+            side: Side::Right,
             dt: 0.001,
         }
     }
