@@ -90,7 +90,10 @@ fn benches(c: &mut Criterion) {
             &mut events,
         );
     }
-    assert!(drinking.world().held().is_some(), "the glass was not grasped");
+    assert!(
+        drinking.world().held().is_some(),
+        "the glass was not grasped"
+    );
     let mut t: f64 = 0.0;
     group.bench_function("drinking_glass_held", |b| {
         b.iter(|| {
