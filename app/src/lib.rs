@@ -16,6 +16,9 @@
 //! mass-spring-damper response ([`bedside_release`]).
 
 pub mod analysis;
+pub mod game;
+pub mod haptic;
+pub mod render;
 
 use rehab_device::sim::{AdmittanceRig, LinearAxisParams, PlantError};
 use rehab_physics::{AdmittanceParams, PositionPd};

@@ -216,6 +216,30 @@ pub struct ProxyCommandMsg {
     pub planes: [PlaneMsg; MAX_PLANES],
 }
 
+impl ProxyCommandMsg {
+    /// The wire message of a proxy command.
+    pub fn from_command(c: &ProxyCommand) -> Self {
+        let mut planes = [PlaneMsg::default(); MAX_PLANES];
+        for (out, p) in planes.iter_mut().zip(c.planes.iter().take(c.plane_count)) {
+            *out = PlaneMsg {
+                normal: p.normal,
+                offset: p.offset,
+                stiffness: p.stiffness,
+            };
+        }
+        Self {
+            version: PROTOCOL_VERSION,
+            plane_count: c.plane_count.min(MAX_PLANES) as u32,
+            sequence: c.sequence,
+            position: c.position,
+            velocity: c.velocity,
+            coupling_stiffness: c.coupling_stiffness,
+            coupling_damping: c.coupling_damping,
+            planes,
+        }
+    }
+}
+
 /// Assist-as-needed (CDR): the dead-band law the device renders from its fresh position.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AssistanceMsg {
@@ -239,6 +263,38 @@ pub struct AssistanceMsg {
     pub damping: f64,
     /// Side-spring stiffness per axis (axes whose start equals the target).
     pub side_stiffness: [f64; MAX_DOF],
+}
+
+impl AssistanceMsg {
+    /// The wire message of an assistance command (`None`: stop assisting).
+    pub fn from_command(c: Option<&AssistanceCommand>, sequence: u64) -> Self {
+        match c {
+            Some(c) => Self {
+                version: PROTOCOL_VERSION,
+                enabled: 1,
+                sequence,
+                reference_position: c.reference_position,
+                reference_velocity: c.reference_velocity,
+                start: c.start,
+                target: c.target,
+                stiffness: c.stiffness,
+                damping: c.damping,
+                side_stiffness: c.side_stiffness,
+            },
+            None => Self {
+                version: PROTOCOL_VERSION,
+                enabled: 0,
+                sequence,
+                reference_position: [0.0; MAX_DOF],
+                reference_velocity: [0.0; MAX_DOF],
+                start: [0.0; MAX_DOF],
+                target: [0.0; MAX_DOF],
+                stiffness: 0.0,
+                damping: 0.0,
+                side_stiffness: [0.0; MAX_DOF],
+            },
+        }
+    }
 }
 
 /// Heartbeat (and ping) (CDR).

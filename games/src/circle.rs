@@ -100,6 +100,11 @@ impl CircleAssessment {
         })
     }
 
+    /// The configuration.
+    pub fn config(&self) -> &CircleConfig {
+        &self.config
+    }
+
     /// Whether all repetitions are done (or timed out).
     pub fn is_done(&self) -> bool {
         self.done

@@ -1,0 +1,229 @@
+//! The game being played, whichever it is: one interface for the haptic thread (step it from the
+//! hand, get what the device renders) and for the patient view (its scene, its progress), built
+//! from an [`Exercise`].
+
+use rehab_device::control_loop::{AssistanceCommand, ProxyCommand};
+use rehab_device::profile::MAX_DOF;
+use rehab_games::circle::CircleAssessment;
+use rehab_games::clock::{ClockGame, ConfigError, HandState};
+use rehab_games::drinking::DrinkingTask;
+use rehab_games::event::GameEvent;
+use rehab_games::exercise::Exercise;
+use rehab_games::maze::MazeGame;
+use rehab_games::scene::Scene;
+use rehab_games::wiping::WipingTask;
+use rehab_physics::HapticFrame;
+
+/// What one haptic step asks of the device.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GameOutput {
+    /// The proxy and its contact planes (haptic-world games).
+    pub frame: Option<HapticFrame>,
+    /// Assistance about a moving reference (the clock game).
+    pub assistance: Option<AssistanceCommand>,
+}
+
+impl GameOutput {
+    /// The proxy command for the device, if any.
+    pub fn proxy_command(&self, sequence: u64) -> Option<ProxyCommand> {
+        self.frame
+            .as_ref()
+            .map(|f| ProxyCommand::from_haptic_frame(f, sequence))
+    }
+}
+
+/// The running game.
+pub enum ActiveGame {
+    /// The clock game.
+    Clock(Box<ClockGame>),
+    /// The circle assessment.
+    Circle(Box<CircleAssessment>),
+    /// The maze.
+    Maze(Box<MazeGame>),
+    /// The drinking task.
+    Drinking(Box<DrinkingTask>),
+    /// Wiping the table.
+    Wiping(Box<WipingTask>),
+}
+
+impl std::fmt::Debug for ActiveGame {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+fn six(v: [f64; 3]) -> [f64; MAX_DOF] {
+    let mut out = [0.0; MAX_DOF];
+    out[..3].copy_from_slice(&v);
+    out
+}
+
+impl ActiveGame {
+    /// Builds the game of an exercise (validating it).
+    pub fn new(exercise: &Exercise) -> Result<Self, ConfigError> {
+        Ok(match exercise {
+            Exercise::Clock(c) => Self::Clock(Box::new(ClockGame::new(c.clone())?)),
+            Exercise::Circle(c) => Self::Circle(Box::new(CircleAssessment::new(c.clone())?)),
+            Exercise::Maze(c) => Self::Maze(Box::new(MazeGame::new(c.clone())?)),
+            Exercise::Drinking(c) => Self::Drinking(Box::new(DrinkingTask::new(c.clone())?)),
+            Exercise::Wiping(c) => Self::Wiping(Box::new(WipingTask::new(c.clone())?)),
+        })
+    }
+
+    /// The game's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Clock(_) => "clock",
+            Self::Circle(_) => "circle",
+            Self::Maze(_) => "maze",
+            Self::Drinking(_) => "drinking",
+            Self::Wiping(_) => "wiping",
+        }
+    }
+
+    /// One haptic step from the hand.
+    pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> GameOutput {
+        match self {
+            Self::Clock(g) => {
+                g.step(hand, events);
+                GameOutput {
+                    frame: None,
+                    assistance: g.assistance_spec().map(|s| AssistanceCommand {
+                        sequence: 0,
+                        reference_position: six(s.reference_position),
+                        reference_velocity: six(s.reference_velocity),
+                        start: six(s.start),
+                        target: six(s.target),
+                        stiffness: s.stiffness,
+                        damping: s.damping,
+                        side_stiffness: six(s.side_stiffness),
+                    }),
+                }
+            }
+            Self::Circle(g) => {
+                g.step(hand, events);
+                GameOutput::default()
+            }
+            Self::Maze(g) => GameOutput {
+                frame: Some(g.step(hand, events)),
+                assistance: None,
+            },
+            Self::Drinking(g) => GameOutput {
+                frame: Some(g.step(hand, events)),
+                assistance: None,
+            },
+            Self::Wiping(g) => GameOutput {
+                frame: Some(g.step(hand, events)),
+                assistance: None,
+            },
+        }
+    }
+
+    /// What to draw.
+    pub fn scene(&self, hand: &HandState) -> Scene {
+        match self {
+            Self::Clock(g) => g.scene(hand),
+            Self::Circle(g) => g.scene(hand),
+            Self::Maze(g) => g.scene(),
+            Self::Drinking(g) => g.scene(),
+            Self::Wiping(g) => g.scene(),
+        }
+    }
+
+    /// Whether it is over.
+    pub fn is_done(&self) -> bool {
+        match self {
+            Self::Clock(g) => g.is_done(),
+            Self::Circle(g) => g.is_done(),
+            Self::Maze(g) => g.is_done(),
+            Self::Drinking(g) => g.is_done(),
+            Self::Wiping(g) => g.is_done(),
+        }
+    }
+
+    /// Progress as (done, total) for the patient view.
+    pub fn progress(&self) -> (usize, usize) {
+        match self {
+            Self::Clock(g) => (g.reached(), g.total_reaches()),
+            Self::Circle(g) => (g.completed(), g.config().repetitions as usize),
+            Self::Maze(g) => (usize::from(g.is_done()), 1),
+            Self::Drinking(g) => (
+                (g.phase() as usize).min(5),
+                rehab_games::drinking::DrinkingPhase::Done as usize,
+            ),
+            Self::Wiping(g) => {
+                let total = g.dirt().len();
+                (total - g.dirty_patches().len(), total)
+            }
+        }
+    }
+
+    /// Where a virtual patient playing this game should aim now (m), given the proxy or hand.
+    pub fn patient_aim(&self, hand: &HandState, time: f64) -> Option<[f64; 3]> {
+        match self {
+            Self::Clock(g) => g.assistance_spec().map(|s| s.target),
+            Self::Circle(g) => {
+                let c = g.config();
+                // A point a quarter turn ahead of the hand on the circle.
+                let dx = hand.position[0] - c.centre[0];
+                let dy = hand.position[1] - c.centre[1];
+                let mirror = if c.side == rehab_games::clock::Side::Left {
+                    -1.0
+                } else {
+                    1.0
+                };
+                let a = dy.atan2(mirror * dx) + 0.6;
+                Some([
+                    c.centre[0] + mirror * c.radius * a.cos(),
+                    c.centre[1] + c.radius * a.sin(),
+                    c.centre[2],
+                ])
+            }
+            Self::Maze(g) => {
+                let p = g.frame().proxy_position;
+                let mirror = if g.maze().config().side == rehab_games::clock::Side::Left {
+                    -1.0
+                } else {
+                    1.0
+                };
+                let here = g.maze().cell_at([mirror * p[0], p[1]]);
+                let next = g.maze().next_toward_goal(here.0, here.1);
+                let c = g.maze().cell_centre(next.0, next.1);
+                Some([mirror * c[0], c[1], g.maze().config().plane_height])
+            }
+            Self::Drinking(g) => Some(g.hand_target()),
+            Self::Wiping(g) => {
+                let c = g.config();
+                let (i, j) = g.dirty_patches().first().copied()?;
+                let p = c.patch_centre(i, j);
+                // Back and forth across the patch every 1.5 s, pressing 1.2 cm into the table.
+                let side = if (time / 1.5) as i64 % 2 == 0 { 1.0 } else { -1.0 };
+                let half = c.area_size[0] / f64::from(c.patches[0]);
+                Some([p[0] + side * half, p[1], c.hand_height() - 0.012])
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn every_shipped_preset_builds_a_game_that_steps() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let exercise = Exercise::from_file(&path).unwrap();
+            let mut game = ActiveGame::new(&exercise).unwrap();
+            let mut events = Vec::new();
+            let hand = HandState::default();
+            for _ in 0..10 {
+                game.step(&hand, &mut events);
+            }
+            assert!(!game.scene(&hand).items.is_empty(), "{path:?}");
+            assert!(!events.is_empty(), "{path:?} emitted nothing");
+        }
+    }
+}

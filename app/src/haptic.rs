@@ -1,0 +1,318 @@
+//! The app's haptic thread: at 1 kHz it takes the newest device state, steps the game and its
+//! haptic world, and sends the device the proxy with its contact planes (or the assistance) and the
+//! heartbeat; the device computes the coupling force itself from its own fresher position.
+//!
+//! The UI never sits in this loop: it hands over commands through a bounded lock-free queue and
+//! reads snapshots (the scene, at a fixed 60 Hz of *haptic* time, whatever the UI's frame rate),
+//! plot points and events from other bounded queues, dropping the oldest when it falls behind. So
+//! the render rate cannot change the haptics; [`HapticCore`] is the pure part, tested to give the
+//! same trajectory whether snapshots are taken at 60 Hz, 10 Hz or never.
+//!
+//! Per tick the thread does not log or lock against the UI. It allocates only when it builds a
+//! snapshot (60 Hz) and rarely inside rapier (buffers growing to their high-water mark).
+
+use crate::game::{ActiveGame, GameOutput};
+use crossbeam_queue::ArrayQueue;
+use rehab_device::client::DeviceClient;
+use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg};
+use rehab_games::clock::HandState;
+use rehab_games::event::GameEvent;
+use rehab_games::scene::Scene;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+
+/// Haptic rate, Hz.
+pub const HAPTIC_RATE_HZ: f64 = 1000.0;
+/// Snapshots per second of haptic time.
+pub const SNAPSHOT_RATE_HZ: f64 = 60.0;
+/// Plot points per second.
+pub const PLOT_RATE_HZ: f64 = 100.0;
+
+/// What the UI asks of the haptic thread.
+#[derive(Debug)]
+pub enum HapticCommand {
+    /// Play this game from now.
+    Start(Box<ActiveGame>),
+    /// Pause (the proxy is held where it is; no game time passes) or resume.
+    Pause(bool),
+    /// End the game.
+    Stop,
+    /// Let the virtual patient play (or not): the thread aims it at the game's targets.
+    AutoPlay(bool),
+}
+
+/// What the patient view shows, built at [`SNAPSHOT_RATE_HZ`].
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// Haptic time, s.
+    pub time: f64,
+    /// The game's scene (empty without a game).
+    pub scene: Arc<Scene>,
+    /// The hand (device state).
+    pub hand: HandState,
+    /// The force the robot renders on the hand, N (for the force arrow).
+    pub rendered_force: [f64; 3],
+    /// Game name, if any.
+    pub game: Option<&'static str>,
+    /// (done, total).
+    pub progress: (usize, usize),
+    /// Whether the game is over.
+    pub done: bool,
+    /// Whether the game is paused.
+    pub paused: bool,
+}
+
+/// One point of the live plots.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlotPoint {
+    /// Device time, s.
+    pub time: f64,
+    /// Position, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Measured (interaction) force, N.
+    pub measured_force: [f64; 3],
+    /// Rendered coupling/environment force, N.
+    pub rendered_force: [f64; 3],
+}
+
+/// Queues between the haptic thread and the UI.
+#[derive(Debug)]
+pub struct HapticShared {
+    /// UI → haptic.
+    pub commands: ArrayQueue<HapticCommand>,
+    /// Haptic → UI: the newest snapshots.
+    pub snapshots: ArrayQueue<Snapshot>,
+    /// Haptic → UI: plot points.
+    pub plot: ArrayQueue<PlotPoint>,
+    /// Haptic → UI: game events.
+    pub events: ArrayQueue<GameEvent>,
+    /// Snapshots the UI did not take in time (overwritten), and events/plot points lost.
+    pub dropped: std::sync::atomic::AtomicU64,
+    /// Set to stop the thread.
+    pub stop: AtomicBool,
+}
+
+impl Default for HapticShared {
+    fn default() -> Self {
+        Self {
+            commands: ArrayQueue::new(16),
+            snapshots: ArrayQueue::new(2),
+            plot: ArrayQueue::new(4096),
+            events: ArrayQueue::new(1024),
+            dropped: std::sync::atomic::AtomicU64::new(0),
+            stop: AtomicBool::new(false),
+        }
+    }
+}
+
+/// What one tick sends to the device.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TickOutput {
+    /// The game's output (none without a running game).
+    pub output: GameOutput,
+    /// Where the virtual patient should aim, when auto-playing and it changed.
+    pub patient_aim: Option<[f64; 3]>,
+}
+
+/// The pure part of the haptic thread: game, pause, auto-play; no I/O, no clock.
+#[derive(Debug, Default)]
+pub struct HapticCore {
+    game: Option<ActiveGame>,
+    paused: bool,
+    auto_play: bool,
+    last_aim: Option<[f64; 3]>,
+    time: f64,
+    events: Vec<GameEvent>,
+    hand: HandState,
+    rendered_force: [f64; 3],
+}
+
+impl HapticCore {
+    /// Applies a command.
+    pub fn apply(&mut self, command: HapticCommand) {
+        match command {
+            HapticCommand::Start(game) => {
+                self.game = Some(*game);
+                self.paused = false;
+                self.last_aim = None;
+            }
+            HapticCommand::Pause(p) => self.paused = p,
+            HapticCommand::Stop => self.game = None,
+            HapticCommand::AutoPlay(a) => {
+                self.auto_play = a;
+                self.last_aim = None;
+            }
+        }
+    }
+
+    /// One tick from the newest device state (`None`: none arrived yet). Events go to
+    /// [`Self::take_events`].
+    pub fn tick(&mut self, state: Option<&DeviceStateMsg>, dt: f64) -> TickOutput {
+        self.time += dt;
+        if let Some(s) = state {
+            self.hand = HandState {
+                position: [s.position[0], s.position[1], s.position[2]],
+                velocity: [s.velocity[0], s.velocity[1], s.velocity[2]],
+            };
+            self.rendered_force = [s.rendered_force[0], s.rendered_force[1], s.rendered_force[2]];
+        }
+        let Some(game) = self.game.as_mut() else {
+            return TickOutput::default();
+        };
+        if self.paused || state.is_none() {
+            return TickOutput::default();
+        }
+        let output = game.step(&self.hand, &mut self.events);
+        let mut patient_aim = None;
+        if self.auto_play
+            && let Some(aim) = game.patient_aim(&self.hand, self.time)
+        {
+            let moved = self.last_aim.is_none_or(|last| {
+                (0..3).map(|i| (aim[i] - last[i]).powi(2)).sum::<f64>().sqrt() > 1e-3
+            });
+            if moved {
+                self.last_aim = Some(aim);
+                patient_aim = Some(aim);
+            }
+        }
+        TickOutput {
+            output,
+            patient_aim,
+        }
+    }
+
+    /// Moves the events of the last ticks out.
+    pub fn take_events(&mut self) -> std::vec::Drain<'_, GameEvent> {
+        self.events.drain(..)
+    }
+
+    /// The snapshot for the patient view (reads the game; changes nothing).
+    pub fn snapshot(&self) -> Snapshot {
+        let (scene, game, progress, done) = match &self.game {
+            Some(g) => (g.scene(&self.hand), Some(g.name()), g.progress(), g.is_done()),
+            None => (Scene::default(), None, (0, 0), false),
+        };
+        Snapshot {
+            time: self.time,
+            scene: Arc::new(scene),
+            hand: self.hand,
+            rendered_force: self.rendered_force,
+            game,
+            progress,
+            done,
+            paused: self.paused,
+        }
+    }
+}
+
+/// Statistics of the haptic thread's period.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HapticStats {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Ticks that started more than one period late.
+    pub overruns: u64,
+    /// Largest lateness, s.
+    pub lateness_max: f64,
+    /// Mean work per tick, s.
+    pub work_mean: f64,
+}
+
+/// Runs the haptic loop until `shared.stop` is set. `client` sends to the device; `state` is the
+/// client's state stream.
+pub fn run_haptic_loop(
+    shared: &HapticShared,
+    client: &DeviceClient,
+    state: &mpsc::Receiver<DeviceStateMsg>,
+    stats: &ArrayQueue<HapticStats>,
+) {
+    let clock = rehab_device::clock::MonotonicClock::new();
+    rehab_device::clock::set_timer_slack(1_000);
+    let dt = 1.0 / HAPTIC_RATE_HZ;
+    let mut core = HapticCore::default();
+    let mut sequence = 0_u64;
+    let mut next = clock.now();
+    let mut latest: Option<DeviceStateMsg> = None;
+    let mut since_snapshot = f64::INFINITY;
+    let mut since_plot = f64::INFINITY;
+    let mut period = HapticStats::default();
+    let mut work_sum = 0.0;
+    let mut had_assistance = false;
+    while !shared.stop.load(Ordering::Relaxed) {
+        next += dt;
+        let woke = clock.wait_until(next, 200e-6);
+        let lateness = woke - next;
+        period.ticks += 1;
+        period.lateness_max = period.lateness_max.max(lateness);
+        if lateness > dt {
+            period.overruns += 1;
+            // Do not try to catch up a burst of missed ticks: start again from now.
+            next = woke;
+        }
+        while let Some(c) = shared.commands.pop() {
+            core.apply(c);
+        }
+        let mut fresh = false;
+        while let Ok(s) = state.try_recv() {
+            latest = Some(s);
+            fresh = true;
+        }
+        let tick = core.tick(latest.as_ref(), dt);
+        sequence += 1;
+        let sent = match tick.output.proxy_command(sequence) {
+            Some(p) => client.send_proxy(&ProxyCommandMsg::from_command(&p)),
+            None => client.heartbeat(sequence),
+        };
+        if let Some(a) = tick.output.assistance {
+            had_assistance = true;
+            let _ = client.send_assistance(&AssistanceMsg::from_command(Some(&a), sequence));
+        } else if had_assistance {
+            had_assistance = false;
+            let _ = client.send_assistance(&AssistanceMsg::from_command(None, sequence));
+        }
+        if let Some(aim) = tick.patient_aim {
+            let _ = client.patient_target(&aim, Some(1.5));
+        }
+        if sent.is_err() {
+            shared.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+        for e in core.take_events() {
+            if shared.events.force_push(e).is_some() {
+                shared.dropped.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        since_plot += dt;
+        if fresh
+            && since_plot >= 1.0 / PLOT_RATE_HZ
+            && let Some(s) = &latest
+        {
+            since_plot = 0.0;
+            let three = |v: &[f64; 6]| [v[0], v[1], v[2]];
+            let point = PlotPoint {
+                time: s.time,
+                position: three(&s.position),
+                velocity: three(&s.velocity),
+                measured_force: three(&s.measured_force),
+                rendered_force: three(&s.rendered_force),
+            };
+            if shared.plot.force_push(point).is_some() {
+                shared.dropped.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        since_snapshot += dt;
+        if since_snapshot >= 1.0 / SNAPSHOT_RATE_HZ {
+            since_snapshot = 0.0;
+            if shared.snapshots.force_push(core.snapshot()).is_some() {
+                shared.dropped.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        work_sum += clock.now() - woke;
+        if period.ticks % 1000 == 0 {
+            period.work_mean = work_sum / period.ticks as f64;
+            let _ = stats.force_push(period);
+        }
+    }
+}
