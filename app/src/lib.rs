@@ -16,9 +16,12 @@
 //! mass-spring-damper response ([`bedside_release`]).
 
 pub mod analysis;
+pub mod console;
+pub mod device_link;
 pub mod game;
 pub mod haptic;
 pub mod render;
+pub mod window;
 
 use rehab_device::sim::{AdmittanceRig, LinearAxisParams, PlantError};
 use rehab_physics::{AdmittanceParams, PositionPd};

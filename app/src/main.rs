@@ -7,23 +7,61 @@ use rehab_games::metrics::segmentation::SegmentationRule;
 use rehab_physics::AdmittanceParams;
 use std::path::PathBuf;
 
-/// Open-source rehabilitation frontend. The bedside view and therapist console arrive with the
-/// native-app issue; without a subcommand this runs the simulated bedside robot's admittance check.
+/// Open-source rehabilitation frontend. Without a subcommand: the bedside patient view and the
+/// therapist console, on an embedded simulated device (or a running one with --device-id).
 #[derive(Debug, Parser)]
 #[command(version, about)]
 struct Args {
     #[command(subcommand)]
     command: Option<Command>,
-    /// Spring offset the simulated robot is released from, m (−0.4 to 0.4).
-    #[arg(long, default_value_t = 0.2)]
-    offset: f64,
-    /// Simulated seconds.
-    #[arg(long, default_value_t = 3.0)]
-    duration: f64,
+    /// Profile of the embedded simulated device (planar, endpoint3d, bedside, elise3r, wrist).
+    #[arg(long, default_value = "planar")]
+    profile: String,
+    /// Virtual patient on the embedded device (healthy, mild, moderate, severe, passive).
+    #[arg(long, default_value = "healthy")]
+    patient: String,
+    /// Connect to a running device with this id instead of starting one (with --connect or a
+    /// router given by the zenoh options).
+    #[arg(long = "device-id")]
+    device_id: Option<String>,
+    #[command(flatten)]
+    zenoh: rehab_device::zenoh_config::ZenohArgs,
+    /// Exercise preset to select (a file stem in assets/exercises, e.g. clock_planar).
+    #[arg(long)]
+    exercise: Option<String>,
+    /// Start the exercise at once with the virtual patient playing.
+    #[arg(long)]
+    autostart: bool,
+    /// Start full screen (F11 toggles).
+    #[arg(long)]
+    fullscreen: bool,
+    /// Hide the therapist console at start (F2 toggles).
+    #[arg(long = "no-console")]
+    no_console: bool,
+    /// Once the exercise is over, save a screenshot of the window here and quit.
+    #[arg(long = "screenshot-when-done")]
+    screenshot_when_done: Option<PathBuf>,
+    /// Quit after this many seconds.
+    #[arg(long = "quit-after")]
+    quit_after: Option<f64>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The control core's headline check: the simulated bedside robot released from a spring
+    /// offset against the analytic response.
+    Check {
+        /// Spring offset the simulated robot is released from, m (−0.4 to 0.4).
+        #[arg(long, default_value_t = 0.2)]
+        offset: f64,
+        /// Simulated seconds.
+        #[arg(long, default_value_t = 3.0)]
+        duration: f64,
+    },
+    /// Run a device process (what `rehab-device` runs; the app starts its embedded simulated
+    /// device this way).
+    #[command(after_help = rehab_device::cli::AFTER_HELP)]
+    Device(rehab_device::cli::DeviceArgs),
     /// Movement indicators of one recorded reach.
     Analyze {
         /// CSV with a header t,x,y[,z][,fx,fy[,fz]] (SI units, t in s).
@@ -83,10 +121,69 @@ fn release_check(offset: f64, duration: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn run_window(args: Args) -> anyhow::Result<()> {
+    use rehab_app::device_link::DeviceChoice;
+    use rehab_app::window::{RehabApp, WindowOptions};
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        anyhow::bail!(
+            "no display (neither DISPLAY nor WAYLAND_DISPLAY is set). Without a screen use the \
+             headless commands: `rehab check`, `rehab analyze --csv …`, `rehab device --sim …`; \
+             or give the window a virtual display: `xvfb-run -a rehab`"
+        );
+    }
+    if let Some(q) = args.quit_after
+        && !(q.is_finite() && q > 0.0)
+    {
+        anyhow::bail!("--quit-after {q} s must be a positive number of seconds");
+    }
+    let device = match &args.device_id {
+        Some(id) => DeviceChoice::Remote {
+            id: id.clone(),
+            zenoh: args.zenoh.clone(),
+        },
+        None => DeviceChoice::Embedded {
+            profile: args.profile.clone(),
+            patient: Some(args.patient.clone()),
+        },
+    };
+    let options = WindowOptions {
+        device,
+        fullscreen: args.fullscreen,
+        console: !args.no_console,
+        exercise: args.exercise.clone(),
+        autostart: args.autostart,
+        screenshot_when_done: args.screenshot_when_done.clone(),
+        quit_after: args.quit_after,
+    };
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("rehab")
+            .with_inner_size([1280.0, 720.0])
+            .with_fullscreen(args.fullscreen),
+        renderer: eframe::Renderer::Wgpu,
+        ..eframe::NativeOptions::default()
+    };
+    eframe::run_native(
+        "rehab",
+        native,
+        Box::new(move |cc| Ok(Box::new(RehabApp::new(cc, options)))),
+    )
+    .map_err(|e| anyhow::anyhow!("the window failed: {e}"))
+}
+
 fn main() -> anyhow::Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info,zenoh=warn,wgpu=warn,naga=warn,eframe=warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
     let args = Args::parse();
     match args.command {
-        None => release_check(args.offset, args.duration),
+        None => run_window(args),
+        Some(Command::Check { offset, duration }) => release_check(offset, duration),
+        Some(Command::Device(device)) => rehab_device::cli::run(&device),
         Some(Command::Analyze {
             csv,
             start,

@@ -9,6 +9,7 @@
 //! # What does not
 //! Control laws (they are pure functions in `rehab-physics`), games and rendering.
 
+pub mod cli;
 pub mod client;
 pub mod clock;
 pub mod control_loop;

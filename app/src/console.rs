@@ -1,0 +1,557 @@
+//! The therapist console: choose the exercise and edit its parameters with live validation (a
+//! value out of bounds is shown in red with its bound and the exercise cannot be started), the
+//! virtual patient, start / pause / stop / emergency stop / reset, the device's safety state and
+//! loop statistics, live plots, the event log, and saving what was set as a TOML preset.
+//!
+//! The panel is pure UI: [`ConsolePanel::ui`] returns [`ConsoleAction`]s and the app carries them
+//! out, so the console is tested without a window or a device (`tests/console_ui.rs`).
+
+use crate::haptic::PlotPoint;
+use egui::{Color32, RichText, Ui};
+use rehab_games::exercise::Exercise;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+/// Seconds of history in the plots.
+pub const PLOT_SECONDS: f64 = 10.0;
+/// Lines kept in the event log.
+const LOG_LINES: usize = 200;
+
+/// What the therapist asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConsoleAction {
+    /// Start this exercise.
+    Start(Box<Exercise>),
+    /// Pause (true) or resume.
+    Pause(bool),
+    /// End the exercise.
+    Stop,
+    /// Emergency stop of the device.
+    EmergencyStop,
+    /// Clear a latched stop and arm again.
+    Reset,
+    /// Let the virtual patient play (true) or the mouse be the hand (false).
+    AutoPlay(bool),
+    /// Save the exercise as a TOML preset.
+    SavePreset(PathBuf, Box<Exercise>),
+    /// Restart the embedded device with this profile and virtual patient.
+    RestartDevice {
+        /// Profile name.
+        profile: String,
+        /// Patient preset.
+        patient: String,
+    },
+}
+
+/// The device's state as the console shows it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DeviceView {
+    /// Device id.
+    pub id: String,
+    /// Profile name.
+    pub profile: String,
+    /// Safety state ("armed", "stopped", …).
+    pub state: String,
+    /// Its cause.
+    pub cause: String,
+    /// Loop statistics line.
+    pub stats: String,
+    /// Haptic thread statistics line.
+    pub haptic: String,
+    /// Whether the device is embedded (simulated by this app).
+    pub embedded: bool,
+    /// Seconds since the last state sample (device gone when large).
+    pub state_age: f64,
+}
+
+/// The console's state.
+#[derive(Debug)]
+pub struct ConsolePanel {
+    presets: Vec<(String, Exercise)>,
+    selected: usize,
+    /// The exercise being edited, as JSON (the editor walks it).
+    working: serde_json::Value,
+    /// Why it cannot start: (field, message).
+    invalid: Option<(String, String)>,
+    patient: String,
+    profile: String,
+    auto_play: bool,
+    paused: bool,
+    running: bool,
+    save_path: String,
+    /// The device's state (set by the app every frame).
+    pub device: DeviceView,
+    /// Plot history (fed by the app).
+    pub plot: VecDeque<PlotPoint>,
+    log: VecDeque<String>,
+}
+
+const PATIENTS: [&str; 5] = ["healthy", "mild", "moderate", "severe", "passive"];
+const PROFILES: [&str; 5] = ["planar", "endpoint3d", "bedside", "elise3r", "wrist"];
+
+impl ConsolePanel {
+    /// A console with the presets found in `dir` (TOML exercises), the first one selected.
+    pub fn new(dir: &Path, profile: &str, patient: &str) -> Self {
+        let mut presets = Vec::new();
+        if let Ok(entries) = std::fs::read_dir(dir) {
+            let mut paths: Vec<PathBuf> = entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+                .collect();
+            paths.sort();
+            for p in paths {
+                if let Ok(e) = Exercise::from_file(&p) {
+                    let name = p
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    presets.push((name, e));
+                }
+            }
+        }
+        if presets.is_empty() {
+            presets.push((
+                "clock".into(),
+                Exercise::Clock(rehab_games::clock::ClockConfig::default()),
+            ));
+        }
+        let working = serde_json::to_value(&presets[0].1).unwrap_or_default();
+        let data_dir = default_data_dir();
+        let mut console = Self {
+            presets,
+            selected: 0,
+            working,
+            invalid: None,
+            patient: patient.to_owned(),
+            profile: profile.to_owned(),
+            auto_play: true,
+            paused: false,
+            running: false,
+            save_path: data_dir.join("presets/my_exercise.toml").display().to_string(),
+            device: DeviceView::default(),
+            plot: VecDeque::new(),
+            log: VecDeque::new(),
+        };
+        console.revalidate();
+        console
+    }
+
+    /// Selects a preset by name (false if there is none).
+    pub fn select(&mut self, name: &str) -> bool {
+        let Some(i) = self.presets.iter().position(|(n, _)| n == name) else {
+            return false;
+        };
+        self.selected = i;
+        self.working = serde_json::to_value(&self.presets[i].1).unwrap_or_default();
+        self.revalidate();
+        true
+    }
+
+    /// Sets one top-level parameter (as the editor would) and revalidates.
+    pub fn set_parameter(&mut self, field: &str, value: serde_json::Value) {
+        if let Some(map) = self.working.as_object_mut() {
+            map.insert(field.to_owned(), value);
+        }
+        self.revalidate();
+    }
+
+    /// The exercise as edited, if valid.
+    pub fn exercise(&self) -> Result<Exercise, (String, String)> {
+        if let Some(e) = &self.invalid {
+            return Err(e.clone());
+        }
+        serde_json::from_value(self.working.clone()).map_err(|e| ("exercise".into(), e.to_string()))
+    }
+
+    /// Why the exercise cannot start, if it cannot.
+    pub fn invalid(&self) -> Option<&(String, String)> {
+        self.invalid.as_ref()
+    }
+
+    /// Whether a game runs (set by the app).
+    pub fn set_running(&mut self, running: bool) {
+        self.running = running;
+        if !running {
+            self.paused = false;
+        }
+    }
+
+    /// Adds a line to the event log.
+    pub fn log(&mut self, line: String) {
+        if self.log.len() >= LOG_LINES {
+            self.log.pop_front();
+        }
+        self.log.push_back(line);
+    }
+
+    /// Adds plot points, keeping [`PLOT_SECONDS`].
+    pub fn push_plot(&mut self, p: PlotPoint) {
+        self.plot.push_back(p);
+        while let (Some(first), Some(last)) = (self.plot.front(), self.plot.back()) {
+            if last.time - first.time > PLOT_SECONDS || last.time < first.time {
+                self.plot.pop_front();
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn revalidate(&mut self) {
+        self.invalid = match serde_json::from_value::<Exercise>(self.working.clone()) {
+            Err(e) => Some(("exercise".into(), e.to_string())),
+            Ok(ex) => ex
+                .validate()
+                .err()
+                .map(|e| (e.field.to_owned(), format!("{} = {}: {}", e.field, e.value, e.message))),
+        };
+    }
+
+    /// Draws the console; returns what the therapist did.
+    pub fn ui(&mut self, ui: &mut Ui) -> Vec<ConsoleAction> {
+        let mut actions = Vec::new();
+        ui.heading("Therapist console");
+        self.device_section(ui, &mut actions);
+        ui.separator();
+        self.exercise_section(ui, &mut actions);
+        ui.separator();
+        self.plots(ui);
+        ui.separator();
+        ui.label(RichText::new("Events").strong());
+        egui::ScrollArea::vertical()
+            .id_salt("event log")
+            .max_height(140.0)
+            .stick_to_bottom(true)
+            .show(ui, |ui| {
+                for line in &self.log {
+                    ui.monospace(line);
+                }
+            });
+        actions
+    }
+
+    fn device_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
+        let d = &self.device;
+        let gone = d.state_age > 0.5;
+        let (colour, what) = match (gone, d.state.as_str()) {
+            (true, _) => (
+                Color32::from_rgb(200, 40, 40),
+                "No data from the device: check that it is on and connected, then Reset".to_owned(),
+            ),
+            (false, "armed") => (Color32::from_rgb(40, 140, 60), "Running".to_owned()),
+            (false, "idle") => (Color32::GRAY, "Idle: press Reset to arm".to_owned()),
+            (false, "stopped" | "stopping" | "fault") => (
+                Color32::from_rgb(200, 40, 40),
+                format!(
+                    "Stopped ({}): make the patient safe, then Reset to continue",
+                    d.cause
+                ),
+            ),
+            (false, other) => (Color32::GRAY, other.to_owned()),
+        };
+        ui.label(format!(
+            "Device {} ({}{})",
+            d.id,
+            d.profile,
+            if d.embedded { ", simulated" } else { "" }
+        ));
+        ui.label(RichText::new(format!("Safety: {} — {what}", d.state)).color(colour).strong());
+        ui.small(&d.stats);
+        ui.small(&d.haptic);
+        ui.horizontal(|ui| {
+            let stop = egui::Button::new(
+                RichText::new("Emergency stop").color(Color32::WHITE).strong(),
+            )
+            .fill(Color32::from_rgb(190, 30, 30));
+            if ui.add(stop).clicked() {
+                actions.push(ConsoleAction::EmergencyStop);
+            }
+            if ui.button("Reset").clicked() {
+                actions.push(ConsoleAction::Reset);
+            }
+        });
+        if self.device.embedded {
+            ui.horizontal(|ui| {
+                ui.label("Profile");
+                egui::ComboBox::from_id_salt("profile")
+                    .selected_text(&self.profile)
+                    .show_ui(ui, |ui| {
+                        for p in PROFILES {
+                            ui.selectable_value(&mut self.profile, p.to_owned(), p);
+                        }
+                    });
+                ui.label("Virtual patient");
+                egui::ComboBox::from_id_salt("patient")
+                    .selected_text(&self.patient)
+                    .show_ui(ui, |ui| {
+                        for p in PATIENTS {
+                            ui.selectable_value(&mut self.patient, p.to_owned(), p);
+                        }
+                    });
+                if ui.button("Apply").clicked() {
+                    actions.push(ConsoleAction::RestartDevice {
+                        profile: self.profile.clone(),
+                        patient: self.patient.clone(),
+                    });
+                }
+            });
+            let mut auto = self.auto_play;
+            if ui
+                .checkbox(&mut auto, "Virtual patient plays (off: drag with the mouse)")
+                .changed()
+            {
+                self.auto_play = auto;
+                actions.push(ConsoleAction::AutoPlay(auto));
+            }
+        }
+    }
+
+    fn exercise_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
+        ui.horizontal(|ui| {
+            ui.label("Exercise");
+            let current = self
+                .presets
+                .get(self.selected)
+                .map(|p| p.0.clone())
+                .unwrap_or_default();
+            let mut chosen = None;
+            egui::ComboBox::from_id_salt("exercise")
+                .selected_text(&current)
+                .show_ui(ui, |ui| {
+                    for (i, (name, _)) in self.presets.iter().enumerate() {
+                        if ui.selectable_label(i == self.selected, name).clicked() {
+                            chosen = Some(name.clone());
+                        }
+                    }
+                });
+            if let Some(name) = chosen {
+                self.select(&name);
+            }
+        });
+        let invalid_field = self.invalid.as_ref().map(|(f, _)| f.clone());
+        let mut changed = false;
+        egui::ScrollArea::vertical()
+            .id_salt("parameters")
+            .max_height(260.0)
+            .show(ui, |ui| {
+                egui::Grid::new("parameters grid")
+                    .num_columns(2)
+                    .striped(true)
+                    .show(ui, |ui| {
+                        if let Some(map) = self.working.as_object_mut() {
+                            changed |= edit_object(ui, map, invalid_field.as_deref(), "");
+                        }
+                    });
+            });
+        if changed {
+            self.revalidate();
+        }
+        if let Some((_, message)) = &self.invalid {
+            ui.label(RichText::new(format!("Cannot start: {message}")).color(Color32::from_rgb(200, 40, 40)));
+        }
+        ui.horizontal(|ui| {
+            let can_start = self.invalid.is_none();
+            if ui
+                .add_enabled(can_start, egui::Button::new("Start"))
+                .clicked()
+                && let Ok(e) = self.exercise()
+            {
+                actions.push(ConsoleAction::Start(Box::new(e)));
+            }
+            let pause_label = if self.paused { "Resume" } else { "Pause" };
+            if ui
+                .add_enabled(self.running, egui::Button::new(pause_label))
+                .clicked()
+            {
+                self.paused = !self.paused;
+                actions.push(ConsoleAction::Pause(self.paused));
+            }
+            if ui.add_enabled(self.running, egui::Button::new("Stop")).clicked() {
+                actions.push(ConsoleAction::Stop);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Save as");
+            ui.text_edit_singleline(&mut self.save_path);
+            if ui
+                .add_enabled(self.invalid.is_none(), egui::Button::new("Save preset"))
+                .clicked()
+                && let Ok(e) = self.exercise()
+            {
+                actions.push(ConsoleAction::SavePreset(
+                    PathBuf::from(&self.save_path),
+                    Box::new(e),
+                ));
+            }
+        });
+    }
+
+    fn plots(&self, ui: &mut Ui) {
+        use egui_plot::{Legend, Line, Plot, PlotPoints};
+        let t0 = self.plot.back().map_or(0.0, |p| p.time);
+        let series = |f: &dyn Fn(&PlotPoint) -> f64| -> PlotPoints<'static> {
+            self.plot.iter().map(|p| [p.time - t0, f(p)]).collect()
+        };
+        let height = 110.0;
+        for (title, unit, pick) in [
+            (
+                "Position",
+                "m",
+                [
+                    &(|p: &PlotPoint| p.position[0]) as &dyn Fn(&PlotPoint) -> f64,
+                    &|p: &PlotPoint| p.position[1],
+                    &|p: &PlotPoint| p.position[2],
+                ],
+            ),
+            (
+                "Velocity",
+                "m/s",
+                [
+                    &(|p: &PlotPoint| p.velocity[0]) as &dyn Fn(&PlotPoint) -> f64,
+                    &|p: &PlotPoint| p.velocity[1],
+                    &|p: &PlotPoint| p.velocity[2],
+                ],
+            ),
+            (
+                "Measured force",
+                "N",
+                [
+                    &(|p: &PlotPoint| p.measured_force[0]) as &dyn Fn(&PlotPoint) -> f64,
+                    &|p: &PlotPoint| p.measured_force[1],
+                    &|p: &PlotPoint| p.measured_force[2],
+                ],
+            ),
+            (
+                "Coupling force",
+                "N",
+                [
+                    &(|p: &PlotPoint| p.rendered_force[0]) as &dyn Fn(&PlotPoint) -> f64,
+                    &|p: &PlotPoint| p.rendered_force[1],
+                    &|p: &PlotPoint| p.rendered_force[2],
+                ],
+            ),
+        ] {
+            ui.label(format!("{title} [{unit}]"));
+            Plot::new(title)
+                .height(height)
+                .legend(Legend::default())
+                .allow_scroll(false)
+                .show(ui, |plot| {
+                    for (axis, f) in ["x", "y", "z"].iter().zip(pick) {
+                        plot.line(Line::new(*axis, series(f)));
+                    }
+                });
+        }
+    }
+}
+
+/// Edits the fields of a JSON object in a two-column grid; returns whether anything changed.
+fn edit_object(
+    ui: &mut Ui,
+    map: &mut serde_json::Map<String, serde_json::Value>,
+    invalid: Option<&str>,
+    prefix: &str,
+) -> bool {
+    let mut changed = false;
+    for (key, value) in map.iter_mut() {
+        if key == "game" {
+            continue;
+        }
+        let bad = invalid == Some(key.as_str());
+        let label = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        let text = if bad {
+            RichText::new(&label).color(Color32::from_rgb(200, 40, 40)).strong()
+        } else {
+            RichText::new(&label)
+        };
+        match value {
+            serde_json::Value::Object(inner) => {
+                ui.label(text);
+                ui.end_row();
+                changed |= edit_object(ui, inner, invalid, &label);
+                continue;
+            }
+            _ => {
+                ui.label(text);
+            }
+        }
+        changed |= edit_value(ui, value, &label);
+        ui.end_row();
+    }
+    changed
+}
+
+fn edit_value(ui: &mut Ui, value: &mut serde_json::Value, id: &str) -> bool {
+    use serde_json::Value;
+    match value {
+        Value::Bool(b) => ui.checkbox(b, "").changed(),
+        Value::Number(n) => {
+            if let Some(i) = n.as_u64() {
+                let mut v = i;
+                let r = ui.add(egui::DragValue::new(&mut v).speed(0.1));
+                if r.changed() {
+                    *value = Value::from(v);
+                    return true;
+                }
+                false
+            } else {
+                let mut v = n.as_f64().unwrap_or(0.0);
+                let speed = (v.abs() * 0.01).max(1e-4);
+                let r = ui.add(egui::DragValue::new(&mut v).speed(speed).max_decimals(5));
+                if r.changed() {
+                    *value = serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number);
+                    return true;
+                }
+                false
+            }
+        }
+        Value::String(s) => ui.add(egui::TextEdit::singleline(s).id_salt(id)).changed(),
+        Value::Array(items) => {
+            let mut changed = false;
+            ui.horizontal(|ui| {
+                for (i, item) in items.iter_mut().enumerate() {
+                    changed |= edit_value(ui, item, &format!("{id}[{i}]"));
+                }
+            });
+            changed
+        }
+        Value::Null | Value::Object(_) => {
+            ui.label("—");
+            false
+        }
+    }
+}
+
+/// The app's data directory: `$REHAB_DATA_DIR`, else `$XDG_DATA_HOME/rehab`, else
+/// `~/.local/share/rehab`, else `./rehab-data`.
+pub fn default_data_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("REHAB_DATA_DIR") {
+        return PathBuf::from(d);
+    }
+    if let Some(d) = std::env::var_os("XDG_DATA_HOME") {
+        return PathBuf::from(d).join("rehab");
+    }
+    if let Some(h) = std::env::var_os("HOME") {
+        return PathBuf::from(h).join(".local/share/rehab");
+    }
+    PathBuf::from("rehab-data")
+}
+
+/// Writes an exercise preset as TOML, creating the folder; errors name the file.
+pub fn save_preset(path: &Path, exercise: &Exercise) -> Result<(), String> {
+    let text = toml::to_string_pretty(exercise)
+        .map_err(|e| format!("{}: encoding the preset: {e}", path.display()))?;
+    if let Some(dir) = path.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    // Write beside and rename, so a crash never leaves half a preset.
+    let tmp = path.with_extension("toml.partial");
+    std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Exercise::from_file(path).map(|_| ()).map_err(|e| e.to_string())
+}

@@ -1,0 +1,179 @@
+//! The app's link to its device: either the **embedded** simulated device (the default: this very
+//! program started again as `rehab device --sim <profile> --patient <preset>`, a child process
+//! listening on a free loopback port, stopped when the app exits) or a device that is already
+//! running, reached by id through zenoh (locally, or through a router).
+
+use rehab_device::client::{DeviceClient, DeviceStreams};
+use rehab_device::profile::DeviceProfile;
+use rehab_device::zenoh_config::ZenohArgs;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+/// How long to wait for a device to appear.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(15);
+
+/// Errors of the link.
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    /// The child process could not start.
+    #[error("starting the embedded device ({command}): {source}")]
+    Spawn {
+        /// The command line.
+        command: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// No free port.
+    #[error("finding a free loopback port for the embedded device: {0}")]
+    Port(std::io::Error),
+    /// The child exited early.
+    #[error("the embedded device exited at start ({status}); run `rehab device --sim {profile}` to see why")]
+    Exited {
+        /// Exit status.
+        status: String,
+        /// Profile.
+        profile: String,
+    },
+    /// zenoh or the device did not answer.
+    #[error("device {id:?}: {message}")]
+    Device {
+        /// Device id.
+        id: String,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// A device process this app started; killed and reaped when dropped.
+#[derive(Debug)]
+pub struct EmbeddedDevice {
+    child: Child,
+    /// Its id.
+    pub id: String,
+    /// Where it listens.
+    pub endpoint: String,
+}
+
+impl EmbeddedDevice {
+    /// Starts `rehab device --sim <profile>` (this executable) with a virtual patient.
+    pub fn start(profile: &str, patient: Option<&str>, id: &str) -> Result<Self, LinkError> {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .map_err(LinkError::Port)?
+            .port();
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let exe = std::env::current_exe().map_err(|source| LinkError::Spawn {
+            command: "rehab device".into(),
+            source,
+        })?;
+        let mut command = Command::new(&exe);
+        command
+            .args(["device", "--sim", profile, "--id", id, "--listen", &endpoint])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null());
+        if let Some(p) = patient {
+            command.args(["--patient", p]);
+        }
+        let child = command.spawn().map_err(|source| LinkError::Spawn {
+            command: format!("{} device --sim {profile}", exe.display()),
+            source,
+        })?;
+        Ok(Self {
+            child,
+            id: id.to_owned(),
+            endpoint,
+        })
+    }
+
+    /// Whether the process still runs (`Err` with its status if not).
+    pub fn check_running(&mut self, profile: &str) -> Result<(), LinkError> {
+        match self.child.try_wait() {
+            Ok(Some(status)) => Err(LinkError::Exited {
+                status: status.to_string(),
+                profile: profile.to_owned(),
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl Drop for EmbeddedDevice {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// A connected device.
+pub struct DeviceLink {
+    /// The client (shared with the haptic thread).
+    pub client: std::sync::Arc<DeviceClient>,
+    /// The device's profile.
+    pub profile: DeviceProfile,
+    /// The embedded device, if this app started it.
+    pub embedded: Option<EmbeddedDevice>,
+}
+
+impl std::fmt::Debug for DeviceLink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DeviceLink")
+            .field("id", &self.client.keys().id)
+            .field("profile", &self.profile.name)
+            .field("embedded", &self.embedded)
+            .finish()
+    }
+}
+
+/// Where the device is.
+#[derive(Debug, Clone)]
+pub enum DeviceChoice {
+    /// Start a simulated device with this profile and virtual patient.
+    Embedded {
+        /// Profile name or file.
+        profile: String,
+        /// Patient preset.
+        patient: Option<String>,
+    },
+    /// Connect to a running device with this id through these zenoh options.
+    Remote {
+        /// Device id.
+        id: String,
+        /// zenoh options (endpoints, mode).
+        zenoh: ZenohArgs,
+    },
+}
+
+/// Connects (starting the embedded device first if asked).
+pub fn connect(choice: &DeviceChoice) -> Result<(DeviceLink, DeviceStreams), LinkError> {
+    let (embedded, id, zenoh) = match choice {
+        DeviceChoice::Embedded { profile, patient } => {
+            let id = format!("embedded-{}", std::process::id());
+            let device = EmbeddedDevice::start(profile, patient.as_deref(), &id)?;
+            let zenoh = ZenohArgs::client_of(&device.endpoint);
+            (Some(device), id, zenoh)
+        }
+        DeviceChoice::Remote { id, zenoh } => (None, id.clone(), zenoh.clone()),
+    };
+    let fail = |message: String| LinkError::Device {
+        id: id.clone(),
+        message,
+    };
+    let config = zenoh.config().map_err(|e| fail(e.to_string()))?;
+    let (client, streams) = DeviceClient::connect(config, &id).map_err(|e| fail(e.to_string()))?;
+    client.wait_alive(CONNECT_TIMEOUT).map_err(|e| {
+        fail(format!(
+            "{e} (is it running? an embedded device is started by `rehab` itself)"
+        ))
+    })?;
+    let profile = client
+        .profile(CONNECT_TIMEOUT)
+        .map_err(|e| fail(e.to_string()))?;
+    Ok((
+        DeviceLink {
+            client: std::sync::Arc::new(client),
+            profile,
+            embedded,
+        },
+        streams,
+    ))
+}

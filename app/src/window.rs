@@ -1,0 +1,563 @@
+//! The native window: the bedside patient view (the game's 3D scene, one instruction at a time in
+//! large type, progress, and the stop button — also the space bar — always visible) and the
+//! therapist console beside it (F2 shows or hides it; F11 toggles full screen).
+
+use crate::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
+use crate::device_link::{DeviceChoice, DeviceLink, connect};
+use crate::game::ActiveGame;
+use crate::haptic::{HapticCommand, HapticShared, HapticStats, Snapshot, run_haptic_loop};
+use crate::render::{Camera, SceneCallback, WindowScene};
+use crossbeam_queue::ArrayQueue;
+use egui::{Color32, RichText};
+use rehab_device::protocol::{ControlAction, StatsMsg, StatusMsg};
+use rehab_games::event::{EventKind, GameEvent};
+use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+
+/// Force arrow scale, m per N.
+const ARROW_M_PER_N: f64 = 0.008;
+
+/// Options of the window.
+#[derive(Debug, Clone)]
+pub struct WindowOptions {
+    /// Which device.
+    pub device: DeviceChoice,
+    /// Start full screen.
+    pub fullscreen: bool,
+    /// Show the console at start.
+    pub console: bool,
+    /// Exercise preset to select at start (by name).
+    pub exercise: Option<String>,
+    /// Start it at once with the virtual patient playing (demos and window tests).
+    pub autostart: bool,
+    /// Save a screenshot here once the game is over, then quit (window tests).
+    pub screenshot_when_done: Option<std::path::PathBuf>,
+    /// Quit after this many seconds whatever happens (window tests).
+    pub quit_after: Option<f64>,
+}
+
+struct Running {
+    link: DeviceLink,
+    shared: Arc<HapticShared>,
+    stats: Arc<ArrayQueue<HapticStats>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    status: mpsc::Receiver<StatusMsg>,
+    device_stats: mpsc::Receiver<StatsMsg>,
+    rejected: mpsc::Receiver<rehab_device::protocol::RejectedMsg>,
+}
+
+impl Running {
+    fn start(choice: &DeviceChoice) -> Result<Self, String> {
+        let (link, streams) = connect(choice).map_err(|e| e.to_string())?;
+        let shared = Arc::new(HapticShared::default());
+        let stats = Arc::new(ArrayQueue::new(4));
+        let client = Arc::clone(&link.client);
+        let (thread_shared, thread_stats) = (Arc::clone(&shared), Arc::clone(&stats));
+        let state = streams.state;
+        #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
+        let thread = std::thread::Builder::new()
+            .name("haptic".into())
+            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats))
+            .map_err(|e| format!("starting the haptic thread: {e}"))?;
+        let _ = link.client.control(ControlAction::Arm);
+        Ok(Self {
+            link,
+            shared,
+            stats,
+            thread: Some(thread),
+            status: streams.status,
+            device_stats: streams.stats,
+            rejected: streams.rejected,
+        })
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The app.
+pub struct RehabApp {
+    options: WindowOptions,
+    running: Option<Running>,
+    error: Option<String>,
+    console: ConsolePanel,
+    show_console: bool,
+    snapshot: Option<Snapshot>,
+    status: Option<StatusMsg>,
+    last_state_at: f64,
+    haptic_stats: HapticStats,
+    camera: Option<CameraPreset>,
+    left_handed_view: bool,
+    started_at: f64,
+    screenshot_requested: bool,
+    done_seen_at: Option<f64>,
+    restart_pending: bool,
+}
+
+impl RehabApp {
+    /// Builds the app: connects the device (starting the embedded one), starts the haptic thread,
+    /// and registers the scene renderer with egui-wgpu.
+    pub fn new(cc: &eframe::CreationContext<'_>, options: WindowOptions) -> Self {
+        if let Some(rs) = cc.wgpu_render_state.as_ref() {
+            let scene = WindowScene::new(&rs.device, rs.target_format);
+            rs.renderer.write().callback_resources.insert(scene);
+        }
+        cc.egui_ctx.set_zoom_factor(1.0);
+        let (profile, patient) = match &options.device {
+            DeviceChoice::Embedded { profile, patient } => {
+                (profile.clone(), patient.clone().unwrap_or_else(|| "healthy".into()))
+            }
+            DeviceChoice::Remote { .. } => (String::new(), "healthy".into()),
+        };
+        let dir = rehab_device::profile::default_profile_dir().join("../exercises");
+        let mut console = ConsolePanel::new(&dir, &profile, &patient);
+        if let Some(e) = &options.exercise
+            && !console.select(e)
+        {
+            console.log(format!("no exercise preset named {e:?}"));
+        }
+        let mut app = Self {
+            show_console: options.console,
+            options,
+            running: None,
+            error: None,
+            console,
+            snapshot: None,
+            status: None,
+            last_state_at: 0.0,
+            haptic_stats: HapticStats::default(),
+            camera: None,
+            left_handed_view: false,
+            started_at: 0.0,
+            screenshot_requested: false,
+            done_seen_at: None,
+            restart_pending: false,
+        };
+        app.connect(&cc.egui_ctx);
+        if app.options.autostart {
+            app.act(ConsoleAction::AutoPlay(true));
+            if let Ok(e) = app.console.exercise() {
+                app.act(ConsoleAction::Start(Box::new(e)));
+            }
+        }
+        app
+    }
+
+    fn connect(&mut self, ctx: &egui::Context) {
+        self.running = None;
+        match Running::start(&self.options.device) {
+            Ok(r) => {
+                self.console.device = DeviceView {
+                    id: r.link.client.keys().id.clone(),
+                    profile: r.link.profile.name.clone(),
+                    embedded: r.link.embedded.is_some(),
+                    ..DeviceView::default()
+                };
+                self.console.log(format!(
+                    "connected to {} ({})",
+                    r.link.client.keys().id,
+                    r.link.profile.name
+                ));
+                self.running = Some(r);
+                self.error = None;
+                self.last_state_at = ctx.input(|i| i.time);
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    fn act(&mut self, action: ConsoleAction) {
+        let Some(r) = &self.running else {
+            return;
+        };
+        match action {
+            ConsoleAction::Start(exercise) => match ActiveGame::new(&exercise) {
+                Ok(game) => {
+                    let _ = r.link.client.control(ControlAction::Arm);
+                    if r.shared
+                        .commands
+                        .push(HapticCommand::Start(Box::new(game)))
+                        .is_ok()
+                    {
+                        self.console.set_running(true);
+                        self.done_seen_at = None;
+                        self.console.log("exercise started".into());
+                    }
+                }
+                Err(e) => self.console.log(format!("cannot start: {e}")),
+            },
+            ConsoleAction::Pause(p) => {
+                let _ = r.shared.commands.push(HapticCommand::Pause(p));
+            }
+            ConsoleAction::Stop => {
+                let _ = r.shared.commands.push(HapticCommand::Stop);
+                self.console.set_running(false);
+            }
+            ConsoleAction::EmergencyStop => {
+                let result = r.link.client.emergency_stop("console", "stop button");
+                self.console.log(match result {
+                    Ok(()) => "EMERGENCY STOP sent".into(),
+                    Err(e) => format!("EMERGENCY STOP could not be sent: {e}"),
+                });
+            }
+            ConsoleAction::Reset => {
+                let _ = r.link.client.control(ControlAction::Reset);
+                let _ = r.link.client.control(ControlAction::Arm);
+                self.console.log("reset and armed".into());
+            }
+            ConsoleAction::AutoPlay(a) => {
+                let _ = r.shared.commands.push(HapticCommand::AutoPlay(a));
+            }
+            ConsoleAction::SavePreset(path, exercise) => {
+                let line = match save_preset(&path, &exercise) {
+                    Ok(()) => format!("preset saved to {}", path.display()),
+                    Err(e) => format!("preset not saved: {e}"),
+                };
+                self.console.log(line);
+            }
+            ConsoleAction::RestartDevice { profile, patient } => {
+                self.options.device = DeviceChoice::Embedded {
+                    profile,
+                    patient: Some(patient),
+                };
+                self.console.set_running(false);
+                self.restart_pending = true;
+            }
+        }
+    }
+
+    fn drain(&mut self, now: f64) {
+        let Some(r) = &self.running else {
+            return;
+        };
+        while let Some(s) = r.shared.snapshots.pop() {
+            if self.snapshot.as_ref().is_none_or(|old| old.time != s.time) {
+                self.last_state_at = now;
+            }
+            self.snapshot = Some(s);
+        }
+        let mut lines = Vec::new();
+        while let Some(e) = r.shared.events.pop() {
+            lines.push(describe(&e));
+        }
+        while let Some(p) = r.shared.plot.pop() {
+            self.console.push_plot(p);
+        }
+        while let Some(s) = r.stats.pop() {
+            self.haptic_stats = s;
+        }
+        while let Ok(s) = r.status.try_recv() {
+            if self.status.as_ref().is_none_or(|o| o.state != s.state) {
+                lines.push(format!("safety: {} ({})", s.state, s.cause));
+            }
+            self.status = Some(s);
+        }
+        while let Ok(s) = r.device_stats.try_recv() {
+            self.console.device.stats = format!(
+                "device loop {:.0} Hz: p99 late {:.0} µs, max {:.0} µs, overruns {}, drops {}",
+                s.rate_hz,
+                s.lateness_p99 * 1e6,
+                s.lateness_max * 1e6,
+                s.overruns,
+                s.samples_dropped
+            );
+        }
+        while let Ok(m) = r.rejected.try_recv() {
+            lines.push(format!("device refused {}: {}", m.key, m.reason));
+        }
+        for l in lines {
+            self.console.log(l);
+        }
+        let h = self.haptic_stats;
+        self.console.device.haptic = format!(
+            "haptic thread {} ticks: overruns {}, max late {:.0} µs, work {:.1} µs",
+            h.ticks,
+            h.overruns,
+            h.lateness_max * 1e6,
+            h.work_mean * 1e6
+        );
+        if let Some(s) = &self.status {
+            self.console.device.state = s.state.clone();
+            self.console.device.cause = s.cause.clone();
+        }
+        self.console.device.state_age = now - self.last_state_at;
+        if let Some(s) = &self.snapshot
+            && s.done
+            && self.done_seen_at.is_none()
+        {
+            self.done_seen_at = Some(now);
+            self.console.set_running(false);
+        }
+    }
+
+    fn patient_view(&mut self, ui: &mut egui::Ui) {
+        let snapshot = self.snapshot.clone();
+        let stopped = self
+            .status
+            .as_ref()
+            .is_some_and(|s| matches!(s.state.as_str(), "stopped" | "stopping" | "fault"));
+        let big = |t: &str| RichText::new(t).size(34.0).strong();
+        ui.horizontal(|ui| {
+            let text = snapshot
+                .as_ref()
+                .and_then(|s| s.scene.text.first().cloned())
+                .unwrap_or_else(|| "Welcome — your therapist will start the exercise".into());
+            ui.label(big(&text).color(Color32::from_rgb(20, 30, 50)));
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                let stop = egui::Button::new(
+                    RichText::new("  STOP  ").size(34.0).strong().color(Color32::WHITE),
+                )
+                .fill(Color32::from_rgb(190, 30, 30))
+                .min_size(egui::vec2(180.0, 64.0));
+                if ui.add(stop).on_hover_text("Emergency stop (space bar)").clicked() {
+                    self.act(ConsoleAction::EmergencyStop);
+                }
+            });
+        });
+        if let Some(e) = &self.error {
+            ui.label(big("The robot is not connected").color(Color32::from_rgb(190, 30, 30)));
+            ui.label(RichText::new(e).size(18.0));
+            if ui.button(RichText::new("Try again").size(24.0)).clicked() {
+                let ctx = ui.ctx().clone();
+                self.connect(&ctx);
+            }
+            return;
+        }
+        if stopped {
+            ui.label(
+                big("Stopped — rest your arm; your therapist will restart")
+                    .color(Color32::from_rgb(190, 30, 30)),
+            );
+        } else if self.console.device.state_age > 0.5 && self.running.is_some() {
+            ui.label(
+                big("The robot does not answer — please wait for your therapist")
+                    .color(Color32::from_rgb(190, 30, 30)),
+            );
+        }
+        if let Some(s) = &snapshot {
+            let (done, total) = s.progress;
+            if total > 0 {
+                ui.horizontal(|ui| {
+                    ui.label(RichText::new(format!("{done} of {total}")).size(26.0));
+                    ui.add(
+                        egui::ProgressBar::new(done as f32 / total as f32)
+                            .desired_height(22.0)
+                            .fill(Color32::from_rgb(60, 150, 90)),
+                    );
+                });
+            }
+            for line in s.scene.text.iter().skip(1) {
+                ui.label(RichText::new(line).size(24.0));
+            }
+        }
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let scene = self.decorated_scene(snapshot.as_ref());
+        let preset = self.camera.unwrap_or(scene.camera);
+        let camera = Camera::for_scene(preset, &scene);
+        let ppp = ui.ctx().pixels_per_point();
+        let size = [
+            (rect.width() * ppp).round().max(16.0) as u32,
+            (rect.height() * ppp).round().max(16.0) as u32,
+        ];
+        // Mouse drag as the hand (when the virtual patient does not play): the point under the
+        // pointer on the hand's horizontal plane becomes the patient's target (a spring pulls).
+        if response.dragged()
+            && let (Some(pos), Some(s), Some(r)) =
+                (response.interact_pointer_pos(), &snapshot, &self.running)
+            && preset == CameraPreset::Top
+            && let Some(h) = camera.orthographic_half_height
+        {
+            let aspect = f64::from(rect.width()) / f64::from(rect.height());
+            let u = f64::from((pos.x - rect.center().x) / (rect.width() / 2.0));
+            let v = f64::from((rect.center().y - pos.y) / (rect.height() / 2.0));
+            let target = [
+                camera.target[0] + u * h * aspect,
+                camera.target[1] + v * h,
+                s.hand.position[2],
+            ];
+            let _ = r.link.client.patient_target(&target, Some(0.15));
+        }
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            SceneCallback {
+                scene: Arc::new(scene),
+                camera,
+                size,
+            },
+        ));
+        ui.horizontal(|ui| {
+            ui.label("View");
+            for (p, name) in [
+                (None, "game's"),
+                (Some(CameraPreset::Top), "top"),
+                (Some(CameraPreset::Perspective), "perspective"),
+                (Some(CameraPreset::FirstPerson), "first person"),
+            ] {
+                ui.selectable_value(&mut self.camera, p, name);
+            }
+            ui.checkbox(&mut self.left_handed_view, "console on the left");
+        });
+    }
+
+    /// The game's scene plus the force arrow at the hand.
+    fn decorated_scene(&self, snapshot: Option<&Snapshot>) -> Scene {
+        let Some(s) = snapshot else {
+            return Scene::default();
+        };
+        let mut scene = (*s.scene).clone();
+        let f = s.rendered_force;
+        let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        if size > 0.3 {
+            let from = s.hand.position;
+            let to = [
+                from[0] + f[0] * ARROW_M_PER_N,
+                from[1] + f[1] * ARROW_M_PER_N,
+                from[2] + f[2] * ARROW_M_PER_N,
+            ];
+            scene.items.push(SceneItem {
+                name: "force".into(),
+                shape: Shape::Segment {
+                    from,
+                    to,
+                    width: 0.004,
+                },
+                position: from,
+                colour: Colour([0.9, 0.45, 0.1, 1.0]),
+            });
+        }
+        scene
+    }
+}
+
+fn describe(e: &GameEvent) -> String {
+    let what = match &e.kind {
+        EventKind::TargetShown { reach, direction } => format!("target {direction} (#{reach})"),
+        EventKind::TargetReached { reach, duration } => {
+            format!("reached #{reach} in {duration:.1} s")
+        }
+        EventKind::ReachTimedOut { reach } => format!("timed out #{reach}"),
+        EventKind::AssistanceChanged {
+            direction,
+            stiffness,
+            movement_time,
+        } => format!("assistance {direction}: {stiffness:.1} N/m, {movement_time:.1} s"),
+        EventKind::Collision { object } => format!("touched {object}"),
+        EventKind::Spill {
+            fraction,
+            remaining,
+        } => format!(
+            "spilled {:.1} % ({:.0} % left)",
+            fraction * 100.0,
+            remaining * 100.0
+        ),
+        EventKind::PhaseChanged {
+            phase,
+            previous_duration,
+        } => format!("phase {phase} (previous {previous_duration:.1} s)"),
+        EventKind::Feedback { cue } => format!("cue: {cue}"),
+        EventKind::Score { what, score } => format!("score {what}: {:.0} %", score * 100.0),
+        EventKind::Completed { reached, total } => format!("completed: {reached} of {total}"),
+    };
+    format!("{:>7.2} s  {what}", e.time)
+}
+
+impl eframe::App for RehabApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let now = ctx.input(|i| i.time);
+        if self.started_at == 0.0 {
+            self.started_at = now;
+        }
+        if self.restart_pending {
+            self.restart_pending = false;
+            self.connect(&ctx);
+        }
+        self.drain(now);
+        let (space, f2, f11) = ctx.input(|i| {
+            (
+                i.key_pressed(egui::Key::Space),
+                i.key_pressed(egui::Key::F2),
+                i.key_pressed(egui::Key::F11),
+            )
+        });
+        if space {
+            self.act(ConsoleAction::EmergencyStop);
+        }
+        if f2 {
+            self.show_console = !self.show_console;
+        }
+        if f11 {
+            self.options.fullscreen = !self.options.fullscreen;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(self.options.fullscreen));
+        }
+        if self.show_console {
+            let side = if self.left_handed_view {
+                egui::Panel::left("console")
+            } else {
+                egui::Panel::right("console")
+            };
+            let actions = side
+                .resizable(true)
+                .default_size(460.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical()
+                        .id_salt("console scroll")
+                        .show(ui, |ui| self.console.ui(ui))
+                        .inner
+                })
+                .inner;
+            for a in actions {
+                self.act(a);
+            }
+        }
+        egui::CentralPanel::default()
+            .frame(
+                egui::Frame::default()
+                    .fill(Color32::from_rgb(225, 232, 240))
+                    .inner_margin(12.0),
+            )
+            .show(ui, |ui| self.patient_view(ui));
+        // Window tests: a screenshot once the game is over, then quit.
+        if let Some(done_at) = self.done_seen_at
+            && now - done_at > 1.0
+            && let Some(path) = self.options.screenshot_when_done.clone()
+            && !self.screenshot_requested
+        {
+            self.screenshot_requested = true;
+            let close = ctx.clone();
+            ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
+                egui::ScreenshotCallback::new(move |image| {
+                    let [w, h] = image.size;
+                    let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+                    let saved = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
+                        .ok_or_else(|| "bad screenshot".to_string())
+                        .and_then(|img| img.save(&path).map_err(|e| e.to_string()));
+                    match saved {
+                        Ok(()) => tracing::info!(path = %path.display(), "screenshot saved"),
+                        Err(e) => {
+                            tracing::error!(path = %path.display(), error = %e, "screenshot not saved")
+                        }
+                    }
+                    close.send_viewport_cmd(egui::ViewportCommand::Close);
+                    close.request_repaint();
+                }),
+            ));
+        }
+        if let Some(q) = self.options.quit_after
+            && now - self.started_at > q
+        {
+            tracing::warn!(seconds = q, "quitting after --quit-after");
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        ctx.request_repaint();
+    }
+}
