@@ -127,7 +127,10 @@ impl ConsolePanel {
             auto_play: true,
             paused: false,
             running: false,
-            save_path: data_dir.join("presets/my_exercise.toml").display().to_string(),
+            save_path: data_dir
+                .join("presets/my_exercise.toml")
+                .display()
+                .to_string(),
             device: DeviceView::default(),
             plot: VecDeque::new(),
             log: VecDeque::new(),
@@ -136,8 +139,26 @@ impl ConsolePanel {
         console
     }
 
-    /// Selects a preset by name (false if there is none).
+    /// Selects a preset by name, or loads an exercise file (a path ending in `.toml`); false if
+    /// there is no such preset (a file's error goes to the log).
     pub fn select(&mut self, name: &str) -> bool {
+        if name.ends_with(".toml") {
+            match Exercise::from_file(Path::new(name)) {
+                Ok(e) => {
+                    let stem = Path::new(name)
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_else(|| name.to_owned());
+                    self.presets.retain(|(n, _)| *n != stem);
+                    self.presets.push((stem.clone(), e));
+                    return self.select(&stem);
+                }
+                Err(e) => {
+                    self.log(e.to_string());
+                    return false;
+                }
+            }
+        }
         let Some(i) = self.presets.iter().position(|(n, _)| n == name) else {
             return false;
         };
@@ -199,10 +220,12 @@ impl ConsolePanel {
     fn revalidate(&mut self) {
         self.invalid = match serde_json::from_value::<Exercise>(self.working.clone()) {
             Err(e) => Some(("exercise".into(), e.to_string())),
-            Ok(ex) => ex
-                .validate()
-                .err()
-                .map(|e| (e.field.to_owned(), format!("{} = {}: {}", e.field, e.value, e.message))),
+            Ok(ex) => ex.validate().err().map(|e| {
+                (
+                    e.field.to_owned(),
+                    format!("{} = {}: {}", e.field, e.value, e.message),
+                )
+            }),
         };
     }
 
@@ -254,12 +277,18 @@ impl ConsolePanel {
             d.profile,
             if d.embedded { ", simulated" } else { "" }
         ));
-        ui.label(RichText::new(format!("Safety: {} — {what}", d.state)).color(colour).strong());
+        ui.label(
+            RichText::new(format!("Safety: {} — {what}", d.state))
+                .color(colour)
+                .strong(),
+        );
         ui.small(&d.stats);
         ui.small(&d.haptic);
         ui.horizontal(|ui| {
             let stop = egui::Button::new(
-                RichText::new("Emergency stop").color(Color32::WHITE).strong(),
+                RichText::new("Emergency stop")
+                    .color(Color32::WHITE)
+                    .strong(),
             )
             .fill(Color32::from_rgb(190, 30, 30));
             if ui.add(stop).clicked() {
@@ -271,22 +300,26 @@ impl ConsolePanel {
         });
         if self.device.embedded {
             ui.horizontal(|ui| {
-                ui.label("Profile");
+                let label = ui.label("Profile").id;
                 egui::ComboBox::from_id_salt("profile")
                     .selected_text(&self.profile)
                     .show_ui(ui, |ui| {
                         for p in PROFILES {
                             ui.selectable_value(&mut self.profile, p.to_owned(), p);
                         }
-                    });
-                ui.label("Virtual patient");
+                    })
+                    .response
+                    .labelled_by(label);
+                let label = ui.label("Virtual patient").id;
                 egui::ComboBox::from_id_salt("patient")
                     .selected_text(&self.patient)
                     .show_ui(ui, |ui| {
                         for p in PATIENTS {
                             ui.selectable_value(&mut self.patient, p.to_owned(), p);
                         }
-                    });
+                    })
+                    .response
+                    .labelled_by(label);
                 if ui.button("Apply").clicked() {
                     actions.push(ConsoleAction::RestartDevice {
                         profile: self.profile.clone(),
@@ -296,7 +329,10 @@ impl ConsolePanel {
             });
             let mut auto = self.auto_play;
             if ui
-                .checkbox(&mut auto, "Virtual patient plays (off: drag with the mouse)")
+                .checkbox(
+                    &mut auto,
+                    "Virtual patient plays (off: drag with the mouse)",
+                )
                 .changed()
             {
                 self.auto_play = auto;
@@ -307,7 +343,7 @@ impl ConsolePanel {
 
     fn exercise_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
         ui.horizontal(|ui| {
-            ui.label("Exercise");
+            let label = ui.label("Exercise").id;
             let current = self
                 .presets
                 .get(self.selected)
@@ -322,7 +358,9 @@ impl ConsolePanel {
                             chosen = Some(name.clone());
                         }
                     }
-                });
+                })
+                .response
+                .labelled_by(label);
             if let Some(name) = chosen {
                 self.select(&name);
             }
@@ -346,7 +384,10 @@ impl ConsolePanel {
             self.revalidate();
         }
         if let Some((_, message)) = &self.invalid {
-            ui.label(RichText::new(format!("Cannot start: {message}")).color(Color32::from_rgb(200, 40, 40)));
+            ui.label(
+                RichText::new(format!("Cannot start: {message}"))
+                    .color(Color32::from_rgb(200, 40, 40)),
+            );
         }
         ui.horizontal(|ui| {
             let can_start = self.invalid.is_none();
@@ -365,13 +406,17 @@ impl ConsolePanel {
                 self.paused = !self.paused;
                 actions.push(ConsoleAction::Pause(self.paused));
             }
-            if ui.add_enabled(self.running, egui::Button::new("Stop")).clicked() {
+            if ui
+                .add_enabled(self.running, egui::Button::new("Stop"))
+                .clicked()
+            {
                 actions.push(ConsoleAction::Stop);
             }
         });
         ui.horizontal(|ui| {
-            ui.label("Save as");
-            ui.text_edit_singleline(&mut self.save_path);
+            let label = ui.label("Save as").id;
+            ui.text_edit_singleline(&mut self.save_path)
+                .labelled_by(label);
             if ui
                 .add_enabled(self.invalid.is_none(), egui::Button::new("Save preset"))
                 .clicked()
@@ -463,35 +508,34 @@ fn edit_object(
             format!("{prefix}.{key}")
         };
         let text = if bad {
-            RichText::new(&label).color(Color32::from_rgb(200, 40, 40)).strong()
+            RichText::new(&label)
+                .color(Color32::from_rgb(200, 40, 40))
+                .strong()
         } else {
             RichText::new(&label)
         };
-        match value {
-            serde_json::Value::Object(inner) => {
-                ui.label(text);
-                ui.end_row();
-                changed |= edit_object(ui, inner, invalid, &label);
-                continue;
-            }
-            _ => {
-                ui.label(text);
-            }
+        let label_id = ui.label(text).id;
+        if let serde_json::Value::Object(inner) = value {
+            ui.end_row();
+            changed |= edit_object(ui, inner, invalid, &label);
+            continue;
         }
-        changed |= edit_value(ui, value, &label);
+        changed |= edit_value(ui, value, &label, label_id);
         ui.end_row();
     }
     changed
 }
 
-fn edit_value(ui: &mut Ui, value: &mut serde_json::Value, id: &str) -> bool {
+fn edit_value(ui: &mut Ui, value: &mut serde_json::Value, id: &str, label: egui::Id) -> bool {
     use serde_json::Value;
     match value {
-        Value::Bool(b) => ui.checkbox(b, "").changed(),
+        Value::Bool(b) => ui.checkbox(b, "").labelled_by(label).changed(),
         Value::Number(n) => {
             if let Some(i) = n.as_u64() {
                 let mut v = i;
-                let r = ui.add(egui::DragValue::new(&mut v).speed(0.1));
+                let r = ui
+                    .add(egui::DragValue::new(&mut v).speed(0.1))
+                    .labelled_by(label);
                 if r.changed() {
                     *value = Value::from(v);
                     return true;
@@ -500,7 +544,9 @@ fn edit_value(ui: &mut Ui, value: &mut serde_json::Value, id: &str) -> bool {
             } else {
                 let mut v = n.as_f64().unwrap_or(0.0);
                 let speed = (v.abs() * 0.01).max(1e-4);
-                let r = ui.add(egui::DragValue::new(&mut v).speed(speed).max_decimals(5));
+                let r = ui
+                    .add(egui::DragValue::new(&mut v).speed(speed).max_decimals(5))
+                    .labelled_by(label);
                 if r.changed() {
                     *value = serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number);
                     return true;
@@ -508,12 +554,15 @@ fn edit_value(ui: &mut Ui, value: &mut serde_json::Value, id: &str) -> bool {
                 false
             }
         }
-        Value::String(s) => ui.add(egui::TextEdit::singleline(s).id_salt(id)).changed(),
+        Value::String(s) => ui
+            .add(egui::TextEdit::singleline(s).id_salt(id))
+            .labelled_by(label)
+            .changed(),
         Value::Array(items) => {
             let mut changed = false;
             ui.horizontal(|ui| {
                 for (i, item) in items.iter_mut().enumerate() {
-                    changed |= edit_value(ui, item, &format!("{id}[{i}]"));
+                    changed |= edit_value(ui, item, &format!("{id}[{i}]"), label);
                 }
             });
             changed
@@ -553,5 +602,7 @@ pub fn save_preset(path: &Path, exercise: &Exercise) -> Result<(), String> {
     let tmp = path.with_extension("toml.partial");
     std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
     std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Exercise::from_file(path).map(|_| ()).map_err(|e| e.to_string())
+    Exercise::from_file(path)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }

@@ -27,7 +27,9 @@ pub enum LinkError {
     #[error("finding a free loopback port for the embedded device: {0}")]
     Port(std::io::Error),
     /// The child exited early.
-    #[error("the embedded device exited at start ({status}); run `rehab device --sim {profile}` to see why")]
+    #[error(
+        "the embedded device exited at start ({status}); run `rehab device --sim {profile}` to see why"
+    )]
     Exited {
         /// Exit status.
         status: String,
@@ -68,7 +70,9 @@ impl EmbeddedDevice {
         })?;
         let mut command = Command::new(&exe);
         command
-            .args(["device", "--sim", profile, "--id", id, "--listen", &endpoint])
+            .args([
+                "device", "--sim", profile, "--id", id, "--listen", &endpoint,
+            ])
             .stdin(Stdio::null())
             .stdout(Stdio::null());
         if let Some(p) = patient {

@@ -197,7 +197,11 @@ impl ActiveGame {
                 let (i, j) = g.dirty_patches().first().copied()?;
                 let p = c.patch_centre(i, j);
                 // Back and forth across the patch every 1.5 s, pressing 1.2 cm into the table.
-                let side = if (time / 1.5) as i64 % 2 == 0 { 1.0 } else { -1.0 };
+                let side = if (time / 1.5) as i64 % 2 == 0 {
+                    1.0
+                } else {
+                    -1.0
+                };
                 let half = c.area_size[0] / f64::from(c.patches[0]);
                 Some([p[0] + side * half, p[1], c.hand_height() - 0.012])
             }

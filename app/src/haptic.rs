@@ -157,7 +157,11 @@ impl HapticCore {
                 position: [s.position[0], s.position[1], s.position[2]],
                 velocity: [s.velocity[0], s.velocity[1], s.velocity[2]],
             };
-            self.rendered_force = [s.rendered_force[0], s.rendered_force[1], s.rendered_force[2]];
+            self.rendered_force = [
+                s.rendered_force[0],
+                s.rendered_force[1],
+                s.rendered_force[2],
+            ];
         }
         let Some(game) = self.game.as_mut() else {
             return TickOutput::default();
@@ -171,7 +175,11 @@ impl HapticCore {
             && let Some(aim) = game.patient_aim(&self.hand, self.time)
         {
             let moved = self.last_aim.is_none_or(|last| {
-                (0..3).map(|i| (aim[i] - last[i]).powi(2)).sum::<f64>().sqrt() > 1e-3
+                (0..3)
+                    .map(|i| (aim[i] - last[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+                    > 1e-3
             });
             if moved {
                 self.last_aim = Some(aim);
@@ -192,7 +200,12 @@ impl HapticCore {
     /// The snapshot for the patient view (reads the game; changes nothing).
     pub fn snapshot(&self) -> Snapshot {
         let (scene, game, progress, done) = match &self.game {
-            Some(g) => (g.scene(&self.hand), Some(g.name()), g.progress(), g.is_done()),
+            Some(g) => (
+                g.scene(&self.hand),
+                Some(g.name()),
+                g.progress(),
+                g.is_done(),
+            ),
             None => (Scene::default(), None, (0, 0), false),
         };
         Snapshot {

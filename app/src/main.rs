@@ -38,9 +38,10 @@ struct Args {
     /// Hide the therapist console at start (F2 toggles).
     #[arg(long = "no-console")]
     no_console: bool,
-    /// Once the exercise is over, save a screenshot of the window here and quit.
-    #[arg(long = "screenshot-when-done")]
-    screenshot_when_done: Option<PathBuf>,
+    /// Window tests and docs: save `playing.png` (4 s in) and `done.png` (at the end) of the
+    /// window into this folder, then quit.
+    #[arg(long = "screenshot-dir")]
+    screenshot_dir: Option<PathBuf>,
     /// Quit after this many seconds.
     #[arg(long = "quit-after")]
     quit_after: Option<f64>,
@@ -152,7 +153,7 @@ fn run_window(args: Args) -> anyhow::Result<()> {
         console: !args.no_console,
         exercise: args.exercise.clone(),
         autostart: args.autostart,
-        screenshot_when_done: args.screenshot_when_done.clone(),
+        screenshot_dir: args.screenshot_dir.clone(),
         quit_after: args.quit_after,
     };
     let native = eframe::NativeOptions {

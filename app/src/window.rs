@@ -32,8 +32,9 @@ pub struct WindowOptions {
     pub exercise: Option<String>,
     /// Start it at once with the virtual patient playing (demos and window tests).
     pub autostart: bool,
-    /// Save a screenshot here once the game is over, then quit (window tests).
-    pub screenshot_when_done: Option<std::path::PathBuf>,
+    /// Window tests: save `playing.png` here 4 s into the exercise and `done.png` once it is
+    /// over, then quit.
+    pub screenshot_dir: Option<std::path::PathBuf>,
     /// Quit after this many seconds whatever happens (window tests).
     pub quit_after: Option<f64>,
 }
@@ -97,9 +98,15 @@ pub struct RehabApp {
     camera: Option<CameraPreset>,
     left_handed_view: bool,
     started_at: f64,
-    screenshot_requested: bool,
     done_seen_at: Option<f64>,
     restart_pending: bool,
+    /// Arm once the device reports idle (it needs our heartbeats first).
+    arm_pending: bool,
+    last_arm_at: f64,
+    /// Frame intervals, s (for the summary at exit).
+    frame_times: Vec<f64>,
+    last_frame_at: Option<f64>,
+    screenshot_dir_shots: u8,
 }
 
 impl RehabApp {
@@ -112,9 +119,10 @@ impl RehabApp {
         }
         cc.egui_ctx.set_zoom_factor(1.0);
         let (profile, patient) = match &options.device {
-            DeviceChoice::Embedded { profile, patient } => {
-                (profile.clone(), patient.clone().unwrap_or_else(|| "healthy".into()))
-            }
+            DeviceChoice::Embedded { profile, patient } => (
+                profile.clone(),
+                patient.clone().unwrap_or_else(|| "healthy".into()),
+            ),
             DeviceChoice::Remote { .. } => (String::new(), "healthy".into()),
         };
         let dir = rehab_device::profile::default_profile_dir().join("../exercises");
@@ -137,9 +145,13 @@ impl RehabApp {
             camera: None,
             left_handed_view: false,
             started_at: 0.0,
-            screenshot_requested: false,
             done_seen_at: None,
             restart_pending: false,
+            arm_pending: true,
+            last_arm_at: f64::NEG_INFINITY,
+            frame_times: Vec::new(),
+            last_frame_at: None,
+            screenshot_dir_shots: 0,
         };
         app.connect(&cc.egui_ctx);
         if app.options.autostart {
@@ -181,7 +193,7 @@ impl RehabApp {
         match action {
             ConsoleAction::Start(exercise) => match ActiveGame::new(&exercise) {
                 Ok(game) => {
-                    let _ = r.link.client.control(ControlAction::Arm);
+                    self.arm_pending = true;
                     if r.shared
                         .commands
                         .push(HapticCommand::Start(Box::new(game)))
@@ -202,16 +214,13 @@ impl RehabApp {
                 self.console.set_running(false);
             }
             ConsoleAction::EmergencyStop => {
-                let result = r.link.client.emergency_stop("console", "stop button");
-                self.console.log(match result {
-                    Ok(()) => "EMERGENCY STOP sent".into(),
-                    Err(e) => format!("EMERGENCY STOP could not be sent: {e}"),
-                });
+                let line = send_emergency_stop(&r.link.client);
+                self.console.log(line);
             }
             ConsoleAction::Reset => {
                 let _ = r.link.client.control(ControlAction::Reset);
-                let _ = r.link.client.control(ControlAction::Arm);
-                self.console.log("reset and armed".into());
+                self.arm_pending = true;
+                self.console.log("reset; arming".into());
             }
             ConsoleAction::AutoPlay(a) => {
                 let _ = r.shared.commands.push(HapticCommand::AutoPlay(a));
@@ -232,6 +241,12 @@ impl RehabApp {
                 self.restart_pending = true;
             }
         }
+    }
+
+    fn console_running(&self) -> bool {
+        self.snapshot
+            .as_ref()
+            .is_some_and(|s| s.game.is_some() && !s.done)
     }
 
     fn drain(&mut self, now: f64) {
@@ -287,6 +302,14 @@ impl RehabApp {
         if let Some(s) = &self.status {
             self.console.device.state = s.state.clone();
             self.console.device.cause = s.cause.clone();
+            if self.arm_pending {
+                if s.state == "armed" {
+                    self.arm_pending = false;
+                } else if s.state == "idle" && now - self.last_arm_at > 0.25 {
+                    self.last_arm_at = now;
+                    let _ = r.link.client.control(ControlAction::Arm);
+                }
+            }
         }
         self.console.device.state_age = now - self.last_state_at;
         if let Some(s) = &self.snapshot
@@ -313,11 +336,18 @@ impl RehabApp {
             ui.label(big(&text).color(Color32::from_rgb(20, 30, 50)));
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 let stop = egui::Button::new(
-                    RichText::new("  STOP  ").size(34.0).strong().color(Color32::WHITE),
+                    RichText::new("  STOP  ")
+                        .size(34.0)
+                        .strong()
+                        .color(Color32::WHITE),
                 )
                 .fill(Color32::from_rgb(190, 30, 30))
                 .min_size(egui::vec2(180.0, 64.0));
-                if ui.add(stop).on_hover_text("Emergency stop (space bar)").clicked() {
+                if ui
+                    .add(stop)
+                    .on_hover_text("Emergency stop (space bar)")
+                    .clicked()
+                {
                     self.act(ConsoleAction::EmergencyStop);
                 }
             });
@@ -470,6 +500,60 @@ fn describe(e: &GameEvent) -> String {
     format!("{:>7.2} s  {what}", e.time)
 }
 
+/// Sends the emergency stop of the console's or the patient view's stop button (or the space
+/// bar); returns the line for the event log.
+pub fn send_emergency_stop(client: &rehab_device::client::DeviceClient) -> String {
+    match client.emergency_stop("app", "stop button") {
+        Ok(()) => "EMERGENCY STOP sent".into(),
+        Err(e) => format!("EMERGENCY STOP could not be sent: {e}"),
+    }
+}
+
+/// Asks for a screenshot of the window, saved as PNG at `path`; closes the window after if asked.
+fn request_screenshot(ctx: &egui::Context, path: std::path::PathBuf, close_after: bool) {
+    let close = ctx.clone();
+    ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
+        egui::ScreenshotCallback::new(move |image| {
+            let [w, h] = image.size;
+            let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let saved = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
+                .ok_or_else(|| "bad screenshot".to_string())
+                .and_then(|img| img.save(&path).map_err(|e| e.to_string()));
+            match saved {
+                Ok(()) => tracing::info!(path = %path.display(), "screenshot saved"),
+                Err(e) => {
+                    tracing::error!(path = %path.display(), error = %e, "screenshot not saved")
+                }
+            }
+            if close_after {
+                close.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            close.request_repaint();
+        }),
+    ));
+}
+
+impl Drop for RehabApp {
+    fn drop(&mut self) {
+        let mut t = std::mem::take(&mut self.frame_times);
+        if t.len() > 10 {
+            t.sort_by(f64::total_cmp);
+            let pick = |q: f64| t[((t.len() - 1) as f64 * q) as usize] * 1e3;
+            let h = self.haptic_stats;
+            tracing::info!(
+                frames = t.len(),
+                frame_p50_ms = pick(0.5),
+                frame_p99_ms = pick(0.99),
+                haptic_ticks = h.ticks,
+                haptic_overruns = h.overruns,
+                haptic_max_late_us = h.lateness_max * 1e6,
+                haptic_work_us = h.work_mean * 1e6,
+                "session summary"
+            );
+        }
+    }
+}
+
 impl eframe::App for RehabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
@@ -477,6 +561,10 @@ impl eframe::App for RehabApp {
         if self.started_at == 0.0 {
             self.started_at = now;
         }
+        if let Some(last) = self.last_frame_at {
+            self.frame_times.push(now - last);
+        }
+        self.last_frame_at = Some(now);
         if self.restart_pending {
             self.restart_pending = false;
             self.connect(&ctx);
@@ -526,31 +614,20 @@ impl eframe::App for RehabApp {
                     .inner_margin(12.0),
             )
             .show(ui, |ui| self.patient_view(ui));
-        // Window tests: a screenshot once the game is over, then quit.
-        if let Some(done_at) = self.done_seen_at
-            && now - done_at > 1.0
-            && let Some(path) = self.options.screenshot_when_done.clone()
-            && !self.screenshot_requested
-        {
-            self.screenshot_requested = true;
-            let close = ctx.clone();
-            ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
-                egui::ScreenshotCallback::new(move |image| {
-                    let [w, h] = image.size;
-                    let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
-                    let saved = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
-                        .ok_or_else(|| "bad screenshot".to_string())
-                        .and_then(|img| img.save(&path).map_err(|e| e.to_string()));
-                    match saved {
-                        Ok(()) => tracing::info!(path = %path.display(), "screenshot saved"),
-                        Err(e) => {
-                            tracing::error!(path = %path.display(), error = %e, "screenshot not saved")
-                        }
-                    }
-                    close.send_viewport_cmd(egui::ViewportCommand::Close);
-                    close.request_repaint();
-                }),
-            ));
+        // Window tests: a screenshot while playing, one once the game is over, then quit.
+        if let Some(dir) = self.options.screenshot_dir.clone() {
+            let playing_for = self.snapshot.as_ref().map_or(0.0, |s| s.time);
+            if self.screenshot_dir_shots == 0 && self.console_running() && playing_for > 4.0 {
+                self.screenshot_dir_shots = 1;
+                request_screenshot(&ctx, dir.join("playing.png"), false);
+            }
+            if let Some(done_at) = self.done_seen_at
+                && now - done_at > 1.0
+                && self.screenshot_dir_shots < 2
+            {
+                self.screenshot_dir_shots = 2;
+                request_screenshot(&ctx, dir.join("done.png"), true);
+            }
         }
         if let Some(q) = self.options.quit_after
             && now - self.started_at > q

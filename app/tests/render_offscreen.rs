@@ -28,7 +28,9 @@ fn clock_scene_renders_offscreen() {
     let image = renderer.render(&scene, &camera, [320, 240]).unwrap();
     assert_eq!(image.dimensions(), (320, 240));
     if let Some(dir) = std::env::var_os("REHAB_TEST_IMAGES") {
-        image.save(std::path::Path::new(&dir).join("clock_top.png")).unwrap();
+        image
+            .save(std::path::Path::new(&dir).join("clock_top.png"))
+            .unwrap();
     }
     // The corner is background.
     let corner = image.get_pixel(2, 2).0;
@@ -44,7 +46,11 @@ fn clock_scene_renders_offscreen() {
         .pixels()
         .filter(|p| (0..3).any(|i| (f64::from(p.0[i]) - srgb(BACKGROUND[i])).abs() > 20.0))
         .count();
-    assert!(drawn > 800, "only {drawn} pixels drawn on {}", renderer.adapter_name);
+    assert!(
+        drawn > 800,
+        "only {drawn} pixels drawn on {}",
+        renderer.adapter_name
+    );
     // The active target (N, yellow) is above the centre in a top view: yellow-ish pixels there.
     let yellow = image
         .enumerate_pixels()

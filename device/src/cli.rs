@@ -3,7 +3,6 @@
 //! process running itself, so `cargo run` needs no second binary). This is a binary's edge, so
 //! it reports with `anyhow`.
 
-use anyhow::Context as _;
 use crate::control_loop::ControlLoop;
 use crate::network::DeviceNode;
 use crate::patient::{PatientPreset, VirtualPatient};
@@ -12,6 +11,7 @@ use crate::protocol::DeviceKeys;
 use crate::runner::{LoopChannels, RunnerConfig, spawn_control_loop};
 use crate::sim::{SimFault, SimulatedRobot};
 use crate::zenoh_config::{DEFAULT_DEVICE_ENDPOINT, ZenohArgs};
+use anyhow::Context as _;
 use std::sync::atomic::Ordering;
 use zenoh::Wait;
 

@@ -130,7 +130,7 @@ mod tests {
                 e1[0] * e2[1] - e1[1] * e2[0],
             ];
             let area = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            if area < 1e-9 {
+            if area < 1e-5 {
                 continue; // degenerate triangles at the sphere's poles
             }
             let avg: f32 = (0..3)

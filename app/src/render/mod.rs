@@ -101,8 +101,13 @@ impl Camera {
                 Orthographic3::new(-h * aspect, h * aspect, -h, h, 0.01, distance * 4.0 + 1.0)
                     .to_homogeneous()
             }
-            None => Perspective3::new(aspect, std::f64::consts::FRAC_PI_4, 0.01, distance * 6.0 + 2.0)
-                .to_homogeneous(),
+            None => Perspective3::new(
+                aspect,
+                std::f64::consts::FRAC_PI_4,
+                0.01,
+                distance * 6.0 + 2.0,
+            )
+            .to_homogeneous(),
         };
         // nalgebra projects z to −1…1 (OpenGL); wgpu clips to 0…1.
         #[rustfmt::skip]
@@ -133,9 +138,10 @@ fn bounds(scene: &Scene) -> ([f64; 3], [f64; 3]) {
                 grow(*to, *width);
             }
             Shape::Sphere { radius } => grow(item.position, *radius),
-            Shape::Cuboid { half_extents } => {
-                grow(item.position, half_extents[0].max(half_extents[1]).max(half_extents[2]))
-            }
+            Shape::Cuboid { half_extents } => grow(
+                item.position,
+                half_extents[0].max(half_extents[1]).max(half_extents[2]),
+            ),
             Shape::Cylinder {
                 half_height,
                 radius,
@@ -148,8 +154,16 @@ fn bounds(scene: &Scene) -> ([f64; 3], [f64; 3]) {
         return ([0.0; 3], [0.15; 3]);
     }
     (
-        [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, (lo[2] + hi[2]) / 2.0],
-        [(hi[0] - lo[0]) / 2.0, (hi[1] - lo[1]) / 2.0, (hi[2] - lo[2]) / 2.0],
+        [
+            (lo[0] + hi[0]) / 2.0,
+            (lo[1] + hi[1]) / 2.0,
+            (lo[2] + hi[2]) / 2.0,
+        ],
+        [
+            (hi[0] - lo[0]) / 2.0,
+            (hi[1] - lo[1]) / 2.0,
+            (hi[2] - lo[2]) / 2.0,
+        ],
     )
 }
 
@@ -212,7 +226,11 @@ fn drawables(scene: &Scene) -> (Vec<Drawable>, usize) {
                 mesh: MeshKind::Cylinder,
                 model: Matrix4::new_translation(&at)
                     * rotation_z_to(Vector3::from(*axis))
-                    * Matrix4::new_nonuniform_scaling(&Vector3::new(*radius, *radius, *half_height)),
+                    * Matrix4::new_nonuniform_scaling(&Vector3::new(
+                        *radius,
+                        *radius,
+                        *half_height,
+                    )),
                 colour,
             },
             Shape::Segment { from, to, width } => {
@@ -254,7 +272,9 @@ fn rotation_z_to(axis: Vector3<f64>) -> Matrix4<f64> {
     }
     let a = axis / n;
     nalgebra::Rotation3::rotation_between(&Vector3::z(), &a)
-        .unwrap_or_else(|| nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI))
+        .unwrap_or_else(|| {
+            nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+        })
         .to_homogeneous()
 }
 
@@ -288,7 +308,12 @@ pub struct SceneRenderer {
     camera_group: wgpu::BindGroup,
     instances: wgpu::Buffer,
     meshes: [GpuMesh; 3],
-    target: Option<(wgpu::Texture, wgpu::TextureView, wgpu::TextureView, [u32; 2])>,
+    target: Option<(
+        wgpu::Texture,
+        wgpu::TextureView,
+        wgpu::TextureView,
+        [u32; 2],
+    )>,
     /// Items skipped in the last frame (unsupported shapes, or over [`MAX_INSTANCES`]).
     pub skipped: usize,
 }
@@ -590,13 +615,12 @@ impl OffscreenRenderer {
         }))
         .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
         let adapter_name = adapter.get_info().name;
-        let (device, queue) =
-            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-                label: Some("offscreen"),
-                required_limits: wgpu::Limits::downlevel_defaults(),
-                ..wgpu::DeviceDescriptor::default()
-            }))
-            .map_err(|e| RenderError::Device(e.to_string()))?;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("offscreen"),
+            required_limits: wgpu::Limits::downlevel_defaults(),
+            ..wgpu::DeviceDescriptor::default()
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
         let renderer = SceneRenderer::new(&device);
         Ok(Self {
             device,
@@ -869,6 +893,9 @@ mod tests {
         let vp = c.view_projection(1.0);
         let p = vp * nalgebra::Vector4::new(0.14_f32, 0.0, 0.0, 1.0);
         let ndc = p / p.w;
-        assert!(ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0 && (0.0..=1.0).contains(&ndc.z), "{ndc:?}");
+        assert!(
+            ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0 && (0.0..=1.0).contains(&ndc.z),
+            "{ndc:?}"
+        );
     }
 }

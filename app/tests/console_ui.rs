@@ -1,0 +1,132 @@
+//! The therapist console without a window (egui_kittest, AccessKit queries): a parameter out of
+//! bounds is shown with its bound and blocks Start; the emergency-stop button publishes an
+//! emergency stop on the device's zenoh key.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use rehab_app::console::{ConsoleAction, ConsolePanel};
+use rehab_device::client::DeviceClient;
+use rehab_device::zenoh_config::ZenohArgs;
+use std::path::Path;
+use std::time::Duration;
+use zenoh::Wait;
+
+type State = (ConsolePanel, Vec<ConsoleAction>);
+
+fn harness(console: ConsolePanel) -> Harness<'static, State> {
+    Harness::builder()
+        .with_size(egui::vec2(700.0, 2400.0))
+        .build_ui_state(
+            |ui, state: &mut State| {
+                let actions = state.0.ui(ui);
+                state.1.extend(actions);
+            },
+            (console, Vec::new()),
+        )
+}
+
+fn console() -> ConsolePanel {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
+    let mut c = ConsolePanel::new(&dir, "planar", "healthy");
+    assert!(c.select("clock_planar"));
+    c.device.embedded = true;
+    c
+}
+
+#[test]
+fn a_value_out_of_bounds_blocks_start_and_shows_its_bound() {
+    let mut c = console();
+    c.set_parameter("reach", serde_json::json!(-0.1));
+    let mut h = harness(c);
+    h.run();
+    assert!(
+        h.query_by_label_contains("Cannot start: reach = -0.1")
+            .is_some(),
+        "the error with the field is shown"
+    );
+    assert!(
+        h.query_by_label_contains("expected").is_some(),
+        "and its bound"
+    );
+    h.get_by_label("Start").click();
+    h.run();
+    assert!(
+        !h.state()
+            .1
+            .iter()
+            .any(|a| matches!(a, ConsoleAction::Start(_))),
+        "Start must not fire with an invalid value: {:?}",
+        h.state().1
+    );
+    // Back in range: Start fires with the edited exercise.
+    h.state_mut()
+        .0
+        .set_parameter("reach", serde_json::json!(0.12));
+    h.run();
+    h.get_by_label("Start").click();
+    h.run();
+    let started = h.state().1.iter().find_map(|a| match a {
+        ConsoleAction::Start(e) => Some(e.clone()),
+        _ => None,
+    });
+    match started.as_deref() {
+        Some(rehab_games::exercise::Exercise::Clock(c)) => assert_eq!(c.reach, 0.12),
+        other => panic!("expected a clock start, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_emergency_stop_button_publishes_an_emergency_stop() {
+    // A stand-in for the device's side: a zenoh peer listening on loopback, subscribed to the
+    // device's e-stop key.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let device_side = zenoh::open(
+        ZenohArgs {
+            listen: vec![endpoint.clone()],
+            mode: "peer".into(),
+            ..ZenohArgs::default()
+        }
+        .config()
+        .unwrap(),
+    )
+    .wait()
+    .unwrap();
+    let estops = device_side
+        .declare_subscriber("rehab/device/console-test/estop")
+        .wait()
+        .unwrap();
+    let (client, _streams) = DeviceClient::connect(
+        ZenohArgs::client_of(&endpoint).config().unwrap(),
+        "console-test",
+    )
+    .unwrap();
+    std::thread::sleep(Duration::from_millis(300)); // let the peers meet
+
+    let mut h = harness(console());
+    h.run();
+    h.get_by_label("Emergency stop").click();
+    h.run();
+    let actions = std::mem::take(&mut h.state_mut().1);
+    assert!(
+        actions.contains(&ConsoleAction::EmergencyStop),
+        "{actions:?}"
+    );
+    for a in &actions {
+        if *a == ConsoleAction::EmergencyStop {
+            let line = rehab_app::window::send_emergency_stop(&client);
+            assert_eq!(line, "EMERGENCY STOP sent");
+        }
+    }
+    let got = estops
+        .recv_timeout(Duration::from_secs(5))
+        .unwrap()
+        .expect("no e-stop arrived on rehab/device/console-test/estop");
+    assert!(!got.payload().to_bytes().is_empty());
+}

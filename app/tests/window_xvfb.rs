@@ -1,0 +1,73 @@
+//! The window under Xvfb on lavapipe: `rehab` starts its embedded simulated device, the virtual
+//! patient plays a short 3D clock game to the end, and the screenshots of the patient view and
+//! the therapist console show what they should (not blank; the target, the path, the plots).
+//! Needs `xvfb-run` and Mesa's Vulkan drivers (`scripts/test` installs them).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+use std::process::Command;
+
+fn count(
+    image: &image::RgbaImage,
+    x: std::ops::Range<u32>,
+    test: impl Fn([u8; 4]) -> bool,
+) -> usize {
+    image
+        .enumerate_pixels()
+        .filter(|(px, _, p)| x.contains(px) && test(p.0))
+        .count()
+}
+
+#[test]
+fn a_clock_game_plays_to_the_end_in_the_window() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("window_xvfb");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_window_test.toml");
+    let status = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x720x24"])
+        .arg(env!("CARGO_BIN_EXE_rehab"))
+        .args(["--profile", "endpoint3d", "--autostart", "--quit-after", "240"])
+        .arg("--exercise")
+        .arg(&exercise)
+        .arg("--screenshot-dir")
+        .arg(&out)
+        .env("RUST_LOG", "warn")
+        .status()
+        .expect("xvfb-run is needed for the window test (Debian package xvfb; scripts/test installs it)");
+    assert!(status.success(), "rehab exited with {status}");
+    let playing = image::open(out.join("playing.png"))
+        .expect("no playing.png")
+        .to_rgba8();
+    let done = image::open(out.join("done.png"))
+        .expect("no done.png (the game did not finish)")
+        .to_rgba8();
+    let (w, _) = playing.dimensions();
+    let view = 0..(w * 6 / 10);
+    let console = (w * 65 / 100)..w;
+    // Not blank: many distinct colours.
+    let distinct: std::collections::HashSet<[u8; 4]> = playing.pixels().map(|p| p.0).collect();
+    assert!(distinct.len() > 200, "only {} colours", distinct.len());
+    // The patient view: the yellow target and the red desired path.
+    let yellow = count(&playing, view.clone(), |p| {
+        p[0] > 200 && p[1] > 160 && p[2] < 120
+    });
+    let red = count(&playing, view.clone(), |p| {
+        p[0] > 180 && p[1] < 110 && p[2] < 110
+    });
+    assert!(yellow > 50, "target: {yellow} yellow pixels");
+    assert!(red > 50, "path or stop button: {red} red pixels");
+    // The console: plot lines in egui_plot's colours on the dark panel.
+    let coloured = count(&playing, console.clone(), |p| {
+        let (mx, mn) = (p[0].max(p[1]).max(p[2]), p[0].min(p[1]).min(p[2]));
+        mx > 120 && mx - mn > 80
+    });
+    assert!(
+        coloured > 300,
+        "plots: {coloured} coloured pixels in the console"
+    );
+    // At the end every reach is done: the green progress bar is full-ish.
+    let green = count(&done, view, |p| p[1] > 120 && p[0] < 110 && p[2] < 130);
+    assert!(green > 2000, "progress bar: {green} green pixels");
+}
