@@ -73,6 +73,7 @@ impl EmbeddedDevice {
             .args([
                 "device", "--sim", profile, "--id", id, "--listen", &endpoint,
             ])
+            .arg("--exit-with-parent")
             .stdin(Stdio::null())
             .stdout(Stdio::null());
         if let Some(p) = patient {

@@ -45,6 +45,9 @@ struct Args {
     /// Quit after this many seconds.
     #[arg(long = "quit-after")]
     quit_after: Option<f64>,
+    /// Do not draw the 3D scene (text and console only).
+    #[arg(long = "no-scene")]
+    no_scene: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -155,6 +158,7 @@ fn run_window(args: Args) -> anyhow::Result<()> {
         autostart: args.autostart,
         screenshot_dir: args.screenshot_dir.clone(),
         quit_after: args.quit_after,
+        no_scene: args.no_scene,
     };
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()

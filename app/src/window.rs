@@ -37,6 +37,8 @@ pub struct WindowOptions {
     pub screenshot_dir: Option<std::path::PathBuf>,
     /// Quit after this many seconds whatever happens (window tests).
     pub quit_after: Option<f64>,
+    /// Do not draw the 3D scene (text and console only): low-power PCs and benchmarks.
+    pub no_scene: bool,
 }
 
 struct Running {
@@ -416,14 +418,16 @@ impl RehabApp {
             ];
             let _ = r.link.client.patient_target(&target, Some(0.15));
         }
-        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
-            rect,
-            SceneCallback {
-                scene: Arc::new(scene),
-                camera,
-                size,
-            },
-        ));
+        if !self.options.no_scene {
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                rect,
+                SceneCallback {
+                    scene: Arc::new(scene),
+                    camera,
+                    size,
+                },
+            ));
+        }
         ui.horizontal(|ui| {
             ui.label("View");
             for (p, name) in [

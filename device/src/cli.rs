@@ -47,6 +47,10 @@ pub struct DeviceArgs {
     /// detach, button (axis 0). Repeatable. For tests of the safety layer.
     #[arg(long = "inject-fault")]
     pub inject_fault: Vec<String>,
+    /// Exit when the parent process dies, even if it is killed (the app's embedded device uses
+    /// this, so a crashed app never leaves a robot process behind). Linux only.
+    #[arg(long = "exit-with-parent")]
+    pub exit_with_parent: bool,
     /// zenoh transport options.
     #[command(flatten)]
     pub zenoh: ZenohArgs,
@@ -75,6 +79,10 @@ fn parse_fault(text: &str) -> anyhow::Result<(f64, SimFault)> {
 
 /// Runs the device until `--duration` or until the process is terminated.
 pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
+    if args.exit_with_parent {
+        nix::sys::prctl::set_pdeathsig(nix::sys::signal::Signal::SIGTERM)
+            .context("--exit-with-parent: prctl(PR_SET_PDEATHSIG)")?;
+    }
     let profile = DeviceProfile::find(&args.sim, &default_profile_dir())?;
     let rate = args.rate.unwrap_or(profile.rate_hz);
     if !(rate.is_finite() && (100.0..=10_000.0).contains(&rate)) {
