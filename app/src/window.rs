@@ -102,6 +102,8 @@ pub struct RehabApp {
     started_at: f64,
     done_seen_at: Option<f64>,
     restart_pending: bool,
+    /// Where the mouse drags the hand to, m (while dragging).
+    mouse_target: Option<[f64; 3]>,
     /// Arm once the device reports idle (it needs our heartbeats first).
     arm_pending: bool,
     last_arm_at: f64,
@@ -149,6 +151,7 @@ impl RehabApp {
             started_at: 0.0,
             done_seen_at: None,
             restart_pending: false,
+            mouse_target: None,
             arm_pending: true,
             last_arm_at: f64::NEG_INFINITY,
             frame_times: Vec::new(),
@@ -400,8 +403,12 @@ impl RehabApp {
             (rect.width() * ppp).round().max(16.0) as u32,
             (rect.height() * ppp).round().max(16.0) as u32,
         ];
-        // Mouse drag as the hand (when the virtual patient does not play): the point under the
-        // pointer on the hand's horizontal plane becomes the patient's target (a spring pulls).
+        // Mouse drag as the hand (when the virtual patient does not play), in the top view: the
+        // point under the pointer becomes the patient's target (a spring pulls the handle);
+        // with Shift held, vertical mouse movement lifts or lowers the hand instead.
+        if !response.dragged() {
+            self.mouse_target = None;
+        }
         if response.dragged()
             && let (Some(pos), Some(s), Some(r)) =
                 (response.interact_pointer_pos(), &snapshot, &self.running)
@@ -409,14 +416,17 @@ impl RehabApp {
             && let Some(h) = camera.orthographic_half_height
         {
             let aspect = f64::from(rect.width()) / f64::from(rect.height());
-            let u = f64::from((pos.x - rect.center().x) / (rect.width() / 2.0));
-            let v = f64::from((rect.center().y - pos.y) / (rect.height() / 2.0));
-            let target = [
-                camera.target[0] + u * h * aspect,
-                camera.target[1] + v * h,
-                s.hand.position[2],
-            ];
-            let _ = r.link.client.patient_target(&target, Some(0.15));
+            let metres_per_point = 2.0 * h / f64::from(rect.height());
+            let target = self.mouse_target.get_or_insert(s.hand.position);
+            if ui.input(|i| i.modifiers.shift) {
+                target[2] -= f64::from(response.drag_delta().y) * metres_per_point;
+            } else {
+                let u = f64::from((pos.x - rect.center().x) / (rect.width() / 2.0));
+                let v = f64::from((rect.center().y - pos.y) / (rect.height() / 2.0));
+                target[0] = camera.target[0] + u * h * aspect;
+                target[1] = camera.target[1] + v * h;
+            }
+            let _ = r.link.client.patient_target(&*target, Some(0.15));
         }
         if !self.options.no_scene {
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(
