@@ -12,6 +12,7 @@
 //! snapshot (60 Hz) and rarely inside rapier (buffers growing to their high-water mark).
 
 use crate::game::{ActiveGame, GameOutput};
+use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceClient;
 use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg};
@@ -192,6 +193,16 @@ impl HapticCore {
         }
     }
 
+    /// Haptic time, s (ticks × dt).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Whether a game runs and is over.
+    pub fn game_done(&self) -> bool {
+        self.game.as_ref().is_some_and(ActiveGame::is_done)
+    }
+
     /// Moves the events of the last ticks out.
     pub fn take_events(&mut self) -> std::vec::Drain<'_, GameEvent> {
         self.events.drain(..)
@@ -235,12 +246,14 @@ pub struct HapticStats {
 }
 
 /// Runs the haptic loop until `shared.stop` is set. `client` sends to the device; `state` is the
-/// client's state stream.
+/// client's state stream; `recorder`, if any, receives every state, tick, command, event and
+/// snapshot (never blocking).
 pub fn run_haptic_loop(
     shared: &HapticShared,
     client: &DeviceClient,
     state: &mpsc::Receiver<DeviceStateMsg>,
     stats: &ArrayQueue<HapticStats>,
+    recorder: Option<&RecorderHandle>,
 ) {
     let clock = rehab_device::clock::MonotonicClock::new();
     rehab_device::clock::set_timer_slack(1_000);
@@ -269,22 +282,51 @@ pub fn run_haptic_loop(
             core.apply(c);
         }
         let mut fresh = false;
+        let haptic_time = core.time();
         while let Ok(s) = state.try_recv() {
+            if let Some(r) = recorder {
+                r.record(haptic_time, Record::State(s));
+            }
             latest = Some(s);
             fresh = true;
         }
         let tick = core.tick(latest.as_ref(), dt);
         sequence += 1;
+        if let Some(r) = recorder {
+            r.record(
+                haptic_time,
+                Record::Tick {
+                    tick: sequence,
+                    state_sequence: latest.as_ref().map_or(0, |s| s.sequence),
+                },
+            );
+        }
         let sent = match tick.output.proxy_command(sequence) {
-            Some(p) => client.send_proxy(&ProxyCommandMsg::from_command(&p)),
+            Some(p) => {
+                let msg = ProxyCommandMsg::from_command(&p);
+                if let Some(r) = recorder {
+                    r.record(haptic_time, Record::Proxy(msg));
+                }
+                client.send_proxy(&msg)
+            }
             None => client.heartbeat(sequence),
         };
-        if let Some(a) = tick.output.assistance {
-            had_assistance = true;
-            let _ = client.send_assistance(&AssistanceMsg::from_command(Some(&a), sequence));
-        } else if had_assistance {
-            had_assistance = false;
-            let _ = client.send_assistance(&AssistanceMsg::from_command(None, sequence));
+        let assistance = match tick.output.assistance {
+            Some(a) => {
+                had_assistance = true;
+                Some(AssistanceMsg::from_command(Some(&a), sequence))
+            }
+            None if had_assistance => {
+                had_assistance = false;
+                Some(AssistanceMsg::from_command(None, sequence))
+            }
+            None => None,
+        };
+        if let Some(msg) = assistance {
+            if let Some(r) = recorder {
+                r.record(haptic_time, Record::Assistance(msg));
+            }
+            let _ = client.send_assistance(&msg);
         }
         if let Some(aim) = tick.patient_aim {
             let _ = client.patient_target(&aim, Some(1.5));
@@ -293,6 +335,9 @@ pub fn run_haptic_loop(
             shared.dropped.fetch_add(1, Ordering::Relaxed);
         }
         for e in core.take_events() {
+            if let Some(r) = recorder {
+                r.record(haptic_time, Record::Event(e.clone()));
+            }
             if shared.events.force_push(e).is_some() {
                 shared.dropped.fetch_add(1, Ordering::Relaxed);
             }
@@ -318,7 +363,11 @@ pub fn run_haptic_loop(
         since_snapshot += dt;
         if since_snapshot >= 1.0 / SNAPSHOT_RATE_HZ {
             since_snapshot = 0.0;
-            if shared.snapshots.force_push(core.snapshot()).is_some() {
+            let snapshot = core.snapshot();
+            if let Some(r) = recorder {
+                r.record(haptic_time, Record::Scene(Arc::clone(&snapshot.scene)));
+            }
+            if shared.snapshots.force_push(snapshot).is_some() {
                 shared.dropped.fetch_add(1, Ordering::Relaxed);
             }
         }

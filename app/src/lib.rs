@@ -20,7 +20,10 @@ pub mod console;
 pub mod device_link;
 pub mod game;
 pub mod haptic;
+pub mod recording;
 pub mod render;
+pub mod replay;
+pub mod session;
 pub mod window;
 
 use rehab_device::sim::{AdmittanceRig, LinearAxisParams, PlantError};

@@ -62,6 +62,61 @@ enum Command {
         #[arg(long, default_value_t = 3.0)]
         duration: f64,
     },
+    /// A complete closed-loop session with no window, recorded to MCAP; prints a summary.
+    Session {
+        /// No window (the only mode of this command; kept for the documented command line).
+        #[arg(long)]
+        headless: bool,
+        /// The device: `sim:<profile>` (an embedded simulated device) or `id:<device id>` (a
+        /// running one, reached with the zenoh options of the window's command line).
+        #[arg(long, default_value = "sim:planar")]
+        device: String,
+        /// Virtual patient of a simulated device.
+        #[arg(long, default_value = "healthy")]
+        patient: String,
+        /// Exercise: a preset name in assets/exercises or a .toml file.
+        #[arg(long)]
+        exercise: String,
+        /// Stop after this many seconds.
+        #[arg(long, conflicts_with = "until_done")]
+        duration: Option<f64>,
+        /// Stop when the game is over (at most 30 minutes).
+        #[arg(long = "until-done")]
+        until_done: bool,
+        /// The recording.
+        #[arg(long)]
+        out: PathBuf,
+        /// Pseudonymous patient id written in the recording.
+        #[arg(long = "patient-id", default_value = "anonymous")]
+        patient_id: String,
+    },
+    /// Render a recorded session to PNG frames and a contact sheet, or verify it.
+    Replay {
+        /// The recording (.mcap).
+        file: PathBuf,
+        /// Folder for the frames.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Frames per second.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Frame size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// Start, s.
+        #[arg(long, default_value_t = 0.0)]
+        from: f64,
+        /// End, s.
+        #[arg(long)]
+        to: Option<f64>,
+        /// Camera: game, top, perspective, first_person.
+        #[arg(long, default_value = "game")]
+        view: String,
+        /// Re-run the game from the recorded device state and check it reproduces the recorded
+        /// scenes and proxy commands bit for bit.
+        #[arg(long)]
+        verify: bool,
+    },
     /// Run a device process (what `rehab-device` runs; the app starts its embedded simulated
     /// device this way).
     #[command(after_help = rehab_device::cli::AFTER_HELP)]
@@ -176,6 +231,127 @@ fn run_window(args: Args) -> anyhow::Result<()> {
     .map_err(|e| anyhow::anyhow!("the window failed: {e}"))
 }
 
+fn load_exercise(name: &str) -> anyhow::Result<rehab_games::exercise::Exercise> {
+    let path = if name.ends_with(".toml") {
+        PathBuf::from(name)
+    } else {
+        rehab_device::profile::default_profile_dir()
+            .join("../exercises")
+            .join(format!("{name}.toml"))
+    };
+    Ok(rehab_games::exercise::Exercise::from_file(&path)?)
+}
+
+fn run_session(
+    zenoh: &rehab_device::zenoh_config::ZenohArgs,
+    device: &str,
+    patient: &str,
+    exercise: &str,
+    duration: Option<f64>,
+    out: PathBuf,
+    patient_id: String,
+) -> anyhow::Result<()> {
+    use rehab_app::device_link::DeviceChoice;
+    use rehab_app::session::{SessionOptions, run_session};
+    let device = match device.split_once(':') {
+        Some(("sim", profile)) => DeviceChoice::Embedded {
+            profile: profile.to_owned(),
+            patient: Some(patient.to_owned()),
+        },
+        Some(("id", id)) => DeviceChoice::Remote {
+            id: id.to_owned(),
+            zenoh: zenoh.clone(),
+        },
+        _ => anyhow::bail!("--device {device:?}: expected sim:<profile> or id:<device id>"),
+    };
+    if let Some(d) = duration
+        && !(d.is_finite() && d > 0.0 && d <= 7200.0)
+    {
+        anyhow::bail!("--duration {d} s is out of range: expected 0 to 7200 s");
+    }
+    let summary = run_session(&SessionOptions {
+        device,
+        exercise: load_exercise(exercise)?,
+        duration,
+        max_duration: 1800.0,
+        out: out.clone(),
+        patient_id,
+    })?;
+    println!("{summary}");
+    println!("written to {}", out.display());
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_replay(
+    file: &std::path::Path,
+    out: Option<PathBuf>,
+    fps: f64,
+    size: &str,
+    from: f64,
+    to: Option<f64>,
+    view: &str,
+    verify: bool,
+) -> anyhow::Result<()> {
+    use rehab_app::replay::{Recording, RenderOptions, render_frames, verify as verify_run};
+    use rehab_games::scene::CameraPreset;
+    let recording = Recording::read(file)?;
+    if let Some(cut) = &recording.truncated {
+        eprintln!("warning: {}: {cut}; using everything before the cut", file.display());
+    }
+    if verify {
+        let v = verify_run(&recording).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+        println!(
+            "verified {} ticks, {} proxy commands, {} scenes",
+            v.ticks, v.proxies, v.scenes
+        );
+        if let Some(d) = v.divergence {
+            anyhow::bail!("{}: the re-run diverges: {d}", file.display());
+        }
+        println!("the game and its haptic world reproduce the recording bit for bit");
+        return Ok(());
+    }
+    let Some(out) = out else {
+        anyhow::bail!("give --out DIR for the frames (or --verify)");
+    };
+    if !(fps.is_finite() && (1.0..=240.0).contains(&fps)) {
+        anyhow::bail!("--fps {fps} is out of range: expected 1 to 240");
+    }
+    let (w, h) = size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+        .ok_or_else(|| anyhow::anyhow!("--size {size:?}: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let view = match view {
+        "game" => None,
+        "top" => Some(CameraPreset::Top),
+        "perspective" => Some(CameraPreset::Perspective),
+        "first_person" | "patient" => Some(CameraPreset::FirstPerson),
+        other => anyhow::bail!("--view {other:?}: expected game, top, perspective, first_person"),
+    };
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let n = render_frames(
+        &recording,
+        &out,
+        &RenderOptions {
+            fps,
+            size: [w, h],
+            from,
+            to,
+            view,
+        },
+        |done, total| {
+            if tty {
+                eprint!("\rrendering {done}/{total} frames");
+            }
+        },
+    )?;
+    if tty {
+        eprintln!();
+    }
+    println!("{n} frames and contact_sheet.png in {}", out.display());
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -189,6 +365,26 @@ fn main() -> anyhow::Result<()> {
         None => run_window(args),
         Some(Command::Check { offset, duration }) => release_check(offset, duration),
         Some(Command::Device(device)) => rehab_device::cli::run(&device),
+        Some(Command::Session {
+            headless: _,
+            device,
+            patient,
+            exercise,
+            duration,
+            until_done: _,
+            out,
+            patient_id,
+        }) => run_session(&args.zenoh, &device, &patient, &exercise, duration, out, patient_id),
+        Some(Command::Replay {
+            file,
+            out,
+            fps,
+            size,
+            from,
+            to,
+            view,
+            verify,
+        }) => run_replay(&file, out, fps, &size, from, to, &view, verify),
         Some(Command::Analyze {
             csv,
             start,

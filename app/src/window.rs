@@ -62,7 +62,7 @@ impl Running {
         #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
         let thread = std::thread::Builder::new()
             .name("haptic".into())
-            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats))
+            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats, None))
             .map_err(|e| format!("starting the haptic thread: {e}"))?;
         let _ = link.client.control(ControlAction::Arm);
         Ok(Self {

@@ -1,0 +1,473 @@
+//! Sessions on record: every session is written to one MCAP file (chunked, zstd) that standard
+//! tools decode without this project's code.
+//!
+//! Channels (see `docs/recording.md`):
+//!
+//! | topic | encoding | schema | rate |
+//! |---|---|---|---|
+//! | `/device/state` | `cdr` | `ros2msg` `rehab_msgs/DeviceState` (`docs/msg/DeviceState.msg`) | every state sample the haptic thread used (1 kHz) |
+//! | `/device/proxy` | `cdr` | `ros2msg` `rehab_msgs/ProxyCommand` | every proxy command sent |
+//! | `/device/assistance` | `cdr` | `ros2msg` `rehab_msgs/Assistance` | every assistance command sent |
+//! | `/haptic/tick` | `json` | `jsonschema` | every haptic tick: which state it used |
+//! | `/game/events` | `json` | `jsonschema` | game events |
+//! | `/game/scene` | `json` | `jsonschema` | the scene at the snapshot rate (60 Hz) |
+//! | `/device/status`, `/device/stats` | `json` | `jsonschema` | on change / 1 Hz |
+//! | `/session/exercise`, `/session/profile`, `/session/patient`, `/session/header` | `json` | `jsonschema` | once at the start |
+//! | `/recorder/stats` | `json` | `jsonschema` | 1 Hz and at the end: records lost to a full queue |
+//!
+//! Log times are nanoseconds of haptic time from the session's start (one clock for every
+//! channel); the device's own time is inside its messages.
+//!
+//! The recorder never blocks the haptic thread: records go through a bounded lock-free queue to a
+//! writer thread; a full queue drops the record and counts it, and the count is written to the
+//! file. Chunks are closed every [`CHUNK_SIZE`] bytes, so a session killed mid-way leaves a file
+//! readable up to its last complete chunk.
+
+use crossbeam_queue::ArrayQueue;
+use rehab_device::protocol::{
+    AssistanceMsg, DeviceStateMsg, ProxyCommandMsg, StatsMsg, StatusMsg, encode_cdr,
+};
+use rehab_games::event::GameEvent;
+use rehab_games::scene::Scene;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// Uncompressed bytes per chunk (about a second of a 1 kHz session).
+pub const CHUNK_SIZE: u64 = 256 * 1024;
+/// Records the queue holds (≈ 2 s at the full rate of every channel).
+const QUEUE_CAPACITY: usize = 8192;
+
+/// Errors of the recorder.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    /// The file cannot be created or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// MCAP writing failed.
+    #[error("{path}: writing MCAP: {message}")]
+    Mcap {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        message: String,
+    },
+}
+
+/// The session header.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct SessionHeader {
+    /// Pseudonymous patient id (never a name).
+    pub patient_id: String,
+    /// Affected / playing side ("left" or "right").
+    pub side: String,
+    /// Start time, RFC 3339 UTC.
+    pub start_time: String,
+    /// The game.
+    pub game: String,
+    /// Device profile name.
+    pub profile: String,
+    /// Virtual patient preset (simulation), if any.
+    pub virtual_patient: Option<String>,
+    /// Software version.
+    pub software_version: String,
+}
+
+/// One thing to record.
+#[derive(Debug, Clone)]
+pub enum Record {
+    /// A device state sample the haptic thread used.
+    State(DeviceStateMsg),
+    /// A proxy command sent.
+    Proxy(ProxyCommandMsg),
+    /// An assistance command sent.
+    Assistance(AssistanceMsg),
+    /// A haptic tick: its number and the sequence of the state it used.
+    Tick {
+        /// Tick number.
+        tick: u64,
+        /// Sequence of the state sample used (0: none yet).
+        state_sequence: u64,
+    },
+    /// A game event.
+    Event(GameEvent),
+    /// The scene.
+    Scene(Arc<Scene>),
+    /// A status change.
+    Status(StatusMsg),
+    /// Loop statistics.
+    Stats(StatsMsg),
+}
+
+/// The haptic thread's end of the recorder.
+#[derive(Debug)]
+pub struct RecorderHandle {
+    queue: Arc<ArrayQueue<(u64, Record)>>,
+    lost: Arc<AtomicU64>,
+}
+
+impl RecorderHandle {
+    /// Queues a record at haptic time `time` (s); never blocks. Returns false (and counts it) if
+    /// the queue was full.
+    pub fn record(&self, time: f64, record: Record) -> bool {
+        let ns = (time.max(0.0) * 1e9) as u64;
+        if self.queue.push((ns, record)).is_err() {
+            self.lost.fetch_add(1, Ordering::Relaxed);
+            false
+        } else {
+            true
+        }
+    }
+
+    /// Records lost so far.
+    pub fn lost(&self) -> u64 {
+        self.lost.load(Ordering::Relaxed)
+    }
+}
+
+/// A running recorder: the writer thread and its handle.
+#[derive(Debug)]
+pub struct Recorder {
+    handle: RecorderHandle,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<Result<RecordingSummary, RecordingError>>>,
+    path: PathBuf,
+}
+
+/// What was written.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RecordingSummary {
+    /// Messages written.
+    pub messages: u64,
+    /// Records lost to a full queue.
+    pub lost: u64,
+    /// File size, bytes.
+    pub bytes: u64,
+}
+
+/// The session's fixed description, written once at the start.
+#[derive(Debug, Clone)]
+pub struct SessionInfo {
+    /// Header.
+    pub header: SessionHeader,
+    /// The exercise configuration (JSON of `Exercise`).
+    pub exercise: serde_json::Value,
+    /// The device profile (JSON).
+    pub profile: serde_json::Value,
+    /// The virtual patient's parameters, if simulated (JSON).
+    pub patient: serde_json::Value,
+}
+
+impl Recorder {
+    /// Creates the file and starts the writer thread.
+    pub fn start(path: &Path, info: SessionInfo) -> Result<Self, RecordingError> {
+        let io = |source| RecordingError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        if let Some(dir) = path.parent()
+            && !dir.as_os_str().is_empty()
+        {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let file = std::fs::File::create(path).map_err(io)?;
+        let mut writer = McapSink::new(BufWriter::new(file), path)?;
+        writer.write_session(&info)?;
+        let queue = Arc::new(ArrayQueue::new(QUEUE_CAPACITY));
+        let lost = Arc::new(AtomicU64::new(0));
+        let stop = Arc::new(AtomicBool::new(false));
+        let (q, l, s) = (Arc::clone(&queue), Arc::clone(&lost), Arc::clone(&stop));
+        let owned_path = path.to_owned();
+        #[allow(clippy::disallowed_methods)] // The recorder's writer thread.
+        let thread = std::thread::Builder::new()
+            .name("recorder".into())
+            .spawn(move || writer.run(&q, &l, &s, &owned_path))
+            .map_err(io)?;
+        Ok(Self {
+            handle: RecorderHandle { queue, lost },
+            stop,
+            thread: Some(thread),
+            path: path.to_owned(),
+        })
+    }
+
+    /// The haptic thread's handle.
+    pub fn handle(&self) -> RecorderHandle {
+        RecorderHandle {
+            queue: Arc::clone(&self.handle.queue),
+            lost: Arc::clone(&self.handle.lost),
+        }
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Drains the queue, writes the summary and closes the file.
+    pub fn finish(mut self) -> Result<RecordingSummary, RecordingError> {
+        self.stop.store(true, Ordering::Release);
+        match self.thread.take().map(std::thread::JoinHandle::join) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(RecordingError::Mcap {
+                path: self.path.clone(),
+                message: "the recorder thread panicked".into(),
+            }),
+            None => Ok(RecordingSummary::default()),
+        }
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Release);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Topics.
+pub mod topic {
+    /// Device state.
+    pub const STATE: &str = "/device/state";
+    /// Proxy commands.
+    pub const PROXY: &str = "/device/proxy";
+    /// Assistance commands.
+    pub const ASSISTANCE: &str = "/device/assistance";
+    /// Haptic ticks.
+    pub const TICK: &str = "/haptic/tick";
+    /// Game events.
+    pub const EVENTS: &str = "/game/events";
+    /// Scenes.
+    pub const SCENE: &str = "/game/scene";
+    /// Safety status.
+    pub const STATUS: &str = "/device/status";
+    /// Loop statistics.
+    pub const STATS: &str = "/device/stats";
+    /// Exercise configuration.
+    pub const EXERCISE: &str = "/session/exercise";
+    /// Device profile.
+    pub const PROFILE: &str = "/session/profile";
+    /// Virtual patient.
+    pub const PATIENT: &str = "/session/patient";
+    /// Session header.
+    pub const HEADER: &str = "/session/header";
+    /// Recorder statistics.
+    pub const RECORDER: &str = "/recorder/stats";
+}
+
+/// The ROS 2 message definitions the CDR channels use (from `docs/msg/`).
+fn ros2_schema(main: &str) -> String {
+    let plane = include_str!("../../docs/msg/Plane.msg");
+    match main {
+        "DeviceState" => include_str!("../../docs/msg/DeviceState.msg").to_owned(),
+        "ProxyCommand" => format!(
+            "{}\n{}\nMSG: rehab_msgs/Plane\n{plane}",
+            include_str!("../../docs/msg/ProxyCommand.msg"),
+            "=".repeat(80)
+        ),
+        _ => include_str!("../../docs/msg/Assistance.msg").to_owned(),
+    }
+}
+
+struct McapSink<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    channels: BTreeMap<&'static str, u16>,
+    sequence: u32,
+    messages: u64,
+    path: PathBuf,
+}
+
+impl<W: Write + Seek> McapSink<W> {
+    fn new(w: W, path: &Path) -> Result<Self, RecordingError> {
+        let mcap_err = |e: mcap::McapError| RecordingError::Mcap {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        let mut writer = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("rehab ", env!("CARGO_PKG_VERSION")))
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(CHUNK_SIZE))
+            .create(w)
+            .map_err(mcap_err)?;
+        let mut channels = BTreeMap::new();
+        let empty = BTreeMap::new();
+        for (topic, name) in [
+            (topic::STATE, "DeviceState"),
+            (topic::PROXY, "ProxyCommand"),
+            (topic::ASSISTANCE, "Assistance"),
+        ] {
+            let schema = writer
+                .add_schema(
+                    &format!("rehab_msgs/msg/{name}"),
+                    "ros2msg",
+                    ros2_schema(name).as_bytes(),
+                )
+                .map_err(mcap_err)?;
+            let id = writer
+                .add_channel(schema, topic, "cdr", &empty)
+                .map_err(mcap_err)?;
+            channels.insert(topic, id);
+        }
+        for t in [
+            topic::TICK,
+            topic::EVENTS,
+            topic::SCENE,
+            topic::STATUS,
+            topic::STATS,
+            topic::EXERCISE,
+            topic::PROFILE,
+            topic::PATIENT,
+            topic::HEADER,
+            topic::RECORDER,
+        ] {
+            // A permissive JSON schema: tools decode the JSON as is; the Rust types are the
+            // definition (docs/recording.md lists their fields).
+            let schema = writer
+                .add_schema(
+                    &format!("rehab{}", t.replace('/', ".")),
+                    "jsonschema",
+                    br#"{"type":"object"}"#,
+                )
+                .map_err(mcap_err)?;
+            let id = writer
+                .add_channel(schema, t, "json", &empty)
+                .map_err(mcap_err)?;
+            channels.insert(t, id);
+        }
+        Ok(Self {
+            writer,
+            channels,
+            sequence: 0,
+            messages: 0,
+            path: path.to_owned(),
+        })
+    }
+
+    fn write(&mut self, topic: &str, log_time: u64, data: &[u8]) -> Result<(), RecordingError> {
+        let Some(&channel_id) = self.channels.get(topic) else {
+            return Ok(());
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        self.messages += 1;
+        self.writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id,
+                    sequence: self.sequence,
+                    log_time,
+                    publish_time: log_time,
+                },
+                data,
+            )
+            .map_err(|e| RecordingError::Mcap {
+                path: self.path.clone(),
+                message: e.to_string(),
+            })
+    }
+
+    fn write_json<T: Serialize>(
+        &mut self,
+        topic: &str,
+        log_time: u64,
+        value: &T,
+    ) -> Result<(), RecordingError> {
+        let bytes = serde_json::to_vec(value).map_err(|e| RecordingError::Mcap {
+            path: self.path.clone(),
+            message: e.to_string(),
+        })?;
+        self.write(topic, log_time, &bytes)
+    }
+
+    fn write_session(&mut self, info: &SessionInfo) -> Result<(), RecordingError> {
+        self.write_json(topic::HEADER, 0, &info.header)?;
+        self.write_json(topic::EXERCISE, 0, &info.exercise)?;
+        self.write_json(topic::PROFILE, 0, &info.profile)?;
+        self.write_json(topic::PATIENT, 0, &info.patient)?;
+        Ok(())
+    }
+
+    fn write_record(&mut self, t: u64, record: &Record) -> Result<(), RecordingError> {
+        match record {
+            Record::State(m) => self.write(topic::STATE, t, &encode_cdr(m)),
+            Record::Proxy(m) => self.write(topic::PROXY, t, &encode_cdr(m)),
+            Record::Assistance(m) => self.write(topic::ASSISTANCE, t, &encode_cdr(m)),
+            Record::Tick {
+                tick,
+                state_sequence,
+            } => self.write_json(
+                topic::TICK,
+                t,
+                &serde_json::json!({"tick": tick, "state_sequence": state_sequence}),
+            ),
+            Record::Event(e) => self.write_json(topic::EVENTS, t, e),
+            Record::Scene(s) => self.write_json(topic::SCENE, t, s.as_ref()),
+            Record::Status(s) => self.write_json(topic::STATUS, t, s),
+            Record::Stats(s) => self.write_json(topic::STATS, t, s),
+        }
+    }
+
+    fn run(
+        mut self,
+        queue: &ArrayQueue<(u64, Record)>,
+        lost: &AtomicU64,
+        stop: &AtomicBool,
+        path: &Path,
+    ) -> Result<RecordingSummary, RecordingError> {
+        let mut last_time = 0;
+        let mut last_report = 0;
+        loop {
+            let stopping = stop.load(Ordering::Acquire);
+            let mut wrote = false;
+            while let Some((t, r)) = queue.pop() {
+                self.write_record(t, &r)?;
+                last_time = last_time.max(t);
+                wrote = true;
+            }
+            if last_time >= last_report + 1_000_000_000 {
+                last_report = last_time;
+                self.write_json(
+                    topic::RECORDER,
+                    last_time,
+                    &serde_json::json!({"lost": lost.load(Ordering::Relaxed), "messages": self.messages}),
+                )?;
+            }
+            if stopping && queue.is_empty() {
+                break;
+            }
+            if !wrote {
+                #[allow(clippy::disallowed_methods)] // The writer idles between bursts.
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+        }
+        let lost_total = lost.load(Ordering::Relaxed);
+        self.write_json(
+            topic::RECORDER,
+            last_time,
+            &serde_json::json!({"lost": lost_total, "messages": self.messages, "final": true}),
+        )?;
+        self.writer.finish().map_err(|e| RecordingError::Mcap {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        let messages = self.messages;
+        // Dropping the writer flushes the file's buffer before its size is read.
+        drop(self);
+        let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+        Ok(RecordingSummary {
+            messages,
+            lost: lost_total,
+            bytes,
+        })
+    }
+}
