@@ -297,7 +297,10 @@ fn run_replay(
     use rehab_games::scene::CameraPreset;
     let recording = Recording::read(file)?;
     if let Some(cut) = &recording.truncated {
-        eprintln!("warning: {}: {cut}; using everything before the cut", file.display());
+        eprintln!(
+            "warning: {}: {cut}; using everything before the cut",
+            file.display()
+        );
     }
     if verify {
         let v = verify_run(&recording).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
@@ -374,7 +377,15 @@ fn main() -> anyhow::Result<()> {
             until_done: _,
             out,
             patient_id,
-        }) => run_session(&args.zenoh, &device, &patient, &exercise, duration, out, patient_id),
+        }) => run_session(
+            &args.zenoh,
+            &device,
+            &patient,
+            &exercise,
+            duration,
+            out,
+            patient_id,
+        ),
         Some(Command::Replay {
             file,
             out,

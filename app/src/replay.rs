@@ -88,7 +88,9 @@ impl Recording {
             message,
         };
         if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
-            return Err(foreign("not an MCAP file (no MCAP magic at the start)".into()));
+            return Err(foreign(
+                "not an MCAP file (no MCAP magic at the start)".into(),
+            ));
         }
         let stream = mcap::MessageStream::new_with_options(
             bytes,
@@ -228,7 +230,11 @@ fn contact_sheet(frames: &[PathBuf], path: &Path) -> Result<(), ReplayError> {
     let mut sheet = image::RgbaImage::new(tw * 4, th * 4);
     let n = frames.len().min(16);
     for i in 0..n {
-        let k = if n > 1 { i * (frames.len() - 1) / (n - 1) } else { 0 };
+        let k = if n > 1 {
+            i * (frames.len() - 1) / (n - 1)
+        } else {
+            0
+        };
         let img = image::open(&frames[k]).map_err(|e| out(e.to_string()))?;
         let thumb = img.thumbnail_exact(tw, th).to_rgba8();
         image::imageops::overlay(
@@ -265,8 +271,11 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
     let mut core = HapticCore::default();
     core.apply(HapticCommand::AutoPlay(true));
     core.apply(HapticCommand::Start(Box::new(game)));
-    let states: HashMap<u64, DeviceStateMsg> =
-        recording.states.iter().map(|(_, s)| (s.sequence, *s)).collect();
+    let states: HashMap<u64, DeviceStateMsg> = recording
+        .states
+        .iter()
+        .map(|(_, s)| (s.sequence, *s))
+        .collect();
     let mut proxies = recording.proxies.iter().peekable();
     let mut scenes = recording.scenes.iter().peekable();
     let mut result = Verification {

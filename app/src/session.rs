@@ -59,7 +59,11 @@ impl std::fmt::Display for SessionSummary {
             f,
             "session: {:.1} s, {}",
             self.seconds,
-            if self.finished { "finished" } else { "stopped before the end" }
+            if self.finished {
+                "finished"
+            } else {
+                "stopped before the end"
+            }
         )?;
         if let Some((done, total)) = self.completed {
             writeln!(f, "movements completed: {done} of {total}")?;
@@ -85,8 +89,8 @@ impl std::fmt::Display for SessionSummary {
 
 /// Runs a session to its end and returns the summary.
 pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
-    let game = ActiveGame::new(&options.exercise)
-        .map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
+    let game =
+        ActiveGame::new(&options.exercise).map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
     let (link, streams) = connect(&options.device)?;
     let (virtual_patient, patient_params) = match &options.device {
         DeviceChoice::Embedded { patient, .. } => {

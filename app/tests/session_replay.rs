@@ -1,0 +1,96 @@
+//! A headless session on the embedded simulated device, recorded to MCAP, then read back: it
+//! verifies bit for bit, renders frames and a contact sheet, a truncated copy still verifies up to
+//! its cut (reported), and a foreign file is refused with a clear message.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rehab_app::replay::Recording;
+use std::path::Path;
+use std::process::Command;
+
+fn rehab(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rehab"))
+        .args(args)
+        .env("RUST_LOG", "warn")
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn headless_session_records_replays_and_verifies() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("session_replay");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("clock.mcap");
+    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_window_test.toml");
+    let out = rehab(&[
+        "session",
+        "--headless",
+        "--device",
+        "sim:endpoint3d",
+        "--patient",
+        "healthy",
+        "--exercise",
+        exercise.to_str().unwrap(),
+        "--until-done",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("movements completed: 8 of 8"), "{stdout}");
+    assert!(stdout.contains(" 0 lost"), "{stdout}");
+
+    let out = rehab(&["replay", file.to_str().unwrap(), "--verify"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && stdout.contains("bit for bit"),
+        "{stdout}"
+    );
+
+    let frames = dir.join("frames");
+    let out = rehab(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--out",
+        frames.to_str().unwrap(),
+        "--fps",
+        "2",
+        "--size",
+        "320x180",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(frames.join("contact_sheet.png").exists());
+    assert!(frames.join("frame_00000.png").exists());
+
+    // Truncated copies: everything before the cut is recovered and the cut is reported.
+    let bytes = std::fs::read(&file).unwrap();
+    let whole = Recording::from_bytes(&bytes, &file).unwrap();
+    assert!(whole.truncated.is_none());
+    for fraction in [0.3, 0.6, 0.9] {
+        let cut = &bytes[..(bytes.len() as f64 * fraction) as usize];
+        let r = Recording::from_bytes(cut, &file).unwrap();
+        assert!(r.truncated.is_some(), "cut at {fraction}: not reported");
+        assert!(
+            r.messages > 0 && r.messages < whole.messages,
+            "cut at {fraction}"
+        );
+        let v = rehab_app::replay::verify(&r).unwrap();
+        assert_eq!(v.divergence, None, "cut at {fraction}");
+        assert!(v.scenes > 0);
+    }
+
+    let foreign = dir.join("foreign.mcap");
+    std::fs::write(&foreign, b"this is not a recording").unwrap();
+    let out = rehab(&["replay", foreign.to_str().unwrap(), "--verify"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not an MCAP file"));
+}
