@@ -19,9 +19,9 @@ use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use crate::slosh::Slosh;
-use rehab_physics::VirtualCoupling;
+use crate::world::{ProxySetup, add_table, proxy_world, world_error};
 use rehab_physics::haptic_world::{
-    BodyId, HandleState, HapticFrame, HapticWorld, HapticWorldConfig, ObjectSpec, ObstacleShape,
+    BodyId, HandleState, HapticFrame, HapticWorld, ObjectSpec, ObstacleShape,
 };
 use serde::{Deserialize, Serialize};
 
@@ -322,33 +322,18 @@ impl DrinkingTask {
     pub fn new(config: DrinkingConfig) -> Result<Self, ConfigError> {
         config.validate()?;
         let c = &config;
-        let world_error = |e: rehab_physics::haptic_world::HapticWorldError| ConfigError {
-            game: "drinking",
-            field: "haptic world",
-            value: String::new(),
-            message: e.to_string(),
-        };
-        let mut world = HapticWorld::new(HapticWorldConfig {
-            dt: c.dt,
-            proxy_radius: c.proxy_radius,
-            coupling: VirtualCoupling {
-                stiffness: c.coupling_stiffness,
-                damping: c.coupling_damping,
+        let mut world = proxy_world(
+            "drinking",
+            &ProxySetup {
+                dt: c.dt,
+                radius: c.proxy_radius,
+                coupling_stiffness: c.coupling_stiffness,
+                coupling_damping: c.coupling_damping,
+                planar: None,
+                start: c.rest_position(),
             },
-            proxy_start: c.rest_position(),
-            proxy_mass: (c.coupling_stiffness * (c.dt / 0.2).powi(2)).max(0.05),
-            ..HapticWorldConfig::default()
-        })
-        .map_err(world_error)?;
-        let table = world
-            .add_obstacle(
-                ObstacleShape::Cuboid {
-                    half_extents: [0.5, 0.5, 0.02],
-                },
-                [0.0, 0.0, c.table_height - 0.02],
-                c.surface_stiffness,
-            )
-            .map_err(world_error)?;
+        )?;
+        let table = add_table(&mut world, "drinking", c.table_height, c.surface_stiffness)?;
         let glass = world
             .add_object(&ObjectSpec {
                 shape: ObstacleShape::Cylinder {
@@ -360,7 +345,7 @@ impl DrinkingTask {
                 friction: 0.8,
                 stiffness: c.surface_stiffness,
             })
-            .map_err(world_error)?;
+            .map_err(world_error("drinking"))?;
         let slosh = Slosh::new(
             c.glass_radius,
             c.glass_height,
@@ -497,13 +482,8 @@ impl DrinkingTask {
         glass: &rehab_physics::haptic_world::ObjectState,
         events: &mut Vec<GameEvent>,
     ) {
-        // The glass's axis and the slope its tilt adds to the liquid surface.
-        let [x, y, z, w] = glass.rotation;
-        let axis = [
-            2.0 * (x * z + w * y),
-            2.0 * (y * z - w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ];
+        // The slope the glass's tilt adds to the liquid surface.
+        let axis = glass.axis;
         let tilt_slope = if axis[2] > 0.1 {
             [axis[0] / axis[2], axis[1] / axis[2]]
         } else {
@@ -688,12 +668,7 @@ impl DrinkingTask {
     pub fn scene(&self) -> Scene {
         let c = &self.config;
         let glass = self.world.object_state(self.glass).unwrap_or_default();
-        let [x, y, z, w] = glass.rotation;
-        let axis = [
-            2.0 * (x * z + w * y),
-            2.0 * (y * z - w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ];
+        let axis = glass.axis;
         let mut items = vec![
             SceneItem {
                 name: "table".into(),

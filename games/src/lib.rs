@@ -23,6 +23,7 @@ pub mod metrics;
 pub mod scene;
 pub mod slosh;
 pub mod wiping;
+mod world;
 
 /// The control core this crate builds on, re-exported so games name one path.
 pub use rehab_physics as physics;

@@ -14,10 +14,8 @@ use crate::body::ArmGeometry;
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
-use rehab_physics::VirtualCoupling;
-use rehab_physics::haptic_world::{
-    BodyId, HandleState, HapticFrame, HapticWorld, HapticWorldConfig, ObstacleShape,
-};
+use crate::world::{ProxySetup, add_table, proxy_world};
+use rehab_physics::haptic_world::{BodyId, HandleState, HapticFrame, HapticWorld};
 use serde::{Deserialize, Serialize};
 
 /// Below this horizontal speed the sponge is not wiping, m/s.
@@ -196,33 +194,18 @@ impl WipingTask {
     pub fn new(config: WipingConfig) -> Result<Self, ConfigError> {
         config.validate()?;
         let c = &config;
-        let world_error = |e: rehab_physics::haptic_world::HapticWorldError| ConfigError {
-            game: "wiping",
-            field: "haptic world",
-            value: String::new(),
-            message: e.to_string(),
-        };
-        let mut world = HapticWorld::new(HapticWorldConfig {
-            dt: c.dt,
-            proxy_radius: c.sponge_radius,
-            coupling: VirtualCoupling {
-                stiffness: c.coupling_stiffness,
-                damping: c.coupling_damping,
+        let mut world = proxy_world(
+            "wiping",
+            &ProxySetup {
+                dt: c.dt,
+                radius: c.sponge_radius,
+                coupling_stiffness: c.coupling_stiffness,
+                coupling_damping: c.coupling_damping,
+                planar: None,
+                start: c.start_position(),
             },
-            proxy_start: c.start_position(),
-            proxy_mass: (c.coupling_stiffness * (c.dt / 0.2).powi(2)).max(0.05),
-            ..HapticWorldConfig::default()
-        })
-        .map_err(world_error)?;
-        let table = world
-            .add_obstacle(
-                ObstacleShape::Cuboid {
-                    half_extents: [0.5, 0.5, 0.02],
-                },
-                [0.0, 0.0, c.table_height - 0.02],
-                c.table_stiffness,
-            )
-            .map_err(world_error)?;
+        )?;
+        let table = add_table(&mut world, "wiping", c.table_height, c.table_stiffness)?;
         let n = (c.patches[0] * c.patches[1]) as usize;
         Ok(Self {
             config,

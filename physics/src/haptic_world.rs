@@ -78,6 +78,13 @@ impl Default for HapticWorldConfig {
 }
 
 impl HapticWorldConfig {
+    /// The lightest proxy (kg) that keeps the explicit coupling stable for `stiffness` (N/m) at
+    /// step `dt` (s): `√(K_c/m)·dt ≤ 0.2` (rapier's symplectic Euler is stable below 2; 10×
+    /// margin).
+    pub fn min_proxy_mass(stiffness: f64, dt: f64) -> f64 {
+        stiffness * (dt / 0.2).powi(2)
+    }
+
     /// Checks every field; the error names it.
     pub fn validate(&self) -> Result<(), ParameterError> {
         check_range("dt", self.dt, 1e-4, 0.01, "s")?;
@@ -86,8 +93,7 @@ impl HapticWorldConfig {
         non_negative("coupling_stiffness", self.coupling.stiffness, "N/m")?;
         non_negative("coupling_damping", self.coupling.damping, "N·s/m")?;
         check_range("contact_margin", self.contact_margin, 0.0, 0.01, "m")?;
-        // Explicit coupling on the proxy: keep ω·dt small (the proxy is integrated by rapier's
-        // symplectic Euler, stable below ω·dt = 2; we ask for 10× margin).
+        // Explicit coupling on the proxy: keep ω·dt small (see `min_proxy_mass`).
         let omega_dt = (self.coupling.stiffness / self.proxy_mass).sqrt() * self.dt;
         if omega_dt > 0.2 {
             return Err(ParameterError::Inconsistent(format!(
@@ -96,7 +102,7 @@ impl HapticWorldConfig {
                 self.proxy_mass,
                 self.coupling.stiffness,
                 self.dt,
-                self.coupling.stiffness * (self.dt / 0.2).powi(2)
+                Self::min_proxy_mass(self.coupling.stiffness, self.dt)
             )));
         }
         for g in self.gravity {
@@ -279,7 +285,7 @@ pub struct ObjectSpec {
 }
 
 /// A dynamic object's state.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObjectState {
     /// Centre, m.
     pub position: [f64; 3],
@@ -287,8 +293,23 @@ pub struct ObjectState {
     pub velocity: [f64; 3],
     /// Orientation as a unit quaternion (x, y, z, w).
     pub rotation: [f64; 4],
+    /// The object's z axis in world coordinates (a unit vector; (0, 0, 1) when upright).
+    pub axis: [f64; 3],
     /// Angle between the object's z axis and the world's z axis, rad (tilt).
     pub tilt: f64,
+}
+
+impl Default for ObjectState {
+    /// At rest at the origin, upright.
+    fn default() -> Self {
+        Self {
+            position: [0.0; 3],
+            velocity: [0.0; 3],
+            rotation: [0.0, 0.0, 0.0, 1.0],
+            axis: [0.0, 0.0, 1.0],
+            tilt: 0.0,
+        }
+    }
 }
 
 /// Errors of the world's operations.
@@ -524,6 +545,7 @@ impl HapticWorld {
             position: from_vector(body.translation()),
             velocity: from_vector(body.linvel()),
             rotation: [r.x, r.y, r.z, r.w],
+            axis: from_vector(up),
             tilt: up.z.clamp(-1.0, 1.0).acos(),
         })
     }

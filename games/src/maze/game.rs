@@ -7,10 +7,8 @@ use super::{Maze, MazeConfig, maze_score};
 use crate::clock::{ConfigError, HandState, Side};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
-use rehab_physics::VirtualCoupling;
-use rehab_physics::haptic_world::{
-    HandleState, HapticFrame, HapticWorld, HapticWorldConfig, ObstacleShape,
-};
+use crate::world::{ProxySetup, proxy_world, world_error};
+use rehab_physics::haptic_world::{HandleState, HapticFrame, HapticWorld, ObstacleShape};
 
 /// Height of the wall boxes, m (only drawn; the proxy moves in the plane).
 const WALL_HEIGHT: f64 = 0.03;
@@ -65,26 +63,17 @@ impl MazeGame {
         let maze = Maze::generate(config)?;
         let c = maze.config().clone();
         let (start, _) = maze.start_and_goal();
-        let world_error = |e: rehab_physics::haptic_world::HapticWorldError| ConfigError {
-            game: "maze",
-            field: "haptic world",
-            value: String::new(),
-            message: e.to_string(),
-        };
-        let mut world = HapticWorld::new(HapticWorldConfig {
-            dt: c.dt,
-            proxy_radius: c.proxy_radius,
-            coupling: VirtualCoupling {
-                stiffness: c.coupling_stiffness,
-                damping: c.coupling_damping,
+        let mut world = proxy_world(
+            "maze",
+            &ProxySetup {
+                dt: c.dt,
+                radius: c.proxy_radius,
+                coupling_stiffness: c.coupling_stiffness,
+                coupling_damping: c.coupling_damping,
+                planar: Some(c.plane_height),
+                start: [start[0], start[1], c.plane_height],
             },
-            planar: Some(c.plane_height),
-            proxy_start: [start[0], start[1], c.plane_height],
-            // Heavy enough for the stiffest coupling allowed at the slowest step.
-            proxy_mass: (c.coupling_stiffness * (c.dt / 0.2).powi(2)).max(0.05),
-            ..HapticWorldConfig::default()
-        })
-        .map_err(world_error)?;
+        )?;
         let half_thickness = c.wall_thickness / 2.0;
         for wall in maze.walls() {
             let centre = [
@@ -108,7 +97,7 @@ impl MazeGame {
                     centre,
                     c.wall_stiffness,
                 )
-                .map_err(world_error)?;
+                .map_err(world_error("maze"))?;
         }
         let start3 = [start[0], start[1], c.plane_height];
         Ok(Self {
