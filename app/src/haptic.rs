@@ -20,7 +20,7 @@ use rehab_games::clock::HandState;
 use rehab_games::event::GameEvent;
 use rehab_games::scene::Scene;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 
 /// Haptic rate, Hz.
@@ -41,6 +41,52 @@ pub enum HapticCommand {
     Stop,
     /// Let the virtual patient play (or not): the thread aims it at the game's targets.
     AutoPlay(bool),
+    /// Record from the next tick on into this recorder (`None`: stop recording). The thread
+    /// makes that tick the recording's time origin.
+    Record(Option<RecorderHandle>),
+}
+
+impl HapticCommand {
+    /// How the command is written in a recording (`None` for [`Self::Record`]).
+    pub fn as_record(&self) -> Option<Record> {
+        let (command, value) = match self {
+            Self::Start(_) => ("start", true),
+            Self::Pause(true) => ("pause", true),
+            Self::Pause(false) => ("resume", true),
+            Self::Stop => ("stop", true),
+            Self::AutoPlay(a) => ("auto_play", *a),
+            Self::Record(_) => return None,
+        };
+        Some(Record::Control { command, value })
+    }
+}
+
+/// Whether the device has assistance from us, so a game that stops asking for it sends one
+/// "assistance off" message (the same logic live and in replay verification).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AssistanceLatch {
+    active: bool,
+}
+
+impl AssistanceLatch {
+    /// The assistance message this tick sends, if any.
+    pub fn message(
+        &mut self,
+        command: Option<&rehab_device::control_loop::AssistanceCommand>,
+        sequence: u64,
+    ) -> Option<AssistanceMsg> {
+        match command {
+            Some(a) => {
+                self.active = true;
+                Some(AssistanceMsg::from_command(Some(a), sequence))
+            }
+            None if self.active => {
+                self.active = false;
+                Some(AssistanceMsg::from_command(None, sequence))
+            }
+            None => None,
+        }
+    }
 }
 
 /// What the patient view shows, built at [`SNAPSHOT_RATE_HZ`].
@@ -91,9 +137,18 @@ pub struct HapticShared {
     /// Haptic → UI: game events.
     pub events: ArrayQueue<GameEvent>,
     /// Snapshots the UI did not take in time (overwritten), and events/plot points lost.
-    pub dropped: std::sync::atomic::AtomicU64,
+    pub dropped: AtomicU64,
     /// Set to stop the thread.
     pub stop: AtomicBool,
+    /// Haptic time of the latest tick, ns (the UI stamps what it records with it).
+    pub time_ns: AtomicU64,
+}
+
+impl HapticShared {
+    /// Haptic time of the latest tick, s.
+    pub fn haptic_time(&self) -> f64 {
+        self.time_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
 }
 
 impl Default for HapticShared {
@@ -103,8 +158,9 @@ impl Default for HapticShared {
             snapshots: ArrayQueue::new(2),
             plot: ArrayQueue::new(4096),
             events: ArrayQueue::new(1024),
-            dropped: std::sync::atomic::AtomicU64::new(0),
+            dropped: AtomicU64::new(0),
             stop: AtomicBool::new(false),
+            time_ns: AtomicU64::new(0),
         }
     }
 }
@@ -146,6 +202,8 @@ impl HapticCore {
                 self.auto_play = a;
                 self.last_aim = None;
             }
+            // The thread's business, not the core's.
+            HapticCommand::Record(_) => {}
         }
     }
 
@@ -246,15 +304,15 @@ pub struct HapticStats {
 }
 
 /// Runs the haptic loop until `shared.stop` is set. `client` sends to the device; `state` is the
-/// client's state stream; `recorder`, if any, receives every state, tick, command, event and
-/// snapshot (never blocking).
+/// client's state stream. While a recorder is given ([`HapticCommand::Record`]) it receives every
+/// state, tick, command, event and snapshot (never blocking).
 pub fn run_haptic_loop(
     shared: &HapticShared,
     client: &DeviceClient,
     state: &mpsc::Receiver<DeviceStateMsg>,
     stats: &ArrayQueue<HapticStats>,
-    recorder: Option<&RecorderHandle>,
 ) {
+    let mut recorder: Option<RecorderHandle> = None;
     let clock = rehab_device::clock::MonotonicClock::new();
     rehab_device::clock::set_timer_slack(1_000);
     let dt = 1.0 / HAPTIC_RATE_HZ;
@@ -266,7 +324,7 @@ pub fn run_haptic_loop(
     let mut since_plot = f64::INFINITY;
     let mut period = HapticStats::default();
     let mut work_sum = 0.0;
-    let mut had_assistance = false;
+    let mut assistance_latch = AssistanceLatch::default();
     while !shared.stop.load(Ordering::Relaxed) {
         next += dt;
         let woke = clock.wait_until(next, 200e-6);
@@ -278,11 +336,39 @@ pub fn run_haptic_loop(
             // Do not try to catch up a burst of missed ticks: start again from now.
             next = woke;
         }
+        let haptic_time = core.time();
+        shared
+            .time_ns
+            .store((haptic_time * 1e9) as u64, Ordering::Relaxed);
         while let Some(c) = shared.commands.pop() {
+            if let HapticCommand::Record(handle) = c {
+                // Dropping the previous handle releases the recorder to close its file.
+                recorder = handle;
+                if let Some(r) = &recorder {
+                    r.set_origin(haptic_time);
+                    // The state the next tick may use if no newer one arrives.
+                    if let Some(s) = latest {
+                        r.record(haptic_time, Record::State(s));
+                    }
+                    // The modes in force, so a replay starts from the same ones.
+                    for c in [
+                        HapticCommand::AutoPlay(core.auto_play),
+                        HapticCommand::Pause(core.paused),
+                    ] {
+                        if let Some(record) = c.as_record() {
+                            r.record(haptic_time, record);
+                        }
+                    }
+                }
+                continue;
+            }
+            if let (Some(r), Some(record)) = (&recorder, c.as_record()) {
+                r.record(haptic_time, record);
+            }
             core.apply(c);
         }
+        let recorder = recorder.as_ref();
         let mut fresh = false;
-        let haptic_time = core.time();
         while let Ok(s) = state.try_recv() {
             if let Some(r) = recorder {
                 r.record(haptic_time, Record::State(s));
@@ -311,18 +397,7 @@ pub fn run_haptic_loop(
             }
             None => client.heartbeat(sequence),
         };
-        let assistance = match tick.output.assistance {
-            Some(a) => {
-                had_assistance = true;
-                Some(AssistanceMsg::from_command(Some(&a), sequence))
-            }
-            None if had_assistance => {
-                had_assistance = false;
-                Some(AssistanceMsg::from_command(None, sequence))
-            }
-            None => None,
-        };
-        if let Some(msg) = assistance {
+        if let Some(msg) = assistance_latch.message(tick.output.assistance.as_ref(), sequence) {
             if let Some(r) = recorder {
                 r.record(haptic_time, Record::Assistance(msg));
             }

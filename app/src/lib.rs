@@ -5,15 +5,16 @@
 //! console, the haptic thread that steps games against the device over zenoh, the 3D scene
 //! renderer, recording to MCAP and headless replay rendering.
 //!
-//! The `rehab analyze` command ([`analysis`]) computes the movement indicators of a recording.
+//! The `rehab analyze` command computes the movement indicators of one reach in a CSV file
+//! ([`analysis`]) or of every reach of a recorded session ([`session_analysis`]).
 //!
 //! # What does not
 //! Control laws (`rehab-physics`), hardware and the control loop (`rehab-device`), game rules and
 //! metrics (`rehab-games`).
 //!
-//! Until the window exists, the `rehab` binary runs the control core's headline check: the
-//! simulated bedside robot released from a 0.2 m spring offset, against the analytic
-//! mass-spring-damper response ([`bedside_release`]).
+//! `rehab check` runs the control core's headline check: the simulated bedside robot released
+//! from a 0.2 m spring offset, against the analytic mass-spring-damper response
+//! ([`bedside_release`]).
 
 pub mod analysis;
 pub mod console;
@@ -24,6 +25,7 @@ pub mod recording;
 pub mod render;
 pub mod replay;
 pub mod session;
+pub mod session_analysis;
 pub mod window;
 
 use rehab_device::sim::{AdmittanceRig, LinearAxisParams, PlantError};

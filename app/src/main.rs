@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use rehab_app::analysis::{AnalysisInput, analyze, parse_point, rows};
+use rehab_app::console::default_data_dir;
 use rehab_games::metrics::hand::HandOptions;
 use rehab_games::metrics::segmentation::SegmentationRule;
 use rehab_physics::AdmittanceParams;
@@ -48,6 +49,16 @@ struct Args {
     /// Do not draw the 3D scene (text and console only).
     #[arg(long = "no-scene")]
     no_scene: bool,
+    /// Pseudonymous id of the patient playing (written in the recordings).
+    #[arg(long = "patient-id", default_value = "anonymous")]
+    patient_id: String,
+    /// The data directory: recordings, presets (default: $REHAB_DATA_DIR, else
+    /// $XDG_DATA_HOME/rehab, else ~/.local/share/rehab).
+    #[arg(long = "data-dir", global = true)]
+    data_dir: Option<PathBuf>,
+    /// Do not record the sessions played in the window.
+    #[arg(long = "no-record")]
+    no_record: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -83,9 +94,10 @@ enum Command {
         /// Stop when the game is over (at most 30 minutes).
         #[arg(long = "until-done")]
         until_done: bool,
-        /// The recording.
+        /// The recording (default: named by date, patient and game under the data directory's
+        /// `recordings/`).
         #[arg(long)]
-        out: PathBuf,
+        out: Option<PathBuf>,
         /// Pseudonymous patient id written in the recording.
         #[arg(long = "patient-id", default_value = "anonymous")]
         patient_id: String,
@@ -116,22 +128,31 @@ enum Command {
         /// scenes and proxy commands bit for bit.
         #[arg(long)]
         verify: bool,
+        /// Benchmark: time the rendering as a multiple of real time, against a baseline that
+        /// only clears and reads back the same frames.
+        #[arg(long)]
+        bench: bool,
     },
     /// Run a device process (what `rehab-device` runs; the app starts its embedded simulated
     /// device this way).
     #[command(after_help = rehab_device::cli::AFTER_HELP)]
     Device(rehab_device::cli::DeviceArgs),
-    /// Movement indicators of one recorded reach.
+    /// Movement indicators: of every reach of a recorded session (`rehab analyze FILE.mcap`),
+    /// with their means per direction, or of one reach in a CSV file (`--csv … --start …
+    /// --target …`).
     Analyze {
+        /// A session recording (.mcap).
+        #[arg(conflicts_with_all = ["csv", "start", "target"], required_unless_present = "csv")]
+        recording: Option<PathBuf>,
         /// CSV with a header t,x,y[,z][,fx,fy[,fz]] (SI units, t in s).
-        #[arg(long)]
-        csv: PathBuf,
+        #[arg(long, requires_all = ["start", "target"])]
+        csv: Option<PathBuf>,
         /// Start point X,Y[,Z], m.
         #[arg(long)]
-        start: String,
+        start: Option<String>,
         /// Target point X,Y[,Z], m.
         #[arg(long)]
-        target: String,
+        target: Option<String>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -214,6 +235,9 @@ fn run_window(args: Args) -> anyhow::Result<()> {
         screenshot_dir: args.screenshot_dir.clone(),
         quit_after: args.quit_after,
         no_scene: args.no_scene,
+        patient_id: args.patient_id.clone(),
+        data_dir: args.data_dir.clone().unwrap_or_else(default_data_dir),
+        record: !args.no_record,
     };
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -242,14 +266,16 @@ fn load_exercise(name: &str) -> anyhow::Result<rehab_games::exercise::Exercise> 
     Ok(rehab_games::exercise::Exercise::from_file(&path)?)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_session(
     zenoh: &rehab_device::zenoh_config::ZenohArgs,
     device: &str,
     patient: &str,
     exercise: &str,
     duration: Option<f64>,
-    out: PathBuf,
+    out: Option<PathBuf>,
     patient_id: String,
+    data_dir: PathBuf,
 ) -> anyhow::Result<()> {
     use rehab_app::device_link::DeviceChoice;
     use rehab_app::session::{SessionOptions, run_session};
@@ -274,11 +300,12 @@ fn run_session(
         exercise: load_exercise(exercise)?,
         duration,
         max_duration: 1800.0,
-        out: out.clone(),
+        out,
+        data_dir,
         patient_id,
     })?;
     println!("{summary}");
-    println!("written to {}", out.display());
+    println!("written to {}", summary.file.display());
     Ok(())
 }
 
@@ -292,6 +319,7 @@ fn run_replay(
     to: Option<f64>,
     view: &str,
     verify: bool,
+    bench: bool,
 ) -> anyhow::Result<()> {
     use rehab_app::replay::{Recording, RenderOptions, render_frames, verify as verify_run};
     use rehab_games::scene::CameraPreset;
@@ -305,8 +333,8 @@ fn run_replay(
     if verify {
         let v = verify_run(&recording).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
         println!(
-            "verified {} ticks, {} proxy commands, {} scenes",
-            v.ticks, v.proxies, v.scenes
+            "verified {} ticks, {} proxy commands, {} assistance commands, {} scenes",
+            v.ticks, v.proxies, v.assistances, v.scenes
         );
         if let Some(d) = v.divergence {
             anyhow::bail!("{}: the re-run diverges: {d}", file.display());
@@ -332,6 +360,7 @@ fn run_replay(
         other => anyhow::bail!("--view {other:?}: expected game, top, perspective, first_person"),
     };
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let clock = rehab_device::clock::MonotonicClock::new();
     let n = render_frames(
         &recording,
         &out,
@@ -348,10 +377,49 @@ fn run_replay(
             }
         },
     )?;
+    let rendering = clock.now();
     if tty {
         eprintln!();
     }
     println!("{n} frames and contact_sheet.png in {}", out.display());
+    if bench {
+        let baseline = rehab_app::replay::clear_and_read_back(n, [w, h])?;
+        let session = n as f64 / fps;
+        println!(
+            "replay: {n} frames ({w}x{h}, {fps} fps, PNG) of {session:.1} s in {rendering:.2} s: \
+             {:.2}x real time ({:.1} ms per frame)",
+            session / rendering,
+            rendering / n.max(1) as f64 * 1e3
+        );
+        println!(
+            "baseline (clear + read back, no PNG): {baseline:.2} s: {:.2}x real time \
+             ({:.1} ms per frame)",
+            session / baseline,
+            baseline / n.max(1) as f64 * 1e3
+        );
+    }
+    Ok(())
+}
+
+fn analyze_session(
+    file: &std::path::Path,
+    options: &HandOptions,
+    json: bool,
+) -> anyhow::Result<()> {
+    let recording = rehab_app::replay::Recording::read(file)?;
+    if let Some(cut) = &recording.truncated {
+        eprintln!(
+            "warning: {}: {cut}; analysing everything before the cut",
+            file.display()
+        );
+    }
+    let analysis = rehab_app::session_analysis::analyze_recording(&recording, options)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&analysis)?);
+    } else {
+        print!("{analysis}");
+    }
     Ok(())
 }
 
@@ -385,6 +453,7 @@ fn main() -> anyhow::Result<()> {
             duration,
             out,
             patient_id,
+            args.data_dir.clone().unwrap_or_else(default_data_dir),
         ),
         Some(Command::Replay {
             file,
@@ -395,8 +464,10 @@ fn main() -> anyhow::Result<()> {
             to,
             view,
             verify,
-        }) => run_replay(&file, out, fps, &size, from, to, &view, verify),
+            bench,
+        }) => run_replay(&file, out, fps, &size, from, to, &view, verify, bench),
         Some(Command::Analyze {
+            recording,
             csv,
             start,
             target,
@@ -416,6 +487,12 @@ fn main() -> anyhow::Result<()> {
                 rule,
                 success_tolerance,
                 ..HandOptions::default()
+            };
+            if let Some(file) = recording {
+                return analyze_session(&file, &options, json);
+            }
+            let (Some(csv), Some(start), Some(target)) = (csv, start, target) else {
+                anyhow::bail!("give a recording (.mcap), or --csv with --start and --target");
             };
             let indicators = analyze(
                 &AnalysisInput::Csv(csv),

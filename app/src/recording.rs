@@ -24,17 +24,20 @@
 //! readable up to its last complete chunk.
 
 use crossbeam_queue::ArrayQueue;
+use rehab_device::patient::PatientPreset;
+use rehab_device::profile::DeviceProfile;
 use rehab_device::protocol::{
     AssistanceMsg, DeviceStateMsg, ProxyCommandMsg, StatsMsg, StatusMsg, encode_cdr,
 };
 use rehab_games::event::GameEvent;
+use rehab_games::exercise::Exercise;
 use rehab_games::scene::Scene;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 /// Uncompressed bytes per chunk (about a second of a 1 kHz session).
 pub const CHUNK_SIZE: u64 = 256 * 1024;
@@ -97,6 +100,14 @@ pub enum Record {
         /// Sequence of the state sample used (0: none yet).
         state_sequence: u64,
     },
+    /// A command the haptic thread applied before this tick (start, pause, resume, stop,
+    /// auto_play), so a replay re-runs the same pauses.
+    Control {
+        /// The command.
+        command: &'static str,
+        /// Its argument (auto_play on/off; true otherwise).
+        value: bool,
+    },
     /// A game event.
     Event(GameEvent),
     /// The scene.
@@ -107,20 +118,44 @@ pub enum Record {
     Stats(StatsMsg),
 }
 
-/// The haptic thread's end of the recorder.
+/// What the recorder's ends share.
+#[derive(Debug)]
+struct RecorderShared {
+    queue: ArrayQueue<(u64, Record)>,
+    lost: AtomicU64,
+    /// Handles alive; the writer waits for them to go before it closes the file.
+    live: AtomicUsize,
+    /// Haptic time of the session's start, ns (`u64::MAX` until the haptic thread adopts a
+    /// handle); log times are measured from it.
+    origin_ns: AtomicU64,
+    /// Set once the file is closed: later records are counted as lost.
+    closed: AtomicBool,
+}
+
+/// One end of the recorder that queues records (the haptic thread's, the UI's); never blocks.
 #[derive(Debug)]
 pub struct RecorderHandle {
-    queue: Arc<ArrayQueue<(u64, Record)>>,
-    lost: Arc<AtomicU64>,
+    shared: Arc<RecorderShared>,
 }
 
 impl RecorderHandle {
+    /// Makes haptic time `time` (s) the session's start: log times count from it. The haptic
+    /// thread calls this when it adopts the handle.
+    pub fn set_origin(&self, time: f64) {
+        self.shared
+            .origin_ns
+            .store(seconds_to_ns(time), Ordering::Release);
+    }
+
     /// Queues a record at haptic time `time` (s); never blocks. Returns false (and counts it) if
-    /// the queue was full.
+    /// the queue was full or the file already closed.
     pub fn record(&self, time: f64, record: Record) -> bool {
-        let ns = (time.max(0.0) * 1e9) as u64;
-        if self.queue.push((ns, record)).is_err() {
-            self.lost.fetch_add(1, Ordering::Relaxed);
+        let origin = self.shared.origin_ns.load(Ordering::Acquire);
+        let ns = seconds_to_ns(time).saturating_sub(origin);
+        if self.shared.closed.load(Ordering::Acquire)
+            || self.shared.queue.push((ns, record)).is_err()
+        {
+            self.shared.lost.fetch_add(1, Ordering::Relaxed);
             false
         } else {
             true
@@ -129,14 +164,27 @@ impl RecorderHandle {
 
     /// Records lost so far.
     pub fn lost(&self) -> u64 {
-        self.lost.load(Ordering::Relaxed)
+        self.shared.lost.load(Ordering::Relaxed)
     }
 }
 
-/// A running recorder: the writer thread and its handle.
+impl Drop for RecorderHandle {
+    fn drop(&mut self) {
+        self.shared.live.fetch_sub(1, Ordering::AcqRel);
+    }
+}
+
+fn seconds_to_ns(time: f64) -> u64 {
+    (time.max(0.0) * 1e9) as u64
+}
+
+/// How long the writer waits, once asked to finish, for the last handle to be dropped, s.
+const HANDLE_GRACE: f64 = 2.0;
+
+/// A running recorder: the writer thread and the handles' shared queue.
 #[derive(Debug)]
 pub struct Recorder {
-    handle: RecorderHandle,
+    shared: Arc<RecorderShared>,
     stop: Arc<AtomicBool>,
     thread: Option<std::thread::JoinHandle<Result<RecordingSummary, RecordingError>>>,
     path: PathBuf,
@@ -151,6 +199,8 @@ pub struct RecordingSummary {
     pub lost: u64,
     /// File size, bytes.
     pub bytes: u64,
+    /// CPU time the writer thread used (encoding, compressing, writing), s.
+    pub cpu_seconds: f64,
 }
 
 /// The session's fixed description, written once at the start.
@@ -164,6 +214,110 @@ pub struct SessionInfo {
     pub profile: serde_json::Value,
     /// The virtual patient's parameters, if simulated (JSON).
     pub patient: serde_json::Value,
+}
+
+impl SessionInfo {
+    /// The description of a session of `exercise` (game `game`) on a device with `profile`;
+    /// `virtual_patient` is the simulated patient's preset, if any.
+    pub fn new(
+        exercise: &Exercise,
+        game: &str,
+        profile: &DeviceProfile,
+        virtual_patient: Option<&str>,
+        patient_id: &str,
+    ) -> Self {
+        let exercise_json = serde_json::to_value(exercise).unwrap_or_default();
+        let side = exercise_json
+            .get("side")
+            .or_else(|| exercise_json.get("arm").and_then(|a| a.get("side")))
+            .and_then(|s| s.as_str().map(str::to_owned))
+            .unwrap_or_else(|| "right".into());
+        let patient = virtual_patient
+            .and_then(PatientPreset::from_name)
+            .and_then(|p| serde_json::to_value(p.params()).ok())
+            .unwrap_or_default();
+        Self {
+            header: SessionHeader {
+                patient_id: patient_id.to_owned(),
+                side,
+                start_time: rfc3339_now(),
+                game: game.to_owned(),
+                profile: profile.name.clone(),
+                virtual_patient: virtual_patient.map(str::to_owned),
+                software_version: env!("CARGO_PKG_VERSION").into(),
+            },
+            exercise: exercise_json,
+            profile: serde_json::to_value(profile).unwrap_or_default(),
+            patient,
+        }
+    }
+}
+
+/// Where a session's recording goes in the data directory:
+/// `DATA/recordings/YYYY-MM-DD/HHMMSS_<patient>_<game>.mcap` (the patient id and game reduced to
+/// letters, digits, `-` and `_`; `_2`, `_3`, … appended if the name is taken).
+pub fn recording_path(data_dir: &Path, header: &SessionHeader) -> PathBuf {
+    let clean = |s: &str| -> String {
+        let c: String = s
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .take(40)
+            .collect();
+        if c.is_empty() { "unknown".into() } else { c }
+    };
+    // start_time is "YYYY-MM-DDTHH:MM:SSZ".
+    let (date, time) = header
+        .start_time
+        .split_once('T')
+        .unwrap_or(("undated", "000000"));
+    let time: String = time.chars().filter(char::is_ascii_digit).collect();
+    let dir = data_dir.join("recordings").join(clean(date));
+    let stem = format!(
+        "{time}_{}_{}",
+        clean(&header.patient_id),
+        clean(&header.game)
+    );
+    let mut path = dir.join(format!("{stem}.mcap"));
+    let mut n = 2;
+    while path.exists() {
+        path = dir.join(format!("{stem}_{n}.mcap"));
+        n += 1;
+    }
+    path
+}
+
+/// Now as RFC 3339 UTC (seconds), from the system clock.
+pub fn rfc3339_now() -> String {
+    #[allow(clippy::disallowed_methods)] // The session header's wall-clock start time.
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    rfc3339(secs)
+}
+
+/// Seconds since 1970 as RFC 3339 UTC.
+pub fn rfc3339(secs: u64) -> String {
+    let days = secs / 86_400;
+    let rem = secs % 86_400;
+    let (h, m, s) = (rem / 3600, rem % 3600 / 60, rem % 60);
+    // Civil date from days since 1970 (Howard Hinnant's algorithm).
+    let z = days as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let y = yoe + era * 400;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let mo = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = if mo <= 2 { y + 1 } else { y };
+    format!("{y:04}-{mo:02}-{d:02}T{h:02}:{m:02}:{s:02}Z")
 }
 
 impl Recorder {
@@ -181,18 +335,23 @@ impl Recorder {
         let file = std::fs::File::create(path).map_err(io)?;
         let mut writer = McapSink::new(BufWriter::new(file), path)?;
         writer.write_session(&info)?;
-        let queue = Arc::new(ArrayQueue::new(QUEUE_CAPACITY));
-        let lost = Arc::new(AtomicU64::new(0));
+        let shared = Arc::new(RecorderShared {
+            queue: ArrayQueue::new(QUEUE_CAPACITY),
+            lost: AtomicU64::new(0),
+            live: AtomicUsize::new(0),
+            origin_ns: AtomicU64::new(u64::MAX),
+            closed: AtomicBool::new(false),
+        });
         let stop = Arc::new(AtomicBool::new(false));
-        let (q, l, s) = (Arc::clone(&queue), Arc::clone(&lost), Arc::clone(&stop));
+        let (sh, s) = (Arc::clone(&shared), Arc::clone(&stop));
         let owned_path = path.to_owned();
         #[allow(clippy::disallowed_methods)] // The recorder's writer thread.
         let thread = std::thread::Builder::new()
             .name("recorder".into())
-            .spawn(move || writer.run(&q, &l, &s, &owned_path))
+            .spawn(move || writer.run(&sh, &s, &owned_path))
             .map_err(io)?;
         Ok(Self {
-            handle: RecorderHandle { queue, lost },
+            shared,
             stop,
             thread: Some(thread),
             path: path.to_owned(),
@@ -201,9 +360,9 @@ impl Recorder {
 
     /// The haptic thread's handle.
     pub fn handle(&self) -> RecorderHandle {
+        self.shared.live.fetch_add(1, Ordering::AcqRel);
         RecorderHandle {
-            queue: Arc::clone(&self.handle.queue),
-            lost: Arc::clone(&self.handle.lost),
+            shared: Arc::clone(&self.shared),
         }
     }
 
@@ -212,7 +371,8 @@ impl Recorder {
         &self.path
     }
 
-    /// Drains the queue, writes the summary and closes the file.
+    /// Waits for the handles to be dropped (at most [`HANDLE_GRACE`]), drains the queue, writes
+    /// the summary and closes the file.
     pub fn finish(mut self) -> Result<RecordingSummary, RecordingError> {
         self.stop.store(true, Ordering::Release);
         match self.thread.take().map(std::thread::JoinHandle::join) {
@@ -245,6 +405,8 @@ pub mod topic {
     pub const ASSISTANCE: &str = "/device/assistance";
     /// Haptic ticks.
     pub const TICK: &str = "/haptic/tick";
+    /// Commands the haptic thread applied.
+    pub const CONTROL: &str = "/haptic/command";
     /// Game events.
     pub const EVENTS: &str = "/game/events";
     /// Scenes.
@@ -321,6 +483,7 @@ impl<W: Write + Seek> McapSink<W> {
         }
         for t in [
             topic::TICK,
+            topic::CONTROL,
             topic::EVENTS,
             topic::SCENE,
             topic::STATUS,
@@ -410,6 +573,11 @@ impl<W: Write + Seek> McapSink<W> {
                 t,
                 &serde_json::json!({"tick": tick, "state_sequence": state_sequence}),
             ),
+            Record::Control { command, value } => self.write_json(
+                topic::CONTROL,
+                t,
+                &serde_json::json!({"command": command, "value": value}),
+            ),
             Record::Event(e) => self.write_json(topic::EVENTS, t, e),
             Record::Scene(s) => self.write_json(topic::SCENE, t, s.as_ref()),
             Record::Status(s) => self.write_json(topic::STATUS, t, s),
@@ -419,17 +587,21 @@ impl<W: Write + Seek> McapSink<W> {
 
     fn run(
         mut self,
-        queue: &ArrayQueue<(u64, Record)>,
-        lost: &AtomicU64,
+        shared: &RecorderShared,
         stop: &AtomicBool,
         path: &Path,
     ) -> Result<RecordingSummary, RecordingError> {
         let mut last_time = 0;
         let mut last_report = 0;
+        let clock = rehab_device::clock::MonotonicClock::new();
+        let mut stop_seen: Option<f64> = None;
         loop {
             let stopping = stop.load(Ordering::Acquire);
+            if stopping && stop_seen.is_none() {
+                stop_seen = Some(clock.now());
+            }
             let mut wrote = false;
-            while let Some((t, r)) = queue.pop() {
+            while let Some((t, r)) = shared.queue.pop() {
                 self.write_record(t, &r)?;
                 last_time = last_time.max(t);
                 wrote = true;
@@ -439,10 +611,18 @@ impl<W: Write + Seek> McapSink<W> {
                 self.write_json(
                     topic::RECORDER,
                     last_time,
-                    &serde_json::json!({"lost": lost.load(Ordering::Relaxed), "messages": self.messages}),
+                    &serde_json::json!({"lost": shared.lost.load(Ordering::Relaxed), "messages": self.messages}),
                 )?;
             }
-            if stopping && queue.is_empty() {
+            let handles_gone = shared.live.load(Ordering::Acquire) == 0
+                || stop_seen.is_some_and(|t0| clock.now() - t0 > HANDLE_GRACE);
+            if stopping && handles_gone && shared.queue.is_empty() {
+                shared.closed.store(true, Ordering::Release);
+                // Anything pushed between the last pop and `closed` is still written.
+                while let Some((t, r)) = shared.queue.pop() {
+                    self.write_record(t, &r)?;
+                    last_time = last_time.max(t);
+                }
                 break;
             }
             if !wrote {
@@ -450,7 +630,7 @@ impl<W: Write + Seek> McapSink<W> {
                 std::thread::sleep(std::time::Duration::from_millis(5));
             }
         }
-        let lost_total = lost.load(Ordering::Relaxed);
+        let lost_total = shared.lost.load(Ordering::Relaxed);
         self.write_json(
             topic::RECORDER,
             last_time,
@@ -464,10 +644,52 @@ impl<W: Write + Seek> McapSink<W> {
         // Dropping the writer flushes the file's buffer before its size is read.
         drop(self);
         let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+        let cpu_seconds = nix::time::clock_gettime(nix::time::ClockId::CLOCK_THREAD_CPUTIME_ID)
+            .map_or(0.0, |t| t.tv_sec() as f64 + t.tv_nsec() as f64 * 1e-9);
         Ok(RecordingSummary {
             messages,
             lost: lost_total,
             bytes,
+            cpu_seconds,
         })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rfc3339_of_known_instants() {
+        assert_eq!(rfc3339(0), "1970-01-01T00:00:00Z");
+        assert_eq!(rfc3339(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(rfc3339(1_797_381_715), "2026-12-16T00:41:55Z");
+    }
+
+    #[test]
+    fn recordings_are_named_by_date_patient_and_game() {
+        let dir = std::env::temp_dir().join(format!("rehab-naming-{}", std::process::id()));
+        let header = SessionHeader {
+            patient_id: "P 007/x".into(),
+            side: "left".into(),
+            start_time: "2026-12-16T00:41:55Z".into(),
+            game: "clock".into(),
+            profile: "planar".into(),
+            virtual_patient: None,
+            software_version: "0".into(),
+        };
+        let first = recording_path(&dir, &header);
+        assert_eq!(
+            first,
+            dir.join("recordings/2026-12-16/004155_P_007_x_clock.mcap")
+        );
+        std::fs::create_dir_all(first.parent().unwrap()).unwrap();
+        std::fs::write(&first, b"").unwrap();
+        assert_eq!(
+            recording_path(&dir, &header),
+            dir.join("recordings/2026-12-16/004155_P_007_x_clock_2.mcap")
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

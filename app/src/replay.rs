@@ -4,7 +4,7 @@
 //! proxy commands bit for bit.
 
 use crate::game::ActiveGame;
-use crate::haptic::{HapticCommand, HapticCore};
+use crate::haptic::{AssistanceLatch, HapticCommand, HapticCore};
 use crate::recording::{SessionHeader, topic};
 use crate::render::{Camera, OffscreenRenderer, RenderError};
 use rehab_device::protocol::{DeviceStateMsg, ProxyCommandMsg, decode_cdr, encode_cdr};
@@ -59,6 +59,10 @@ pub struct Recording {
     pub ticks: Vec<(u64, u64, u64)>,
     /// Proxy commands: (log time, CDR bytes).
     pub proxies: Vec<(u64, Vec<u8>)>,
+    /// Assistance commands: (log time, CDR bytes).
+    pub assistances: Vec<(u64, Vec<u8>)>,
+    /// Commands the haptic thread applied: (log time, command, value).
+    pub controls: Vec<(u64, String, bool)>,
     /// Scenes: (log time, JSON bytes).
     pub scenes: Vec<(u64, Vec<u8>)>,
     /// Game events.
@@ -119,6 +123,16 @@ impl Recording {
                     }
                 }
                 topic::PROXY => r.proxies.push((t, data.to_vec())),
+                topic::ASSISTANCE => r.assistances.push((t, data.to_vec())),
+                topic::CONTROL => {
+                    if let Ok(v) = serde_json::from_slice::<serde_json::Value>(data) {
+                        let command = v.get("command").and_then(serde_json::Value::as_str);
+                        let value = v.get("value").and_then(serde_json::Value::as_bool);
+                        if let (Some(c), Some(v)) = (command, value) {
+                            r.controls.push((t, c.to_owned(), v));
+                        }
+                    }
+                }
                 topic::SCENE => r.scenes.push((t, data.to_vec())),
                 topic::TICK => {
                     if let Ok(v) = serde_json::from_slice::<serde_json::Value>(data) {
@@ -194,6 +208,23 @@ pub fn render_frames(
     let mut frames = Vec::new();
     let mut cursor = 0;
     let mut current: Option<Scene> = None;
+    // PNG encoding runs on a writer thread while the next frame renders (a bounded hand-over of
+    // two frames, so memory stays flat).
+    let (to_writer, from_renderer) =
+        std::sync::mpsc::sync_channel::<(PathBuf, image::RgbaImage)>(2);
+    #[allow(clippy::disallowed_methods)] // The frame writer of an offline replay.
+    let writer = std::thread::Builder::new()
+        .name("png writer".into())
+        .spawn(move || -> Result<(), ReplayError> {
+            for (path, image) in from_renderer {
+                write_png(&path, &image)?;
+            }
+            Ok(())
+        })
+        .map_err(|e| ReplayError::Output {
+            path: out.to_owned(),
+            message: format!("starting the PNG writer: {e}"),
+        })?;
     for k in 0..total {
         let t = options.from + k as f64 / options.fps;
         let ns = (t * 1e9) as u64;
@@ -205,15 +236,57 @@ pub fn render_frames(
         let camera = Camera::for_scene(options.view.unwrap_or(scene.camera), &scene);
         let image = renderer.render(&scene, &camera, options.size)?;
         let path = out.join(format!("frame_{k:05}.png"));
-        image.save(&path).map_err(|e| ReplayError::Output {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
+        if to_writer.send((path.clone(), image)).is_err() {
+            // The writer stopped on an error: its result below says which.
+            break;
+        }
         frames.push(path);
         progress(k + 1, total);
     }
+    drop(to_writer);
+    writer.join().map_err(|_| ReplayError::Output {
+        path: out.to_owned(),
+        message: "the PNG writer panicked".into(),
+    })??;
     contact_sheet(&frames, &out.join("contact_sheet.png"))?;
     Ok(frames.len())
+}
+
+/// Writes a frame as PNG with fast compression and the Sub filter: replays favour speed; the
+/// files come out about a fifth larger than with the defaults (BENCHMARKS.md).
+fn write_png(path: &Path, image: &image::RgbaImage) -> Result<(), ReplayError> {
+    use image::ImageEncoder;
+    let err = |message: String| ReplayError::Output {
+        path: path.to_owned(),
+        message,
+    };
+    let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
+    image::codecs::png::PngEncoder::new_with_quality(
+        std::io::BufWriter::new(file),
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Sub,
+    )
+    .write_image(
+        image.as_raw(),
+        image.width(),
+        image.height(),
+        image::ExtendedColorType::Rgba8,
+    )
+    .map_err(|e| err(e.to_string()))
+}
+
+/// The replay benchmark's baseline: clears and reads back `frames` frames of `size` with the same
+/// renderer (an empty scene: no drawing, no PNG); returns the seconds taken.
+pub fn clear_and_read_back(frames: usize, size: [u32; 2]) -> Result<f64, ReplayError> {
+    let mut renderer = OffscreenRenderer::new()?;
+    let scene = Scene::default();
+    let camera = Camera::for_scene(CameraPreset::Top, &scene);
+    let clock = rehab_device::clock::MonotonicClock::new();
+    for _ in 0..frames {
+        let image = renderer.render(&scene, &camera, size)?;
+        std::hint::black_box(image);
+    }
+    Ok(clock.now())
 }
 
 /// A 4 × 4 grid of evenly spaced frames, each a quarter size.
@@ -254,39 +327,99 @@ pub struct Verification {
     pub ticks: usize,
     /// Proxy commands compared.
     pub proxies: usize,
+    /// Assistance commands compared.
+    pub assistances: usize,
     /// Scenes compared.
     pub scenes: usize,
     /// The first divergence, if any.
     pub divergence: Option<String>,
 }
 
-/// Re-runs the game and its haptic world from the recorded device states, tick by tick, and
-/// compares the proxy commands and scenes with the recorded ones, bit for bit.
+/// Compares the next recorded message of a channel with the re-run's bytes.
+fn compare_next<'a>(
+    recorded: &mut std::iter::Peekable<impl Iterator<Item = &'a (u64, Vec<u8>)>>,
+    what: &str,
+    tick: u64,
+    t: u64,
+    expected: &[u8],
+) -> Result<(), String> {
+    // `what` comes with its article ("a proxy command"); the divergence names it "the …".
+    let the = what.split_once(' ').map_or(what, |(_, rest)| rest);
+    match recorded.next() {
+        Some((rt, bytes)) if *rt == t && bytes.as_slice() == expected => Ok(()),
+        Some((rt, bytes)) => Err(format!(
+            "tick {tick} at {:.3} s: the {the} differs from the one recorded at {:.3} s \
+             ({} recorded bytes, {} re-run bytes{})",
+            t as f64 * 1e-9,
+            *rt as f64 * 1e-9,
+            bytes.len(),
+            expected.len(),
+            bytes
+                .iter()
+                .zip(expected)
+                .position(|(a, b)| a != b)
+                .map_or(String::new(), |i| format!(", first differing byte {i}"))
+        )),
+        None => Err(format!(
+            "tick {tick} at {:.3} s: the re-run sends {what} the recording does not have",
+            t as f64 * 1e-9
+        )),
+    }
+}
+
+/// Re-runs the game and its haptic world from the recorded device states, tick by tick, applying
+/// the recorded commands (pause, resume, …) at their ticks, and compares the proxy commands, the
+/// assistance commands and the scenes with the recorded ones, bit for bit.
 pub fn verify(recording: &Recording) -> Result<Verification, String> {
     let exercise = recording
         .exercise
         .as_ref()
         .ok_or("the recording has no exercise configuration")?;
-    let game = ActiveGame::new(exercise).map_err(|e| e.to_string())?;
+    let new_game = || -> Result<Box<ActiveGame>, String> {
+        Ok(Box::new(
+            ActiveGame::new(exercise).map_err(|e| e.to_string())?,
+        ))
+    };
     let mut core = HapticCore::default();
-    core.apply(HapticCommand::AutoPlay(true));
-    core.apply(HapticCommand::Start(Box::new(game)));
+    if recording.controls.is_empty() {
+        // Recordings from before commands were recorded: auto-play from the first tick.
+        core.apply(HapticCommand::AutoPlay(true));
+        core.apply(HapticCommand::Start(new_game()?));
+    }
     let states: HashMap<u64, DeviceStateMsg> = recording
         .states
         .iter()
         .map(|(_, s)| (s.sequence, *s))
         .collect();
+    let mut controls = recording.controls.iter().peekable();
     let mut proxies = recording.proxies.iter().peekable();
+    let mut assistances = recording.assistances.iter().peekable();
     let mut scenes = recording.scenes.iter().peekable();
+    let mut latch = AssistanceLatch::default();
     let mut result = Verification {
         ticks: 0,
         proxies: 0,
+        assistances: 0,
         scenes: 0,
         divergence: None,
     };
-    let mut since_snapshot = f64::INFINITY;
-    let dt = 1e-3;
-    for &(t, tick, seq) in &recording.ticks {
+    let dt = 1.0 / crate::haptic::HAPTIC_RATE_HZ;
+    // A cut file can end between a tick and the messages it sent: the last tick is not checked.
+    let ticks = match recording.truncated {
+        Some(_) => &recording.ticks[..recording.ticks.len().saturating_sub(1)],
+        None => &recording.ticks[..],
+    };
+    for &(t, tick, seq) in ticks {
+        while let Some((_, command, value)) = controls.next_if(|c| c.0 <= t) {
+            core.apply(match command.as_str() {
+                "start" => HapticCommand::Start(new_game()?),
+                "pause" => HapticCommand::Pause(true),
+                "resume" => HapticCommand::Pause(false),
+                "stop" => HapticCommand::Stop,
+                "auto_play" => HapticCommand::AutoPlay(*value),
+                other => return Err(format!("unknown recorded command {other:?}")),
+            });
+        }
         let state = if seq == 0 { None } else { states.get(&seq) };
         if seq != 0 && state.is_none() {
             result.divergence = Some(format!("tick {tick}: state {seq} is not in the recording"));
@@ -297,43 +430,49 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
         core.take_events().for_each(drop);
         if let Some(p) = out.output.proxy_command(tick) {
             let expected = encode_cdr(&ProxyCommandMsg::from_command(&p));
-            match proxies.next() {
-                Some((pt, bytes)) if *pt == t && *bytes == expected => result.proxies += 1,
-                Some((pt, bytes)) => {
-                    let got = decode_cdr::<ProxyCommandMsg>(bytes, "proxy").ok();
-                    result.divergence = Some(format!(
-                        "tick {tick} at {:.3} s: the proxy differs (recorded at {:.3} s: {:?}; re-run: {:?})",
-                        t as f64 * 1e-9,
-                        *pt as f64 * 1e-9,
-                        got.map(|g| g.position),
-                        p.position
-                    ));
-                    break;
-                }
-                None => {
-                    result.divergence = Some(format!("tick {tick}: no recorded proxy command"));
-                    break;
-                }
+            if let Err(d) = compare_next(&mut proxies, "a proxy command", tick, t, &expected) {
+                result.divergence = Some(d);
+                break;
             }
+            result.proxies += 1;
         }
-        since_snapshot += dt;
-        if since_snapshot >= 1.0 / crate::haptic::SNAPSHOT_RATE_HZ {
-            since_snapshot = 0.0;
-            let expected = serde_json::to_vec(core.snapshot().scene.as_ref()).unwrap_or_default();
-            match scenes.peek() {
-                Some((st, bytes)) if *st == t => {
-                    if **bytes != expected {
-                        result.divergence = Some(format!(
-                            "tick {tick} at {:.3} s: the scene differs",
-                            t as f64 * 1e-9
-                        ));
-                        break;
-                    }
-                    result.scenes += 1;
-                    scenes.next();
-                }
-                _ => {}
+        if let Some(a) = latch.message(out.output.assistance.as_ref(), tick) {
+            let expected = encode_cdr(&a);
+            if let Err(d) = compare_next(
+                &mut assistances,
+                "an assistance command",
+                tick,
+                t,
+                &expected,
+            ) {
+                result.divergence = Some(d);
+                break;
             }
+            result.assistances += 1;
+        }
+        if scenes.peek().is_some_and(|s| s.0 == t) {
+            let expected = serde_json::to_vec(core.snapshot().scene.as_ref()).unwrap_or_default();
+            if let Err(d) = compare_next(&mut scenes, "a scene", tick, t, &expected) {
+                result.divergence = Some(d);
+                break;
+            }
+            result.scenes += 1;
+        }
+    }
+    if result.divergence.is_none() {
+        let left = |n: usize, all: usize, what: &str| {
+            (n < all).then(|| format!("{} recorded {what} were never re-run", all - n))
+        };
+        // A truncated file can cut between a tick and its messages; an intact one cannot.
+        if recording.truncated.is_none() {
+            result.divergence = left(result.proxies, recording.proxies.len(), "proxy commands")
+                .or_else(|| {
+                    left(
+                        result.assistances,
+                        recording.assistances.len(),
+                        "assistance commands",
+                    )
+                });
         }
     }
     Ok(result)

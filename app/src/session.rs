@@ -6,9 +6,8 @@
 use crate::device_link::{DeviceChoice, connect};
 use crate::game::ActiveGame;
 use crate::haptic::{HapticCommand, HapticShared, HapticStats, run_haptic_loop};
-use crate::recording::{Record, Recorder, RecordingSummary, SessionHeader, SessionInfo};
+use crate::recording::{Record, Recorder, RecordingSummary, SessionInfo, recording_path};
 use crossbeam_queue::ArrayQueue;
-use rehab_device::patient::PatientPreset;
 use rehab_device::protocol::ControlAction;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
@@ -28,8 +27,10 @@ pub struct SessionOptions {
     pub duration: Option<f64>,
     /// Safety cap for `--until-done`, s.
     pub max_duration: f64,
-    /// The recording.
-    pub out: PathBuf,
+    /// The recording (`None`: named by date, patient and game in `data_dir`).
+    pub out: Option<PathBuf>,
+    /// The data directory (recordings go to its `recordings/`).
+    pub data_dir: PathBuf,
     /// Pseudonymous patient id.
     pub patient_id: String,
 }
@@ -49,6 +50,8 @@ pub struct SessionSummary {
     pub score: Option<f64>,
     /// The recording.
     pub recording: RecordingSummary,
+    /// Its file.
+    pub file: PathBuf,
     /// The haptic thread's period statistics.
     pub haptic: HapticStats,
 }
@@ -74,8 +77,13 @@ impl std::fmt::Display for SessionSummary {
         }
         writeln!(
             f,
-            "recording: {} messages, {} bytes, {} lost",
-            self.recording.messages, self.recording.bytes, self.recording.lost
+            "recording: {} messages, {} bytes ({:.1} MB/min), {} lost; recorder CPU {:.2} s ({:.1} % of one core)",
+            self.recording.messages,
+            self.recording.bytes,
+            self.recording.bytes as f64 / self.seconds.max(1e-9) * 60.0 / 1e6,
+            self.recording.lost,
+            self.recording.cpu_seconds,
+            self.recording.cpu_seconds / self.seconds.max(1e-9) * 100.0
         )?;
         write!(
             f,
@@ -92,53 +100,37 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     let game =
         ActiveGame::new(&options.exercise).map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
     let (link, streams) = connect(&options.device)?;
-    let (virtual_patient, patient_params) = match &options.device {
-        DeviceChoice::Embedded { patient, .. } => {
-            let params = patient
-                .as_deref()
-                .and_then(PatientPreset::from_name)
-                .map(|p| format!("{:?}", p.params()));
-            (patient.clone(), params)
-        }
-        DeviceChoice::Remote { .. } => (None, None),
+    let virtual_patient = match &options.device {
+        DeviceChoice::Embedded { patient, .. } => patient.as_deref(),
+        DeviceChoice::Remote { .. } => None,
     };
-    let side = serde_json::to_value(&options.exercise)
-        .ok()
-        .and_then(|v| {
-            v.get("side")
-                .or_else(|| v.get("arm").and_then(|a| a.get("side")))
-                .and_then(|s| s.as_str().map(str::to_owned))
-        })
-        .unwrap_or_else(|| "right".into());
-    let info = SessionInfo {
-        header: SessionHeader {
-            patient_id: options.patient_id.clone(),
-            side,
-            start_time: rfc3339_now(),
-            game: game.name().into(),
-            profile: link.profile.name.clone(),
-            virtual_patient,
-            software_version: env!("CARGO_PKG_VERSION").into(),
-        },
-        exercise: serde_json::to_value(&options.exercise)?,
-        profile: serde_json::to_value(&link.profile)?,
-        patient: serde_json::to_value(patient_params)?,
+    let info = SessionInfo::new(
+        &options.exercise,
+        game.name(),
+        &link.profile,
+        virtual_patient,
+        &options.patient_id,
+    );
+    let out = match &options.out {
+        Some(p) => p.clone(),
+        None => recording_path(&options.data_dir, &info.header),
     };
-    let recorder = Recorder::start(&options.out, info)?;
-    let handle = recorder.handle();
+    let recorder = Recorder::start(&out, info)?;
     let shared = Arc::new(HapticShared::default());
     let stats = Arc::new(ArrayQueue::new(4));
     let client = Arc::clone(&link.client);
     let (s2, st2) = (Arc::clone(&shared), Arc::clone(&stats));
     let state = streams.state;
-    // Queued before the thread starts, so the game starts at its first tick (replay verification
-    // re-runs from tick 1).
+    // Queued before the thread starts, so the recording and the game start at its first tick.
+    let _ = shared
+        .commands
+        .push(HapticCommand::Record(Some(recorder.handle())));
     let _ = shared.commands.push(HapticCommand::AutoPlay(true));
     let _ = shared.commands.push(HapticCommand::Start(Box::new(game)));
     #[allow(clippy::disallowed_methods)] // The haptic thread.
     let thread = std::thread::Builder::new()
         .name("haptic".into())
-        .spawn(move || run_haptic_loop(&s2, &client, &state, &st2, Some(&handle)))?;
+        .spawn(move || run_haptic_loop(&s2, &client, &state, &st2))?;
 
     let clock = rehab_device::clock::MonotonicClock::new();
     let limit = options.duration.unwrap_or(options.max_duration);
@@ -156,10 +148,10 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             if matches!(s.state.as_str(), "stopped" | "fault") {
                 tracing::warn!(state = %s.state, cause = %s.cause, "the device stopped");
             }
-            rec.record(clock.now(), Record::Status(s));
+            rec.record(shared.haptic_time(), Record::Status(s));
         }
         while let Ok(s) = streams.stats.try_recv() {
-            rec.record(clock.now(), Record::Stats(s));
+            rec.record(shared.haptic_time(), Record::Stats(s));
         }
         // Arm once the device has our heartbeats (it refuses before).
         if !armed && clock.now() - last_arm > 0.25 {
@@ -197,6 +189,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         events.push(e);
     }
     let _ = link.client.control(ControlAction::Disarm);
+    drop(rec);
     let recording = recorder.finish()?;
     let completed = events.iter().rev().find_map(|e| match e.kind {
         EventKind::Completed { reached, total } => Some((reached, total)),
@@ -215,29 +208,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             _ => None,
         }),
         recording,
+        file: out,
         haptic,
     })
-}
-
-/// Now as RFC 3339 UTC (seconds), from the system clock.
-fn rfc3339_now() -> String {
-    #[allow(clippy::disallowed_methods)] // The session header's wall-clock start time.
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let days = secs / 86_400;
-    let rem = secs % 86_400;
-    let (h, m, s) = (rem / 3600, rem % 3600 / 60, rem % 60);
-    // Civil date from days since 1970 (Howard Hinnant's algorithm).
-    let z = days as i64 + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let y = yoe + era * 400;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let mo = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = if mo <= 2 { y + 1 } else { y };
-    format!("{y:04}-{mo:02}-{d:02}T{h:02}:{m:02}:{s:02}Z")
 }

@@ -6,11 +6,15 @@ use crate::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
 use crate::device_link::{DeviceChoice, DeviceLink, connect};
 use crate::game::ActiveGame;
 use crate::haptic::{HapticCommand, HapticShared, HapticStats, Snapshot, run_haptic_loop};
+use crate::recording::{
+    Record, Recorder, RecorderHandle, RecordingSummary, SessionInfo, recording_path,
+};
 use crate::render::{Camera, SceneCallback, WindowScene};
 use crossbeam_queue::ArrayQueue;
 use egui::{Color32, RichText};
 use rehab_device::protocol::{ControlAction, StatsMsg, StatusMsg};
 use rehab_games::event::{EventKind, GameEvent};
+use rehab_games::exercise::Exercise;
 use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -39,6 +43,19 @@ pub struct WindowOptions {
     pub quit_after: Option<f64>,
     /// Do not draw the 3D scene (text and console only): low-power PCs and benchmarks.
     pub no_scene: bool,
+    /// Pseudonymous id of the patient playing (written in the recordings).
+    pub patient_id: String,
+    /// The data directory: every session is recorded to its `recordings/`.
+    pub data_dir: std::path::PathBuf,
+    /// Record the sessions (on unless asked otherwise).
+    pub record: bool,
+}
+
+/// The session being recorded.
+struct ActiveRecording {
+    recorder: Recorder,
+    /// The UI's end: safety status and loop statistics.
+    handle: RecorderHandle,
 }
 
 struct Running {
@@ -62,7 +79,7 @@ impl Running {
         #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
         let thread = std::thread::Builder::new()
             .name("haptic".into())
-            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats, None))
+            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats))
             .map_err(|e| format!("starting the haptic thread: {e}"))?;
         let _ = link.client.control(ControlAction::Arm);
         Ok(Self {
@@ -111,6 +128,13 @@ pub struct RehabApp {
     frame_times: Vec<f64>,
     last_frame_at: Option<f64>,
     screenshot_dir_shots: u8,
+    recording: Option<ActiveRecording>,
+    /// When the recording of a finished game ends (a second after the end, on record).
+    recording_ends_at: Option<f64>,
+    /// Lines from recorders closing in the background.
+    recordings_closed: (mpsc::Sender<String>, mpsc::Receiver<String>),
+    /// The threads closing them (joined at exit, so no file is left half-written).
+    closing: Vec<std::thread::JoinHandle<()>>,
 }
 
 impl RehabApp {
@@ -157,6 +181,10 @@ impl RehabApp {
             frame_times: Vec::new(),
             last_frame_at: None,
             screenshot_dir_shots: 0,
+            recording: None,
+            recording_ends_at: None,
+            recordings_closed: mpsc::channel(),
+            closing: Vec::new(),
         };
         app.connect(&cc.egui_ctx);
         if app.options.autostart {
@@ -169,6 +197,7 @@ impl RehabApp {
     }
 
     fn connect(&mut self, ctx: &egui::Context) {
+        self.end_recording();
         self.running = None;
         match Running::start(&self.options.device) {
             Ok(r) => {
@@ -199,6 +228,13 @@ impl RehabApp {
             ConsoleAction::Start(exercise) => match ActiveGame::new(&exercise) {
                 Ok(game) => {
                     self.arm_pending = true;
+                    let recording = self.begin_recording(&exercise, game.name());
+                    let Some(r) = &self.running else {
+                        return;
+                    };
+                    if let Some(line) = recording {
+                        self.console.log(line);
+                    }
                     if r.shared
                         .commands
                         .push(HapticCommand::Start(Box::new(game)))
@@ -217,6 +253,7 @@ impl RehabApp {
             ConsoleAction::Stop => {
                 let _ = r.shared.commands.push(HapticCommand::Stop);
                 self.console.set_running(false);
+                self.end_recording();
             }
             ConsoleAction::EmergencyStop => {
                 let line = send_emergency_stop(&r.link.client);
@@ -248,6 +285,76 @@ impl RehabApp {
         }
     }
 
+    /// Starts recording a session of `exercise` (unless recording is off); the haptic thread
+    /// adopts the recorder before the game's first tick. Returns the line for the console log.
+    fn begin_recording(&mut self, exercise: &Exercise, game: &str) -> Option<String> {
+        self.end_recording();
+        if !self.options.record {
+            return None;
+        }
+        let r = self.running.as_ref()?;
+        let virtual_patient = match &self.options.device {
+            DeviceChoice::Embedded { patient, .. } => patient.clone(),
+            DeviceChoice::Remote { .. } => None,
+        };
+        let info = SessionInfo::new(
+            exercise,
+            game,
+            &r.link.profile,
+            virtual_patient.as_deref(),
+            &self.options.patient_id,
+        );
+        let path = recording_path(&self.options.data_dir, &info.header);
+        match Recorder::start(&path, info) {
+            Ok(recorder) => {
+                if r.shared
+                    .commands
+                    .push(HapticCommand::Record(Some(recorder.handle())))
+                    .is_err()
+                {
+                    return Some("NOT RECORDED: the haptic thread's command queue is full".into());
+                }
+                let handle = recorder.handle();
+                self.recording = Some(ActiveRecording { recorder, handle });
+                self.recording_ends_at = None;
+                Some(format!("recording to {}", path.display()))
+            }
+            Err(e) => {
+                tracing::error!(error = %e, "the session is not recorded");
+                Some(format!("NOT RECORDED: {e}"))
+            }
+        }
+    }
+
+    /// Ends the recording, if any: the haptic thread lets go of it and the file is closed in the
+    /// background (the console hears when it is).
+    fn end_recording(&mut self) {
+        self.recording_ends_at = None;
+        let Some(active) = self.recording.take() else {
+            return;
+        };
+        if let Some(r) = &self.running {
+            let _ = r.shared.commands.push(HapticCommand::Record(None));
+        }
+        drop(active.handle);
+        let done = self.recordings_closed.0.clone();
+        let path = active.recorder.path().to_owned();
+        let shown = path.display().to_string();
+        #[allow(clippy::disallowed_methods)] // Closing the file must not hold up a frame.
+        let spawned = std::thread::Builder::new()
+            .name("recorder close".into())
+            .spawn(move || {
+                let _ = done.send(closed_line(&path, active.recorder.finish()));
+            });
+        match spawned {
+            Ok(t) => self.closing.push(t),
+            Err(e) => self
+                .console
+                .log(format!("closing the recording {shown}: {e}")),
+        }
+        self.closing.retain(|t| !t.is_finished());
+    }
+
     fn console_running(&self) -> bool {
         self.snapshot
             .as_ref()
@@ -274,13 +381,20 @@ impl RehabApp {
         while let Some(s) = r.stats.pop() {
             self.haptic_stats = s;
         }
+        let rec = self.recording.as_ref().map(|a| &a.handle);
         while let Ok(s) = r.status.try_recv() {
+            if let Some(h) = rec {
+                h.record(r.shared.haptic_time(), Record::Status(s.clone()));
+            }
             if self.status.as_ref().is_none_or(|o| o.state != s.state) {
                 lines.push(format!("safety: {} ({})", s.state, s.cause));
             }
             self.status = Some(s);
         }
         while let Ok(s) = r.device_stats.try_recv() {
+            if let Some(h) = rec {
+                h.record(r.shared.haptic_time(), Record::Stats(s));
+            }
             self.console.device.stats = format!(
                 "device loop {:.0} Hz: p99 late {:.0} µs, max {:.0} µs, overruns {}, drops {}",
                 s.rate_hz,
@@ -292,6 +406,9 @@ impl RehabApp {
         }
         while let Ok(m) = r.rejected.try_recv() {
             lines.push(format!("device refused {}: {}", m.key, m.reason));
+        }
+        while let Ok(line) = self.recordings_closed.1.try_recv() {
+            lines.push(line);
         }
         for l in lines {
             self.console.log(l);
@@ -323,6 +440,13 @@ impl RehabApp {
         {
             self.done_seen_at = Some(now);
             self.console.set_running(false);
+            if self.recording.is_some() {
+                // A second more on record after the end.
+                self.recording_ends_at = Some(now + 1.0);
+            }
+        }
+        if self.recording_ends_at.is_some_and(|t| now >= t) {
+            self.end_recording();
         }
     }
 
@@ -547,8 +671,44 @@ fn request_screenshot(ctx: &egui::Context, path: std::path::PathBuf, close_after
     ));
 }
 
+/// The console's line for a closed recording.
+fn closed_line(
+    path: &std::path::Path,
+    result: Result<RecordingSummary, crate::recording::RecordingError>,
+) -> String {
+    match result {
+        Ok(s) if s.lost == 0 => format!(
+            "recording saved: {} ({} messages, {} kB)",
+            path.display(),
+            s.messages,
+            s.bytes / 1000
+        ),
+        Ok(s) => format!(
+            "recording saved: {} ({} messages; {} records LOST to a full queue)",
+            path.display(),
+            s.messages,
+            s.lost
+        ),
+        Err(e) => format!("the recording failed: {e}"),
+    }
+}
+
 impl Drop for RehabApp {
     fn drop(&mut self) {
+        // Stop the haptic thread (it lets go of the recorder), then close the file here: the
+        // process is ending and must not lose the session's end.
+        self.running = None;
+        if let Some(active) = self.recording.take() {
+            drop(active.handle);
+            let path = active.recorder.path().to_owned();
+            tracing::info!("{}", closed_line(&path, active.recorder.finish()));
+        }
+        for t in self.closing.drain(..) {
+            let _ = t.join();
+        }
+        while let Ok(line) = self.recordings_closed.1.try_recv() {
+            tracing::info!("{line}");
+        }
         let mut t = std::mem::take(&mut self.frame_times);
         if t.len() > 10 {
             t.sort_by(f64::total_cmp);

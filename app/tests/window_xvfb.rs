@@ -33,6 +33,9 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
         .arg(&exercise)
         .arg("--screenshot-dir")
         .arg(&out)
+        .arg("--data-dir")
+        .arg(out.join("data"))
+        .args(["--patient-id", "P-window"])
         .env("RUST_LOG", "warn")
         .status()
         .expect("xvfb-run is needed for the window test (Debian package xvfb; scripts/test installs it)");
@@ -70,4 +73,32 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     // At the end every reach is done: the green progress bar is full-ish.
     let green = count(&done, view, |p| p[1] > 120 && p[0] < 110 && p[2] < 130);
     assert!(green > 2000, "progress bar: {green} green pixels");
+
+    // The session was recorded, named by date, patient and game, and replays bit for bit.
+    let day = std::fs::read_dir(out.join("data/recordings"))
+        .expect("no recordings folder")
+        .next()
+        .expect("no day folder")
+        .unwrap()
+        .path();
+    let files: Vec<_> = std::fs::read_dir(&day)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let name = files[0].file_name().unwrap().to_string_lossy().into_owned();
+    assert!(name.ends_with("_P-window_clock.mcap"), "{name}");
+    let recording = rehab_app::replay::Recording::read(&files[0]).unwrap();
+    assert!(recording.truncated.is_none());
+    assert_eq!(recording.lost, 0);
+    let v = rehab_app::replay::verify(&recording).unwrap();
+    assert_eq!(v.divergence, None, "{v:?}");
+    assert!(v.ticks > 10_000 && v.assistances > 10_000, "{v:?}");
+    assert!(
+        recording
+            .events
+            .iter()
+            .any(|(_, e)| matches!(e.kind, rehab_games::event::EventKind::Completed { .. })),
+        "the recording does not reach the end of the game"
+    );
 }

@@ -19,7 +19,7 @@ use rehab_physics::MinimumJerk;
 use std::f64::consts::TAU;
 
 /// Parameters of the virtual patient. See [`PatientPreset`] for the shipped sets.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PatientParams {
     /// Peak voluntary force as a fraction of the profile's safety force limit, 0–1.
     pub strength: f64,

@@ -596,6 +596,8 @@ pub struct OffscreenRenderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
     renderer: SceneRenderer,
+    /// The read-back buffer, kept while the size stays (a new one per frame costs its zeroing).
+    readback: Option<(wgpu::Buffer, [u32; 2])>,
     /// The adapter's name (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)").
     pub adapter_name: String,
 }
@@ -626,6 +628,7 @@ impl OffscreenRenderer {
             device,
             queue,
             renderer,
+            readback: None,
             adapter_name,
         })
     }
@@ -650,12 +653,18 @@ impl OffscreenRenderer {
             .render(&self.device, &self.queue, &mut encoder, scene, camera, size);
         let padded = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
             * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: u64::from(padded) * u64::from(h),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        if self.readback.as_ref().is_none_or(|(_, s)| *s != size) {
+            let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size: u64::from(padded) * u64::from(h),
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            self.readback = Some((buffer, size));
+        }
+        let Some((buffer, _)) = &self.readback else {
+            return Err(RenderError::Readback("no read-back buffer".into()));
+        };
         let texture = self
             .renderer
             .color_texture()
@@ -663,7 +672,7 @@ impl OffscreenRenderer {
         encoder.copy_texture_to_buffer(
             texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
+                buffer,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(padded),
