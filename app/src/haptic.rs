@@ -404,7 +404,9 @@ pub fn run_haptic_loop(
             let _ = client.send_assistance(&msg);
         }
         if let Some(aim) = tick.patient_aim {
-            let _ = client.patient_target(&aim, Some(1.5));
+            // The device takes one entry per axis it has (a 2-DOF planar robot has no z).
+            let dof = latest.as_ref().map_or(3, |s| (s.dof as usize).clamp(1, 3));
+            let _ = client.patient_target(&aim[..dof], Some(1.5));
         }
         if sent.is_err() {
             shared.dropped.fetch_add(1, Ordering::Relaxed);

@@ -18,12 +18,26 @@ use zenoh::Wait;
 /// Help text after the options.
 pub const AFTER_HELP: &str = "Profiles: assets/devices/*.toml (bedside, planar, endpoint3d, elise3r, wrist).\nPatients: healthy, mild, moderate, severe, passive.\nKeys: rehab/device/<id>/… (docs/protocol.md).";
 
-/// Runs a rehabilitation robot (simulated) and serves it over zenoh.
+/// Runs a rehabilitation robot (simulated, or a real one behind its DAQ) and serves it over zenoh.
 #[derive(Debug, Clone, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct DeviceArgs {
+    /// Tools: the DAQ emulator.
+    #[command(subcommand)]
+    pub tool: Option<DeviceTool>,
     /// Simulated device profile: a name in assets/devices or a path to a .toml file.
+    #[arg(long, conflicts_with_all = ["driver", "profile"], required_unless_present_any = ["driver"])]
+    pub sim: Option<String>,
+    /// A real robot behind a LabJack T7: modbus-tcp://HOST[:PORT] (port 502 by default); needs
+    /// --profile and --io.
+    #[arg(long, requires_all = ["profile", "io"])]
+    pub driver: Option<String>,
+    /// The real robot's device profile (with --driver).
     #[arg(long)]
-    pub sim: String,
+    pub profile: Option<String>,
+    /// The IO map: how the robot is wired to the DAQ (with --driver; assets/io/*.toml).
+    #[arg(long)]
+    pub io: Option<std::path::PathBuf>,
     /// Virtual patient on the handle (healthy, mild, moderate, severe, passive).
     #[arg(long)]
     pub patient: Option<String>,
@@ -56,6 +70,43 @@ pub struct DeviceArgs {
     pub zenoh: ZenohArgs,
 }
 
+/// Tools of the device process.
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum DeviceTool {
+    /// A Modbus TCP server that behaves like a LabJack T7 wired to a simulated robot (the IO map
+    /// gives the wiring and the true gains). Prints `listening on HOST:PORT`; reads fault
+    /// commands on stdin: `drop`, `delay MS`, `freeze REGISTER`, `spike REGISTER VALUE`,
+    /// `force N [N …]`, `level DIOn high|low`, `clear`, `quit`.
+    EmulateDaq(EmulateArgs),
+}
+
+/// Options of the DAQ emulator.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EmulateArgs {
+    /// The simulated robot's profile.
+    #[arg(long)]
+    pub profile: String,
+    /// The wiring (and the true gains) the emulator answers with.
+    #[arg(long)]
+    pub io: std::path::PathBuf,
+    /// Virtual patient on the handle.
+    #[arg(long)]
+    pub patient: Option<String>,
+    /// Where to answer Modbus TCP (port 0: a free port).
+    #[arg(long = "modbus-listen", default_value = "127.0.0.1:5020")]
+    pub modbus_listen: std::net::SocketAddr,
+    /// Seed of the sensor noise and the virtual patient.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The id of the device process driving this emulator: its virtual patient follows the
+    /// targets sent to `rehab/device/<id>/cmd/patient` (reached with the zenoh options).
+    #[arg(long = "device-id")]
+    pub device_id: Option<String>,
+    /// zenoh transport options (to hear the patient targets).
+    #[command(flatten)]
+    pub zenoh: ZenohArgs,
+}
+
 fn parse_fault(text: &str) -> anyhow::Result<(f64, SimFault)> {
     let (kind, at) = text
         .split_once('@')
@@ -83,8 +134,15 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         nix::sys::prctl::set_pdeathsig(nix::sys::signal::Signal::SIGTERM)
             .context("--exit-with-parent: prctl(PR_SET_PDEATHSIG)")?;
     }
-    let profile = DeviceProfile::find(&args.sim, &default_profile_dir())?;
-    let rate = args.rate.unwrap_or(profile.rate_hz);
+    if let Some(DeviceTool::EmulateDaq(e)) = &args.tool {
+        return emulate_daq(e);
+    }
+    let profile_name = match (&args.sim, &args.profile) {
+        (Some(p), _) | (None, Some(p)) => p,
+        (None, None) => anyhow::bail!("give --sim PROFILE, or --driver … --profile … --io …"),
+    };
+    let profile = DeviceProfile::find(profile_name, &default_profile_dir())?;
+    let mut rate = args.rate.unwrap_or(profile.rate_hz);
     if !(rate.is_finite() && (100.0..=10_000.0).contains(&rate)) {
         anyhow::bail!("--rate {rate} Hz is out of range: expected 100 to 10000 Hz");
     }
@@ -110,14 +168,46 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     let keys = DeviceKeys::new(&id).map_err(anyhow::Error::msg)?;
     let dt = 1.0 / rate;
 
-    let mut robot = SimulatedRobot::new(profile.clone(), dt, args.seed)
-        .context("building the simulated robot")?;
-    if let Some(name) = &args.patient {
-        let preset = PatientPreset::from_name(name).with_context(|| {
-            format!("--patient {name:?}: expected one of healthy, mild, moderate, severe, passive")
-        })?;
-        robot = robot.with_patient(VirtualPatient::new(preset.params(), &profile, args.seed));
-    }
+    let device: Box<dyn crate::driver::Device> = match &args.driver {
+        Some(driver) => {
+            if args.patient.is_some() || !faults.is_empty() {
+                anyhow::bail!(
+                    "--patient and --inject-fault are for simulated devices (the DAQ emulator has its own)"
+                );
+            }
+            let (daq, sustainable) = connect_daq(driver, args, &profile, dt)?;
+            if sustainable < rate {
+                // Never silently slower: say so, and run at what the link sustains.
+                let slower = sustainable.floor().max(100.0);
+                tracing::warn!(
+                    configured_hz = rate,
+                    running_hz = slower,
+                    "the DAQ's round trip cannot sustain the configured rate; running slower"
+                );
+                eprintln!(
+                    "warning: the DAQ's round trip sustains {sustainable:.0} Hz, not the configured \
+                     {rate:.0} Hz: running the control loop at {slower:.0} Hz"
+                );
+                rate = slower;
+            }
+            Box::new(daq)
+        }
+        None => {
+            let mut robot = SimulatedRobot::new(profile.clone(), dt, args.seed)
+                .context("building the simulated robot")?;
+            if let Some(name) = &args.patient {
+                let preset = PatientPreset::from_name(name).with_context(|| {
+                    format!(
+                        "--patient {name:?}: expected one of healthy, mild, moderate, severe, passive"
+                    )
+                })?;
+                robot =
+                    robot.with_patient(VirtualPatient::new(preset.params(), &profile, args.seed));
+            }
+            Box::new(robot)
+        }
+    };
+    let dt = 1.0 / rate;
     let control = ControlLoop::new(profile.clone(), dt).context("control gains of the profile")?;
 
     let mut zenoh_args = args.zenoh.clone();
@@ -130,7 +220,7 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     let channels = LoopChannels::new(rate);
     let node = DeviceNode::start(&session, &keys, &profile, &channels)?;
     let handle = spawn_control_loop(
-        Box::new(robot),
+        device,
         control,
         RunnerConfig {
             rate_hz: rate,
@@ -163,5 +253,148 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         "device stopped"
     );
     drop(session);
+    Ok(())
+}
+
+/// Connects the DAQ driver, measures its round trip, and returns it with the rate it sustains.
+fn connect_daq(
+    driver: &str,
+    args: &DeviceArgs,
+    profile: &DeviceProfile,
+    dt: f64,
+) -> anyhow::Result<(crate::daq::modbus::ModbusDaq, f64)> {
+    use crate::daq::io_map::IoMap;
+    use crate::daq::modbus::{ModbusDaq, parse_address};
+    let Some(io) = &args.io else {
+        anyhow::bail!("--driver needs --io MAP (assets/io/*.toml)");
+    };
+    let addr = parse_address(driver)?;
+    let map = IoMap::from_file(io)?;
+    let mut daq = ModbusDaq::connect(addr, profile.clone(), map, dt)?;
+    let rt = daq
+        .measure_round_trip(200)
+        .map_err(|e| anyhow::anyhow!("measuring the DAQ's round trip at {addr}: {e}"))?;
+    tracing::info!(
+        %addr,
+        requests_per_tick = rt.requests_per_tick,
+        tick_mean_us = rt.tick_mean * 1e6,
+        tick_p99_us = rt.tick_p99 * 1e6,
+        tick_max_us = rt.tick_max * 1e6,
+        sustainable_hz = rt.sustainable_rate(),
+        "DAQ round trip"
+    );
+    Ok((daq, rt.sustainable_rate()))
+}
+
+/// Runs the DAQ emulator until `quit` on stdin (with stdin closed, until it is killed).
+fn emulate_daq(args: &EmulateArgs) -> anyhow::Result<()> {
+    use crate::daq::emulator::{DaqEmulator, EmulatorConfig, EmulatorFault};
+    use crate::daq::io_map::IoMap;
+    use std::io::BufRead as _;
+    let profile = DeviceProfile::find(&args.profile, &default_profile_dir())?;
+    let map = IoMap::from_file(&args.io)?;
+    let patient = match &args.patient {
+        Some(name) => Some(
+            PatientPreset::from_name(name)
+                .with_context(|| {
+                    format!("--patient {name:?}: expected one of healthy, mild, moderate, severe, passive")
+                })?
+                .params(),
+        ),
+        None => None,
+    };
+    let emulator = std::sync::Arc::new(DaqEmulator::start(EmulatorConfig {
+        profile: profile.clone(),
+        map,
+        patient,
+        seed: args.seed,
+        listen: args.modbus_listen,
+    })?);
+    // The virtual patient hears the targets the app sends the device process.
+    let _zenoh = match &args.device_id {
+        Some(id) => {
+            let keys = DeviceKeys::new(id).map_err(anyhow::Error::msg)?;
+            let session = zenoh::open(args.zenoh.config()?)
+                .wait()
+                .map_err(|e| anyhow::anyhow!("opening the zenoh session: {e}"))?;
+            let e = std::sync::Arc::clone(&emulator);
+            let p = profile.clone();
+            let sub = session
+                .declare_subscriber(&keys.patient)
+                .callback(move |sample| {
+                    let bytes = sample.payload().to_bytes();
+                    if let Ok((target, time)) = crate::protocol::validate_patient_target(&bytes, &p)
+                    {
+                        e.set_patient_target(target, time);
+                    }
+                })
+                .wait()
+                .map_err(|e| anyhow::anyhow!("subscribing to {}: {e}", keys.patient))?;
+            Some((session, sub))
+        }
+        None => None,
+    };
+    println!("listening on {}", emulator.addr());
+    tracing::info!(addr = %emulator.addr(), profile = %profile.name, "DAQ emulator running");
+    let stdin = std::io::stdin();
+    let mut quit = false;
+    for line in stdin.lock().lines() {
+        let line = line.context("reading stdin")?;
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let register = |w: &str| -> anyhow::Result<u16> {
+            if let Some(n) = w.strip_prefix("AIN") {
+                return Ok(crate::daq::t7::ain(n.parse()?));
+            }
+            if let Some(n) = w
+                .strip_prefix("DIO")
+                .and_then(|x| x.strip_suffix("_EF_READ_A"))
+            {
+                return Ok(crate::daq::t7::ef_read_a(n.parse()?));
+            }
+            if w == "DIO_STATE" {
+                return Ok(crate::daq::t7::DIO_STATE);
+            }
+            w.parse::<u16>().with_context(|| {
+                format!("{w:?}: a register address or AINn, DIOn_EF_READ_A, DIO_STATE")
+            })
+        };
+        let fault = match words.as_slice() {
+            ["quit"] => {
+                quit = true;
+                break;
+            }
+            [] => continue,
+            ["drop"] => EmulatorFault::DropConnections,
+            ["delay", ms] => EmulatorFault::Delay(ms.parse::<f64>()? * 1e-3),
+            ["freeze", r] => EmulatorFault::Freeze(register(r)?),
+            ["spike", r, v] => EmulatorFault::Spike(register(r)?, v.parse()?),
+            ["force", values @ ..] => {
+                let mut f = [0.0; crate::profile::MAX_DOF];
+                for (slot, v) in f.iter_mut().zip(values.iter()) {
+                    *slot = v.parse()?;
+                }
+                EmulatorFault::FixtureForce(f)
+            }
+            ["level", line, level] => EmulatorFault::DigitalLevel(
+                line.trim_start_matches("DIO").parse()?,
+                matches!(*level, "high" | "1"),
+            ),
+            ["clear"] => EmulatorFault::Clear,
+            other => {
+                eprintln!(
+                    "unknown command {other:?}: drop, delay MS, freeze REG, spike REG V, force N…, clear, quit"
+                );
+                continue;
+            }
+        };
+        emulator.inject(fault);
+        println!("ok {line}");
+    }
+    // Without a console (stdin closed) the emulator serves until it is killed.
+    if !quit {
+        loop {
+            std::thread::park();
+        }
+    }
     Ok(())
 }

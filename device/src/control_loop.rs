@@ -188,6 +188,14 @@ pub enum SafetyCause {
     Armed = 12,
     /// Disarmed or reset by a command.
     Commanded = 13,
+    /// A limit switch at an end of travel.
+    LimitSwitch = 14,
+    /// A sensor read outside its valid range.
+    SensorOutOfRange = 15,
+    /// The connection to the hardware (the DAQ) was lost.
+    ConnectionLost = 16,
+    /// A request to the hardware timed out.
+    RequestTimeout = 17,
 }
 
 impl SafetyCause {
@@ -208,6 +216,10 @@ impl SafetyCause {
             Self::SensorSpike => "sensor spike: position jumped",
             Self::EncoderStuck => "encoder stuck while the motor pushed",
             Self::SensorDropout => "sensors stopped answering",
+            Self::LimitSwitch => "limit switch at the end of travel",
+            Self::SensorOutOfRange => "a sensor read outside its valid range",
+            Self::ConnectionLost => "the connection to the DAQ was lost",
+            Self::RequestTimeout => "a request to the DAQ timed out",
             Self::Armed => "armed",
             Self::Commanded => "commanded",
         }
@@ -447,7 +459,10 @@ impl ControlLoop {
         // 1. Read sensors, and check them.
         let mut measured_force = [0.0; MAX_DOF];
         match reading {
-            Err(_) => {
+            Err(DriverError::ConnectionLost(_)) => self.fault(SafetyCause::ConnectionLost),
+            Err(DriverError::Timeout(_)) => self.fault(SafetyCause::RequestTimeout),
+            Err(DriverError::OutOfRange(_)) => self.fault(SafetyCause::SensorOutOfRange),
+            Err(DriverError::Dropout | DriverError::Hardware(_)) => {
                 self.counters.dropouts += 1;
                 self.consecutive_dropouts += 1;
                 if self.consecutive_dropouts >= DROPOUT_LIMIT {
@@ -503,6 +518,9 @@ impl ControlLoop {
                     }
                     if r.stop_button {
                         self.stop(SafetyCause::StopButton);
+                    }
+                    if r.limit_switch {
+                        self.fault(SafetyCause::LimitSwitch);
                     }
                 }
             }

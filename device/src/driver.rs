@@ -15,6 +15,9 @@ pub struct SensorReading {
     pub limb_present: bool,
     /// The device-side emergency-stop input (a hand-held button, a frame switch).
     pub stop_button: bool,
+    /// A limit switch at an end of travel is on (real devices; the simulator's hard stops are
+    /// guarded by the soft boundary instead).
+    pub limit_switch: bool,
 }
 
 /// What the loop commands.
@@ -35,6 +38,15 @@ pub enum DriverError {
     /// The hardware reported an error.
     #[error("driver error: {0}")]
     Hardware(String),
+    /// A request to the hardware timed out (a fault: the link is no longer trusted).
+    #[error("request timed out: {0}")]
+    Timeout(String),
+    /// The connection to the hardware is gone; the driver reconnects only when re-armed.
+    #[error("connection lost: {0}")]
+    ConnectionLost(String),
+    /// A sensor read a value outside its valid range (a broken wire, a saturated amplifier).
+    #[error("sensor out of range: {0}")]
+    OutOfRange(String),
 }
 
 /// A rehabilitation robot as the control loop sees it.
@@ -56,5 +68,10 @@ pub trait Device: Send {
     /// Injects a fault into a simulated device; real devices return false.
     fn inject_fault(&mut self, _fault: SimFault) -> bool {
         false
+    }
+    /// Re-establishes the link to the hardware after a fault; called only when the fault is reset
+    /// by an explicit command (never on its own). Simulated devices have nothing to do.
+    fn reconnect(&mut self) -> Result<(), DriverError> {
+        Ok(())
     }
 }

@@ -13,6 +13,7 @@ pub mod cli;
 pub mod client;
 pub mod clock;
 pub mod control_loop;
+pub mod daq;
 pub mod driver;
 pub mod network;
 pub mod patient;

@@ -135,7 +135,15 @@ pub fn spawn_control_loop(
                 let lateness = woke - deadline;
                 while let Some(command) = channels.commands.pop() {
                     match command {
-                        DeviceCommand::Loop(c) => control.apply(&c),
+                        DeviceCommand::Loop(c) => {
+                            // A real driver reconnects only on an explicit reset of its fault.
+                            if matches!(c, LoopCommand::Reset)
+                                && let Err(e) = device.reconnect()
+                            {
+                                tracing::warn!(error = %e, "reconnecting the hardware failed");
+                            }
+                            control.apply(&c);
+                        }
                         DeviceCommand::PatientTarget(target, time) => {
                             device.set_patient_target(&target, time);
                         }

@@ -1,0 +1,539 @@
+//! The IO map: how a robot is wired to its data-acquisition unit. Which analog input carries each
+//! axis's load cell (and its gain, offset, range, filter), which DIO pair reads its quadrature
+//! encoder, which DAC drives its amplifier (volts per newton, the output range and its centre),
+//! which digital lines are the limit switches, the presence sensor, the stop button and the
+//! amplifier's enable. TOML; every value is checked and an error names the field.
+//!
+//! Units: an axis's force is N (linear) or N·m (rotary) and its position m or rad, as in the
+//! device profile; "units" below means whichever the axis uses.
+
+use super::t7;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Errors of an IO map.
+#[derive(Debug, thiserror::Error)]
+pub enum IoMapError {
+    /// The file cannot be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Malformed TOML.
+    #[error("{path}: {message}")]
+    Parse {
+        /// File.
+        path: PathBuf,
+        /// Cause with line and column.
+        message: String,
+    },
+    /// A value makes no sense.
+    #[error("IO map: {field}: {message}")]
+    Invalid {
+        /// The field, as a TOML path (`axis[0].load_cell.newtons_per_volt`).
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn invalid(field: impl Into<String>, message: impl Into<String>) -> IoMapError {
+    IoMapError::Invalid {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+/// A whole IO map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IoMap {
+    /// What the map is for (shown in logs).
+    #[serde(default)]
+    pub description: String,
+    /// The DAQ.
+    pub daq: DaqSettings,
+    /// One entry per axis of the device profile, in its order.
+    pub axis: Vec<AxisWiring>,
+    /// The amplifier's enable output.
+    pub enable: DigitalLine,
+    /// The presence sensor, if wired (a digital line, true when the limb is there).
+    #[serde(default)]
+    pub presence: Option<DigitalLine>,
+    /// The device-side stop button, if wired (true when pressed).
+    #[serde(default)]
+    pub stop_button: Option<DigitalLine>,
+    /// When and how the map was calibrated (`rehab-device calibrate` writes it).
+    #[serde(default)]
+    pub calibration: Option<CalibrationRecord>,
+}
+
+/// The DAQ itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DaqSettings {
+    /// The DAQ's model; only `labjack-t7` (its register map) is supported.
+    pub model: String,
+    /// Timeout of one Modbus request, s (a request that takes longer is a fault).
+    pub request_timeout: f64,
+    /// Modbus unit id (the T7 answers on 1; 0xff addresses a TCP device directly).
+    #[serde(default = "default_unit")]
+    pub unit_id: u8,
+}
+
+fn default_unit() -> u8 {
+    1
+}
+
+/// One axis's sensors and actuator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisWiring {
+    /// The axis's name (must match the profile's).
+    pub name: String,
+    /// The load cell.
+    pub load_cell: LoadCell,
+    /// The quadrature encoder.
+    pub encoder: Encoder,
+    /// The motor amplifier's analog command.
+    pub amplifier: Amplifier,
+    /// Limit switches at the ends of travel.
+    pub limits: LimitSwitches,
+}
+
+/// A load cell (through its amplifier) on an analog input.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadCell {
+    /// Analog input (`AIN#`).
+    pub ain: u16,
+    /// Gain: force per volt, N/V (or N·m/V). Nonzero; its sign sets the direction.
+    pub newtons_per_volt: f64,
+    /// The voltage at zero force, V.
+    pub offset_volts: f64,
+    /// The sensor's valid output range, V: a reading outside it is a fault (a broken wire, a
+    /// saturated amplifier).
+    pub min_volts: f64,
+    /// Upper end of the valid range, V.
+    pub max_volts: f64,
+    /// First-order low-pass cutoff applied to the force, Hz (0: none).
+    #[serde(default)]
+    pub filter_hz: f64,
+}
+
+/// A quadrature encoder on a DIO pair (A on `dio`, B on `dio + 1`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Encoder {
+    /// The A line (0, 2, 6 or 18 on a T7).
+    pub dio: u8,
+    /// Travel per count, m or rad (its sign sets the direction).
+    pub units_per_count: f64,
+    /// Position at count 0, m or rad (calibration sets it from the lower limit switch).
+    pub zero_position: f64,
+}
+
+/// A motor amplifier commanded by an analog output: `volts = centre + force · volts_per_newton`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Amplifier {
+    /// Analog output (`DAC#`, 0 or 1).
+    pub dac: u16,
+    /// Command per unit of force, V/N (or V/(N·m)). Nonzero; its sign sets the direction.
+    pub volts_per_newton: f64,
+    /// The command for zero force, V (the constant the amplifier's input is referenced to).
+    pub centre_volts: f64,
+    /// Lowest command, V.
+    pub min_volts: f64,
+    /// Highest command, V.
+    pub max_volts: f64,
+}
+
+/// The two limit switches of an axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitSwitches {
+    /// At the lower end of travel.
+    pub min: DigitalLine,
+    /// At the upper end of travel.
+    pub max: DigitalLine,
+}
+
+/// A digital line and the level that means "on".
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DigitalLine {
+    /// The line (`DIO#`, 0–22 on a T7).
+    pub dio: u8,
+    /// Whether high means on (false: active low, e.g. a normally closed switch to ground).
+    pub active_high: bool,
+}
+
+impl DigitalLine {
+    /// Whether the line is on in a `DIO_STATE` value.
+    pub fn is_on(&self, state: u32) -> bool {
+        let high = state >> self.dio & 1 == 1;
+        high == self.active_high
+    }
+
+    /// `state` with the line set on or off.
+    pub fn set(&self, state: u32, on: bool) -> u32 {
+        let high = on == self.active_high;
+        if high {
+            state | 1 << self.dio
+        } else {
+            state & !(1 << self.dio)
+        }
+    }
+}
+
+/// What calibration found and when.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationRecord {
+    /// When, RFC 3339 UTC.
+    pub date: String,
+    /// The known force used to scale the load cells, N.
+    pub known_force: f64,
+    /// Travel between the limit switches per axis, m or rad.
+    pub travel: Vec<f64>,
+    /// Notes (the amplifier's sign check, …).
+    #[serde(default)]
+    pub notes: Vec<String>,
+}
+
+impl IoMap {
+    /// Reads and validates a map.
+    pub fn from_file(path: &Path) -> Result<Self, IoMapError> {
+        let text = std::fs::read_to_string(path).map_err(|source| IoMapError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let map: IoMap = toml::from_str(&text).map_err(|e| IoMapError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        map.validate()?;
+        Ok(map)
+    }
+
+    /// Writes the map (after validating it: a map whose values make no sense is refused).
+    pub fn write(&self, path: &Path) -> Result<(), IoMapError> {
+        self.validate()?;
+        let text = toml::to_string_pretty(self).map_err(|e| IoMapError::Parse {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        let header =
+            "# IO map of a robot wired to a LabJack T7 (docs: README, \"Running a real robot\").\n";
+        std::fs::write(path, format!("{header}{text}")).map_err(|source| IoMapError::Io {
+            path: path.to_owned(),
+            source,
+        })
+    }
+
+    /// Checks every value; the error names the field.
+    pub fn validate(&self) -> Result<(), IoMapError> {
+        if self.daq.model != "labjack-t7" {
+            return Err(invalid(
+                "daq.model",
+                format!(
+                    "{:?} is not supported (expected \"labjack-t7\")",
+                    self.daq.model
+                ),
+            ));
+        }
+        let t = self.daq.request_timeout;
+        if !(t.is_finite() && t > 0.0 && t <= 1.0) {
+            return Err(invalid(
+                "daq.request_timeout",
+                format!("{t} s: expected more than 0 and at most 1 s"),
+            ));
+        }
+        if self.axis.is_empty() {
+            return Err(invalid("axis", "no axes"));
+        }
+        let mut lines: Vec<(u8, String)> = Vec::new();
+        let mut claim = |dio: u8, field: String| -> Result<(), IoMapError> {
+            if dio >= t7::DIO_COUNT {
+                return Err(invalid(
+                    &field,
+                    format!("DIO{dio} does not exist (a T7 has DIO0–DIO22)"),
+                ));
+            }
+            if let Some((_, other)) = lines.iter().find(|(d, _)| *d == dio) {
+                return Err(invalid(
+                    &field,
+                    format!("DIO{dio} is already used by {other}"),
+                ));
+            }
+            lines.push((dio, field));
+            Ok(())
+        };
+        let mut dacs = Vec::new();
+        let mut ains = Vec::new();
+        for (i, a) in self.axis.iter().enumerate() {
+            let f = |s: &str| format!("axis[{i}].{s}");
+            let lc = &a.load_cell;
+            if lc.ain > t7::AIN_MAX_INDEX {
+                return Err(invalid(
+                    f("load_cell.ain"),
+                    format!("AIN{} does not exist", lc.ain),
+                ));
+            }
+            if ains.contains(&lc.ain) {
+                return Err(invalid(
+                    f("load_cell.ain"),
+                    format!("AIN{} is used twice", lc.ain),
+                ));
+            }
+            ains.push(lc.ain);
+            if !(lc.newtons_per_volt.is_finite() && lc.newtons_per_volt != 0.0) {
+                return Err(invalid(
+                    f("load_cell.newtons_per_volt"),
+                    format!(
+                        "{}: the scale must be a nonzero number",
+                        lc.newtons_per_volt
+                    ),
+                ));
+            }
+            if !(lc.min_volts.is_finite()
+                && lc.max_volts.is_finite()
+                && lc.min_volts < lc.max_volts)
+            {
+                return Err(invalid(
+                    f("load_cell.min_volts"),
+                    format!(
+                        "the range {} to {} V is empty or inverted",
+                        lc.min_volts, lc.max_volts
+                    ),
+                ));
+            }
+            if !(lc.offset_volts > lc.min_volts && lc.offset_volts < lc.max_volts) {
+                return Err(invalid(
+                    f("load_cell.offset_volts"),
+                    format!(
+                        "{} V is outside the range {} to {} V",
+                        lc.offset_volts, lc.min_volts, lc.max_volts
+                    ),
+                ));
+            }
+            if !(lc.filter_hz.is_finite() && lc.filter_hz >= 0.0) {
+                return Err(invalid(f("load_cell.filter_hz"), "must be ≥ 0 Hz"));
+            }
+            let e = &a.encoder;
+            if !t7::QUADRATURE_A_LINES.contains(&e.dio) {
+                return Err(invalid(
+                    f("encoder.dio"),
+                    format!(
+                        "DIO{} cannot take a quadrature pair on a T7 (A on DIO0, 2, 6 or 18)",
+                        e.dio
+                    ),
+                ));
+            }
+            claim(e.dio, f("encoder.dio"))?;
+            claim(e.dio + 1, f("encoder.dio (its B line)"))?;
+            if !(e.units_per_count.is_finite() && e.units_per_count != 0.0) {
+                return Err(invalid(
+                    f("encoder.units_per_count"),
+                    format!("{}: must be a nonzero number", e.units_per_count),
+                ));
+            }
+            if !e.zero_position.is_finite() {
+                return Err(invalid(f("encoder.zero_position"), "must be finite"));
+            }
+            let amp = &a.amplifier;
+            if amp.dac >= t7::DAC_COUNT {
+                return Err(invalid(
+                    f("amplifier.dac"),
+                    format!("DAC{} does not exist (a T7 has DAC0 and DAC1)", amp.dac),
+                ));
+            }
+            if dacs.contains(&amp.dac) {
+                return Err(invalid(
+                    f("amplifier.dac"),
+                    format!("DAC{} is used twice", amp.dac),
+                ));
+            }
+            dacs.push(amp.dac);
+            if !(amp.volts_per_newton.is_finite() && amp.volts_per_newton != 0.0) {
+                return Err(invalid(
+                    f("amplifier.volts_per_newton"),
+                    format!("{}: must be a nonzero number", amp.volts_per_newton),
+                ));
+            }
+            // The T7's DACs span 0 to 5 V.
+            if !(amp.min_volts >= 0.0 && amp.max_volts <= 5.0 && amp.min_volts < amp.max_volts) {
+                return Err(invalid(
+                    f("amplifier.min_volts"),
+                    format!(
+                        "the range {} to {} V must be increasing and within the T7 DAC's 0–5 V",
+                        amp.min_volts, amp.max_volts
+                    ),
+                ));
+            }
+            if !(amp.centre_volts > amp.min_volts && amp.centre_volts < amp.max_volts) {
+                return Err(invalid(
+                    f("amplifier.centre_volts"),
+                    format!(
+                        "{} V is outside the range {} to {} V",
+                        amp.centre_volts, amp.min_volts, amp.max_volts
+                    ),
+                ));
+            }
+            claim(a.limits.min.dio, f("limits.min.dio"))?;
+            claim(a.limits.max.dio, f("limits.max.dio"))?;
+        }
+        claim(self.enable.dio, "enable.dio".into())?;
+        if let Some(p) = &self.presence {
+            claim(p.dio, "presence.dio".into())?;
+        }
+        if let Some(b) = &self.stop_button {
+            claim(b.dio, "stop_button.dio".into())?;
+        }
+        if let Some(c) = &self.calibration {
+            if !(c.known_force.is_finite() && c.known_force > 0.0) {
+                return Err(invalid(
+                    "calibration.known_force",
+                    format!("{} N must be positive", c.known_force),
+                ));
+            }
+            if let Some((i, t)) = c
+                .travel
+                .iter()
+                .enumerate()
+                .find(|(_, t)| !(t.is_finite() && **t > 0.0))
+            {
+                return Err(invalid(
+                    format!("calibration.travel[{i}]"),
+                    format!("{t}: the limit switches are inverted or coincide"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks the map against a device profile: one wiring per axis, same names.
+    pub fn check_profile(&self, profile: &crate::profile::DeviceProfile) -> Result<(), IoMapError> {
+        if self.axis.len() != profile.dof() {
+            return Err(invalid(
+                "axis",
+                format!(
+                    "{} axes wired, but the profile {:?} has {}",
+                    self.axis.len(),
+                    profile.name,
+                    profile.dof()
+                ),
+            ));
+        }
+        for (i, (w, a)) in self.axis.iter().zip(&profile.axes).enumerate() {
+            if w.name != a.name {
+                return Err(invalid(
+                    format!("axis[{i}].name"),
+                    format!("{:?}, but the profile's axis {i} is {:?}", w.name, a.name),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn shipped(name: &str) -> IoMap {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../assets/io")
+            .join(format!("{name}.toml"));
+        IoMap::from_file(&path).unwrap()
+    }
+
+    #[test]
+    fn shipped_maps_are_valid_and_match_their_profiles() {
+        let dir = crate::profile::default_profile_dir();
+        for (map, profile) in [("t7_bedside", "bedside"), ("t7_planar_xy", "planar_xy")] {
+            let m = shipped(map);
+            let p = crate::profile::DeviceProfile::find(profile, &dir).unwrap();
+            m.check_profile(&p).unwrap();
+        }
+    }
+
+    #[test]
+    fn nonsense_is_refused_with_the_field_named() {
+        let good = shipped("t7_planar_xy");
+        type Change = Box<dyn Fn(&mut IoMap)>;
+        let cases: Vec<(&str, Change)> = vec![
+            (
+                "axis[0].load_cell.newtons_per_volt",
+                Box::new(|m| m.axis[0].load_cell.newtons_per_volt = 0.0),
+            ),
+            (
+                "axis[1].load_cell.min_volts",
+                Box::new(|m| m.axis[1].load_cell.max_volts = -1.0),
+            ),
+            (
+                "axis[0].encoder.dio",
+                Box::new(|m| m.axis[0].encoder.dio = 4),
+            ),
+            (
+                "axis[1].amplifier.dac",
+                Box::new(|m| m.axis[1].amplifier.dac = 0),
+            ),
+            (
+                "axis[0].amplifier.centre_volts",
+                Box::new(|m| m.axis[0].amplifier.centre_volts = 6.0),
+            ),
+            (
+                "enable.dio",
+                Box::new(|m| m.enable.dio = m.axis[0].limits.min.dio),
+            ),
+            (
+                "daq.request_timeout",
+                Box::new(|m| m.daq.request_timeout = 0.0),
+            ),
+            (
+                "calibration.travel[0]",
+                Box::new(|m| {
+                    m.calibration = Some(CalibrationRecord {
+                        date: "x".into(),
+                        known_force: 10.0,
+                        travel: vec![-0.3, 0.2],
+                        notes: vec![],
+                    })
+                }),
+            ),
+        ];
+        for (field, change) in cases {
+            let mut m = good.clone();
+            change(&mut m);
+            let e = m.validate().unwrap_err().to_string();
+            assert!(e.contains(field), "{field}: {e}");
+            // A map that makes no sense is never written.
+            let path =
+                std::env::temp_dir().join(format!("rehab-iomap-{}.toml", std::process::id()));
+            assert!(m.write(&path).is_err());
+        }
+    }
+
+    #[test]
+    fn digital_lines_honour_their_active_level() {
+        let low = DigitalLine {
+            dio: 3,
+            active_high: false,
+        };
+        assert!(low.is_on(0));
+        assert!(!low.is_on(1 << 3));
+        assert_eq!(low.set(0, false), 1 << 3);
+        let high = DigitalLine {
+            dio: 12,
+            active_high: true,
+        };
+        assert_eq!(high.set(0, true), 1 << 12);
+        assert_eq!(high.set(1 << 12 | 1, false), 1);
+    }
+}

@@ -1,0 +1,425 @@
+//! The DAQ driver: a robot wired to a LabJack T7 (its [`IoMap`]), read and commanded over
+//! Modbus TCP at the control rate, behind the same [`Device`] interface as the simulator.
+//!
+//! Per tick: one read of the analog inputs in use (one contiguous block of `AIN#` registers), one
+//! of the encoders' `DIO#_EF_READ_A` counts (one block), one of `DIO_STATE` (limit switches,
+//! presence, stop button), and one write of the `DAC#` commands (both DACs in one request);
+//! `DIO_STATE` is written only when the enable output changes. Four round trips: the T7's
+//! standard Modbus functions cannot read registers that are far apart in one request (LabJack's
+//! own "Modbus feedback" function could; not used yet).
+//!
+//! Faults (the control loop turns each into a latched safety fault): a lost connection
+//! ([`DriverError::ConnectionLost`]), a request slower than `daq.request_timeout`
+//! ([`DriverError::Timeout`]; the connection is dropped too, since a late answer would be taken
+//! for the next one), an analog input outside its valid range ([`DriverError::OutOfRange`]), a
+//! limit switch ([`SensorReading::limit_switch`]). After a fault the driver sends nothing until
+//! [`Device::reconnect`] (an explicit reset of the fault).
+//!
+//! The Modbus client (tokio-modbus's synchronous one) allocates a small vector per read: the one
+//! allocation in the control loop's tick with this driver.
+
+use super::io_map::IoMap;
+use super::t7;
+use crate::driver::{ActuatorCommand, Device, DriverError, SensorReading};
+use crate::profile::{DeviceProfile, MAX_DOF};
+use std::net::SocketAddr;
+use std::time::Duration;
+use tokio_modbus::client::sync::{self, Context, Reader as _, Writer as _};
+
+/// Errors connecting to or configuring the DAQ (at start, before the loop runs).
+#[derive(Debug, thiserror::Error)]
+pub enum DaqError {
+    /// The address is not `modbus-tcp://HOST[:PORT]`.
+    #[error("--driver {0:?}: expected modbus-tcp://HOST[:PORT] (port 502 by default)")]
+    Address(String),
+    /// No connection.
+    #[error("connecting to the DAQ at {addr}: {message}")]
+    Connect {
+        /// Where.
+        addr: SocketAddr,
+        /// Why.
+        message: String,
+    },
+    /// The IO map does not fit the profile or the DAQ.
+    #[error(transparent)]
+    Map(#[from] super::io_map::IoMapError),
+    /// A request failed while configuring.
+    #[error("configuring the DAQ at {addr}: {message}")]
+    Configure {
+        /// Where.
+        addr: SocketAddr,
+        /// Why.
+        message: String,
+    },
+}
+
+/// Parses `modbus-tcp://HOST[:PORT]`.
+pub fn parse_address(text: &str) -> Result<SocketAddr, DaqError> {
+    use std::net::ToSocketAddrs as _;
+    let rest = text
+        .strip_prefix("modbus-tcp://")
+        .ok_or_else(|| DaqError::Address(text.to_owned()))?;
+    let with_port = if rest.contains(':') {
+        rest.to_owned()
+    } else {
+        format!("{rest}:502")
+    };
+    with_port
+        .to_socket_addrs()
+        .ok()
+        .and_then(|mut a| a.next())
+        .ok_or_else(|| DaqError::Address(text.to_owned()))
+}
+
+/// Round-trip statistics of the tick's requests, s.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RoundTrip {
+    /// Ticks measured.
+    pub ticks: usize,
+    /// Mean time of one tick's I/O (all its requests), s.
+    pub tick_mean: f64,
+    /// 99th percentile of a tick's I/O, s.
+    pub tick_p99: f64,
+    /// Slowest tick's I/O, s.
+    pub tick_max: f64,
+    /// Requests per tick.
+    pub requests_per_tick: usize,
+}
+
+impl RoundTrip {
+    /// The fastest control rate this link sustains with 25 % headroom on the 99th percentile, Hz.
+    pub fn sustainable_rate(&self) -> f64 {
+        if self.tick_p99 > 0.0 {
+            1.0 / (1.25 * self.tick_p99)
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// A robot behind a LabJack T7 on Modbus TCP.
+pub struct ModbusDaq {
+    profile: DeviceProfile,
+    map: IoMap,
+    addr: SocketAddr,
+    ctx: Option<Context>,
+    /// First `AIN#` register and count of registers read each tick.
+    ain_block: (u16, u16),
+    /// First `DIO#_EF_READ_A` register and count.
+    ef_block: (u16, u16),
+    /// Low-pass state of each axis's force, N.
+    filtered: [f64; MAX_DOF],
+    /// Low-pass coefficient per axis (0: no filter).
+    alpha: [f64; MAX_DOF],
+    /// `DIO_STATE` as last written (enable line), and whether it was written at all.
+    outputs: Option<u32>,
+    /// Why the link is down, if it is.
+    down: Option<String>,
+}
+
+impl std::fmt::Debug for ModbusDaq {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ModbusDaq")
+            .field("addr", &self.addr)
+            .field("profile", &self.profile.name)
+            .field("connected", &self.ctx.is_some())
+            .finish()
+    }
+}
+
+fn block(addresses: impl Iterator<Item = u16>) -> (u16, u16) {
+    let a: Vec<u16> = addresses.collect();
+    let lo = a.iter().copied().min().unwrap_or(0);
+    let hi = a.iter().copied().max().unwrap_or(0);
+    (lo, hi - lo + 2)
+}
+
+impl ModbusDaq {
+    /// Connects to the DAQ at `addr`, checks the map against the profile, and configures the
+    /// DAQ: the quadrature counters, the enable line as an output (off), the DACs at their
+    /// centre. `dt` is the control period (for the force filter), s.
+    pub fn connect(
+        addr: SocketAddr,
+        profile: DeviceProfile,
+        map: IoMap,
+        dt: f64,
+    ) -> Result<Self, DaqError> {
+        map.validate()?;
+        map.check_profile(&profile)?;
+        let ain_block = block(map.axis.iter().map(|a| t7::ain(a.load_cell.ain)));
+        let ef_block = block(map.axis.iter().map(|a| t7::ef_read_a(a.encoder.dio)));
+        if ain_block.1 > t7::MAX_READ_REGISTERS || ef_block.1 > t7::MAX_READ_REGISTERS {
+            return Err(DaqError::Configure {
+                addr,
+                message: "the analog inputs (or encoders) in use are too far apart for one read"
+                    .into(),
+            });
+        }
+        let mut alpha = [0.0; MAX_DOF];
+        for (i, a) in map.axis.iter().enumerate().take(MAX_DOF) {
+            if a.load_cell.filter_hz > 0.0 {
+                alpha[i] = (-std::f64::consts::TAU * a.load_cell.filter_hz * dt).exp();
+            }
+        }
+        let mut daq = Self {
+            profile,
+            map,
+            addr,
+            ctx: None,
+            ain_block,
+            ef_block,
+            filtered: [0.0; MAX_DOF],
+            alpha,
+            outputs: None,
+            down: None,
+        };
+        daq.open().map_err(|e| match e {
+            DriverError::ConnectionLost(message) | DriverError::Timeout(message) => {
+                DaqError::Connect { addr, message }
+            }
+            other => DaqError::Configure {
+                addr,
+                message: other.to_string(),
+            },
+        })?;
+        Ok(daq)
+    }
+
+    /// The IO map in use.
+    pub fn map(&self) -> &IoMap {
+        &self.map
+    }
+
+    fn timeout(&self) -> Duration {
+        Duration::from_secs_f64(self.map.daq.request_timeout)
+    }
+
+    /// Opens the connection and configures the DAQ.
+    fn open(&mut self) -> Result<(), DriverError> {
+        self.ctx = None;
+        let slave = tokio_modbus::Slave(self.map.daq.unit_id);
+        // Connecting may take longer than one request.
+        let ctx = sync::tcp::connect_slave_with_timeout(
+            self.addr,
+            slave,
+            Some(self.timeout().max(Duration::from_secs(2))),
+        )
+        .map_err(|e| DriverError::ConnectionLost(format!("{}: {e}", self.addr)))?;
+        self.ctx = Some(ctx);
+        if let Some(c) = self.ctx.as_mut() {
+            c.set_timeout(Duration::from_secs(1));
+        }
+        // Quadrature counters: disable, choose the feature, enable (DIO-EF must be off while
+        // configured).
+        for a in self.map.axis.clone() {
+            let dio = a.encoder.dio;
+            self.write_words(t7::ef_enable(dio), &t7::u32_words(0))?;
+            self.write_words(t7::ef_index(dio), &t7::u32_words(t7::EF_INDEX_QUADRATURE))?;
+            self.write_words(t7::ef_enable(dio), &t7::u32_words(1))?;
+        }
+        // The enable line is an output, off.
+        let dir = self.read_u32(t7::DIO_DIRECTION)?;
+        self.write_words(
+            t7::DIO_DIRECTION,
+            &t7::u32_words(dir | 1 << self.map.enable.dio),
+        )?;
+        self.outputs = None;
+        self.write(&ActuatorCommand::default())?;
+        let timeout = self.timeout();
+        if let Some(c) = self.ctx.as_mut() {
+            c.set_timeout(timeout);
+        }
+        self.down = None;
+        Ok(())
+    }
+
+    fn lost(&mut self, what: &str, e: tokio_modbus::Error) -> DriverError {
+        self.ctx = None;
+        let timed_out = matches!(&e, tokio_modbus::Error::Transport(io) if io.kind() == std::io::ErrorKind::TimedOut);
+        let message = format!("{what} at {}: {e}", self.addr);
+        self.down = Some(message.clone());
+        if timed_out {
+            DriverError::Timeout(message)
+        } else {
+            DriverError::ConnectionLost(message)
+        }
+    }
+
+    fn ctx(&mut self) -> Result<&mut Context, DriverError> {
+        match self.ctx.as_mut() {
+            Some(c) => Ok(c),
+            None => Err(DriverError::ConnectionLost(
+                self.down.clone().unwrap_or_else(|| "not connected".into()),
+            )),
+        }
+    }
+
+    fn read_words(&mut self, addr: u16, count: u16) -> Result<Vec<u16>, DriverError> {
+        match self.ctx()?.read_holding_registers(addr, count) {
+            Ok(Ok(words)) if words.len() == usize::from(count) => Ok(words),
+            Ok(Ok(words)) => Err(DriverError::Hardware(format!(
+                "reading {count} registers at {addr}: {} came back",
+                words.len()
+            ))),
+            Ok(Err(exception)) => Err(DriverError::Hardware(format!(
+                "reading {count} registers at {addr}: Modbus exception {exception}"
+            ))),
+            Err(e) => Err(self.lost(&format!("reading register {addr}"), e)),
+        }
+    }
+
+    fn write_words(&mut self, addr: u16, words: &[u16]) -> Result<(), DriverError> {
+        match self.ctx()?.write_multiple_registers(addr, words) {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(exception)) => Err(DriverError::Hardware(format!(
+                "writing register {addr}: Modbus exception {exception}"
+            ))),
+            Err(e) => Err(self.lost(&format!("writing register {addr}"), e)),
+        }
+    }
+
+    fn read_u32(&mut self, addr: u16) -> Result<u32, DriverError> {
+        let w = self.read_words(addr, 2)?;
+        match w.as_slice() {
+            [h, l] => Ok(t7::words_u32(*h, *l)),
+            _ => Err(DriverError::Hardware(format!("short read at {addr}"))),
+        }
+    }
+
+    /// Runs `ticks` ticks of I/O (reads, and a zero-force write with the amplifier disabled) and
+    /// times them: what the link sustains, measured before the loop starts.
+    pub fn measure_round_trip(&mut self, ticks: usize) -> Result<RoundTrip, DriverError> {
+        let clock = crate::clock::MonotonicClock::new();
+        let mut times = Vec::with_capacity(ticks);
+        for _ in 0..ticks {
+            let t0 = clock.now();
+            self.read()?;
+            self.write(&ActuatorCommand::default())?;
+            times.push(clock.now() - t0);
+        }
+        times.sort_by(f64::total_cmp);
+        let pick = |q: f64| {
+            times
+                .get(((times.len().saturating_sub(1)) as f64 * q) as usize)
+                .copied()
+                .unwrap_or(0.0)
+        };
+        Ok(RoundTrip {
+            ticks,
+            tick_mean: times.iter().sum::<f64>() / times.len().max(1) as f64,
+            tick_p99: pick(0.99),
+            tick_max: pick(1.0),
+            requests_per_tick: 4,
+        })
+    }
+}
+
+fn word_pair(words: &[u16], offset: usize) -> Option<(u16, u16)> {
+    Some((*words.get(offset)?, *words.get(offset + 1)?))
+}
+
+impl Device for ModbusDaq {
+    fn profile(&self) -> &DeviceProfile {
+        &self.profile
+    }
+
+    fn read(&mut self) -> Result<SensorReading, DriverError> {
+        let ain = self.read_words(self.ain_block.0, self.ain_block.1)?;
+        let ef = self.read_words(self.ef_block.0, self.ef_block.1)?;
+        let dio = self.read_u32(t7::DIO_STATE)?;
+        let mut reading = SensorReading {
+            limb_present: self.map.presence.is_none_or(|p| p.is_on(dio)),
+            stop_button: self.map.stop_button.is_some_and(|b| b.is_on(dio)),
+            ..SensorReading::default()
+        };
+        for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
+            let lc = &a.load_cell;
+            let off = usize::from(t7::ain(lc.ain) - self.ain_block.0);
+            let (h, l) = word_pair(&ain, off)
+                .ok_or_else(|| DriverError::Hardware(format!("AIN{} missing", lc.ain)))?;
+            let volts = f64::from(t7::words_f32(h, l));
+            if !(volts >= lc.min_volts && volts <= lc.max_volts) {
+                return Err(DriverError::OutOfRange(format!(
+                    "AIN{} ({} load cell) reads {volts:.3} V, outside its {}–{} V",
+                    lc.ain, a.name, lc.min_volts, lc.max_volts
+                )));
+            }
+            let force = (volts - lc.offset_volts) * lc.newtons_per_volt;
+            self.filtered[i] = self.alpha[i] * self.filtered[i] + (1.0 - self.alpha[i]) * force;
+            reading.force[i] = self.filtered[i];
+            let off = usize::from(t7::ef_read_a(a.encoder.dio) - self.ef_block.0);
+            let (h, l) = word_pair(&ef, off).ok_or_else(|| {
+                DriverError::Hardware(format!("DIO{}_EF_READ_A missing", a.encoder.dio))
+            })?;
+            let counts = t7::words_u32(h, l) as i32;
+            reading.position[i] =
+                a.encoder.zero_position + f64::from(counts) * a.encoder.units_per_count;
+            if a.limits.min.is_on(dio) || a.limits.max.is_on(dio) {
+                reading.limit_switch = true;
+            }
+        }
+        Ok(reading)
+    }
+
+    fn write(&mut self, command: &ActuatorCommand) -> Result<(), DriverError> {
+        let mut words = [0_u16; 4];
+        let mut used = [false; 2];
+        for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
+            let amp = &a.amplifier;
+            let limit = self
+                .profile
+                .axes
+                .get(i)
+                .map_or(0.0, |x| x.max_actuator_force);
+            let force = if command.enabled && command.force[i].is_finite() {
+                command.force[i].clamp(-limit, limit)
+            } else {
+                0.0
+            };
+            let volts = (amp.centre_volts + force * amp.volts_per_newton)
+                .clamp(amp.min_volts, amp.max_volts);
+            let k = usize::from(amp.dac);
+            if let (Some(slot), Some(u)) = (words.get_mut(2 * k..2 * k + 2), used.get_mut(k)) {
+                slot.copy_from_slice(&t7::f32_words(volts as f32));
+                *u = true;
+            }
+        }
+        // Both DACs in one request when both are wired; the one in use otherwise.
+        match used {
+            [true, true] => self.write_words(t7::dac(0), &words)?,
+            [true, false] => self.write_words(t7::dac(0), &words[..2])?,
+            [false, true] => self.write_words(t7::dac(1), &words[2..])?,
+            [false, false] => {}
+        }
+        let outputs = self.map.enable.set(0, command.enabled);
+        if self.outputs != Some(outputs) {
+            self.write_words(t7::DIO_STATE, &t7::u32_words(outputs))?;
+            self.outputs = Some(outputs);
+        }
+        Ok(())
+    }
+
+    fn reconnect(&mut self) -> Result<(), DriverError> {
+        tracing::info!(addr = %self.addr, "reconnecting to the DAQ");
+        self.open()
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn addresses_parse_with_the_default_port() {
+        assert_eq!(
+            parse_address("modbus-tcp://127.0.0.1").unwrap(),
+            "127.0.0.1:502".parse().unwrap()
+        );
+        assert_eq!(
+            parse_address("modbus-tcp://127.0.0.1:5020").unwrap(),
+            "127.0.0.1:5020".parse().unwrap()
+        );
+        assert!(parse_address("tcp://127.0.0.1").is_err());
+    }
+}

@@ -1,0 +1,103 @@
+//! The LabJack T7's Modbus registers this driver uses, named, addressed and typed as in LabJack's
+//! own register map (`ljm_constants.json`, the file every LJM installation carries; a copy is in
+//! `../shared/data/labjack/`, and `tests/t7_register_map.rs` checks these against it).
+//!
+//! Addresses are Modbus register numbers (16-bit words). FLOAT32 and UINT32 values span two
+//! registers, most significant word first (the T7 is big-endian on the wire).
+
+/// `AIN#(0:249)`: analog input `n` in volts, FLOAT32, read-only. Address `0 + 2·n`.
+pub const AIN0: u16 = 0;
+/// Highest analog input index on a T7 (AIN0–AIN13 are wired; the map reserves up to 249).
+pub const AIN_MAX_INDEX: u16 = 249;
+/// `DAC#(0:1)`: analog output `n` in volts, FLOAT32, read/write. Address `1000 + 2·n`.
+pub const DAC0: u16 = 1000;
+/// DAC outputs on a T7.
+pub const DAC_COUNT: u16 = 2;
+/// `DIO_STATE`: the state of every digital I/O line, one bit per line, UINT32, read/write (a
+/// write does not configure direction). Address 2800.
+pub const DIO_STATE: u16 = 2800;
+/// `DIO_DIRECTION`: 0 = input, 1 = output per line, UINT32. Address 2850.
+pub const DIO_DIRECTION: u16 = 2850;
+/// `DIO#(0:22)_EF_READ_A`: the extended feature's value; for quadrature input the signed count
+/// (two's complement in a UINT32). Address `3000 + 2·n`.
+pub const DIO0_EF_READ_A: u16 = 3000;
+/// `DIO#(0:22)_EF_ENABLE`: 1 = enabled; must be 0 while configuring. Address `44000 + 2·n`.
+pub const DIO0_EF_ENABLE: u16 = 44000;
+/// `DIO#(0:22)_EF_INDEX`: which extended feature. Address `44100 + 2·n`.
+pub const DIO0_EF_INDEX: u16 = 44100;
+/// Extended-feature index of quadrature input (LabJack T-series datasheet, DIO-EF "Quadrature
+/// In"), configured on the even line of a pair (A on DIO n, B on DIO n+1).
+pub const EF_INDEX_QUADRATURE: u32 = 10;
+/// Digital lines on a T7 (FIO0–7, EIO0–7, CIO0–3, MIO0–2).
+pub const DIO_COUNT: u8 = 23;
+/// Lines that can take a quadrature pair's A channel on a T7 (DIO0/1, 2/3, 6/7 and 18/19).
+pub const QUADRATURE_A_LINES: [u8; 4] = [0, 2, 6, 18];
+/// `PRODUCT_ID`: 7 for a T7, FLOAT32, read-only. Address 60000.
+pub const PRODUCT_ID: u16 = 60000;
+/// Most registers one Modbus read may return (the protocol's limit).
+pub const MAX_READ_REGISTERS: u16 = 125;
+
+/// Address of `AIN{n}`.
+pub fn ain(n: u16) -> u16 {
+    AIN0 + 2 * n
+}
+
+/// Address of `DAC{n}`.
+pub fn dac(n: u16) -> u16 {
+    DAC0 + 2 * n
+}
+
+/// Address of `DIO{n}_EF_READ_A`.
+pub fn ef_read_a(n: u8) -> u16 {
+    DIO0_EF_READ_A + 2 * u16::from(n)
+}
+
+/// Address of `DIO{n}_EF_ENABLE`.
+pub fn ef_enable(n: u8) -> u16 {
+    DIO0_EF_ENABLE + 2 * u16::from(n)
+}
+
+/// Address of `DIO{n}_EF_INDEX`.
+pub fn ef_index(n: u8) -> u16 {
+    DIO0_EF_INDEX + 2 * u16::from(n)
+}
+
+/// A FLOAT32 as its two registers (high word first).
+pub fn f32_words(v: f32) -> [u16; 2] {
+    u32_words(v.to_bits())
+}
+
+/// A UINT32 as its two registers (high word first).
+pub fn u32_words(v: u32) -> [u16; 2] {
+    [(v >> 16) as u16, (v & 0xffff) as u16]
+}
+
+/// Two registers (high word first) as a UINT32.
+pub fn words_u32(hi: u16, lo: u16) -> u32 {
+    (u32::from(hi) << 16) | u32::from(lo)
+}
+
+/// Two registers (high word first) as a FLOAT32.
+pub fn words_f32(hi: u16, lo: u16) -> f32 {
+    f32::from_bits(words_u32(hi, lo))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn words_round_trip() {
+        for v in [0.0_f32, 2.5, -10.0, 1e-7] {
+            let [h, l] = f32_words(v);
+            assert_eq!(words_f32(h, l), v);
+        }
+        let [h, l] = u32_words((-5_i32) as u32);
+        assert_eq!(words_u32(h, l) as i32, -5);
+        // 2.5 V is 0x4020_0000: high word first.
+        assert_eq!(f32_words(2.5), [0x4020, 0x0000]);
+        assert_eq!(ain(13), 26);
+        assert_eq!(dac(1), 1002);
+        assert_eq!(ef_read_a(2), 3004);
+    }
+}

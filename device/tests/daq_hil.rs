@@ -1,0 +1,214 @@
+//! The DAQ driver against the hardware-in-the-loop emulator on loopback, in one process: the
+//! driver reads the emulated robot through the T7's registers and moves it; each injected fault
+//! trips its safety function in the real control loop (the same code as with the simulator); after
+//! a fault the driver reconnects only on an explicit reset.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::disallowed_methods)] // Tests pace their ticks with the clock.
+
+use rehab_device::clock::MonotonicClock;
+use rehab_device::control_loop::{ControlLoop, LoopCommand, SafetyCause, SafetyState};
+use rehab_device::daq::emulator::{DaqEmulator, EmulatorConfig, EmulatorFault};
+use rehab_device::daq::io_map::IoMap;
+use rehab_device::daq::modbus::ModbusDaq;
+use rehab_device::daq::t7;
+use rehab_device::driver::{ActuatorCommand, Device};
+use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
+use std::path::Path;
+
+fn planar_xy() -> (DeviceProfile, IoMap) {
+    let profile = DeviceProfile::find("planar_xy", &default_profile_dir()).unwrap();
+    let map = IoMap::from_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/io/t7_planar_xy.toml"),
+    )
+    .unwrap();
+    (profile, map)
+}
+
+fn rig() -> (DaqEmulator, ModbusDaq, DeviceProfile) {
+    rig_with(|_| {})
+}
+
+fn rig_with(edit: impl Fn(&mut DeviceProfile)) -> (DaqEmulator, ModbusDaq, DeviceProfile) {
+    let (mut profile, map) = planar_xy();
+    edit(&mut profile);
+    let emulator = DaqEmulator::start(EmulatorConfig {
+        profile: profile.clone(),
+        map: map.clone(),
+        patient: None,
+        seed: 3,
+        listen: "127.0.0.1:0".parse().unwrap(),
+    })
+    .unwrap();
+    let mut map = map;
+    // Loopback on a loaded 2-core CI machine: a generous request timeout (the fault test below
+    // delays answers well past it).
+    map.daq.request_timeout = 0.05;
+    let daq = ModbusDaq::connect(emulator.addr(), profile.clone(), map, 1e-3).unwrap();
+    (emulator, daq, profile)
+}
+
+#[test]
+fn the_driver_reads_and_moves_the_emulated_robot() {
+    let (_emulator, mut daq, _) = rig();
+    let r = daq.read().unwrap();
+    assert!(
+        r.position[0].abs() < 1e-4 && r.position[1].abs() < 1e-4,
+        "{r:?}"
+    );
+    assert!(r.force[0].abs() < 0.5, "{r:?}");
+    assert!(r.limb_present && !r.limit_switch && !r.stop_button, "{r:?}");
+    // 4 N along +x for 0.3 s, amplifier enabled: the handle moves toward +x only.
+    let clock = MonotonicClock::new();
+    let mut force = [0.0; MAX_DOF];
+    force[0] = 4.0;
+    let mut next = clock.now();
+    while clock.now() < 0.3 {
+        next += 1e-3;
+        clock.wait_until(next, 0.0);
+        daq.write(&ActuatorCommand {
+            force,
+            enabled: true,
+        })
+        .unwrap();
+        daq.read().unwrap();
+    }
+    daq.write(&ActuatorCommand::default()).unwrap();
+    let r = daq.read().unwrap();
+    assert!(r.position[0] > 0.005, "x moved only {} m", r.position[0]);
+    assert!(r.position[1].abs() < 1e-3, "y moved {} m", r.position[1]);
+    let rt = daq.measure_round_trip(50).unwrap();
+    assert!(rt.tick_mean > 0.0 && rt.tick_p99 >= rt.tick_mean * 0.5);
+}
+
+/// Runs the control loop on the driver at 1 kHz for up to `seconds`, injecting `fault` after
+/// 0.2 s (and a constant force from a hand on the handle, if given); returns the first fault.
+fn trip(
+    fault: EmulatorFault,
+    hand: Option<f64>,
+    seconds: f64,
+) -> (
+    SafetyState,
+    SafetyCause,
+    DaqEmulator,
+    ModbusDaq,
+    ControlLoop,
+) {
+    let (emulator, mut daq, profile) = if hand.is_some() {
+        // A pushed robot with a frozen encoder runs away under the saturated motor: give x 2 m of
+        // travel so the stuck-encoder check (0.2 s), not the limit switch, is what trips.
+        rig_with(|p| {
+            p.axes[0].min_position = -2.0;
+            p.axes[0].max_position = 2.0;
+        })
+    } else {
+        rig()
+    };
+    let mut control = ControlLoop::new(profile, 1e-3).unwrap();
+    let clock = MonotonicClock::new();
+    let mut next = clock.now();
+    let mut injected = false;
+    control.apply(&LoopCommand::Heartbeat);
+    control.apply(&LoopCommand::Arm);
+    while clock.now() < seconds {
+        next += 1e-3;
+        clock.wait_until(next, 0.0);
+        if !injected && clock.now() > 0.2 {
+            injected = true;
+            if let Some(f) = hand {
+                let mut force = [0.0; MAX_DOF];
+                force[0] = f;
+                emulator.inject(EmulatorFault::FixtureForce(force));
+            }
+            emulator.inject(fault);
+        }
+        control.apply(&LoopCommand::Heartbeat);
+        if control.safety().0 == SafetyState::Idle {
+            control.apply(&LoopCommand::Arm);
+        }
+        let reading = daq.read();
+        let (command, _) = control.tick(reading);
+        let _ = daq.write(&command);
+        let (state, cause) = control.safety();
+        if matches!(state, SafetyState::Fault | SafetyState::Stopped) {
+            return (state, cause, emulator, daq, control);
+        }
+    }
+    let (state, cause) = control.safety();
+    (state, cause, emulator, daq, control)
+}
+
+#[test]
+fn each_injected_fault_trips_its_safety_function() {
+    let cases = [
+        (
+            EmulatorFault::DropConnections,
+            None,
+            SafetyCause::ConnectionLost,
+        ),
+        (EmulatorFault::Delay(0.2), None, SafetyCause::RequestTimeout),
+        // The x load cell reads 9 V, outside its 0.05–4.95 V.
+        (
+            EmulatorFault::Spike(t7::ain(0), 9.0),
+            None,
+            SafetyCause::SensorOutOfRange,
+        ),
+        // The x encoder freezes while a hand pushes: the motor follows the admittance model, the
+        // count does not change.
+        (
+            EmulatorFault::Freeze(t7::ef_read_a(0)),
+            Some(8.0),
+            SafetyCause::EncoderStuck,
+        ),
+        // The lower x limit switch (DIO4, active low) closes.
+        (
+            EmulatorFault::DigitalLevel(4, false),
+            None,
+            SafetyCause::LimitSwitch,
+        ),
+        // The attachment sensor (DIO10, active high) opens.
+        (
+            EmulatorFault::DigitalLevel(10, false),
+            None,
+            SafetyCause::PresenceLost,
+        ),
+        // The stop button (DIO11, active low) is pressed.
+        (
+            EmulatorFault::DigitalLevel(11, false),
+            None,
+            SafetyCause::StopButton,
+        ),
+    ];
+    for (fault, hand, expected) in cases {
+        let (state, cause, ..) = trip(fault, hand, 2.0);
+        assert_eq!(cause, expected, "{fault:?}: state {state:?}");
+        assert!(
+            matches!(state, SafetyState::Fault | SafetyState::Stopped),
+            "{fault:?}: {state:?}"
+        );
+    }
+}
+
+#[test]
+fn after_a_lost_connection_the_driver_reconnects_only_on_reset() {
+    let (state, cause, emulator, mut daq, mut control) =
+        trip(EmulatorFault::DropConnections, None, 2.0);
+    assert_eq!(
+        (state, cause),
+        (SafetyState::Fault, SafetyCause::ConnectionLost)
+    );
+    emulator.inject(EmulatorFault::Clear);
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    // The DAQ is back, but the driver does not reconnect by itself: the fault stays latched.
+    for _ in 0..50 {
+        let (_, _) = control.tick(daq.read());
+    }
+    assert_eq!(control.safety().0, SafetyState::Fault);
+    assert!(daq.read().is_err(), "the driver reconnected on its own");
+    // An explicit reset reconnects.
+    daq.reconnect().unwrap();
+    control.apply(&LoopCommand::Reset);
+    let (_, _) = control.tick(daq.read());
+    assert_eq!(control.safety().0, SafetyState::Idle);
+    assert!(daq.read().is_ok());
+}
