@@ -61,6 +61,8 @@ struct Args {
     no_record: bool,
 }
 
+// Parsed once at start; the size of the largest variant costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 enum Command {
     /// The control core's headline check: the simulated bedside robot released from a spring

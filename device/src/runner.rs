@@ -123,6 +123,7 @@ pub fn spawn_control_loop(
             let mut samples_dropped = 0_u64;
             let mut next_fault = 0;
             let mut last_safety = (SafetyState::Idle, SafetyCause::None);
+            let mut last_driver_error: Option<String> = None;
             let mut next_report = 0.0;
             let mut deadline = clock.now() + period;
             let _ = channels.outbound.push(Outbound::Status {
@@ -160,6 +161,12 @@ pub fn spawn_control_loop(
                     next_fault += 1;
                 }
                 let reading = device.read();
+                if let Err(e) = &reading
+                    && last_driver_error.is_none()
+                {
+                    // Kept (not logged here: the hot path) until the fault it causes is reported.
+                    last_driver_error = Some(e.to_string());
+                }
                 let (command, sample) = control.tick(reading);
                 // A failed write shows up as a dropout on the next read; the loop does not stop for it.
                 let _ = device.write(&command);
@@ -169,6 +176,17 @@ pub fn spawn_control_loop(
                 let safety = (sample.safety, sample.cause);
                 let report_due = sample.time >= next_report;
                 if safety != last_safety || report_due {
+                    if safety != last_safety && safety.0 == SafetyState::Fault {
+                        // A state change, not a tick: the driver's own words for the operator.
+                        tracing::error!(
+                            cause = safety.1.describe(),
+                            driver = last_driver_error.as_deref().unwrap_or("none"),
+                            "safety fault"
+                        );
+                    }
+                    if safety.0 != SafetyState::Fault {
+                        last_driver_error = None;
+                    }
                     last_safety = safety;
                     let _ = channels.outbound.push(Outbound::Status {
                         time: sample.time,

@@ -56,6 +56,16 @@ enum Bench {
         #[arg(long)]
         low_latency: bool,
     },
+    /// The DAQ driver against the emulator on loopback: one Modbus request and one tick's I/O
+    /// against a raw TCP ping-pong of the same size, then the control loop's achieved rate.
+    Daq {
+        /// Round trips per measurement.
+        #[arg(long, default_value_t = 5000)]
+        samples: usize,
+        /// Seconds of control loop on the driver.
+        #[arg(long, default_value_t = 20.0)]
+        seconds: f64,
+    },
     /// Virtual wall rendered with a delayed proxy against zero delay.
     Wall {
         /// Proxy delay, s (use the measured zenoh p99).
@@ -334,6 +344,130 @@ fn wall(delay: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A raw TCP ping-pong on loopback with Modbus-sized frames (a 12-byte read request, a 13-byte
+/// answer with two registers), TCP_NODELAY on both ends.
+fn tcp_rtt(samples: usize) -> anyhow::Result<Vec<f64>> {
+    use std::io::{Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0")?;
+    let addr = listener.local_addr()?;
+    let server = std::thread::spawn(move || -> std::io::Result<()> {
+        let (mut s, _) = listener.accept()?;
+        s.set_nodelay(true)?;
+        let mut req = [0_u8; 12];
+        let answer = [0_u8; 13];
+        while s.read_exact(&mut req).is_ok() {
+            s.write_all(&answer)?;
+        }
+        Ok(())
+    });
+    let mut c = std::net::TcpStream::connect(addr)?;
+    c.set_nodelay(true)?;
+    let (req, mut answer) = ([0_u8; 12], [0_u8; 13]);
+    let mut out = Vec::with_capacity(samples);
+    for _ in 0..samples {
+        let t0 = Instant::now();
+        c.write_all(&req)?;
+        c.read_exact(&mut answer)?;
+        out.push(t0.elapsed().as_secs_f64());
+    }
+    drop(c);
+    let _ = server.join();
+    Ok(out)
+}
+
+fn daq(samples: usize, seconds: f64) -> anyhow::Result<()> {
+    use rehab_device::daq::emulator::{DaqEmulator, EmulatorConfig};
+    use rehab_device::daq::io_map::IoMap;
+    use rehab_device::daq::modbus::ModbusDaq;
+    use tokio_modbus::client::sync::Reader as _;
+    let profile = DeviceProfile::find("planar_xy", &default_profile_dir())?;
+    let map_path = default_profile_dir().join("../io/t7_planar_xy.toml");
+    let mut map = IoMap::from_file(&map_path)?;
+    // Measure, do not fault: a generous timeout.
+    map.daq.request_timeout = 0.5;
+    let emulator = DaqEmulator::start(EmulatorConfig {
+        profile: profile.clone(),
+        map: map.clone(),
+        patient: None,
+        seed: 1,
+        listen: "127.0.0.1:0".parse()?,
+    })?;
+    println!(
+        "raw TCP ping-pong (12 → 13 bytes)   {}",
+        percentiles(tcp_rtt(samples)?)
+    );
+    let mut ctx = tokio_modbus::client::sync::tcp::connect(emulator.addr())?;
+    let mut one = Vec::with_capacity(samples);
+    for _ in 0..samples {
+        let t0 = Instant::now();
+        let _ = ctx.read_holding_registers(0, 2)?;
+        one.push(t0.elapsed().as_secs_f64());
+    }
+    drop(ctx);
+    println!("one Modbus read (2 registers)       {}", percentiles(one));
+    let mut ctx = tokio_modbus::client::sync::tcp::connect_with_timeout(
+        emulator.addr(),
+        Some(Duration::from_millis(500)),
+    )?;
+    let mut one = Vec::with_capacity(samples);
+    for _ in 0..samples {
+        let t0 = Instant::now();
+        let _ = ctx.read_holding_registers(0, 2)?;
+        one.push(t0.elapsed().as_secs_f64());
+    }
+    drop(ctx);
+    println!("one Modbus read, with a timeout     {}", percentiles(one));
+    let mut daq = ModbusDaq::connect(emulator.addr(), profile.clone(), map, 1e-3)?;
+    let rt = daq
+        .measure_round_trip(samples)
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    println!(
+        "one tick's I/O ({} requests)          mean={:.1} µs p99={:.1} µs max={:.1} µs → sustains {:.0} Hz",
+        rt.requests_per_tick,
+        rt.tick_mean * 1e6,
+        rt.tick_p99 * 1e6,
+        rt.tick_max * 1e6,
+        rt.sustainable_rate()
+    );
+    let control = ControlLoop::new(profile.clone(), 1e-3)?;
+    let channels = LoopChannels::new(1000.0);
+    let handle = spawn_control_loop(
+        Box::new(daq),
+        control,
+        RunnerConfig {
+            rate_hz: 1000.0,
+            spin: 200e-6,
+            duration: Some(seconds),
+            faults: Vec::new(),
+        },
+        channels.clone(),
+        None,
+    )?;
+    // Drain what the loop publishes (no network here).
+    while !handle.is_finished() {
+        while channels.outbound.pop().is_some() {}
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let report = handle
+        .join()
+        .map_err(|_| anyhow::anyhow!("the loop panicked"))?;
+    let s = report.statistics.summary();
+    println!(
+        "control loop on the driver at 1000 Hz for {seconds} s: {} ticks ({:.1} Hz achieved), \
+         overruns {}, late p50 {:.0} µs p99 {:.0} µs max {:.0} µs, work mean {:.0} µs, final {:?}",
+        s.ticks,
+        s.ticks as f64 / seconds,
+        s.overruns,
+        s.p50 * 1e6,
+        s.p99 * 1e6,
+        s.max * 1e6,
+        s.mean_work * 1e6,
+        report.safety
+    );
+    println!("emulator answered {} requests", emulator.requests());
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     match Args::parse().bench {
         Bench::LoopJitter { rate, seconds } => loop_jitter(rate, seconds)?,
@@ -348,6 +482,7 @@ fn main() -> anyhow::Result<()> {
                 percentiles(zenoh_rtt(samples, interval, low_latency)?)
             );
         }
+        Bench::Daq { samples, seconds } => daq(samples, seconds)?,
         Bench::Wall { delay } => wall(delay)?,
     }
     Ok(())

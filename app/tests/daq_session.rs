@@ -1,0 +1,211 @@
+//! Hardware in the loop across processes: the DAQ emulator (`rehab device emulate-daq`, a T7
+//! wired to a simulated planar robot with the virtual patient), the device process driving it over
+//! Modbus TCP on loopback (`rehab device --driver modbus-tcp://…`), and a headless clock session
+//! through the app's haptic thread, recorded. The same session on the simulated device is the
+//! reference: the HIL session must complete the same reaches, with a mean reach time within 25 %
+//! and a mean farthest excursion of the outward reaches within 10 % of the simulated one, and
+//! verify bit for bit. (Indicators that depend on the speed profile are not compared: the device
+//! stamps samples with its tick count, and on a loaded machine its ticks and the emulator's plant
+//! drift apart by milliseconds, which makes the HIL speed signal noisy; the geometry and the
+//! timing of the reaches are what the hardware path must preserve.)
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+struct Killed(Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn assets(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(rel)
+        .display()
+        .to_string()
+}
+
+fn session(zenoh: &[String], device: &str, out: &Path) -> String {
+    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_planar_short.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_rehab"))
+        .args(zenoh)
+        .args([
+            "session",
+            "--headless",
+            "--device",
+            device,
+            "--patient",
+            "healthy",
+        ])
+        .arg("--exercise")
+        .arg(&exercise)
+        .arg("--until-done")
+        .arg("--out")
+        .arg(out)
+        .env("RUST_LOG", "warn")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{device}: {stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
+
+/// Mean farthest distance from the start (the origin) over the outward reaches, m.
+fn mean_excursion(file: &Path) -> f64 {
+    use rehab_games::event::EventKind;
+    let r = rehab_app::replay::Recording::read(file).unwrap();
+    let mut shown = None;
+    let mut excursions = Vec::new();
+    for (t, e) in &r.events {
+        match &e.kind {
+            EventKind::TargetShown { direction, .. } if direction != "centre" => shown = Some(*t),
+            EventKind::TargetReached { .. } | EventKind::ReachTimedOut { .. } => {
+                if let Some(from) = shown.take() {
+                    let far = r
+                        .states
+                        .iter()
+                        .filter(|(st, _)| *st >= from && *st <= *t)
+                        .map(|(_, s)| s.position[0].hypot(s.position[1]))
+                        .fold(0.0, f64::max);
+                    excursions.push(far);
+                }
+            }
+            _ => {}
+        }
+    }
+    assert!(!excursions.is_empty());
+    excursions.iter().sum::<f64>() / excursions.len() as f64
+}
+
+/// (mean reach time of the outward reaches, s; reaches reached)
+fn reach_means(file: &Path) -> (f64, usize) {
+    let o = Command::new(env!("CARGO_BIN_EXE_rehab"))
+        .arg("analyze")
+        .arg(file)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let reaches = v["reaches"].as_array().unwrap();
+    let outward: Vec<&serde_json::Value> = reaches
+        .iter()
+        .filter(|r| r["direction"] != "centre")
+        .collect();
+    let n = outward.len() as f64;
+    let time = outward
+        .iter()
+        .map(|r| r["duration_s"].as_f64().unwrap())
+        .sum::<f64>()
+        / n;
+    let reached = reaches.iter().filter(|r| r["reached"] == true).count();
+    (time, reached)
+}
+
+#[test]
+fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("daq_session");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // The shipped map, with a request timeout for a loaded 2-core CI machine running four
+    // processes (the shipped 5 ms is for a T7 on its own Ethernet link).
+    let map_text = std::fs::read_to_string(assets("assets/io/t7_planar_xy.toml")).unwrap();
+    let map = dir.join("t7_planar_xy_ci.toml");
+    std::fs::write(
+        &map,
+        map_text.replace("request_timeout = 0.005", "request_timeout = 0.1"),
+    )
+    .unwrap();
+    let (device_port, emulator_port) = (free_port(), free_port());
+    let id = format!("hil-{device_port}");
+    let rehab = env!("CARGO_BIN_EXE_rehab");
+
+    let mut emulator = Command::new(rehab)
+        .args(["device", "emulate-daq", "--profile", "planar_xy", "--io"])
+        .arg(assets("assets/io/t7_planar_xy.toml"))
+        .args(["--patient", "healthy", "--modbus-listen", "127.0.0.1:0"])
+        .args(["--device-id", &id, "--listen"])
+        .arg(format!("tcp/127.0.0.1:{emulator_port}"))
+        .env("RUST_LOG", "warn")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(emulator.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let _emulator = Killed(emulator);
+    let modbus = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap_or_else(|| panic!("emulator said {line:?}"))
+        .to_owned();
+
+    let device = Command::new(rehab)
+        .args(["device", "--driver"])
+        .arg(format!("modbus-tcp://{modbus}"))
+        .args(["--profile", "planar_xy", "--io"])
+        .arg(&map)
+        .args(["--id", &id, "--listen"])
+        .arg(format!("tcp/127.0.0.1:{device_port}"))
+        .arg("--exit-with-parent")
+        .env("RUST_LOG", "warn")
+        .spawn()
+        .unwrap();
+    let _device = Killed(device);
+
+    let hil = dir.join("hil.mcap");
+    let zenoh = vec![
+        "--connect".to_owned(),
+        format!("tcp/127.0.0.1:{device_port}"),
+        "--connect".to_owned(),
+        format!("tcp/127.0.0.1:{emulator_port}"),
+    ];
+    let stdout = session(&zenoh, &format!("id:{id}"), &hil);
+    assert!(
+        stdout.contains("movements completed: 16 of 16"),
+        "HIL: {stdout}"
+    );
+
+    let sim = dir.join("sim.mcap");
+    let stdout = session(&[], "sim:planar_xy", &sim);
+    assert!(
+        stdout.contains("movements completed: 16 of 16"),
+        "sim: {stdout}"
+    );
+
+    let (hil_time, hil_reached) = reach_means(&hil);
+    let (sim_time, sim_reached) = reach_means(&sim);
+    assert_eq!(hil_reached, sim_reached);
+    assert!(
+        (hil_time - sim_time).abs() <= 0.25 * sim_time,
+        "mean reach time: HIL {hil_time:.3} s, simulated {sim_time:.3} s"
+    );
+    let (hil_far, sim_far) = (mean_excursion(&hil), mean_excursion(&sim));
+    assert!(
+        (hil_far - sim_far).abs() <= 0.1 * sim_far,
+        "mean farthest excursion: HIL {hil_far:.4} m, simulated {sim_far:.4} m"
+    );
+    let v = rehab_app::replay::verify(&rehab_app::replay::Recording::read(&hil).unwrap()).unwrap();
+    assert_eq!(v.divergence, None);
+}
