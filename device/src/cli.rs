@@ -78,6 +78,33 @@ pub enum DeviceTool {
     /// commands on stdin: `drop`, `delay MS`, `freeze REGISTER`, `spike REGISTER VALUE`,
     /// `force N [N …]`, `level DIOn high|low`, `clear`, `quit`.
     EmulateDaq(EmulateArgs),
+    /// Guided calibration of a robot behind its DAQ: zero and scale the load cells, find the
+    /// encoders' direction and travel between the limit switches, check the amplifiers' sign
+    /// with a small, slow, force-limited move; writes the results into the IO map with the date.
+    Calibrate(CalibrateArgs),
+}
+
+/// Options of the calibration.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CalibrateArgs {
+    /// The DAQ: modbus-tcp://HOST[:PORT].
+    #[arg(long)]
+    pub driver: String,
+    /// The robot's device profile.
+    #[arg(long)]
+    pub profile: String,
+    /// The IO map to calibrate.
+    #[arg(long)]
+    pub io: std::path::PathBuf,
+    /// Where to write the calibrated map (default: over --io, keeping the old one as .bak).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// The known weight or force for the load cells, N.
+    #[arg(long = "known-force", default_value_t = 20.0)]
+    pub known_force: f64,
+    /// Speed of the moves to the limit switches, m/s (or rad/s).
+    #[arg(long, default_value_t = 0.05)]
+    pub speed: f64,
 }
 
 /// Options of the DAQ emulator.
@@ -134,8 +161,10 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         nix::sys::prctl::set_pdeathsig(nix::sys::signal::Signal::SIGTERM)
             .context("--exit-with-parent: prctl(PR_SET_PDEATHSIG)")?;
     }
-    if let Some(DeviceTool::EmulateDaq(e)) = &args.tool {
-        return emulate_daq(e);
+    match &args.tool {
+        Some(DeviceTool::EmulateDaq(e)) => return emulate_daq(e),
+        Some(DeviceTool::Calibrate(c)) => return calibrate(c),
+        None => {}
     }
     let profile_name = match (&args.sim, &args.profile) {
         (Some(p), _) | (None, Some(p)) => p,
@@ -396,5 +425,59 @@ fn emulate_daq(args: &EmulateArgs) -> anyhow::Result<()> {
             std::thread::park();
         }
     }
+    Ok(())
+}
+
+/// The operator at a terminal: each instruction waits for Enter (`q` aborts).
+struct TerminalOperator;
+
+impl crate::daq::calibration::Operator for TerminalOperator {
+    fn confirm(&mut self, instruction: &str) -> bool {
+        use std::io::Write as _;
+        print!("{instruction} [Enter: go, q: quit] ");
+        let _ = std::io::stdout().flush();
+        let mut line = String::new();
+        matches!(std::io::stdin().read_line(&mut line), Ok(n) if n > 0) && line.trim() != "q"
+    }
+}
+
+fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
+    use crate::daq::calibration::{CalibrationOptions, calibrate};
+    use crate::daq::io_map::IoMap;
+    use crate::daq::modbus::{ModbusDaq, parse_address};
+    let profile = DeviceProfile::find(&args.profile, &default_profile_dir())?;
+    let map = IoMap::from_file(&args.io)?;
+    let addr = parse_address(&args.driver)?;
+    let mut daq = ModbusDaq::connect(addr, profile, map, 1.0 / 1000.0)?;
+    let date = crate::clock::rfc3339_now();
+    let calibrated = calibrate(
+        &mut daq,
+        &mut TerminalOperator,
+        &CalibrationOptions {
+            known_force: args.known_force,
+            speed: args.speed,
+            ..CalibrationOptions::default()
+        },
+        &date,
+    )?;
+    let out = args.out.clone().unwrap_or_else(|| args.io.clone());
+    if out == args.io {
+        let backup = args.io.with_extension("toml.bak");
+        std::fs::copy(&args.io, &backup)
+            .with_context(|| format!("keeping the old map as {}", backup.display()))?;
+    }
+    calibrated.write(&out)?;
+    for a in &calibrated.axis {
+        println!(
+            "{}: load cell {:.4} N/V, offset {:.4} V; encoder {:.4e} per count, zero at {:.4}; amplifier {:+.4} V/N",
+            a.name,
+            a.load_cell.newtons_per_volt,
+            a.load_cell.offset_volts,
+            a.encoder.units_per_count,
+            a.encoder.zero_position,
+            a.amplifier.volts_per_newton
+        );
+    }
+    println!("calibrated map written to {}", out.display());
     Ok(())
 }

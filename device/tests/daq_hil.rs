@@ -212,3 +212,104 @@ fn after_a_lost_connection_the_driver_reconnects_only_on_reset() {
     assert_eq!(control.safety().0, SafetyState::Idle);
     assert!(daq.read().is_ok());
 }
+
+/// The operator of the calibration test: does what each instruction asks, on the emulator.
+struct Fixture<'a> {
+    emulator: &'a DaqEmulator,
+    known: f64,
+}
+
+impl rehab_device::daq::calibration::Operator for Fixture<'_> {
+    fn confirm(&mut self, instruction: &str) -> bool {
+        let mut force = [0.0; MAX_DOF];
+        if instruction.contains("Apply") {
+            let axis = usize::from(instruction.starts_with('y'));
+            force[axis] = self.known;
+        }
+        self.emulator.inject(EmulatorFault::FixtureForce(force));
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        true
+    }
+}
+
+#[test]
+fn calibration_recovers_the_emulators_gains() {
+    use rehab_device::daq::calibration::{CalibrationOptions, calibrate};
+    let (profile, shipped) = planar_xy();
+    // The true wiring differs from the shipped map: another load-cell gain and offset on x, a
+    // reversed and finer encoder on x, an inverted amplifier on y.
+    let mut truth = shipped.clone();
+    truth.axis[0].load_cell.newtons_per_volt = 25.0;
+    truth.axis[0].load_cell.offset_volts = 2.45;
+    truth.axis[0].encoder.units_per_count = -8e-6;
+    truth.axis[1].amplifier.volts_per_newton = -0.06;
+    let emulator = DaqEmulator::start(EmulatorConfig {
+        profile: profile.clone(),
+        map: truth.clone(),
+        patient: None,
+        seed: 5,
+        listen: "127.0.0.1:0".parse().unwrap(),
+    })
+    .unwrap();
+    let mut start = shipped.clone();
+    start.daq.request_timeout = 0.05;
+    let mut daq = ModbusDaq::connect(emulator.addr(), profile.clone(), start, 1e-3).unwrap();
+    let mut operator = Fixture {
+        emulator: &emulator,
+        known: 20.0,
+    };
+    let map = calibrate(
+        &mut daq,
+        &mut operator,
+        &CalibrationOptions {
+            known_force: 20.0,
+            speed: 0.3,
+            ..CalibrationOptions::default()
+        },
+        "2026-12-16T00:00:00Z",
+    )
+    .unwrap();
+    let within = |got: f64, want: f64, what: &str| {
+        assert!(
+            ((got - want) / want).abs() <= 0.01,
+            "{what}: calibrated {got}, true {want}"
+        );
+    };
+    for i in 0..2 {
+        let (c, t) = (&map.axis[i], &truth.axis[i]);
+        within(
+            c.load_cell.newtons_per_volt,
+            t.load_cell.newtons_per_volt,
+            "load-cell gain",
+        );
+        within(
+            c.load_cell.offset_volts,
+            t.load_cell.offset_volts,
+            "load-cell offset",
+        );
+        within(
+            c.encoder.units_per_count,
+            t.encoder.units_per_count,
+            "encoder scale",
+        );
+        assert_eq!(
+            c.amplifier.volts_per_newton.signum(),
+            t.amplifier.volts_per_newton.signum(),
+            "amplifier sign of axis {i}"
+        );
+        assert!(
+            (c.encoder.zero_position - t.encoder.zero_position).abs() < 2e-3,
+            "encoder zero of axis {i}: {} vs {}",
+            c.encoder.zero_position,
+            t.encoder.zero_position
+        );
+    }
+    let record = map.calibration.as_ref().unwrap();
+    assert_eq!(record.date, "2026-12-16T00:00:00Z");
+    assert!(
+        record
+            .notes
+            .iter()
+            .any(|n| n.contains("y: the amplifier's sign was inverted"))
+    );
+}

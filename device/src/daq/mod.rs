@@ -4,8 +4,10 @@
 //! - [`io_map`]: the wiring (which input is which sensor, gains, ranges), TOML;
 //! - [`modbus`]: the driver, a [`crate::driver::Device`] like the simulator;
 //! - [`emulator`]: a Modbus TCP server that behaves like a T7 wired to a simulated robot, for
-//!   hardware-in-the-loop tests, with fault injection.
+//!   hardware-in-the-loop tests, with fault injection;
+//! - [`calibration`]: the guided calibration that writes the IO map.
 
+pub mod calibration;
 pub mod emulator;
 pub mod io_map;
 pub mod modbus;

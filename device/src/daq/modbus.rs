@@ -314,6 +314,43 @@ impl ModbusDaq {
     }
 }
 
+/// The DAQ's readings before any scaling: what calibration works from.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RawReading {
+    /// Each axis's load-cell voltage, V.
+    pub volts: [f64; MAX_DOF],
+    /// Each axis's quadrature count.
+    pub counts: [i32; MAX_DOF],
+    /// `DIO_STATE`.
+    pub dio_state: u32,
+}
+
+impl ModbusDaq {
+    /// Reads the load-cell voltages, the encoder counts and the digital lines, unscaled and
+    /// unchecked.
+    pub fn read_raw(&mut self) -> Result<RawReading, DriverError> {
+        let ain = self.read_words(self.ain_block.0, self.ain_block.1)?;
+        let ef = self.read_words(self.ef_block.0, self.ef_block.1)?;
+        let dio_state = self.read_u32(t7::DIO_STATE)?;
+        let mut raw = RawReading {
+            dio_state,
+            ..RawReading::default()
+        };
+        for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
+            let off = usize::from(t7::ain(a.load_cell.ain) - self.ain_block.0);
+            let (h, l) = word_pair(&ain, off)
+                .ok_or_else(|| DriverError::Hardware(format!("AIN{} missing", a.load_cell.ain)))?;
+            raw.volts[i] = f64::from(t7::words_f32(h, l));
+            let off = usize::from(t7::ef_read_a(a.encoder.dio) - self.ef_block.0);
+            let (h, l) = word_pair(&ef, off).ok_or_else(|| {
+                DriverError::Hardware(format!("DIO{}_EF_READ_A missing", a.encoder.dio))
+            })?;
+            raw.counts[i] = t7::words_u32(h, l) as i32;
+        }
+        Ok(raw)
+    }
+}
+
 fn word_pair(words: &[u16], offset: usize) -> Option<(u16, u16)> {
     Some((*words.get(offset)?, *words.get(offset + 1)?))
 }
@@ -324,9 +361,8 @@ impl Device for ModbusDaq {
     }
 
     fn read(&mut self) -> Result<SensorReading, DriverError> {
-        let ain = self.read_words(self.ain_block.0, self.ain_block.1)?;
-        let ef = self.read_words(self.ef_block.0, self.ef_block.1)?;
-        let dio = self.read_u32(t7::DIO_STATE)?;
+        let raw = self.read_raw()?;
+        let dio = raw.dio_state;
         let mut reading = SensorReading {
             limb_present: self.map.presence.is_none_or(|p| p.is_on(dio)),
             stop_button: self.map.stop_button.is_some_and(|b| b.is_on(dio)),
@@ -334,10 +370,7 @@ impl Device for ModbusDaq {
         };
         for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
             let lc = &a.load_cell;
-            let off = usize::from(t7::ain(lc.ain) - self.ain_block.0);
-            let (h, l) = word_pair(&ain, off)
-                .ok_or_else(|| DriverError::Hardware(format!("AIN{} missing", lc.ain)))?;
-            let volts = f64::from(t7::words_f32(h, l));
+            let volts = raw.volts[i];
             if !(volts >= lc.min_volts && volts <= lc.max_volts) {
                 return Err(DriverError::OutOfRange(format!(
                     "AIN{} ({} load cell) reads {volts:.3} V, outside its {}–{} V",
@@ -347,13 +380,8 @@ impl Device for ModbusDaq {
             let force = (volts - lc.offset_volts) * lc.newtons_per_volt;
             self.filtered[i] = self.alpha[i] * self.filtered[i] + (1.0 - self.alpha[i]) * force;
             reading.force[i] = self.filtered[i];
-            let off = usize::from(t7::ef_read_a(a.encoder.dio) - self.ef_block.0);
-            let (h, l) = word_pair(&ef, off).ok_or_else(|| {
-                DriverError::Hardware(format!("DIO{}_EF_READ_A missing", a.encoder.dio))
-            })?;
-            let counts = t7::words_u32(h, l) as i32;
             reading.position[i] =
-                a.encoder.zero_position + f64::from(counts) * a.encoder.units_per_count;
+                a.encoder.zero_position + f64::from(raw.counts[i]) * a.encoder.units_per_count;
             if a.limits.min.is_on(dio) || a.limits.max.is_on(dio) {
                 reading.limit_switch = true;
             }
