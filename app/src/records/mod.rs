@@ -1,0 +1,427 @@
+//! The therapist's records in one SQLite file (the app's data directory by default): patients and
+//! clinical assessments so far. Schema migrations are versioned in the repository
+//! (`app/migrations/NNNN_*.sql`, applied in order in one transaction each; the database's
+//! `user_version` counts those applied). Every write is a transaction with `synchronous = FULL`
+//! in WAL mode, so a crash or a full disk loses nothing already confirmed. Values are validated
+//! before they are written; a refusal names the field.
+
+pub mod assessment;
+
+use assessment::ClinicalScales;
+use rusqlite::{Connection, OptionalExtension as _, params};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The migrations, in order.
+const MIGRATIONS: [(&str, &str); 1] = [(
+    "0001_patients_and_assessments",
+    include_str!("../../migrations/0001_patients_and_assessments.sql"),
+)];
+
+/// Errors of the records.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// SQLite failed.
+    #[error("{path}: {source}")]
+    Sqlite {
+        /// The database file.
+        path: PathBuf,
+        /// Cause.
+        source: rusqlite::Error,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{field}: {message}")]
+    Invalid {
+        /// The field.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The database is newer than this program.
+    #[error("{path}: schema version {found} is newer than this program's {known}; update rehab")]
+    TooNew {
+        /// The database file.
+        path: PathBuf,
+        /// Its version.
+        found: i64,
+        /// The newest this program knows.
+        known: i64,
+    },
+    /// No such record.
+    #[error("no {what} {id}")]
+    NotFound {
+        /// What.
+        what: &'static str,
+        /// Its id.
+        id: String,
+    },
+}
+
+/// A patient as the therapist registers them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Patient {
+    /// Pseudonymous id (letters, digits, `-`, `_`; 1–32 characters), used in recordings and
+    /// exports. Never a name.
+    pub pseudonym: String,
+    /// The affected side, "left" or "right".
+    pub affected_side: String,
+    /// Upper-arm length, m (0.15–0.5).
+    pub upper_arm_m: f64,
+    /// Forearm length, m (0.15–0.5).
+    pub forearm_m: f64,
+    /// Hand length, m (0.1–0.3).
+    pub hand_m: f64,
+    /// Date of the stroke, YYYY-MM-DD.
+    pub stroke_date: Option<String>,
+    /// Date of admission, YYYY-MM-DD (not before the stroke).
+    pub admission_date: Option<String>,
+    /// Study group, if in a study (hidden in blinded exports).
+    pub study_group: Option<String>,
+}
+
+fn invalid(field: &str, message: String) -> RecordError {
+    RecordError::Invalid {
+        field: field.to_owned(),
+        message,
+    }
+}
+
+/// Checks `YYYY-MM-DD` (a real calendar date).
+fn check_date(field: &str, date: &str) -> Result<(), RecordError> {
+    let parts: Vec<&str> = date.split('-').collect();
+    let ok = match parts.as_slice() {
+        [y, m, d] if y.len() == 4 && m.len() == 2 && d.len() == 2 => {
+            match (y.parse::<u32>(), m.parse::<u32>(), d.parse::<u32>()) {
+                (Ok(y), Ok(m), Ok(d)) => {
+                    let leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+                    let days = match m {
+                        1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
+                        4 | 6 | 9 | 11 => 30,
+                        2 if leap => 29,
+                        2 => 28,
+                        _ => 0,
+                    };
+                    (1900..=2200).contains(&y) && d >= 1 && d <= days
+                }
+                _ => false,
+            }
+        }
+        _ => false,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("{date:?} is not a date YYYY-MM-DD")))
+    }
+}
+
+impl Patient {
+    /// Checks every field; the error names it.
+    pub fn validate(&self) -> Result<(), RecordError> {
+        let p = &self.pseudonym;
+        if p.is_empty()
+            || p.len() > 32
+            || !p
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(invalid(
+                "pseudonym",
+                format!("{p:?}: 1–32 letters, digits, '-' or '_' (a pseudonym, never a name)"),
+            ));
+        }
+        if !matches!(self.affected_side.as_str(), "left" | "right") {
+            return Err(invalid(
+                "affected_side",
+                format!("{:?}: expected left or right", self.affected_side),
+            ));
+        }
+        for (field, v, lo, hi) in [
+            ("upper_arm_m", self.upper_arm_m, 0.15, 0.5),
+            ("forearm_m", self.forearm_m, 0.15, 0.5),
+            ("hand_m", self.hand_m, 0.1, 0.3),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(invalid(field, format!("{v} m is outside {lo}–{hi} m")));
+            }
+        }
+        if let Some(d) = &self.stroke_date {
+            check_date("stroke_date", d)?;
+        }
+        if let Some(d) = &self.admission_date {
+            check_date("admission_date", d)?;
+        }
+        if let (Some(s), Some(a)) = (&self.stroke_date, &self.admission_date)
+            && a < s
+        {
+            return Err(invalid(
+                "admission_date",
+                format!("{a} is before the stroke ({s})"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A stored assessment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredAssessment {
+    /// Row id.
+    pub id: i64,
+    /// Date, YYYY-MM-DD.
+    pub date: String,
+    /// The scales.
+    pub scales: ClinicalScales,
+    /// Free-text notes.
+    pub notes: String,
+}
+
+/// The records database.
+#[derive(Debug)]
+pub struct Records {
+    conn: Connection,
+    path: PathBuf,
+}
+
+impl Records {
+    /// The default file: `records.sqlite` in the data directory.
+    pub fn default_path(data_dir: &Path) -> PathBuf {
+        data_dir.join("records.sqlite")
+    }
+
+    /// Opens (creating) the database and brings its schema up to date.
+    pub fn open(path: &Path) -> Result<Self, RecordError> {
+        let sql = |source| RecordError::Sqlite {
+            path: path.to_owned(),
+            source,
+        };
+        if let Some(dir) = path.parent()
+            && !dir.as_os_str().is_empty()
+        {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let mut conn = Connection::open(path).map_err(sql)?;
+        // WAL with full sync: a confirmed transaction survives a crash or a power cut.
+        conn.pragma_update(None, "journal_mode", "WAL")
+            .map_err(sql)?;
+        conn.pragma_update(None, "synchronous", "FULL")
+            .map_err(sql)?;
+        conn.pragma_update(None, "foreign_keys", "ON")
+            .map_err(sql)?;
+        let version: i64 = conn
+            .pragma_query_value(None, "user_version", |r| r.get(0))
+            .map_err(sql)?;
+        let known = MIGRATIONS.len() as i64;
+        if version > known {
+            return Err(RecordError::TooNew {
+                path: path.to_owned(),
+                found: version,
+                known,
+            });
+        }
+        for (n, (_, migration)) in MIGRATIONS.iter().enumerate().skip(version as usize) {
+            let tx = conn.transaction().map_err(sql)?;
+            tx.execute_batch(migration).map_err(sql)?;
+            tx.pragma_update(None, "user_version", n as i64 + 1)
+                .map_err(sql)?;
+            tx.commit().map_err(sql)?;
+        }
+        Ok(Self {
+            conn,
+            path: path.to_owned(),
+        })
+    }
+
+    fn sql(&self, source: rusqlite::Error) -> RecordError {
+        RecordError::Sqlite {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    /// The schema version (migrations applied).
+    pub fn schema_version(&self) -> Result<i64, RecordError> {
+        self.conn
+            .pragma_query_value(None, "user_version", |r| r.get(0))
+            .map_err(|e| self.sql(e))
+    }
+
+    /// Registers a patient; returns its row id. A pseudonym already in use is refused.
+    pub fn add_patient(&mut self, patient: &Patient) -> Result<i64, RecordError> {
+        patient.validate()?;
+        if self.patient_id(&patient.pseudonym)?.is_some() {
+            return Err(invalid(
+                "pseudonym",
+                format!("{:?} is already registered", patient.pseudonym),
+            ));
+        }
+        let created = crate::recording::rfc3339_now();
+        let tx = self.conn.transaction().map_err(|e| RecordError::Sqlite {
+            path: self.path.clone(),
+            source: e,
+        })?;
+        tx.execute(
+            "INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, \
+             stroke_date, admission_date, study_group, created) \
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+            params![
+                patient.pseudonym,
+                patient.affected_side,
+                patient.upper_arm_m,
+                patient.forearm_m,
+                patient.hand_m,
+                patient.stroke_date,
+                patient.admission_date,
+                patient.study_group,
+                created
+            ],
+        )
+        .map_err(|e| RecordError::Sqlite {
+            path: self.path.clone(),
+            source: e,
+        })?;
+        let id = tx.last_insert_rowid();
+        tx.commit().map_err(|e| RecordError::Sqlite {
+            path: self.path.clone(),
+            source: e,
+        })?;
+        Ok(id)
+    }
+
+    /// The row id of a pseudonym.
+    pub fn patient_id(&self, pseudonym: &str) -> Result<Option<i64>, RecordError> {
+        self.conn
+            .query_row(
+                "SELECT id FROM patient WHERE pseudonym = ?1",
+                [pseudonym],
+                |r| r.get(0),
+            )
+            .optional()
+            .map_err(|e| self.sql(e))
+    }
+
+    /// A patient by pseudonym.
+    pub fn patient(&self, pseudonym: &str) -> Result<Patient, RecordError> {
+        self.conn
+            .query_row(
+                "SELECT pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, stroke_date, \
+                 admission_date, study_group FROM patient WHERE pseudonym = ?1",
+                [pseudonym],
+                |r| {
+                    Ok(Patient {
+                        pseudonym: r.get(0)?,
+                        affected_side: r.get(1)?,
+                        upper_arm_m: r.get(2)?,
+                        forearm_m: r.get(3)?,
+                        hand_m: r.get(4)?,
+                        stroke_date: r.get(5)?,
+                        admission_date: r.get(6)?,
+                        study_group: r.get(7)?,
+                    })
+                },
+            )
+            .optional()
+            .map_err(|e| self.sql(e))?
+            .ok_or_else(|| RecordError::NotFound {
+                what: "patient",
+                id: pseudonym.to_owned(),
+            })
+    }
+
+    /// Pseudonyms containing `search` (case-insensitive), sorted.
+    pub fn search_patients(&self, search: &str) -> Result<Vec<String>, RecordError> {
+        let mut stmt = self
+            .conn
+            .prepare(
+                "SELECT pseudonym FROM patient WHERE pseudonym LIKE '%' || ?1 || '%' \
+                 ORDER BY pseudonym",
+            )
+            .map_err(|e| self.sql(e))?;
+        let rows = stmt
+            .query_map([search], |r| r.get(0))
+            .map_err(|e| self.sql(e))?;
+        rows.collect::<Result<Vec<String>, _>>()
+            .map_err(|e| self.sql(e))
+    }
+
+    /// Stores an assessment of a patient (validated first); returns its row id.
+    pub fn add_assessment(
+        &mut self,
+        pseudonym: &str,
+        date: &str,
+        scales: &ClinicalScales,
+        notes: &str,
+    ) -> Result<i64, RecordError> {
+        check_date("date", date)?;
+        scales.validate()?;
+        let patient = self
+            .patient_id(pseudonym)?
+            .ok_or_else(|| RecordError::NotFound {
+                what: "patient",
+                id: pseudonym.to_owned(),
+            })?;
+        let json = serde_json::to_string(scales).map_err(|e| invalid("scales", e.to_string()))?;
+        let created = crate::recording::rfc3339_now();
+        let path = self.path.clone();
+        let sql = move |source| RecordError::Sqlite {
+            path: path.clone(),
+            source,
+        };
+        let tx = self.conn.transaction().map_err(&sql)?;
+        tx.execute(
+            "INSERT INTO assessment (patient_id, date, scales, notes, created) \
+             VALUES (?1, ?2, ?3, ?4, ?5)",
+            params![patient, date, json, notes, created],
+        )
+        .map_err(&sql)?;
+        let id = tx.last_insert_rowid();
+        tx.commit().map_err(&sql)?;
+        Ok(id)
+    }
+
+    /// A patient's assessments, oldest first.
+    pub fn assessments(&self, pseudonym: &str) -> Result<Vec<StoredAssessment>, RecordError> {
+        let mut stmt = self
+            .conn
+            .prepare(
+                "SELECT a.id, a.date, a.scales, a.notes FROM assessment a \
+                 JOIN patient p ON p.id = a.patient_id WHERE p.pseudonym = ?1 \
+                 ORDER BY a.date, a.id",
+            )
+            .map_err(|e| self.sql(e))?;
+        let rows = stmt
+            .query_map([pseudonym], |r| {
+                Ok((
+                    r.get::<_, i64>(0)?,
+                    r.get::<_, String>(1)?,
+                    r.get::<_, String>(2)?,
+                    r.get::<_, String>(3)?,
+                ))
+            })
+            .map_err(|e| self.sql(e))?;
+        let mut out = Vec::new();
+        for row in rows {
+            let (id, date, json, notes) = row.map_err(|e| self.sql(e))?;
+            let scales = serde_json::from_str(&json).map_err(|e| {
+                invalid(
+                    "scales",
+                    format!("assessment {id} in {}: {e}", self.path.display()),
+                )
+            })?;
+            out.push(StoredAssessment {
+                id,
+                date,
+                scales,
+                notes,
+            });
+        }
+        Ok(out)
+    }
+
+    /// SQLite's own consistency check ("ok" when the file is sound).
+    pub fn integrity_check(&self) -> Result<String, RecordError> {
+        self.conn
+            .query_row("PRAGMA integrity_check", [], |r| r.get(0))
+            .map_err(|e| self.sql(e))
+    }
+}

@@ -1,0 +1,309 @@
+//! The therapist's records (SQLite): the schema is made from an empty file by the migrations;
+//! patients and assessments round-trip; every out-of-range or inconsistent value is refused with
+//! its field named; a process killed mid-write leaves a consistent database with every confirmed
+//! write in it.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rehab_app::records::assessment::{ClinicalScales, Fim, FuglMeyer, MotorStatusScale};
+use rehab_app::records::{Patient, RecordError, Records};
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+fn db(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("records");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    for ext in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{ext}", path.display()));
+    }
+    path
+}
+
+fn patient(pseudonym: &str) -> Patient {
+    Patient {
+        pseudonym: pseudonym.into(),
+        affected_side: "left".into(),
+        upper_arm_m: 0.31,
+        forearm_m: 0.27,
+        hand_m: 0.19,
+        stroke_date: Some("2026-10-02".into()),
+        admission_date: Some("2026-10-05".into()),
+        study_group: Some("B".into()),
+    }
+}
+
+fn scales() -> ClinicalScales {
+    let mut s = ClinicalScales {
+        fugl_meyer: Some(FuglMeyer {
+            total: 38,
+            shoulder_elbow_coordination: 28,
+            wrist_hand: 10,
+        }),
+        motor_power: Some(45),
+        mss: Some(MotorStatusScale {
+            shoulder_elbow: 22.0,
+            wrist_hand: 14.5,
+        }),
+        fim: Some(Fim {
+            total: 90,
+            motor: 62,
+        }),
+        vas_pain: Some(12.0),
+        vas_acceptance: Some(80.0),
+        nine_hole_peg_s: Some(48.2),
+        mmse: Some(27),
+        ..ClinicalScales::default()
+    };
+    s.mrc.insert("shoulder_flexion".into(), 3);
+    s.modified_ashworth
+        .insert("elbow_flexors".into(), "1+".into());
+    s
+}
+
+#[test]
+fn schema_from_an_empty_file_and_round_trips() {
+    let path = db("round_trip.sqlite");
+    let mut r = Records::open(&path).unwrap();
+    assert_eq!(r.schema_version().unwrap(), 1);
+    r.add_patient(&patient("P-001")).unwrap();
+    r.add_patient(&patient("P-002")).unwrap();
+    r.add_assessment("P-001", "2026-10-06", &scales(), "baseline")
+        .unwrap();
+    drop(r);
+    // Reopening applies nothing twice and finds everything.
+    let r = Records::open(&path).unwrap();
+    assert_eq!(r.schema_version().unwrap(), 1);
+    assert_eq!(r.patient("P-001").unwrap(), patient("P-001"));
+    assert_eq!(r.search_patients("p-00").unwrap(), vec!["P-001", "P-002"]);
+    let a = r.assessments("P-001").unwrap();
+    assert_eq!(a.len(), 1);
+    assert_eq!(a[0].scales, scales());
+    assert_eq!(a[0].notes, "baseline");
+    assert!(matches!(
+        r.patient("nobody"),
+        Err(RecordError::NotFound { .. })
+    ));
+    assert_eq!(r.integrity_check().unwrap(), "ok");
+}
+
+#[test]
+fn every_refusal_names_its_field() {
+    let path = db("refusals.sqlite");
+    let mut r = Records::open(&path).unwrap();
+    r.add_patient(&patient("P-1")).unwrap();
+    type Change = Box<dyn Fn(&mut ClinicalScales)>;
+    let cases: Vec<(&str, Change)> = vec![
+        (
+            "mrc.shoulder_flexion",
+            Box::new(|s| {
+                s.mrc.insert("shoulder_flexion".into(), 6);
+            }),
+        ),
+        (
+            "fugl_meyer.total",
+            Box::new(|s| {
+                s.fugl_meyer = Some(FuglMeyer {
+                    total: 40,
+                    shoulder_elbow_coordination: 28,
+                    wrist_hand: 10,
+                });
+            }),
+        ),
+        (
+            "fugl_meyer.shoulder_elbow_coordination",
+            Box::new(|s| {
+                s.fugl_meyer = Some(FuglMeyer {
+                    total: 50,
+                    shoulder_elbow_coordination: 43,
+                    wrist_hand: 7,
+                });
+            }),
+        ),
+        (
+            "fugl_meyer.wrist_hand",
+            Box::new(|s| {
+                s.fugl_meyer = Some(FuglMeyer {
+                    total: 45,
+                    shoulder_elbow_coordination: 20,
+                    wrist_hand: 25,
+                });
+            }),
+        ),
+        (
+            "fugl_meyer.total",
+            Box::new(|s| {
+                s.fugl_meyer = Some(FuglMeyer {
+                    total: 67,
+                    shoulder_elbow_coordination: 42,
+                    wrist_hand: 24,
+                });
+            }),
+        ),
+        ("motor_power", Box::new(|s| s.motor_power = Some(71))),
+        (
+            "mss.shoulder_elbow",
+            Box::new(|s| {
+                s.mss = Some(MotorStatusScale {
+                    shoulder_elbow: 40.5,
+                    wrist_hand: 1.0,
+                });
+            }),
+        ),
+        (
+            "mss.wrist_hand",
+            Box::new(|s| {
+                s.mss = Some(MotorStatusScale {
+                    shoulder_elbow: 1.0,
+                    wrist_hand: f64::NAN,
+                });
+            }),
+        ),
+        (
+            "fim.total",
+            Box::new(|s| {
+                s.fim = Some(Fim {
+                    total: 17,
+                    motor: 13,
+                })
+            }),
+        ),
+        (
+            "fim.motor",
+            Box::new(|s| {
+                s.fim = Some(Fim {
+                    total: 100,
+                    motor: 92,
+                })
+            }),
+        ),
+        (
+            "fim.motor",
+            Box::new(|s| {
+                s.fim = Some(Fim {
+                    total: 60,
+                    motor: 60,
+                })
+            }),
+        ),
+        ("vas_pain", Box::new(|s| s.vas_pain = Some(-1.0))),
+        (
+            "vas_acceptance",
+            Box::new(|s| s.vas_acceptance = Some(101.0)),
+        ),
+        (
+            "modified_ashworth.elbow_flexors",
+            Box::new(|s| {
+                s.modified_ashworth
+                    .insert("elbow_flexors".into(), "2+".into());
+            }),
+        ),
+        (
+            "nine_hole_peg_s",
+            Box::new(|s| s.nine_hole_peg_s = Some(0.0)),
+        ),
+        ("mmse", Box::new(|s| s.mmse = Some(31))),
+    ];
+    for (field, change) in cases {
+        let mut s = scales();
+        change(&mut s);
+        let e = r.add_assessment("P-1", "2026-10-06", &s, "").unwrap_err();
+        assert!(
+            matches!(&e, RecordError::Invalid { field: f, .. } if f == field),
+            "{field}: {e}"
+        );
+    }
+    let e = r
+        .add_assessment("P-1", "2026-02-30", &scales(), "")
+        .unwrap_err();
+    assert!(e.to_string().starts_with("date:"), "{e}");
+    type PatientChange = Box<dyn Fn(&mut Patient)>;
+    let cases: Vec<(&str, PatientChange)> = vec![
+        ("pseudonym", Box::new(|p| p.pseudonym = "Jane Doe".into())),
+        ("pseudonym", Box::new(|p| p.pseudonym = "P-1".into())),
+        (
+            "affected_side",
+            Box::new(|p| p.affected_side = "both".into()),
+        ),
+        ("upper_arm_m", Box::new(|p| p.upper_arm_m = 1.2)),
+        ("forearm_m", Box::new(|p| p.forearm_m = f64::NAN)),
+        ("hand_m", Box::new(|p| p.hand_m = 0.0)),
+        (
+            "stroke_date",
+            Box::new(|p| p.stroke_date = Some("yesterday".into())),
+        ),
+        (
+            "admission_date",
+            Box::new(|p| p.admission_date = Some("2026-09-01".into())),
+        ),
+    ];
+    for (field, change) in cases {
+        let mut p = patient("P-2");
+        change(&mut p);
+        let e = r.add_patient(&p).unwrap_err();
+        assert!(
+            matches!(&e, RecordError::Invalid { field: f, .. } if f == field),
+            "{field}: {e}"
+        );
+    }
+    // Nothing refused was written.
+    assert!(r.assessments("P-1").unwrap().is_empty());
+    assert_eq!(r.search_patients("").unwrap(), vec!["P-1"]);
+}
+
+/// The child of the crash test: registers patients one by one, printing each confirmed one.
+#[test]
+fn crash_child_writer() {
+    let Some(path) = std::env::var_os("REHAB_RECORDS_CRASH_CHILD") else {
+        return; // Only as the child of the crash test.
+    };
+    let mut r = Records::open(std::path::Path::new(&path)).unwrap();
+    for n in 0.. {
+        r.add_patient(&patient(&format!("C-{n}"))).unwrap();
+        println!("confirmed {n}");
+    }
+}
+
+#[test]
+fn a_process_killed_mid_write_leaves_every_confirmed_write() {
+    let path = db("crash.sqlite");
+    let mut child = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "crash_child_writer",
+            "--nocapture",
+            "--test-threads",
+            "1",
+        ])
+        .env("REHAB_RECORDS_CRASH_CHILD", &path)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut confirmed = None;
+    for line in BufReader::new(child.stdout.take().unwrap()).lines() {
+        let line = line.unwrap();
+        if let Some(n) = line.strip_prefix("confirmed ") {
+            let n: u64 = n.parse().unwrap();
+            confirmed = Some(n);
+            if n >= 40 {
+                break;
+            }
+        }
+    }
+    child.kill().unwrap(); // SIGKILL, mid-write
+    child.wait().unwrap();
+    let confirmed = confirmed.expect("the child confirmed nothing");
+    let r = Records::open(&path).unwrap();
+    assert_eq!(r.integrity_check().unwrap(), "ok");
+    let stored = r.search_patients("C-").unwrap().len() as u64;
+    assert!(
+        stored > confirmed,
+        "{stored} patients stored, {} confirmed",
+        confirmed + 1
+    );
+    for n in 0..=confirmed {
+        r.patient(&format!("C-{n}")).unwrap();
+    }
+}
