@@ -34,6 +34,8 @@ pub enum ConsoleAction {
     AutoPlay(bool),
     /// Save the exercise as a TOML preset.
     SavePreset(PathBuf, Box<Exercise>),
+    /// Record the sessions for this patient (pseudonymous id).
+    SelectPatient(String),
     /// Restart the embedded device with this profile and virtual patient.
     RestartDevice {
         /// Profile name.
@@ -84,6 +86,8 @@ pub struct ConsolePanel {
     /// Plot history (fed by the app).
     pub plot: VecDeque<PlotPoint>,
     log: VecDeque<String>,
+    /// The patient records.
+    pub patients: crate::patients_panel::PatientsPanel,
 }
 
 const PATIENTS: [&str; 5] = ["healthy", "mild", "moderate", "severe", "passive"];
@@ -134,6 +138,7 @@ impl ConsolePanel {
             device: DeviceView::default(),
             plot: VecDeque::new(),
             log: VecDeque::new(),
+            patients: crate::patients_panel::PatientsPanel::default(),
         };
         console.revalidate();
         console
@@ -234,6 +239,15 @@ impl ConsolePanel {
         let mut actions = Vec::new();
         ui.heading("Therapist console");
         self.device_section(ui, &mut actions);
+        ui.separator();
+        egui::CollapsingHeader::new(RichText::new("Patients").strong())
+            .id_salt("patients")
+            .default_open(false)
+            .show(ui, |ui| {
+                if let Some(p) = self.patients.ui(ui) {
+                    actions.push(ConsoleAction::SelectPatient(p));
+                }
+            });
         ui.separator();
         self.exercise_section(ui, &mut actions);
         ui.separator();

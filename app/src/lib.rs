@@ -21,6 +21,7 @@ pub mod console;
 pub mod device_link;
 pub mod game;
 pub mod haptic;
+pub mod patients_panel;
 pub mod recording;
 pub mod records;
 pub mod render;

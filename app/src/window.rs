@@ -155,6 +155,9 @@ impl RehabApp {
         };
         let dir = rehab_device::profile::default_profile_dir().join("../exercises");
         let mut console = ConsolePanel::new(&dir, &profile, &patient);
+        console
+            .patients
+            .open_records(&crate::records::Records::default_path(&options.data_dir));
         if let Some(e) = &options.exercise
             && !console.select(e)
         {
@@ -273,6 +276,11 @@ impl RehabApp {
                     Err(e) => format!("preset not saved: {e}"),
                 };
                 self.console.log(line);
+            }
+            ConsoleAction::SelectPatient(p) => {
+                self.console
+                    .log(format!("sessions are now recorded for patient {p}"));
+                self.options.patient_id = p;
             }
             ConsoleAction::RestartDevice { profile, patient } => {
                 self.options.device = DeviceChoice::Embedded {

@@ -130,3 +130,74 @@ fn the_emergency_stop_button_publishes_an_emergency_stop() {
         .expect("no e-stop arrived on rehab/device/console-test/estop");
     assert!(!got.payload().to_bytes().is_empty());
 }
+
+#[test]
+fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
+    use rehab_app::records::assessment::{ClinicalScales, FuglMeyer};
+    use rehab_app::records::{Patient, Records};
+    let path =
+        std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("console_patients.sqlite");
+    for ext in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{ext}", path.display()));
+    }
+    let mut records = Records::open(&path).unwrap();
+    for id in ["P-001", "P-002", "Q-100"] {
+        records
+            .add_patient(&Patient {
+                pseudonym: id.into(),
+                affected_side: "left".into(),
+                upper_arm_m: 0.3,
+                forearm_m: 0.26,
+                hand_m: 0.19,
+                stroke_date: None,
+                admission_date: None,
+                study_group: None,
+            })
+            .unwrap();
+    }
+    let scales = ClinicalScales {
+        fugl_meyer: Some(FuglMeyer {
+            total: 38,
+            shoulder_elbow_coordination: 28,
+            wrist_hand: 10,
+        }),
+        ..ClinicalScales::default()
+    };
+    records
+        .add_assessment("P-002", "2026-11-02", &scales, "")
+        .unwrap();
+    let mut c = console();
+    c.patients = rehab_app::patients_panel::PatientsPanel::with_records(records);
+    c.patients.search = "P-".into();
+    let mut h = harness(c);
+    h.run();
+    h.get_by_label("Patients").click();
+    h.run();
+    assert!(h.query_by_label("Q-100").is_none(), "the search filters");
+    h.get_by_label("P-002").click();
+    h.run();
+    assert!(
+        h.query_by_label_contains("Fugl-Meyer 38 (28 + 10)")
+            .is_some()
+    );
+    h.get_by_label("Use for sessions").click();
+    h.run();
+    assert!(
+        h.state()
+            .1
+            .iter()
+            .any(|a| matches!(a, ConsoleAction::SelectPatient(p) if p == "P-002")),
+        "{:?}",
+        h.state().1
+    );
+    // A registration with a value out of range is refused with the field named.
+    let panel = &mut h.state_mut().0.patients;
+    panel.form.pseudonym = "P-003".into();
+    panel.form.upper_arm_m = 0.9;
+    panel.register();
+    let (ok, line) = panel.outcome.clone().unwrap();
+    assert!(!ok && line.contains("upper_arm_m"), "{line}");
+    panel.form.upper_arm_m = 0.3;
+    panel.register();
+    assert!(panel.outcome.clone().unwrap().0);
+}
