@@ -58,9 +58,73 @@ impl PatientForm {
     }
 }
 
+/// The assessment form, as typed: each scale is entered only when its box is ticked.
+#[derive(Debug, Clone)]
+pub struct AssessmentForm {
+    /// Date, YYYY-MM-DD.
+    pub date: String,
+    /// Fugl-Meyer UE: (entered, shoulder-elbow-coordination, wrist-hand, total).
+    pub fugl_meyer: (bool, u8, u8, u8),
+    /// Motor Power: (entered, value).
+    pub motor_power: (bool, u8),
+    /// FIM: (entered, total, motor).
+    pub fim: (bool, u8, u8),
+    /// VAS pain: (entered, mm).
+    pub vas_pain: (bool, f64),
+    /// MMSE: (entered, value).
+    pub mmse: (bool, u8),
+    /// Nine-Hole Peg: (entered, s).
+    pub nine_hole_peg: (bool, f64),
+    /// Notes.
+    pub notes: String,
+}
+
+impl Default for AssessmentForm {
+    fn default() -> Self {
+        Self {
+            date: crate::recording::rfc3339_now().chars().take(10).collect(),
+            fugl_meyer: (false, 0, 0, 0),
+            motor_power: (false, 0),
+            fim: (false, 18, 13),
+            vas_pain: (false, 0.0),
+            mmse: (false, 30),
+            nine_hole_peg: (false, 60.0),
+            notes: String::new(),
+        }
+    }
+}
+
+impl AssessmentForm {
+    /// The scales entered.
+    pub fn scales(&self) -> crate::records::assessment::ClinicalScales {
+        use crate::records::assessment::{ClinicalScales, Fim, FuglMeyer};
+        let (fm, sec, wh, total) = self.fugl_meyer;
+        ClinicalScales {
+            fugl_meyer: fm.then_some(FuglMeyer {
+                total,
+                shoulder_elbow_coordination: sec,
+                wrist_hand: wh,
+            }),
+            motor_power: self.motor_power.0.then_some(self.motor_power.1),
+            fim: self.fim.0.then_some(Fim {
+                total: self.fim.1,
+                motor: self.fim.2,
+            }),
+            vas_pain: self.vas_pain.0.then_some(self.vas_pain.1),
+            mmse: self.mmse.0.then_some(self.mmse.1),
+            nine_hole_peg_s: self.nine_hole_peg.0.then_some(self.nine_hole_peg.1),
+            ..ClinicalScales::default()
+        }
+    }
+}
+
 /// The panel's state.
 #[derive(Debug, Default)]
 pub struct PatientsPanel {
+    /// The assessment form of the open patient.
+    pub assessment: AssessmentForm,
+    /// The last assessment's outcome: (ok, line).
+    pub assessment_outcome: Option<(bool, String)>,
     records: Option<Records>,
     /// Why the records cannot be used (shown instead of the list).
     pub error: Option<String>,
@@ -183,6 +247,13 @@ impl PatientsPanel {
                 }
                 ui.label(format!("{}: {}", a.date, parts.join(", ")));
             }
+            let pseudonym = p.pseudonym.clone();
+            egui::CollapsingHeader::new("New assessment")
+                .id_salt("new assessment")
+                .show(ui, |ui| self.assessment_ui(ui, &pseudonym));
+            let Some((p, _)) = &self.page else {
+                return chosen;
+            };
             let in_use = self.in_use.as_deref() == Some(p.pseudonym.as_str());
             if in_use {
                 ui.label(RichText::new("Sessions are recorded for this patient").italics());
@@ -196,6 +267,75 @@ impl PatientsPanel {
             .id_salt("register patient")
             .show(ui, |ui| self.form_ui(ui));
         chosen
+    }
+
+    fn assessment_ui(&mut self, ui: &mut Ui, pseudonym: &str) {
+        let f = &mut self.assessment;
+        egui::Grid::new("assessment form")
+            .num_columns(2)
+            .show(ui, |ui| {
+                let l = ui.label("Date (YYYY-MM-DD)");
+                ui.text_edit_singleline(&mut f.date).labelled_by(l.id);
+                ui.end_row();
+                ui.checkbox(&mut f.fugl_meyer.0, "Fugl-Meyer UE");
+                ui.horizontal(|ui| {
+                    ui.add(egui::DragValue::new(&mut f.fugl_meyer.1).prefix("sh-el-coord "));
+                    ui.add(egui::DragValue::new(&mut f.fugl_meyer.2).prefix("wrist-hand "));
+                    ui.add(egui::DragValue::new(&mut f.fugl_meyer.3).prefix("total "));
+                });
+                ui.end_row();
+                ui.checkbox(&mut f.motor_power.0, "Motor Power");
+                ui.add(egui::DragValue::new(&mut f.motor_power.1));
+                ui.end_row();
+                ui.checkbox(&mut f.fim.0, "FIM");
+                ui.horizontal(|ui| {
+                    ui.add(egui::DragValue::new(&mut f.fim.1).prefix("total "));
+                    ui.add(egui::DragValue::new(&mut f.fim.2).prefix("motor "));
+                });
+                ui.end_row();
+                ui.checkbox(&mut f.vas_pain.0, "VAS pain, mm");
+                ui.add(egui::DragValue::new(&mut f.vas_pain.1));
+                ui.end_row();
+                ui.checkbox(&mut f.mmse.0, "MMSE");
+                ui.add(egui::DragValue::new(&mut f.mmse.1));
+                ui.end_row();
+                ui.checkbox(&mut f.nine_hole_peg.0, "Nine-Hole Peg, s");
+                ui.add(egui::DragValue::new(&mut f.nine_hole_peg.1));
+                ui.end_row();
+                let l = ui.label("Notes");
+                ui.text_edit_singleline(&mut f.notes).labelled_by(l.id);
+                ui.end_row();
+            });
+        if ui.button("Save assessment").clicked() {
+            self.save_assessment(pseudonym);
+        }
+        if let Some((ok, line)) = &self.assessment_outcome {
+            let colour = if *ok {
+                Color32::from_rgb(40, 140, 60)
+            } else {
+                Color32::from_rgb(200, 40, 40)
+            };
+            ui.colored_label(colour, line);
+        }
+    }
+
+    /// Stores the assessment form for `pseudonym` (what Save assessment does); a refusal names
+    /// the field and stores nothing.
+    pub fn save_assessment(&mut self, pseudonym: &str) {
+        let Some(r) = self.records.as_mut() else {
+            return;
+        };
+        let f = &self.assessment;
+        self.assessment_outcome = Some(
+            match r.add_assessment(pseudonym, f.date.trim(), &f.scales(), &f.notes) {
+                Ok(_) => {
+                    self.assessment = AssessmentForm::default();
+                    self.open_page(pseudonym);
+                    (true, "assessment saved".to_owned())
+                }
+                Err(e) => (false, format!("not saved: {e}")),
+            },
+        );
     }
 
     fn form_ui(&mut self, ui: &mut Ui) {

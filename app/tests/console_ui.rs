@@ -200,4 +200,19 @@ fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
     panel.form.upper_arm_m = 0.3;
     panel.register();
     assert!(panel.outcome.clone().unwrap().0);
+    // An assessment whose Fugl-Meyer parts do not add up is refused; a right one is stored.
+    panel.assessment.date = "2026-12-01".into();
+    panel.assessment.fugl_meyer = (true, 30, 10, 41);
+    panel.save_assessment("P-003");
+    let (ok, line) = panel.assessment_outcome.clone().unwrap();
+    assert!(!ok && line.contains("fugl_meyer.total"), "{line}");
+    panel.assessment.date = "2026-12-01".into();
+    panel.assessment.fugl_meyer = (true, 30, 10, 40);
+    panel.save_assessment("P-003");
+    assert!(panel.assessment_outcome.clone().unwrap().0);
+    h.run();
+    assert!(
+        h.query_by_label_contains("2026-12-01: Fugl-Meyer 40 (30 + 10)")
+            .is_some()
+    );
 }
