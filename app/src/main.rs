@@ -135,6 +135,15 @@ enum Command {
         #[arg(long)]
         bench: bool,
     },
+    /// Store the diagnostics (active range of motion and maximum voluntary force per axis and
+    /// direction) of a recorded transparent session in the patient's records.
+    Diagnose {
+        /// The recording (.mcap).
+        recording: PathBuf,
+        /// The patient's pseudonymous id (registered in the records).
+        #[arg(long)]
+        patient: String,
+    },
     /// Run a device process (what `rehab-device` runs; the app starts its embedded simulated
     /// device this way).
     #[command(after_help = rehab_device::cli::AFTER_HELP)]
@@ -425,6 +434,50 @@ fn analyze_session(
     Ok(())
 }
 
+fn diagnose(
+    file: &std::path::Path,
+    patient: &str,
+    data_dir: &std::path::Path,
+) -> anyhow::Result<()> {
+    use rehab_app::records::{Diagnostic, Records};
+    let recording = rehab_app::replay::Recording::read(file)?;
+    let header = recording
+        .header
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("{}: no session header", file.display()))?;
+    let profile = rehab_device::profile::DeviceProfile::find(
+        &header.profile,
+        &rehab_device::profile::default_profile_dir(),
+    )?;
+    let axes: Vec<String> = profile.axes.iter().map(|a| a.name.clone()).collect();
+    let states: Vec<_> = recording.states.iter().map(|(_, s)| *s).collect();
+    let date: String = header.start_time.chars().take(10).collect();
+    let diagnostics =
+        Diagnostic::from_states(&date, &axes, &states, Some(file.display().to_string()))?;
+    let mut records = Records::open(&Records::default_path(data_dir))?;
+    records
+        .add_diagnostics(patient, &diagnostics)
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "{e} in {} (register the patient in the console's Patients section)",
+                Records::default_path(data_dir).display()
+            )
+        })?;
+    for (axis, rom, push, pull) in records.diagnostic_progress(patient)? {
+        let pct = |c: Option<f64>| c.map_or("–".to_owned(), |c| format!("{c:+.1} %"));
+        println!(
+            "{axis}: range of motion {:.4} ({}), max force + {:.2} N ({}), − {:.2} N ({})",
+            rom.latest,
+            pct(rom.change_percent),
+            push.latest,
+            pct(push.change_percent),
+            pull.latest,
+            pct(pull.change_percent)
+        );
+    }
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -438,6 +491,11 @@ fn main() -> anyhow::Result<()> {
         None => run_window(args),
         Some(Command::Check { offset, duration }) => release_check(offset, duration),
         Some(Command::Device(device)) => rehab_device::cli::run(&device),
+        Some(Command::Diagnose { recording, patient }) => diagnose(
+            &recording,
+            &patient,
+            &args.data_dir.clone().unwrap_or_else(default_data_dir),
+        ),
         Some(Command::Session {
             headless: _,
             device,

@@ -137,6 +137,8 @@ pub struct PatientsPanel {
     /// The patient whose page is open.
     pub open: Option<String>,
     page: Option<(Patient, Vec<StoredAssessment>)>,
+    /// The open patient's diagnostic progress lines.
+    progress: Vec<String>,
     /// The patient the sessions are recorded for.
     pub in_use: Option<String>,
 }
@@ -167,6 +169,26 @@ impl PatientsPanel {
             (Ok(p), Ok(a)) => {
                 self.page = Some((p, a));
                 self.open = Some(pseudonym.to_owned());
+                let pct = |p: &crate::records::Progress| {
+                    p.change_percent
+                        .map_or("–".to_owned(), |c| format!("{c:+.0} %"))
+                };
+                self.progress = r
+                    .diagnostic_progress(pseudonym)
+                    .unwrap_or_default()
+                    .iter()
+                    .map(|(axis, rom, push, pull)| {
+                        format!(
+                            "{axis}: range {:.3} ({}), force + {:.1} N ({}), − {:.1} N ({})",
+                            rom.latest,
+                            pct(rom),
+                            push.latest,
+                            pct(push),
+                            pull.latest,
+                            pct(pull)
+                        )
+                    })
+                    .collect();
             }
             (Err(e), _) | (_, Err(e)) => self.error = Some(e.to_string()),
         }
@@ -224,6 +246,12 @@ impl PatientsPanel {
                     .as_deref()
                     .map_or(String::new(), |g| format!("; study group {g}"))
             ));
+            if !self.progress.is_empty() {
+                ui.label("Diagnostics, latest (change since the first):");
+                for line in &self.progress {
+                    ui.label(line);
+                }
+            }
             if assessments.is_empty() {
                 ui.weak("no assessments yet");
             }

@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use rehab_app::records::assessment::{ClinicalScales, Fim, FuglMeyer, MotorStatusScale};
-use rehab_app::records::{Patient, RecordError, Records};
+use rehab_app::records::{Patient, RecordError, Records, SCHEMA_VERSION};
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -66,7 +66,7 @@ fn scales() -> ClinicalScales {
 fn schema_from_an_empty_file_and_round_trips() {
     let path = db("round_trip.sqlite");
     let mut r = Records::open(&path).unwrap();
-    assert_eq!(r.schema_version().unwrap(), 1);
+    assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
     r.add_patient(&patient("P-001")).unwrap();
     r.add_patient(&patient("P-002")).unwrap();
     r.add_assessment("P-001", "2026-10-06", &scales(), "baseline")
@@ -74,7 +74,7 @@ fn schema_from_an_empty_file_and_round_trips() {
     drop(r);
     // Reopening applies nothing twice and finds everything.
     let r = Records::open(&path).unwrap();
-    assert_eq!(r.schema_version().unwrap(), 1);
+    assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
     assert_eq!(r.patient("P-001").unwrap(), patient("P-001"));
     assert_eq!(r.search_patients("p-00").unwrap(), vec!["P-001", "P-002"]);
     let a = r.assessments("P-001").unwrap();
@@ -306,4 +306,67 @@ fn a_process_killed_mid_write_leaves_every_confirmed_write() {
     for n in 0..=confirmed {
         r.patient(&format!("C-{n}")).unwrap();
     }
+}
+
+#[test]
+fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
+    let path = db("upgrade.sqlite");
+    {
+        // A database as version 1 of this program left it.
+        let c = rusqlite::Connection::open(&path).unwrap();
+        c.execute_batch(include_str!(
+            "../migrations/0001_patients_and_assessments.sql"
+        ))
+        .unwrap();
+        c.pragma_update(None, "user_version", 1).unwrap();
+        c.execute(
+            "INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, created) \
+             VALUES ('OLD-1', 'right', 0.3, 0.26, 0.19, '2026-01-01T00:00:00Z')",
+            [],
+        )
+        .unwrap();
+    }
+    let mut r = Records::open(&path).unwrap();
+    assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
+    assert_eq!(SCHEMA_VERSION, 2);
+    assert_eq!(r.patient("OLD-1").unwrap().affected_side, "right");
+    // Two transparent sessions' states: the range grows from 0.10 to 0.15 m, the pushing force
+    // from 8 to 10 N.
+    let states = |range: f64, force: f64| -> Vec<rehab_device::protocol::DeviceStateMsg> {
+        (0..=100)
+            .map(|k| {
+                let mut s = rehab_device::protocol::DeviceStateMsg::default();
+                let u = f64::from(k) / 100.0;
+                s.position[0] = range * u;
+                s.measured_force[0] = force * (std::f64::consts::PI * u).sin();
+                s.measured_force[1] = -3.0 * u;
+                s
+            })
+            .collect()
+    };
+    let axes = vec!["x".to_owned(), "y".to_owned()];
+    for (date, range, force) in [("2026-10-06", 0.10, 8.0), ("2026-11-06", 0.15, 10.0)] {
+        let d =
+            rehab_app::records::Diagnostic::from_states(date, &axes, &states(range, force), None)
+                .unwrap();
+        r.add_diagnostics("OLD-1", &d).unwrap();
+    }
+    let progress = r.diagnostic_progress("OLD-1").unwrap();
+    let (axis, rom, push, pull) = &progress[0];
+    assert_eq!(axis, "x");
+    assert!((rom.change_percent.unwrap() - 50.0).abs() < 1e-9, "{rom:?}");
+    assert!(
+        (push.change_percent.unwrap() - 25.0).abs() < 1e-6,
+        "{push:?}"
+    );
+    assert_eq!(pull.change_percent, None, "no force toward − on x");
+    assert!((progress[1].3.latest - 3.0).abs() < 1e-9);
+    // A measurement that makes no sense is refused and nothing is stored.
+    let mut bad =
+        rehab_app::records::Diagnostic::from_states("2026-12-01", &axes, &states(0.1, 1.0), None)
+            .unwrap();
+    bad[1].range_of_motion = f64::NAN;
+    let e = r.add_diagnostics("OLD-1", &bad).unwrap_err();
+    assert!(e.to_string().starts_with("range_of_motion"), "{e}");
+    assert_eq!(r.diagnostics("OLD-1").unwrap().len(), 4);
 }

@@ -126,7 +126,7 @@ pub enum MessageError {
 }
 
 /// Device state, every tick (CDR). Arrays have [`MAX_DOF`] entries; the first `dof` are used.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct DeviceStateMsg {
     /// [`PROTOCOL_VERSION`].
     pub version: u32,

@@ -1,5 +1,5 @@
-//! The therapist's records in one SQLite file (the app's data directory by default): patients and
-//! clinical assessments so far. Schema migrations are versioned in the repository
+//! The therapist's records in one SQLite file (the app's data directory by default): patients,
+//! clinical assessments and diagnostics (range of motion and maximum voluntary force) so far. Schema migrations are versioned in the repository
 //! (`app/migrations/NNNN_*.sql`, applied in order in one transaction each; the database's
 //! `user_version` counts those applied). Every write is a transaction with `synchronous = FULL`
 //! in WAL mode, so a crash or a full disk loses nothing already confirmed. Values are validated
@@ -13,10 +13,19 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The migrations, in order.
-const MIGRATIONS: [(&str, &str); 1] = [(
-    "0001_patients_and_assessments",
-    include_str!("../../migrations/0001_patients_and_assessments.sql"),
-)];
+const MIGRATIONS: [(&str, &str); 2] = [
+    (
+        "0001_patients_and_assessments",
+        include_str!("../../migrations/0001_patients_and_assessments.sql"),
+    ),
+    (
+        "0002_diagnostics",
+        include_str!("../../migrations/0002_diagnostics.sql"),
+    ),
+];
+
+/// The schema version this program makes (the number of migrations).
+pub const SCHEMA_VERSION: i64 = MIGRATIONS.len() as i64;
 
 /// Errors of the records.
 #[derive(Debug, thiserror::Error)]
@@ -174,6 +183,100 @@ pub struct StoredAssessment {
     pub scales: ClinicalScales,
     /// Free-text notes.
     pub notes: String,
+}
+
+/// A diagnostic measurement of one axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    /// Date, YYYY-MM-DD.
+    pub date: String,
+    /// The axis's name (the device profile's).
+    pub axis: String,
+    /// Active range of motion, m or rad.
+    pub range_of_motion: f64,
+    /// Largest voluntary force toward +, N or N·m.
+    pub max_force_positive: f64,
+    /// Largest voluntary force toward −, N or N·m (a magnitude).
+    pub max_force_negative: f64,
+    /// The recording it was measured from.
+    pub recording: Option<String>,
+}
+
+impl Diagnostic {
+    /// The diagnostics of every axis of a transparent session's device states: range of motion
+    /// (max − min position) and the largest measured force each way. `axes` names the axes.
+    pub fn from_states(
+        date: &str,
+        axes: &[String],
+        states: &[rehab_device::protocol::DeviceStateMsg],
+        recording: Option<String>,
+    ) -> Result<Vec<Self>, RecordError> {
+        if states.len() < 2 {
+            return Err(invalid(
+                "recording",
+                format!("{} state samples: nothing to measure", states.len()),
+            ));
+        }
+        Ok(axes
+            .iter()
+            .enumerate()
+            .take(rehab_device::profile::MAX_DOF)
+            .map(|(i, name)| {
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                let (mut fp, mut fn_) = (0.0_f64, 0.0_f64);
+                for s in states {
+                    lo = lo.min(s.position[i]);
+                    hi = hi.max(s.position[i]);
+                    fp = fp.max(s.measured_force[i]);
+                    fn_ = fn_.max(-s.measured_force[i]);
+                }
+                Self {
+                    date: date.to_owned(),
+                    axis: name.clone(),
+                    range_of_motion: hi - lo,
+                    max_force_positive: fp,
+                    max_force_negative: fn_,
+                    recording: recording.clone(),
+                }
+            })
+            .collect())
+    }
+
+    fn validate(&self) -> Result<(), RecordError> {
+        check_date("date", &self.date)?;
+        for (field, v) in [
+            ("range_of_motion", self.range_of_motion),
+            ("max_force_positive", self.max_force_positive),
+            ("max_force_negative", self.max_force_negative),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(field, format!("{v}: must be a finite number ≥ 0")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Progress of one diagnostic quantity: the first and the latest measurement and the change in
+/// % of the first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// First measured value.
+    pub first: f64,
+    /// Latest measured value.
+    pub latest: f64,
+    /// (latest − first) / first × 100 (`None` when the first is 0).
+    pub change_percent: Option<f64>,
+}
+
+impl Progress {
+    fn of(first: f64, latest: f64) -> Self {
+        Self {
+            first,
+            latest,
+            change_percent: (first != 0.0).then(|| (latest - first) / first * 100.0),
+        }
+    }
 }
 
 /// The records database.
@@ -416,6 +519,103 @@ impl Records {
             });
         }
         Ok(out)
+    }
+
+    /// Stores diagnostics of a patient (all in one transaction).
+    pub fn add_diagnostics(
+        &mut self,
+        pseudonym: &str,
+        diagnostics: &[Diagnostic],
+    ) -> Result<(), RecordError> {
+        for d in diagnostics {
+            d.validate()?;
+        }
+        let patient = self
+            .patient_id(pseudonym)?
+            .ok_or_else(|| RecordError::NotFound {
+                what: "patient",
+                id: pseudonym.to_owned(),
+            })?;
+        let created = crate::recording::rfc3339_now();
+        let path = self.path.clone();
+        let sql = move |source| RecordError::Sqlite {
+            path: path.clone(),
+            source,
+        };
+        let tx = self.conn.transaction().map_err(&sql)?;
+        for d in diagnostics {
+            tx.execute(
+                "INSERT INTO diagnostic (patient_id, date, axis, range_of_motion, \
+                 max_force_positive, max_force_negative, recording, created) \
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+                params![
+                    patient,
+                    d.date,
+                    d.axis,
+                    d.range_of_motion,
+                    d.max_force_positive,
+                    d.max_force_negative,
+                    d.recording,
+                    created
+                ],
+            )
+            .map_err(&sql)?;
+        }
+        tx.commit().map_err(&sql)
+    }
+
+    /// A patient's diagnostics, oldest first.
+    pub fn diagnostics(&self, pseudonym: &str) -> Result<Vec<Diagnostic>, RecordError> {
+        let mut stmt = self
+            .conn
+            .prepare(
+                "SELECT d.date, d.axis, d.range_of_motion, d.max_force_positive, \
+                 d.max_force_negative, d.recording FROM diagnostic d \
+                 JOIN patient p ON p.id = d.patient_id WHERE p.pseudonym = ?1 \
+                 ORDER BY d.date, d.id",
+            )
+            .map_err(|e| self.sql(e))?;
+        let rows = stmt
+            .query_map([pseudonym], |r| {
+                Ok(Diagnostic {
+                    date: r.get(0)?,
+                    axis: r.get(1)?,
+                    range_of_motion: r.get(2)?,
+                    max_force_positive: r.get(3)?,
+                    max_force_negative: r.get(4)?,
+                    recording: r.get(5)?,
+                })
+            })
+            .map_err(|e| self.sql(e))?;
+        rows.collect::<Result<Vec<_>, _>>().map_err(|e| self.sql(e))
+    }
+
+    /// Progress per axis since the first diagnostic: (axis, range of motion, max force +,
+    /// max force −), each as % change from the first measurement.
+    pub fn diagnostic_progress(
+        &self,
+        pseudonym: &str,
+    ) -> Result<Vec<(String, Progress, Progress, Progress)>, RecordError> {
+        let all = self.diagnostics(pseudonym)?;
+        let mut axes: Vec<String> = Vec::new();
+        for d in &all {
+            if !axes.contains(&d.axis) {
+                axes.push(d.axis.clone());
+            }
+        }
+        Ok(axes
+            .into_iter()
+            .filter_map(|axis| {
+                let mine: Vec<&Diagnostic> = all.iter().filter(|d| d.axis == axis).collect();
+                let (first, latest) = (mine.first()?, mine.last()?);
+                Some((
+                    axis.clone(),
+                    Progress::of(first.range_of_motion, latest.range_of_motion),
+                    Progress::of(first.max_force_positive, latest.max_force_positive),
+                    Progress::of(first.max_force_negative, latest.max_force_negative),
+                ))
+            })
+            .collect())
     }
 
     /// SQLite's own consistency check ("ok" when the file is sound).
