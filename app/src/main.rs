@@ -144,6 +144,15 @@ enum Command {
         #[arg(long)]
         patient: String,
     },
+    /// Export the records as CSV (patients, assessments, diagnostics; pseudonymous ids only).
+    Export {
+        /// Folder for the CSV files.
+        #[arg(long)]
+        csv: PathBuf,
+        /// Blinded: leave the study group out (for a study's assessors).
+        #[arg(long)]
+        blinded: bool,
+    },
     /// Run a device process (what `rehab-device` runs; the app starts its embedded simulated
     /// device this way).
     #[command(after_help = rehab_device::cli::AFTER_HELP)]
@@ -491,6 +500,16 @@ fn main() -> anyhow::Result<()> {
         None => run_window(args),
         Some(Command::Check { offset, duration }) => release_check(offset, duration),
         Some(Command::Device(device)) => rehab_device::cli::run(&device),
+        Some(Command::Export { csv, blinded }) => {
+            let data_dir = args.data_dir.clone().unwrap_or_else(default_data_dir);
+            let records = rehab_app::records::Records::open(
+                &rehab_app::records::Records::default_path(&data_dir),
+            )?;
+            for f in records.export_csv(&csv, blinded)? {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
         Some(Command::Diagnose { recording, patient }) => diagnose(
             &recording,
             &patient,

@@ -370,3 +370,33 @@ fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
     assert!(e.to_string().starts_with("range_of_motion"), "{e}");
     assert_eq!(r.diagnostics("OLD-1").unwrap().len(), 4);
 }
+
+#[test]
+fn csv_export_and_its_blinded_form() {
+    let path = db("export.sqlite");
+    let mut r = Records::open(&path).unwrap();
+    r.add_patient(&patient("E-1")).unwrap();
+    r.add_assessment("E-1", "2026-10-06", &scales(), "")
+        .unwrap();
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export");
+    for (blinded, sub) in [(false, "open"), (true, "blinded")] {
+        let out = dir.join(sub);
+        let files = r.export_csv(&out, blinded).unwrap();
+        assert_eq!(files.len(), 3);
+        let patients = std::fs::read_to_string(out.join("patients.csv")).unwrap();
+        assert_eq!(patients.contains("study_group"), !blinded, "{patients}");
+        assert_eq!(patients.contains(",B"), !blinded, "{patients}");
+        let mut rows = csv::Reader::from_path(out.join("assessments.csv")).unwrap();
+        let headers = rows.headers().unwrap().clone();
+        let row = rows.records().next().unwrap().unwrap();
+        let get = |name: &str| {
+            row.get(headers.iter().position(|h| h == name).unwrap())
+                .unwrap()
+                .to_owned()
+        };
+        assert_eq!(get("patient"), "E-1");
+        assert_eq!(get("fugl_meyer_total"), "38");
+        assert_eq!(get("fim_motor"), "62");
+        assert_eq!(get("mmse"), "27");
+    }
+}

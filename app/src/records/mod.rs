@@ -618,6 +618,133 @@ impl Records {
             .collect())
     }
 
+    /// Every patient's pseudonym, sorted.
+    pub fn all_patients(&self) -> Result<Vec<Patient>, RecordError> {
+        self.search_patients("")?
+            .iter()
+            .map(|p| self.patient(p))
+            .collect()
+    }
+
+    /// Writes `patients.csv`, `assessments.csv` and `diagnostics.csv` into `dir` (SI units, one
+    /// row per record, pseudonymous ids only). `blinded` leaves the study group out (for the
+    /// assessors of a study). Returns the files written.
+    pub fn export_csv(&self, dir: &Path, blinded: bool) -> Result<Vec<PathBuf>, RecordError> {
+        let io = |path: &Path, e: String| invalid("export", format!("{}: {e}", path.display()));
+        std::fs::create_dir_all(dir).map_err(|e| io(dir, e.to_string()))?;
+        let patients = self.all_patients()?;
+        let mut written = Vec::new();
+
+        let path = dir.join("patients.csv");
+        let mut w = csv::Writer::from_path(&path).map_err(|e| io(&path, e.to_string()))?;
+        let mut header = vec![
+            "patient",
+            "affected_side",
+            "upper_arm_m",
+            "forearm_m",
+            "hand_m",
+            "stroke_date",
+            "admission_date",
+        ];
+        if !blinded {
+            header.push("study_group");
+        }
+        w.write_record(&header)
+            .map_err(|e| io(&path, e.to_string()))?;
+        for p in &patients {
+            let mut row = vec![
+                p.pseudonym.clone(),
+                p.affected_side.clone(),
+                p.upper_arm_m.to_string(),
+                p.forearm_m.to_string(),
+                p.hand_m.to_string(),
+                p.stroke_date.clone().unwrap_or_default(),
+                p.admission_date.clone().unwrap_or_default(),
+            ];
+            if !blinded {
+                row.push(p.study_group.clone().unwrap_or_default());
+            }
+            w.write_record(&row).map_err(|e| io(&path, e.to_string()))?;
+        }
+        w.flush().map_err(|e| io(&path, e.to_string()))?;
+        written.push(path);
+
+        let path = dir.join("assessments.csv");
+        let mut w = csv::Writer::from_path(&path).map_err(|e| io(&path, e.to_string()))?;
+        w.write_record([
+            "patient",
+            "date",
+            "fugl_meyer_total",
+            "fugl_meyer_shoulder_elbow_coordination",
+            "fugl_meyer_wrist_hand",
+            "motor_power",
+            "mss_shoulder_elbow",
+            "mss_wrist_hand",
+            "fim_total",
+            "fim_motor",
+            "vas_pain_mm",
+            "vas_acceptance_mm",
+            "nine_hole_peg_s",
+            "mmse",
+        ])
+        .map_err(|e| io(&path, e.to_string()))?;
+        let opt = |v: Option<String>| v.unwrap_or_default();
+        for p in &patients {
+            for a in self.assessments(&p.pseudonym)? {
+                let s = &a.scales;
+                w.write_record([
+                    p.pseudonym.clone(),
+                    a.date.clone(),
+                    opt(s.fugl_meyer.map(|f| f.total.to_string())),
+                    opt(s
+                        .fugl_meyer
+                        .map(|f| f.shoulder_elbow_coordination.to_string())),
+                    opt(s.fugl_meyer.map(|f| f.wrist_hand.to_string())),
+                    opt(s.motor_power.map(|v| v.to_string())),
+                    opt(s.mss.map(|m| m.shoulder_elbow.to_string())),
+                    opt(s.mss.map(|m| m.wrist_hand.to_string())),
+                    opt(s.fim.map(|f| f.total.to_string())),
+                    opt(s.fim.map(|f| f.motor.to_string())),
+                    opt(s.vas_pain.map(|v| v.to_string())),
+                    opt(s.vas_acceptance.map(|v| v.to_string())),
+                    opt(s.nine_hole_peg_s.map(|v| v.to_string())),
+                    opt(s.mmse.map(|v| v.to_string())),
+                ])
+                .map_err(|e| io(&path, e.to_string()))?;
+            }
+        }
+        w.flush().map_err(|e| io(&path, e.to_string()))?;
+        written.push(path);
+
+        let path = dir.join("diagnostics.csv");
+        let mut w = csv::Writer::from_path(&path).map_err(|e| io(&path, e.to_string()))?;
+        w.write_record([
+            "patient",
+            "date",
+            "axis",
+            "range_of_motion",
+            "max_force_positive_n",
+            "max_force_negative_n",
+        ])
+        .map_err(|e| io(&path, e.to_string()))?;
+        for p in &patients {
+            for d in self.diagnostics(&p.pseudonym)? {
+                w.write_record([
+                    p.pseudonym.clone(),
+                    d.date.clone(),
+                    d.axis.clone(),
+                    d.range_of_motion.to_string(),
+                    d.max_force_positive.to_string(),
+                    d.max_force_negative.to_string(),
+                ])
+                .map_err(|e| io(&path, e.to_string()))?;
+            }
+        }
+        w.flush().map_err(|e| io(&path, e.to_string()))?;
+        written.push(path);
+        Ok(written)
+    }
+
     /// SQLite's own consistency check ("ok" when the file is sound).
     pub fn integrity_check(&self) -> Result<String, RecordError> {
         self.conn
