@@ -287,6 +287,8 @@ pub struct ControlLoop {
     velocity: [f64; MAX_DOF],
     motor: [f64; MAX_DOF],
     initialised: bool,
+    /// Time since the previous sensor read, s (the period unless the runner says otherwise).
+    read_interval: f64,
     proxy: Option<(f64, ProxyCommand)>,
     assistance: Option<(f64, AssistanceCommand)>,
     assistance_previous: [Option<f64>; MAX_DOF],
@@ -339,6 +341,7 @@ impl ControlLoop {
             velocity: [0.0; MAX_DOF],
             motor: [0.0; MAX_DOF],
             initialised: false,
+            read_interval: dt,
             proxy: None,
             assistance: None,
             assistance_previous: [None; MAX_DOF],
@@ -445,6 +448,15 @@ impl ControlLoop {
         }
     }
 
+    /// Tells the loop how long it has been since the previous sensor read, s (the runner measures
+    /// it; a real driver's reads can come late). Widens the spike check by the largest speed over
+    /// the extra time; without a call the period is assumed.
+    pub fn set_read_interval(&mut self, seconds: f64) {
+        if seconds.is_finite() && seconds > 0.0 {
+            self.read_interval = seconds;
+        }
+    }
+
     /// One tick. `reading` is this tick's sensor read; returns what to write to the actuators and
     /// the sample to publish.
     pub fn tick(
@@ -483,8 +495,11 @@ impl ControlLoop {
                     let alpha = (-std::f64::consts::TAU * VELOCITY_CUTOFF * dt).exp();
                     for i in 0..dof {
                         let x = r.position[i];
-                        if self.initialised && (x - self.position[i]).abs() > safety.spike_threshold
-                        {
+                        // A late read (a stalled DAQ link) may legitimately have moved further: allow
+                        // the largest speed over the extra time.
+                        let allowed = safety.spike_threshold
+                            + safety.max_velocity * (self.read_interval - dt).max(0.0);
+                        if self.initialised && (x - self.position[i]).abs() > allowed {
                             self.fault(SafetyCause::SensorSpike);
                             break;
                         }

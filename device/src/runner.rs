@@ -124,6 +124,7 @@ pub fn spawn_control_loop(
             let mut next_fault = 0;
             let mut last_safety = (SafetyState::Idle, SafetyCause::None);
             let mut last_driver_error: Option<String> = None;
+            let mut last_read: Option<f64> = None;
             let mut next_report = 0.0;
             let mut deadline = clock.now() + period;
             let _ = channels.outbound.push(Outbound::Status {
@@ -161,6 +162,11 @@ pub fn spawn_control_loop(
                     next_fault += 1;
                 }
                 let reading = device.read();
+                let read_at = clock.now();
+                if let Some(previous) = last_read {
+                    control.set_read_interval(read_at - previous);
+                }
+                last_read = Some(read_at);
                 if let Err(e) = &reading
                     && last_driver_error.is_none()
                 {

@@ -422,3 +422,29 @@ fn same_seed_replays_bit_for_bit() {
     };
     assert_eq!(run(), run());
 }
+
+/// A position that moves 8 mm between two reads is a spike when the reads are one period apart,
+/// and plausible motion when the second read came 10 ms late (a stalled DAQ link): the check
+/// allows the profile's largest speed over the extra time.
+#[test]
+fn a_late_read_widens_the_spike_check_by_the_largest_speed() {
+    use rehab_device::control_loop::{ControlLoop, SafetyCause};
+    use rehab_device::driver::SensorReading;
+    use rehab_device::profile::{DeviceProfile, default_profile_dir};
+    let profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
+    assert!(profile.safety.spike_threshold < 0.008);
+    assert!(profile.safety.spike_threshold + profile.safety.max_velocity * 0.010 > 0.008);
+    let reading = |x: f64| SensorReading {
+        position: [x, 0.0, 0.0, 0.0, 0.0, 0.0],
+        limb_present: true,
+        ..SensorReading::default()
+    };
+    for (interval, expect_spike) in [(1e-3, true), (11e-3, false)] {
+        let mut control = ControlLoop::new(profile.clone(), 1e-3).unwrap();
+        control.tick(Ok(reading(0.0)));
+        control.set_read_interval(interval);
+        control.tick(Ok(reading(0.008)));
+        let spike = control.safety().1 == SafetyCause::SensorSpike;
+        assert_eq!(spike, expect_spike, "interval {interval} s");
+    }
+}
