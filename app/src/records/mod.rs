@@ -66,6 +66,14 @@ pub enum RecordError {
     },
 }
 
+/// Maps SQLite errors on the file at `path` (usable while the connection is borrowed).
+fn sqlite_error(path: &Path) -> impl Fn(rusqlite::Error) -> RecordError + '_ {
+    move |source| RecordError::Sqlite {
+        path: path.to_owned(),
+        source,
+    }
+}
+
 /// A patient as the therapist registers them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Patient {
@@ -294,26 +302,23 @@ impl Records {
 
     /// Opens (creating) the database and brings its schema up to date.
     pub fn open(path: &Path) -> Result<Self, RecordError> {
-        let sql = |source| RecordError::Sqlite {
-            path: path.to_owned(),
-            source,
-        };
+        let sql = sqlite_error(path);
         if let Some(dir) = path.parent()
             && !dir.as_os_str().is_empty()
         {
             let _ = std::fs::create_dir_all(dir);
         }
-        let mut conn = Connection::open(path).map_err(sql)?;
+        let mut conn = Connection::open(path).map_err(&sql)?;
         // WAL with full sync: a confirmed transaction survives a crash or a power cut.
         conn.pragma_update(None, "journal_mode", "WAL")
-            .map_err(sql)?;
+            .map_err(&sql)?;
         conn.pragma_update(None, "synchronous", "FULL")
-            .map_err(sql)?;
+            .map_err(&sql)?;
         conn.pragma_update(None, "foreign_keys", "ON")
-            .map_err(sql)?;
+            .map_err(&sql)?;
         let version: i64 = conn
             .pragma_query_value(None, "user_version", |r| r.get(0))
-            .map_err(sql)?;
+            .map_err(&sql)?;
         let known = MIGRATIONS.len() as i64;
         if version > known {
             return Err(RecordError::TooNew {
@@ -323,11 +328,11 @@ impl Records {
             });
         }
         for (n, (_, migration)) in MIGRATIONS.iter().enumerate().skip(version as usize) {
-            let tx = conn.transaction().map_err(sql)?;
-            tx.execute_batch(migration).map_err(sql)?;
+            let tx = conn.transaction().map_err(&sql)?;
+            tx.execute_batch(migration).map_err(&sql)?;
             tx.pragma_update(None, "user_version", n as i64 + 1)
-                .map_err(sql)?;
-            tx.commit().map_err(sql)?;
+                .map_err(&sql)?;
+            tx.commit().map_err(&sql)?;
         }
         Ok(Self {
             conn,
@@ -336,10 +341,7 @@ impl Records {
     }
 
     fn sql(&self, source: rusqlite::Error) -> RecordError {
-        RecordError::Sqlite {
-            path: self.path.clone(),
-            source,
-        }
+        sqlite_error(&self.path)(source)
     }
 
     /// The schema version (migrations applied).
@@ -359,10 +361,8 @@ impl Records {
             ));
         }
         let created = crate::recording::rfc3339_now();
-        let tx = self.conn.transaction().map_err(|e| RecordError::Sqlite {
-            path: self.path.clone(),
-            source: e,
-        })?;
+        let sql = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&sql)?;
         tx.execute(
             "INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, \
              stroke_date, admission_date, study_group, created) \
@@ -379,15 +379,9 @@ impl Records {
                 created
             ],
         )
-        .map_err(|e| RecordError::Sqlite {
-            path: self.path.clone(),
-            source: e,
-        })?;
+        .map_err(&sql)?;
         let id = tx.last_insert_rowid();
-        tx.commit().map_err(|e| RecordError::Sqlite {
-            path: self.path.clone(),
-            source: e,
-        })?;
+        tx.commit().map_err(&sql)?;
         Ok(id)
     }
 
@@ -465,11 +459,7 @@ impl Records {
             })?;
         let json = serde_json::to_string(scales).map_err(|e| invalid("scales", e.to_string()))?;
         let created = crate::recording::rfc3339_now();
-        let path = self.path.clone();
-        let sql = move |source| RecordError::Sqlite {
-            path: path.clone(),
-            source,
-        };
+        let sql = sqlite_error(&self.path);
         let tx = self.conn.transaction().map_err(&sql)?;
         tx.execute(
             "INSERT INTO assessment (patient_id, date, scales, notes, created) \
@@ -537,11 +527,7 @@ impl Records {
                 id: pseudonym.to_owned(),
             })?;
         let created = crate::recording::rfc3339_now();
-        let path = self.path.clone();
-        let sql = move |source| RecordError::Sqlite {
-            path: path.clone(),
-            source,
-        };
+        let sql = sqlite_error(&self.path);
         let tx = self.conn.transaction().map_err(&sql)?;
         for d in diagnostics {
             tx.execute(

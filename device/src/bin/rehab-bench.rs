@@ -396,27 +396,26 @@ fn daq(samples: usize, seconds: f64) -> anyhow::Result<()> {
         "raw TCP ping-pong (12 → 13 bytes)   {}",
         percentiles(tcp_rtt(samples)?)
     );
-    let mut ctx = tokio_modbus::client::sync::tcp::connect(emulator.addr())?;
-    let mut one = Vec::with_capacity(samples);
-    for _ in 0..samples {
-        let t0 = Instant::now();
-        let _ = ctx.read_holding_registers(0, 2)?;
-        one.push(t0.elapsed().as_secs_f64());
-    }
-    drop(ctx);
-    println!("one Modbus read (2 registers)       {}", percentiles(one));
-    let mut ctx = tokio_modbus::client::sync::tcp::connect_with_timeout(
-        emulator.addr(),
-        Some(Duration::from_millis(500)),
-    )?;
-    let mut one = Vec::with_capacity(samples);
-    for _ in 0..samples {
-        let t0 = Instant::now();
-        let _ = ctx.read_holding_registers(0, 2)?;
-        one.push(t0.elapsed().as_secs_f64());
-    }
-    drop(ctx);
-    println!("one Modbus read, with a timeout     {}", percentiles(one));
+    // One 2-register read at a time, on a fresh connection with or without a request timeout.
+    let reads = |timeout: Option<Duration>| -> anyhow::Result<Vec<f64>> {
+        let mut ctx =
+            tokio_modbus::client::sync::tcp::connect_with_timeout(emulator.addr(), timeout)?;
+        let mut times = Vec::with_capacity(samples);
+        for _ in 0..samples {
+            let t0 = Instant::now();
+            let _ = ctx.read_holding_registers(0, 2)?;
+            times.push(t0.elapsed().as_secs_f64());
+        }
+        Ok(times)
+    };
+    println!(
+        "one Modbus read (2 registers)       {}",
+        percentiles(reads(None)?)
+    );
+    println!(
+        "one Modbus read, with a timeout     {}",
+        percentiles(reads(Some(Duration::from_millis(500)))?)
+    );
     let mut daq = ModbusDaq::connect(emulator.addr(), profile.clone(), map, 1e-3)?;
     let rt = daq
         .measure_round_trip(samples)
