@@ -204,7 +204,7 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
                     "--patient and --inject-fault are for simulated devices (the DAQ emulator has its own)"
                 );
             }
-            let (daq, sustainable) = connect_daq(driver, args, &profile, dt)?;
+            let (mut daq, sustainable) = connect_daq(driver, args, &profile, dt)?;
             if sustainable < rate {
                 // Never silently slower: say so, and run at what the link sustains.
                 let slower = sustainable.floor().max(100.0);
@@ -218,6 +218,7 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
                      {rate:.0} Hz: running the control loop at {slower:.0} Hz"
                 );
                 rate = slower;
+                daq.set_period(1.0 / rate);
             }
             Box::new(daq)
         }

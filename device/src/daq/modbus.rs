@@ -155,12 +155,6 @@ impl ModbusDaq {
                     .into(),
             });
         }
-        let mut alpha = [0.0; MAX_DOF];
-        for (i, a) in map.axis.iter().enumerate().take(MAX_DOF) {
-            if a.load_cell.filter_hz > 0.0 {
-                alpha[i] = (-std::f64::consts::TAU * a.load_cell.filter_hz * dt).exp();
-            }
-        }
         let mut daq = Self {
             profile,
             map,
@@ -169,10 +163,11 @@ impl ModbusDaq {
             ain_block,
             ef_block,
             filtered: [0.0; MAX_DOF],
-            alpha,
+            alpha: [0.0; MAX_DOF],
             outputs: None,
             down: None,
         };
+        daq.set_period(dt);
         daq.open().map_err(|e| match e {
             DriverError::ConnectionLost(message) | DriverError::Timeout(message) => {
                 DaqError::Connect { addr, message }
@@ -183,6 +178,18 @@ impl ModbusDaq {
             },
         })?;
         Ok(daq)
+    }
+
+    /// Sets the control period the force filter runs at, s (when the loop runs slower than
+    /// planned, the filter keeps the map's cutoff).
+    pub fn set_period(&mut self, dt: f64) {
+        for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
+            self.alpha[i] = if a.load_cell.filter_hz > 0.0 {
+                (-std::f64::consts::TAU * a.load_cell.filter_hz * dt).exp()
+            } else {
+                0.0
+            };
+        }
     }
 
     /// The IO map in use.
