@@ -16,6 +16,16 @@ use rehab_device::driver::{ActuatorCommand, Device};
 use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
 use std::path::Path;
 
+/// Each test runs an emulator (a plant thread at 1 kHz) and a 1 kHz loop of its own; on a 2-core
+/// CI machine four at once starve each other's ticks. The tests here take turns.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 fn planar_xy() -> (DeviceProfile, IoMap) {
     let profile = DeviceProfile::find("planar_xy", &default_profile_dir()).unwrap();
     let map = IoMap::from_file(
@@ -50,6 +60,7 @@ fn rig_with(edit: impl Fn(&mut DeviceProfile)) -> (DaqEmulator, ModbusDaq, Devic
 
 #[test]
 fn the_driver_reads_and_moves_the_emulated_robot() {
+    let _turn = serial();
     let (_emulator, mut daq, _) = rig();
     let r = daq.read().unwrap();
     assert!(
@@ -140,6 +151,7 @@ fn trip(
 
 #[test]
 fn each_injected_fault_trips_its_safety_function() {
+    let _turn = serial();
     let cases = [
         (
             EmulatorFault::DropConnections,
@@ -191,6 +203,7 @@ fn each_injected_fault_trips_its_safety_function() {
 
 #[test]
 fn after_a_lost_connection_the_driver_reconnects_only_on_reset() {
+    let _turn = serial();
     let (state, cause, emulator, mut daq, mut control) =
         trip(EmulatorFault::DropConnections, None, 2.0);
     assert_eq!(
@@ -234,6 +247,7 @@ impl rehab_device::daq::calibration::Operator for Fixture<'_> {
 
 #[test]
 fn calibration_recovers_the_emulators_gains() {
+    let _turn = serial();
     use rehab_device::daq::calibration::{CalibrationOptions, calibrate};
     let (profile, shipped) = planar_xy();
     // The true wiring differs from the shipped map: another load-cell gain and offset on x, a
