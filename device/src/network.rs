@@ -221,9 +221,15 @@ fn spawn_publisher(
             loop {
                 while let Some(out) = channels.outbound.pop() {
                     let result = match out {
-                        Outbound::State(s) => state
-                            .put(protocol::encode_cdr(&DeviceStateMsg::from_sample(&s, dof)))
-                            .wait(),
+                        Outbound::State(s) => {
+                            let r = state
+                                .put(protocol::encode_cdr(&DeviceStateMsg::from_sample(&s, dof)))
+                                .wait();
+                            if r.is_err() {
+                                channels.publish_failed.fetch_add(1, Ordering::Relaxed);
+                            }
+                            r
+                        }
                         Outbound::Status {
                             time,
                             state: st,

@@ -57,6 +57,9 @@ pub struct LoopChannels {
     pub stop: Arc<AtomicBool>,
     /// Commands refused because the queue was full (counted by the network side).
     pub commands_dropped: Arc<AtomicU64>,
+    /// State samples the transport refused to publish (counted by the publisher; reported in
+    /// `samples_dropped` with the ones the full queue refused).
+    pub publish_failed: Arc<AtomicU64>,
 }
 
 impl LoopChannels {
@@ -68,6 +71,7 @@ impl LoopChannels {
             outbound: Arc::new(ArrayQueue::new(samples)),
             stop: Arc::new(AtomicBool::new(false)),
             commands_dropped: Arc::new(AtomicU64::new(0)),
+            publish_failed: Arc::new(AtomicU64::new(0)),
         }
     }
 
@@ -215,7 +219,8 @@ pub fn spawn_control_loop(
                         lateness_max: s.max,
                         work_mean: s.mean_work,
                         work_max: s.max_work,
-                        samples_dropped,
+                        samples_dropped: samples_dropped
+                            + channels.publish_failed.load(Ordering::Relaxed),
                         commands_dropped: channels.commands_dropped.load(Ordering::Relaxed),
                         force_limited: c.force_limited,
                         passivity_active: c.passivity_active,
