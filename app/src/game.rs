@@ -11,6 +11,9 @@ use rehab_games::event::GameEvent;
 use rehab_games::exercise::Exercise;
 use rehab_games::maze::MazeGame;
 use rehab_games::scene::Scene;
+use rehab_games::therapy::{
+    IsokineticExercise, IsometricExercise, IsotonicExercise, PathExercise, TeachSession,
+};
 use rehab_games::wiping::WipingTask;
 use rehab_physics::HapticFrame;
 
@@ -44,6 +47,16 @@ pub enum ActiveGame {
     Drinking(Box<DrinkingTask>),
     /// Wiping the table.
     Wiping(Box<WipingTask>),
+    /// Isometric exercise.
+    Isometric(Box<IsometricExercise>),
+    /// Isokinetic exercise.
+    Isokinetic(Box<IsokineticExercise>),
+    /// Isotonic exercise.
+    Isotonic(Box<IsotonicExercise>),
+    /// Passive / active-assisted / active along a path.
+    Path(Box<PathExercise>),
+    /// Teaching a path.
+    Teach(Box<TeachSession>),
 }
 
 impl std::fmt::Debug for ActiveGame {
@@ -67,6 +80,11 @@ impl ActiveGame {
             Exercise::Maze(c) => Self::Maze(Box::new(MazeGame::new(c.clone())?)),
             Exercise::Drinking(c) => Self::Drinking(Box::new(DrinkingTask::new(c.clone())?)),
             Exercise::Wiping(c) => Self::Wiping(Box::new(WipingTask::new(c.clone())?)),
+            Exercise::Isometric(c) => Self::Isometric(Box::new(IsometricExercise::new(*c)?)),
+            Exercise::Isokinetic(c) => Self::Isokinetic(Box::new(IsokineticExercise::new(*c)?)),
+            Exercise::Isotonic(c) => Self::Isotonic(Box::new(IsotonicExercise::new(*c)?)),
+            Exercise::Path(c) => Self::Path(Box::new(PathExercise::new(c.clone())?)),
+            Exercise::Teach(c) => Self::Teach(Box::new(TeachSession::new(*c)?)),
         })
     }
 
@@ -78,6 +96,11 @@ impl ActiveGame {
             Self::Maze(_) => "maze",
             Self::Drinking(_) => "drinking",
             Self::Wiping(_) => "wiping",
+            Self::Isometric(_) => "isometric",
+            Self::Isokinetic(_) => "isokinetic",
+            Self::Isotonic(_) => "isotonic",
+            Self::Path(_) => "path",
+            Self::Teach(_) => "teach",
         }
     }
 
@@ -116,6 +139,27 @@ impl ActiveGame {
                 frame: Some(g.step(hand, events)),
                 assistance: None,
             },
+            Self::Isometric(g) => GameOutput {
+                frame: Some(g.step(hand, events)),
+                assistance: None,
+            },
+            Self::Isokinetic(g) => GameOutput {
+                frame: Some(g.step(hand, events)),
+                assistance: None,
+            },
+            Self::Isotonic(g) => GameOutput {
+                frame: Some(g.step(hand, events)),
+                assistance: None,
+            },
+            Self::Path(g) => GameOutput {
+                frame: Some(g.step(hand, events)),
+                assistance: None,
+            },
+            // Transparent: heartbeats only, the device's own admittance.
+            Self::Teach(g) => {
+                g.step(hand, events);
+                GameOutput::default()
+            }
         }
     }
 
@@ -127,6 +171,11 @@ impl ActiveGame {
             Self::Maze(g) => g.scene(),
             Self::Drinking(g) => g.scene(),
             Self::Wiping(g) => g.scene(),
+            Self::Isometric(g) => g.scene(hand),
+            Self::Isokinetic(g) => g.scene(hand),
+            Self::Isotonic(g) => g.scene(hand),
+            Self::Path(g) => g.scene(hand),
+            Self::Teach(g) => g.scene(hand),
         }
     }
 
@@ -138,6 +187,11 @@ impl ActiveGame {
             Self::Maze(g) => g.is_done(),
             Self::Drinking(g) => g.is_done(),
             Self::Wiping(g) => g.is_done(),
+            Self::Isometric(g) => g.is_done(),
+            Self::Isokinetic(g) => g.is_done(),
+            Self::Isotonic(g) => g.is_done(),
+            Self::Path(g) => g.is_done(),
+            Self::Teach(g) => g.is_done(),
         }
     }
 
@@ -155,6 +209,11 @@ impl ActiveGame {
                 let total = g.dirt().len();
                 (total - g.dirty_patches().len(), total)
             }
+            Self::Isometric(g) => g.progress(),
+            Self::Isokinetic(g) => g.progress(),
+            Self::Isotonic(g) => g.progress(),
+            Self::Path(g) => g.progress(),
+            Self::Teach(g) => g.progress(),
         }
     }
 
@@ -205,6 +264,12 @@ impl ActiveGame {
                 let half = c.area_size[0] / f64::from(c.patches[0]);
                 Some([p[0] + side * half, p[1], c.hand_height() - 0.012])
             }
+            Self::Isometric(g) => Some(g.patient_aim()),
+            Self::Isokinetic(g) => Some(g.patient_aim()),
+            Self::Isotonic(g) => Some(g.patient_aim()),
+            Self::Path(g) => Some(g.patient_aim()),
+            // The therapist moves the limb.
+            Self::Teach(_) => None,
         }
     }
 }

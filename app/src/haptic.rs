@@ -44,6 +44,10 @@ pub enum HapticCommand {
     /// Record from the next tick on into this recorder (`None`: stop recording). The thread
     /// makes that tick the recording's time origin.
     Record(Option<RecorderHandle>),
+    /// Teaching: mark a via point where the hand is (refusals come back as feedback events).
+    MarkViaPoint,
+    /// Teaching: the path is complete.
+    FinishTeaching,
 }
 
 impl HapticCommand {
@@ -55,6 +59,8 @@ impl HapticCommand {
             Self::Pause(false) => ("resume", true),
             Self::Stop => ("stop", true),
             Self::AutoPlay(a) => ("auto_play", *a),
+            Self::MarkViaPoint => ("mark_via_point", true),
+            Self::FinishTeaching => ("finish_teaching", true),
             Self::Record(_) => return None,
         };
         Some(Record::Control { command, value })
@@ -202,6 +208,22 @@ impl HapticCore {
                 self.auto_play = a;
                 self.last_aim = None;
             }
+            HapticCommand::MarkViaPoint | HapticCommand::FinishTeaching => {
+                if let Some(ActiveGame::Teach(t)) = self.game.as_mut() {
+                    let result = match command {
+                        HapticCommand::MarkViaPoint => t.mark(&mut self.events).map(|_| ()),
+                        _ => t.finish(&mut self.events),
+                    };
+                    if let Err(e) = result {
+                        self.events.push(GameEvent {
+                            time: self.time,
+                            kind: rehab_games::event::EventKind::Feedback {
+                                cue: e.cue().into(),
+                            },
+                        });
+                    }
+                }
+            }
             // The thread's business, not the core's.
             HapticCommand::Record(_) => {}
         }
@@ -215,6 +237,11 @@ impl HapticCore {
             self.hand = HandState {
                 position: [s.position[0], s.position[1], s.position[2]],
                 velocity: [s.velocity[0], s.velocity[1], s.velocity[2]],
+                force: [
+                    s.measured_force[0],
+                    s.measured_force[1],
+                    s.measured_force[2],
+                ],
             };
             self.rendered_force = [
                 s.rendered_force[0],

@@ -417,6 +417,8 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
                 "resume" => HapticCommand::Pause(false),
                 "stop" => HapticCommand::Stop,
                 "auto_play" => HapticCommand::AutoPlay(*value),
+                "mark_via_point" => HapticCommand::MarkViaPoint,
+                "finish_teaching" => HapticCommand::FinishTeaching,
                 other => return Err(format!("unknown recorded command {other:?}")),
             });
         }

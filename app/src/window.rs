@@ -642,6 +642,11 @@ fn describe(e: &GameEvent) -> String {
         EventKind::Feedback { cue } => format!("cue: {cue}"),
         EventKind::Score { what, score } => format!("score {what}: {:.0} %", score * 100.0),
         EventKind::Completed { reached, total } => format!("completed: {reached} of {total}"),
+        EventKind::Measurement { what, value, unit } => format!("{what}: {value:.3} {unit}"),
+        EventKind::ViaPointMarked { index, position } => format!(
+            "via point {index} at ({:.3}, {:.3}, {:.3}) m",
+            position[0], position[1], position[2]
+        ),
     };
     format!("{:>7.2} s  {what}", e.time)
 }

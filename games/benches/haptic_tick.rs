@@ -25,6 +25,7 @@ fn circle(t: f64, centre: [f64; 3], radius: f64) -> HandState {
             centre[2],
         ],
         velocity: [-radius * w * (w * t).sin(), radius * w * (w * t).cos(), 0.0],
+        force: [0.0; 3],
     }
 }
 
@@ -86,6 +87,7 @@ fn benches(c: &mut Criterion) {
             &HandState {
                 position: grasp,
                 velocity: [0.0; 3],
+                force: [0.0; 3],
             },
             &mut events,
         );
@@ -103,6 +105,7 @@ fn benches(c: &mut Criterion) {
             let hand = HandState {
                 position: [grasp[0], grasp[1] - 0.1 * s, grasp[2] + 0.1 * s],
                 velocity: [0.0, -0.025 * (t * 0.5).sin(), 0.025 * (t * 0.5).sin()],
+                force: [0.0; 3],
             };
             black_box(drinking.step(&hand, &mut events))
         })

@@ -263,6 +263,7 @@ mod tests {
                 &HandState {
                     position: path(t),
                     velocity: [0.0; 3],
+                    force: [0.0; 3],
                 },
                 &mut events,
             );

@@ -269,6 +269,9 @@ pub struct HandState {
     pub position: [f64; 3],
     /// Velocity, m/s.
     pub velocity: [f64; 3],
+    /// Interaction force: what the limb applies to the handle, as the force sensor reads it, N
+    /// (the isometric, isokinetic and isotonic exercises and the passive exercise's resistance).
+    pub force: [f64; 3],
 }
 
 /// Scores of one outward reach: (C_K, C_t), each in [0, 1].

@@ -794,6 +794,7 @@ mod tests {
         let mut hand = HandState {
             position: task.config().rest_position(),
             velocity: [0.0; 3],
+            force: [0.0; 3],
         };
         let mut events = Vec::new();
         for _ in 0..200_000 {
@@ -894,6 +895,7 @@ mod tests {
         let hand = HandState {
             position: task.config().grasp_point(),
             velocity: [0.0; 3],
+            force: [0.0; 3],
         };
         let mut events = Vec::new();
         for _ in 0..3000 {

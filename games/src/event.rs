@@ -74,6 +74,22 @@ pub enum EventKind {
         /// The score, 0–1.
         score: f64,
     },
+    /// A quantity measured during an exercise (peak force, resistance, tracking error, …).
+    Measurement {
+        /// What (snake_case: "peak_force", "resistance_mean", …).
+        what: String,
+        /// The value, in `unit`.
+        value: f64,
+        /// SI unit ("N", "m", "s", "1").
+        unit: String,
+    },
+    /// A via point was marked while teaching a path.
+    ViaPointMarked {
+        /// Its index (0: the rest position).
+        index: usize,
+        /// Where, m.
+        position: [f64; 3],
+    },
     /// The game is over.
     Completed {
         /// Reaches that reached their target.

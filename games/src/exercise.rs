@@ -11,6 +11,9 @@ use crate::circle::CircleConfig;
 use crate::clock::{ClockConfig, ConfigError};
 use crate::drinking::DrinkingConfig;
 use crate::maze::MazeConfig;
+use crate::therapy::{
+    IsokineticConfig, IsometricConfig, IsotonicConfig, PathExerciseConfig, TeachConfig,
+};
 use crate::wiping::WipingConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -29,6 +32,16 @@ pub enum Exercise {
     Drinking(DrinkingConfig),
     /// Wiping the table.
     Wiping(WipingConfig),
+    /// Isometric: push against a fixed handle to a target force.
+    Isometric(IsometricConfig),
+    /// Isokinetic: the handle moves at a constant speed while pushed.
+    Isokinetic(IsokineticConfig),
+    /// Isotonic: move against a constant load.
+    Isotonic(IsotonicConfig),
+    /// Passive, active-assisted or active along a (taught) path.
+    Path(PathExerciseConfig),
+    /// Learning mode: teach a path by moving the limb.
+    Teach(TeachConfig),
 }
 
 /// Errors loading an exercise.
@@ -93,6 +106,11 @@ impl Exercise {
             Self::Maze(c) => c.validate(),
             Self::Drinking(c) => c.validate(),
             Self::Wiping(c) => c.validate(),
+            Self::Isometric(c) => c.validate(),
+            Self::Isokinetic(c) => c.validate(),
+            Self::Isotonic(c) => c.validate(),
+            Self::Path(c) => c.validate(),
+            Self::Teach(c) => c.validate(),
         }
     }
 }

@@ -22,6 +22,7 @@ pub mod maze;
 pub mod metrics;
 pub mod scene;
 pub mod slosh;
+pub mod therapy;
 pub mod wiping;
 mod world;
 

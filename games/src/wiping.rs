@@ -491,6 +491,7 @@ mod tests {
         let mut hand = HandState {
             position: [config.start_position()[0], config.start_position()[1], z],
             velocity: [0.0; 3],
+            force: [0.0; 3],
         };
         let mut events = Vec::new();
         let speed = 0.1;

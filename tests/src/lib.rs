@@ -98,6 +98,11 @@ impl ClosedLoopRig {
         HandState {
             position: [s.position[0], s.position[1], s.position[2]],
             velocity: [s.velocity[0], s.velocity[1], s.velocity[2]],
+            force: [
+                s.measured_force[0],
+                s.measured_force[1],
+                s.measured_force[2],
+            ],
         }
     }
 

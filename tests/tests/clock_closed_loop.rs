@@ -76,6 +76,7 @@ fn play(preset: PatientPreset, config: ClockConfig) -> (ClockGame, Vec<GameEvent
         hand = HandState {
             position: [sample.position[0], sample.position[1], sample.position[2]],
             velocity: [sample.velocity[0], sample.velocity[1], sample.velocity[2]],
+            force: [0.0; 3],
         };
     }
     assert!(game.is_done(), "the game did not finish");

@@ -460,6 +460,7 @@ mod tests {
         let mut hand = HandState {
             position: game.start_position(),
             velocity: [0.0; 3],
+            force: [0.0; 3],
         };
         let speed: f64 = 0.05;
         let dt = 0.001;
@@ -510,6 +511,7 @@ mod tests {
         let hand = HandState {
             position: [ls[0] + 0.03, ls[1], 0.0],
             velocity: [0.0; 3],
+            force: [0.0; 3],
         };
         let mut events = Vec::new();
         let mut f = HapticFrame::default();
@@ -535,6 +537,7 @@ mod tests {
         let hand = HandState {
             position: goal,
             velocity: [0.0; 3],
+            force: [0.0; 3],
         };
         for _ in 0..3000 {
             let f = game.step(&hand, &mut events);
@@ -566,6 +569,7 @@ mod tests {
         let mut hand = HandState {
             position: game.start_position(),
             velocity: [0.0; 3],
+            force: [0.0; 3],
         };
         for _ in 0..120_000 {
             if game.is_done() {

@@ -1,0 +1,124 @@
+//! Issue 8: an isometric and an isokinetic exercise run headless with the virtual patient on the
+//! embedded simulated device (its own process, over zenoh), recorded; each recording verifies bit
+//! for bit, and what the device measured shows the exercise: the handle held while the patient
+//! pushes to the target force (isometric), the handle moving at the set speed (isokinetic).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rehab_app::replay::Recording;
+use rehab_games::event::EventKind;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn rehab(args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_rehab"))
+        .args(args)
+        .env("RUST_LOG", "warn")
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        format!(
+            "{}\n{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        ),
+    )
+}
+
+fn run(name: &str) -> (PathBuf, Recording) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("therapy_headless");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("{name}.mcap"));
+    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/{name}.toml"));
+    let (ok, out) = rehab(&[
+        "session",
+        "--headless",
+        "--device",
+        "sim:planar",
+        "--patient",
+        "healthy",
+        "--exercise",
+        exercise.to_str().unwrap(),
+        "--until-done",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}");
+    assert!(out.contains("movements completed: 2 of 2"), "{out}");
+    let (ok, out) = rehab(&["replay", file.to_str().unwrap(), "--verify"]);
+    assert!(ok && out.contains("bit for bit"), "{out}");
+    let recording = Recording::read(&file).unwrap();
+    (file, recording)
+}
+
+/// Log-time windows (ns) between the phase changes into `start` and the next phase change.
+fn windows(recording: &Recording, start: &str) -> Vec<(u64, u64)> {
+    let mut out = Vec::new();
+    let mut open = None;
+    for (t, e) in &recording.events {
+        if let EventKind::PhaseChanged { phase, .. } = &e.kind {
+            if let Some(s) = open.take() {
+                out.push((s, *t));
+            }
+            if phase == start {
+                open = Some(*t);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn isometric_exercise_headless() {
+    let (_, recording) = run("isometric_short");
+    let contractions = windows(&recording, "contract");
+    assert_eq!(contractions.len(), 2, "{:?}", recording.events);
+    for (a, b) in contractions {
+        let states: Vec<_> = recording
+            .states
+            .iter()
+            .filter(|(t, _)| (a..b).contains(t))
+            .map(|(_, s)| s)
+            .collect();
+        assert!(states.len() > 1000, "{} states", states.len());
+        let first = states[0].position;
+        let moved = states
+            .iter()
+            .map(|s| {
+                ((s.position[0] - first[0]).powi(2) + (s.position[1] - first[1]).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        let peak = states
+            .iter()
+            .map(|s| s.measured_force[1])
+            .fold(f64::MIN, f64::max);
+        assert!(peak >= 4.0, "peak force {peak} N");
+        assert!(moved < 0.008, "the handle moved {moved} m");
+    }
+}
+
+#[test]
+fn isokinetic_exercise_headless() {
+    let (_, recording) = run("isokinetic_short");
+    let strokes = windows(&recording, "out");
+    assert!(!strokes.is_empty());
+    let mut speeds = Vec::new();
+    for (a, b) in strokes {
+        // The middle half of each outward stroke: steady motion.
+        let (a, b) = (a + (b - a) / 4, b - (b - a) / 4);
+        speeds.extend(
+            recording
+                .states
+                .iter()
+                .filter(|(t, _)| (a..b).contains(t))
+                .map(|(_, s)| s.velocity[1]),
+        );
+    }
+    assert!(speeds.len() > 500, "{} samples", speeds.len());
+    let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+    assert!(
+        (mean - 0.04).abs() < 0.01,
+        "mean speed {mean} m/s, set 0.04 m/s"
+    );
+}

@@ -1,0 +1,320 @@
+//! Isotonic (resistive) exercise: work against a constant load. Along the line the law is an
+//! admittance (S = 0) with a constant F_d against the outward motion (002's 5 N case), between
+//! hard ends at the start and at the stroke's length; across it the hand is held on the line.
+
+use super::{
+    HicRenderer, ImpedanceConfig, LineFrame, StrokeMeasure, add_scaled, dot, hand_item, segment,
+    unit_direction,
+};
+use crate::clock::{ConfigError, HandState};
+use crate::event::{EventKind, GameEvent};
+use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use rehab_physics::{AxisMode, AxisReference, HapticFrame};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the isotonic exercise.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IsotonicConfig {
+    /// Direction of the outward stroke (normalised). Default +y (forward).
+    pub direction: [f64; 3],
+    /// Length of a stroke, m (0.02–0.4). Default 0.12 m.
+    pub distance: f64,
+    /// The constant load against the outward motion, N (0.5–50). Default 5 N (002).
+    pub load: f64,
+    /// Repetitions, each out to the end and back to the start (1–50). Default 8.
+    pub repetitions: u32,
+    /// Time allowed for one repetition, s (2–600). Default 30 s.
+    pub repetition_timeout: f64,
+    /// The law; default M_d = 1 kg, K_d unused along the line (force mode).
+    pub impedance: ImpedanceConfig,
+    /// Haptic step, s. Default 0.001 s.
+    pub dt: f64,
+}
+
+impl Default for IsotonicConfig {
+    fn default() -> Self {
+        Self {
+            direction: [0.0, 1.0, 0.0],
+            distance: 0.12,
+            load: 5.0,
+            repetitions: 8,
+            repetition_timeout: 30.0,
+            impedance: ImpedanceConfig::with_stiffness(0.0),
+            dt: 0.001,
+        }
+    }
+}
+
+const GAME: &str = "isotonic";
+/// Fraction of the stroke that counts as at its end (and, from the start, as back).
+const END_FRACTION: f64 = 0.95;
+
+impl IsotonicConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let range = |field, value, lo, hi| ConfigError::check_range(GAME, field, value, lo, hi);
+        unit_direction(GAME, self.direction)?;
+        range("distance", self.distance, 0.02, 0.4)?;
+        range("load", self.load, 0.5, 50.0)?;
+        range("repetitions", f64::from(self.repetitions), 1.0, 50.0)?;
+        range("repetition_timeout", self.repetition_timeout, 2.0, 600.0)?;
+        range("dt", self.dt, 1e-4, 0.01)?;
+        self.impedance.validate(GAME)
+    }
+}
+
+/// The isotonic exercise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IsotonicExercise {
+    config: IsotonicConfig,
+    direction: [f64; 3],
+    law: Option<HicRenderer>,
+    start: [f64; 3],
+    time: f64,
+    repetition_start: f64,
+    repetition: u32,
+    completed: u32,
+    outward: bool,
+    stroke: StrokeMeasure,
+    along: f64,
+    done: bool,
+}
+
+impl IsotonicExercise {
+    /// Validates the configuration. The line starts where the hand is at the first step.
+    pub fn new(config: IsotonicConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Self {
+            direction: unit_direction(GAME, config.direction)?,
+            config,
+            law: None,
+            start: [0.0; 3],
+            time: 0.0,
+            repetition_start: 0.0,
+            repetition: 0,
+            completed: 0,
+            outward: true,
+            stroke: StrokeMeasure::default(),
+            along: 0.0,
+            done: false,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &IsotonicConfig {
+        &self.config
+    }
+
+    /// Whether it is over.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// Repetitions finished within their time.
+    pub fn completed(&self) -> u32 {
+        self.completed
+    }
+
+    /// The law's position along the line, m.
+    pub fn position_along(&self) -> f64 {
+        self.along
+    }
+
+    /// One haptic step.
+    pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> HapticFrame {
+        let dt = self.config.dt;
+        if self.law.is_none() {
+            self.start = hand.position;
+            match HicRenderer::new(
+                LineFrame::new(self.start, self.direction),
+                &self.config.impedance,
+                dt,
+                GAME,
+            ) {
+                Ok(law) => self.law = Some(law),
+                Err(_) => self.done = true,
+            }
+            self.show_target(events);
+        }
+        self.time += dt;
+        let Some(law) = self.law.as_mut() else {
+            return HapticFrame::default();
+        };
+        if self.done {
+            // Over: hold where it is.
+            let here = law.along();
+            return law.step(
+                hand,
+                AxisMode::Position,
+                AxisReference {
+                    position: here,
+                    ..AxisReference::default()
+                },
+                0.0,
+            );
+        }
+        let frame = law.step(
+            hand,
+            AxisMode::Force,
+            AxisReference::default(),
+            -self.config.load,
+        );
+        // Hard ends of travel.
+        let along = law.along();
+        if along < 0.0 {
+            law.stop_along_at(0.0);
+        } else if along > self.config.distance {
+            law.stop_along_at(self.config.distance);
+        }
+        self.along = law.along();
+        let force = dot(hand.force, self.direction);
+        self.stroke.add(force, self.outward);
+        if self.outward && self.along >= END_FRACTION * self.config.distance {
+            self.outward = false;
+            events.push(GameEvent {
+                time: self.time,
+                kind: EventKind::TargetReached {
+                    reach: self.repetition as usize,
+                    duration: self.time - self.repetition_start,
+                },
+            });
+            events.push(GameEvent {
+                time: self.time,
+                kind: EventKind::Measurement {
+                    what: "mean_force_out".into(),
+                    value: self.stroke.mean_force(),
+                    unit: "N".into(),
+                },
+            });
+        } else if !self.outward && self.along <= (1.0 - END_FRACTION) * self.config.distance {
+            self.completed += 1;
+            self.next_repetition(events);
+        } else if self.time - self.repetition_start >= self.config.repetition_timeout {
+            events.push(GameEvent {
+                time: self.time,
+                kind: EventKind::ReachTimedOut {
+                    reach: self.repetition as usize,
+                },
+            });
+            self.next_repetition(events);
+        }
+        frame
+    }
+
+    fn show_target(&mut self, events: &mut Vec<GameEvent>) {
+        events.push(GameEvent {
+            time: self.time,
+            kind: EventKind::TargetShown {
+                reach: self.repetition as usize,
+                direction: "out".into(),
+            },
+        });
+    }
+
+    fn next_repetition(&mut self, events: &mut Vec<GameEvent>) {
+        self.repetition += 1;
+        self.outward = true;
+        self.stroke = StrokeMeasure::default();
+        self.repetition_start = self.time;
+        if self.repetition >= self.config.repetitions {
+            self.done = true;
+            events.push(GameEvent {
+                time: self.time,
+                kind: EventKind::Completed {
+                    reached: self.completed as usize,
+                    total: self.config.repetitions as usize,
+                },
+            });
+        } else {
+            self.show_target(events);
+        }
+    }
+
+    /// Where a virtual patient should aim: beyond the end going out, at the start coming back.
+    pub fn patient_aim(&self) -> [f64; 3] {
+        if self.outward && !self.done {
+            add_scaled(self.start, self.direction, self.config.distance + 0.05)
+        } else {
+            self.start
+        }
+    }
+
+    /// (done, total) for the patient view.
+    pub fn progress(&self) -> (usize, usize) {
+        (self.repetition as usize, self.config.repetitions as usize)
+    }
+
+    /// What to draw: the line, the end to reach, the hand.
+    pub fn scene(&self, hand: &HandState) -> Scene {
+        let end = add_scaled(self.start, self.direction, self.config.distance);
+        let items = vec![
+            segment("line".into(), self.start, end, 0.004, Colour::PATH_PENDING),
+            SceneItem {
+                name: "goal".into(),
+                shape: Shape::Sphere { radius: 0.012 },
+                position: if self.outward { end } else { self.start },
+                colour: Colour::TARGET,
+            },
+            hand_item(hand),
+        ];
+        let n = self.config.repetitions;
+        let text = if self.done {
+            vec![format!("Done — {} of {n}", self.completed)]
+        } else {
+            vec![format!(
+                "{} against {:.0} N — {} of {n}",
+                if self.outward {
+                    "Push out"
+                } else {
+                    "Come back"
+                },
+                self.config.load,
+                self.repetition + 1
+            )]
+        };
+        Scene {
+            items,
+            text,
+            camera: CameraPreset::Top,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_load_resists_and_the_ends_hold() {
+        let mut ex = IsotonicExercise::new(IsotonicConfig {
+            repetitions: 1,
+            load: 5.0,
+            ..IsotonicConfig::default()
+        })
+        .unwrap();
+        let mut events = Vec::new();
+        let mut hand = HandState {
+            force: [0.0, 4.0, 0.0],
+            ..HandState::default()
+        };
+        // Pushing less than the load: stays at the start.
+        for _ in 0..1000 {
+            ex.step(&hand, &mut events);
+        }
+        assert_eq!(ex.position_along(), 0.0);
+        // More than the load: moves out and stops at the end.
+        hand.force = [0.0, 7.0, 0.0];
+        for _ in 0..5000 {
+            ex.step(&hand, &mut events);
+        }
+        assert_eq!(ex.position_along(), 0.12);
+        // Relaxing: the load brings it back, which completes the repetition.
+        hand.force = [0.0; 3];
+        for _ in 0..5000 {
+            ex.step(&hand, &mut events);
+        }
+        assert!(ex.is_done(), "{}", ex.position_along());
+        assert_eq!(ex.completed(), 1);
+    }
+}

@@ -1,0 +1,189 @@
+//! The exercise types and teach-and-replay in closed loop with the virtual patient on the
+//! simulated planar robot (one process, no zenoh): the exercise's hybrid impedance law sends its
+//! setpoint as the proxy; the device's coupling tracks it from its own fresh position.
+//!
+//! - Isometric: the patient pushes against the held handle; it moves less than 5 mm while the
+//!   patient's force reaches the target.
+//! - Isokinetic: while the handle moves its speed along the line is the set speed (±20 %, the law's
+//!   and the device's transients at the ramp's starts and stops aside).
+//! - Teach and replay (issue 8): the patient's arm is moved to three via points, which are
+//!   marked; the path is replayed passively with a passive (no effort) patient, and the hand stays
+//!   within the exercise's tracking tolerance of the spline (10 mm) and passes each via point.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rehab_device::patient::PatientPreset;
+use rehab_games::event::{EventKind, GameEvent};
+use rehab_games::therapy::{
+    IsokineticConfig, IsokineticExercise, IsokineticPhase, IsometricConfig, IsometricExercise,
+    IsometricPhase, PathExercise, PathExerciseConfig, PathMode, TeachConfig, TeachSession,
+};
+use rehab_tests::ClosedLoopRig;
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+#[test]
+fn isometric_holds_the_handle_while_the_patient_pushes() {
+    let mut rig = ClosedLoopRig::new("planar", PatientPreset::Healthy.params(), 11);
+    let mut hand = rig.settle_at([0.0, 0.0, 0.0], 2.0);
+    let mut ex = IsometricExercise::new(IsometricConfig {
+        repetitions: 2,
+        hold_time: 2.0,
+        rest_time: 1.0,
+        ..IsometricConfig::default()
+    })
+    .unwrap();
+    let mut events: Vec<GameEvent> = Vec::new();
+    let mut aim = None;
+    let mut max_displacement: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    for _ in 0..60_000 {
+        if ex.is_done() {
+            break;
+        }
+        let frame = ex.step(&hand, &mut events);
+        let a = ex.patient_aim();
+        if aim != Some(a) {
+            aim = Some(a);
+            rig.aim(a, Some(0.5));
+        }
+        hand = rig.tick(Some(&frame));
+        if ex.phase() == IsometricPhase::Contract {
+            max_displacement = max_displacement.max(distance(hand.position, ex.anchor()));
+            peak = peak.max(ex.force());
+        }
+    }
+    eprintln!("isometric: peak {peak:.2} N, handle moved at most {max_displacement:.5} m");
+    assert!(ex.is_done(), "not finished");
+    assert_eq!(ex.held_repetitions(), 2, "{events:?}");
+    assert!(peak >= 5.0, "peak force {peak} N");
+    assert!(
+        max_displacement < 5e-3,
+        "the handle moved {max_displacement} m during contractions"
+    );
+}
+
+#[test]
+fn isokinetic_moves_at_the_set_speed_only_while_pushed() {
+    let mut rig = ClosedLoopRig::new("planar", PatientPreset::Healthy.params(), 12);
+    let mut hand = rig.settle_at([0.0, 0.0, 0.0], 2.0);
+    let config = IsokineticConfig {
+        repetitions: 2,
+        distance: 0.08,
+        speed: 0.04,
+        rest_time: 1.0,
+        ..IsokineticConfig::default()
+    };
+    let mut ex = IsokineticExercise::new(config).unwrap();
+    let mut events: Vec<GameEvent> = Vec::new();
+    let mut aim = None;
+    let mut speeds = Vec::new();
+    let mut moving_for = 0u32;
+    for _ in 0..60_000 {
+        if ex.is_done() {
+            break;
+        }
+        let frame = ex.step(&hand, &mut events);
+        let a = ex.patient_aim();
+        if aim != Some(a) {
+            aim = Some(a);
+            rig.aim(a, Some(0.8));
+        }
+        hand = rig.tick(Some(&frame));
+        // Steady motion: 0.3 s after the ramp started moving, on the way out.
+        if ex.phase() == IsokineticPhase::Out && ex.ramp().1 > 0.0 {
+            moving_for += 1;
+            if moving_for > 300 && ex.ramp().0 < config.distance - 0.005 {
+                speeds.push(hand.velocity[1]);
+            }
+        } else {
+            moving_for = 0;
+        }
+    }
+    assert!(ex.is_done(), "not finished");
+    assert_eq!(ex.completed(), 2, "{events:?}");
+    assert!(speeds.len() > 500, "{} steady samples", speeds.len());
+    let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+    eprintln!(
+        "isokinetic: mean steady speed {mean:.4} m/s over {} samples",
+        speeds.len()
+    );
+    assert!(
+        (mean - config.speed).abs() < 0.2 * config.speed,
+        "mean speed {mean} m/s for {} m/s",
+        config.speed
+    );
+}
+
+#[test]
+fn a_taught_path_of_three_via_points_replays_within_the_tracking_tolerance() {
+    // Teaching: the therapist (here the virtual patient's own arm, moved to each place) takes the
+    // limb to the rest position and two more points; each is marked once the arm is there.
+    let mut rig = ClosedLoopRig::new("planar", PatientPreset::Healthy.params(), 13);
+    let mut teach = TeachSession::new(TeachConfig::default()).unwrap();
+    let mut events: Vec<GameEvent> = Vec::new();
+    let places = [[0.0, 0.0, 0.0], [0.05, 0.06, 0.0], [0.0, 0.11, 0.0]];
+    for place in places {
+        rig.aim(place, Some(1.0));
+        for _ in 0..3000 {
+            let hand = rig.tick(None);
+            teach.step(&hand, &mut events);
+        }
+        teach.mark(&mut events).unwrap();
+    }
+    teach.finish(&mut events).unwrap();
+    let points = teach.points().to_vec();
+    assert_eq!(points.len(), 3);
+    for (p, place) in points.iter().zip(places) {
+        assert!(distance(*p, place) < 0.01, "marked {p:?} for {place:?}");
+    }
+
+    // Replay: passive, with a limb that makes no effort (the passive preset).
+    let config = PathExerciseConfig {
+        via_points: points.clone(),
+        repetitions: 2,
+        rest_time: 0.5,
+        first_repetition: PathMode::Passive,
+        mode: PathMode::Passive,
+        ..PathExerciseConfig::default()
+    };
+    let tolerance = config.tracking_tolerance;
+    let mut rig = ClosedLoopRig::new("planar", PatientPreset::Passive.params(), 14);
+    let mut hand = rig.hand();
+    let mut ex = PathExercise::new(config).unwrap();
+    let mut closest = [f64::INFINITY; 3];
+    for _ in 0..120_000 {
+        if ex.is_done() {
+            break;
+        }
+        let frame = ex.step(&hand, &mut events);
+        hand = rig.tick(Some(&frame));
+        for (c, p) in closest.iter_mut().zip(&points) {
+            *c = c.min(distance(hand.position, *p));
+        }
+    }
+    eprintln!(
+        "replay: worst tracking error {:.4} m, closest approach to the via points {closest:?} m",
+        ex.worst_tracking_error()
+    );
+    assert!(ex.is_done(), "the replay did not finish");
+    assert!(
+        ex.worst_tracking_error() < tolerance,
+        "tracking error {} m over the {} m tolerance",
+        ex.worst_tracking_error(),
+        tolerance
+    );
+    for (c, p) in closest.iter().zip(&points) {
+        assert!(*c < tolerance, "the hand passed {c} m from via point {p:?}");
+    }
+    // The resistance of a passive limb was measured each repetition.
+    let resistances = events
+        .iter()
+        .filter(
+            |e| matches!(&e.kind, EventKind::Measurement { what, .. } if what == "resistance_mean"),
+        )
+        .count();
+    assert_eq!(resistances, 2);
+}
