@@ -17,6 +17,8 @@ use rehab_games::therapy::{
 use rehab_games::wiping::WipingTask;
 use rehab_physics::HapticFrame;
 
+use crate::plan_session::PlanSession;
+
 /// What one haptic step asks of the device.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GameOutput {
@@ -57,6 +59,8 @@ pub enum ActiveGame {
     Path(Box<PathExercise>),
     /// Teaching a path.
     Teach(Box<TeachSession>),
+    /// A session plan (cycles of the above with rests).
+    Plan(Box<PlanSession>),
 }
 
 impl std::fmt::Debug for ActiveGame {
@@ -85,6 +89,7 @@ impl ActiveGame {
             Exercise::Isotonic(c) => Self::Isotonic(Box::new(IsotonicExercise::new(*c)?)),
             Exercise::Path(c) => Self::Path(Box::new(PathExercise::new(c.clone())?)),
             Exercise::Teach(c) => Self::Teach(Box::new(TeachSession::new(*c)?)),
+            Exercise::Plan(p) => Self::Plan(Box::new(PlanSession::new(p.clone())?)),
         })
     }
 
@@ -101,6 +106,7 @@ impl ActiveGame {
             Self::Isotonic(_) => "isotonic",
             Self::Path(_) => "path",
             Self::Teach(_) => "teach",
+            Self::Plan(_) => "plan",
         }
     }
 
@@ -160,6 +166,7 @@ impl ActiveGame {
                 g.step(hand, events);
                 GameOutput::default()
             }
+            Self::Plan(p) => p.step(hand, events),
         }
     }
 
@@ -176,6 +183,7 @@ impl ActiveGame {
             Self::Isotonic(g) => g.scene(hand),
             Self::Path(g) => g.scene(hand),
             Self::Teach(g) => g.scene(hand),
+            Self::Plan(p) => p.scene(hand),
         }
     }
 
@@ -192,6 +200,7 @@ impl ActiveGame {
             Self::Isotonic(g) => g.is_done(),
             Self::Path(g) => g.is_done(),
             Self::Teach(g) => g.is_done(),
+            Self::Plan(p) => p.is_done(),
         }
     }
 
@@ -214,6 +223,7 @@ impl ActiveGame {
             Self::Isotonic(g) => g.progress(),
             Self::Path(g) => g.progress(),
             Self::Teach(g) => g.progress(),
+            Self::Plan(p) => p.progress(),
         }
     }
 
@@ -270,6 +280,7 @@ impl ActiveGame {
             Self::Path(g) => Some(g.patient_aim()),
             // The therapist moves the limb.
             Self::Teach(_) => None,
+            Self::Plan(p) => p.patient_aim(hand, time),
         }
     }
 }

@@ -22,6 +22,7 @@ pub mod device_link;
 pub mod game;
 pub mod haptic;
 pub mod patients_panel;
+pub mod plan_session;
 pub mod recording;
 pub mod records;
 pub mod render;

@@ -642,6 +642,18 @@ fn describe(e: &GameEvent) -> String {
         EventKind::Feedback { cue } => format!("cue: {cue}"),
         EventKind::Score { what, score } => format!("score {what}: {:.0} %", score * 100.0),
         EventKind::Completed { reached, total } => format!("completed: {reached} of {total}"),
+        EventKind::CycleStarted { cycle, game } => format!("cycle {}: {game}", cycle + 1),
+        EventKind::CycleEnded {
+            cycle,
+            game,
+            done,
+            total,
+            duration,
+            ..
+        } => format!(
+            "cycle {} ({game}) ended: {done} of {total} in {duration:.0} s",
+            cycle + 1
+        ),
         EventKind::Measurement { what, value, unit } => format!("{what}: {value:.3} {unit}"),
         EventKind::ViaPointMarked { index, position } => format!(
             "via point {index} at ({:.3}, {:.3}, {:.3}) m",

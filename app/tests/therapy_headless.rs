@@ -122,3 +122,45 @@ fn isokinetic_exercise_headless() {
         "mean speed {mean} m/s, set 0.04 m/s"
     );
 }
+
+#[test]
+fn a_session_plan_runs_its_cycles_with_a_rest_between() {
+    let (_, recording) = run("plan_short");
+    let started: Vec<&str> = recording
+        .events
+        .iter()
+        .filter_map(|(_, e)| match &e.kind {
+            EventKind::CycleStarted { game, .. } => Some(game.as_str()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(started, ["isometric", "isokinetic"]);
+    let ended: Vec<(u64, usize, usize, bool)> = recording
+        .events
+        .iter()
+        .filter_map(|(t, e)| match &e.kind {
+            EventKind::CycleEnded {
+                done,
+                total,
+                finished,
+                ..
+            } => Some((*t, *done, *total, *finished)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(ended.len(), 2, "{:?}", recording.events);
+    assert!(
+        ended.iter().all(|&(_, d, t, f)| d == 2 && t == 2 && f),
+        "{ended:?}"
+    );
+    // The rest between the cycles lasted the plan's 2 s.
+    let second_start = recording
+        .events
+        .iter()
+        .filter(|(_, e)| matches!(e.kind, EventKind::CycleStarted { .. }))
+        .nth(1)
+        .map(|(t, _)| *t)
+        .unwrap();
+    let rest = (second_start - ended[0].0) as f64 * 1e-9;
+    assert!((rest - 2.0).abs() < 0.05, "rest {rest} s");
+}

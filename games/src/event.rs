@@ -90,6 +90,28 @@ pub enum EventKind {
         /// Where, m.
         position: [f64; 3],
     },
+    /// A session plan's cycle started its exercise.
+    CycleStarted {
+        /// Cycle (0-based).
+        cycle: u32,
+        /// The exercise's game.
+        game: String,
+    },
+    /// A session plan's cycle ended (its exercise finished, or its time was up).
+    CycleEnded {
+        /// Cycle (0-based).
+        cycle: u32,
+        /// The exercise's game.
+        game: String,
+        /// Repetitions (reaches, holds, strokes) done in the cycle.
+        done: usize,
+        /// Repetitions the exercise had.
+        total: usize,
+        /// Whether the exercise finished before its time was up.
+        finished: bool,
+        /// Time in the exercise, s.
+        duration: f64,
+    },
     /// The game is over.
     Completed {
         /// Reaches that reached their target.

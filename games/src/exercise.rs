@@ -11,6 +11,7 @@ use crate::circle::CircleConfig;
 use crate::clock::{ClockConfig, ConfigError};
 use crate::drinking::DrinkingConfig;
 use crate::maze::MazeConfig;
+use crate::plan::SessionPlan;
 use crate::therapy::{
     IsokineticConfig, IsometricConfig, IsotonicConfig, PathExerciseConfig, TeachConfig,
 };
@@ -42,6 +43,8 @@ pub enum Exercise {
     Path(PathExerciseConfig),
     /// Learning mode: teach a path by moving the limb.
     Teach(TeachConfig),
+    /// A session plan: cycles of exercises with rests.
+    Plan(SessionPlan),
 }
 
 /// Errors loading an exercise.
@@ -111,6 +114,47 @@ impl Exercise {
             Self::Isotonic(c) => c.validate(),
             Self::Path(c) => c.validate(),
             Self::Teach(c) => c.validate(),
+            Self::Plan(p) => p.validate(),
+        }
+    }
+
+    /// The game's name, as the recordings and the records write it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Clock(_) => "clock",
+            Self::Circle(_) => "circle",
+            Self::Maze(_) => "maze",
+            Self::Drinking(_) => "drinking",
+            Self::Wiping(_) => "wiping",
+            Self::Isometric(_) => "isometric",
+            Self::Isokinetic(_) => "isokinetic",
+            Self::Isotonic(_) => "isotonic",
+            Self::Path(_) => "path",
+            Self::Teach(_) => "teach",
+            Self::Plan(_) => "plan",
+        }
+    }
+
+    /// Sets how many repetitions the exercise runs (a plan's repetitions per cycle): the clock's
+    /// rounds of targets (rounded up), the others' repetitions; games without repetitions (maze,
+    /// drinking, wiping, teaching, plans) are left as they are.
+    pub fn set_repetitions(&mut self, n: u32) {
+        let n = n.max(1);
+        match self {
+            Self::Clock(c) => {
+                let per_round = c.targets().len().max(1) as u32;
+                c.rounds = n.div_ceil(per_round);
+            }
+            Self::Circle(c) => c.repetitions = n,
+            Self::Isometric(c) => c.repetitions = n,
+            Self::Isokinetic(c) => c.repetitions = n,
+            Self::Isotonic(c) => c.repetitions = n,
+            Self::Path(c) => c.repetitions = n,
+            Self::Maze(_)
+            | Self::Drinking(_)
+            | Self::Wiping(_)
+            | Self::Teach(_)
+            | Self::Plan(_) => {}
         }
     }
 }

@@ -20,6 +20,7 @@ pub mod event;
 pub mod exercise;
 pub mod maze;
 pub mod metrics;
+pub mod plan;
 pub mod scene;
 pub mod slosh;
 pub mod therapy;

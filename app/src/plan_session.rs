@@ -1,0 +1,204 @@
+//! A session plan being played: the plan's clock ([`PlanSchedule`]) with the exercise of the
+//! current cycle inside it, rest screens between cycles and a clear end. The inner exercise's
+//! events pass through (its `Completed` becomes the cycle's [`EventKind::CycleEnded`], so the
+//! session ends with the plan, not with its first exercise).
+
+use crate::game::{ActiveGame, GameOutput};
+use rehab_games::clock::{ConfigError, HandState};
+use rehab_games::event::{EventKind, GameEvent};
+use rehab_games::plan::{PlanPhase, PlanSchedule, PlanTransition, SessionPlan};
+use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+
+/// The plan's haptic step, s (the haptic thread's rate).
+const DT: f64 = 1.0 / crate::haptic::HAPTIC_RATE_HZ;
+
+/// A plan in play.
+pub struct PlanSession {
+    schedule: PlanSchedule,
+    current: Option<Box<ActiveGame>>,
+    inner_events: Vec<GameEvent>,
+    time: f64,
+    cycles_finished: usize,
+}
+
+impl std::fmt::Debug for PlanSession {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanSession")
+            .field("phase", &self.schedule.phase())
+            .field("time", &self.time)
+            .finish()
+    }
+}
+
+/// Minutes and seconds.
+fn clock_text(seconds: f64) -> String {
+    let s = seconds.max(0.0).ceil() as u64;
+    format!("{}:{:02}", s / 60, s % 60)
+}
+
+impl PlanSession {
+    /// Validates the plan and every exercise in it.
+    pub fn new(plan: SessionPlan) -> Result<Self, ConfigError> {
+        Ok(Self {
+            schedule: PlanSchedule::new(plan)?,
+            current: None,
+            inner_events: Vec::with_capacity(64),
+            time: 0.0,
+            cycles_finished: 0,
+        })
+    }
+
+    /// The plan's clock.
+    pub fn schedule(&self) -> &PlanSchedule {
+        &self.schedule
+    }
+
+    /// The exercise of the current cycle, if one is running.
+    pub fn current(&self) -> Option<&ActiveGame> {
+        self.current.as_deref()
+    }
+
+    /// Mutable access to the current exercise (teaching commands never reach a plan; this is for
+    /// the haptic core's pass-through).
+    pub fn current_mut(&mut self) -> Option<&mut ActiveGame> {
+        self.current.as_deref_mut()
+    }
+
+    fn end_cycle(&mut self, cycle: u32, events: &mut Vec<GameEvent>) {
+        let Some(game) = self.current.take() else {
+            return;
+        };
+        let finished = game.is_done();
+        if finished {
+            self.cycles_finished += 1;
+        }
+        let (done, total) = game.progress();
+        events.push(GameEvent {
+            time: self.time,
+            kind: EventKind::CycleEnded {
+                cycle,
+                game: game.name().into(),
+                done,
+                total,
+                finished,
+                duration: self.schedule.last_phase_duration(),
+            },
+        });
+    }
+
+    /// One haptic step.
+    pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> GameOutput {
+        self.time += DT;
+        let exercise_done = self.current.as_ref().is_some_and(|g| g.is_done());
+        match self.schedule.step(DT, exercise_done) {
+            Some(PlanTransition::StartExercise(k)) => {
+                let exercise = self.schedule.plan().exercise(k as usize);
+                // Every exercise was validated with the plan.
+                match ActiveGame::new(&exercise) {
+                    Ok(game) => {
+                        events.push(GameEvent {
+                            time: self.time,
+                            kind: EventKind::CycleStarted {
+                                cycle: k,
+                                game: game.name().into(),
+                            },
+                        });
+                        self.current = Some(Box::new(game));
+                    }
+                    Err(e) => {
+                        tracing::error!(cycle = k, error = %e, "a plan's exercise failed to build");
+                    }
+                }
+            }
+            Some(PlanTransition::StartRest(k)) => self.end_cycle(k, events),
+            Some(PlanTransition::Finish) => {
+                let cycles = self.schedule.plan().cycles;
+                self.end_cycle(cycles - 1, events);
+                events.push(GameEvent {
+                    time: self.time,
+                    kind: EventKind::Completed {
+                        reached: self.cycles_finished,
+                        total: cycles as usize,
+                    },
+                });
+            }
+            None => {}
+        }
+        let Some(game) = self.current.as_mut() else {
+            return GameOutput::default();
+        };
+        let output = game.step(hand, &mut self.inner_events);
+        for mut e in self.inner_events.drain(..) {
+            if matches!(e.kind, EventKind::Completed { .. }) {
+                continue;
+            }
+            e.time = self.time;
+            events.push(e);
+        }
+        output
+    }
+
+    /// Whether the plan is over.
+    pub fn is_done(&self) -> bool {
+        self.schedule.phase() == PlanPhase::Done
+    }
+
+    /// (cycles done, cycles).
+    pub fn progress(&self) -> (usize, usize) {
+        let done = match self.schedule.phase() {
+            PlanPhase::Exercise(k) => k as usize,
+            PlanPhase::Rest(k) => k as usize + 1,
+            PlanPhase::Done => self.schedule.plan().cycles as usize,
+        };
+        (done, self.schedule.plan().cycles as usize)
+    }
+
+    /// Where a virtual patient aims: the current exercise's aim, the hand's place while resting.
+    pub fn patient_aim(&self, hand: &HandState, time: f64) -> Option<[f64; 3]> {
+        self.current.as_ref()?.patient_aim(hand, time)
+    }
+
+    /// What to draw: the exercise's scene with the plan's timer, the rest screen, or the end.
+    pub fn scene(&self, hand: &HandState) -> Scene {
+        let plan = self.schedule.plan();
+        match (self.schedule.phase(), self.current.as_ref()) {
+            (PlanPhase::Exercise(k), Some(game)) => {
+                let mut scene = game.scene(hand);
+                scene.text.push(format!(
+                    "Cycle {} of {} — {} left",
+                    k + 1,
+                    plan.cycles,
+                    clock_text(self.schedule.remaining())
+                ));
+                scene
+            }
+            (PlanPhase::Done, _) => Scene {
+                items: Vec::new(),
+                text: vec![
+                    "Session complete — well done".into(),
+                    format!("{} of {} cycles", self.cycles_finished, plan.cycles),
+                ],
+                camera: CameraPreset::Top,
+            },
+            (phase, _) => {
+                let next = match phase {
+                    PlanPhase::Rest(k) => plan.exercise(k as usize + 1).name(),
+                    _ => "",
+                };
+                Scene {
+                    items: vec![SceneItem {
+                        name: "hand".into(),
+                        shape: Shape::Sphere { radius: 0.008 },
+                        position: hand.position,
+                        colour: Colour::INACTIVE,
+                    }],
+                    text: vec![
+                        format!("Rest — {}", clock_text(self.schedule.remaining())),
+                        format!("Next: {next}"),
+                    ],
+                    camera: CameraPreset::Top,
+                }
+            }
+        }
+    }
+}
