@@ -27,6 +27,7 @@ pub mod recording;
 pub mod records;
 pub mod render;
 pub mod replay;
+pub mod report;
 pub mod session;
 pub mod session_analysis;
 pub mod window;

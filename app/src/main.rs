@@ -6,7 +6,7 @@ use rehab_app::console::default_data_dir;
 use rehab_games::metrics::hand::HandOptions;
 use rehab_games::metrics::segmentation::SegmentationRule;
 use rehab_physics::AdmittanceParams;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Open-source rehabilitation frontend. Without a subcommand: the bedside patient view and the
 /// therapist console, on an embedded simulated device (or a running one with --device-id).
@@ -152,6 +152,31 @@ enum Command {
         /// Blinded: leave the study group out (for a study's assessors).
         #[arg(long)]
         blinded: bool,
+    },
+    /// Write a report: of one recorded session (`rehab report FILE.mcap --out DIR`) or of a
+    /// patient over a period from the records (`rehab report --patient ID --from DATE --to DATE
+    /// --out DIR`). Writes report.pdf (A4), report.html (one file) and CSV.
+    Report {
+        /// A recorded session (.mcap).
+        recording: Option<PathBuf>,
+        /// The patient (pseudonymous id) for a period report.
+        #[arg(long, conflicts_with = "recording")]
+        patient: Option<String>,
+        /// First day of the period (YYYY-MM-DD); default 28 days before --to.
+        #[arg(long, requires = "patient")]
+        from: Option<String>,
+        /// Last day of the period (YYYY-MM-DD); default today.
+        #[arg(long, requires = "patient")]
+        to: Option<String>,
+        /// Folder for the files.
+        #[arg(long)]
+        out: PathBuf,
+        /// Blinded: leave the study group out.
+        #[arg(long)]
+        blinded: bool,
+        /// Also write each printed page as PNG (page_1.png, …).
+        #[arg(long)]
+        png: bool,
     },
     /// Run a device process (what `rehab-device` runs; the app starts its embedded simulated
     /// device this way).
@@ -331,7 +356,7 @@ fn run_session(
 
 #[allow(clippy::too_many_arguments)]
 fn run_replay(
-    file: &std::path::Path,
+    file: &Path,
     out: Option<PathBuf>,
     fps: f64,
     size: &str,
@@ -421,11 +446,7 @@ fn run_replay(
     Ok(())
 }
 
-fn analyze_session(
-    file: &std::path::Path,
-    options: &HandOptions,
-    json: bool,
-) -> anyhow::Result<()> {
+fn analyze_session(file: &Path, options: &HandOptions, json: bool) -> anyhow::Result<()> {
     let recording = rehab_app::replay::Recording::read(file)?;
     if let Some(cut) = &recording.truncated {
         eprintln!(
@@ -443,11 +464,7 @@ fn analyze_session(
     Ok(())
 }
 
-fn diagnose(
-    file: &std::path::Path,
-    patient: &str,
-    data_dir: &std::path::Path,
-) -> anyhow::Result<()> {
+fn diagnose(file: &Path, patient: &str, data_dir: &Path) -> anyhow::Result<()> {
     use rehab_app::records::{Diagnostic, Records};
     let recording = rehab_app::replay::Recording::read(file)?;
     let header = recording
@@ -510,6 +527,24 @@ fn main() -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Some(Command::Report {
+            recording,
+            patient,
+            from,
+            to,
+            out,
+            blinded,
+            png,
+        }) => report(
+            recording.as_deref(),
+            patient.as_deref(),
+            from.as_deref(),
+            to.as_deref(),
+            &out,
+            blinded,
+            png,
+            &args.data_dir.clone().unwrap_or_else(default_data_dir),
+        ),
         Some(Command::Diagnose { recording, patient }) => diagnose(
             &recording,
             &patient,
@@ -589,4 +624,51 @@ fn main() -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// `rehab report`.
+#[allow(clippy::too_many_arguments)] // The subcommand's flags, passed through.
+fn report(
+    recording: Option<&Path>,
+    patient: Option<&str>,
+    from: Option<&str>,
+    to: Option<&str>,
+    out: &Path,
+    blinded: bool,
+    png: bool,
+    data_dir: &Path,
+) -> anyhow::Result<()> {
+    let report = match (recording, patient) {
+        (Some(file), _) => {
+            let recording = rehab_app::replay::Recording::read(file)?;
+            rehab_app::report::session_report(&recording, file)?
+        }
+        (None, Some(pseudonym)) => {
+            let mut records = rehab_app::records::Records::open(
+                &rehab_app::records::Records::default_path(data_dir),
+            )?;
+            let to = to.map_or_else(
+                || rehab_device::clock::rfc3339_now()[..10].to_owned(),
+                str::to_owned,
+            );
+            let from = match from {
+                Some(f) => f.to_owned(),
+                None => records.days_before(&to, 27)?,
+            };
+            rehab_app::report::period_report(&mut records, pseudonym, &from, &to, blinded)?
+        }
+        (None, None) => anyhow::bail!("give a recording (FILE.mcap) or --patient ID"),
+    };
+    for f in report.write(out)? {
+        println!("{}", f.display());
+    }
+    if png {
+        for (i, page) in report.pages()?.iter().enumerate() {
+            let path = out.join(format!("page_{}.png", i + 1));
+            page.save(&path)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            println!("{}", path.display());
+        }
+    }
+    Ok(())
 }

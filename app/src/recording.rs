@@ -66,7 +66,7 @@ pub enum RecordingError {
 }
 
 /// The session header.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct SessionHeader {
     /// Pseudonymous patient id (never a name).
     pub patient_id: String,

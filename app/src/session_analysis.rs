@@ -23,6 +23,10 @@ pub struct ReachAnalysis {
     pub direction: String,
     /// From the target shown to reached (or timed out), s.
     pub duration_s: f64,
+    /// Log time the target was shown, ns.
+    pub from_ns: u64,
+    /// Log time it was reached or timed out, ns.
+    pub to_ns: u64,
     /// Whether the game counted it reached.
     pub reached: bool,
     /// Start of the desired path, m.
@@ -142,6 +146,8 @@ pub fn analyze_recording(
             reach,
             direction,
             duration_s: (to.saturating_sub(from)) as f64 * 1e-9,
+            from_ns: from,
+            to_ns: to,
             reached,
             start,
             target,
@@ -200,8 +206,8 @@ fn summarise(direction: &str, reaches: &[ReachAnalysis]) -> DirectionSummary {
     }
 }
 
-/// The columns of the text tables: (indicator key, heading, scale to the shown unit).
-const COLUMNS: [(&str, &str, f64); 7] = [
+/// The columns of the text tables and reports: (indicator key, heading, scale to the shown unit).
+pub const COLUMNS: [(&str, &str, f64); 7] = [
     ("duration_s", "time s", 1.0),
     ("aiming_angle_rad", "aim °", 180.0 / std::f64::consts::PI),
     ("nmd_by_path_length", "NMD", 1.0),

@@ -328,7 +328,10 @@ fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
     }
     let mut r = Records::open(&path).unwrap();
     assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
-    assert_eq!(SCHEMA_VERSION, 2);
+    assert_eq!(SCHEMA_VERSION, 3);
+    // Version 3's tables are there for the old patient.
+    assert!(r.taught_paths("OLD-1").unwrap().is_empty());
+    assert!(r.prescriptions("OLD-1").unwrap().is_empty());
     assert_eq!(r.patient("OLD-1").unwrap().affected_side, "right");
     // Two transparent sessions' states: the range grows from 0.10 to 0.15 m, the pushing force
     // from 8 to 10 N.
@@ -399,4 +402,151 @@ fn csv_export_and_its_blinded_form() {
         assert_eq!(get("fim_motor"), "62");
         assert_eq!(get("mmse"), "27");
     }
+}
+
+#[test]
+fn taught_paths_prescriptions_and_sessions_round_trip_with_adherence() {
+    use rehab_app::records::therapy::{Prescription, SessionOutcome, SessionStatus};
+    use rehab_games::exercise::Exercise;
+    use rehab_games::plan::SessionPlan;
+    use rehab_games::therapy::IsometricConfig;
+
+    let path = db("therapy.sqlite");
+    let mut r = Records::open(&path).unwrap();
+    r.add_patient(&patient("T-1")).unwrap();
+    let points = [[0.0, 0.0, 0.0], [0.05, 0.06, 0.0], [0.0, 0.11, 0.0]];
+    r.add_taught_path("T-1", "reach out", &points).unwrap();
+    let paths = r.taught_paths("T-1").unwrap();
+    assert_eq!(paths.len(), 1);
+    assert_eq!(paths[0].points, points);
+    // Refusals name their field.
+    let field = |e: RecordError| match e {
+        RecordError::Invalid { field, .. } => field,
+        other => panic!("{other}"),
+    };
+    assert_eq!(
+        field(r.add_taught_path("T-1", "reach out", &points).unwrap_err()),
+        "name"
+    );
+    assert_eq!(
+        field(r.add_taught_path("T-1", "one", &points[..1]).unwrap_err()),
+        "points"
+    );
+    assert_eq!(
+        field(
+            r.add_taught_path("T-1", "far", &[[0.0; 3], [f64::NAN, 0.0, 0.0]])
+                .unwrap_err()
+        ),
+        "points"
+    );
+
+    let plan = SessionPlan {
+        name: "week 1".into(),
+        cycles: 2,
+        exercises: vec![Exercise::Isometric(IsometricConfig::default())],
+        ..SessionPlan::default()
+    };
+    let prescription = Prescription {
+        id: 0,
+        name: "arm".into(),
+        plan: plan.clone(),
+        sessions_per_week: 10,
+        start_date: "2026-12-01".into(),
+        end_date: Some("2026-12-14".into()),
+        active: true,
+    };
+    let id = r.add_prescription("T-1", &prescription).unwrap();
+    let stored = r.prescription("T-1", id).unwrap();
+    assert_eq!(stored.plan, plan);
+    assert_eq!(stored.sessions_per_week, 10);
+    for (bad, name) in [
+        (
+            Prescription {
+                sessions_per_week: 20,
+                ..prescription.clone()
+            },
+            "sessions_per_week",
+        ),
+        (
+            Prescription {
+                end_date: Some("2026-11-30".into()),
+                ..prescription.clone()
+            },
+            "end_date",
+        ),
+        (
+            Prescription {
+                plan: SessionPlan {
+                    cycles: 0,
+                    ..plan.clone()
+                },
+                ..prescription.clone()
+            },
+            "plan.cycles",
+        ),
+    ] {
+        assert_eq!(field(r.add_prescription("T-1", &bad).unwrap_err()), name);
+    }
+
+    // Two sessions: one completed, one stopped early.
+    let exercise = Exercise::Plan(plan);
+    let a = r
+        .start_session("T-1", Some(id), &exercise, Some("a.mcap"))
+        .unwrap();
+    r.finish_session(
+        a,
+        &SessionOutcome {
+            status: SessionStatus::Completed,
+            active_seconds: 360.0,
+            cycles_done: 2,
+            cycles_planned: 2,
+            indicators: Some(serde_json::json!({"N": {"movement_time": 1.2}})),
+        },
+    )
+    .unwrap();
+    let b = r.start_session("T-1", Some(id), &exercise, None).unwrap();
+    r.finish_session(
+        b,
+        &SessionOutcome {
+            status: SessionStatus::Stopped,
+            active_seconds: 90.0,
+            cycles_done: 0,
+            cycles_planned: 2,
+            indicators: None,
+        },
+    )
+    .unwrap();
+    let sessions = r.sessions("T-1", None, None).unwrap();
+    assert_eq!(sessions.len(), 2);
+    assert_eq!(sessions[0].status, SessionStatus::Completed);
+    assert_eq!(
+        sessions[0].indicators.as_ref().unwrap()["N"]["movement_time"],
+        1.2
+    );
+    assert_eq!(sessions[1].game, "plan");
+    let today = &sessions[0].started[..10];
+    // Today's adherence under a prescription from today for a week at 7 a week: 1 planned a day.
+    r.add_prescription(
+        "T-1",
+        &Prescription {
+            sessions_per_week: 7,
+            start_date: today.into(),
+            end_date: None,
+            ..prescription.clone()
+        },
+    )
+    .unwrap();
+    let adherence = r.adherence("T-1", today, today).unwrap();
+    assert_eq!(adherence.completed, 1);
+    assert_eq!(adherence.started, 2);
+    assert!((adherence.active_minutes - 7.5).abs() < 1e-9);
+    let expected = 1.0
+        + if ("2026-12-01".."2026-12-15").contains(&today) {
+            10.0 / 7.0
+        } else {
+            0.0
+        };
+    assert!((adherence.planned - expected).abs() < 1e-9, "{adherence:?}");
+    r.deactivate_prescription(id).unwrap();
+    assert!(!r.prescription("T-1", id).unwrap().active);
 }

@@ -6,6 +6,7 @@
 //! before they are written; a refusal names the field.
 
 pub mod assessment;
+pub mod therapy;
 
 use assessment::ClinicalScales;
 use rusqlite::{Connection, OptionalExtension as _, params};
@@ -13,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The migrations, in order.
-const MIGRATIONS: [(&str, &str); 2] = [
+const MIGRATIONS: [(&str, &str); 3] = [
     (
         "0001_patients_and_assessments",
         include_str!("../../migrations/0001_patients_and_assessments.sql"),
@@ -21,6 +22,10 @@ const MIGRATIONS: [(&str, &str); 2] = [
     (
         "0002_diagnostics",
         include_str!("../../migrations/0002_diagnostics.sql"),
+    ),
+    (
+        "0003_prescriptions_and_sessions",
+        include_str!("../../migrations/0003_prescriptions_and_sessions.sql"),
     ),
 ];
 

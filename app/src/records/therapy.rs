@@ -1,0 +1,591 @@
+//! Taught paths, prescriptions and sessions in the records (migration 0003).
+
+use super::{RecordError, Records, check_date, invalid, sqlite_error};
+use rehab_games::exercise::Exercise;
+use rehab_games::plan::SessionPlan;
+use rusqlite::{OptionalExtension as _, params};
+use serde::{Deserialize, Serialize};
+
+/// A path taught in learning mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaughtPath {
+    /// Row id.
+    pub id: i64,
+    /// Its name (unique per patient).
+    pub name: String,
+    /// Via points, m; the first is the rest position.
+    pub points: Vec<[f64; 3]>,
+    /// When it was taught (RFC 3339).
+    pub created: String,
+}
+
+/// What the therapist prescribes: a plan, how often, from when.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prescription {
+    /// Row id (0 before it is stored).
+    pub id: i64,
+    /// A name ("arm, week 1").
+    pub name: String,
+    /// The session plan.
+    pub plan: SessionPlan,
+    /// Sessions per week (1–14; 001: two a day, five days a week = 10).
+    pub sessions_per_week: u32,
+    /// First day (YYYY-MM-DD).
+    pub start_date: String,
+    /// Last day, if any (YYYY-MM-DD, not before the first).
+    pub end_date: Option<String>,
+    /// Whether it is in force.
+    pub active: bool,
+}
+
+impl Prescription {
+    /// Checks every field and the plan.
+    pub fn validate(&self) -> Result<(), RecordError> {
+        if self.name.trim().is_empty() || self.name.len() > 64 {
+            return Err(invalid("name", "expected 1 to 64 characters".into()));
+        }
+        if !(1..=14).contains(&self.sessions_per_week) {
+            return Err(invalid(
+                "sessions_per_week",
+                format!("{} is outside 1 to 14", self.sessions_per_week),
+            ));
+        }
+        check_date("start_date", &self.start_date)?;
+        if let Some(end) = &self.end_date {
+            check_date("end_date", end)?;
+            if end < &self.start_date {
+                return Err(invalid(
+                    "end_date",
+                    format!("{end} is before start_date {}", self.start_date),
+                ));
+            }
+        }
+        self.plan
+            .validate()
+            .map_err(|e| invalid(&format!("plan.{}", e.field), e.to_string()))
+    }
+}
+
+/// How a session ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SessionStatus {
+    /// Still running (or the app stopped before it could say).
+    Running,
+    /// The plan or game finished.
+    Completed,
+    /// Ended early.
+    Stopped,
+}
+
+impl SessionStatus {
+    fn as_str(self) -> &'static str {
+        match self {
+            Self::Running => "running",
+            Self::Completed => "completed",
+            Self::Stopped => "stopped",
+        }
+    }
+
+    fn parse(s: &str) -> Self {
+        match s {
+            "completed" => Self::Completed,
+            "stopped" => Self::Stopped,
+            _ => Self::Running,
+        }
+    }
+}
+
+/// A session as the records keep it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionRecord {
+    /// Row id.
+    pub id: i64,
+    /// The prescription it was started from, if any.
+    pub prescription_id: Option<i64>,
+    /// The game ("plan" for a plan).
+    pub game: String,
+    /// Start (RFC 3339).
+    pub started: String,
+    /// End (RFC 3339), once ended.
+    pub ended: Option<String>,
+    /// How it ended.
+    pub status: SessionStatus,
+    /// Seconds in exercise (not resting).
+    pub active_seconds: f64,
+    /// Cycles done and planned (1 and 1 for a single game).
+    pub cycles_done: u32,
+    /// Cycles planned.
+    pub cycles_planned: u32,
+    /// The recording.
+    pub recording: Option<String>,
+    /// The session's indicators (JSON), when analysed.
+    pub indicators: Option<serde_json::Value>,
+}
+
+/// How a session ended, as the app reports it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionOutcome {
+    /// How it ended.
+    pub status: SessionStatus,
+    /// Seconds in exercise.
+    pub active_seconds: f64,
+    /// Cycles done.
+    pub cycles_done: u32,
+    /// Cycles planned.
+    pub cycles_planned: u32,
+    /// Indicators (JSON), if analysed.
+    pub indicators: Option<serde_json::Value>,
+}
+
+/// Sessions done against sessions prescribed over a period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Adherence {
+    /// Sessions the active prescriptions ask for in the period.
+    pub planned: f64,
+    /// Sessions completed in the period.
+    pub completed: u32,
+    /// Sessions started (completed or not) in the period.
+    pub started: u32,
+    /// Minutes in exercise in the period.
+    pub active_minutes: f64,
+}
+
+impl Adherence {
+    /// Completed over planned, 0–1 and more (none planned: `None`).
+    pub fn ratio(&self) -> Option<f64> {
+        (self.planned > 0.0).then(|| f64::from(self.completed) / self.planned)
+    }
+}
+
+fn check_name(name: &str) -> Result<(), RecordError> {
+    if name.trim().is_empty() || name.len() > 64 {
+        return Err(invalid("name", "expected 1 to 64 characters".into()));
+    }
+    Ok(())
+}
+
+impl Records {
+    fn require_patient(&self, pseudonym: &str) -> Result<i64, RecordError> {
+        self.patient_id(pseudonym)?
+            .ok_or_else(|| RecordError::NotFound {
+                what: "patient",
+                id: pseudonym.to_owned(),
+            })
+    }
+
+    /// Stores a taught path (2–50 finite points; the name unique for the patient).
+    pub fn add_taught_path(
+        &mut self,
+        pseudonym: &str,
+        name: &str,
+        points: &[[f64; 3]],
+    ) -> Result<i64, RecordError> {
+        check_name(name)?;
+        if !(2..=50).contains(&points.len()) {
+            return Err(invalid(
+                "points",
+                format!("{} via points; a path has 2 to 50", points.len()),
+            ));
+        }
+        if points
+            .iter()
+            .flatten()
+            .any(|c| !c.is_finite() || c.abs() > 1.0)
+        {
+            return Err(invalid(
+                "points",
+                "a coordinate is not a finite value within ±1 m".into(),
+            ));
+        }
+        let patient = self.require_patient(pseudonym)?;
+        let json = serde_json::to_string(points).map_err(|e| invalid("points", e.to_string()))?;
+        let created = crate::recording::rfc3339_now();
+        let sql = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&sql)?;
+        let taken: Option<i64> = tx
+            .query_row(
+                "SELECT id FROM taught_path WHERE patient_id = ?1 AND name = ?2",
+                params![patient, name],
+                |r| r.get(0),
+            )
+            .optional()
+            .map_err(&sql)?;
+        if taken.is_some() {
+            return Err(invalid(
+                "name",
+                format!("{pseudonym} already has a path named {name:?}"),
+            ));
+        }
+        tx.execute(
+            "INSERT INTO taught_path (patient_id, name, points, created) VALUES (?1, ?2, ?3, ?4)",
+            params![patient, name, json, created],
+        )
+        .map_err(&sql)?;
+        let id = tx.last_insert_rowid();
+        tx.commit().map_err(&sql)?;
+        Ok(id)
+    }
+
+    /// A patient's taught paths, by name.
+    pub fn taught_paths(&self, pseudonym: &str) -> Result<Vec<TaughtPath>, RecordError> {
+        let mut stmt = self
+            .conn
+            .prepare(
+                "SELECT t.id, t.name, t.points, t.created FROM taught_path t \
+                 JOIN patient p ON p.id = t.patient_id WHERE p.pseudonym = ?1 ORDER BY t.name",
+            )
+            .map_err(|e| self.sql(e))?;
+        let rows = stmt
+            .query_map([pseudonym], |r| {
+                Ok((
+                    r.get::<_, i64>(0)?,
+                    r.get::<_, String>(1)?,
+                    r.get::<_, String>(2)?,
+                    r.get::<_, String>(3)?,
+                ))
+            })
+            .map_err(|e| self.sql(e))?;
+        let mut out = Vec::new();
+        for row in rows {
+            let (id, name, json, created) = row.map_err(|e| self.sql(e))?;
+            let points = serde_json::from_str(&json).map_err(|e| {
+                invalid(
+                    "points",
+                    format!("taught path {id} in {}: {e}", self.path.display()),
+                )
+            })?;
+            out.push(TaughtPath {
+                id,
+                name,
+                points,
+                created,
+            });
+        }
+        Ok(out)
+    }
+
+    /// Stores a prescription (validated first); returns its row id.
+    pub fn add_prescription(
+        &mut self,
+        pseudonym: &str,
+        prescription: &Prescription,
+    ) -> Result<i64, RecordError> {
+        prescription.validate()?;
+        let patient = self.require_patient(pseudonym)?;
+        let plan = serde_json::to_string(&prescription.plan)
+            .map_err(|e| invalid("plan", e.to_string()))?;
+        let created = crate::recording::rfc3339_now();
+        let sql = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&sql)?;
+        tx.execute(
+            "INSERT INTO prescription (patient_id, name, plan, sessions_per_week, start_date, \
+             end_date, active, created) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+            params![
+                patient,
+                prescription.name,
+                plan,
+                prescription.sessions_per_week,
+                prescription.start_date,
+                prescription.end_date,
+                prescription.active,
+                created
+            ],
+        )
+        .map_err(&sql)?;
+        let id = tx.last_insert_rowid();
+        tx.commit().map_err(&sql)?;
+        Ok(id)
+    }
+
+    /// Ends a prescription today (it stays in the history; its end date becomes today unless it
+    /// ended earlier, so adherence stops counting it from tomorrow).
+    pub fn deactivate_prescription(&mut self, id: i64) -> Result<(), RecordError> {
+        let today = crate::recording::rfc3339_now()[..10].to_owned();
+        let sql = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&sql)?;
+        let n = tx
+            .execute(
+                "UPDATE prescription SET active = 0, end_date = \
+                 CASE WHEN end_date IS NOT NULL AND end_date < ?2 THEN end_date ELSE ?2 END \
+                 WHERE id = ?1",
+                params![id, today],
+            )
+            .map_err(&sql)?;
+        if n == 0 {
+            return Err(RecordError::NotFound {
+                what: "prescription",
+                id: id.to_string(),
+            });
+        }
+        tx.commit().map_err(&sql)
+    }
+
+    /// A patient's prescriptions, newest first.
+    pub fn prescriptions(&self, pseudonym: &str) -> Result<Vec<Prescription>, RecordError> {
+        let mut stmt = self
+            .conn
+            .prepare(
+                "SELECT r.id, r.name, r.plan, r.sessions_per_week, r.start_date, r.end_date, \
+                 r.active FROM prescription r JOIN patient p ON p.id = r.patient_id \
+                 WHERE p.pseudonym = ?1 ORDER BY r.start_date DESC, r.id DESC",
+            )
+            .map_err(|e| self.sql(e))?;
+        let rows = stmt
+            .query_map([pseudonym], |r| {
+                Ok((
+                    r.get::<_, i64>(0)?,
+                    r.get::<_, String>(1)?,
+                    r.get::<_, String>(2)?,
+                    r.get::<_, u32>(3)?,
+                    r.get::<_, String>(4)?,
+                    r.get::<_, Option<String>>(5)?,
+                    r.get::<_, bool>(6)?,
+                ))
+            })
+            .map_err(|e| self.sql(e))?;
+        let mut out = Vec::new();
+        for row in rows {
+            let (id, name, json, sessions_per_week, start_date, end_date, active) =
+                row.map_err(|e| self.sql(e))?;
+            let plan = serde_json::from_str(&json).map_err(|e| {
+                invalid(
+                    "plan",
+                    format!("prescription {id} in {}: {e}", self.path.display()),
+                )
+            })?;
+            out.push(Prescription {
+                id,
+                name,
+                plan,
+                sessions_per_week,
+                start_date,
+                end_date,
+                active,
+            });
+        }
+        Ok(out)
+    }
+
+    /// The prescription with this id.
+    pub fn prescription(&self, pseudonym: &str, id: i64) -> Result<Prescription, RecordError> {
+        self.prescriptions(pseudonym)?
+            .into_iter()
+            .find(|p| p.id == id)
+            .ok_or_else(|| RecordError::NotFound {
+                what: "prescription",
+                id: id.to_string(),
+            })
+    }
+
+    /// Writes that a session started (status running); returns its row id.
+    pub fn start_session(
+        &mut self,
+        pseudonym: &str,
+        prescription_id: Option<i64>,
+        exercise: &Exercise,
+        recording: Option<&str>,
+    ) -> Result<i64, RecordError> {
+        let patient = self.require_patient(pseudonym)?;
+        let cycles = match exercise {
+            Exercise::Plan(p) => p.cycles,
+            _ => 1,
+        };
+        let started = crate::recording::rfc3339_now();
+        let sql = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&sql)?;
+        tx.execute(
+            "INSERT INTO session (patient_id, prescription_id, game, started, status, \
+             cycles_planned, recording) VALUES (?1, ?2, ?3, ?4, 'running', ?5, ?6)",
+            params![
+                patient,
+                prescription_id,
+                exercise.name(),
+                started,
+                cycles,
+                recording
+            ],
+        )
+        .map_err(&sql)?;
+        let id = tx.last_insert_rowid();
+        tx.commit().map_err(&sql)?;
+        Ok(id)
+    }
+
+    /// Writes how a session ended.
+    pub fn finish_session(&mut self, id: i64, outcome: &SessionOutcome) -> Result<(), RecordError> {
+        if !outcome.active_seconds.is_finite() || outcome.active_seconds < 0.0 {
+            return Err(invalid(
+                "active_seconds",
+                format!("{} is not a duration", outcome.active_seconds),
+            ));
+        }
+        let ended = crate::recording::rfc3339_now();
+        let indicators = outcome
+            .indicators
+            .as_ref()
+            .map(serde_json::Value::to_string);
+        let sql = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&sql)?;
+        let n = tx
+            .execute(
+                "UPDATE session SET ended = ?2, status = ?3, active_seconds = ?4, \
+                 cycles_done = ?5, cycles_planned = ?6, indicators = ?7 WHERE id = ?1",
+                params![
+                    id,
+                    ended,
+                    outcome.status.as_str(),
+                    outcome.active_seconds,
+                    outcome.cycles_done,
+                    outcome.cycles_planned,
+                    indicators
+                ],
+            )
+            .map_err(&sql)?;
+        if n == 0 {
+            return Err(RecordError::NotFound {
+                what: "session",
+                id: id.to_string(),
+            });
+        }
+        tx.commit().map_err(&sql)
+    }
+
+    /// Stores a session's indicators (`{direction: {indicator: mean}}`).
+    pub fn set_session_indicators(
+        &mut self,
+        id: i64,
+        indicators: &serde_json::Value,
+    ) -> Result<(), RecordError> {
+        let sql = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&sql)?;
+        let n = tx
+            .execute(
+                "UPDATE session SET indicators = ?2 WHERE id = ?1",
+                params![id, indicators.to_string()],
+            )
+            .map_err(&sql)?;
+        if n == 0 {
+            return Err(RecordError::NotFound {
+                what: "session",
+                id: id.to_string(),
+            });
+        }
+        tx.commit().map_err(&sql)
+    }
+
+    /// A patient's sessions, oldest first, optionally only those started on or after `from`
+    /// and on or before `to` (YYYY-MM-DD, inclusive).
+    pub fn sessions(
+        &self,
+        pseudonym: &str,
+        from: Option<&str>,
+        to: Option<&str>,
+    ) -> Result<Vec<SessionRecord>, RecordError> {
+        if let Some(d) = from {
+            check_date("from", d)?;
+        }
+        if let Some(d) = to {
+            check_date("to", d)?;
+        }
+        let mut stmt = self
+            .conn
+            .prepare(
+                "SELECT s.id, s.prescription_id, s.game, s.started, s.ended, s.status, \
+                 s.active_seconds, s.cycles_done, s.cycles_planned, s.recording, s.indicators \
+                 FROM session s JOIN patient p ON p.id = s.patient_id WHERE p.pseudonym = ?1 \
+                 AND (?2 IS NULL OR substr(s.started, 1, 10) >= ?2) \
+                 AND (?3 IS NULL OR substr(s.started, 1, 10) <= ?3) ORDER BY s.started, s.id",
+            )
+            .map_err(|e| self.sql(e))?;
+        let rows = stmt
+            .query_map(params![pseudonym, from, to], |r| {
+                Ok((
+                    SessionRecord {
+                        id: r.get(0)?,
+                        prescription_id: r.get(1)?,
+                        game: r.get(2)?,
+                        started: r.get(3)?,
+                        ended: r.get(4)?,
+                        status: SessionStatus::parse(&r.get::<_, String>(5)?),
+                        active_seconds: r.get(6)?,
+                        cycles_done: r.get(7)?,
+                        cycles_planned: r.get(8)?,
+                        recording: r.get(9)?,
+                        indicators: None,
+                    },
+                    r.get::<_, Option<String>>(10)?,
+                ))
+            })
+            .map_err(|e| self.sql(e))?;
+        let mut out = Vec::new();
+        for row in rows {
+            let (mut s, indicators) = row.map_err(|e| self.sql(e))?;
+            if let Some(json) = indicators {
+                s.indicators = Some(serde_json::from_str(&json).map_err(|e| {
+                    invalid(
+                        "indicators",
+                        format!("session {} in {}: {e}", s.id, self.path.display()),
+                    )
+                })?);
+            }
+            out.push(s);
+        }
+        Ok(out)
+    }
+
+    /// The date `days` days before `date` (YYYY-MM-DD), by SQLite's calendar.
+    pub fn days_before(&self, date: &str, days: u32) -> Result<String, RecordError> {
+        check_date("to", date)?;
+        self.conn
+            .query_row(
+                "SELECT date(?1, ?2)",
+                params![date, format!("-{days} days")],
+                |r| r.get(0),
+            )
+            .map_err(|e| self.sql(e))
+    }
+
+    /// Adherence from `from` to `to` (YYYY-MM-DD, inclusive): the sessions the prescriptions
+    /// asked for (each: sessions per week × the days of the period it covers ÷ 7; an ended one
+    /// up to its end date) against those done.
+    pub fn adherence(
+        &self,
+        pseudonym: &str,
+        from: &str,
+        to: &str,
+    ) -> Result<Adherence, RecordError> {
+        check_date("from", from)?;
+        check_date("to", to)?;
+        if to < from {
+            return Err(invalid("to", format!("{to} is before from {from}")));
+        }
+        let mut planned = 0.0;
+        for p in self.prescriptions(pseudonym)? {
+            let start = p.start_date.as_str().max(from);
+            let end = p.end_date.as_deref().unwrap_or(to).min(to);
+            if end < start {
+                continue;
+            }
+            let days: f64 = self
+                .conn
+                .query_row(
+                    "SELECT julianday(?2) - julianday(?1) + 1",
+                    params![start, end],
+                    |r| r.get(0),
+                )
+                .map_err(|e| self.sql(e))?;
+            planned += f64::from(p.sessions_per_week) * days / 7.0;
+        }
+        let sessions = self.sessions(pseudonym, Some(from), Some(to))?;
+        Ok(Adherence {
+            planned,
+            completed: sessions
+                .iter()
+                .filter(|s| s.status == SessionStatus::Completed)
+                .count() as u32,
+            started: sessions.len() as u32,
+            active_minutes: sessions.iter().map(|s| s.active_seconds).sum::<f64>() / 60.0,
+        })
+    }
+}

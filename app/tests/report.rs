@@ -1,0 +1,187 @@
+//! Reports (issue 8): the report of a recorded session has its plots (hand paths over the desired
+//! paths, velocity profiles) and its indicator table in the PDF, the HTML and the CSV; its first
+//! printed page matches the golden image `tests/golden/report_page_1.png` (drawn on the CPU with
+//! plotters and a bundled font, so the pixels are the same on every machine; a small tolerance
+//! covers rounding). A period report from the records has sessions, adherence, trends with the
+//! MDC, diagnostics and scales, and its blinded form hides the study group.
+//!
+//! `REHAB_UPDATE_GOLDEN=1 cargo test -p rehab-app --test report` rewrites the golden page.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rehab_app::records::therapy::{Prescription, SessionOutcome, SessionStatus};
+use rehab_app::records::{Diagnostic, Patient, Records};
+use rehab_app::replay::Recording;
+use rehab_app::report::{period_report, session_report};
+use rehab_games::exercise::Exercise;
+use rehab_games::plan::SessionPlan;
+use std::path::{Path, PathBuf};
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join(name)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("report")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_session_report_has_its_plots_and_table_and_its_page_matches_the_golden_image() {
+    let file = data("data/clock_golden.mcap");
+    let recording = Recording::read(&file).unwrap();
+    let report = session_report(&recording, &file).unwrap();
+    let out = scratch("session");
+    let written = report.write(&out).unwrap();
+    assert_eq!(written.len(), 3, "{written:?}");
+
+    let pdf = std::fs::read(out.join("report.pdf")).unwrap();
+    assert!(pdf.starts_with(b"%PDF-") && pdf.trim_ascii_end().ends_with(b"%%EOF"));
+    let pages = report.pages().unwrap();
+    let page_objects = pdf.windows(11).filter(|w| w == b"/Type /Page").count();
+    // "/Type /Pages" (the tree) matches too.
+    assert_eq!(page_objects, pages.len() + 1, "pages in the PDF");
+
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(html.matches("<img ").count(), 2, "two plots");
+    assert!(html.contains("Hand paths over the desired paths"));
+    assert!(html.contains("Hand speed over the reach"));
+    assert!(html.contains("<th>toward</th>") && html.contains("<td>N</td>"));
+    let csv = std::fs::read_to_string(out.join("indicators.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().starts_with("toward,reached,time s"));
+    assert!(lines.next().unwrap().starts_with("N,1 of 1,"));
+
+    let page = &pages[0];
+    let golden_path = data("golden/report_page_1.png");
+    if std::env::var_os("REHAB_UPDATE_GOLDEN").is_some() {
+        page.save(&golden_path).unwrap();
+        return;
+    }
+    let golden = image::open(&golden_path)
+        .unwrap_or_else(|e| panic!("{}: {e}", golden_path.display()))
+        .to_rgb8();
+    assert_eq!(page.dimensions(), golden.dimensions());
+    let off = page
+        .pixels()
+        .zip(golden.pixels())
+        .filter(|(a, b)| (0..3).any(|i| a.0[i].abs_diff(b.0[i]) > 16))
+        .count();
+    let fraction = off as f64 / f64::from(page.width() * page.height());
+    if fraction > 0.001 {
+        page.save(out.join("page_1_got.png")).unwrap();
+    }
+    assert!(
+        fraction <= 0.001,
+        "{off} pixels ({:.3} %) differ from {}; this run's page is in {}",
+        fraction * 100.0,
+        golden_path.display(),
+        out.display()
+    );
+}
+
+#[test]
+fn a_period_report_from_the_records_and_its_blinded_form() {
+    let out = scratch("period");
+    let db = out.join("records.sqlite");
+    let mut r = Records::open(&db).unwrap();
+    r.add_patient(&Patient {
+        pseudonym: "R-7".into(),
+        affected_side: "right".into(),
+        upper_arm_m: 0.3,
+        forearm_m: 0.26,
+        hand_m: 0.19,
+        stroke_date: Some("2026-10-01".into()),
+        admission_date: Some("2026-10-03".into()),
+        study_group: Some("robot-arm".into()),
+    })
+    .unwrap();
+    let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
+    let plan = SessionPlan {
+        exercises: vec![Exercise::Clock(Default::default())],
+        ..SessionPlan::default()
+    };
+    let id = r
+        .add_prescription(
+            "R-7",
+            &Prescription {
+                id: 0,
+                name: "clock".into(),
+                plan: plan.clone(),
+                sessions_per_week: 7,
+                start_date: today.clone(),
+                end_date: None,
+                active: true,
+            },
+        )
+        .unwrap();
+    // A completed session whose recording is the committed clock session: the report analyses it.
+    let recording = data("data/clock_golden.mcap");
+    let s = r
+        .start_session(
+            "R-7",
+            Some(id),
+            &Exercise::Plan(plan),
+            Some(recording.to_str().unwrap()),
+        )
+        .unwrap();
+    r.finish_session(
+        s,
+        &SessionOutcome {
+            status: SessionStatus::Completed,
+            active_seconds: 1200.0,
+            cycles_done: 5,
+            cycles_planned: 5,
+            indicators: None,
+        },
+    )
+    .unwrap();
+    r.add_diagnostics(
+        "R-7",
+        &[Diagnostic {
+            date: today.clone(),
+            axis: "x".into(),
+            range_of_motion: 0.21,
+            max_force_positive: 9.0,
+            max_force_negative: 7.5,
+            recording: None,
+        }],
+    )
+    .unwrap();
+    let report = period_report(&mut r, "R-7", &today, &today, false).unwrap();
+    let html = report.html().unwrap();
+    for section in [
+        "Adherence",
+        "1 sessions completed of 1 planned (100 %)",
+        "Sessions",
+        "Movement indicators across sessions",
+        "beyond MDC",
+        "Diagnostics: range of motion and maximum force",
+        "Clinical scales",
+        "study group robot-arm",
+    ] {
+        assert!(html.contains(section), "no {section:?} in the report");
+    }
+    // The session's indicators were analysed from its recording and stored.
+    assert!(
+        r.sessions("R-7", None, None).unwrap()[0]
+            .indicators
+            .is_some()
+    );
+    let blinded = period_report(&mut r, "R-7", &today, &today, true).unwrap();
+    let html = blinded.html().unwrap();
+    assert!(
+        !html.contains("robot-arm"),
+        "the blinded report shows the group"
+    );
+    assert!(html.contains("(blinded)"));
+    let files = blinded.write(&out).unwrap();
+    assert!(files.iter().any(|f| f.ends_with("sessions.csv")));
+    assert!(files.iter().any(|f| f.ends_with("indicator_trends.csv")));
+}
