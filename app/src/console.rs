@@ -32,6 +32,20 @@ pub enum ConsoleAction {
     Reset,
     /// Let the virtual patient play (true) or the mouse be the hand (false).
     AutoPlay(bool),
+    /// Start this exercise for a patient (the patient's sessions are recorded for them), from a
+    /// prescription if given.
+    StartFor {
+        /// The exercise.
+        exercise: Box<Exercise>,
+        /// The patient's pseudonym.
+        patient: String,
+        /// The prescription.
+        prescription_id: Option<i64>,
+    },
+    /// Teaching: mark a via point.
+    MarkViaPoint,
+    /// Teaching: finish the path.
+    FinishTeaching,
     /// Save the exercise as a TOML preset.
     SavePreset(PathBuf, Box<Exercise>),
     /// Record the sessions for this patient (pseudonymous id).
@@ -140,6 +154,7 @@ impl ConsolePanel {
             log: VecDeque::new(),
             patients: crate::patients_panel::PatientsPanel::default(),
         };
+        console.patients.program.presets = console.presets.clone();
         console.revalidate();
         console
     }
@@ -246,6 +261,22 @@ impl ConsolePanel {
             .show(ui, |ui| {
                 if let Some(p) = self.patients.ui(ui) {
                     actions.push(ConsoleAction::SelectPatient(p));
+                }
+                for a in self.patients.take_actions() {
+                    use crate::program_panel::ProgramAction;
+                    actions.push(match a {
+                        ProgramAction::Start {
+                            exercise,
+                            patient,
+                            prescription_id,
+                        } => ConsoleAction::StartFor {
+                            exercise,
+                            patient,
+                            prescription_id,
+                        },
+                        ProgramAction::MarkViaPoint => ConsoleAction::MarkViaPoint,
+                        ProgramAction::FinishTeaching => ConsoleAction::FinishTeaching,
+                    });
                 }
             });
         ui.separator();

@@ -12,7 +12,8 @@ use rehab_games::exercise::Exercise;
 use rehab_games::maze::MazeGame;
 use rehab_games::scene::Scene;
 use rehab_games::therapy::{
-    IsokineticExercise, IsometricExercise, IsotonicExercise, PathExercise, TeachSession,
+    DiagnosticsSession, IsokineticExercise, IsometricExercise, IsotonicExercise, PathExercise,
+    TeachSession,
 };
 use rehab_games::wiping::WipingTask;
 use rehab_physics::HapticFrame;
@@ -61,6 +62,8 @@ pub enum ActiveGame {
     Teach(Box<TeachSession>),
     /// A session plan (cycles of the above with rests).
     Plan(Box<PlanSession>),
+    /// Diagnostics: range of motion and maximum force.
+    Diagnostics(Box<DiagnosticsSession>),
 }
 
 impl std::fmt::Debug for ActiveGame {
@@ -90,6 +93,9 @@ impl ActiveGame {
             Exercise::Path(c) => Self::Path(Box::new(PathExercise::new(c.clone())?)),
             Exercise::Teach(c) => Self::Teach(Box::new(TeachSession::new(*c)?)),
             Exercise::Plan(p) => Self::Plan(Box::new(PlanSession::new(p.clone())?)),
+            Exercise::Diagnostics(c) => {
+                Self::Diagnostics(Box::new(DiagnosticsSession::new(c.clone())?))
+            }
         })
     }
 
@@ -107,6 +113,7 @@ impl ActiveGame {
             Self::Path(_) => "path",
             Self::Teach(_) => "teach",
             Self::Plan(_) => "plan",
+            Self::Diagnostics(_) => "diagnostics",
         }
     }
 
@@ -167,6 +174,10 @@ impl ActiveGame {
                 GameOutput::default()
             }
             Self::Plan(p) => p.step(hand, events),
+            Self::Diagnostics(g) => GameOutput {
+                frame: g.step(hand, events),
+                assistance: None,
+            },
         }
     }
 
@@ -184,6 +195,7 @@ impl ActiveGame {
             Self::Path(g) => g.scene(hand),
             Self::Teach(g) => g.scene(hand),
             Self::Plan(p) => p.scene(hand),
+            Self::Diagnostics(g) => g.scene(hand),
         }
     }
 
@@ -201,6 +213,7 @@ impl ActiveGame {
             Self::Path(g) => g.is_done(),
             Self::Teach(g) => g.is_done(),
             Self::Plan(p) => p.is_done(),
+            Self::Diagnostics(g) => g.is_done(),
         }
     }
 
@@ -224,6 +237,7 @@ impl ActiveGame {
             Self::Path(g) => g.progress(),
             Self::Teach(g) => g.progress(),
             Self::Plan(p) => p.progress(),
+            Self::Diagnostics(g) => g.progress(),
         }
     }
 
@@ -281,6 +295,7 @@ impl ActiveGame {
             // The therapist moves the limb.
             Self::Teach(_) => None,
             Self::Plan(p) => p.patient_aim(hand, time),
+            Self::Diagnostics(g) => Some(g.patient_aim()),
         }
     }
 }

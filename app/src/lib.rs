@@ -23,6 +23,7 @@ pub mod game;
 pub mod haptic;
 pub mod patients_panel;
 pub mod plan_session;
+pub mod program_panel;
 pub mod recording;
 pub mod records;
 pub mod render;

@@ -141,6 +141,9 @@ pub struct PatientsPanel {
     progress: Vec<String>,
     /// The patient the sessions are recorded for.
     pub in_use: Option<String>,
+    /// The open patient's program: diagnostics, taught paths, prescriptions, sessions, report.
+    pub program: crate::program_panel::ProgramPanel,
+    actions: Vec<crate::program_panel::ProgramAction>,
 }
 
 impl PatientsPanel {
@@ -150,6 +153,9 @@ impl PatientsPanel {
             Ok(r) => {
                 self.records = Some(r);
                 self.error = None;
+                if let Some(dir) = path.parent() {
+                    self.program.reports_dir = dir.join("reports");
+                }
             }
             Err(e) => self.error = Some(format!("records unavailable: {e}")),
         }
@@ -169,6 +175,7 @@ impl PatientsPanel {
             (Ok(p), Ok(a)) => {
                 self.page = Some((p, a));
                 self.open = Some(pseudonym.to_owned());
+                self.program.reload(r, pseudonym);
                 let pct = |p: &crate::records::Progress| {
                     p.change_percent
                         .map_or("–".to_owned(), |c| format!("{c:+.0} %"))
@@ -276,6 +283,15 @@ impl PatientsPanel {
                 ui.label(format!("{}: {}", a.date, parts.join(", ")));
             }
             let pseudonym = p.pseudonym.clone();
+            if let Some(records) = self.records.as_mut() {
+                egui::CollapsingHeader::new("Therapy program")
+                    .id_salt("therapy program")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        let actions = self.program.ui(ui, records, &pseudonym);
+                        self.actions.extend(actions);
+                    });
+            }
             egui::CollapsingHeader::new("New assessment")
                 .id_salt("new assessment")
                 .show(ui, |ui| self.assessment_ui(ui, &pseudonym));
@@ -414,6 +430,45 @@ impl PatientsPanel {
             };
             ui.colored_label(colour, line);
         }
+    }
+
+    /// What the program asked for since the last call (starts, teaching marks).
+    pub fn take_actions(&mut self) -> Vec<crate::program_panel::ProgramAction> {
+        std::mem::take(&mut self.actions)
+    }
+
+    /// A session started for `pseudonym` (recorded in the records if the patient is registered).
+    pub fn session_started(
+        &mut self,
+        pseudonym: &str,
+        prescription_id: Option<i64>,
+        exercise: &rehab_games::exercise::Exercise,
+        recording: Option<&str>,
+    ) {
+        if let Some(r) = self.records.as_mut() {
+            self.program
+                .session_started(r, pseudonym, prescription_id, exercise, recording);
+        }
+    }
+
+    /// An event of the running game.
+    pub fn on_event(&mut self, e: &rehab_games::event::GameEvent) {
+        self.program.on_event(e);
+    }
+
+    /// The running session ended (see [`crate::program_panel::ProgramPanel::session_ended`]).
+    pub fn session_ended(&mut self, elapsed: f64, stopped: bool) {
+        if let Some(r) = self.records.as_mut() {
+            self.program.session_ended(r, elapsed, stopped);
+        }
+        if let Some(p) = self.open.clone() {
+            self.open_page(&p);
+        }
+    }
+
+    /// The records, if open.
+    pub fn records_mut(&mut self) -> Option<&mut Records> {
+        self.records.as_mut()
     }
 
     /// Registers the form's patient (what the Register button does).

@@ -118,6 +118,8 @@ pub struct RehabApp {
     left_handed_view: bool,
     started_at: f64,
     done_seen_at: Option<f64>,
+    /// Haptic time the running game started at, s (for the records' active time).
+    game_started_at: Option<f64>,
     restart_pending: bool,
     /// Where the mouse drags the hand to, m (while dragging).
     mouse_target: Option<[f64; 3]>,
@@ -177,6 +179,7 @@ impl RehabApp {
             left_handed_view: false,
             started_at: 0.0,
             done_seen_at: None,
+            game_started_at: None,
             restart_pending: false,
             mouse_target: None,
             arm_pending: true,
@@ -228,34 +231,33 @@ impl RehabApp {
             return;
         };
         match action {
-            ConsoleAction::Start(exercise) => match ActiveGame::new(&exercise) {
-                Ok(game) => {
-                    self.arm_pending = true;
-                    let recording = self.begin_recording(&exercise, game.name());
-                    let Some(r) = &self.running else {
-                        return;
-                    };
-                    if let Some(line) = recording {
-                        self.console.log(line);
-                    }
-                    if r.shared
-                        .commands
-                        .push(HapticCommand::Start(Box::new(game)))
-                        .is_ok()
-                    {
-                        self.console.set_running(true);
-                        self.done_seen_at = None;
-                        self.console.log("exercise started".into());
-                    }
+            ConsoleAction::Start(exercise) => self.start_exercise(&exercise, None),
+            ConsoleAction::StartFor {
+                exercise,
+                patient,
+                prescription_id,
+            } => {
+                if self.options.patient_id != patient {
+                    self.console
+                        .log(format!("sessions are now recorded for patient {patient}"));
+                    self.options.patient_id = patient.clone();
+                    self.console.patients.in_use = Some(patient);
                 }
-                Err(e) => self.console.log(format!("cannot start: {e}")),
-            },
+                self.start_exercise(&exercise, prescription_id);
+            }
+            ConsoleAction::MarkViaPoint => {
+                let _ = r.shared.commands.push(HapticCommand::MarkViaPoint);
+            }
+            ConsoleAction::FinishTeaching => {
+                let _ = r.shared.commands.push(HapticCommand::FinishTeaching);
+            }
             ConsoleAction::Pause(p) => {
                 let _ = r.shared.commands.push(HapticCommand::Pause(p));
             }
             ConsoleAction::Stop => {
                 let _ = r.shared.commands.push(HapticCommand::Stop);
                 self.console.set_running(false);
+                self.end_session_records(true);
                 self.end_recording();
             }
             ConsoleAction::EmergencyStop => {
@@ -291,6 +293,60 @@ impl RehabApp {
                 self.restart_pending = true;
             }
         }
+    }
+
+    /// Starts `exercise` (recorded, and written to the patient's records when the patient is
+    /// registered), from a prescription if given.
+    fn start_exercise(&mut self, exercise: &Exercise, prescription_id: Option<i64>) {
+        let game = match ActiveGame::new(exercise) {
+            Ok(game) => game,
+            Err(e) => {
+                self.console.log(format!("cannot start: {e}"));
+                return;
+            }
+        };
+        // A session still open in the records ends here.
+        self.end_session_records(true);
+        self.arm_pending = true;
+        let recording = self.begin_recording(exercise, game.name());
+        let Some(r) = &self.running else {
+            return;
+        };
+        if let Some(line) = recording {
+            self.console.log(line);
+        }
+        if r.shared
+            .commands
+            .push(HapticCommand::Start(Box::new(game)))
+            .is_ok()
+        {
+            self.game_started_at = Some(r.shared.haptic_time());
+            let file = self
+                .recording
+                .as_ref()
+                .map(|a| a.recorder.path().display().to_string());
+            self.console.patients.session_started(
+                &self.options.patient_id,
+                prescription_id,
+                exercise,
+                file.as_deref(),
+            );
+            self.console.set_running(true);
+            self.done_seen_at = None;
+            self.console.log("exercise started".into());
+        }
+    }
+
+    /// Writes the running session's outcome to the records (once).
+    fn end_session_records(&mut self, stopped: bool) {
+        let Some(start) = self.game_started_at.take() else {
+            return;
+        };
+        let now = self
+            .running
+            .as_ref()
+            .map_or(start, |r| r.shared.haptic_time());
+        self.console.patients.session_ended(now - start, stopped);
     }
 
     /// Starts recording a session of `exercise` (unless recording is off); the haptic thread
@@ -382,6 +438,7 @@ impl RehabApp {
         let mut lines = Vec::new();
         while let Some(e) = r.shared.events.pop() {
             lines.push(describe(&e));
+            self.console.patients.on_event(&e);
         }
         while let Some(p) = r.shared.plot.pop() {
             self.console.push_plot(p);
@@ -448,6 +505,7 @@ impl RehabApp {
         {
             self.done_seen_at = Some(now);
             self.console.set_running(false);
+            self.end_session_records(false);
             if self.recording.is_some() {
                 // A second more on record after the end.
                 self.recording_ends_at = Some(now + 1.0);
@@ -769,13 +827,24 @@ impl eframe::App for RehabApp {
             self.connect(&ctx);
         }
         self.drain(now);
-        let (space, f2, f11) = ctx.input(|i| {
+        let (space, f2, f11, mark) = ctx.input(|i| {
             (
                 i.key_pressed(egui::Key::Space),
                 i.key_pressed(egui::Key::F2),
                 i.key_pressed(egui::Key::F11),
+                i.key_pressed(egui::Key::M),
             )
         });
+        // M marks a via point while teaching (unless typing into a field).
+        if mark
+            && !ctx.egui_wants_keyboard_input()
+            && self
+                .snapshot
+                .as_ref()
+                .is_some_and(|s| s.game == Some("teach"))
+        {
+            self.act(ConsoleAction::MarkViaPoint);
+        }
         if space {
             self.act(ConsoleAction::EmergencyStop);
         }

@@ -216,3 +216,213 @@ fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
             .is_some()
     );
 }
+
+/// Issue 8's workflow on the patient page: measure range and strength, teach a path, prescribe a
+/// plan of a game and the taught path, start it, write the report. The haptic thread's events are
+/// fed to the panel as the window does (the sessions themselves run in the headless tests).
+#[test]
+fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
+    use rehab_app::records::{Patient, Records};
+    use rehab_games::event::{EventKind, GameEvent};
+    use rehab_games::exercise::Exercise;
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("console_program");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut records = Records::open(&dir.join("records.sqlite")).unwrap();
+    records
+        .add_patient(&Patient {
+            pseudonym: "W-1".into(),
+            affected_side: "right".into(),
+            upper_arm_m: 0.3,
+            forearm_m: 0.26,
+            hand_m: 0.19,
+            stroke_date: None,
+            admission_date: None,
+            study_group: None,
+        })
+        .unwrap();
+    let mut c = console();
+    let presets = c.patients.program.presets.clone();
+    c.patients = rehab_app::patients_panel::PatientsPanel::with_records(records);
+    c.patients.program.presets = presets;
+    c.patients.program.reports_dir = dir.join("reports");
+    let mut h = harness(c);
+    h.run();
+    h.get_by_label("Patients").click();
+    h.run();
+    h.get_by_label("W-1").click();
+    h.run();
+    let feed = |h: &mut Harness<'static, State>, kinds: Vec<EventKind>| {
+        for kind in kinds {
+            h.state_mut()
+                .0
+                .patients
+                .on_event(&GameEvent { time: 0.0, kind });
+        }
+    };
+    let last_start = |h: &Harness<'static, State>| {
+        h.state().1.iter().rev().find_map(|a| match a {
+            ConsoleAction::StartFor {
+                exercise,
+                patient,
+                prescription_id,
+            } => Some(((**exercise).clone(), patient.clone(), *prescription_id)),
+            _ => None,
+        })
+    };
+
+    // Diagnostics.
+    h.get_by_label("Measure range and strength").click();
+    h.run();
+    let (exercise, patient, _) = last_start(&h).unwrap();
+    assert!(matches!(exercise, Exercise::Diagnostics(_)) && patient == "W-1");
+    h.state_mut()
+        .0
+        .patients
+        .session_started("W-1", None, &exercise, None);
+    let m = |what: &str, value: f64, unit: &str| EventKind::Measurement {
+        what: what.into(),
+        value,
+        unit: unit.into(),
+    };
+    feed(
+        &mut h,
+        vec![
+            m("range_x", 0.24, "m"),
+            m("range_y", 0.18, "m"),
+            m("range_z", 0.0, "m"),
+            m("max_force_+x", 8.5, "N"),
+            m("max_force_-x", 7.0, "N"),
+            m("max_force_+y", 9.0, "N"),
+            m("max_force_-y", 6.0, "N"),
+            EventKind::Completed {
+                reached: 4,
+                total: 4,
+            },
+        ],
+    );
+    h.state_mut().0.patients.session_ended(52.0, false);
+    h.run();
+    assert!(
+        h.query_by_label_contains("x: range 0.240").is_some(),
+        "the diagnostics are on the page"
+    );
+
+    // Teach a path of three via points and save it.
+    h.get_by_label("Teach a new path").click();
+    h.run();
+    let (exercise, _, _) = last_start(&h).unwrap();
+    assert!(matches!(exercise, Exercise::Teach(_)));
+    h.state_mut()
+        .0
+        .patients
+        .session_started("W-1", None, &exercise, None);
+    h.get_by_label("Mark via point").click();
+    h.run();
+    assert!(h.state().1.contains(&ConsoleAction::MarkViaPoint));
+    let points = [[0.0, 0.0, 0.0], [0.05, 0.06, 0.0], [0.0, 0.11, 0.0]];
+    let mut kinds: Vec<EventKind> = points
+        .iter()
+        .enumerate()
+        .map(|(index, p)| EventKind::ViaPointMarked {
+            index,
+            position: *p,
+        })
+        .collect();
+    kinds.push(EventKind::Completed {
+        reached: 3,
+        total: 3,
+    });
+    feed(&mut h, kinds);
+    h.state_mut().0.patients.session_ended(30.0, false);
+    h.run();
+    assert!(
+        h.query_by_label_contains("Path taught: 3 via points")
+            .is_some()
+    );
+    h.state_mut()
+        .0
+        .patients
+        .program
+        .teaching
+        .as_mut()
+        .unwrap()
+        .name = "reach out".into();
+    h.get_by_label("Save path").click();
+    h.run();
+    assert!(
+        h.query_by_label_contains("reach out (3 via points)")
+            .is_some()
+    );
+    h.get_by_label("Replay reach out passively").click();
+    h.run();
+    let (exercise, _, _) = last_start(&h).unwrap();
+    match exercise {
+        Exercise::Path(c) => assert_eq!(c.via_points, points),
+        other => panic!("{other:?}"),
+    }
+
+    // Prescribe the clock game and the taught path, start the prescription.
+    h.get_by_label("New prescription").click();
+    h.run();
+    h.get_by_label("clock_planar").click();
+    h.run();
+    h.get_by_label("path: reach out").click();
+    h.run();
+    h.state_mut().0.patients.program.form.name = "arm week 1".into();
+    h.get_by_label("Prescribe").click();
+    h.run();
+    let (ok, line) = h.state().0.patients.program.outcome.clone().unwrap();
+    assert!(ok, "{line}");
+    h.get_by_label("Start arm week 1").click();
+    h.run();
+    let (exercise, _, prescription) = last_start(&h).unwrap();
+    let Exercise::Plan(plan) = &exercise else {
+        panic!("{exercise:?}")
+    };
+    assert_eq!(
+        plan.exercises
+            .iter()
+            .map(Exercise::name)
+            .collect::<Vec<_>>(),
+        ["clock", "path"]
+    );
+    assert!(prescription.is_some());
+    h.state_mut()
+        .0
+        .patients
+        .session_started("W-1", prescription, &exercise, None);
+    feed(
+        &mut h,
+        (0..plan.cycles)
+            .map(|cycle| EventKind::CycleEnded {
+                cycle,
+                game: "clock".into(),
+                done: 8,
+                total: 8,
+                finished: true,
+                duration: 120.0,
+            })
+            .chain([EventKind::Completed {
+                reached: plan.cycles as usize,
+                total: plan.cycles as usize,
+            }])
+            .collect(),
+    );
+    h.state_mut().0.patients.session_ended(900.0, false);
+    h.run();
+    assert!(
+        h.query_by_label_contains("plan: completed, 10.0 active min, 5 of 5 cycles")
+            .is_some(),
+        "the session is in the history"
+    );
+
+    // The report.
+    h.get_by_label("Write report").click();
+    h.run();
+    let (ok, line) = h.state().0.patients.program.outcome.clone().unwrap();
+    assert!(ok, "{line}");
+    let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
+    let written = dir.join(format!("reports/W-1_{today}_{today}/report.pdf"));
+    assert!(written.exists(), "{line}");
+}

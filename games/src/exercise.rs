@@ -13,7 +13,8 @@ use crate::drinking::DrinkingConfig;
 use crate::maze::MazeConfig;
 use crate::plan::SessionPlan;
 use crate::therapy::{
-    IsokineticConfig, IsometricConfig, IsotonicConfig, PathExerciseConfig, TeachConfig,
+    DiagnosticsConfig, IsokineticConfig, IsometricConfig, IsotonicConfig, PathExerciseConfig,
+    TeachConfig,
 };
 use crate::wiping::WipingConfig;
 use serde::{Deserialize, Serialize};
@@ -45,6 +46,8 @@ pub enum Exercise {
     Teach(TeachConfig),
     /// A session plan: cycles of exercises with rests.
     Plan(SessionPlan),
+    /// Diagnostics: range of motion and maximum force per direction.
+    Diagnostics(DiagnosticsConfig),
 }
 
 /// Errors loading an exercise.
@@ -115,6 +118,7 @@ impl Exercise {
             Self::Path(c) => c.validate(),
             Self::Teach(c) => c.validate(),
             Self::Plan(p) => p.validate(),
+            Self::Diagnostics(c) => c.validate(),
         }
     }
 
@@ -132,6 +136,7 @@ impl Exercise {
             Self::Path(_) => "path",
             Self::Teach(_) => "teach",
             Self::Plan(_) => "plan",
+            Self::Diagnostics(_) => "diagnostics",
         }
     }
 
@@ -154,7 +159,8 @@ impl Exercise {
             | Self::Drinking(_)
             | Self::Wiping(_)
             | Self::Teach(_)
-            | Self::Plan(_) => {}
+            | Self::Plan(_)
+            | Self::Diagnostics(_) => {}
         }
     }
 }

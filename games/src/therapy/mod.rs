@@ -9,6 +9,7 @@
 //! | isotonic / resistive | [`IsotonicExercise`] | S = 0 along the line with a constant resisting F_d |
 //! | passive, active-assisted, active | [`PathExercise`] | along a cubic spline through via points: S = I with high K_d (passive), low K_d (active-assisted), S = 0 with F_d = 0 (active) |
 //! | learning (teach-by-showing) | [`TeachSession`] | transparent: the therapist moves the limb and marks via points |
+//! | diagnostics | [`DiagnosticsSession`] | transparent for the range of motion, then isometric pushes for the maximum force per direction |
 //!
 //! How it reaches the device (the choice, since 002's robot ran the law on the robot itself): the
 //! law runs in the app's haptic thread as a reference model, integrated from the force the
@@ -17,12 +18,14 @@
 //! inner position loop that tracks it. The law's axes are those of a frame along the exercise's
 //! direction (axis 0) and two directions across it, so one exercise works along any direction.
 
+mod diagnostics;
 mod isokinetic;
 mod isometric;
 mod isotonic;
 mod path;
 mod teach;
 
+pub use diagnostics::{DiagnosticsConfig, DiagnosticsSession};
 pub use isokinetic::{IsokineticConfig, IsokineticExercise, IsokineticPhase};
 pub use isometric::{IsometricConfig, IsometricExercise, IsometricPhase};
 pub use isotonic::{IsotonicConfig, IsotonicExercise};

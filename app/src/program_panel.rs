@@ -1,0 +1,653 @@
+//! The patient's therapy program on the patient page: diagnostics (measure range and strength),
+//! taught paths (teach by showing, replay passively), prescriptions (a session plan of games and
+//! exercises, started from here), the sessions run with their adherence, and the progress report.
+//! The panel also keeps the records of a session while it runs: it hears the game's events (via
+//! points, cycles, measurements) and writes the session's outcome, and a diagnostic session's
+//! measurements, when it ends.
+
+use crate::records::therapy::{
+    Prescription, SessionOutcome, SessionRecord, SessionStatus, TaughtPath,
+};
+use crate::records::{Diagnostic, Records};
+use egui::{Color32, RichText, Ui};
+use rehab_games::event::{EventKind, GameEvent};
+use rehab_games::exercise::Exercise;
+use rehab_games::plan::SessionPlan;
+use rehab_games::therapy::{DiagnosticsConfig, PathExerciseConfig, PathMode, TeachConfig};
+use std::path::PathBuf;
+
+/// What the therapist asked of the app from the program.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ProgramAction {
+    /// Start this exercise for the patient (from a prescription, if given).
+    Start {
+        /// The exercise (a plan for a prescription).
+        exercise: Box<Exercise>,
+        /// The patient.
+        patient: String,
+        /// The prescription it was started from.
+        prescription_id: Option<i64>,
+    },
+    /// Teaching: mark a via point where the limb is.
+    MarkViaPoint,
+    /// Teaching: the path is complete.
+    FinishTeaching,
+}
+
+/// A path being taught.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Teaching {
+    /// Points marked so far, m.
+    pub points: Vec<[f64; 3]>,
+    /// Whether the therapist finished.
+    pub finished: bool,
+    /// The name to save it under.
+    pub name: String,
+    /// The last refusal ("via point too close", …).
+    pub refusal: Option<String>,
+}
+
+/// The new-prescription form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrescriptionForm {
+    /// Name.
+    pub name: String,
+    /// Sessions per week.
+    pub sessions_per_week: u32,
+    /// First day.
+    pub start_date: String,
+    /// Last day (empty: open).
+    pub end_date: String,
+    /// Cycles per session.
+    pub cycles: u32,
+    /// Exercise time per cycle, s.
+    pub exercise_time: f64,
+    /// Rest per cycle, s.
+    pub rest_time: f64,
+    /// Repetitions per cycle (0: each exercise's own).
+    pub repetitions_per_cycle: u32,
+    /// The exercises chosen, in the order they were ticked (names as listed).
+    pub chosen: Vec<String>,
+}
+
+impl Default for PrescriptionForm {
+    fn default() -> Self {
+        Self {
+            name: "upper limb".into(),
+            sessions_per_week: 10,
+            start_date: crate::recording::rfc3339_now()[..10].to_owned(),
+            end_date: String::new(),
+            cycles: 5,
+            exercise_time: 180.0,
+            rest_time: 60.0,
+            repetitions_per_cycle: 0,
+            chosen: Vec::new(),
+        }
+    }
+}
+
+/// The report form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportForm {
+    /// First day.
+    pub from: String,
+    /// Last day.
+    pub to: String,
+    /// Hide the study group.
+    pub blinded: bool,
+}
+
+/// The session being recorded for the records.
+#[derive(Debug, Clone, PartialEq)]
+struct OpenSession {
+    id: i64,
+    pseudonym: String,
+    game: &'static str,
+    cycles_planned: u32,
+    cycles_done: u32,
+    cycle_seconds: f64,
+    completed: bool,
+    measurements: Vec<(String, f64)>,
+}
+
+/// The program section of the patient page.
+#[derive(Debug)]
+pub struct ProgramPanel {
+    /// Exercises a prescription can contain (the presets), by name.
+    pub presets: Vec<(String, Exercise)>,
+    /// Where reports are written (`reports/` in the data directory).
+    pub reports_dir: PathBuf,
+    paths: Vec<TaughtPath>,
+    prescriptions: Vec<Prescription>,
+    sessions: Vec<SessionRecord>,
+    adherence: Option<String>,
+    /// The path being taught, if any.
+    pub teaching: Option<Teaching>,
+    /// The new-prescription form.
+    pub form: PrescriptionForm,
+    /// The report form.
+    pub report: ReportForm,
+    /// The last outcome: (ok, line).
+    pub outcome: Option<(bool, String)>,
+    open_session: Option<OpenSession>,
+}
+
+impl Default for ProgramPanel {
+    fn default() -> Self {
+        let today = crate::recording::rfc3339_now()[..10].to_owned();
+        Self {
+            presets: Vec::new(),
+            reports_dir: crate::console::default_data_dir().join("reports"),
+            paths: Vec::new(),
+            prescriptions: Vec::new(),
+            sessions: Vec::new(),
+            adherence: None,
+            teaching: None,
+            form: PrescriptionForm::default(),
+            report: ReportForm {
+                from: today.clone(),
+                to: today,
+                blinded: false,
+            },
+            outcome: None,
+            open_session: None,
+        }
+    }
+}
+
+fn outcome_label(ui: &mut Ui, outcome: &Option<(bool, String)>) {
+    if let Some((ok, line)) = outcome {
+        let colour = if *ok {
+            Color32::from_rgb(40, 140, 60)
+        } else {
+            Color32::from_rgb(200, 40, 40)
+        };
+        ui.colored_label(colour, line);
+    }
+}
+
+impl ProgramPanel {
+    /// Reads the patient's paths, prescriptions and sessions.
+    pub fn reload(&mut self, records: &Records, pseudonym: &str) {
+        let result = (|| {
+            self.paths = records.taught_paths(pseudonym)?;
+            self.prescriptions = records.prescriptions(pseudonym)?;
+            self.sessions = records.sessions(pseudonym, None, None)?;
+            let to = crate::recording::rfc3339_now()[..10].to_owned();
+            let from = records.days_before(&to, 27)?;
+            let a = records.adherence(pseudonym, &from, &to)?;
+            self.adherence = Some(format!(
+                "last 4 weeks: {} of {:.0} planned sessions completed{}, {:.0} active minutes",
+                a.completed,
+                a.planned,
+                a.ratio()
+                    .map_or(String::new(), |r| format!(" ({:.0} %)", r * 100.0)),
+                a.active_minutes
+            ));
+            Ok::<_, crate::records::RecordError>(())
+        })();
+        if let Err(e) = result {
+            self.outcome = Some((false, e.to_string()));
+        }
+    }
+
+    /// The exercises a prescription can choose from: the presets (not plans, teaching or
+    /// diagnostics) and the patient's taught paths (replayed as prescribed: first repetition
+    /// passive, then active-assisted).
+    pub fn choices(&self) -> Vec<(String, Exercise)> {
+        let mut out: Vec<(String, Exercise)> = self
+            .presets
+            .iter()
+            .filter(|(_, e)| {
+                !matches!(
+                    e,
+                    Exercise::Plan(_) | Exercise::Teach(_) | Exercise::Diagnostics(_)
+                )
+            })
+            .cloned()
+            .collect();
+        for p in &self.paths {
+            out.push((
+                format!("path: {}", p.name),
+                path_exercise(p, PathMode::ActiveAssisted),
+            ));
+        }
+        out
+    }
+
+    /// Draws the program of `pseudonym`; returns what to start.
+    pub fn ui(
+        &mut self,
+        ui: &mut Ui,
+        records: &mut Records,
+        pseudonym: &str,
+    ) -> Vec<ProgramAction> {
+        let mut actions = Vec::new();
+        let start = |exercise: Exercise, prescription_id| ProgramAction::Start {
+            exercise: Box::new(exercise),
+            patient: pseudonym.to_owned(),
+            prescription_id,
+        };
+        ui.label(RichText::new("Diagnostics").strong());
+        if ui.button("Measure range and strength").clicked() {
+            let exercise = self
+                .presets
+                .iter()
+                .find_map(|(_, e)| matches!(e, Exercise::Diagnostics(_)).then(|| e.clone()))
+                .unwrap_or_else(|| Exercise::Diagnostics(DiagnosticsConfig::default()));
+            actions.push(start(exercise, None));
+        }
+
+        ui.label(RichText::new("Taught paths").strong());
+        for p in &self.paths {
+            ui.horizontal(|ui| {
+                ui.label(format!("{} ({} via points)", p.name, p.points.len()));
+                if ui.button(format!("Replay {} passively", p.name)).clicked() {
+                    actions.push(start(path_exercise(p, PathMode::Passive), None));
+                }
+            });
+        }
+        match &mut self.teaching {
+            None => {
+                if ui.button("Teach a new path").clicked() {
+                    self.teaching = Some(Teaching::default());
+                    actions.push(start(Exercise::Teach(TeachConfig::default()), None));
+                }
+            }
+            Some(t) if !t.finished => {
+                ui.label(format!(
+                    "Teaching: move the limb and mark each via point (M key); {} marked",
+                    t.points.len()
+                ));
+                ui.horizontal(|ui| {
+                    if ui.button("Mark via point").clicked() {
+                        actions.push(ProgramAction::MarkViaPoint);
+                    }
+                    if ui.button("Finish teaching").clicked() {
+                        actions.push(ProgramAction::FinishTeaching);
+                    }
+                    if ui.button("Cancel teaching").clicked() {
+                        self.teaching = None;
+                    }
+                });
+                if let Some(t) = &self.teaching
+                    && let Some(r) = &t.refusal
+                {
+                    ui.colored_label(Color32::from_rgb(200, 40, 40), r);
+                }
+            }
+            Some(t) => {
+                ui.label(format!("Path taught: {} via points", t.points.len()));
+                ui.horizontal(|ui| {
+                    let l = ui.label("Path name");
+                    ui.text_edit_singleline(&mut t.name).labelled_by(l.id);
+                });
+                if ui.button("Save path").clicked() {
+                    self.save_taught_path(records, pseudonym);
+                }
+            }
+        }
+
+        ui.label(RichText::new("Prescriptions").strong());
+        if self.prescriptions.is_empty() {
+            ui.weak("no prescriptions yet");
+        }
+        let mut deactivate = None;
+        for p in &self.prescriptions {
+            ui.horizontal(|ui| {
+                let plan = &p.plan;
+                ui.label(format!(
+                    "{}{}: {} × ({:.0} s + {:.0} s rest) of {}; {} a week from {}{}",
+                    p.name,
+                    if p.active { "" } else { " (ended)" },
+                    plan.cycles,
+                    plan.exercise_time,
+                    plan.rest_time,
+                    plan.exercises
+                        .iter()
+                        .map(Exercise::name)
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    p.sessions_per_week,
+                    p.start_date,
+                    p.end_date
+                        .as_ref()
+                        .map_or(String::new(), |e| format!(" to {e}"))
+                ));
+                if p.active {
+                    if ui.button(format!("Start {}", p.name)).clicked() {
+                        actions.push(start(Exercise::Plan(p.plan.clone()), Some(p.id)));
+                    }
+                    if ui.button("End").clicked() {
+                        deactivate = Some(p.id);
+                    }
+                }
+            });
+        }
+        if let Some(id) = deactivate {
+            if let Err(e) = records.deactivate_prescription(id) {
+                self.outcome = Some((false, e.to_string()));
+            }
+            self.reload(records, pseudonym);
+        }
+        egui::CollapsingHeader::new("New prescription")
+            .id_salt("new prescription")
+            .show(ui, |ui| self.prescription_ui(ui, records, pseudonym));
+
+        ui.label(RichText::new("Sessions").strong());
+        if let Some(a) = &self.adherence {
+            ui.label(a);
+        }
+        for s in self.sessions.iter().rev().take(10) {
+            ui.label(format!(
+                "{} {}: {}, {:.1} active min, {} of {} cycles",
+                s.started.get(..16).unwrap_or(&s.started).replace('T', " "),
+                s.game,
+                match s.status {
+                    SessionStatus::Running => "running",
+                    SessionStatus::Completed => "completed",
+                    SessionStatus::Stopped => "stopped early",
+                },
+                s.active_seconds / 60.0,
+                s.cycles_done,
+                s.cycles_planned
+            ));
+        }
+
+        ui.label(RichText::new("Report").strong());
+        ui.horizontal(|ui| {
+            let l = ui.label("From");
+            ui.text_edit_singleline(&mut self.report.from)
+                .labelled_by(l.id);
+        });
+        ui.horizontal(|ui| {
+            let l = ui.label("To");
+            ui.text_edit_singleline(&mut self.report.to)
+                .labelled_by(l.id);
+        });
+        ui.checkbox(&mut self.report.blinded, "Blinded (hide the study group)");
+        if ui.button("Write report").clicked() {
+            self.write_report(records, pseudonym);
+        }
+        outcome_label(ui, &self.outcome);
+        actions
+    }
+
+    fn prescription_ui(&mut self, ui: &mut Ui, records: &mut Records, pseudonym: &str) {
+        let choices = self.choices();
+        let f = &mut self.form;
+        egui::Grid::new("prescription form")
+            .num_columns(2)
+            .show(ui, |ui| {
+                let l = ui.label("Name");
+                ui.text_edit_singleline(&mut f.name).labelled_by(l.id);
+                ui.end_row();
+                let l = ui.label("Sessions per week");
+                ui.add(egui::DragValue::new(&mut f.sessions_per_week))
+                    .labelled_by(l.id);
+                ui.end_row();
+                let l = ui.label("First day");
+                ui.text_edit_singleline(&mut f.start_date).labelled_by(l.id);
+                ui.end_row();
+                let l = ui.label("Last day (empty: open)");
+                ui.text_edit_singleline(&mut f.end_date).labelled_by(l.id);
+                ui.end_row();
+                let l = ui.label("Cycles");
+                ui.add(egui::DragValue::new(&mut f.cycles))
+                    .labelled_by(l.id);
+                ui.end_row();
+                let l = ui.label("Exercise time per cycle, s");
+                ui.add(egui::DragValue::new(&mut f.exercise_time))
+                    .labelled_by(l.id);
+                ui.end_row();
+                let l = ui.label("Rest per cycle, s");
+                ui.add(egui::DragValue::new(&mut f.rest_time))
+                    .labelled_by(l.id);
+                ui.end_row();
+                let l = ui.label("Repetitions per cycle (0: the exercise's own)");
+                ui.add(egui::DragValue::new(&mut f.repetitions_per_cycle))
+                    .labelled_by(l.id);
+                ui.end_row();
+            });
+        ui.label("Exercises, in the order ticked:");
+        for (name, _) in &choices {
+            let mut on = f.chosen.contains(name);
+            let position = f.chosen.iter().position(|c| c == name);
+            let label = match position {
+                Some(i) => format!("{} ({})", name, i + 1),
+                None => name.clone(),
+            };
+            if ui.checkbox(&mut on, label).changed() {
+                if on {
+                    f.chosen.push(name.clone());
+                } else {
+                    f.chosen.retain(|c| c != name);
+                }
+            }
+        }
+        if ui.button("Prescribe").clicked() {
+            self.prescribe(records, pseudonym);
+        }
+    }
+
+    /// Stores the form's prescription (what Prescribe does); a refusal names the field.
+    pub fn prescribe(&mut self, records: &mut Records, pseudonym: &str) {
+        let choices = self.choices();
+        let f = &self.form;
+        let exercises: Vec<Exercise> = f
+            .chosen
+            .iter()
+            .filter_map(|c| choices.iter().find(|(n, _)| n == c).map(|(_, e)| e.clone()))
+            .collect();
+        let prescription = Prescription {
+            id: 0,
+            name: f.name.trim().to_owned(),
+            plan: SessionPlan {
+                name: f.name.trim().to_owned(),
+                cycles: f.cycles,
+                exercise_time: f.exercise_time,
+                rest_time: f.rest_time,
+                repetitions_per_cycle: f.repetitions_per_cycle,
+                exercises,
+            },
+            sessions_per_week: f.sessions_per_week,
+            start_date: f.start_date.trim().to_owned(),
+            end_date: (!f.end_date.trim().is_empty()).then(|| f.end_date.trim().to_owned()),
+            active: true,
+        };
+        self.outcome = Some(match records.add_prescription(pseudonym, &prescription) {
+            Ok(_) => (true, format!("prescribed {}", prescription.name)),
+            Err(e) => (false, format!("not prescribed: {e}")),
+        });
+        self.reload(records, pseudonym);
+    }
+
+    /// Saves the taught path under the typed name.
+    pub fn save_taught_path(&mut self, records: &mut Records, pseudonym: &str) {
+        let Some(t) = &self.teaching else { return };
+        let name = t.name.trim().to_owned();
+        self.outcome = Some(match records.add_taught_path(pseudonym, &name, &t.points) {
+            Ok(_) => {
+                self.teaching = None;
+                (true, format!("path {name} saved"))
+            }
+            Err(e) => (false, format!("path not saved: {e}")),
+        });
+        self.reload(records, pseudonym);
+    }
+
+    /// Writes the period report (what Write report does) into `reports/`.
+    pub fn write_report(&mut self, records: &mut Records, pseudonym: &str) {
+        let (from, to) = (
+            self.report.from.trim().to_owned(),
+            self.report.to.trim().to_owned(),
+        );
+        let dir = self.reports_dir.join(format!(
+            "{pseudonym}_{from}_{to}{}",
+            if self.report.blinded { "_blinded" } else { "" }
+        ));
+        let result =
+            crate::report::period_report(records, pseudonym, &from, &to, self.report.blinded)
+                .and_then(|r| r.write(&dir));
+        self.outcome = Some(match result {
+            Ok(_) => (
+                true,
+                format!("report written to {}", dir.join("report.pdf").display()),
+            ),
+            Err(e) => (false, format!("no report: {e}")),
+        });
+        self.reload(records, pseudonym);
+    }
+
+    /// A session of `exercise` started for `pseudonym` (if registered): writes it as running.
+    pub fn session_started(
+        &mut self,
+        records: &mut Records,
+        pseudonym: &str,
+        prescription_id: Option<i64>,
+        exercise: &Exercise,
+        recording: Option<&str>,
+    ) {
+        self.open_session = None;
+        if !matches!(exercise, Exercise::Teach(_)) {
+            self.teaching = None;
+        }
+        if records.patient_id(pseudonym).ok().flatten().is_none() {
+            return;
+        }
+        match records.start_session(pseudonym, prescription_id, exercise, recording) {
+            Ok(id) => {
+                self.open_session = Some(OpenSession {
+                    id,
+                    pseudonym: pseudonym.to_owned(),
+                    game: exercise.name(),
+                    cycles_planned: match exercise {
+                        Exercise::Plan(p) => p.cycles,
+                        _ => 1,
+                    },
+                    cycles_done: 0,
+                    cycle_seconds: 0.0,
+                    completed: false,
+                    measurements: Vec::new(),
+                });
+            }
+            Err(e) => self.outcome = Some((false, format!("session not in the records: {e}"))),
+        }
+    }
+
+    /// An event of the running game.
+    pub fn on_event(&mut self, e: &GameEvent) {
+        if let Some(t) = &mut self.teaching {
+            match &e.kind {
+                EventKind::ViaPointMarked { position, .. } => {
+                    t.points.push(*position);
+                    t.refusal = None;
+                }
+                EventKind::Feedback { cue } if cue.contains("via_point") => {
+                    t.refusal = Some(cue.replace('_', " "));
+                }
+                EventKind::Completed { .. } => {
+                    t.finished = true;
+                    if t.name.is_empty() {
+                        t.name = format!("path {}", self.paths.len() + 1);
+                    }
+                }
+                _ => {}
+            }
+        }
+        let Some(s) = &mut self.open_session else {
+            return;
+        };
+        match &e.kind {
+            EventKind::CycleEnded {
+                finished, duration, ..
+            } => {
+                s.cycles_done += u32::from(*finished);
+                s.cycle_seconds += duration;
+            }
+            EventKind::Completed { .. } => {
+                s.completed = true;
+                if s.game != "plan" {
+                    s.cycles_done = 1;
+                }
+            }
+            EventKind::Measurement { what, value, .. } => {
+                s.measurements.push((what.clone(), *value))
+            }
+            _ => {}
+        }
+    }
+
+    /// The running session ended after `elapsed` s of game time (stopped by the therapist when
+    /// `stopped`): writes its outcome and, for diagnostics, the measurements.
+    pub fn session_ended(&mut self, records: &mut Records, elapsed: f64, stopped: bool) {
+        let Some(s) = self.open_session.take() else {
+            return;
+        };
+        let outcome = SessionOutcome {
+            status: if s.completed && !stopped {
+                SessionStatus::Completed
+            } else {
+                SessionStatus::Stopped
+            },
+            active_seconds: if s.game == "plan" {
+                s.cycle_seconds
+            } else {
+                elapsed.max(0.0)
+            },
+            cycles_done: s.cycles_done,
+            cycles_planned: s.cycles_planned,
+            indicators: None,
+        };
+        let mut result = records.finish_session(s.id, &outcome);
+        if result.is_ok() && s.game == "diagnostics" && s.completed {
+            result = records.add_diagnostics(&s.pseudonym, &diagnostics_of(&s.measurements));
+            if result.is_ok() {
+                self.outcome = Some((true, "diagnostics stored".into()));
+            }
+        }
+        if let Err(e) = result {
+            self.outcome = Some((false, format!("session not written: {e}")));
+        }
+        self.reload(records, &s.pseudonym);
+    }
+}
+
+/// The diagnostic rows of a diagnostics session's measurements (axes that moved or were pushed).
+fn diagnostics_of(measurements: &[(String, f64)]) -> Vec<Diagnostic> {
+    let date = crate::recording::rfc3339_now()[..10].to_owned();
+    let get = |k: &str| {
+        measurements
+            .iter()
+            .rev()
+            .find(|(w, _)| w == k)
+            .map(|(_, v)| *v)
+    };
+    ["x", "y", "z"]
+        .iter()
+        .filter_map(|axis| {
+            let rom = get(&format!("range_{axis}"));
+            let push = get(&format!("max_force_+{axis}"));
+            let pull = get(&format!("max_force_-{axis}"));
+            (push.is_some() || pull.is_some()).then(|| Diagnostic {
+                date: date.clone(),
+                axis: (*axis).to_owned(),
+                range_of_motion: rom.unwrap_or(0.0).max(0.0),
+                max_force_positive: push.unwrap_or(0.0).max(0.0),
+                max_force_negative: pull.unwrap_or(0.0).max(0.0),
+                recording: None,
+            })
+        })
+        .collect()
+}
+
+/// A taught path as a path exercise: passive throughout, or first passive then `later`.
+fn path_exercise(path: &TaughtPath, later: PathMode) -> Exercise {
+    Exercise::Path(PathExerciseConfig {
+        name: path.name.chars().take(64).collect(),
+        via_points: path.points.clone(),
+        first_repetition: PathMode::Passive,
+        mode: later,
+        ..PathExerciseConfig::default()
+    })
+}
