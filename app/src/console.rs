@@ -105,7 +105,14 @@ pub struct ConsolePanel {
 }
 
 const PATIENTS: [&str; 5] = ["healthy", "mild", "moderate", "severe", "passive"];
-const PROFILES: [&str; 5] = ["planar", "endpoint3d", "bedside", "elise3r", "wrist"];
+const PROFILES: [&str; 6] = [
+    "planar",
+    "endpoint3d",
+    "bedside",
+    "elise3r",
+    "wrist",
+    "nerebot",
+];
 
 impl ConsolePanel {
     /// A console with the presets found in `dir` (TOML exercises), the first one selected.

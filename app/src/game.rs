@@ -217,6 +217,26 @@ impl ActiveGame {
         }
     }
 
+    /// Whether the patient is meant to rest or be moved now (a rest between cycles or
+    /// contractions, a passive repetition, teaching): no effort is expected, so the assistant
+    /// does not take stillness for a lack of cooperation.
+    pub fn resting(&self) -> bool {
+        use rehab_games::therapy::{IsokineticPhase, IsometricPhase, PathMode, PathPhase};
+        match self {
+            Self::Isometric(g) => matches!(g.phase(), IsometricPhase::Ready | IsometricPhase::Rest),
+            Self::Isokinetic(g) => g.phase() == IsokineticPhase::Rest,
+            Self::Path(g) => {
+                matches!(
+                    g.phase(),
+                    PathPhase::Rest | PathPhase::Break | PathPhase::Approach
+                ) || g.mode() == PathMode::Passive
+            }
+            Self::Teach(_) => true,
+            Self::Plan(p) => p.current().is_none_or(ActiveGame::resting),
+            _ => false,
+        }
+    }
+
     /// Progress as (done, total) for the patient view.
     pub fn progress(&self) -> (usize, usize) {
         match self {

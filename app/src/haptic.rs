@@ -114,6 +114,8 @@ pub struct Snapshot {
     pub done: bool,
     /// Whether the game is paused.
     pub paused: bool,
+    /// Whether the patient is meant to rest or be moved now ([`ActiveGame::resting`]).
+    pub resting: bool,
 }
 
 /// One point of the live plots.
@@ -295,14 +297,15 @@ impl HapticCore {
 
     /// The snapshot for the patient view (reads the game; changes nothing).
     pub fn snapshot(&self) -> Snapshot {
-        let (scene, game, progress, done) = match &self.game {
+        let (scene, game, progress, done, resting) = match &self.game {
             Some(g) => (
                 g.scene(&self.hand),
                 Some(g.name()),
                 g.progress(),
                 g.is_done(),
+                g.resting(),
             ),
-            None => (Scene::default(), None, (0, 0), false),
+            None => (Scene::default(), None, (0, 0), false, true),
         };
         Snapshot {
             time: self.time,
@@ -313,6 +316,7 @@ impl HapticCore {
             progress,
             done,
             paused: self.paused,
+            resting,
         }
     }
 }

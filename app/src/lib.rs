@@ -17,6 +17,7 @@
 //! ([`bedside_release`]).
 
 pub mod analysis;
+pub mod assistant;
 pub mod console;
 pub mod device_link;
 pub mod game;

@@ -59,6 +59,17 @@ struct Args {
     /// Do not record the sessions played in the window.
     #[arg(long = "no-record")]
     no_record: bool,
+    /// The virtual assistant alerts the therapist after this many seconds without movement or
+    /// effort (5–600).
+    #[arg(long = "assistant-idle", default_value_t = 20.0)]
+    assistant_idle: f64,
+    /// No virtual assistant.
+    #[arg(long = "no-assistant")]
+    no_assistant: bool,
+    /// The assistant shows its words but does not speak them (it speaks with espeak-ng where
+    /// installed).
+    #[arg(long = "no-speech")]
+    no_speech: bool,
 }
 
 // Parsed once at start; the size of the largest variant costs nothing.
@@ -283,6 +294,17 @@ fn run_window(args: Args) -> anyhow::Result<()> {
         patient_id: args.patient_id.clone(),
         data_dir: args.data_dir.clone().unwrap_or_else(default_data_dir),
         record: !args.no_record,
+        assistant: if args.no_assistant {
+            None
+        } else {
+            let a = rehab_app::assistant::AssistantConfig {
+                idle_alert_time: args.assistant_idle,
+                speak: !args.no_speech,
+                ..rehab_app::assistant::AssistantConfig::default()
+            };
+            a.validate().map_err(anyhow::Error::msg)?;
+            Some(a)
+        },
     };
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()

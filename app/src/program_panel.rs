@@ -130,6 +130,7 @@ pub struct ProgramPanel {
     /// The last outcome: (ok, line).
     pub outcome: Option<(bool, String)>,
     open_session: Option<OpenSession>,
+    loaded_for: Option<String>,
 }
 
 impl Default for ProgramPanel {
@@ -151,6 +152,7 @@ impl Default for ProgramPanel {
             },
             outcome: None,
             open_session: None,
+            loaded_for: None,
         }
     }
 }
@@ -169,6 +171,7 @@ fn outcome_label(ui: &mut Ui, outcome: &Option<(bool, String)>) {
 impl ProgramPanel {
     /// Reads the patient's paths, prescriptions and sessions.
     pub fn reload(&mut self, records: &Records, pseudonym: &str) {
+        self.loaded_for = Some(pseudonym.to_owned());
         let result = (|| {
             self.paths = records.taught_paths(pseudonym)?;
             self.prescriptions = records.prescriptions(pseudonym)?;
@@ -189,6 +192,15 @@ impl ProgramPanel {
         if let Err(e) = result {
             self.outcome = Some((false, e.to_string()));
         }
+    }
+
+    /// How many sessions the records hold for `pseudonym`, if that is the open patient (`None`
+    /// otherwise: unknown here).
+    pub fn sessions_count(&self, pseudonym: &str) -> Option<usize> {
+        self.loaded_for
+            .as_deref()
+            .filter(|p| *p == pseudonym)
+            .map(|_| self.sessions.len())
     }
 
     /// The exercises a prescription can choose from: the presets (not plans, teaching or

@@ -49,6 +49,8 @@ pub struct WindowOptions {
     pub data_dir: std::path::PathBuf,
     /// Record the sessions (on unless asked otherwise).
     pub record: bool,
+    /// The virtual assistant's settings (`None`: no assistant).
+    pub assistant: Option<crate::assistant::AssistantConfig>,
 }
 
 /// The session being recorded.
@@ -120,6 +122,14 @@ pub struct RehabApp {
     done_seen_at: Option<f64>,
     /// Haptic time the running game started at, s (for the records' active time).
     game_started_at: Option<f64>,
+    assistant: Option<crate::assistant::VirtualAssistant>,
+    speaker: Option<crate::assistant::Speaker>,
+    /// The assistant's latest words for the patient, until (UI time, s).
+    assistant_line: Option<(String, f64)>,
+    /// The assistant's alert for the therapist, until acknowledged.
+    assistant_alert: Option<String>,
+    /// Assistant messages waiting for the next frame's clock.
+    assistant_pending: Vec<crate::assistant::AssistantMessage>,
     restart_pending: bool,
     /// Where the mouse drags the hand to, m (while dragging).
     mouse_target: Option<[f64; 3]>,
@@ -143,6 +153,7 @@ impl RehabApp {
     /// Builds the app: connects the device (starting the embedded one), starts the haptic thread,
     /// and registers the scene renderer with egui-wgpu.
     pub fn new(cc: &eframe::CreationContext<'_>, options: WindowOptions) -> Self {
+        let assistant_config = options.assistant;
         if let Some(rs) = cc.wgpu_render_state.as_ref() {
             let scene = WindowScene::new(&rs.device, rs.target_format);
             rs.renderer.write().callback_resources.insert(scene);
@@ -180,6 +191,13 @@ impl RehabApp {
             started_at: 0.0,
             done_seen_at: None,
             game_started_at: None,
+            assistant: assistant_config.map(crate::assistant::VirtualAssistant::new),
+            speaker: assistant_config
+                .filter(|a| a.speak)
+                .and_then(|_| crate::assistant::Speaker::find()),
+            assistant_line: None,
+            assistant_alert: None,
+            assistant_pending: Vec::new(),
             restart_pending: false,
             mouse_target: None,
             arm_pending: true,
@@ -298,6 +316,12 @@ impl RehabApp {
     /// Starts `exercise` (recorded, and written to the patient's records when the patient is
     /// registered), from a prescription if given.
     fn start_exercise(&mut self, exercise: &Exercise, prescription_id: Option<i64>) {
+        // A replayed path is held to the device's own tracking tolerance.
+        let mut exercise = exercise.clone();
+        if let (Exercise::Path(c), Some(r)) = (&mut exercise, &self.running) {
+            c.tracking_tolerance = r.link.profile.control.tracking_tolerance.clamp(0.001, 0.1);
+        }
+        let exercise = &exercise;
         let game = match ActiveGame::new(exercise) {
             Ok(game) => game,
             Err(e) => {
@@ -320,7 +344,18 @@ impl RehabApp {
             .push(HapticCommand::Start(Box::new(game)))
             .is_ok()
         {
-            self.game_started_at = Some(r.shared.haptic_time());
+            let started_at = r.shared.haptic_time();
+            self.game_started_at = Some(started_at);
+            if let Some(a) = self.assistant.as_mut() {
+                let first_time = self
+                    .console
+                    .patients
+                    .program
+                    .sessions_count(&self.options.patient_id)
+                    == Some(0);
+                let messages = a.session_started(exercise.name(), first_time, started_at);
+                self.assistant_pending.extend(messages);
+            }
             let file = self
                 .recording
                 .as_ref()
@@ -335,6 +370,29 @@ impl RehabApp {
             self.done_seen_at = None;
             self.console.log("exercise started".into());
         }
+    }
+
+    /// Shows (and speaks) what the assistant says; an alert goes to the therapist.
+    fn assistant_says(
+        &mut self,
+        m: crate::assistant::AssistantMessage,
+        now: f64,
+        lines: &mut Vec<String>,
+    ) {
+        use crate::assistant::MessageKind;
+        if m.kind == MessageKind::Alert {
+            lines.push(format!("ASSISTANT ALERT: {}", m.text));
+            self.assistant_alert = Some(m.text);
+            return;
+        }
+        lines.push(format!("assistant: {}", m.text));
+        if let Some(s) = self.speaker.as_mut()
+            && let Err(e) = s.say(&m.text)
+        {
+            lines.push(format!("speech ({}): {e}", s.program().display()));
+            self.speaker = None;
+        }
+        self.assistant_line = Some((m.text, now + 8.0));
     }
 
     /// Writes the running session's outcome to the records (once).
@@ -433,12 +491,28 @@ impl RehabApp {
             if self.snapshot.as_ref().is_none_or(|old| old.time != s.time) {
                 self.last_state_at = now;
             }
+            if let Some(a) = self.assistant.as_mut()
+                && s.game.is_some()
+                && !s.done
+                && !s.paused
+                && !s.resting
+                && let Some(m) = a.observe(s.time, &s.hand)
+            {
+                self.assistant_pending.push(m);
+            }
             self.snapshot = Some(s);
         }
         let mut lines = Vec::new();
         while let Some(e) = r.shared.events.pop() {
             lines.push(describe(&e));
             self.console.patients.on_event(&e);
+            if let Some(m) = self
+                .assistant
+                .as_mut()
+                .and_then(|a| a.on_event(r.shared.haptic_time(), &e))
+            {
+                self.assistant_pending.push(m);
+            }
         }
         while let Some(p) = r.shared.plot.pop() {
             self.console.push_plot(p);
@@ -581,6 +655,19 @@ impl RehabApp {
             }
             for line in s.scene.text.iter().skip(1) {
                 ui.label(RichText::new(line).size(24.0));
+            }
+        }
+        let now = ui.input(|i| i.time);
+        if let Some((line, until)) = &self.assistant_line {
+            if now < *until {
+                ui.label(
+                    RichText::new(line)
+                        .size(26.0)
+                        .italics()
+                        .color(Color32::from_rgb(30, 90, 160)),
+                );
+            } else {
+                self.assistant_line = None;
             }
         }
         let rect = ui.available_rect_before_wrap();
@@ -827,6 +914,13 @@ impl eframe::App for RehabApp {
             self.connect(&ctx);
         }
         self.drain(now);
+        let mut said = Vec::new();
+        for m in std::mem::take(&mut self.assistant_pending) {
+            self.assistant_says(m, now, &mut said);
+        }
+        for l in said {
+            self.console.log(l);
+        }
         let (space, f2, f11, mark) = ctx.input(|i| {
             (
                 i.key_pressed(egui::Key::Space),
@@ -865,6 +959,21 @@ impl eframe::App for RehabApp {
                 .resizable(true)
                 .default_size(460.0)
                 .show(ui, |ui| {
+                    if let Some(alert) = self.assistant_alert.clone() {
+                        egui::Frame::default()
+                            .fill(Color32::from_rgb(250, 225, 200))
+                            .inner_margin(6.0)
+                            .show(ui, |ui| {
+                                ui.label(
+                                    RichText::new(format!("Assistant: {alert}"))
+                                        .strong()
+                                        .color(Color32::from_rgb(150, 40, 0)),
+                                );
+                                if ui.button("Acknowledge").clicked() {
+                                    self.assistant_alert = None;
+                                }
+                            });
+                    }
                     egui::ScrollArea::vertical()
                         .id_salt("console scroll")
                         .show(ui, |ui| self.console.ui(ui))

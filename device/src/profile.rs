@@ -126,6 +126,14 @@ pub struct ControlProfile {
     pub coupling_stiffness: f64,
     /// Default coupling damping, N·s/m or N·m·s/rad.
     pub coupling_damping: f64,
+    /// How far the device may stray from a replayed path, m or rad (NeReBot: wire-length error
+    /// under 5 mm). Default 0.01.
+    #[serde(default = "default_tracking_tolerance")]
+    pub tracking_tolerance: f64,
+}
+
+fn default_tracking_tolerance() -> f64 {
+    0.01
 }
 
 /// Bounds on therapist-set gains (003 §3.4), per axis.
@@ -193,6 +201,20 @@ pub enum KinematicsProfile {
     PlanarSerial {
         /// Link lengths a1, a2, …, m.
         link_lengths: Vec<f64>,
+    },
+    /// A wire-driven end effector (NeReBot, 001): the axes are the Cartesian coordinates of the
+    /// cuff, moved by wires from fixed anchors that can only pull. The actuator force the loop
+    /// asks for is realised by wire tensions kept between a taut pre-tension and the largest
+    /// tension; what needs a push is rendered only as far as pulls can.
+    WireDriven {
+        /// Where each wire leaves the frame, m (three or more, around and above the limb).
+        anchors: Vec<[f64; 3]>,
+        /// Least tension of every wire (keeps them taut), N, ≥ 0.
+        pretension: f64,
+        /// Largest tension of a wire, N (NeReBot: 100 N).
+        max_tension: f64,
+        /// The limb's weight the wires carry, N (gravity pulls the cuff down by it), ≥ 0.
+        limb_weight: f64,
     },
 }
 
@@ -471,6 +493,41 @@ impl DeviceProfile {
         positive("safety.spike_threshold", s.spike_threshold)?;
         positive("safety.stuck_time", s.stuck_time)?;
         positive("safety.stuck_force", s.stuck_force)?;
+        positive(
+            "control.tracking_tolerance",
+            self.control.tracking_tolerance,
+        )?;
+        if let KinematicsProfile::WireDriven {
+            anchors,
+            pretension,
+            max_tension,
+            limb_weight,
+        } = &self.kinematics
+        {
+            if self.axes.len() != 3 || self.axes.iter().any(|a| a.kind != AxisKind::Linear) {
+                return Err(invalid(
+                    "kinematics".into(),
+                    "a wire-driven device has three linear (x, y, z) axes".into(),
+                ));
+            }
+            if anchors.len() < 3 || anchors.iter().flatten().any(|c| !c.is_finite()) {
+                return Err(invalid(
+                    "kinematics.anchors".into(),
+                    format!(
+                        "{} anchors: three or more finite points are needed",
+                        anchors.len()
+                    ),
+                ));
+            }
+            non_negative("kinematics.pretension", *pretension)?;
+            non_negative("kinematics.limb_weight", *limb_weight)?;
+            if !(max_tension.is_finite() && *max_tension > *pretension) {
+                return Err(invalid(
+                    "kinematics.max_tension".into(),
+                    format!("{max_tension} N must exceed the pretension {pretension} N"),
+                ));
+            }
+        }
         if let KinematicsProfile::PlanarSerial { link_lengths } = &self.kinematics {
             if link_lengths.len() != self.axes.len() {
                 return Err(invalid(
@@ -498,7 +555,7 @@ impl DeviceProfile {
     /// The hand point for joint or Cartesian coordinates `q` (first `dof` entries used), m.
     pub fn hand_point(&self, q: &[f64; MAX_DOF]) -> [f64; 3] {
         match &self.kinematics {
-            KinematicsProfile::Cartesian => {
+            KinematicsProfile::Cartesian | KinematicsProfile::WireDriven { .. } => {
                 let mut p = [0.0; 3];
                 for (out, x) in p.iter_mut().zip(q.iter().take(self.dof())) {
                     *out = *x;
@@ -545,12 +602,47 @@ mod tests {
     #[test]
     fn every_shipped_profile_loads() {
         let names: Vec<String> = shipped().into_iter().map(|p| p.name).collect();
-        for expected in ["bedside", "planar", "endpoint3d", "elise3r", "wrist"] {
+        for expected in [
+            "bedside",
+            "planar",
+            "endpoint3d",
+            "elise3r",
+            "wrist",
+            "nerebot",
+        ] {
             assert!(
                 names.iter().any(|n| n == expected),
                 "missing {expected}: {names:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_wire_driven_profile_needs_three_anchors_and_room_above_the_pretension() {
+        let dir = default_profile_dir();
+        let good = DeviceProfile::find("nerebot", &dir).unwrap();
+        assert_eq!(good.rate_hz, 2000.0);
+        let with = |k: KinematicsProfile| {
+            let mut p = good.clone();
+            p.kinematics = k;
+            p.validate(Path::new("nerebot.toml"))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = with(KinematicsProfile::WireDriven {
+            anchors: vec![[0.6, 0.0, 0.8], [-0.3, 0.5, 0.8]],
+            pretension: 2.0,
+            max_tension: 100.0,
+            limb_weight: 20.0,
+        });
+        assert!(e.contains("kinematics.anchors"), "{e}");
+        let e = with(KinematicsProfile::WireDriven {
+            anchors: vec![[0.6, 0.0, 0.8], [-0.3, 0.5, 0.8], [-0.3, -0.5, 0.8]],
+            pretension: 20.0,
+            max_tension: 10.0,
+            limb_weight: 20.0,
+        });
+        assert!(e.contains("kinematics.max_tension"), "{e}");
     }
 
     #[test]

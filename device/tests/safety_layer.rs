@@ -448,3 +448,42 @@ fn a_late_read_widens_the_spike_check_by_the_largest_speed() {
         assert_eq!(spike, expect_spike, "interval {interval} s");
     }
 }
+
+/// The wire-driven NeReBot profile: the wires only pull, within their range, while the loop holds
+/// the cuff; a sideways pull that loads one wire past the 30 N magnets breaks the cuff away and
+/// the loop stops for the lost presence.
+#[test]
+fn wire_driven_tensions_stay_in_range_and_the_magnets_break_away() {
+    let mut rig = Rig::armed("nerebot");
+    let mut worst: (f64, f64) = (f64::INFINITY, 0.0);
+    for _ in 0..1000 {
+        rig.tick(&[rig.proxy(&[0.0, 0.0, 0.0])]);
+        for &t in rig.robot.wire_tensions() {
+            worst = (worst.0.min(t), worst.1.max(t));
+        }
+    }
+    assert_eq!(rig.robot.wire_tensions().len(), 3);
+    assert!(worst.0 >= 2.0 && worst.1 <= 100.0, "tensions {worst:?} N");
+    // Holding the arm still: the cuff stays put (the wires carry its weight).
+    assert!(rig.last.position[2].abs() < 0.01, "{:?}", rig.last.position);
+    // A 25 N pull toward −x (under the 30 N force limit) loads the +x wire past 30 N.
+    rig.robot.external_force[0] = -25.0;
+    let mut peak: f64 = 0.0;
+    let mut s = rig.last;
+    for _ in 0..2000 {
+        s = rig.tick(&[rig.proxy(&[0.0, 0.0, 0.0])]);
+        peak = peak.max(
+            rig.robot
+                .wire_tensions()
+                .iter()
+                .copied()
+                .fold(0.0, f64::max),
+        );
+        if s.safety != SafetyState::Armed {
+            break;
+        }
+    }
+    assert!(peak > 30.0, "peak tension {peak} N");
+    assert!(!rig.robot.attached());
+    assert_stop(&s, SafetyCause::PresenceLost);
+}

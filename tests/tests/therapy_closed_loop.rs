@@ -187,3 +187,85 @@ fn a_taught_path_of_three_via_points_replays_within_the_tracking_tolerance() {
         .count();
     assert_eq!(resistances, 2);
 }
+
+/// Teach-and-replay on the wire-driven NeReBot profile (001: 2 kHz, via points taught by hand,
+/// replayed through the cubic spline; wire-length error under 5 mm, the profile's tracking
+/// tolerance): three points in 3-D taught by moving the arm, replayed passively with a limb that
+/// makes no effort; the hand stays within the profile's tolerance and the wires only pull, within
+/// 0–100 N.
+#[test]
+fn teach_and_replay_on_the_wire_driven_profile_within_its_tolerance() {
+    let profile = rehab_device::profile::DeviceProfile::find(
+        "nerebot",
+        &rehab_device::profile::default_profile_dir(),
+    )
+    .unwrap();
+    let dt = 1.0 / profile.rate_hz;
+    assert_eq!(profile.rate_hz, 2000.0);
+    let tolerance = profile.control.tracking_tolerance;
+    assert_eq!(tolerance, 0.005);
+    let mut rig = ClosedLoopRig::new("nerebot", PatientPreset::Healthy.params(), 21);
+    let mut teach = TeachSession::new(TeachConfig {
+        dt,
+        ..TeachConfig::default()
+    })
+    .unwrap();
+    let mut events: Vec<GameEvent> = Vec::new();
+    let places = [[0.0, 0.0, 0.0], [0.05, 0.05, 0.03], [0.0, 0.1, 0.05]];
+    for place in places {
+        rig.aim(place, Some(1.0));
+        for _ in 0..6000 {
+            let hand = rig.tick(None);
+            teach.step(&hand, &mut events);
+        }
+        teach.mark(&mut events).unwrap();
+    }
+    teach.finish(&mut events).unwrap();
+    let points = teach.points().to_vec();
+    for (p, place) in points.iter().zip(places) {
+        assert!(distance(*p, place) < 0.01, "marked {p:?} for {place:?}");
+    }
+    let config = PathExerciseConfig {
+        via_points: points.clone(),
+        repetitions: 1,
+        speed: 0.03,
+        tracking_tolerance: tolerance,
+        dt,
+        ..PathExerciseConfig::default()
+    };
+    let mut rig = ClosedLoopRig::new("nerebot", PatientPreset::Passive.params(), 22);
+    let mut hand = rig.hand();
+    let mut ex = PathExercise::new(config).unwrap();
+    let mut tensions: (f64, f64) = (f64::INFINITY, 0.0);
+    let mut closest = [f64::INFINITY; 3];
+    for _ in 0..200_000 {
+        if ex.is_done() {
+            break;
+        }
+        let frame = ex.step(&hand, &mut events);
+        hand = rig.tick(Some(&frame));
+        for &t in rig.robot().wire_tensions() {
+            tensions = (tensions.0.min(t), tensions.1.max(t));
+        }
+        for (c, p) in closest.iter_mut().zip(&points) {
+            *c = c.min(distance(hand.position, *p));
+        }
+    }
+    eprintln!(
+        "nerebot replay: worst tracking error {:.4} m, tensions {:.1}–{:.1} N",
+        ex.worst_tracking_error(),
+        tensions.0,
+        tensions.1
+    );
+    assert!(ex.is_done(), "the replay did not finish");
+    assert!(
+        ex.worst_tracking_error() < tolerance,
+        "tracking error {} m over the profile's {} m",
+        ex.worst_tracking_error(),
+        tolerance
+    );
+    for (c, p) in closest.iter().zip(&points) {
+        assert!(*c < tolerance, "the hand passed {c} m from via point {p:?}");
+    }
+    assert!(tensions.0 >= 2.0 && tensions.1 <= 100.0, "{tensions:?}");
+}

@@ -7,11 +7,13 @@ mod admittance_rig;
 mod linear_axis;
 mod revolute_joint;
 mod robot;
+mod wires;
 
 pub use admittance_rig::{AdmittanceRig, AdmittanceRigSample};
 pub use linear_axis::{LinearAxisParams, LinearAxisPlant, LinearAxisState};
 pub use revolute_joint::{RevoluteJointParams, RevoluteJointPlant, RevoluteJointState};
 pub use robot::{RobotState, SimFault, SimulatedRobot};
+pub use wires::{MAX_WIRES, WireModel};
 
 /// Errors building a simulated plant.
 #[derive(Debug, thiserror::Error)]

@@ -6,9 +6,10 @@
 //! Axes are decoupled (each its own mass or inertia); for the ELISE arm that is an approximation of
 //! the configuration-dependent inertia, noted in its profile.
 
+use super::wires::{MAX_WIRES, WireModel};
 use crate::driver::{ActuatorCommand, Device, DriverError, SensorReading};
 use crate::patient::{PatientInput, VirtualPatient};
-use crate::profile::{AxisKind, DeviceProfile, MAX_DOF};
+use crate::profile::{AxisKind, DeviceProfile, KinematicsProfile, MAX_DOF};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rehab_physics::{DiscreteSecondOrder, Discretisation};
@@ -69,6 +70,9 @@ pub struct SimulatedRobot {
     attached: bool,
     faults: Faults,
     last_handle_force: [f64; MAX_DOF],
+    /// A wire-driven device's wires and the limb weight they carry (N), and the last tensions.
+    wires: Option<(WireModel, f64)>,
+    tensions: [f64; MAX_WIRES],
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -86,6 +90,7 @@ impl SimulatedRobot {
     pub fn new(profile: DeviceProfile, dt: f64, seed: u64) -> Result<Self, super::PlantError> {
         let mut axes = [None; MAX_DOF];
         let mut state = RobotState::default();
+        let profile_kinematics = profile.kinematics.clone();
         for (i, a) in profile.axes.iter().enumerate().take(MAX_DOF) {
             axes[i] = Some(DiscreteSecondOrder::new(
                 a.mass,
@@ -108,7 +113,26 @@ impl SimulatedRobot {
             attached: true,
             faults: Faults::default(),
             last_handle_force: [0.0; MAX_DOF],
+            wires: match &profile_kinematics {
+                KinematicsProfile::WireDriven {
+                    anchors,
+                    pretension,
+                    max_tension,
+                    limb_weight,
+                } => Some((
+                    WireModel::new(anchors, *pretension, *max_tension),
+                    *limb_weight,
+                )),
+                _ => None,
+            },
+            tensions: [0.0; MAX_WIRES],
         })
+    }
+
+    /// The wire tensions of the last write, N (a wire-driven device; zeros otherwise).
+    pub fn wire_tensions(&self) -> &[f64] {
+        let n = self.wires.as_ref().map_or(0, |(w, _)| w.count());
+        &self.tensions[..n]
     }
 
     /// Puts a virtual patient on the handle.
@@ -206,10 +230,14 @@ impl Device for SimulatedRobot {
         let dof = self.profile.dof();
         let handle = self.handle_force();
         self.last_handle_force = handle;
-        // Breakaway: a pull above the attachment's strength detaches the limb.
+        // Breakaway: a pull above the attachment's strength detaches the limb (a wire-driven
+        // device's magnets: any wire's tension above it).
         let breakaway = self.profile.safety.breakaway_force;
-        let norm = handle.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if self.profile.safety.presence_sensor && breakaway > 0.0 && norm > breakaway {
+        let pull = match &self.wires {
+            Some(_) => self.tensions.iter().copied().fold(0.0, f64::max),
+            None => handle.iter().map(|x| x * x).sum::<f64>().sqrt(),
+        };
+        if self.profile.safety.presence_sensor && breakaway > 0.0 && pull > breakaway {
             self.attached = false;
         }
         let mut reading = SensorReading {
@@ -242,16 +270,40 @@ impl Device for SimulatedRobot {
 
     fn write(&mut self, command: &ActuatorCommand) -> Result<(), DriverError> {
         self.command = *command;
-        let handle = self.last_handle_force;
+        let mut handle = self.last_handle_force;
+        let mut motors = [0.0; MAX_DOF];
         for (i, axis) in self.profile.axes.iter().enumerate().take(MAX_DOF) {
-            let Some(discrete) = self.axes[i] else {
-                continue;
-            };
-            let motor = if command.enabled && command.force[i].is_finite() {
+            motors[i] = if command.enabled && command.force[i].is_finite() {
                 command.force[i].clamp(-axis.max_actuator_force, axis.max_actuator_force)
             } else {
                 0.0
             };
+        }
+        if let Some((wires, weight)) = &self.wires {
+            // The wires carry the limb's weight and the commanded force, pulling only; the weight
+            // itself acts on the cuff (through the limb) whether the motors run or not.
+            let p = [
+                self.state.position[0],
+                self.state.position[1],
+                self.state.position[2],
+            ];
+            let wanted = if command.enabled {
+                [motors[0], motors[1], motors[2] + weight]
+            } else {
+                // Disabled, the winches brake: the wires carry the arm and nothing more.
+                [0.0, 0.0, *weight]
+            };
+            let rendered = wires.distribute(p, wanted, &mut self.tensions);
+            motors[..3].copy_from_slice(&rendered);
+            if self.attached {
+                handle[2] -= weight;
+            }
+        }
+        for (i, axis) in self.profile.axes.iter().enumerate().take(MAX_DOF) {
+            let Some(discrete) = self.axes[i] else {
+                continue;
+            };
+            let motor = motors[i];
             let (mut x, mut v) = (self.state.position[i], self.state.velocity[i]);
             for _ in 0..SUBSTEPS {
                 let gravity = match axis.kind {
