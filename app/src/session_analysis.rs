@@ -74,11 +74,33 @@ pub fn analyze_recording(
         .header
         .as_ref()
         .map_or_else(|| "unknown".to_owned(), |h| h.game.clone());
-    let Some(Exercise::Clock(config)) = &recording.exercise else {
-        return Err(format!(
-            "per-movement indicators need reaching movements (the clock game); this recording is \
-             of the {game} game"
-        ));
+    // A clock game, or a session plan with clock-game cycles (its other exercises' events are
+    // left out: their "targets" are not reaches).
+    let (config, in_plan) = match &recording.exercise {
+        Some(Exercise::Clock(c)) => (c, false),
+        Some(Exercise::Plan(p)) => match p.exercises.iter().find_map(|e| match e {
+            Exercise::Clock(c) => Some(c),
+            _ => None,
+        }) {
+            Some(c) => (c, true),
+            None => {
+                return Err(format!(
+                    "per-movement indicators need reaching movements (the clock game); this \
+                     plan has none ({})",
+                    p.exercises
+                        .iter()
+                        .map(Exercise::name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+        },
+        _ => {
+            return Err(format!(
+                "per-movement indicators need reaching movements (the clock game); this recording \
+                 is of the {game} game"
+            ));
+        }
     };
     let targets = config.targets();
     let position_of = |direction: &str| {
@@ -106,6 +128,9 @@ pub fn analyze_recording(
                     w.4 = reached;
                 }
             }
+            // A plan's cycle ends: a reach it cut off is not finished by a later exercise's
+            // events (their reach numbers start again); it is left out.
+            EventKind::CycleEnded { .. } => windows.retain(|w| w.3.is_some()),
             _ => {}
         }
     }
@@ -115,6 +140,9 @@ pub fn analyze_recording(
         // A reach the recording ends in the middle of is left out.
         let Some(to) = to else { continue };
         let Some(target) = position_of(&direction) else {
+            if in_plan {
+                continue;
+            }
             return Err(format!(
                 "reach {reach}: direction {direction:?} is not a target of the recorded clock game"
             ));
@@ -277,5 +305,122 @@ impl std::fmt::Display for SessionAnalysis {
             writeln!(f)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rehab_device::protocol::DeviceStateMsg;
+    use rehab_games::event::GameEvent;
+    use rehab_games::plan::SessionPlan;
+    use rehab_games::therapy::IsometricConfig;
+
+    /// A plan's clock cycle is analysed; the isometric cycle's "push" windows are not reaches, and
+    /// a reach cut off by the end of its cycle is not closed by the next exercise's events.
+    #[test]
+    fn a_plans_clock_cycles_are_analysed_and_its_other_exercises_left_out() {
+        let clock = rehab_games::clock::ClockConfig::default();
+        let target = clock.targets()[0].1;
+        let ms = 1_000_000u64;
+        let event = |t: u64, kind| (t * ms, GameEvent { time: 0.0, kind });
+        let mut recording = Recording {
+            header: None,
+            exercise: Some(Exercise::Plan(SessionPlan {
+                exercises: vec![
+                    Exercise::Clock(clock.clone()),
+                    Exercise::Isometric(IsometricConfig::default()),
+                ],
+                ..SessionPlan::default()
+            })),
+            states: Vec::new(),
+            ticks: Vec::new(),
+            proxies: Vec::new(),
+            assistances: Vec::new(),
+            controls: Vec::new(),
+            scenes: Vec::new(),
+            events: vec![
+                event(
+                    0,
+                    EventKind::TargetShown {
+                        reach: 0,
+                        direction: "N".into(),
+                    },
+                ),
+                event(
+                    1500,
+                    EventKind::TargetReached {
+                        reach: 0,
+                        duration: 1.5,
+                    },
+                ),
+                event(
+                    1600,
+                    EventKind::TargetShown {
+                        reach: 1,
+                        direction: "centre".into(),
+                    },
+                ),
+                event(
+                    2000,
+                    EventKind::CycleEnded {
+                        cycle: 0,
+                        game: "clock".into(),
+                        done: 1,
+                        total: 16,
+                        finished: false,
+                        duration: 2.0,
+                    },
+                ),
+                event(
+                    3000,
+                    EventKind::TargetShown {
+                        reach: 0,
+                        direction: "push".into(),
+                    },
+                ),
+                event(
+                    4000,
+                    EventKind::TargetReached {
+                        reach: 0,
+                        duration: 1.0,
+                    },
+                ),
+                event(
+                    4500,
+                    EventKind::TargetReached {
+                        reach: 1,
+                        duration: 2.9,
+                    },
+                ),
+            ],
+            messages: 0,
+            lost: 0,
+            truncated: None,
+        };
+        // A minimum-jerk reach from the centre to the N target over 1.5 s, at 1 kHz.
+        for k in 0..=1500u64 {
+            let s = k as f64 / 1500.0;
+            let shape = 10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5);
+            let mut m = DeviceStateMsg {
+                time: k as f64 * 1e-3,
+                ..DeviceStateMsg::default()
+            };
+            for i in 0..3 {
+                m.position[i] = clock.centre[i] + shape * (target[i] - clock.centre[i]);
+            }
+            recording.states.push((k * ms, m));
+        }
+        let a = analyze_recording(&recording, &HandOptions::default()).unwrap();
+        assert_eq!(a.reaches.len(), 1, "{:?}", a.reaches);
+        assert_eq!(a.reaches[0].direction, "N");
+        assert!(a.reaches[0].reached);
+        // A plan without a clock game is refused by name.
+        recording.exercise = Some(Exercise::Plan(SessionPlan {
+            exercises: vec![Exercise::Isometric(IsometricConfig::default())],
+            ..SessionPlan::default()
+        }));
+        let e = analyze_recording(&recording, &HandOptions::default()).unwrap_err();
+        assert!(e.contains("isometric"), "{e}");
     }
 }

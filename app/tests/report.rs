@@ -158,9 +158,11 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
     let html = report.html().unwrap();
     for section in [
         "Adherence",
-        "1 sessions completed of 1 planned (100 %)",
+        "sessions completed: 1 of 1 planned (100 %)",
         "Sessions",
         "Movement indicators across sessions",
+        "Latest session",
+        "Hand paths over the desired paths",
         "beyond MDC",
         "Diagnostics: range of motion and maximum force",
         "Clinical scales",

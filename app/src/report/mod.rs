@@ -223,6 +223,7 @@ pub fn session_report(recording: &Recording, source: &Path) -> Result<Report, Re
                 series,
                 labels,
                 equal_axes: true,
+                x_integer: false,
                 height: 700,
             }));
             let velocity: Vec<Series> = profiles
@@ -249,6 +250,7 @@ pub fn session_report(recording: &Recording, source: &Path) -> Result<Report, Re
                 series: velocity,
                 labels: Vec::new(),
                 equal_axes: false,
+                x_integer: false,
                 height: 520,
             }));
             // The indicator table.
@@ -318,6 +320,7 @@ fn exercise_blocks(
         }],
         labels: Vec::new(),
         equal_axes: true,
+        x_integer: false,
         height: 620,
     }));
     let force: Vec<(f64, f64)> = recording
@@ -344,6 +347,7 @@ fn exercise_blocks(
         }],
         labels: Vec::new(),
         equal_axes: false,
+        x_integer: false,
         height: 440,
     }));
     let mut measured: BTreeMap<(String, String), Vec<f64>> = BTreeMap::new();
@@ -453,7 +457,7 @@ pub fn period_report(
         )),
         Block::Heading("Adherence".into()),
         Block::Text(format!(
-            "{} sessions completed of {:.0} planned ({}); {} started; {:.0} active minutes",
+            "sessions completed: {} of {:.0} planned ({}); started: {}; {:.0} active minutes",
             adherence.completed,
             adherence.planned,
             adherence
@@ -522,6 +526,7 @@ pub fn period_report(
             series,
             labels: Vec::new(),
             equal_axes: false,
+            x_integer: true,
             height: 520,
         }));
         let mut head = vec!["toward".to_owned(), "indicator".to_owned()];
@@ -541,7 +546,13 @@ pub fn period_report(
                 } else {
                     "–".into()
                 };
-                let beyond = match default_mdc(key) {
+                // Time to the target is a time metric like the movement duration.
+                let mdc_key = if key == "duration_s" {
+                    "movement_duration_s"
+                } else {
+                    key
+                };
+                let beyond = match default_mdc(mdc_key) {
                     Some(mdc) if values.len() >= 2 => if mdc.exceeded(*first, *last) {
                         "yes"
                     } else {
@@ -568,6 +579,29 @@ pub fn period_report(
                 .into(),
         ));
         csv.push(("indicator_trends.csv".to_owned(), csv_of(&head, &rows)));
+    }
+    // The latest recorded session of the period: its hand paths and velocity profiles.
+    if let Some((s, recording)) = sessions.iter().rev().find_map(|s| {
+        let file = s.recording.as_ref()?;
+        Recording::read(Path::new(file)).ok().map(|r| (s, r))
+    }) && let Some(file) = &s.recording
+        && let Ok(latest) = session_report(&recording, Path::new(file))
+    {
+        blocks.push(Block::Heading(format!(
+            "Latest session ({})",
+            s.started.get(..10).unwrap_or(&s.started)
+        )));
+        blocks.extend(
+            latest
+                .blocks
+                .into_iter()
+                .filter(|b| !matches!(b, Block::Title(_)))
+                .map(|b| match b {
+                    // Its own headings become plain lines under this one.
+                    Block::Heading(h) => Block::Text(h),
+                    other => other,
+                }),
+        );
     }
     // Diagnostics.
     let diagnostics: Vec<_> = records
@@ -598,6 +632,38 @@ pub fn period_report(
             .collect();
         blocks.push(Block::Table(head.clone(), rows.clone()));
         csv.push(("diagnostics.csv".to_owned(), csv_of(&head, &rows)));
+        // Range of motion per axis over the measurements.
+        let mut axes: Vec<&str> = Vec::new();
+        for d in &diagnostics {
+            if !axes.contains(&d.axis.as_str()) {
+                axes.push(&d.axis);
+            }
+        }
+        let series = axes
+            .iter()
+            .enumerate()
+            .map(|(i, axis)| Series {
+                label: format!("axis {axis}"),
+                points: diagnostics
+                    .iter()
+                    .filter(|d| d.axis == *axis)
+                    .enumerate()
+                    .map(|(k, d)| ((k + 1) as f64, d.range_of_motion))
+                    .collect(),
+                colour: Some(i),
+                markers: true,
+            })
+            .collect();
+        blocks.push(Block::Plot(Plot {
+            title: "Active range of motion per measurement".into(),
+            x_label: "measurement (in the period)".into(),
+            y_label: "range of motion (m)".into(),
+            series,
+            labels: Vec::new(),
+            equal_axes: false,
+            x_integer: true,
+            height: 420,
+        }));
         for (axis, rom, push, pull) in records.diagnostic_progress(pseudonym)? {
             let pct = |p: &crate::records::Progress| {
                 p.change_percent

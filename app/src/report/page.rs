@@ -64,6 +64,8 @@ pub struct Plot {
     pub labels: Vec<(String, (f64, f64))>,
     /// Same scale on both axes (a top view of the workspace).
     pub equal_axes: bool,
+    /// The x axis counts (sessions, measurements): whole numbers only.
+    pub x_integer: bool,
     /// Height on the page, px.
     pub height: u32,
 }
@@ -124,7 +126,7 @@ pub fn wrap(text: &str) -> Vec<String> {
 fn block_height(block: &Block) -> u32 {
     match block {
         Block::Title(_) => 70,
-        Block::Heading(_) => 52,
+        Block::Heading(_) => 62,
         Block::Text(t) => 30 * wrap(t).len() as u32,
         Block::Table(_, rows) => 34 * (rows.len() as u32 + 1) + 14,
         Block::Plot(p) => p.height + 16,
@@ -296,7 +298,8 @@ fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
         if !lo.is_finite() {
             return (0.0, 1.0);
         }
-        let span = (hi - lo).max(1e-6);
+        // A single value (one session) still gets a readable range around it.
+        let span = (hi - lo).max(0.2 * hi.abs().max(lo.abs())).max(1e-3);
         (lo - 0.08 * span, hi + 0.08 * span)
     };
     (pad(xs), pad(ys))
@@ -304,6 +307,15 @@ fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
 
 fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Result<(), DrawError> {
     let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(plot);
+    let mut x_labels = 8;
+    if plot.x_integer {
+        let (lo, hi) = (
+            (x0 + x1) / 2.0 - (x1 - x0) / 2.0,
+            (x0 + x1) / 2.0 + (x1 - x0) / 2.0,
+        );
+        (x0, x1) = ((lo + 0.5).floor() - 0.5, (hi - 0.5).ceil() + 0.5);
+        x_labels = ((x1 - x0).round() as usize).clamp(2, 10);
+    }
     if plot.equal_axes {
         // Same metres per pixel on both axes: widen the narrower range.
         let (w, h) = area.dim_in_pixel();
@@ -334,9 +346,19 @@ fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Resul
         .axis_desc_style((FONT, 19))
         .light_line_style(RGBColor(238, 238, 238))
         .bold_line_style(RGBColor(215, 215, 215))
-        .x_labels(8)
+        .x_labels(x_labels)
         .y_labels(8)
-        .x_label_formatter(&|v| tick_label(*v))
+        .x_label_formatter(&|v| {
+            if plot.x_integer {
+                if (v - v.round()).abs() < 1e-6 {
+                    format!("{}", v.round() as i64)
+                } else {
+                    String::new()
+                }
+            } else {
+                tick_label(*v)
+            }
+        })
         .y_label_formatter(&|v| tick_label(*v))
         .draw()
         .map_err(draw_error)?;
