@@ -486,3 +486,41 @@ pub fn run_haptic_loop(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rehab_games::event::EventKind;
+    use rehab_games::exercise::Exercise;
+    use rehab_games::therapy::TeachConfig;
+
+    /// Teaching commands reach the teaching session; a refused mark comes back as a cue.
+    #[test]
+    fn via_points_are_marked_where_the_hand_is_and_refusals_become_cues() {
+        let mut core = HapticCore::default();
+        let game = ActiveGame::new(&Exercise::Teach(TeachConfig::default())).unwrap();
+        core.apply(HapticCommand::Start(Box::new(game)));
+        let at = |x: f64, y: f64| DeviceStateMsg {
+            position: [x, y, 0.0, 0.0, 0.0, 0.0],
+            ..DeviceStateMsg::default()
+        };
+        let mut marked = Vec::new();
+        let mut cues = Vec::new();
+        for (x, y) in [(0.0, 0.0), (0.002, 0.0), (0.05, 0.06)] {
+            let out = core.tick(Some(&at(x, y)), 0.001);
+            assert!(out.output.frame.is_none(), "teaching is transparent");
+            core.apply(HapticCommand::MarkViaPoint);
+            for e in core.take_events() {
+                match e.kind {
+                    EventKind::ViaPointMarked { position, .. } => marked.push(position),
+                    EventKind::Feedback { cue } => cues.push(cue),
+                    _ => {}
+                }
+            }
+        }
+        core.apply(HapticCommand::FinishTeaching);
+        assert_eq!(marked, [[0.0, 0.0, 0.0], [0.05, 0.06, 0.0]]);
+        assert!(cues.contains(&"via_point_too_close".to_owned()), "{cues:?}");
+        assert!(core.game_done());
+    }
+}

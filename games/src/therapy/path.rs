@@ -492,13 +492,15 @@ impl PathExercise {
     /// Where a virtual patient should aim: the end of the stroke it is on (a cooperative
     /// patient), the rest position otherwise.
     pub fn patient_aim(&self) -> [f64; 3] {
-        let points = self
-            .config
-            .series_points(self.series.min(self.config.series - 1));
-        let rest = points.first().copied().unwrap_or_default();
+        // The series' out spline runs from the rest position to the far end (no allocation: this
+        // runs every haptic tick while a virtual patient plays).
+        let series = self.series.min(self.config.series - 1) as usize;
+        let Some((out, _)) = self.strokes.get(series) else {
+            return self.config.via_points.first().copied().unwrap_or_default();
+        };
         match self.phase {
-            PathPhase::Out => points.last().copied().unwrap_or(rest),
-            _ => rest,
+            PathPhase::Out => out.sample(out.duration()).0,
+            _ => out.sample(0.0).0,
         }
     }
 
