@@ -362,17 +362,62 @@ fn run_session(
     {
         anyhow::bail!("--duration {d} s is out of range: expected 0 to 7200 s");
     }
+    let exercise = load_exercise(exercise)?;
+    // A registered patient's session goes into the records too (as the window does).
+    let mut records = None;
+    let records_path = rehab_app::records::Records::default_path(&data_dir);
+    if records_path.exists() {
+        match rehab_app::records::Records::open(&records_path) {
+            Ok(mut r) if r.patient_id(&patient_id)?.is_some() => {
+                let id = r.start_session(&patient_id, None, &exercise, None)?;
+                records = Some((r, id));
+            }
+            Ok(_) => {}
+            Err(e) => eprintln!("warning: the records are not written: {e}"),
+        }
+    }
     let summary = run_session(&SessionOptions {
         device,
-        exercise: load_exercise(exercise)?,
+        exercise: exercise.clone(),
         duration,
         max_duration: 1800.0,
         out,
         data_dir,
-        patient_id,
+        patient_id: patient_id.clone(),
     })?;
     println!("{summary}");
     println!("written to {}", summary.file.display());
+    if let Some((mut r, id)) = records {
+        use rehab_app::records::therapy::{SessionOutcome, SessionStatus};
+        let cycles = match &exercise {
+            rehab_games::exercise::Exercise::Plan(p) => p.cycles,
+            _ => 1,
+        };
+        let done = match (&exercise, summary.completed) {
+            (rehab_games::exercise::Exercise::Plan(_), Some((reached, _))) => reached as u32,
+            (_, Some(_)) => 1,
+            (_, None) => 0,
+        };
+        let indicators = rehab_app::replay::Recording::read(&summary.file)
+            .ok()
+            .and_then(|rec| rehab_app::report::session_indicators(&rec));
+        r.set_session_recording(id, &summary.file.display().to_string())?;
+        r.finish_session(
+            id,
+            &SessionOutcome {
+                status: if summary.finished {
+                    SessionStatus::Completed
+                } else {
+                    SessionStatus::Stopped
+                },
+                active_seconds: summary.seconds,
+                cycles_done: done,
+                cycles_planned: cycles,
+                indicators,
+            },
+        )?;
+        println!("written to the records of patient {patient_id}");
+    }
     Ok(())
 }
 

@@ -164,3 +164,75 @@ fn a_session_plan_runs_its_cycles_with_a_rest_between() {
     let rest = (second_start - ended[0].0) as f64 * 1e-9;
     assert!((rest - 2.0).abs() < 0.05, "rest {rest} s");
 }
+
+/// A headless session of a registered patient is written to the records (as the window's are),
+/// and the period report of the command line reads it.
+#[test]
+fn a_registered_patients_headless_session_goes_into_the_records_and_the_report() {
+    use rehab_app::records::therapy::SessionStatus;
+    use rehab_app::records::{Patient, Records};
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("therapy_records");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    {
+        let mut r = Records::open(&Records::default_path(&dir)).unwrap();
+        r.add_patient(&Patient {
+            pseudonym: "H-1".into(),
+            affected_side: "left".into(),
+            upper_arm_m: 0.3,
+            forearm_m: 0.26,
+            hand_m: 0.19,
+            stroke_date: None,
+            admission_date: None,
+            study_group: None,
+        })
+        .unwrap();
+    }
+    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/isometric_short.toml");
+    let (ok, out) = rehab(&[
+        "session",
+        "--headless",
+        "--device",
+        "sim:planar",
+        "--patient",
+        "healthy",
+        "--exercise",
+        exercise.to_str().unwrap(),
+        "--until-done",
+        "--patient-id",
+        "H-1",
+        "--data-dir",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        ok && out.contains("written to the records of patient H-1"),
+        "{out}"
+    );
+    let r = Records::open(&Records::default_path(&dir)).unwrap();
+    let sessions = r.sessions("H-1", None, None).unwrap();
+    assert_eq!(sessions.len(), 1);
+    let s = &sessions[0];
+    assert_eq!(s.status, SessionStatus::Completed);
+    assert_eq!(
+        (s.game.as_str(), s.cycles_done, s.cycles_planned),
+        ("isometric", 1, 1)
+    );
+    assert!(s.active_seconds > 5.0, "{}", s.active_seconds);
+    assert!(Path::new(s.recording.as_deref().unwrap()).exists());
+    let report = dir.join("report");
+    let (ok, out) = rehab(&[
+        "report",
+        "--patient",
+        "H-1",
+        "--data-dir",
+        dir.to_str().unwrap(),
+        "--out",
+        report.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}");
+    let html = std::fs::read_to_string(report.join("report.html")).unwrap();
+    assert!(
+        html.contains("isometric") && html.contains("Measurements of the exercise"),
+        "{html}"
+    );
+}

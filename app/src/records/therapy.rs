@@ -451,18 +451,19 @@ impl Records {
         tx.commit().map_err(&sql)
     }
 
-    /// Stores a session's indicators (`{direction: {indicator: mean}}`).
-    pub fn set_session_indicators(
+    /// Sets one column of a session row (`column` is one of this module's names, never input).
+    fn update_session(
         &mut self,
         id: i64,
-        indicators: &serde_json::Value,
+        column: &'static str,
+        value: &dyn rusqlite::ToSql,
     ) -> Result<(), RecordError> {
         let sql = sqlite_error(&self.path);
         let tx = self.conn.transaction().map_err(&sql)?;
         let n = tx
             .execute(
-                "UPDATE session SET indicators = ?2 WHERE id = ?1",
-                params![id, indicators.to_string()],
+                &format!("UPDATE session SET {column} = ?2 WHERE id = ?1"),
+                params![id, value],
             )
             .map_err(&sql)?;
         if n == 0 {
@@ -472,6 +473,20 @@ impl Records {
             });
         }
         tx.commit().map_err(&sql)
+    }
+
+    /// Sets the recording of a session (known only once it is written).
+    pub fn set_session_recording(&mut self, id: i64, recording: &str) -> Result<(), RecordError> {
+        self.update_session(id, "recording", &recording)
+    }
+
+    /// Stores a session's indicators (`{direction: {indicator: mean}}`).
+    pub fn set_session_indicators(
+        &mut self,
+        id: i64,
+        indicators: &serde_json::Value,
+    ) -> Result<(), RecordError> {
+        self.update_session(id, "indicators", &indicators.to_string())
     }
 
     /// A patient's sessions, oldest first, optionally only those started on or after `from`
