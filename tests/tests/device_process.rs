@@ -401,6 +401,11 @@ fn device_runs_at_2_khz() {
         &["--rate", "2000", "--patient", "mild", "--spin-us", "0"],
     );
     let (_client, streams) = device.client();
+    // The first milliseconds of a new subscription are not the steady stream: while zenoh sets
+    // up the route to the new subscriber it lost 1–3 samples in about one run in ten, always
+    // within the first 5 ms it delivered (sequences 200–207 here, right after the device came
+    // up), never later. The check below is of the stream once established.
+    let _ = collect(&streams, 0.25);
     drain(&streams);
     let samples = collect(&streams, 1.0);
     assert!(
