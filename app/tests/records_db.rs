@@ -381,11 +381,35 @@ fn csv_export_and_its_blinded_form() {
     r.add_patient(&patient("E-1")).unwrap();
     r.add_assessment("E-1", "2026-10-06", &scales(), "")
         .unwrap();
+    // A session with its indicators, exported in long form.
+    let exercise = rehab_games::exercise::Exercise::Clock(Default::default());
+    let s = r.start_session("E-1", None, &exercise, None).unwrap();
+    r.finish_session(
+        s,
+        &rehab_app::records::therapy::SessionOutcome {
+            status: rehab_app::records::therapy::SessionStatus::Completed,
+            active_seconds: 95.5,
+            cycles_done: 1,
+            cycles_planned: 1,
+            indicators: Some(serde_json::json!({"N": {"duration_s": 1.5, "peak_speed_m_s": 0.2}})),
+        },
+    )
+    .unwrap();
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export");
     for (blinded, sub) in [(false, "open"), (true, "blinded")] {
         let out = dir.join(sub);
         let files = r.export_csv(&out, blinded).unwrap();
-        assert_eq!(files.len(), 3);
+        assert_eq!(files.len(), 5);
+        let sessions = std::fs::read_to_string(out.join("sessions.csv")).unwrap();
+        assert!(
+            sessions.contains(",clock,completed,95.5,1,1,"),
+            "{sessions}"
+        );
+        let long = std::fs::read_to_string(out.join("session_indicators.csv")).unwrap();
+        assert!(
+            long.contains(",N,duration_s,1.5") && long.contains(",N,peak_speed_m_s,0.2"),
+            "{long}"
+        );
         let patients = std::fs::read_to_string(out.join("patients.csv")).unwrap();
         assert_eq!(patients.contains("study_group"), !blinded, "{patients}");
         assert_eq!(patients.contains(",B"), !blinded, "{patients}");

@@ -617,8 +617,9 @@ impl Records {
             .collect()
     }
 
-    /// Writes `patients.csv`, `assessments.csv` and `diagnostics.csv` into `dir` (SI units, one
-    /// row per record, pseudonymous ids only). `blinded` leaves the study group out (for the
+    /// Writes `patients.csv`, `assessments.csv`, `diagnostics.csv`, `sessions.csv` and
+    /// `session_indicators.csv` (long form: patient, session, direction, indicator, value) into
+    /// `dir` (SI units, one row per record, pseudonymous ids only). `blinded` leaves the study group out (for the
     /// assessors of a study). Returns the files written.
     pub fn export_csv(&self, dir: &Path, blinded: bool) -> Result<Vec<PathBuf>, RecordError> {
         let io = |path: &Path, e: String| invalid("export", format!("{}: {e}", path.display()));
@@ -733,6 +734,66 @@ impl Records {
         }
         w.flush().map_err(|e| io(&path, e.to_string()))?;
         written.push(path);
+
+        // Sessions, and their indicators in long form (one row per direction and indicator).
+        let path = dir.join("sessions.csv");
+        let mut w = csv::Writer::from_path(&path).map_err(|e| io(&path, e.to_string()))?;
+        let ind_path = dir.join("session_indicators.csv");
+        let mut wi = csv::Writer::from_path(&ind_path).map_err(|e| io(&ind_path, e.to_string()))?;
+        w.write_record([
+            "patient",
+            "started",
+            "ended",
+            "game",
+            "status",
+            "active_seconds",
+            "cycles_done",
+            "cycles_planned",
+            "prescription",
+        ])
+        .map_err(|e| io(&path, e.to_string()))?;
+        wi.write_record(["patient", "started", "direction", "indicator", "value"])
+            .map_err(|e| io(&ind_path, e.to_string()))?;
+        for p in &patients {
+            for s in self.sessions(&p.pseudonym, None, None)? {
+                w.write_record([
+                    p.pseudonym.clone(),
+                    s.started.clone(),
+                    s.ended.clone().unwrap_or_default(),
+                    s.game.clone(),
+                    format!("{:?}", s.status).to_lowercase(),
+                    s.active_seconds.to_string(),
+                    s.cycles_done.to_string(),
+                    s.cycles_planned.to_string(),
+                    s.prescription_id.map(|i| i.to_string()).unwrap_or_default(),
+                ])
+                .map_err(|e| io(&path, e.to_string()))?;
+                let Some(serde_json::Value::Object(directions)) = &s.indicators else {
+                    continue;
+                };
+                for (direction, values) in directions {
+                    let serde_json::Value::Object(values) = values else {
+                        continue;
+                    };
+                    for (indicator, v) in values {
+                        if let Some(v) = v.as_f64() {
+                            wi.write_record([
+                                p.pseudonym.as_str(),
+                                s.started.as_str(),
+                                direction.as_str(),
+                                indicator.as_str(),
+                                &v.to_string(),
+                            ])
+                            .map_err(|e| io(&ind_path, e.to_string()))?;
+                        }
+                    }
+                }
+            }
+        }
+        w.flush().map_err(|e| io(&path, e.to_string()))?;
+        wi.flush().map_err(|e| io(&ind_path, e.to_string()))?;
+        written.push(path);
+        written.push(ind_path);
         Ok(written)
     }
 

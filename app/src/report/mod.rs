@@ -81,22 +81,14 @@ fn decimate<T: Copy>(v: &[T], most: usize) -> Vec<T> {
         .collect()
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
-    }
-}
-
+/// A CSV file's text (the `csv` crate quotes what needs quoting).
 fn csv_of(header: &[String], rows: &[Vec<String>]) -> String {
-    let mut out = String::new();
+    let mut w = csv::Writer::from_writer(Vec::new());
     for row in std::iter::once(header).chain(rows.iter().map(Vec::as_slice)) {
-        let line: Vec<String> = row.iter().map(|c| csv_field(c)).collect();
-        out.push_str(&line.join(","));
-        out.push('\n');
+        // Writing into memory cannot fail.
+        let _ = w.write_record(row);
     }
-    out
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
 fn fmt(x: f64, decimals: usize) -> String {
