@@ -131,6 +131,8 @@ pub struct ProgramPanel {
     pub outcome: Option<(bool, String)>,
     open_session: Option<OpenSession>,
     loaded_for: Option<String>,
+    /// The last report written (its PDF).
+    pub last_report: Option<PathBuf>,
 }
 
 impl Default for ProgramPanel {
@@ -153,6 +155,7 @@ impl Default for ProgramPanel {
             outcome: None,
             open_session: None,
             loaded_for: None,
+            last_report: None,
         }
     }
 }
@@ -378,9 +381,31 @@ impl ProgramPanel {
                 .labelled_by(l.id);
         });
         ui.checkbox(&mut self.report.blinded, "Blinded (hide the study group)");
-        if ui.button("Write report").clicked() {
-            self.write_report(records, pseudonym);
-        }
+        ui.horizontal(|ui| {
+            if ui.button("Write report").clicked() {
+                self.write_report(records, pseudonym);
+            }
+            if let Some(pdf) = self.last_report.clone()
+                && ui.button("Open report").clicked()
+            {
+                // The desktop's PDF viewer, to read or print it; reaped off the UI thread.
+                match std::process::Command::new("xdg-open")
+                    .arg(&pdf)
+                    .stdout(std::process::Stdio::null())
+                    .stderr(std::process::Stdio::null())
+                    .spawn()
+                {
+                    Ok(mut child) => {
+                        let _ = std::thread::Builder::new()
+                            .name("report viewer".into())
+                            .spawn(move || child.wait());
+                    }
+                    Err(e) => {
+                        self.outcome = Some((false, format!("cannot open {}: {e}", pdf.display())));
+                    }
+                }
+            }
+        });
         outcome_label(ui, &self.outcome);
         actions
     }
