@@ -68,6 +68,7 @@ struct Running {
     status: mpsc::Receiver<StatusMsg>,
     device_stats: mpsc::Receiver<StatsMsg>,
     rejected: mpsc::Receiver<rehab_device::protocol::RejectedMsg>,
+    input: mpsc::Receiver<rehab_device::protocol::InputMsg>,
 }
 
 impl Running {
@@ -92,6 +93,7 @@ impl Running {
             status: streams.status,
             device_stats: streams.stats,
             rejected: streams.rejected,
+            input: streams.input,
         })
     }
 }
@@ -545,6 +547,17 @@ impl RehabApp {
         }
         while let Ok(m) = r.rejected.try_recv() {
             lines.push(format!("device refused {}: {}", m.key, m.reason));
+        }
+        // The therapist's button on the device marks a via point while teaching.
+        let teaching = self
+            .snapshot
+            .as_ref()
+            .is_some_and(|s| s.game == Some("teach"));
+        while let Ok(m) = r.input.try_recv() {
+            if m.pressed && teaching {
+                let _ = r.shared.commands.push(HapticCommand::MarkViaPoint);
+                lines.push("via point marked from the device's button".into());
+            }
         }
         while let Ok(line) = self.recordings_closed.1.try_recv() {
             lines.push(line);

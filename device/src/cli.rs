@@ -58,7 +58,8 @@ pub struct DeviceArgs {
     #[arg(long)]
     pub duration: Option<f64>,
     /// Inject a fault at a device time, KIND@SECONDS, KIND one of nan, stuck, dropout, spike,
-    /// detach, button (axis 0). Repeatable. For tests of the safety layer.
+    /// detach, button (axis 0), or press/release the therapist's button (mark, release).
+    /// Repeatable. For tests of the safety layer and the device input.
     #[arg(long = "inject-fault")]
     pub inject_fault: Vec<String>,
     /// Exit when the parent process dies, even if it is killed (the app's embedded device uses
@@ -148,8 +149,11 @@ fn parse_fault(text: &str) -> anyhow::Result<(f64, SimFault)> {
         "spike" => SimFault::Spike { axis: 0, jump: 1.0 },
         "detach" => SimFault::Detach,
         "button" => SimFault::StopButton,
+        "mark" => SimFault::UserButton(true),
+        "release" => SimFault::UserButton(false),
         other => anyhow::bail!(
-            "--inject-fault: unknown fault {other:?} (nan, stuck, dropout, spike, detach, button)"
+            "--inject-fault: unknown fault {other:?} (nan, stuck, dropout, spike, detach, button, \
+             mark, release)"
         ),
     };
     Ok((at, fault))

@@ -75,6 +75,8 @@ pub struct DeviceStreams {
     pub pong: mpsc::Receiver<HeartbeatMsg>,
     /// Loop statistics (1 Hz).
     pub stats: mpsc::Receiver<StatsMsg>,
+    /// The device's operator inputs (the therapist's button), on change.
+    pub input: mpsc::Receiver<protocol::InputMsg>,
 }
 
 impl DeviceClient {
@@ -125,6 +127,12 @@ impl DeviceClient {
             |b| protocol::decode_json::<StatsMsg>(b, "stats").ok(),
             &mut subscribers,
         )?;
+        let input = subscribe(
+            &session,
+            &keys.input,
+            |b| protocol::decode_json::<protocol::InputMsg>(b, "input").ok(),
+            &mut subscribers,
+        )?;
         Ok((
             Self {
                 session,
@@ -140,6 +148,7 @@ impl DeviceClient {
                 rejected,
                 pong,
                 stats,
+                input,
             },
         ))
     }

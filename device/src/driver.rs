@@ -18,6 +18,9 @@ pub struct SensorReading {
     /// A limit switch at an end of travel is on (real devices; the simulator's hard stops are
     /// guarded by the soft boundary instead).
     pub limit_switch: bool,
+    /// The therapist's button on the device (not a safety input): marks a via point while
+    /// teaching. Published on the `input` key when it changes.
+    pub user_button: bool,
 }
 
 /// What the loop commands.

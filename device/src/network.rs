@@ -215,6 +215,11 @@ fn spawn_publisher(
         .declare_publisher(keys.rejected.clone())
         .wait()
         .map_err(zerr(&keys.rejected))?;
+    let input = session
+        .declare_publisher(keys.input.clone())
+        .congestion_control(CongestionControl::Block)
+        .wait()
+        .map_err(zerr(&keys.input))?;
     std::thread::Builder::new()
         .name("device-publisher".into())
         .spawn(move || {
@@ -243,6 +248,17 @@ fn spawn_publisher(
                         Outbound::Stats(msg) => stats
                             .put(serde_json::to_string(&msg).unwrap_or_default())
                             .wait(),
+                        Outbound::Input { time, pressed } => {
+                            let msg = protocol::InputMsg {
+                                version: PROTOCOL_VERSION,
+                                time,
+                                input: "user_button".into(),
+                                pressed,
+                            };
+                            input
+                                .put(serde_json::to_string(&msg).unwrap_or_default())
+                                .wait()
+                        }
                     };
                     if let Err(e) = result {
                         tracing::debug!("publish failed: {e}");

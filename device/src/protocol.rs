@@ -51,6 +51,8 @@ pub struct DeviceKeys {
     pub profile: String,
     /// `rehab/device/<id>/alive`: liveliness token.
     pub alive: String,
+    /// `input`: the device's own inputs for the operator (the therapist's button), on change.
+    pub input: String,
 }
 
 /// `rehab/estop`: emergency stop for every device (any payload stops them).
@@ -85,6 +87,7 @@ impl DeviceKeys {
             estop: k("estop"),
             profile: k("profile"),
             alive: k("alive"),
+            input: k("input"),
         })
     }
 }
@@ -123,6 +126,19 @@ pub enum MessageError {
     /// An unknown action or mode.
     #[error("{kind}: {0}", kind = "control")]
     Unknown(String),
+}
+
+/// A change of one of the device's operator inputs (JSON on `input`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InputMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Device time, s.
+    pub time: f64,
+    /// Which input (`user_button`).
+    pub input: String,
+    /// Pressed (true) or released.
+    pub pressed: bool,
 }
 
 /// Device state, every tick (CDR). Arrays have [`MAX_DOF`] entries; the first `dof` are used.

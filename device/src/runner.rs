@@ -44,6 +44,13 @@ pub enum Outbound {
     },
     /// Loop statistics (1 Hz).
     Stats(StatsMsg),
+    /// The therapist's button changed.
+    Input {
+        /// Device time, s.
+        time: f64,
+        /// Pressed or released.
+        pressed: bool,
+    },
 }
 
 /// Queues and flags shared between the loop thread and the network side.
@@ -129,6 +136,7 @@ pub fn spawn_control_loop(
             let mut last_safety = (SafetyState::Idle, SafetyCause::None);
             let mut last_driver_error: Option<String> = None;
             let mut last_read: Option<f64> = None;
+            let mut user_button = false;
             let mut next_report = 0.0;
             let mut deadline = clock.now() + period;
             let _ = channels.outbound.push(Outbound::Status {
@@ -171,6 +179,15 @@ pub fn spawn_control_loop(
                     control.set_read_interval(read_at - previous);
                 }
                 last_read = Some(read_at);
+                if let Ok(r) = &reading
+                    && r.user_button != user_button
+                {
+                    user_button = r.user_button;
+                    let _ = channels.outbound.push(Outbound::Input {
+                        time: control.time(),
+                        pressed: user_button,
+                    });
+                }
                 if let Err(e) = &reading
                     && last_driver_error.is_none()
                 {

@@ -61,14 +61,28 @@ fn rig_with(edit: impl Fn(&mut DeviceProfile)) -> (DaqEmulator, ModbusDaq, Devic
 #[test]
 fn the_driver_reads_and_moves_the_emulated_robot() {
     let _turn = serial();
-    let (_emulator, mut daq, _) = rig();
+    let (emulator, mut daq, _) = rig();
     let r = daq.read().unwrap();
     assert!(
         r.position[0].abs() < 1e-4 && r.position[1].abs() < 1e-4,
         "{r:?}"
     );
     assert!(r.force[0].abs() < 0.5, "{r:?}");
-    assert!(r.limb_present && !r.limit_switch && !r.stop_button, "{r:?}");
+    assert!(
+        r.limb_present && !r.limit_switch && !r.stop_button && !r.user_button,
+        "{r:?}"
+    );
+    // The therapist's button (DIO13, active low) reads pressed when its line goes low.
+    emulator.inject(EmulatorFault::DigitalLevel(13, false));
+    // The plant writes its lines at its next 1 kHz tick.
+    let clock = MonotonicClock::new();
+    let mut r = daq.read().unwrap();
+    while !r.user_button && clock.now() < 1.0 {
+        clock.wait_until(clock.now() + 2e-3, 0.0);
+        r = daq.read().unwrap();
+    }
+    assert!(r.user_button && !r.stop_button, "{r:?}");
+    emulator.inject(EmulatorFault::Clear);
     // 4 N along +x for 0.3 s, amplifier enabled: the handle moves toward +x only.
     let clock = MonotonicClock::new();
     let mut force = [0.0; MAX_DOF];

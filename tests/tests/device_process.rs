@@ -455,3 +455,47 @@ fn every_profile_runs_as_a_process() {
         );
     }
 }
+
+/// The therapist's button on the device (not a safety input) is published on `input` when it
+/// changes: pressed, then released, at the device times it happened, and the loop keeps running.
+#[test]
+fn the_devices_button_is_published_on_change() {
+    let _turn = serial();
+    let device = DeviceProcess::start(
+        "planar",
+        &[
+            "--patient",
+            "healthy",
+            "--spin-us",
+            "0",
+            "--inject-fault",
+            "mark@5",
+            "--inject-fault",
+            "release@5.5",
+        ],
+    );
+    let (_client, streams) = device.client();
+    let first = streams
+        .input
+        .recv_timeout(Duration::from_secs(15))
+        .expect("no press on the input key");
+    let second = streams
+        .input
+        .recv_timeout(Duration::from_secs(5))
+        .expect("no release on the input key");
+    assert!(first.pressed && !second.pressed, "{first:?} {second:?}");
+    assert_eq!(first.input, "user_button");
+    assert!((first.time - 5.0).abs() < 0.01, "{first:?}");
+    assert!((second.time - 5.5).abs() < 0.01, "{second:?}");
+    // Not a stop: the device is still idle and running.
+    let s = streams
+        .state
+        .recv_timeout(Duration::from_secs(5))
+        .expect("state");
+    assert_eq!(
+        s.safety_state,
+        SafetyState::Idle as u8,
+        "cause {}",
+        s.safety_cause
+    );
+}

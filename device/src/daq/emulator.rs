@@ -352,6 +352,9 @@ impl Plant {
         if let Some(b) = &self.map.stop_button {
             inputs = b.set(inputs, reading.stop_button);
         }
+        if let Some(b) = &self.map.user_button {
+            inputs = b.set(inputs, reading.user_button);
+        }
         for &(line, high) in &r.forced {
             inputs = if high {
                 inputs | 1 << line

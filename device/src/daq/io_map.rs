@@ -1,8 +1,8 @@
 //! The IO map: how a robot is wired to its data-acquisition unit. Which analog input carries each
 //! axis's load cell (and its gain, offset, range, filter), which DIO pair reads its quadrature
 //! encoder, which DAC drives its amplifier (volts per newton, the output range and its centre),
-//! which digital lines are the limit switches, the presence sensor, the stop button and the
-//! amplifier's enable. TOML; every value is checked and an error names the field.
+//! which digital lines are the limit switches, the presence sensor, the stop button, the
+//! therapist's button (`user_button`, optional) and the amplifier's enable. TOML; every value is checked and an error names the field.
 //!
 //! Units: an axis's force is N (linear) or N·m (rotary) and its position m or rad, as in the
 //! device profile; "units" below means whichever the axis uses.
@@ -66,6 +66,9 @@ pub struct IoMap {
     /// The device-side stop button, if wired (true when pressed).
     #[serde(default)]
     pub stop_button: Option<DigitalLine>,
+    /// The therapist's button (marks via points while teaching), if wired (true when pressed).
+    #[serde(default)]
+    pub user_button: Option<DigitalLine>,
     /// When and how the map was calibrated (`rehab-device calibrate` writes it).
     #[serde(default)]
     pub calibration: Option<CalibrationRecord>,
@@ -393,6 +396,9 @@ impl IoMap {
         }
         if let Some(b) = &self.stop_button {
             claim(b.dio, "stop_button.dio".into())?;
+        }
+        if let Some(b) = &self.user_button {
+            claim(b.dio, "user_button.dio".into())?;
         }
         if let Some(c) = &self.calibration {
             if !(c.known_force.is_finite() && c.known_force > 0.0) {

@@ -373,6 +373,7 @@ impl Device for ModbusDaq {
         let mut reading = SensorReading {
             limb_present: self.map.presence.is_none_or(|p| p.is_on(dio)),
             stop_button: self.map.stop_button.is_some_and(|b| b.is_on(dio)),
+            user_button: self.map.user_button.is_some_and(|b| b.is_on(dio)),
             ..SensorReading::default()
         };
         for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {

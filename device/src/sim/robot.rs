@@ -43,6 +43,8 @@ pub enum SimFault {
     Detach,
     /// The device-side stop button is pressed.
     StopButton,
+    /// The therapist's button is pressed (`true`) or released.
+    UserButton(bool),
 }
 
 /// True state of the simulated mechanism.
@@ -82,6 +84,7 @@ struct Faults {
     dropout: bool,
     spike: Option<(usize, f64)>,
     stop_button: bool,
+    user_button: bool,
 }
 
 impl SimulatedRobot {
@@ -170,6 +173,7 @@ impl SimulatedRobot {
             SimFault::Spike { axis, jump } => self.faults.spike = Some((axis, jump)),
             SimFault::Detach => self.attached = false,
             SimFault::StopButton => self.faults.stop_button = true,
+            SimFault::UserButton(pressed) => self.faults.user_button = pressed,
         }
     }
 
@@ -243,6 +247,7 @@ impl Device for SimulatedRobot {
         let mut reading = SensorReading {
             limb_present: !self.profile.safety.presence_sensor || self.attached,
             stop_button: self.faults.stop_button,
+            user_button: self.faults.user_button,
             ..SensorReading::default()
         };
         for i in 0..dof {
