@@ -224,7 +224,10 @@ impl ActiveGame {
         use rehab_games::therapy::{IsokineticPhase, IsometricPhase, PathMode, PathPhase};
         match self {
             Self::Isometric(g) => matches!(g.phase(), IsometricPhase::Ready | IsometricPhase::Rest),
-            Self::Isokinetic(g) => g.phase() == IsokineticPhase::Rest,
+            Self::Isokinetic(g) => {
+                matches!(g.phase(), IsokineticPhase::Rest | IsokineticPhase::Ready)
+            }
+            Self::Isotonic(g) => g.getting_ready(),
             Self::Path(g) => {
                 matches!(
                     g.phase(),

@@ -69,6 +69,11 @@ fn windows(recording: &Recording, start: &str) -> Vec<(u64, u64)> {
     out
 }
 
+/// Log time of the first outward stroke.
+fn strokes_start(recording: &Recording) -> u64 {
+    windows(recording, "out").first().map_or(u64::MAX, |w| w.0)
+}
+
 #[test]
 fn isometric_exercise_headless() {
     let (_, recording) = run("isometric_short");
@@ -120,6 +125,28 @@ fn isokinetic_exercise_headless() {
     assert!(
         (mean - 0.04).abs() < 0.01,
         "mean speed {mean} m/s, set 0.04 m/s"
+    );
+    // From the first stroke on (after the get-ready time, the device armed) the handle stays on
+    // its 6 cm line, within the holding's compliance (the patient's 9 N against the coupling in
+    // series with K_d: about 5 mm), never running ahead of the ramp.
+    let first = strokes_start(&recording);
+    let start = recording
+        .states
+        .iter()
+        .find(|(t, _)| *t >= first)
+        .map(|(_, s)| s.position[1])
+        .unwrap();
+    let (lo, hi) = recording
+        .states
+        .iter()
+        .filter(|(t, _)| *t >= first)
+        .map(|(_, s)| s.position[1] - start)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
+    assert!(
+        lo > -0.012 && hi < 0.06 + 0.012,
+        "the handle went from {lo} to {hi} m along a 0.06 m line"
     );
 }
 

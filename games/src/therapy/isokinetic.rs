@@ -3,8 +3,8 @@
 //! motion above a threshold, and stands still otherwise; out to the end of the line and back.
 
 use super::{
-    HicRenderer, ImpedanceConfig, LineFrame, StrokeMeasure, add_scaled, dot, hand_item, segment,
-    unit_direction,
+    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, StrokeMeasure, add_scaled, dot, hand_item,
+    segment, unit_direction,
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
@@ -88,6 +88,8 @@ impl IsokineticConfig {
 /// Where the exercise is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IsokineticPhase {
+    /// Before the first stroke (the handle is held where it is).
+    Ready,
     /// Outward stroke.
     Out,
     /// Return stroke.
@@ -101,6 +103,7 @@ pub enum IsokineticPhase {
 impl IsokineticPhase {
     fn name(self) -> &'static str {
         match self {
+            Self::Ready => "ready",
             Self::Out => "out",
             Self::Back => "back",
             Self::Rest => "rest",
@@ -142,7 +145,7 @@ impl IsokineticExercise {
             ramp: 0.0,
             ramp_velocity: 0.0,
             time: 0.0,
-            phase: IsokineticPhase::Out,
+            phase: IsokineticPhase::Ready,
             phase_start: 0.0,
             repetition: 0,
             completed: 0,
@@ -210,13 +213,6 @@ impl IsokineticExercise {
                 Ok(law) => self.law = Some(law),
                 Err(_) => self.phase = IsokineticPhase::Done,
             }
-            events.push(GameEvent {
-                time: 0.0,
-                kind: EventKind::TargetShown {
-                    reach: 0,
-                    direction: "out".into(),
-                },
-            });
         }
         self.time += dt;
         let along = dot(hand.force, self.direction);
@@ -247,6 +243,21 @@ impl IsokineticExercise {
                 if at_end || in_phase >= self.config.stroke_timeout {
                     self.end_stroke(at_end, events);
                 }
+            }
+            IsokineticPhase::Ready if in_phase >= READY_TIME => {
+                // The line starts where the hand settled.
+                self.start = hand.position;
+                if let Some(law) = self.law.as_mut() {
+                    law.re_anchor(self.start);
+                }
+                self.enter(IsokineticPhase::Out, events);
+                events.push(GameEvent {
+                    time: self.time,
+                    kind: EventKind::TargetShown {
+                        reach: 0,
+                        direction: "out".into(),
+                    },
+                });
             }
             IsokineticPhase::Rest if in_phase >= self.config.rest_time => {
                 self.enter(IsokineticPhase::Out, events);
@@ -344,7 +355,7 @@ impl IsokineticExercise {
                 add_scaled(self.start, self.direction, self.config.distance + 0.05)
             }
             IsokineticPhase::Back => add_scaled(self.start, self.direction, -0.05),
-            IsokineticPhase::Rest | IsokineticPhase::Done => self.start,
+            IsokineticPhase::Ready | IsokineticPhase::Rest | IsokineticPhase::Done => self.start,
         }
     }
 
@@ -372,19 +383,26 @@ impl IsokineticExercise {
         let n = self.config.repetitions;
         let rep = (self.repetition + 1).min(n);
         let text = match self.phase {
-            IsokineticPhase::Out => vec![format!(
-                "Push out — {:.1} N (more than {:.0} N moves it) — {rep} of {n}",
-                self.force.max(0.0),
-                self.config.force_threshold
-            )],
-            IsokineticPhase::Back if self.config.both_directions && !self.passive_return => {
-                vec![format!(
-                    "Pull back — {:.1} N (more than {:.0} N moves it) — {rep} of {n}",
+            IsokineticPhase::Ready => vec!["Get ready".into()],
+            IsokineticPhase::Out => vec![
+                "Push out".into(),
+                format!(
+                    "Force {:.1} N — it moves above {:.0} N ({rep} of {n})",
                     self.force.max(0.0),
                     self.config.force_threshold
-                )]
+                ),
+            ],
+            IsokineticPhase::Back if self.config.both_directions && !self.passive_return => {
+                vec![
+                    "Pull back".into(),
+                    format!(
+                        "Force {:.1} N — it moves above {:.0} N ({rep} of {n})",
+                        self.force.max(0.0),
+                        self.config.force_threshold
+                    ),
+                ]
             }
-            IsokineticPhase::Back => vec![format!("Relax, coming back — {rep} of {n}")],
+            IsokineticPhase::Back => vec![format!("Relax, coming back ({rep} of {n})")],
             IsokineticPhase::Rest => vec![format!(
                 "Rest — {:.0} s",
                 (self.config.rest_time - (self.time - self.phase_start))
@@ -420,7 +438,11 @@ mod tests {
             force: [0.0, 1.5, 0.0],
             ..HandState::default()
         };
-        // 0.5 s under the threshold: no motion.
+        // The get-ready time, then 0.5 s under the threshold: no motion.
+        for _ in 0..2001 {
+            ex.step(&HandState::default(), &mut events);
+        }
+        assert_eq!(ex.phase(), IsokineticPhase::Out);
         for _ in 0..500 {
             ex.step(&hand, &mut events);
         }

@@ -2,7 +2,9 @@
 //! start (S = I, constant x_d, high K_d); the patient pushes along a direction and fills a force
 //! bar to a target force, holds it, rests, and again.
 
-use super::{HicRenderer, ImpedanceConfig, LineFrame, dot, force_bar, hand_item, unit_direction};
+use super::{
+    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, dot, force_bar, hand_item, unit_direction,
+};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Scene};
@@ -52,8 +54,6 @@ impl Default for IsometricConfig {
 }
 
 const GAME: &str = "isometric";
-/// Seconds to get ready before the first contraction.
-const READY_TIME: f64 = 2.0;
 
 impl IsometricConfig {
     /// Checks every field.
@@ -217,6 +217,11 @@ impl IsometricExercise {
         let in_phase = self.time - self.phase_start;
         match self.phase {
             IsometricPhase::Ready if in_phase >= READY_TIME => {
+                // Held from here on: where the hand settled.
+                self.anchor = hand.position;
+                if let Some(law) = self.law.as_mut() {
+                    law.re_anchor(self.anchor);
+                }
                 self.begin_contraction(events);
             }
             IsometricPhase::Rest if in_phase >= self.config.rest_time => {
@@ -354,14 +359,16 @@ impl IsometricExercise {
         let n = self.config.repetitions;
         let text = match self.phase {
             IsometricPhase::Ready => vec!["Get ready to push".into()],
-            IsometricPhase::Contract => vec![format!(
-                "Push and hold — {:.1} of {:.0} N, held {:.1} of {:.0} s ({} of {n})",
-                self.force.max(0.0),
-                self.config.target_force,
-                self.held,
-                self.config.hold_time,
-                self.repetition + 1
-            )],
+            IsometricPhase::Contract => vec![
+                "Push and hold".into(),
+                format!(
+                    "Force {:.1} of {:.0} N — held {:.1} of {:.0} s",
+                    self.force.max(0.0),
+                    self.config.target_force,
+                    self.held,
+                    self.config.hold_time,
+                ),
+            ],
             IsometricPhase::Rest => vec![format!(
                 "Rest — {:.0} s",
                 (self.config.rest_time - (self.time - self.phase_start))

@@ -3,8 +3,8 @@
 //! hard ends at the start and at the stroke's length; across it the hand is held on the line.
 
 use super::{
-    HicRenderer, ImpedanceConfig, LineFrame, StrokeMeasure, add_scaled, dot, hand_item, segment,
-    unit_direction,
+    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, StrokeMeasure, add_scaled, dot, hand_item,
+    segment, unit_direction,
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
@@ -79,6 +79,7 @@ pub struct IsotonicExercise {
     stroke: StrokeMeasure,
     along: f64,
     done: bool,
+    started: bool,
 }
 
 impl IsotonicExercise {
@@ -98,6 +99,7 @@ impl IsotonicExercise {
             stroke: StrokeMeasure::default(),
             along: 0.0,
             done: false,
+            started: false,
         })
     }
 
@@ -109,6 +111,11 @@ impl IsotonicExercise {
     /// Whether it is over.
     pub fn is_done(&self) -> bool {
         self.done
+    }
+
+    /// Whether it is still in its get-ready time.
+    pub fn getting_ready(&self) -> bool {
+        !self.started && !self.done
     }
 
     /// Repetitions finished within their time.
@@ -135,12 +142,27 @@ impl IsotonicExercise {
                 Ok(law) => self.law = Some(law),
                 Err(_) => self.done = true,
             }
-            self.show_target(events);
         }
         self.time += dt;
         let Some(law) = self.law.as_mut() else {
             return HapticFrame::default();
         };
+        if !self.started {
+            if self.time < READY_TIME {
+                // Get ready: held where it is.
+                return law.step(hand, AxisMode::Position, AxisReference::default(), 0.0);
+            }
+            // The line starts where the hand settled.
+            self.started = true;
+            self.start = hand.position;
+            law.re_anchor(self.start);
+            self.repetition_start = self.time;
+            self.show_target(events);
+            let Some(law) = self.law.as_mut() else {
+                return HapticFrame::default();
+            };
+            return law.step(hand, AxisMode::Position, AxisReference::default(), 0.0);
+        }
         if self.done {
             // Over: hold where it is.
             let here = law.along();
@@ -233,7 +255,7 @@ impl IsotonicExercise {
 
     /// Where a virtual patient should aim: beyond the end going out, at the start coming back.
     pub fn patient_aim(&self) -> [f64; 3] {
-        if self.outward && !self.done {
+        if self.outward && !self.done && self.started {
             add_scaled(self.start, self.direction, self.config.distance + 0.05)
         } else {
             self.start
@@ -261,6 +283,8 @@ impl IsotonicExercise {
         let n = self.config.repetitions;
         let text = if self.done {
             vec![format!("Done — {} of {n}", self.completed)]
+        } else if !self.started {
+            vec!["Get ready".into()]
         } else {
             vec![format!(
                 "{} against {:.0} N — {} of {n}",

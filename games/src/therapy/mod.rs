@@ -271,6 +271,13 @@ impl HicRenderer {
         self.state[0].position
     }
 
+    /// Moves the frame's origin to `origin` and puts the law at rest there (the hand's place
+    /// when an exercise starts for real, after its get-ready time).
+    fn re_anchor(&mut self, origin: [f64; 3]) {
+        self.frame.origin = origin;
+        self.state = [HybridImpedanceState::at_rest(0.0); 3];
+    }
+
     /// Stops axis 0 at `position` (a hard end of travel).
     fn stop_along_at(&mut self, position: f64) {
         self.state[0].position = position;
@@ -355,6 +362,10 @@ impl HicRenderer {
         }
     }
 }
+
+/// Seconds to get ready before an exercise's first repetition: the device arms, the hand settles,
+/// and the exercise anchors where the hand is then.
+const READY_TIME: f64 = 2.0;
 
 /// The hand cursor, drawn by every exercise.
 fn hand_item(hand: &HandState) -> SceneItem {

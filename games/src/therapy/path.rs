@@ -545,16 +545,19 @@ impl PathExercise {
         let total = self.config.repetitions * self.config.series;
         let text = match self.phase {
             PathPhase::Approach => vec!["Moving to the start".into()],
-            PathPhase::Out | PathPhase::Back => vec![format!(
-                "{} — {} of {total} — resistance {:.1} N",
+            PathPhase::Out | PathPhase::Back => vec![
                 match self.mode() {
                     PathMode::Passive => "Relax, the robot moves your arm",
                     PathMode::ActiveAssisted => "Move with the robot",
                     PathMode::Active => "Follow the ball",
-                },
-                self.repetitions_done + 1,
-                self.resistance.max(0.0)
-            )],
+                }
+                .into(),
+                format!(
+                    "{} of {total} — resistance {:.1} N",
+                    self.repetitions_done + 1,
+                    self.resistance.max(0.0)
+                ),
+            ],
             PathPhase::Rest => vec!["Rest".into()],
             PathPhase::Break => vec![format!(
                 "Break — {:.0} s",
