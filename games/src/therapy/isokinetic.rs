@@ -213,6 +213,12 @@ impl IsokineticExercise {
                 Ok(law) => self.law = Some(law),
                 Err(_) => self.phase = IsokineticPhase::Done,
             }
+            events.push(GameEvent {
+                time: 0.0,
+                kind: EventKind::Feedback {
+                    cue: "get_ready".into(),
+                },
+            });
         }
         self.time += dt;
         let along = dot(hand.force, self.direction);

@@ -142,6 +142,12 @@ impl IsotonicExercise {
                 Ok(law) => self.law = Some(law),
                 Err(_) => self.done = true,
             }
+            events.push(GameEvent {
+                time: 0.0,
+                kind: EventKind::Feedback {
+                    cue: "get_ready".into(),
+                },
+            });
         }
         self.time += dt;
         let Some(law) = self.law.as_mut() else {
