@@ -117,7 +117,7 @@ impl IsokineticPhase {
 pub struct IsokineticExercise {
     config: IsokineticConfig,
     direction: [f64; 3],
-    law: Option<HicRenderer>,
+    law: HicRenderer,
     start: [f64; 3],
     /// The ramp: position along the line, m.
     ramp: f64,
@@ -137,10 +137,16 @@ impl IsokineticExercise {
     /// Validates the configuration. The line starts where the hand is at the first step.
     pub fn new(config: IsokineticConfig) -> Result<Self, ConfigError> {
         config.validate()?;
+        let direction = unit_direction(GAME, config.direction)?;
         Ok(Self {
-            direction: unit_direction(GAME, config.direction)?,
+            law: HicRenderer::new(
+                LineFrame::new([0.0; 3], direction),
+                &config.impedance,
+                config.dt,
+                GAME,
+            )?,
+            direction,
             config,
-            law: None,
             start: [0.0; 3],
             ramp: 0.0,
             ramp_velocity: 0.0,
@@ -202,23 +208,8 @@ impl IsokineticExercise {
     /// One haptic step.
     pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> HapticFrame {
         let dt = self.config.dt;
-        if self.law.is_none() {
-            self.start = hand.position;
-            match HicRenderer::new(
-                LineFrame::new(self.start, self.direction),
-                &self.config.impedance,
-                dt,
-                GAME,
-            ) {
-                Ok(law) => self.law = Some(law),
-                Err(_) => self.phase = IsokineticPhase::Done,
-            }
-            events.push(GameEvent {
-                time: 0.0,
-                kind: EventKind::Feedback {
-                    cue: "get_ready".into(),
-                },
-            });
+        if self.time == 0.0 {
+            self.start = self.law.first_tick(hand, events);
         }
         self.time += dt;
         let along = dot(hand.force, self.direction);
@@ -253,9 +244,7 @@ impl IsokineticExercise {
             IsokineticPhase::Ready if in_phase >= READY_TIME => {
                 // The line starts where the hand settled.
                 self.start = hand.position;
-                if let Some(law) = self.law.as_mut() {
-                    law.re_anchor(self.start);
-                }
+                self.law.re_anchor(self.start);
                 self.enter(IsokineticPhase::Out, events);
                 events.push(GameEvent {
                     time: self.time,
@@ -282,10 +271,7 @@ impl IsokineticExercise {
             velocity: self.ramp_velocity,
             acceleration: 0.0,
         };
-        let Some(law) = self.law.as_mut() else {
-            return HapticFrame::default();
-        };
-        law.step(hand, AxisMode::Position, reference, 0.0)
+        self.law.step(hand, AxisMode::Position, reference, 0.0)
     }
 
     fn end_stroke(&mut self, at_end: bool, events: &mut Vec<GameEvent>) {

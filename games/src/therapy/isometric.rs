@@ -108,7 +108,7 @@ impl IsometricPhase {
 pub struct IsometricExercise {
     config: IsometricConfig,
     direction: [f64; 3],
-    law: Option<HicRenderer>,
+    law: HicRenderer,
     anchor: [f64; 3],
     time: f64,
     phase: IsometricPhase,
@@ -125,10 +125,16 @@ impl IsometricExercise {
     /// Validates the configuration. The handle is held where the hand is at the first step.
     pub fn new(config: IsometricConfig) -> Result<Self, ConfigError> {
         config.validate()?;
+        let direction = unit_direction(GAME, config.direction)?;
         Ok(Self {
-            direction: unit_direction(GAME, config.direction)?,
+            law: HicRenderer::new(
+                LineFrame::new([0.0; 3], direction),
+                &config.impedance,
+                config.dt,
+                GAME,
+            )?,
+            direction,
             config,
-            law: None,
             anchor: [0.0; 3],
             time: 0.0,
             phase: IsometricPhase::Ready,
@@ -192,25 +198,8 @@ impl IsometricExercise {
     /// One haptic step.
     pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> HapticFrame {
         let dt = self.config.dt;
-        if self.law.is_none() {
-            self.anchor = hand.position;
-            // Construction was validated in `new`; a failure here cannot happen, and if it did the
-            // exercise ends rather than rendering a wrong law.
-            match HicRenderer::new(
-                LineFrame::new(self.anchor, self.direction),
-                &self.config.impedance,
-                dt,
-                GAME,
-            ) {
-                Ok(law) => self.law = Some(law),
-                Err(_) => self.phase = IsometricPhase::Done,
-            }
-            events.push(GameEvent {
-                time: 0.0,
-                kind: EventKind::Feedback {
-                    cue: "get_ready".into(),
-                },
-            });
+        if self.time == 0.0 {
+            self.anchor = self.law.first_tick(hand, events);
         }
         self.time += dt;
         self.force = dot(hand.force, self.direction);
@@ -219,9 +208,7 @@ impl IsometricExercise {
             IsometricPhase::Ready if in_phase >= READY_TIME => {
                 // Held from here on: where the hand settled.
                 self.anchor = hand.position;
-                if let Some(law) = self.law.as_mut() {
-                    law.re_anchor(self.anchor);
-                }
+                self.law.re_anchor(self.anchor);
                 self.begin_contraction(events);
             }
             IsometricPhase::Rest if in_phase >= self.config.rest_time => {
@@ -250,10 +237,8 @@ impl IsometricExercise {
             }
             _ => {}
         }
-        let Some(law) = self.law.as_mut() else {
-            return HapticFrame::default();
-        };
-        law.step(hand, AxisMode::Position, AxisReference::default(), 0.0)
+        self.law
+            .step(hand, AxisMode::Position, AxisReference::default(), 0.0)
     }
 
     fn begin_contraction(&mut self, events: &mut Vec<GameEvent>) {

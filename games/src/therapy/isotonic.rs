@@ -69,7 +69,7 @@ impl IsotonicConfig {
 pub struct IsotonicExercise {
     config: IsotonicConfig,
     direction: [f64; 3],
-    law: Option<HicRenderer>,
+    law: HicRenderer,
     start: [f64; 3],
     time: f64,
     repetition_start: f64,
@@ -86,10 +86,16 @@ impl IsotonicExercise {
     /// Validates the configuration. The line starts where the hand is at the first step.
     pub fn new(config: IsotonicConfig) -> Result<Self, ConfigError> {
         config.validate()?;
+        let direction = unit_direction(GAME, config.direction)?;
         Ok(Self {
-            direction: unit_direction(GAME, config.direction)?,
+            law: HicRenderer::new(
+                LineFrame::new([0.0; 3], direction),
+                &config.impedance,
+                config.dt,
+                GAME,
+            )?,
+            direction,
             config,
-            law: None,
             start: [0.0; 3],
             time: 0.0,
             repetition_start: 0.0,
@@ -131,44 +137,25 @@ impl IsotonicExercise {
     /// One haptic step.
     pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> HapticFrame {
         let dt = self.config.dt;
-        if self.law.is_none() {
-            self.start = hand.position;
-            match HicRenderer::new(
-                LineFrame::new(self.start, self.direction),
-                &self.config.impedance,
-                dt,
-                GAME,
-            ) {
-                Ok(law) => self.law = Some(law),
-                Err(_) => self.done = true,
-            }
-            events.push(GameEvent {
-                time: 0.0,
-                kind: EventKind::Feedback {
-                    cue: "get_ready".into(),
-                },
-            });
+        if self.time == 0.0 {
+            self.start = self.law.first_tick(hand, events);
         }
         self.time += dt;
-        let Some(law) = self.law.as_mut() else {
-            return HapticFrame::default();
-        };
         if !self.started {
-            if self.time < READY_TIME {
-                // Get ready: held where it is.
-                return law.step(hand, AxisMode::Position, AxisReference::default(), 0.0);
+            if self.time >= READY_TIME {
+                // The line starts where the hand settled.
+                self.started = true;
+                self.start = hand.position;
+                self.law.re_anchor(self.start);
+                self.repetition_start = self.time;
+                self.show_target(events);
             }
-            // The line starts where the hand settled.
-            self.started = true;
-            self.start = hand.position;
-            law.re_anchor(self.start);
-            self.repetition_start = self.time;
-            self.show_target(events);
-            let Some(law) = self.law.as_mut() else {
-                return HapticFrame::default();
-            };
-            return law.step(hand, AxisMode::Position, AxisReference::default(), 0.0);
+            // Getting ready (and the tick it ends): held where it is.
+            return self
+                .law
+                .step(hand, AxisMode::Position, AxisReference::default(), 0.0);
         }
+        let law = &mut self.law;
         if self.done {
             // Over: hold where it is.
             let here = law.along();

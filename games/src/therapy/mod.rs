@@ -33,6 +33,7 @@ pub use path::{PathExercise, PathExerciseConfig, PathMode, PathPhase};
 pub use teach::{TeachConfig, TeachError, TeachSession};
 
 use crate::clock::{ConfigError, HandState};
+use crate::event::{EventKind, GameEvent};
 use crate::scene::{Colour, SceneItem, Shape};
 use rehab_physics::{
     AxisMode, AxisReference, HapticFrame, HybridImpedanceController, HybridImpedanceParams,
@@ -269,6 +270,19 @@ impl HicRenderer {
     /// The law's position along axis 0 (m from the origin).
     fn along(&self) -> f64 {
         self.state[0].position
+    }
+
+    /// The first tick of an exercise: the law starts at the hand and the patient is told to get
+    /// ready. Returns where the hand is.
+    fn first_tick(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> [f64; 3] {
+        self.re_anchor(hand.position);
+        events.push(GameEvent {
+            time: 0.0,
+            kind: EventKind::Feedback {
+                cue: "get_ready".into(),
+            },
+        });
+        hand.position
     }
 
     /// Moves the frame's origin to `origin` and puts the law at rest there (the hand's place
