@@ -366,9 +366,7 @@ impl Records {
             ));
         }
         let created = crate::recording::rfc3339_now();
-        let sql = sqlite_error(&self.path);
-        let tx = self.conn.transaction().map_err(&sql)?;
-        tx.execute(
+        self.insert_row(
             "INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, \
              stroke_date, admission_date, study_group, created) \
              VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
@@ -384,10 +382,45 @@ impl Records {
                 created
             ],
         )
-        .map_err(&sql)?;
+    }
+
+    /// The row id of a registered pseudonym, or `NotFound`.
+    fn require_patient(&self, pseudonym: &str) -> Result<i64, RecordError> {
+        self.patient_id(pseudonym)?
+            .ok_or_else(|| RecordError::NotFound {
+                what: "patient",
+                id: pseudonym.to_owned(),
+            })
+    }
+
+    /// One INSERT in its own transaction; returns the new row id.
+    fn insert_row(&mut self, sql: &str, values: impl rusqlite::Params) -> Result<i64, RecordError> {
+        let map = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&map)?;
+        tx.execute(sql, values).map_err(&map)?;
         let id = tx.last_insert_rowid();
-        tx.commit().map_err(&sql)?;
+        tx.commit().map_err(&map)?;
         Ok(id)
+    }
+
+    /// One UPDATE of row `id` in its own transaction; `NotFound` (naming `what`) when no row has
+    /// that id.
+    fn update_row(
+        &mut self,
+        what: &'static str,
+        id: i64,
+        sql: &str,
+        values: impl rusqlite::Params,
+    ) -> Result<(), RecordError> {
+        let map = sqlite_error(&self.path);
+        let tx = self.conn.transaction().map_err(&map)?;
+        if tx.execute(sql, values).map_err(&map)? == 0 {
+            return Err(RecordError::NotFound {
+                what,
+                id: id.to_string(),
+            });
+        }
+        tx.commit().map_err(&map)
     }
 
     /// The row id of a pseudonym.
@@ -456,25 +489,14 @@ impl Records {
     ) -> Result<i64, RecordError> {
         check_date("date", date)?;
         scales.validate()?;
-        let patient = self
-            .patient_id(pseudonym)?
-            .ok_or_else(|| RecordError::NotFound {
-                what: "patient",
-                id: pseudonym.to_owned(),
-            })?;
+        let patient = self.require_patient(pseudonym)?;
         let json = serde_json::to_string(scales).map_err(|e| invalid("scales", e.to_string()))?;
         let created = crate::recording::rfc3339_now();
-        let sql = sqlite_error(&self.path);
-        let tx = self.conn.transaction().map_err(&sql)?;
-        tx.execute(
+        self.insert_row(
             "INSERT INTO assessment (patient_id, date, scales, notes, created) \
              VALUES (?1, ?2, ?3, ?4, ?5)",
             params![patient, date, json, notes, created],
         )
-        .map_err(&sql)?;
-        let id = tx.last_insert_rowid();
-        tx.commit().map_err(&sql)?;
-        Ok(id)
     }
 
     /// A patient's assessments, oldest first.
@@ -525,12 +547,7 @@ impl Records {
         for d in diagnostics {
             d.validate()?;
         }
-        let patient = self
-            .patient_id(pseudonym)?
-            .ok_or_else(|| RecordError::NotFound {
-                what: "patient",
-                id: pseudonym.to_owned(),
-            })?;
+        let patient = self.require_patient(pseudonym)?;
         let created = crate::recording::rfc3339_now();
         let sql = sqlite_error(&self.path);
         let tx = self.conn.transaction().map_err(&sql)?;

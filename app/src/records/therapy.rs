@@ -166,14 +166,6 @@ fn check_name(name: &str) -> Result<(), RecordError> {
 }
 
 impl Records {
-    fn require_patient(&self, pseudonym: &str) -> Result<i64, RecordError> {
-        self.patient_id(pseudonym)?
-            .ok_or_else(|| RecordError::NotFound {
-                what: "patient",
-                id: pseudonym.to_owned(),
-            })
-    }
-
     /// Stores a taught path (2–50 finite points; the name unique for the patient).
     pub fn add_taught_path(
         &mut self,
@@ -276,9 +268,7 @@ impl Records {
         let plan = serde_json::to_string(&prescription.plan)
             .map_err(|e| invalid("plan", e.to_string()))?;
         let created = crate::recording::rfc3339_now();
-        let sql = sqlite_error(&self.path);
-        let tx = self.conn.transaction().map_err(&sql)?;
-        tx.execute(
+        self.insert_row(
             "INSERT INTO prescription (patient_id, name, plan, sessions_per_week, start_date, \
              end_date, active, created) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
             params![
@@ -292,33 +282,20 @@ impl Records {
                 created
             ],
         )
-        .map_err(&sql)?;
-        let id = tx.last_insert_rowid();
-        tx.commit().map_err(&sql)?;
-        Ok(id)
     }
 
     /// Ends a prescription today (it stays in the history; its end date becomes today unless it
     /// ended earlier, so adherence stops counting it from tomorrow).
     pub fn deactivate_prescription(&mut self, id: i64) -> Result<(), RecordError> {
         let today = crate::recording::rfc3339_now()[..10].to_owned();
-        let sql = sqlite_error(&self.path);
-        let tx = self.conn.transaction().map_err(&sql)?;
-        let n = tx
-            .execute(
-                "UPDATE prescription SET active = 0, end_date = \
-                 CASE WHEN end_date IS NOT NULL AND end_date < ?2 THEN end_date ELSE ?2 END \
-                 WHERE id = ?1",
-                params![id, today],
-            )
-            .map_err(&sql)?;
-        if n == 0 {
-            return Err(RecordError::NotFound {
-                what: "prescription",
-                id: id.to_string(),
-            });
-        }
-        tx.commit().map_err(&sql)
+        self.update_row(
+            "prescription",
+            id,
+            "UPDATE prescription SET active = 0, end_date = \
+             CASE WHEN end_date IS NOT NULL AND end_date < ?2 THEN end_date ELSE ?2 END \
+             WHERE id = ?1",
+            params![id, today],
+        )
     }
 
     /// A patient's prescriptions, newest first.
@@ -392,9 +369,7 @@ impl Records {
             _ => 1,
         };
         let started = crate::recording::rfc3339_now();
-        let sql = sqlite_error(&self.path);
-        let tx = self.conn.transaction().map_err(&sql)?;
-        tx.execute(
+        self.insert_row(
             "INSERT INTO session (patient_id, prescription_id, game, started, status, \
              cycles_planned, recording) VALUES (?1, ?2, ?3, ?4, 'running', ?5, ?6)",
             params![
@@ -406,10 +381,6 @@ impl Records {
                 recording
             ],
         )
-        .map_err(&sql)?;
-        let id = tx.last_insert_rowid();
-        tx.commit().map_err(&sql)?;
-        Ok(id)
     }
 
     /// Writes how a session ended.
@@ -425,59 +396,31 @@ impl Records {
             .indicators
             .as_ref()
             .map(serde_json::Value::to_string);
-        let sql = sqlite_error(&self.path);
-        let tx = self.conn.transaction().map_err(&sql)?;
-        let n = tx
-            .execute(
-                "UPDATE session SET ended = ?2, status = ?3, active_seconds = ?4, \
-                 cycles_done = ?5, cycles_planned = ?6, indicators = ?7 WHERE id = ?1",
-                params![
-                    id,
-                    ended,
-                    outcome.status.as_str(),
-                    outcome.active_seconds,
-                    outcome.cycles_done,
-                    outcome.cycles_planned,
-                    indicators
-                ],
-            )
-            .map_err(&sql)?;
-        if n == 0 {
-            return Err(RecordError::NotFound {
-                what: "session",
-                id: id.to_string(),
-            });
-        }
-        tx.commit().map_err(&sql)
-    }
-
-    /// Sets one column of a session row (`column` is one of this module's names, never input).
-    fn update_session(
-        &mut self,
-        id: i64,
-        column: &'static str,
-        value: &dyn rusqlite::ToSql,
-    ) -> Result<(), RecordError> {
-        let sql = sqlite_error(&self.path);
-        let tx = self.conn.transaction().map_err(&sql)?;
-        let n = tx
-            .execute(
-                &format!("UPDATE session SET {column} = ?2 WHERE id = ?1"),
-                params![id, value],
-            )
-            .map_err(&sql)?;
-        if n == 0 {
-            return Err(RecordError::NotFound {
-                what: "session",
-                id: id.to_string(),
-            });
-        }
-        tx.commit().map_err(&sql)
+        self.update_row(
+            "session",
+            id,
+            "UPDATE session SET ended = ?2, status = ?3, active_seconds = ?4, \
+             cycles_done = ?5, cycles_planned = ?6, indicators = ?7 WHERE id = ?1",
+            params![
+                id,
+                ended,
+                outcome.status.as_str(),
+                outcome.active_seconds,
+                outcome.cycles_done,
+                outcome.cycles_planned,
+                indicators
+            ],
+        )
     }
 
     /// Sets the recording of a session (known only once it is written).
     pub fn set_session_recording(&mut self, id: i64, recording: &str) -> Result<(), RecordError> {
-        self.update_session(id, "recording", &recording)
+        self.update_row(
+            "session",
+            id,
+            "UPDATE session SET recording = ?2 WHERE id = ?1",
+            params![id, recording],
+        )
     }
 
     /// Stores a session's indicators (`{direction: {indicator: mean}}`).
@@ -486,7 +429,12 @@ impl Records {
         id: i64,
         indicators: &serde_json::Value,
     ) -> Result<(), RecordError> {
-        self.update_session(id, "indicators", &indicators.to_string())
+        self.update_row(
+            "session",
+            id,
+            "UPDATE session SET indicators = ?2 WHERE id = ?1",
+            params![id, indicators.to_string()],
+        )
     }
 
     /// A patient's sessions, oldest first, optionally only those started on or after `from`
