@@ -117,28 +117,70 @@ fn isokinetic_moves_at_the_set_speed_only_while_pushed() {
     );
 }
 
+/// Teaching on `rig`: the virtual patient's arm is moved to each place for `ticks` ticks (as a
+/// therapist would take the limb there) and a via point is marked once it is there; the marked
+/// points must lie within 1 cm of the places.
+fn teach_by_moving_the_arm(
+    rig: &mut ClosedLoopRig,
+    config: TeachConfig,
+    places: &[[f64; 3]],
+    ticks: usize,
+    events: &mut Vec<GameEvent>,
+) -> Vec<[f64; 3]> {
+    let mut teach = TeachSession::new(config).unwrap();
+    for place in places {
+        rig.aim(*place, Some(1.0));
+        for _ in 0..ticks {
+            let hand = rig.tick(None);
+            teach.step(&hand, events);
+        }
+        teach.mark(events).unwrap();
+    }
+    teach.finish(events).unwrap();
+    let points = teach.points().to_vec();
+    assert_eq!(points.len(), places.len());
+    for (p, place) in points.iter().zip(places) {
+        assert!(distance(*p, *place) < 0.01, "marked {p:?} for {place:?}");
+    }
+    points
+}
+
+/// Replays `config` on `rig` to its end (at most `ticks`), calling `each_tick` after every tick;
+/// returns the exercise and the hand's closest approach to each via point.
+fn replay(
+    rig: &mut ClosedLoopRig,
+    config: PathExerciseConfig,
+    ticks: usize,
+    events: &mut Vec<GameEvent>,
+    mut each_tick: impl FnMut(&ClosedLoopRig),
+) -> (PathExercise, Vec<f64>) {
+    let points = config.via_points.clone();
+    let mut hand = rig.hand();
+    let mut ex = PathExercise::new(config).unwrap();
+    let mut closest = vec![f64::INFINITY; points.len()];
+    for _ in 0..ticks {
+        if ex.is_done() {
+            break;
+        }
+        let frame = ex.step(&hand, events);
+        hand = rig.tick(Some(&frame));
+        each_tick(rig);
+        for (c, p) in closest.iter_mut().zip(&points) {
+            *c = c.min(distance(hand.position, *p));
+        }
+    }
+    (ex, closest)
+}
+
 #[test]
 fn a_taught_path_of_three_via_points_replays_within_the_tracking_tolerance() {
     // Teaching: the therapist (here the virtual patient's own arm, moved to each place) takes the
     // limb to the rest position and two more points; each is marked once the arm is there.
     let mut rig = ClosedLoopRig::new("planar", PatientPreset::Healthy.params(), 13);
-    let mut teach = TeachSession::new(TeachConfig::default()).unwrap();
     let mut events: Vec<GameEvent> = Vec::new();
     let places = [[0.0, 0.0, 0.0], [0.05, 0.06, 0.0], [0.0, 0.11, 0.0]];
-    for place in places {
-        rig.aim(place, Some(1.0));
-        for _ in 0..3000 {
-            let hand = rig.tick(None);
-            teach.step(&hand, &mut events);
-        }
-        teach.mark(&mut events).unwrap();
-    }
-    teach.finish(&mut events).unwrap();
-    let points = teach.points().to_vec();
-    assert_eq!(points.len(), 3);
-    for (p, place) in points.iter().zip(places) {
-        assert!(distance(*p, place) < 0.01, "marked {p:?} for {place:?}");
-    }
+    let points =
+        teach_by_moving_the_arm(&mut rig, TeachConfig::default(), &places, 3000, &mut events);
 
     // Replay: passive, with a limb that makes no effort (the passive preset).
     let config = PathExerciseConfig {
@@ -151,19 +193,7 @@ fn a_taught_path_of_three_via_points_replays_within_the_tracking_tolerance() {
     };
     let tolerance = config.tracking_tolerance;
     let mut rig = ClosedLoopRig::new("planar", PatientPreset::Passive.params(), 14);
-    let mut hand = rig.hand();
-    let mut ex = PathExercise::new(config).unwrap();
-    let mut closest = [f64::INFINITY; 3];
-    for _ in 0..120_000 {
-        if ex.is_done() {
-            break;
-        }
-        let frame = ex.step(&hand, &mut events);
-        hand = rig.tick(Some(&frame));
-        for (c, p) in closest.iter_mut().zip(&points) {
-            *c = c.min(distance(hand.position, *p));
-        }
-    }
+    let (ex, closest) = replay(&mut rig, config, 120_000, &mut events, |_| {});
     eprintln!(
         "replay: worst tracking error {:.4} m, closest approach to the via points {closest:?} m",
         ex.worst_tracking_error()
@@ -205,26 +235,18 @@ fn teach_and_replay_on_the_wire_driven_profile_within_its_tolerance() {
     let tolerance = profile.control.tracking_tolerance;
     assert_eq!(tolerance, 0.005);
     let mut rig = ClosedLoopRig::new("nerebot", PatientPreset::Healthy.params(), 21);
-    let mut teach = TeachSession::new(TeachConfig {
-        dt,
-        ..TeachConfig::default()
-    })
-    .unwrap();
     let mut events: Vec<GameEvent> = Vec::new();
     let places = [[0.0, 0.0, 0.0], [0.05, 0.05, 0.03], [0.0, 0.1, 0.05]];
-    for place in places {
-        rig.aim(place, Some(1.0));
-        for _ in 0..6000 {
-            let hand = rig.tick(None);
-            teach.step(&hand, &mut events);
-        }
-        teach.mark(&mut events).unwrap();
-    }
-    teach.finish(&mut events).unwrap();
-    let points = teach.points().to_vec();
-    for (p, place) in points.iter().zip(places) {
-        assert!(distance(*p, place) < 0.01, "marked {p:?} for {place:?}");
-    }
+    let points = teach_by_moving_the_arm(
+        &mut rig,
+        TeachConfig {
+            dt,
+            ..TeachConfig::default()
+        },
+        &places,
+        6000,
+        &mut events,
+    );
     let config = PathExerciseConfig {
         via_points: points.clone(),
         repetitions: 1,
@@ -234,23 +256,12 @@ fn teach_and_replay_on_the_wire_driven_profile_within_its_tolerance() {
         ..PathExerciseConfig::default()
     };
     let mut rig = ClosedLoopRig::new("nerebot", PatientPreset::Passive.params(), 22);
-    let mut hand = rig.hand();
-    let mut ex = PathExercise::new(config).unwrap();
     let mut tensions: (f64, f64) = (f64::INFINITY, 0.0);
-    let mut closest = [f64::INFINITY; 3];
-    for _ in 0..200_000 {
-        if ex.is_done() {
-            break;
-        }
-        let frame = ex.step(&hand, &mut events);
-        hand = rig.tick(Some(&frame));
+    let (ex, closest) = replay(&mut rig, config, 200_000, &mut events, |rig| {
         for &t in rig.robot().wire_tensions() {
             tensions = (tensions.0.min(t), tensions.1.max(t));
         }
-        for (c, p) in closest.iter_mut().zip(&points) {
-            *c = c.min(distance(hand.position, *p));
-        }
-    }
+    });
     eprintln!(
         "nerebot replay: worst tracking error {:.4} m, tensions {:.1}–{:.1} N",
         ex.worst_tracking_error(),
