@@ -11,6 +11,31 @@ pub struct GameEvent {
     pub kind: EventKind,
 }
 
+impl GameEvent {
+    /// A measurement of `value` (in `unit`, SI) at `time` (s).
+    pub fn measurement(time: f64, what: impl Into<String>, value: f64, unit: &str) -> Self {
+        Self {
+            time,
+            kind: EventKind::Measurement {
+                what: what.into(),
+                value,
+                unit: unit.into(),
+            },
+        }
+    }
+
+    /// A change to `phase` at `time` (s), the previous phase having lasted `previous_duration` s.
+    pub fn phase_changed(time: f64, phase: impl Into<String>, previous_duration: f64) -> Self {
+        Self {
+            time,
+            kind: EventKind::PhaseChanged {
+                phase: phase.into(),
+                previous_duration,
+            },
+        }
+    }
+}
+
 /// Kinds of event.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "snake_case")]

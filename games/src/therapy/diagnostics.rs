@@ -148,26 +148,17 @@ impl DiagnosticsSession {
             Phase::Push(k) => format!("push_{}", direction_name(self.direction(k))),
             Phase::Done => "done".to_owned(),
         };
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::PhaseChanged {
-                phase: name,
-                previous_duration: self.time - self.phase_start,
-            },
-        });
+        events.push(GameEvent::phase_changed(
+            self.time,
+            name,
+            self.time - self.phase_start,
+        ));
         self.phase = phase;
         self.phase_start = self.time;
     }
 
     fn measure(&self, what: String, value: f64, unit: &str, events: &mut Vec<GameEvent>) {
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::Measurement {
-                what,
-                value,
-                unit: unit.into(),
-            },
-        });
+        events.push(GameEvent::measurement(self.time, what, value, unit));
     }
 
     /// One haptic step: `None` while the device is transparent (range), the isometric proxy

@@ -193,13 +193,11 @@ impl IsokineticExercise {
     }
 
     fn enter(&mut self, phase: IsokineticPhase, events: &mut Vec<GameEvent>) {
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::PhaseChanged {
-                phase: phase.name().into(),
-                previous_duration: self.time - self.phase_start,
-            },
-        });
+        events.push(GameEvent::phase_changed(
+            self.time,
+            phase.name(),
+            self.time - self.phase_start,
+        ));
         self.phase = phase;
         self.phase_start = self.time;
         self.stroke = StrokeMeasure::default();
@@ -286,14 +284,7 @@ impl IsokineticExercise {
                 "1",
             ),
         ] {
-            events.push(GameEvent {
-                time: self.time,
-                kind: EventKind::Measurement {
-                    what,
-                    value,
-                    unit: unit.into(),
-                },
-            });
+            events.push(GameEvent::measurement(self.time, what, value, unit));
         }
         if out {
             self.out_reached = at_end;

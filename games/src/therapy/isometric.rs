@@ -184,13 +184,11 @@ impl IsometricExercise {
     }
 
     fn enter(&mut self, phase: IsometricPhase, events: &mut Vec<GameEvent>) {
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::PhaseChanged {
-                phase: phase.name().into(),
-                previous_duration: self.time - self.phase_start,
-            },
-        });
+        events.push(GameEvent::phase_changed(
+            self.time,
+            phase.name(),
+            self.time - self.phase_start,
+        ));
         self.phase = phase;
         self.phase_start = self.time;
     }
@@ -271,22 +269,18 @@ impl IsometricExercise {
                 }
             },
         });
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::Measurement {
-                what: "peak_force".into(),
-                value: self.peak,
-                unit: "N".into(),
-            },
-        });
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::Measurement {
-                what: "held_time".into(),
-                value: self.held,
-                unit: "s".into(),
-            },
-        });
+        events.push(GameEvent::measurement(
+            self.time,
+            "peak_force",
+            self.peak,
+            "N",
+        ));
+        events.push(GameEvent::measurement(
+            self.time,
+            "held_time",
+            self.held,
+            "s",
+        ));
         events.push(GameEvent {
             time: self.time,
             kind: EventKind::Score {

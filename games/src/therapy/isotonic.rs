@@ -194,14 +194,12 @@ impl IsotonicExercise {
                     duration: self.time - self.repetition_start,
                 },
             });
-            events.push(GameEvent {
-                time: self.time,
-                kind: EventKind::Measurement {
-                    what: "mean_force_out".into(),
-                    value: self.stroke.mean_force(),
-                    unit: "N".into(),
-                },
-            });
+            events.push(GameEvent::measurement(
+                self.time,
+                "mean_force_out",
+                self.stroke.mean_force(),
+                "N",
+            ));
         } else if !self.outward && self.along <= (1.0 - END_FRACTION) * self.config.distance {
             self.completed += 1;
             self.next_repetition(events);

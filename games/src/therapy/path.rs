@@ -307,13 +307,11 @@ impl PathExercise {
     }
 
     fn enter(&mut self, phase: PathPhase, events: &mut Vec<GameEvent>) {
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::PhaseChanged {
-                phase: phase.name().into(),
-                previous_duration: self.time - self.phase_start,
-            },
-        });
+        events.push(GameEvent::phase_changed(
+            self.time,
+            phase.name(),
+            self.time - self.phase_start,
+        ));
         self.phase = phase;
         self.phase_start = self.time;
     }
@@ -449,14 +447,7 @@ impl PathExercise {
             ("resistance_peak", m.resistance_peak, "N"),
             ("tracking_error_max", m.tracking_error_max, "m"),
         ] {
-            events.push(GameEvent {
-                time: self.time,
-                kind: EventKind::Measurement {
-                    what: what.into(),
-                    value,
-                    unit: unit.into(),
-                },
-            });
+            events.push(GameEvent::measurement(self.time, what, value, unit));
         }
         if m.tracking_error_max > self.config.tracking_tolerance {
             events.push(GameEvent {
