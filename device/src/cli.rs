@@ -179,6 +179,10 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     if !(rate.is_finite() && (100.0..=10_000.0).contains(&rate)) {
         anyhow::bail!("--rate {rate} Hz is out of range: expected 100 to 10000 Hz");
     }
+    // The PD rule at the rate the loop will run (checked again below if the DAQ is slower).
+    profile
+        .check_rate(rate)
+        .map_err(|e| anyhow::anyhow!("--rate {rate} Hz with profile {}: {e}", profile.name))?;
     if !(args.spin_us.is_finite() && (0.0..=1e6 / rate).contains(&args.spin_us)) {
         anyhow::bail!(
             "--spin-us {} is out of range: expected 0 to one period ({} µs)",
@@ -210,8 +214,16 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
             }
             let (mut daq, sustainable) = connect_daq(driver, args, &profile, dt)?;
             if sustainable < rate {
-                // Never silently slower: say so, and run at what the link sustains.
+                // Never silently slower: say so, and run at what the link sustains, if the
+                // profile's PD is stable there; refuse otherwise.
                 let slower = sustainable.floor().max(100.0);
+                if let Err(e) = profile.check_rate(slower) {
+                    anyhow::bail!(
+                        "the DAQ's round trip sustains only {sustainable:.0} Hz, and the profile \
+                         {} cannot run slower than it was set for: {e}",
+                        profile.name
+                    );
+                }
                 tracing::warn!(
                     configured_hz = rate,
                     running_hz = slower,
@@ -252,6 +264,18 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         .wait()
         .map_err(|e| anyhow::anyhow!("opening the zenoh session: {e}"))?;
     let channels = LoopChannels::new(rate);
+    // SIGINT, SIGTERM and SIGHUP end the loop through its stop flag (it then switches the
+    // actuators off); a second one ends the process at once (the T7's watchdog then does it).
+    for signal in [
+        signal_hook::consts::SIGINT,
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+    ] {
+        signal_hook::flag::register_conditional_shutdown(signal, 1, channels.stop.clone())
+            .and_then(|_| signal_hook::flag::register(signal, channels.stop.clone()))
+            .with_context(|| format!("installing the handler of signal {signal}"))?;
+    }
+    switch_off_on_panic(&channels);
     let node = DeviceNode::start(&session, &keys, &profile, &channels)?;
     let handle = spawn_control_loop(
         device,
@@ -270,11 +294,17 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     // The loop runs until --duration (or until the process is terminated: SIGTERM/SIGINT end it,
     // the OS closes the zenoh sockets and clients see the liveliness token go).
     let stop = channels.stop.clone();
-    let report = handle
-        .join()
-        .map_err(|_| anyhow::anyhow!("the control-loop thread panicked"))?;
+    let joined = handle.join();
     stop.store(true, Ordering::Relaxed);
     node.join();
+    let report = joined.map_err(|_| {
+        anyhow::anyhow!(
+            "the control-loop thread panicked (the actuators were switched off; see the log)"
+        )
+    })?;
+    if let Err(e) = &report.switched_off {
+        anyhow::bail!("switching the actuators off at the end FAILED: {e}");
+    }
     let s = report.statistics.summary();
     tracing::info!(
         ticks = s.ticks,
@@ -288,6 +318,25 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     );
     drop(session);
     Ok(())
+}
+
+/// A panic anywhere in the process (not only in the loop, which catches its own) stops the loop and
+/// waits up to a second for it to switch the actuators off before the process goes on to die.
+fn switch_off_on_panic(channels: &LoopChannels) {
+    let stop = channels.stop.clone();
+    let off = channels.switched_off.clone();
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        previous(info);
+        stop.store(true, Ordering::Release);
+        let in_loop = std::thread::current().name() == Some("control-loop");
+        if !in_loop {
+            let clock = crate::clock::MonotonicClock::new();
+            while !off.load(Ordering::Acquire) && clock.now() < 1.0 {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+        }
+    }));
 }
 
 /// Connects the DAQ driver, measures its round trip, and returns it with the rate it sustains.

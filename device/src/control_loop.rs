@@ -9,11 +9,19 @@
 //! the outer PD loop renders it. The rendered environment force passes the passivity controller
 //! and the force limit.
 //!
-//! Safety: a state machine. The device starts [`SafetyState::Idle`] (damped hold, no coupling)
-//! and runs the coupling only when [`SafetyState::Armed`]. The watchdog drops it back to idle;
-//! stop conditions bring it to rest with a controlled deceleration ([`SafetyState::Stopping`])
-//! and latch [`SafetyState::Stopped`]; sensor faults latch [`SafetyState::Fault`] with the motor
-//! off. Stops and faults need an explicit reset, and then an explicit arm.
+//! Safety: a state machine. The device starts [`SafetyState::Idle`] and runs the coupling only
+//! when [`SafetyState::Armed`]. The watchdog drops it back to idle; stop conditions bring an armed
+//! device to rest with a controlled deceleration ([`SafetyState::Stopping`], at most
+//! [`ControlLoop::max_stop_time`]) and latch [`SafetyState::Stopped`]; sensor faults latch
+//! [`SafetyState::Fault`] with the motor off at once. Stops and faults need an explicit reset, and
+//! then an explicit arm.
+//!
+//! The power stage is enabled only while armed and during a controlled stop (a stop category 1 of
+//! IEC 60204-1: powered deceleration, then power off). **Idle means the amplifier is off**: every
+//! robot here is backdrivable, so with no active force the handle moves freely under the
+//! patient's or therapist's hand against only its own friction and inertia, which is the state a
+//! person can always get out of; a powered hold with nobody controlling the device is not. (A
+//! gravity-loaded rotary axis, the wrist module, sinks slowly under its 0.16 N·m load when idle.)
 
 use crate::driver::{ActuatorCommand, DriverError, SensorReading};
 use crate::profile::{AxisKind, DeviceProfile, MAX_DOF};
@@ -275,7 +283,6 @@ pub struct ControlLoop {
     dof: usize,
     dt: f64,
     admittance: AdmittanceModel,
-    hold: AdmittanceModel,
     passivity: PassivityController,
     model: [AdmittanceState; MAX_DOF],
     /// Passivity observers of the coupling (relative port) and of the planes (device port).
@@ -297,6 +304,8 @@ pub struct ControlLoop {
     state: SafetyState,
     cause: SafetyCause,
     stuck_since: [Option<(f64, f64)>; MAX_DOF],
+    /// When the current controlled stop began, s.
+    stopping_since: f64,
     consecutive_dropouts: u32,
     sequence: u64,
     time: f64,
@@ -310,17 +319,14 @@ const VELOCITY_CUTOFF: f64 = 100.0;
 const DROPOUT_LIMIT: u32 = 3;
 
 impl ControlLoop {
-    /// A loop for `profile` at period `dt` (s).
+    /// A loop for `profile` at period `dt` (s). The profile's outer PD gains are checked at this
+    /// period (the rate the loop will actually run at): a period at which they are unstable is
+    /// refused with the numbers ([`DeviceProfile::check_rate`]).
     pub fn new(profile: DeviceProfile, dt: f64) -> Result<Self, ParameterError> {
+        profile
+            .check_rate(1.0 / dt)
+            .map_err(|e| ParameterError::Inconsistent(e.to_string()))?;
         let admittance = AdmittanceModel::new(profile.admittance(), dt)?;
-        let hold = AdmittanceModel::new(
-            AdmittanceParams {
-                damping: profile.safety.hold_damping,
-                stiffness: 0.0,
-                ..profile.admittance()
-            },
-            dt,
-        )?;
         let passivity = PassivityController::new(PassivityParams {
             dt,
             ..PassivityParams::default()
@@ -331,7 +337,6 @@ impl ControlLoop {
             dof,
             dt,
             admittance,
-            hold,
             passivity,
             model: [AdmittanceState::default(); MAX_DOF],
             passivity_state: [PassivityState::default(); MAX_DOF],
@@ -350,6 +355,7 @@ impl ControlLoop {
             state: SafetyState::Idle,
             cause: SafetyCause::None,
             stuck_since: [None; MAX_DOF],
+            stopping_since: 0.0,
             consecutive_dropouts: 0,
             sequence: 0,
             time: 0.0,
@@ -377,10 +383,23 @@ impl ControlLoop {
         self.cause = cause;
     }
 
-    /// Begins a controlled stop unless already stopping, stopped or faulted.
+    /// Longest a controlled stop stays powered before the amplifier goes off, s: the time to
+    /// decelerate from the speed limit at the profile's deceleration, plus half a second to settle.
+    pub fn max_stop_time(&self) -> f64 {
+        let s = &self.profile.safety;
+        s.max_velocity / s.stop_deceleration + 0.5
+    }
+
+    /// Begins a controlled stop of an armed device; an idle one (amplifier already off) latches
+    /// stopped at once. Nothing changes when already stopping, stopped or faulted.
     fn stop(&mut self, cause: SafetyCause) {
-        if matches!(self.state, SafetyState::Idle | SafetyState::Armed) {
-            self.enter(SafetyState::Stopping, cause);
+        match self.state {
+            SafetyState::Armed => {
+                self.stopping_since = self.time;
+                self.enter(SafetyState::Stopping, cause);
+            }
+            SafetyState::Idle => self.enter(SafetyState::Stopped, cause),
+            SafetyState::Stopping | SafetyState::Stopped | SafetyState::Fault => {}
         }
     }
 
@@ -411,6 +430,8 @@ impl ControlLoop {
                 if self.state == SafetyState::Idle && alive {
                     self.passivity_state = [PassivityState::default(); MAX_DOF];
                     self.plane_passivity_state = [PassivityState::default(); MAX_DOF];
+                    // The amplifier comes on with the model where the handle is, at rest.
+                    self.sync_model_to_measurement();
                     self.enter(SafetyState::Armed, SafetyCause::Armed);
                 }
             }
@@ -423,6 +444,11 @@ impl ControlLoop {
                 if matches!(self.state, SafetyState::Stopped | SafetyState::Fault) {
                     self.stuck_since = [None; MAX_DOF];
                     self.consecutive_dropouts = 0;
+                    // The sensor history starts afresh: the next read is taken as it is (a spike
+                    // fault compares against the position before the spike otherwise, and trips
+                    // again on the first read after the reset).
+                    self.initialised = false;
+                    self.velocity = [0.0; MAX_DOF];
                     self.sync_model_to_measurement();
                     self.enter(SafetyState::Idle, SafetyCause::Commanded);
                 }
@@ -696,12 +722,8 @@ impl ControlLoop {
         // The model for this state, then the outer PD.
         let v_max = self.profile.gain_limits.max_velocity;
         match self.state {
-            SafetyState::Armed | SafetyState::Idle => {
-                let model = if self.state == SafetyState::Armed {
-                    &self.admittance
-                } else {
-                    &self.hold
-                };
+            SafetyState::Armed => {
+                let model = &self.admittance;
                 let reference: [f64; MAX_DOF] = {
                     let mut r = [0.0; MAX_DOF];
                     for (ri, a) in r.iter_mut().zip(self.profile.axes.iter()) {
@@ -724,13 +746,20 @@ impl ControlLoop {
                     m.position += m.velocity * dt;
                     at_rest &= m.velocity == 0.0;
                 }
-                if at_rest && speed < 0.01 * safety.max_velocity {
+                // At rest, or out of time: the amplifier goes off (a person still pushing must not
+                // keep the motor powered).
+                if (at_rest && speed < 0.01 * safety.max_velocity)
+                    || now - self.stopping_since >= self.max_stop_time()
+                {
                     self.state = SafetyState::Stopped;
                 }
             }
-            SafetyState::Stopped | SafetyState::Fault => self.sync_model_to_measurement(),
+            // Amplifier off: the model follows the handle, so arming starts where it is.
+            SafetyState::Idle | SafetyState::Stopped | SafetyState::Fault => {
+                self.sync_model_to_measurement()
+            }
         }
-        let enabled = !matches!(self.state, SafetyState::Stopped | SafetyState::Fault);
+        let enabled = matches!(self.state, SafetyState::Armed | SafetyState::Stopping);
         let mut command = ActuatorCommand {
             force: [0.0; MAX_DOF],
             enabled,

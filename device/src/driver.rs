@@ -72,9 +72,21 @@ pub trait Device: Send {
     fn inject_fault(&mut self, _fault: SimFault) -> bool {
         false
     }
-    /// Re-establishes the link to the hardware after a fault; called only when the fault is reset
-    /// by an explicit command (never on its own). Simulated devices have nothing to do.
+    /// Re-establishes the link to the hardware after a fault; called only when a fault whose cause
+    /// is the link ([`Device::link_fault`]) is reset by an explicit command (never on its own).
+    /// Simulated devices have nothing to do.
     fn reconnect(&mut self) -> Result<(), DriverError> {
         Ok(())
+    }
+    /// Whether the link to the hardware is down (a reset then reconnects). Simulated devices: never.
+    fn link_fault(&self) -> bool {
+        false
+    }
+    /// Switches the actuators off for good: zero command (the amplifier's centre) and the power
+    /// stage disabled, on a fresh connection if the old one is gone. Called on every way out of
+    /// the control loop (its end, an error, a signal, a panic); Ok only when the hardware
+    /// confirmed it.
+    fn safe_off(&mut self) -> Result<(), DriverError> {
+        self.write(&ActuatorCommand::default())
     }
 }

@@ -1,6 +1,11 @@
 //! The device's side of zenoh: subscribers that validate commands and queue them for the loop,
 //! the e-stop keys, the profile queryable, the liveliness token, the ping echo, and the publisher
 //! thread that sends what the loop hands over. Nothing here runs on the control-loop thread.
+//!
+//! Floods: every key has a size limit ([`protocol::max_payload`]) checked before decoding;
+//! heartbeats are coalesced (a flag, latest wins) and never take a queue slot; refusals go into a
+//! bounded queue (the rest are only counted), are published after the state, and are logged as one
+//! summary line per second, never one line per refusal.
 
 use crate::control_loop::{LoopCommand, StopSource};
 use crate::profile::DeviceProfile;
@@ -9,15 +14,39 @@ use crate::protocol::{
     PROTOCOL_VERSION, RejectedMsg, StatusMsg,
 };
 use crate::runner::{DeviceCommand, LoopChannels, Outbound};
+use crossbeam_queue::ArrayQueue;
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use zenoh::Wait;
 use zenoh::qos::{CongestionControl, Priority};
 
-/// Decodes and validates one command payload.
-type CommandDecoder = Box<dyn Fn(&[u8]) -> Result<DeviceCommand, MessageError> + Send + Sync>;
+/// Decodes and validates one command payload; `None`: handled without the queue (a heartbeat).
+type CommandDecoder =
+    Box<dyn Fn(&[u8]) -> Result<Option<DeviceCommand>, MessageError> + Send + Sync>;
+
+/// Refused commands waiting to be published: at most this many; more are only counted.
+const REJECTION_QUEUE: usize = 64;
+/// Refusals published per pass of the publisher (after every pending state sample).
+const REJECTIONS_PER_PASS: usize = 8;
+
+/// Refused commands on their way to the `rejected` key and the log.
+#[derive(Debug)]
+struct Rejections {
+    queue: ArrayQueue<RejectedMsg>,
+    total: AtomicU64,
+}
+
+impl Rejections {
+    fn push(&self, key: &str, reason: String) {
+        self.total.fetch_add(1, Ordering::Relaxed);
+        let _ = self.queue.push(RejectedMsg {
+            version: PROTOCOL_VERSION,
+            key: key.to_owned(),
+            reason,
+        });
+    }
+}
 
 /// Errors starting the node.
 #[derive(Debug, thiserror::Error)]
@@ -49,30 +78,38 @@ impl DeviceNode {
         profile: &DeviceProfile,
         channels: &LoopChannels,
     ) -> Result<Self, NetworkError> {
-        let (reject_tx, reject_rx) = mpsc::channel::<RejectedMsg>();
+        let rejections = Arc::new(Rejections {
+            queue: ArrayQueue::new(REJECTION_QUEUE),
+            total: AtomicU64::new(0),
+        });
         let profile = Arc::new(profile.clone());
         let mut subscribers = Vec::new();
 
         // A command subscriber: decode + validate off the loop, then queue; refusals are published.
         let mut subscribe = |key: &str, handle: CommandDecoder| {
             let channels = channels.clone();
-            let reject = reject_tx.clone();
+            let reject = rejections.clone();
             let key_name = key.to_owned();
+            let limit = protocol::max_payload(key);
             let sub = session
                 .declare_subscriber(key)
                 .callback(move |sample| {
-                    let bytes = sample.payload().to_bytes();
-                    let refusal = match handle(&bytes) {
-                        Ok(command) if channels.send(command) => None,
-                        Ok(_) => Some("the control loop's command queue is full".to_owned()),
-                        Err(e) => Some(e.to_string()),
+                    let size = sample.payload().len();
+                    let refusal = if size > limit {
+                        Some(MessageError::TooLarge { bytes: size, limit }.to_string())
+                    } else {
+                        let bytes = sample.payload().to_bytes();
+                        match handle(&bytes) {
+                            Ok(None) => None,
+                            Ok(Some(command)) if channels.send(command) => None,
+                            Ok(Some(_)) => {
+                                Some("the control loop's command queue is full".to_owned())
+                            }
+                            Err(e) => Some(e.to_string()),
+                        }
                     };
                     if let Some(reason) = refusal {
-                        let _ = reject.send(RejectedMsg {
-                            version: PROTOCOL_VERSION,
-                            key: key_name.clone(),
-                            reason,
-                        });
+                        reject.push(&key_name, reason);
                     }
                 })
                 .wait()
@@ -83,25 +120,40 @@ impl DeviceNode {
         let p = profile.clone();
         subscribe(
             &keys.proxy,
-            Box::new(move |b| protocol::validate_proxy(b, &p).map(DeviceCommand::Loop)),
+            Box::new(move |b| {
+                protocol::validate_proxy(b, &p).map(|c| Some(DeviceCommand::Loop(c)))
+            }),
         )?;
+        let hb = channels.clone();
         subscribe(
             &keys.heartbeat,
-            Box::new(|b| {
-                protocol::validate_heartbeat(b).map(|_| DeviceCommand::Loop(LoopCommand::Heartbeat))
+            Box::new(move |b| {
+                protocol::validate_heartbeat(b).map(|_| {
+                    hb.heartbeat();
+                    None
+                })
+            }),
+        )?;
+        let p = profile.clone();
+        subscribe(
+            &keys.assistance,
+            Box::new(move |b| {
+                protocol::validate_assistance(b, &p).map(|c| Some(DeviceCommand::Loop(c)))
             }),
         )?;
         let p = profile.clone();
         subscribe(
             &keys.control,
-            Box::new(move |b| protocol::validate_control(b, &p).map(DeviceCommand::Loop)),
+            Box::new(move |b| {
+                protocol::validate_control(b, &p).map(|c| Some(DeviceCommand::Loop(c)))
+            }),
         )?;
         let p = profile.clone();
         subscribe(
             &keys.patient,
             Box::new(move |b| {
                 protocol::validate_patient_target(b, &p)
-                    .map(|(t, m)| DeviceCommand::PatientTarget(t, m))
+                    .map(|(t, m)| Some(DeviceCommand::PatientTarget(t, m)))
             }),
         )?;
         // Emergency stop: any payload stops, on the device's key and the global one.
@@ -116,14 +168,19 @@ impl DeviceNode {
                     while channels.commands.push(command).is_err() {
                         std::thread::yield_now();
                     }
-                    let bytes = sample.payload().to_bytes();
-                    match serde_json::from_slice::<EmergencyStopMsg>(&bytes) {
-                        Ok(m) => {
+                    // Who and why, for the log, from a payload of a sane size only.
+                    let size = sample.payload().len();
+                    let parsed = (size <= protocol::MAX_JSON_BYTES)
+                        .then(|| {
+                            serde_json::from_slice::<EmergencyStopMsg>(&sample.payload().to_bytes())
+                                .ok()
+                        })
+                        .flatten();
+                    match parsed {
+                        Some(m) => {
                             tracing::warn!(source = %m.source, reason = %m.reason, "emergency stop")
                         }
-                        Err(_) => {
-                            tracing::warn!(bytes = bytes.len(), "emergency stop (unparsed payload)")
-                        }
+                        None => tracing::warn!(bytes = size, "emergency stop (unparsed payload)"),
                     }
                 })
                 .wait()
@@ -138,10 +195,19 @@ impl DeviceNode {
             .express(true)
             .wait()
             .map_err(zerr(&keys.pong))?;
+        let reject = rejections.clone();
+        let ping_key = keys.ping.clone();
         let sub = session
             .declare_subscriber(&keys.ping)
             .callback(move |sample| {
-                let _ = pong.put(sample.payload().clone()).wait();
+                // Only a well-formed ping is echoed (an echo of any size would amplify a flood).
+                let bytes = sample.payload().to_bytes();
+                match protocol::validate_ping(&bytes) {
+                    Ok(()) => {
+                        let _ = pong.put(sample.payload().clone()).wait();
+                    }
+                    Err(e) => reject.push(&ping_key, e.to_string()),
+                }
             })
             .wait()
             .map_err(zerr(&keys.ping))?;
@@ -169,7 +235,7 @@ impl DeviceNode {
             keys,
             profile.dof(),
             channels.clone(),
-            reject_rx,
+            rejections,
         )?);
         Ok(Self {
             _subscribers: subscribers,
@@ -193,7 +259,7 @@ fn spawn_publisher(
     keys: &DeviceKeys,
     dof: usize,
     channels: LoopChannels,
-    rejects: mpsc::Receiver<RejectedMsg>,
+    rejections: Arc<Rejections>,
 ) -> Result<JoinHandle<()>, NetworkError> {
     // Block, not Drop: this thread may wait on a congested link (the loop never does; its
     // one-second queue absorbs it and counts what it cannot), so no sample is lost silently.
@@ -223,6 +289,10 @@ fn spawn_publisher(
     std::thread::Builder::new()
         .name("device-publisher".into())
         .spawn(move || {
+            let clock = crate::clock::MonotonicClock::new();
+            let mut next_summary = 1.0;
+            let mut summarised = 0_u64;
+            let mut last_refusal: Option<RejectedMsg> = None;
             loop {
                 while let Some(out) = channels.outbound.pop() {
                     let result = match out {
@@ -264,11 +334,33 @@ fn spawn_publisher(
                         tracing::debug!("publish failed: {e}");
                     }
                 }
-                while let Ok(r) = rejects.try_recv() {
-                    tracing::info!(key = %r.key, reason = %r.reason, "command rejected");
+                // Refusals after the state, a few per pass: a storm of them never delays a sample.
+                for _ in 0..REJECTIONS_PER_PASS {
+                    let Some(r) = rejections.queue.pop() else {
+                        break;
+                    };
                     let _ = rejected
                         .put(serde_json::to_string(&r).unwrap_or_default())
                         .wait();
+                    last_refusal = Some(r);
+                }
+                let now = clock.now();
+                if now >= next_summary {
+                    next_summary = now + 1.0;
+                    let total = rejections.total.load(Ordering::Relaxed);
+                    if total > summarised {
+                        let (key, reason) = last_refusal
+                            .as_ref()
+                            .map_or(("", ""), |r| (r.key.as_str(), r.reason.as_str()));
+                        tracing::info!(
+                            rejected = total - summarised,
+                            total,
+                            last_key = key,
+                            last_reason = reason,
+                            "commands rejected in the last second"
+                        );
+                        summarised = total;
+                    }
                 }
                 if channels.stop.load(Ordering::Relaxed) && channels.outbound.is_empty() {
                     break;

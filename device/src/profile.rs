@@ -136,6 +136,41 @@ fn default_tracking_tolerance() -> f64 {
     0.01
 }
 
+/// Largest interaction-force threshold a profile may set, N (N·m): above what a person exerts
+/// on a bedside robot's handle, so a larger one could never trip.
+pub const MAX_SAFETY_FORCE: f64 = 300.0;
+/// Largest speed threshold a profile may set, m/s (rad/s).
+pub const MAX_SAFETY_VELOCITY: f64 = 5.0;
+/// Longest watchdog timeout a profile may set, s (the seeds use 20 ms; half a second is already
+/// slower than a person's reaction to a robot that keeps pushing).
+pub const MAX_WATCHDOG_TIMEOUT: f64 = 0.5;
+
+/// The outer PD loop of an axis is unstable at a control rate (the sampled-PD rule
+/// d·T/m ≤ 1 and p·T²/m ≤ 0.25 fails).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the PD gains of axis {axis} ({name}: p = {p} N/m, d = {d} N·s/m, mass {mass} kg) are unstable at {rate_hz} Hz \
+     (p·T²/m = {ratio:.3} must be ≤ 0.25 and d·T/m = {dratio:.3} ≤ 1); this profile needs at least {min_rate_hz:.0} Hz",
+    ratio = .p / (.rate_hz * .rate_hz * .mass),
+    dratio = .d / (.rate_hz * .mass)
+)]
+pub struct UnstableRate {
+    /// The first unstable axis.
+    pub axis: usize,
+    /// Its name.
+    pub name: String,
+    /// The rate checked, Hz.
+    pub rate_hz: f64,
+    /// Its P gain, N/m (N·m/rad).
+    pub p: f64,
+    /// Its D gain, N·s/m.
+    pub d: f64,
+    /// Its mass, kg (kg·m²).
+    pub mass: f64,
+    /// The lowest rate at which every axis is stable, Hz.
+    pub min_rate_hz: f64,
+}
+
 /// Bounds on therapist-set gains (003 §3.4), per axis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -154,6 +189,28 @@ pub struct GainLimitsProfile {
     pub max_coupling_stiffness: f64,
     /// Largest coupling damping a command may ask for, N·s/m.
     pub max_coupling_damping: f64,
+    /// Largest admittance mass `set_admittance` may ask for, kg (kg·m²). Default: 10 × the
+    /// profile's admittance mass (a heavier handle barely moves under a patient's push).
+    #[serde(default)]
+    pub max_mass: Option<f64>,
+    /// Largest admittance damping, N·s/m. Default: 10 × the larger of the profile's admittance
+    /// damping and `min_damping`.
+    #[serde(default)]
+    pub max_damping: Option<f64>,
+    /// Largest admittance stiffness, N/m. Default: `max_coupling_stiffness`.
+    #[serde(default)]
+    pub max_stiffness: Option<f64>,
+}
+
+/// The upper bounds on admittance gains a command may set (see [`GainLimitsProfile`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdmittanceBounds {
+    /// kg or kg·m².
+    pub max_mass: f64,
+    /// N·s/m or N·m·s/rad.
+    pub max_damping: f64,
+    /// N/m or N·m/rad.
+    pub max_stiffness: f64,
 }
 
 /// Safety thresholds.
@@ -326,11 +383,75 @@ impl DeviceProfile {
         }
     }
 
+    /// The lowest control rate at which every axis' outer PD is stable on its mass, Hz: the
+    /// sampled-PD rule d·T/m ≤ 1 and p·T²/m ≤ 0.25 (T the period) solved for 1/T.
+    pub fn min_stable_rate(&self) -> f64 {
+        (0..self.axes.len())
+            .map(|i| {
+                let pd = self.axis_pd(i);
+                let m = self.axes[i].mass;
+                (pd.p / (0.25 * m)).sqrt().max(pd.d / m)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Checks the outer PD of every axis at `rate_hz` (the rate the loop will run at, which a
+    /// slow DAQ link or `--rate` may make lower than the profile's): the first unstable axis,
+    /// with its numbers.
+    pub fn check_rate(&self, rate_hz: f64) -> Result<(), UnstableRate> {
+        if !(rate_hz.is_finite() && rate_hz > 0.0) {
+            return Err(UnstableRate {
+                axis: 0,
+                name: self
+                    .axes
+                    .first()
+                    .map(|a| a.name.clone())
+                    .unwrap_or_default(),
+                rate_hz,
+                p: 0.0,
+                d: 0.0,
+                mass: 0.0,
+                min_rate_hz: self.min_stable_rate(),
+            });
+        }
+        let t = 1.0 / rate_hz;
+        for (i, a) in self.axes.iter().enumerate() {
+            let pd = self.axis_pd(i);
+            // A small relative margin so the rate the rule itself gives passes.
+            let eps = 1e-12;
+            if pd.d * t / a.mass > 1.0 + eps || pd.p * t * t / a.mass > 0.25 * (1.0 + eps) {
+                return Err(UnstableRate {
+                    axis: i,
+                    name: a.name.clone(),
+                    rate_hz,
+                    p: pd.p,
+                    d: pd.d,
+                    mass: a.mass,
+                    min_rate_hz: self.min_stable_rate(),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The default coupling.
     pub fn coupling(&self) -> VirtualCoupling {
         VirtualCoupling {
             stiffness: self.control.coupling_stiffness,
             damping: self.control.coupling_damping,
+        }
+    }
+
+    /// The upper bounds on admittance gains (the profile's, or the stated defaults).
+    pub fn admittance_bounds(&self) -> AdmittanceBounds {
+        let g = &self.gain_limits;
+        let c = &self.control;
+        AdmittanceBounds {
+            max_mass: g.max_mass.unwrap_or(10.0 * c.admittance_mass),
+            max_damping: g
+                .max_damping
+                .unwrap_or(10.0 * c.admittance_damping.max(g.min_damping)),
+            max_stiffness: g.max_stiffness.unwrap_or(g.max_coupling_stiffness),
         }
     }
 
@@ -418,20 +539,17 @@ impl DeviceProfile {
                     format!("{} is not inside the free travel", a.home),
                 ));
             }
-            // The PD at this rate must be stable on this axis' mass (sampled PD: d·T/m and p·T²/m).
             let pd = self.axis_pd(i);
-            let t = 1.0 / self.rate_hz;
             positive(&f("pd_p"), pd.p)?;
             non_negative(&f("pd_d"), pd.d)?;
-            if pd.d * t / a.mass > 1.0 || pd.p * t * t / a.mass > 0.25 {
-                return Err(invalid(
-                    f("pd_d"),
-                    format!(
-                        "PD gains p = {}, d = {} are unstable on mass {} at {} Hz (need d·T/m ≤ 1 and p·T²/m ≤ 0.25); set axes[{i}].pd_p/pd_d",
-                        pd.p, pd.d, a.mass, self.rate_hz
-                    ),
-                ));
-            }
+        }
+        // The PD at the profile's rate must be stable on each axis' mass (sampled PD: d·T/m and
+        // p·T²/m); the loop checks it again at the rate it actually runs (`check_rate`).
+        if let Err(e) = self.check_rate(self.rate_hz) {
+            return Err(invalid(format!("axes[{}].pd_d", e.axis), e.to_string()));
+        }
+        for (i, a) in self.axes.iter().enumerate() {
+            let f = |name: &str| format!("axes[{i}].{name}");
             if a.gravity_load > 0.0 && a.kind == AxisKind::Linear {
                 return Err(invalid(
                     f("gravity_load"),
@@ -472,6 +590,50 @@ impl DeviceProfile {
             ));
         }
         let s = &self.safety;
+        // Upper bounds: a safety threshold that can never trip is no threshold. Forces and speeds
+        // past what a person can exert at the bedside, a watchdog slower than a reaction, a spike
+        // threshold larger than a tenth of the shortest travel are refused.
+        let shortest_travel = self
+            .axes
+            .iter()
+            .map(|a| a.max_position - a.min_position)
+            .fold(f64::INFINITY, f64::min);
+        for (field, value, max, why) in [
+            ("safety.max_force", s.max_force, MAX_SAFETY_FORCE, "N (N·m)"),
+            (
+                "safety.max_velocity",
+                s.max_velocity,
+                MAX_SAFETY_VELOCITY,
+                "m/s (rad/s)",
+            ),
+            (
+                "safety.watchdog_timeout",
+                s.watchdog_timeout,
+                MAX_WATCHDOG_TIMEOUT,
+                "s",
+            ),
+            ("safety.coupling_fade", s.coupling_fade, 1.0, "s"),
+            (
+                "safety.stop_deceleration",
+                s.stop_deceleration,
+                100.0,
+                "m/s² (rad/s²)",
+            ),
+            ("safety.stuck_time", s.stuck_time, 5.0, "s"),
+            (
+                "safety.spike_threshold",
+                s.spike_threshold,
+                0.1 * shortest_travel,
+                "m (rad): a tenth of the shortest axis travel",
+            ),
+        ] {
+            if value > max {
+                return Err(invalid(
+                    field.to_owned(),
+                    format!("{value} is above the largest allowed, {max} {why}"),
+                ));
+            }
+        }
         positive("safety.max_force", s.max_force)?;
         positive("safety.max_velocity", s.max_velocity)?;
         positive("safety.watchdog_timeout", s.watchdog_timeout)?;

@@ -126,6 +126,37 @@ pub enum MessageError {
     /// An unknown action or mode.
     #[error("{kind}: {0}", kind = "control")]
     Unknown(String),
+    /// A payload larger than its key allows (refused before decoding).
+    #[error("payload of {bytes} bytes is larger than the {limit} bytes this key allows")]
+    TooLarge {
+        /// Size received.
+        bytes: usize,
+        /// The key's limit.
+        limit: usize,
+    },
+}
+
+/// Largest JSON command (`cmd/control`, `cmd/patient`, an e-stop's who-and-why), bytes.
+pub const MAX_JSON_BYTES: usize = 1024;
+/// Size of a CDR proxy command, bytes (header + fixed layout, docs/protocol.md).
+pub const PROXY_BYTES: usize = 4 + 16 + 8 * (12 + 2 + MAX_PLANES * 8);
+/// Size of a CDR assistance command, bytes.
+pub const ASSISTANCE_BYTES: usize = 4 + 16 + 8 * (5 * MAX_DOF + 2);
+/// Size of a CDR heartbeat or ping, bytes.
+pub const HEARTBEAT_BYTES: usize = 4 + 24;
+
+/// The largest payload a device accepts on one of its command keys, bytes: the exact size of the
+/// fixed-layout CDR messages, [`MAX_JSON_BYTES`] for JSON ones.
+pub fn max_payload(key: &str) -> usize {
+    if key.ends_with("/cmd/proxy") {
+        PROXY_BYTES
+    } else if key.ends_with("/cmd/assistance") {
+        ASSISTANCE_BYTES
+    } else if key.ends_with("/cmd/heartbeat") || key.ends_with("/cmd/ping") {
+        HEARTBEAT_BYTES
+    } else {
+        MAX_JSON_BYTES
+    }
 }
 
 /// A change of one of the device's operator inputs (JSON on `input`).
@@ -359,6 +390,7 @@ pub struct ControlMsg {
 
 /// A target for the simulated device's virtual patient (JSON).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PatientTargetMsg {
     /// [`PROTOCOL_VERSION`].
     pub version: u32,
@@ -487,6 +519,22 @@ pub fn decode_cdr<T: for<'de> Deserialize<'de>>(
     })
 }
 
+/// Decodes a fixed-layout CDR command of exactly `size` bytes (trailing bytes are refused: the
+/// sender speaks another layout).
+fn decode_cdr_exact<T: for<'de> Deserialize<'de>>(
+    bytes: &[u8],
+    kind: &'static str,
+    size: usize,
+) -> Result<T, MessageError> {
+    if bytes.len() != size {
+        return Err(MessageError::Decode {
+            kind,
+            reason: format!("{} bytes, expected exactly {size}", bytes.len()),
+        });
+    }
+    decode_cdr(bytes, kind)
+}
+
 /// Decodes a JSON message.
 pub fn decode_json<T: for<'de> Deserialize<'de>>(
     bytes: &[u8],
@@ -532,10 +580,27 @@ fn finite_all(kind: &'static str, name: &str, values: &[f64]) -> Result<(), Mess
     }
 }
 
+/// The farthest a point of the workspace (each axis's travel, widened by the travel on each side)
+/// lies from the origin, m (or rad).
+fn workspace_reach(profile: &DeviceProfile) -> f64 {
+    profile
+        .axes
+        .iter()
+        .map(|a| {
+            let travel = a.max_position - a.min_position;
+            let r = (a.min_position - travel)
+                .abs()
+                .max((a.max_position + travel).abs());
+            r * r
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// Validates a proxy command against the profile and turns it into a loop command.
 pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopCommand, MessageError> {
     const KIND: &str = "proxy command";
-    let m: ProxyCommandMsg = decode_cdr(bytes, KIND)?;
+    let m: ProxyCommandMsg = decode_cdr_exact(bytes, KIND, PROXY_BYTES)?;
     check_version(KIND, m.version)?;
     finite_all(KIND, "position", &m.position)?;
     finite_all(KIND, "velocity", &m.velocity)?;
@@ -604,12 +669,15 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
                 "must be a unit vector over the device's axes",
             ));
         }
-        if !p.offset.is_finite() {
+        // A plane's offset is its distance from the origin along its unit normal: within the
+        // workspace (each axis's travel, plus that travel again as a margin, as the proxy).
+        let reach = workspace_reach(profile);
+        if !(p.offset.is_finite() && p.offset.abs() <= reach) {
             return Err(invalid(
                 KIND,
                 format!("planes[{i}].offset"),
                 p.offset,
-                "not a finite number",
+                format!("outside [-{reach:.3}, {reach:.3}], the workspace plus a margin"),
             ));
         }
         if !(p.stiffness.is_finite() && (0.0..=g.max_coupling_stiffness).contains(&p.stiffness)) {
@@ -643,7 +711,7 @@ pub fn validate_assistance(
     profile: &DeviceProfile,
 ) -> Result<LoopCommand, MessageError> {
     const KIND: &str = "assistance";
-    let m: AssistanceMsg = decode_cdr(bytes, KIND)?;
+    let m: AssistanceMsg = decode_cdr_exact(bytes, KIND, ASSISTANCE_BYTES)?;
     check_version(KIND, m.version)?;
     if m.enabled == 0 {
         return Ok(LoopCommand::ClearAssistance);
@@ -675,7 +743,16 @@ pub fn validate_assistance(
             format!("outside [0, {max_d}]"),
         ));
     }
+    let vmax = 10.0 * profile.safety.max_velocity;
     for (i, a) in profile.axes.iter().enumerate() {
+        if m.reference_velocity[i].abs() > vmax {
+            return Err(invalid(
+                KIND,
+                format!("reference_velocity[{i}]"),
+                m.reference_velocity[i],
+                format!("faster than {vmax}"),
+            ));
+        }
         if !(0.0..=max_k).contains(&m.side_stiffness[i]) {
             return Err(invalid(
                 KIND,
@@ -716,9 +793,15 @@ pub fn validate_assistance(
 
 /// Validates a heartbeat.
 pub fn validate_heartbeat(bytes: &[u8]) -> Result<HeartbeatMsg, MessageError> {
-    let m: HeartbeatMsg = decode_cdr(bytes, "heartbeat")?;
+    let m: HeartbeatMsg = decode_cdr_exact(bytes, "heartbeat", HEARTBEAT_BYTES)?;
     check_version("heartbeat", m.version)?;
     Ok(m)
+}
+
+/// Validates a ping (a heartbeat message): only a well-formed one is echoed.
+pub fn validate_ping(bytes: &[u8]) -> Result<(), MessageError> {
+    let m: HeartbeatMsg = decode_cdr_exact(bytes, "ping", HEARTBEAT_BYTES)?;
+    check_version("ping", m.version)
 }
 
 /// Validates a control message against the profile.
@@ -733,12 +816,28 @@ pub fn validate_control(
         .and_then(serde_json::Value::as_u64)
         .unwrap_or(0);
     check_version(KIND, u32::try_from(version).unwrap_or(0))?;
-    if let Some(action) = value.get("action").and_then(serde_json::Value::as_str)
+    let action = value.get("action").and_then(serde_json::Value::as_str);
+    if let Some(action) = action
         && !["arm", "disarm", "reset", "set_admittance"].contains(&action)
     {
         return Err(MessageError::Unknown(format!(
             "unknown action {action:?} (expected arm, disarm, reset or set_admittance)"
         )));
+    }
+    // No fields beyond the action's own (serde's deny_unknown_fields does not work through the
+    // flattened action): a misspelt gain must not be silently ignored.
+    let allowed: &[&str] = if action == Some("set_admittance") {
+        &["version", "action", "mass", "damping", "stiffness"]
+    } else {
+        &["version", "action"]
+    };
+    if let Some(object) = value.as_object()
+        && let Some(extra) = object.keys().find(|k| !allowed.contains(&k.as_str()))
+    {
+        return Err(MessageError::Decode {
+            kind: KIND,
+            reason: format!("unknown field {extra:?} (expected {})", allowed.join(", ")),
+        });
     }
     let m: ControlMsg = serde_json::from_value(value).map_err(|e| MessageError::Decode {
         kind: KIND,
@@ -754,6 +853,21 @@ pub fn validate_control(
             stiffness,
         } => {
             let g = &profile.gain_limits;
+            let bounds = profile.admittance_bounds();
+            for (name, v, max) in [
+                ("mass", mass, bounds.max_mass),
+                ("damping", damping, bounds.max_damping),
+                ("stiffness", stiffness, bounds.max_stiffness),
+            ] {
+                if !(v.is_finite() && v <= max) {
+                    return Err(invalid(
+                        KIND,
+                        format!("set_admittance.{name}"),
+                        v,
+                        format!("above the profile's largest, {max}"),
+                    ));
+                }
+            }
             profile
                 .device_limits()
                 .check(&AdmittanceConfig {

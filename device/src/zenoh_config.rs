@@ -1,6 +1,13 @@
 //! The one place a zenoh `Config` is built, for the device and every client (zenoh's examples'
 //! `CommonArgs` pattern): peer mode, multicast scouting off, explicit endpoints on loopback,
 //! a config file or a router to join instead, and a `--cfg KEY:VALUE` escape hatch.
+//!
+//! Closed by default: multicast and gossip scouting off; a session with no `--listen` listens on
+//! nothing (zenoh's own default would be `tcp/[::]:0`, every interface); a listen endpoint off
+//! loopback is refused unless `--insecure-network` is given (this build has no TLS yet: the ward
+//! issue adds it), and then a warning is logged at every start. A setting this build cannot
+//! honour — a transport other than TCP, user/password authentication (zenoh's `auth_usrpwd`
+//! feature is not compiled in) — is an error, never silently ignored.
 
 use clap::Args;
 use std::path::PathBuf;
@@ -29,6 +36,40 @@ pub struct ZenohArgs {
     /// Any zenoh setting, KEY:VALUE with VALUE in JSON5 (repeatable).
     #[arg(long = "cfg")]
     pub cfg: Vec<String>,
+    /// Allow listening on a non-loopback address without TLS: anyone on that network can then
+    /// command the robot and read its movements. Warned about at every start and shown in the
+    /// console.
+    #[arg(long = "insecure-network")]
+    pub insecure_network: bool,
+}
+
+/// Transports this build of zenoh has (`transport_tcp` only).
+const SUPPORTED_TRANSPORTS: &[&str] = &["tcp"];
+
+/// Whether an endpoint's host is a loopback address (`127.0.0.0/8`, `::1`, `localhost`).
+fn is_loopback_endpoint(endpoint: &str) -> bool {
+    let address = endpoint.split_once('/').map_or(endpoint, |(_, a)| a);
+    // Drop zenoh's `?metadata` and `#config` parts, then the port.
+    let address = address.split(['?', '#']).next().unwrap_or(address);
+    let host = match address.rsplit_once(':') {
+        Some((host, _port)) => host,
+        None => address,
+    };
+    let host = host.trim_start_matches('[').trim_end_matches(']');
+    host == "localhost"
+        || host
+            .parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_loopback())
+}
+
+/// Every string inside a JSON value (an endpoint list is a list, or one list per mode).
+fn strings_in(value: &serde_json::Value, out: &mut Vec<String>) {
+    match value {
+        serde_json::Value::String(s) => out.push(s.clone()),
+        serde_json::Value::Array(items) => items.iter().for_each(|v| strings_in(v, out)),
+        serde_json::Value::Object(map) => map.values().for_each(|v| strings_in(v, out)),
+        _ => {}
+    }
 }
 
 /// Errors building the configuration.
@@ -60,7 +101,9 @@ impl ZenohArgs {
         };
         set("mode", &format!("{:?}", self.mode))?;
         set("scouting/multicast/enabled", "false")?;
-        if !self.listen.is_empty() {
+        set("scouting/gossip/enabled", "false")?;
+        // Listen on nothing unless asked (a config file's own endpoints stay).
+        if !self.listen.is_empty() || self.config_file.is_none() {
             set("listen/endpoints", &json_list(&self.listen))?;
         }
         if !self.connect.is_empty() {
@@ -81,7 +124,73 @@ impl ZenohArgs {
                 .ok_or_else(|| ConfigError(format!("--cfg {kv:?}: expected KEY:VALUE")))?;
             set(key, value)?;
         }
+        self.check(&config)?;
         Ok(config)
+    }
+
+    /// Refuses what this build cannot honour or what would open the robot to the network.
+    fn check(&self, config: &zenoh::Config) -> Result<(), ConfigError> {
+        let endpoints = |key: &str| -> Vec<String> {
+            let mut out = Vec::new();
+            if let Ok(json) = config.get_json(key)
+                && let Ok(value) = serde_json::from_str::<serde_json::Value>(&json)
+            {
+                strings_in(&value, &mut out);
+            }
+            out
+        };
+        let listen = endpoints("listen/endpoints");
+        for endpoint in listen.iter().chain(endpoints("connect/endpoints").iter()) {
+            let protocol = endpoint.split_once('/').map_or("", |(p, _)| p);
+            if !SUPPORTED_TRANSPORTS.contains(&protocol) {
+                return Err(ConfigError(format!(
+                    "endpoint {endpoint:?}: this build of zenoh has only the TCP transport \
+                     (tcp/HOST:PORT); {protocol:?} cannot be honoured"
+                )));
+            }
+        }
+        if !self.insecure_network
+            && let Some(open) = listen.iter().find(|e| !is_loopback_endpoint(e))
+        {
+            return Err(ConfigError(format!(
+                "refusing to listen on {open:?}: off loopback without TLS anyone on that network \
+                 could arm the robot, move it and read the patient's movements. Listen on \
+                 tcp/127.0.0.1:PORT, or pass --insecure-network to accept the risk"
+            )));
+        }
+        if let Ok(json) = config.get_json("transport/auth/usrpwd")
+            && let Ok(serde_json::Value::Object(usrpwd)) =
+                serde_json::from_str::<serde_json::Value>(&json)
+            && usrpwd.values().any(|v| !v.is_null())
+        {
+            return Err(ConfigError(
+                "transport/auth/usrpwd is set, but this build of zenoh has no user/password \
+                 authentication (feature auth_usrpwd): it would be silently ignored"
+                    .into(),
+            ));
+        }
+        if let Some(open) = self.insecure_listen(config) {
+            tracing::warn!(
+                endpoint = %open,
+                "--insecure-network: listening off loopback WITHOUT TLS; anyone on this network \
+                 can command the robot"
+            );
+        }
+        Ok(())
+    }
+
+    /// The first listen endpoint off loopback of `config`, when `--insecure-network` allowed one.
+    pub fn insecure_listen(&self, config: &zenoh::Config) -> Option<String> {
+        if !self.insecure_network {
+            return None;
+        }
+        let mut listen = Vec::new();
+        if let Ok(json) = config.get_json("listen/endpoints")
+            && let Ok(value) = serde_json::from_str::<serde_json::Value>(&json)
+        {
+            strings_in(&value, &mut listen);
+        }
+        listen.into_iter().find(|e| !is_loopback_endpoint(e))
     }
 
     /// Options for a client of a device listening at `endpoint`.
@@ -97,6 +206,63 @@ impl ZenohArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn listen(endpoints: &[&str], insecure: bool) -> Result<zenoh::Config, ConfigError> {
+        ZenohArgs {
+            listen: endpoints.iter().map(|e| (*e).to_owned()).collect(),
+            mode: "peer".into(),
+            insecure_network: insecure,
+            ..Default::default()
+        }
+        .config()
+    }
+
+    #[test]
+    fn nothing_listens_beyond_loopback_unless_asked() {
+        for ok in ["tcp/127.0.0.1:7450", "tcp/[::1]:7450", "tcp/localhost:7450"] {
+            listen(&[ok], false).unwrap();
+        }
+        for open in ["tcp/0.0.0.0:7450", "tcp/[::]:7450", "tcp/192.168.1.20:7450"] {
+            let e = listen(&[open], false).unwrap_err().to_string();
+            assert!(e.contains("--insecure-network") && e.contains(open), "{e}");
+            let config = listen(&[open], true).unwrap();
+            let args = ZenohArgs {
+                listen: vec![open.into()],
+                insecure_network: true,
+                ..Default::default()
+            };
+            assert_eq!(args.insecure_listen(&config).as_deref(), Some(open));
+        }
+        // A client listens on nothing (zenoh's default would be tcp/[::]:0) and gossip is off.
+        let client = ZenohArgs::client_of(DEFAULT_DEVICE_ENDPOINT)
+            .config()
+            .unwrap();
+        assert_eq!(
+            client
+                .get_json("listen/endpoints")
+                .unwrap()
+                .replace(' ', ""),
+            "[]"
+        );
+        assert_eq!(client.get_json("scouting/gossip/enabled").unwrap(), "false");
+    }
+
+    #[test]
+    fn settings_this_build_cannot_honour_are_errors() {
+        let e = listen(&["tls/127.0.0.1:7450"], false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("only the TCP transport"), "{e}");
+        let e = ZenohArgs {
+            cfg: vec![r#"transport/auth/usrpwd/user:"nurse""#.into()],
+            mode: "peer".into(),
+            ..Default::default()
+        }
+        .config()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("auth_usrpwd"), "{e}");
+    }
 
     #[test]
     fn builds_and_rejects() {

@@ -277,17 +277,23 @@ fn range_of_motion_soft_boundary_then_stop() {
     let mut profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
     profile.safety.boundary_stiffness = 200.0;
     let mut rig = Rig::with_profile(profile);
-    rig.robot.external_force[0] = 8.0;
+    // Armed with no coupling (heartbeats only): the soft boundary is a powered wall, rendered
+    // only while the amplifier is on.
+    rig.tick(&[LoopCommand::Heartbeat, LoopCommand::Arm]);
+    rig.robot.external_force[0] = 3.5;
     let mut s = rig.last;
     let mut felt_boundary = false;
     for _ in 0..5000 {
-        s = rig.tick(&[]);
+        s = rig.tick(&[LoopCommand::Heartbeat]);
         felt_boundary |= s.position[0] > 0.18 && s.velocity[0] < 0.1;
-        if s.safety != SafetyState::Idle {
+        if s.safety != SafetyState::Armed {
             break;
         }
     }
-    assert!(felt_boundary, "the soft boundary slowed the hand first");
+    assert!(
+        felt_boundary,
+        "the soft boundary slowed the hand first: {s:?}"
+    );
     assert_stop(&s, SafetyCause::RangeOfMotion);
     assert!(
         rig.robot.state().position[0] < 0.2,
@@ -486,4 +492,127 @@ fn wire_driven_tensions_stay_in_range_and_the_magnets_break_away() {
     assert!(peak > 30.0, "peak tension {peak} N");
     assert!(!rig.robot.attached());
     assert_stop(&s, SafetyCause::PresenceLost);
+}
+
+#[test]
+fn the_amplifier_is_on_only_while_armed_or_stopping() {
+    // Idle (never armed), idle after the watchdog, stopped, faulted: amplifier off, no force.
+    let mut rig = Rig::new("planar");
+    let control = |rig: &mut Rig, commands: &[LoopCommand]| {
+        for c in commands {
+            rig.control.apply(c);
+        }
+        let (command, sample) = rig.control.tick(rig.robot.read());
+        rig.robot.write(&command).unwrap();
+        (command, sample)
+    };
+    let (c, s) = control(&mut rig, &[]);
+    assert_eq!(s.safety, SafetyState::Idle);
+    assert!(!c.enabled && c.force == [0.0; MAX_DOF], "idle: {c:?}");
+    let (c, s) = control(&mut rig, &[LoopCommand::Heartbeat, LoopCommand::Arm]);
+    assert_eq!(s.safety, SafetyState::Armed);
+    assert!(c.enabled, "armed: on");
+    // The watchdog drops it to idle: off.
+    let mut last = (c, s);
+    for _ in 0..100 {
+        last = control(&mut rig, &[]);
+    }
+    assert_eq!(
+        (last.1.safety, last.1.cause),
+        (SafetyState::Idle, SafetyCause::Watchdog)
+    );
+    assert!(!last.0.enabled, "idle after the watchdog: off");
+    // A stop while idle latches at once (nothing to decelerate under power).
+    let (c, s) = control(&mut rig, &[LoopCommand::EmergencyStop(StopSource::Message)]);
+    assert_eq!(s.safety, SafetyState::Stopped);
+    assert!(!c.enabled);
+}
+
+#[test]
+fn a_controlled_stop_is_powered_for_a_bounded_time() {
+    // Armed, then stopped while the patient keeps pushing: the amplifier goes off within the
+    // stop's time bound even if the handle never comes to rest.
+    let mut rig = Rig::armed("bedside");
+    let limit = rig.control.max_stop_time();
+    // A push that keeps reversing every 50 ms: the handle never settles.
+    let push = |rig: &mut Rig, tick: usize| {
+        rig.robot.external_force[0] = if (tick / 50).is_multiple_of(2) {
+            8.0
+        } else {
+            -8.0
+        };
+    };
+    for t in 0..200 {
+        push(&mut rig, t);
+        rig.tick(&[LoopCommand::Heartbeat]);
+    }
+    assert_eq!(rig.last.safety, SafetyState::Armed, "{:?}", rig.last.cause);
+    rig.tick(&[LoopCommand::EmergencyStop(StopSource::Message)]);
+    assert_eq!(rig.last.safety, SafetyState::Stopping);
+    let n = ((limit + 0.01) / DT) as usize;
+    for t in 0..n {
+        push(&mut rig, t);
+        rig.tick(&[LoopCommand::Heartbeat]);
+    }
+    assert_eq!(
+        rig.last.safety,
+        SafetyState::Stopped,
+        "still powered after {limit} s"
+    );
+}
+
+#[test]
+fn a_spike_fault_can_be_reset() {
+    // The encoder jumps (a spike), and while the loop is faulted (motor off) the handle is moved
+    // 2 cm by hand: the reset must take the position as it is now, not compare it against the
+    // position before the spike and trip again.
+    let profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
+    let mut control = ControlLoop::new(profile, DT).unwrap();
+    let at = |x: f64| {
+        let mut r = rehab_device::driver::SensorReading {
+            limb_present: true,
+            ..Default::default()
+        };
+        r.position[0] = x;
+        Ok(r)
+    };
+    control.apply(&LoopCommand::Heartbeat);
+    control.apply(&LoopCommand::Arm);
+    for _ in 0..10 {
+        control.tick(at(0.0));
+    }
+    let (_, s) = control.tick(at(0.5));
+    assert_eq!(
+        (s.safety, s.cause),
+        (SafetyState::Fault, SafetyCause::SensorSpike)
+    );
+    for _ in 0..10 {
+        control.tick(at(0.02));
+    }
+    control.apply(&LoopCommand::Reset);
+    for _ in 0..10 {
+        let (c, s) = control.tick(at(0.02));
+        assert_eq!(
+            s.safety,
+            SafetyState::Idle,
+            "after the reset: {:?}",
+            s.cause
+        );
+        assert!(!c.enabled);
+    }
+}
+
+#[test]
+fn the_pd_rule_is_checked_at_the_rate_the_loop_runs() {
+    let profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
+    let min = profile.min_stable_rate();
+    assert!(min > 100.0 && min < profile.rate_hz, "{min}");
+    // At the boundary: just above runs, just below is refused with the numbers.
+    assert!(ControlLoop::new(profile.clone(), 1.0 / (min * 1.001)).is_ok());
+    let e = ControlLoop::new(profile.clone(), 1.0 / (min * 0.999))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unstable") && e.contains("0.25"), "{e}");
+    let e = ControlLoop::new(profile, 0.01).unwrap_err().to_string();
+    assert!(e.contains("100 Hz") && e.contains("needs at least"), "{e}");
 }

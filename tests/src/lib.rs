@@ -3,6 +3,8 @@
 //! across processes. The tests are under `tests/tests/`; this library holds the in-process rig
 //! they share.
 
+pub mod process;
+
 use rehab_device::control_loop::{
     ControlLoop, LoopCommand, ProxyCommand, SafetyState, StateSample,
 };

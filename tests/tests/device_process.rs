@@ -7,180 +7,13 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(clippy::disallowed_methods)] // Wall-clock timeouts of a test harness.
 
-use rehab_device::client::{DeviceClient, DeviceStreams};
+use rehab_device::client::DeviceClient;
 use rehab_device::control_loop::{SafetyCause, SafetyState};
 use rehab_device::profile::MAX_DOF;
-use rehab_device::protocol::{
-    ControlAction, DeviceStateMsg, PROTOCOL_VERSION, PlaneMsg, ProxyCommandMsg, encode_cdr,
-};
+use rehab_device::protocol::{ControlAction, ProxyCommandMsg, encode_cdr};
 use rehab_device::zenoh_config::ZenohArgs;
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
-
-/// The workspace's `rehab-device` binary, next to this test's executable.
-fn device_binary() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().and_then(|d| d.parent()).unwrap();
-    let bin = dir.join(format!("rehab-device{}", std::env::consts::EXE_SUFFIX));
-    assert!(
-        bin.exists(),
-        "{} not built: run the tests with `cargo test --workspace`",
-        bin.display()
-    );
-    bin
-}
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
-/// Device processes spin before each deadline; on a 2-core CI machine several at once starve each
-/// other (and this test process) and drop samples. The tests here take turns.
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
-struct DeviceProcess {
-    child: Child,
-    endpoint: String,
-    id: String,
-}
-
-impl DeviceProcess {
-    fn start(profile: &str, extra: &[&str]) -> Self {
-        let port = free_port();
-        let endpoint = format!("tcp/127.0.0.1:{port}");
-        let id = format!("{profile}-{port}");
-        let child = Command::new(device_binary())
-            .args([
-                "--sim",
-                profile,
-                "--id",
-                &id,
-                "--listen",
-                &endpoint,
-                "--duration",
-                "60",
-            ])
-            .args(extra)
-            .env(
-                "REHAB_ASSETS",
-                concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
-            )
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("starting rehab-device");
-        Self {
-            child,
-            endpoint,
-            id,
-        }
-    }
-
-    fn client(&self) -> (DeviceClient, DeviceStreams) {
-        let (client, streams) = DeviceClient::connect(
-            ZenohArgs::client_of(&self.endpoint).config().unwrap(),
-            &self.id,
-        )
-        .unwrap();
-        client
-            .wait_alive(Duration::from_secs(20))
-            .expect("device came up");
-        (client, streams)
-    }
-}
-
-impl Drop for DeviceProcess {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-/// Sequence gaps in `samples`; each must be loss the device counted (its `samples_dropped`, when
-/// the machine starved the publisher for a whole queue's worth), never silent loss. Returns the
-/// number of missing samples.
-fn check_gaps(samples: &[DeviceStateMsg], streams: &DeviceStreams) -> u64 {
-    let missing: u64 = samples
-        .windows(2)
-        .map(|w| w[1].sequence.saturating_sub(w[0].sequence + 1))
-        .sum();
-    if missing > 0 {
-        // The next statistics report says whether the device itself dropped them.
-        let end = Instant::now() + Duration::from_secs(3);
-        let mut dropped = 0;
-        while Instant::now() < end {
-            if let Ok(s) = streams.stats.recv_timeout(Duration::from_millis(200)) {
-                dropped = dropped.max(s.samples_dropped);
-            }
-        }
-        assert!(
-            dropped >= missing,
-            "{missing} samples missing but the device counted {dropped} dropped: silent loss"
-        );
-        eprintln!("{missing} samples dropped by an overloaded machine, and counted by the device");
-    }
-    missing
-}
-
-fn drain(streams: &DeviceStreams) -> Vec<DeviceStateMsg> {
-    streams.state.try_iter().collect()
-}
-
-/// Collects state for `seconds` of wall time.
-fn collect(streams: &DeviceStreams, seconds: f64) -> Vec<DeviceStateMsg> {
-    let end = Instant::now() + Duration::from_secs_f64(seconds);
-    let mut out = Vec::new();
-    while Instant::now() < end {
-        if let Ok(s) = streams.state.recv_timeout(Duration::from_millis(50)) {
-            out.push(s);
-        }
-    }
-    out
-}
-
-/// Waits until a state sample satisfies `f`, keeping a client alive meanwhile with `keep_alive`.
-fn wait_for(
-    streams: &DeviceStreams,
-    timeout: f64,
-    mut keep_alive: impl FnMut(),
-    f: impl Fn(&DeviceStateMsg) -> bool,
-) -> Option<DeviceStateMsg> {
-    let end = Instant::now() + Duration::from_secs_f64(timeout);
-    while Instant::now() < end {
-        keep_alive();
-        for s in streams.state.try_iter() {
-            if f(&s) {
-                return Some(s);
-            }
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    None
-}
-
-fn proxy_at(position: [f64; MAX_DOF], sequence: u64) -> ProxyCommandMsg {
-    ProxyCommandMsg {
-        version: PROTOCOL_VERSION,
-        plane_count: 0,
-        sequence,
-        position,
-        velocity: [0.0; MAX_DOF],
-        coupling_stiffness: 0.0,
-        coupling_damping: 0.0,
-        planes: [PlaneMsg::default(); 4],
-    }
-}
+use rehab_tests::process::{DeviceProcess, check_gaps, collect, drain, proxy_at, serial, wait_for};
+use std::time::Duration;
 
 #[test]
 fn planar_device_over_zenoh_end_to_end() {
@@ -245,26 +78,34 @@ fn planar_device_over_zenoh_end_to_end() {
         tripped.proxy_age
     );
 
-    // Emergency stop while the patient moves the handle: controlled stop to rest, latched.
+    // Emergency stop while the patient moves the armed handle (the admittance renders the
+    // patient's push; heartbeats, no proxy): a powered, controlled stop to rest, latched.
+    let mut beat = 500;
+    let mut heartbeat = || {
+        beat += 1;
+        client.heartbeat(beat).unwrap();
+    };
+    heartbeat();
+    client.control(ControlAction::Arm).unwrap();
+    wait_for(&streams, 5.0, &mut heartbeat, |s| {
+        s.safety_state == SafetyState::Armed as u8
+    })
+    .expect("armed with heartbeats");
     client.patient_target(&[-0.1, 0.0, 0.0], Some(0.8)).unwrap();
-    let moving = wait_for(&streams, 5.0, || {}, |s| s.velocity[0] < -0.05).expect("moving");
+    let moving =
+        wait_for(&streams, 5.0, &mut heartbeat, |s| s.velocity[0] < -0.05).expect("moving");
     client
         .emergency_stop("e2e test", "stop while moving")
         .unwrap();
-    let stopping = wait_for(
-        &streams,
-        5.0,
-        || {},
-        |s| s.safety_state != SafetyState::Idle as u8,
-    )
+    let stopping = wait_for(&streams, 5.0, &mut heartbeat, |s| {
+        s.safety_state != SafetyState::Armed as u8
+    })
     .expect("e-stop seen");
+    assert_eq!(stopping.safety_state, SafetyState::Stopping as u8);
     assert_eq!(stopping.safety_cause, SafetyCause::StopMessage as u8);
-    let stopped = wait_for(
-        &streams,
-        5.0,
-        || {},
-        |s| s.safety_state == SafetyState::Stopped as u8,
-    )
+    let stopped = wait_for(&streams, 5.0, &mut heartbeat, |s| {
+        s.safety_state == SafetyState::Stopped as u8
+    })
     .expect("came to rest");
     let time_to_rest = stopped.time - stopping.time;
     eprintln!(

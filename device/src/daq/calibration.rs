@@ -10,6 +10,13 @@
 //!    stops over the counts between the switches) and its zero (the lower switch is at the
 //!    profile's lower end); then back to the profile's home position, power off.
 //!
+//! Safety: the amplifier is powered only inside a move or a hold, each a loop that talks to the
+//! DAQ every millisecond; before every question to the operator it is switched off (DACs at
+//! centre, enable off), since the T7's watchdog would do it after its timeout anyway. A move or
+//! hold stops at once, switched off, when the stop button is pressed, when the presence sensor
+//! changes (something was put on or taken off the robot while it moved), or when the operator
+//! interrupts (Ctrl-C: [`Operator::interrupted`]).
+//!
 //! The results are written into the IO map with the date; a map whose values make no sense (a
 //! zero scale, no counts between the switches, inverted limits) is refused, naming the value.
 //! The amplifier's gain is not measured (it needs a force sensor in series with the motor): only
@@ -39,6 +46,14 @@ pub enum CalibrationError {
     /// The operator stopped.
     #[error("stopped by the operator")]
     Aborted,
+    /// A safety input stopped a move (the robot was switched off).
+    #[error("{axis} axis: stopped by {input}; the robot was switched off")]
+    Stopped {
+        /// The axis moving.
+        axis: String,
+        /// Which input: the stop button, the presence sensor, an interrupt.
+        input: &'static str,
+    },
     /// The resulting map is refused.
     #[error(transparent)]
     Map(#[from] super::io_map::IoMapError),
@@ -48,6 +63,42 @@ pub enum CalibrationError {
 pub trait Operator {
     /// Shows the instruction and waits until the operator confirms (false: abort).
     fn confirm(&mut self, instruction: &str) -> bool;
+    /// Whether the operator interrupted (Ctrl-C): a move or hold in progress stops at once.
+    fn interrupted(&self) -> bool {
+        false
+    }
+}
+
+/// What stops a powered move or hold: the stop button, a change of the presence sensor, an
+/// interrupt. `presence_at_start` is the sensor's state when the move began.
+fn safety_stop(
+    map: &IoMap,
+    dio_state: u32,
+    presence_at_start: Option<bool>,
+    operator: &dyn Operator,
+) -> Option<&'static str> {
+    if map.stop_button.is_some_and(|b| b.is_on(dio_state)) {
+        return Some("the stop button");
+    }
+    if let (Some(p), Some(start)) = (map.presence, presence_at_start)
+        && p.is_on(dio_state) != start
+    {
+        return Some("the presence sensor");
+    }
+    if operator.interrupted() {
+        return Some("an interrupt (Ctrl-C)");
+    }
+    None
+}
+
+/// Asks the operator with the robot switched off.
+fn ask(
+    daq: &mut ModbusDaq,
+    operator: &mut dyn Operator,
+    instruction: &str,
+) -> Result<bool, CalibrationError> {
+    daq.switch_off()?;
+    Ok(operator.confirm(instruction) && !operator.interrupted())
 }
 
 /// Options of the calibration.
@@ -110,6 +161,7 @@ fn move_to_switch(
     i: usize,
     direction: f64,
     options: &CalibrationOptions,
+    operator: &dyn Operator,
 ) -> Result<MoveEnd, CalibrationError> {
     let axis = &map.axis[i];
     let limit = daq.profile().axes[i].max_actuator_force;
@@ -125,10 +177,19 @@ fn move_to_switch(
         step: "the move to the limit switches",
         message,
     };
+    let mut presence: Option<Option<bool>> = None;
     loop {
         next += PERIOD;
         clock.wait_until(next, 0.0);
         let raw = daq.read_raw()?;
+        let at_start = *presence.get_or_insert(map.presence.map(|p| p.is_on(raw.dio_state)));
+        if let Some(input) = safety_stop(map, raw.dio_state, at_start, operator) {
+            daq.switch_off()?;
+            return Err(CalibrationError::Stopped {
+                axis: axis.name.clone(),
+                input,
+            });
+        }
         let (lower, upper) = (
             axis.limits.min.is_on(raw.dio_state),
             axis.limits.max.is_on(raw.dio_state),
@@ -180,6 +241,7 @@ fn move_to_switch(
 /// Holds axis `i` at `target` (m or rad) with a soft PD for `seconds` using the calibrated
 /// encoder of `map` (`sign`: the amplifier's sign in the driver's command space); returns the mean
 /// load-cell voltage over the last `average` seconds (0 if none).
+#[allow(clippy::too_many_arguments)]
 fn hold(
     daq: &mut ModbusDaq,
     map: &IoMap,
@@ -188,6 +250,7 @@ fn hold(
     target: f64,
     seconds: f64,
     average: Option<f64>,
+    operator: &dyn Operator,
 ) -> Result<f64, CalibrationError> {
     // Soft enough for the quantised velocity at 1 kHz; stiff enough to hold a known weight
     // within a few millimetres.
@@ -200,10 +263,19 @@ fn hold(
     let mut last: Option<f64> = None;
     let mut velocity = 0.0;
     let (mut sum, mut n) = (0.0, 0_u32);
+    let mut presence: Option<Option<bool>> = None;
     while clock.now() < seconds {
         next += PERIOD;
         clock.wait_until(next, 0.0);
         let raw = daq.read_raw()?;
+        let at_start = *presence.get_or_insert(map.presence.map(|p| p.is_on(raw.dio_state)));
+        if let Some(input) = safety_stop(map, raw.dio_state, at_start, operator) {
+            daq.switch_off()?;
+            return Err(CalibrationError::Stopped {
+                axis: map.axis[i].name.clone(),
+                input,
+            });
+        }
         let x = e.zero_position + f64::from(raw.counts[i]) * e.units_per_count;
         if let Some(p) = last {
             velocity = 0.8 * velocity + 0.2 * (x - p) / PERIOD;
@@ -250,19 +322,25 @@ pub fn calibrate(
             step,
             message,
         };
-        if !operator.confirm(&format!(
-            "{name} axis: let go of the handle; nothing may touch it. Ready?"
-        )) {
+        if !ask(
+            daq,
+            operator,
+            &format!("{name} axis: let go of the handle; nothing may touch it. Ready?"),
+        )? {
             return Err(CalibrationError::Aborted);
         }
         let offset = average(daq, 0.5)?.volts[i];
-        if !operator.confirm(&format!(
-            "{name} axis: clear the robot's travel; it will move slowly to both ends. Ready?"
-        )) {
+        if !ask(
+            daq,
+            operator,
+            &format!(
+                "{name} axis: clear the robot's travel; it will move slowly to both ends. Ready?"
+            ),
+        )? {
             return Err(CalibrationError::Aborted);
         }
-        let first = move_to_switch(daq, &map, i, 1.0, options)?;
-        let second = move_to_switch(daq, &map, i, -1.0, options)?;
+        let first = move_to_switch(daq, &map, i, 1.0, options, operator)?;
+        let second = move_to_switch(daq, &map, i, -1.0, options, operator)?;
         if first.upper == second.upper {
             return Err(step(
                 "the move to the limit switches",
@@ -299,19 +377,28 @@ pub fn calibrate(
             (upper - lower).abs()
         ));
         // The load cell's scale: back to the home position and held there (the encoder and the
-        // amplifier's sign are known now), while the operator applies the known force.
+        // amplifier's sign are known now), while the operator applies the known force. The
+        // robot is off while the operator reads the instruction; after Enter it brings the
+        // handle home and holds it there for 4 s, averaging the last second.
         let sign = if first.upper { 1.0 } else { -1.0 };
-        hold(daq, &map, i, sign, a.home, 3.0, None)?;
-        if !operator.confirm(&format!(
-            "{name} axis: the robot holds its position. Apply {} N along +{name} to the handle (hang the weight, or push with a force gauge) and keep it there. Ready?",
-            options.known_force
-        )) {
-            daq.write(&ActuatorCommand::default())?;
+        hold(daq, &map, i, sign, a.home, 3.0, None, operator)?;
+        if !ask(
+            daq,
+            operator,
+            &format!(
+                "{name} axis: after Enter the robot holds its home position for 4 s. Apply {} N along +{name} to the handle (hang the weight, or push with a force gauge) and keep it there until it lets go. Ready?",
+                options.known_force
+            ),
+        )? {
             return Err(CalibrationError::Aborted);
         }
-        let loaded = hold(daq, &map, i, sign, a.home, 1.5, Some(0.5))?;
-        daq.write(&ActuatorCommand::default())?;
-        if !operator.confirm(&format!("{name} axis: remove the weight. Ready?")) {
+        let loaded = hold(daq, &map, i, sign, a.home, 4.0, Some(1.0), operator)?;
+        daq.switch_off()?;
+        if !ask(
+            daq,
+            operator,
+            &format!("{name} axis: remove the weight. Ready?"),
+        )? {
             return Err(CalibrationError::Aborted);
         }
         let dv = loaded - offset;

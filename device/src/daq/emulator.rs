@@ -8,6 +8,12 @@
 //! The map given to the emulator is the *true* wiring (what calibration should find); the driver
 //! may be given another. Faults can be injected: drop every connection (and refuse new ones until
 //! cleared), delay every answer, freeze a register, spike a register to a value for 100 ms.
+//!
+//! It implements the T7's hardware watchdog as the datasheet describes it: once
+//! `WATCHDOG_ENABLE_DEFAULT` is 1 and `WATCHDOG_TIMEOUT_S_DEFAULT` whole seconds pass without a
+//! request, the DACs whose `WATCHDOG_DAC#_ENABLE_DEFAULT` is 1 take their default voltage and, with
+//! `WATCHDOG_DIO_ENABLE_DEFAULT`, every line not inhibited takes its default state and direction;
+//! the next request re-arms it.
 
 use super::io_map::IoMap;
 use super::t7;
@@ -130,6 +136,50 @@ struct Shared {
     requests: AtomicU64,
     patient_target: Mutex<Option<([f64; MAX_DOF], Option<f64>)>>,
     fixture: Mutex<[f64; MAX_DOF]>,
+    /// The emulator's clock, and the time of the last request on it, ns.
+    clock: crate::clock::MonotonicClock,
+    last_request_ns: AtomicU64,
+    /// Watchdog timeouts so far, and whether the current silence already tripped it.
+    watchdog_trips: AtomicU64,
+    watchdog_tripped: AtomicBool,
+}
+
+impl Shared {
+    /// The T7's watchdog: acts once per silence longer than its timeout.
+    fn check_watchdog(&self) {
+        let mut r = lock(&self.registers);
+        let u32_at = |r: &Registers, a: u16| t7::words_u32(r.word(a), r.word(a + 1));
+        let timeout = u32_at(&r, t7::WATCHDOG_TIMEOUT_S_DEFAULT);
+        if u32_at(&r, t7::WATCHDOG_ENABLE_DEFAULT) != 1 || timeout == 0 {
+            return;
+        }
+        let now = self.clock.now();
+        let last = self.last_request_ns.load(Ordering::Acquire) as f64 * 1e-9;
+        if now - last < f64::from(timeout) {
+            self.watchdog_tripped.store(false, Ordering::Release);
+            return;
+        }
+        if self.watchdog_tripped.swap(true, Ordering::AcqRel) {
+            return;
+        }
+        if u32_at(&r, t7::WATCHDOG_DIO_ENABLE_DEFAULT) == 1 {
+            let inhibit = u32_at(&r, t7::WATCHDOG_DIO_INHIBIT_DEFAULT);
+            let state = u32_at(&r, t7::WATCHDOG_DIO_STATE_DEFAULT);
+            let direction = u32_at(&r, t7::WATCHDOG_DIO_DIRECTION_DEFAULT);
+            r.dio_outputs = (r.dio_outputs & inhibit) | (state & !inhibit);
+            let current = u32_at(&r, t7::DIO_DIRECTION);
+            let new = (current & inhibit) | (direction & !inhibit);
+            r.write(t7::DIO_DIRECTION, &t7::u32_words(new));
+        }
+        for dac in 0..t7::DAC_COUNT {
+            if u32_at(&r, t7::watchdog_dac_enable(dac)) == 1 {
+                let a = t7::watchdog_dac(dac);
+                let words = [r.word(a), r.word(a + 1)];
+                r.write(t7::dac(dac), &words);
+            }
+        }
+        self.watchdog_trips.fetch_add(1, Ordering::Relaxed);
+    }
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
@@ -180,6 +230,10 @@ impl DaqEmulator {
             requests: AtomicU64::new(0),
             patient_target: Mutex::new(None),
             fixture: Mutex::new([0.0; MAX_DOF]),
+            clock: crate::clock::MonotonicClock::new(),
+            last_request_ns: AtomicU64::new(0),
+            watchdog_trips: AtomicU64::new(0),
+            watchdog_tripped: AtomicBool::new(false),
         });
         // Plant registers before the first request.
         let mut plant = Plant {
@@ -223,6 +277,18 @@ impl DaqEmulator {
     /// Requests answered so far.
     pub fn requests(&self) -> u64 {
         self.shared.requests.load(Ordering::Relaxed)
+    }
+
+    /// How often the T7's hardware watchdog has acted.
+    pub fn watchdog_trips(&self) -> u64 {
+        self.shared.watchdog_trips.load(Ordering::Relaxed)
+    }
+
+    /// The amplifier's enable line as the emulated robot sees it, and each DAC's voltage, V.
+    pub fn outputs(&self, map: &IoMap) -> (bool, [f32; 2]) {
+        let r = lock(&self.shared.registers);
+        let dac = |n: u16| t7::words_f32(r.word(t7::dac(n)), r.word(t7::dac(n) + 1));
+        (map.enable.is_on(r.dio_outputs), [dac(0), dac(1)])
     }
 
     /// Injects a fault.
@@ -287,6 +353,7 @@ impl Plant {
             if woke - next > 0.1 {
                 next = woke;
             }
+            shared.check_watchdog();
             self.step(shared, true);
         }
     }
@@ -393,6 +460,9 @@ impl tokio_modbus::server::Service for T7Service {
                 tokio::time::sleep(Duration::from_nanos(delay)).await;
             }
             shared.requests.fetch_add(1, Ordering::Relaxed);
+            shared
+                .last_request_ns
+                .store((shared.clock.now() * 1e9) as u64, Ordering::Release);
             let mut r = lock(&shared.registers);
             match req.request {
                 Request::ReadHoldingRegisters(addr, n) | Request::ReadInputRegisters(addr, n) => {

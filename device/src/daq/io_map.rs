@@ -30,6 +30,16 @@ pub enum IoMapError {
         /// Cause with line and column.
         message: String,
     },
+    /// A value in a map file makes no sense.
+    #[error("IO map {path}: {field}: {message}")]
+    InvalidInFile {
+        /// File.
+        path: PathBuf,
+        /// The field, as a TOML path.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A value makes no sense.
     #[error("IO map: {field}: {message}")]
     Invalid {
@@ -85,7 +95,21 @@ pub struct DaqSettings {
     /// Modbus unit id (the T7 answers on 1; 0xff addresses a TCP device directly).
     #[serde(default = "default_unit")]
     pub unit_id: u8,
+    /// The T7's own hardware watchdog, s (whole seconds: the T7's `WATCHDOG_TIMEOUT_S_DEFAULT`
+    /// takes no fraction): when no command-response request reaches the T7 for this long (the
+    /// host died, the process was killed, the cable was pulled), the T7 itself sets every DAC in
+    /// use to its centre voltage and the enable line off. The driver configures it at start.
+    /// 1 to 60; default 1 (the shortest the T7 can do).
+    #[serde(default = "default_watchdog_timeout")]
+    pub watchdog_timeout: u32,
 }
+
+fn default_watchdog_timeout() -> u32 {
+    1
+}
+
+/// Longest hardware watchdog timeout an IO map may set, s.
+pub const MAX_WATCHDOG_TIMEOUT_S: u32 = 60;
 
 fn default_unit() -> u8 {
     1
@@ -219,7 +243,14 @@ impl IoMap {
             path: path.to_owned(),
             message: e.to_string(),
         })?;
-        map.validate()?;
+        map.validate().map_err(|e| match e {
+            IoMapError::Invalid { field, message } => IoMapError::InvalidInFile {
+                path: path.to_owned(),
+                field,
+                message,
+            },
+            other => other,
+        })?;
         Ok(map)
     }
 
@@ -254,6 +285,16 @@ impl IoMap {
             return Err(invalid(
                 "daq.request_timeout",
                 format!("{t} s: expected more than 0 and at most 1 s"),
+            ));
+        }
+        if !(1..=MAX_WATCHDOG_TIMEOUT_S).contains(&self.daq.watchdog_timeout) {
+            return Err(invalid(
+                "daq.watchdog_timeout",
+                format!(
+                    "{} s: expected whole seconds from 1 to {MAX_WATCHDOG_TIMEOUT_S} (the T7's watchdog \
+                     switches the amplifier off when the host stops talking; it cannot be off)",
+                    self.daq.watchdog_timeout
+                ),
             ));
         }
         if self.axis.is_empty() {
@@ -307,8 +348,15 @@ impl IoMap {
                 && lc.max_volts.is_finite()
                 && lc.min_volts < lc.max_volts)
             {
+                // Name the bound that is wrong: a non-finite one, else the maximum (an inverted
+                // range is read as a maximum below the minimum).
+                let field = if lc.min_volts.is_finite() {
+                    "load_cell.max_volts"
+                } else {
+                    "load_cell.min_volts"
+                };
                 return Err(invalid(
-                    f("load_cell.min_volts"),
+                    f(field),
                     format!(
                         "the range {} to {} V is empty or inverted",
                         lc.min_volts, lc.max_volts
@@ -370,8 +418,13 @@ impl IoMap {
             }
             // The T7's DACs span 0 to 5 V.
             if !(amp.min_volts >= 0.0 && amp.max_volts <= 5.0 && amp.min_volts < amp.max_volts) {
+                let field = if amp.min_volts >= 0.0 && amp.min_volts < 5.0 {
+                    "amplifier.max_volts"
+                } else {
+                    "amplifier.min_volts"
+                };
                 return Err(invalid(
-                    f("amplifier.min_volts"),
+                    f(field),
                     format!(
                         "the range {} to {} V must be increasing and within the T7 DAC's 0–5 V",
                         amp.min_volts, amp.max_volts
@@ -479,8 +532,20 @@ mod tests {
                 Box::new(|m| m.axis[0].load_cell.newtons_per_volt = 0.0),
             ),
             (
-                "axis[1].load_cell.min_volts",
+                "axis[1].load_cell.max_volts",
                 Box::new(|m| m.axis[1].load_cell.max_volts = -1.0),
+            ),
+            (
+                "axis[0].load_cell.min_volts",
+                Box::new(|m| m.axis[0].load_cell.min_volts = f64::NAN),
+            ),
+            (
+                "axis[0].amplifier.max_volts",
+                Box::new(|m| m.axis[0].amplifier.max_volts = 7.0),
+            ),
+            (
+                "daq.watchdog_timeout",
+                Box::new(|m| m.daq.watchdog_timeout = 0),
             ),
             (
                 "axis[0].encoder.dio",

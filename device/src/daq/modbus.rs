@@ -8,6 +8,14 @@
 //! standard Modbus functions cannot read registers that are far apart in one request (LabJack's
 //! own "Modbus feedback" function could; not used yet).
 //!
+//! Switching off: every DAC in use to its centre voltage and the enable line off
+//! ([`ModbusDaq::switch_off`]) on every way out of the control loop (the runner calls
+//! [`Device::safe_off`]), when the driver is dropped, and on the first disabled command after the
+//! link failed — on a fresh connection when the old one is gone. The T7's own hardware watchdog,
+//! configured at [`ModbusDaq::connect`], does the same when no request reaches it for
+//! `daq.watchdog_timeout` whole seconds (the process was killed, the host died, the cable was
+//! pulled).
+//!
 //! Faults (the control loop turns each into a latched safety fault): a lost connection
 //! ([`DriverError::ConnectionLost`]), a request slower than `daq.request_timeout`
 //! ([`DriverError::Timeout`]; the connection is dropped too, since a late answer would be taken
@@ -115,7 +123,19 @@ pub struct ModbusDaq {
     outputs: Option<u32>,
     /// Why the link is down, if it is.
     down: Option<String>,
+    /// The last switch-off was confirmed by the T7 and nothing enabled the amplifier since.
+    switched_off: bool,
+    /// A switch-off was tried since the link went down (tried once per failure, not per tick).
+    off_tried: bool,
+    /// The driver's clock, and when it last wrote to the T7, s: after a silence long enough for
+    /// the T7's watchdog to have acted, the enable line is written again even if unchanged.
+    clock: crate::clock::MonotonicClock,
+    last_write: f64,
 }
+
+/// How long a switch-off on a fresh connection may take to connect and be answered, s: longer
+/// than a tick's request timeout, since a slow link is often why it is needed.
+const SWITCH_OFF_TIMEOUT: Duration = Duration::from_millis(1000);
 
 impl std::fmt::Debug for ModbusDaq {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -166,6 +186,10 @@ impl ModbusDaq {
             alpha: [0.0; MAX_DOF],
             outputs: None,
             down: None,
+            switched_off: false,
+            off_tried: false,
+            clock: crate::clock::MonotonicClock::new(),
+            last_write: 0.0,
         };
         daq.set_period(dt);
         daq.open().map_err(|e| match e {
@@ -201,21 +225,23 @@ impl ModbusDaq {
         Duration::from_secs_f64(self.map.daq.request_timeout)
     }
 
+    /// A new Modbus TCP connection whose requests time out after `timeout`.
+    fn connect_context(&self, timeout: Duration) -> Result<Context, DriverError> {
+        let slave = tokio_modbus::Slave(self.map.daq.unit_id);
+        let mut ctx = sync::tcp::connect_slave_with_timeout(self.addr, slave, Some(timeout))
+            .map_err(|e| DriverError::ConnectionLost(format!("{}: {e}", self.addr)))?;
+        ctx.set_timeout(timeout);
+        Ok(ctx)
+    }
+
     /// Opens the connection and configures the DAQ.
     fn open(&mut self) -> Result<(), DriverError> {
         self.ctx = None;
-        let slave = tokio_modbus::Slave(self.map.daq.unit_id);
-        // Connecting may take longer than one request.
-        let ctx = sync::tcp::connect_slave_with_timeout(
-            self.addr,
-            slave,
-            Some(self.timeout().max(Duration::from_secs(2))),
-        )
-        .map_err(|e| DriverError::ConnectionLost(format!("{}: {e}", self.addr)))?;
-        self.ctx = Some(ctx);
-        if let Some(c) = self.ctx.as_mut() {
-            c.set_timeout(Duration::from_secs(1));
-        }
+        // Connecting (and configuring) may take longer than one request.
+        self.ctx = Some(self.connect_context(self.timeout().max(Duration::from_secs(2)))?);
+        // The amplifier off first, before anything else is configured.
+        self.outputs = None;
+        self.write_off()?;
         // Quadrature counters: disable, choose the feature, enable (DIO-EF must be off while
         // configured).
         for a in self.map.axis.clone() {
@@ -231,13 +257,137 @@ impl ModbusDaq {
             &t7::u32_words(dir | 1 << self.map.enable.dio),
         )?;
         self.outputs = None;
-        self.write(&ActuatorCommand::default())?;
+        self.write_off()?;
+        self.configure_watchdog()?;
         let timeout = self.timeout();
         if let Some(c) = self.ctx.as_mut() {
             c.set_timeout(timeout);
         }
         self.down = None;
+        self.off_tried = false;
         Ok(())
+    }
+
+    /// The hardware watchdog's settings this map needs, as (register, value words): on a timeout
+    /// of `daq.watchdog_timeout` s, every DAC in use to its centre, the enable line to off (its
+    /// direction output), every other line left alone; no device reset, no strict mode.
+    pub fn watchdog_settings(&self) -> Vec<(u16, [u16; 2])> {
+        let enable = self.map.enable;
+        let timeout = self.map.daq.watchdog_timeout;
+        let mut settings = vec![
+            (t7::WATCHDOG_ADVANCED_DEFAULT, t7::u32_words(0)),
+            (t7::WATCHDOG_TIMEOUT_S_DEFAULT, t7::u32_words(timeout)),
+            (t7::WATCHDOG_STARTUP_DELAY_S_DEFAULT, t7::u32_words(timeout)),
+            (t7::WATCHDOG_STRICT_ENABLE_DEFAULT, t7::u32_words(0)),
+            (t7::WATCHDOG_RESET_ENABLE_DEFAULT, t7::u32_words(0)),
+            (t7::WATCHDOG_DIO_ENABLE_DEFAULT, t7::u32_words(1)),
+            (
+                t7::WATCHDOG_DIO_STATE_DEFAULT,
+                t7::u32_words(enable.set(0, false)),
+            ),
+            (
+                t7::WATCHDOG_DIO_DIRECTION_DEFAULT,
+                t7::u32_words(1 << enable.dio),
+            ),
+            (
+                t7::WATCHDOG_DIO_INHIBIT_DEFAULT,
+                t7::u32_words(t7::DIO_ALL & !(1 << enable.dio)),
+            ),
+        ];
+        for dac in 0..t7::DAC_COUNT {
+            let centre = self
+                .map
+                .axis
+                .iter()
+                .find(|a| a.amplifier.dac == dac)
+                .map(|a| a.amplifier.centre_volts);
+            settings.push((
+                t7::watchdog_dac_enable(dac),
+                t7::u32_words(u32::from(centre.is_some())),
+            ));
+            settings.push((
+                t7::watchdog_dac(dac),
+                t7::f32_words(centre.unwrap_or(0.0) as f32),
+            ));
+        }
+        settings
+    }
+
+    /// Configures the T7's watchdog ([`Self::watchdog_settings`]), enabled last. Its registers
+    /// live in flash: each is read first and written only when it differs, and the watchdog is
+    /// disabled while any other is written (the datasheet's rule).
+    fn configure_watchdog(&mut self) -> Result<(), DriverError> {
+        let wanted = self.watchdog_settings();
+        let mut differ = Vec::new();
+        for (addr, words) in &wanted {
+            let now = self.read_words(*addr, 2)?;
+            if now.as_slice() != words.as_slice() {
+                differ.push((*addr, *words));
+            }
+        }
+        let enabled = self.read_u32(t7::WATCHDOG_ENABLE_DEFAULT)? == 1;
+        if differ.is_empty() && enabled {
+            return Ok(());
+        }
+        self.write_words(t7::WATCHDOG_ENABLE_DEFAULT, &t7::u32_words(0))?;
+        for (addr, words) in &differ {
+            self.write_words(*addr, words)?;
+        }
+        self.write_words(t7::WATCHDOG_ENABLE_DEFAULT, &t7::u32_words(1))?;
+        tracing::info!(
+            addr = %self.addr,
+            timeout_s = self.map.daq.watchdog_timeout,
+            registers_written = differ.len() + 2,
+            "T7 hardware watchdog configured: on timeout DACs to centre, enable line off"
+        );
+        Ok(())
+    }
+
+    /// Every DAC in use to its centre voltage and the enable line off, on the open connection.
+    fn write_off(&mut self) -> Result<(), DriverError> {
+        let mut words = [0_u16; 4];
+        let mut used = [false; 2];
+        for a in &self.map.axis {
+            let amp = &a.amplifier;
+            let k = usize::from(amp.dac);
+            if let (Some(slot), Some(u)) = (words.get_mut(2 * k..2 * k + 2), used.get_mut(k)) {
+                slot.copy_from_slice(&t7::f32_words(amp.centre_volts as f32));
+                *u = true;
+            }
+        }
+        self.write_dacs(&words, used)?;
+        let outputs = self.map.enable.set(0, false);
+        self.write_words(t7::DIO_STATE, &t7::u32_words(outputs))?;
+        self.outputs = Some(outputs);
+        Ok(())
+    }
+
+    /// Switches the robot off: every DAC in use to its centre and the enable line off, on the
+    /// open connection, or on a fresh one (up to [`SWITCH_OFF_TIMEOUT`]) when it is gone or fails.
+    /// Ok only when the T7 confirmed both writes. A fresh connection is closed again afterwards
+    /// (the driver reconnects for control only on an explicit reset).
+    pub fn switch_off(&mut self) -> Result<(), DriverError> {
+        if self.ctx.is_some() && self.write_off().is_ok() {
+            self.switched_off = true;
+            return Ok(());
+        }
+        let down = self.down.clone();
+        self.ctx = Some(self.connect_context(SWITCH_OFF_TIMEOUT)?);
+        let result = self.write_off();
+        self.ctx = None;
+        self.down = down.or_else(|| Some("closed after switching off".into()));
+        self.switched_off = result.is_ok();
+        result
+    }
+
+    fn write_dacs(&mut self, words: &[u16; 4], used: [bool; 2]) -> Result<(), DriverError> {
+        // Both DACs in one request when both are wired; the one in use otherwise.
+        match used {
+            [true, true] => self.write_words(t7::dac(0), words),
+            [true, false] => self.write_words(t7::dac(0), &words[..2]),
+            [false, true] => self.write_words(t7::dac(1), &words[2..]),
+            [false, false] => Ok(()),
+        }
     }
 
     fn lost(&mut self, what: &str, e: tokio_modbus::Error) -> DriverError {
@@ -398,6 +548,32 @@ impl Device for ModbusDaq {
     }
 
     fn write(&mut self, command: &ActuatorCommand) -> Result<(), DriverError> {
+        if self.ctx.is_none() {
+            // The link failed: the first command after it (the loop's fault: disabled) switches
+            // the robot off on a fresh connection, once; the outcome is logged (a transition, not
+            // a tick).
+            if !command.enabled && !self.off_tried {
+                self.off_tried = true;
+                let result = self.switch_off();
+                match &result {
+                    Ok(()) => tracing::warn!(
+                        addr = %self.addr,
+                        "the DAQ link failed: switched off on a fresh connection (DACs at centre, enable off)"
+                    ),
+                    Err(e) => tracing::error!(
+                        addr = %self.addr,
+                        error = %e,
+                        timeout_s = self.map.daq.watchdog_timeout,
+                        "the DAQ link failed and switching off on a fresh connection failed too: \
+                         the T7's hardware watchdog switches off after its timeout"
+                    ),
+                }
+                return result;
+            }
+            return Err(DriverError::ConnectionLost(
+                self.down.clone().unwrap_or_else(|| "not connected".into()),
+            ));
+        }
         let mut words = [0_u16; 4];
         let mut used = [false; 2];
         for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
@@ -420,13 +596,16 @@ impl Device for ModbusDaq {
                 *u = true;
             }
         }
-        // Both DACs in one request when both are wired; the one in use otherwise.
-        match used {
-            [true, true] => self.write_words(t7::dac(0), &words)?,
-            [true, false] => self.write_words(t7::dac(0), &words[..2])?,
-            [false, true] => self.write_words(t7::dac(1), &words[2..])?,
-            [false, false] => {}
+        if command.enabled {
+            self.switched_off = false;
         }
+        // Silent for half the watchdog's timeout: it may have switched the enable line off.
+        let now = self.clock.now();
+        if now - self.last_write > 0.5 * f64::from(self.map.daq.watchdog_timeout) {
+            self.outputs = None;
+        }
+        self.last_write = now;
+        self.write_dacs(&words, used)?;
         let outputs = self.map.enable.set(0, command.enabled);
         if self.outputs != Some(outputs) {
             self.write_words(t7::DIO_STATE, &t7::u32_words(outputs))?;
@@ -435,9 +614,34 @@ impl Device for ModbusDaq {
         Ok(())
     }
 
+    fn safe_off(&mut self) -> Result<(), DriverError> {
+        self.switch_off()
+    }
+
     fn reconnect(&mut self) -> Result<(), DriverError> {
         tracing::info!(addr = %self.addr, "reconnecting to the DAQ");
         self.open()
+    }
+
+    fn link_fault(&self) -> bool {
+        self.ctx.is_none()
+    }
+}
+
+impl Drop for ModbusDaq {
+    /// A driver dropped with the amplifier possibly on (an early return, a panic unwinding)
+    /// switches it off first.
+    fn drop(&mut self) {
+        if !self.switched_off {
+            match self.switch_off() {
+                Ok(()) => tracing::info!(addr = %self.addr, "DAQ driver dropped: switched off"),
+                Err(e) => tracing::error!(
+                    addr = %self.addr,
+                    error = %e,
+                    "DAQ driver dropped: switching off failed (the T7's watchdog will)"
+                ),
+            }
+        }
     }
 }
 

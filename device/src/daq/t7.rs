@@ -34,6 +34,52 @@ pub const DIO_COUNT: u8 = 23;
 pub const QUADRATURE_A_LINES: [u8; 4] = [0, 2, 6, 18];
 /// `PRODUCT_ID`: 7 for a T7, FLOAT32, read-only. Address 60000.
 pub const PRODUCT_ID: u16 = 60000;
+
+// The T7's hardware watchdog (T-series datasheet, "Watchdog"; firmware ≥ 1.0016). Its settings
+// live in flash (each write wears it: the driver writes only values that differ) and act when no
+// command-response request reaches the device within the timeout. The timer is cleared by any
+// command-response traffic, which the control loop makes every tick.
+/// `WATCHDOG_ENABLE_DEFAULT`: 1 = enabled; must be 0 while the others are written. UINT32.
+pub const WATCHDOG_ENABLE_DEFAULT: u16 = 61600;
+/// `WATCHDOG_ADVANCED_DEFAULT`: IO-config reset on timeout (0 = none). UINT32.
+pub const WATCHDOG_ADVANCED_DEFAULT: u16 = 61602;
+/// `WATCHDOG_TIMEOUT_S_DEFAULT`: the timeout, whole seconds. UINT32.
+pub const WATCHDOG_TIMEOUT_S_DEFAULT: u16 = 61604;
+/// `WATCHDOG_STARTUP_DELAY_S_DEFAULT`: the first timeout after power-up, s. UINT32.
+pub const WATCHDOG_STARTUP_DELAY_S_DEFAULT: u16 = 61606;
+/// `WATCHDOG_STRICT_ENABLE_DEFAULT`: 1 = only a key write clears it (not used: 0). UINT32.
+pub const WATCHDOG_STRICT_ENABLE_DEFAULT: u16 = 61610;
+/// `WATCHDOG_RESET_ENABLE_DEFAULT`: 1 = reset the device on timeout (not used: 0). UINT32.
+pub const WATCHDOG_RESET_ENABLE_DEFAULT: u16 = 61620;
+/// `WATCHDOG_DIO_ENABLE_DEFAULT`: 1 = set digital lines on timeout. UINT32.
+pub const WATCHDOG_DIO_ENABLE_DEFAULT: u16 = 61630;
+/// `WATCHDOG_DIO_STATE_DEFAULT`: the lines' states after a timeout (as `DIO_STATE`). UINT32.
+pub const WATCHDOG_DIO_STATE_DEFAULT: u16 = 61632;
+/// `WATCHDOG_DIO_DIRECTION_DEFAULT`: the lines' directions after a timeout. UINT32.
+pub const WATCHDOG_DIO_DIRECTION_DEFAULT: u16 = 61634;
+/// `WATCHDOG_DIO_INHIBIT_DEFAULT`: lines the timeout must not change (1 = left alone). UINT32.
+pub const WATCHDOG_DIO_INHIBIT_DEFAULT: u16 = 61636;
+/// `WATCHDOG_DAC0_ENABLE_DEFAULT`: 1 = set DAC0 on timeout. UINT32 (DAC1's is 10 registers on).
+pub const WATCHDOG_DAC0_ENABLE_DEFAULT: u16 = 61640;
+/// `WATCHDOG_DAC0_DEFAULT`: DAC0's voltage after a timeout, V. FLOAT32 (DAC1's is 10 on).
+pub const WATCHDOG_DAC0_DEFAULT: u16 = 61642;
+/// `WATCHDOG_DAC1_ENABLE_DEFAULT`.
+pub const WATCHDOG_DAC1_ENABLE_DEFAULT: u16 = 61650;
+/// `WATCHDOG_DAC1_DEFAULT`.
+pub const WATCHDOG_DAC1_DEFAULT: u16 = 61652;
+/// Mask of every digital line of a T7 (DIO0–DIO22).
+pub const DIO_ALL: u32 = (1 << DIO_COUNT) - 1;
+
+/// `WATCHDOG_DAC{n}_ENABLE_DEFAULT`.
+pub fn watchdog_dac_enable(n: u16) -> u16 {
+    WATCHDOG_DAC0_ENABLE_DEFAULT + 10 * n
+}
+
+/// `WATCHDOG_DAC{n}_DEFAULT`.
+pub fn watchdog_dac(n: u16) -> u16 {
+    WATCHDOG_DAC0_DEFAULT + 10 * n
+}
+
 /// Most registers one Modbus read may return (the protocol's limit).
 pub const MAX_READ_REGISTERS: u16 = 125;
 

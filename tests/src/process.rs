@@ -1,0 +1,180 @@
+//! Helpers of the cross-process tests: the `rehab-device` binary started as its own process on a
+//! free loopback port, clients over zenoh, and waiting on its state stream.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::disallowed_methods)] // Wall-clock timeouts of a test harness.
+
+use rehab_device::client::{DeviceClient, DeviceStreams};
+use rehab_device::profile::MAX_DOF;
+use rehab_device::protocol::{DeviceStateMsg, PROTOCOL_VERSION, PlaneMsg, ProxyCommandMsg};
+use rehab_device::zenoh_config::ZenohArgs;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The workspace's `rehab-device` binary, next to this test's executable.
+pub fn device_binary() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().and_then(|d| d.parent()).unwrap();
+    let bin = dir.join(format!("rehab-device{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        bin.exists(),
+        "{} not built: run the tests with `cargo test --workspace`",
+        bin.display()
+    );
+    bin
+}
+
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// Device processes spin before each deadline; on a 2-core CI machine several at once starve each
+/// other (and this test process) and drop samples. The tests here take turns.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+pub fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+pub struct DeviceProcess {
+    /// The process.
+    pub child: Child,
+    /// Where it listens.
+    pub endpoint: String,
+    /// Its device id.
+    pub id: String,
+}
+
+impl DeviceProcess {
+    pub fn start(profile: &str, extra: &[&str]) -> Self {
+        let port = free_port();
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let id = format!("{profile}-{port}");
+        let child = Command::new(device_binary())
+            .args([
+                "--sim",
+                profile,
+                "--id",
+                &id,
+                "--listen",
+                &endpoint,
+                "--duration",
+                "60",
+            ])
+            .args(extra)
+            .env(
+                "REHAB_ASSETS",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
+            )
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("starting rehab-device");
+        Self {
+            child,
+            endpoint,
+            id,
+        }
+    }
+
+    pub fn client(&self) -> (DeviceClient, DeviceStreams) {
+        let (client, streams) = DeviceClient::connect(
+            ZenohArgs::client_of(&self.endpoint).config().unwrap(),
+            &self.id,
+        )
+        .unwrap();
+        client
+            .wait_alive(Duration::from_secs(20))
+            .expect("device came up");
+        (client, streams)
+    }
+}
+
+impl Drop for DeviceProcess {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Sequence gaps in `samples`; each must be loss the device counted (its `samples_dropped`, when
+/// the machine starved the publisher for a whole queue's worth), never silent loss. Returns the
+/// number of missing samples.
+pub fn check_gaps(samples: &[DeviceStateMsg], streams: &DeviceStreams) -> u64 {
+    let missing: u64 = samples
+        .windows(2)
+        .map(|w| w[1].sequence.saturating_sub(w[0].sequence + 1))
+        .sum();
+    if missing > 0 {
+        // The next statistics report says whether the device itself dropped them.
+        let end = Instant::now() + Duration::from_secs(3);
+        let mut dropped = 0;
+        while Instant::now() < end {
+            if let Ok(s) = streams.stats.recv_timeout(Duration::from_millis(200)) {
+                dropped = dropped.max(s.samples_dropped);
+            }
+        }
+        assert!(
+            dropped >= missing,
+            "{missing} samples missing but the device counted {dropped} dropped: silent loss"
+        );
+        eprintln!("{missing} samples dropped by an overloaded machine, and counted by the device");
+    }
+    missing
+}
+
+pub fn drain(streams: &DeviceStreams) -> Vec<DeviceStateMsg> {
+    streams.state.try_iter().collect()
+}
+
+/// Collects state for `seconds` of wall time.
+pub fn collect(streams: &DeviceStreams, seconds: f64) -> Vec<DeviceStateMsg> {
+    let end = Instant::now() + Duration::from_secs_f64(seconds);
+    let mut out = Vec::new();
+    while Instant::now() < end {
+        if let Ok(s) = streams.state.recv_timeout(Duration::from_millis(50)) {
+            out.push(s);
+        }
+    }
+    out
+}
+
+/// Waits until a state sample satisfies `f`, keeping a client alive meanwhile with `keep_alive`.
+pub fn wait_for(
+    streams: &DeviceStreams,
+    timeout: f64,
+    mut keep_alive: impl FnMut(),
+    f: impl Fn(&DeviceStateMsg) -> bool,
+) -> Option<DeviceStateMsg> {
+    let end = Instant::now() + Duration::from_secs_f64(timeout);
+    while Instant::now() < end {
+        keep_alive();
+        for s in streams.state.try_iter() {
+            if f(&s) {
+                return Some(s);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    None
+}
+
+pub fn proxy_at(position: [f64; MAX_DOF], sequence: u64) -> ProxyCommandMsg {
+    ProxyCommandMsg {
+        version: PROTOCOL_VERSION,
+        plane_count: 0,
+        sequence,
+        position,
+        velocity: [0.0; MAX_DOF],
+        coupling_stiffness: 0.0,
+        coupling_damping: 0.0,
+        planes: [PlaneMsg::default(); 4],
+    }
+}

@@ -1,0 +1,210 @@
+//! Every key docs/protocol.md documents has a round trip through a real `rehab-device` process:
+//! the test reads the key table of the document and fails when a documented key has no check
+//! here (or a check here names a key the document does not have). Each command key is sent by a
+//! client in this process and its effect read back from the device's own published keys.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::disallowed_methods)] // Wall-clock timeouts of a test harness.
+
+use rehab_device::control_loop::{SafetyCause, SafetyState};
+use rehab_device::profile::MAX_DOF;
+use rehab_device::protocol::{AssistanceMsg, ControlAction, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION};
+use rehab_tests::process::{DeviceProcess, collect, drain, proxy_at, serial, wait_for};
+use std::time::Duration;
+
+/// The keys of the table in docs/protocol.md, as written there (`rehab/device/<id>/state`, …).
+fn documented_keys() -> Vec<String> {
+    let doc = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/protocol.md");
+    let text = std::fs::read_to_string(doc).unwrap();
+    text.lines()
+        .filter_map(|line| line.strip_prefix("| `"))
+        .filter_map(|rest| rest.split_once('`').map(|(key, _)| key.to_owned()))
+        .filter(|key| key.starts_with("rehab/"))
+        .collect()
+}
+
+/// The keys this test checks, in the order it checks them.
+const CHECKED: &[&str] = &[
+    "rehab/device/<id>/alive",
+    "rehab/device/<id>/profile",
+    "rehab/device/<id>/state",
+    "rehab/device/<id>/status",
+    "rehab/device/<id>/stats",
+    "rehab/device/<id>/cmd/ping",
+    "rehab/device/<id>/pong",
+    "rehab/device/<id>/input",
+    "rehab/device/<id>/cmd/patient",
+    "rehab/device/<id>/cmd/heartbeat",
+    "rehab/device/<id>/cmd/control",
+    "rehab/device/<id>/cmd/proxy",
+    "rehab/device/<id>/cmd/assistance",
+    "rehab/device/<id>/rejected",
+    "rehab/device/<id>/estop",
+    "rehab/estop",
+];
+
+#[test]
+fn the_test_covers_exactly_the_documented_keys() {
+    let documented = documented_keys();
+    assert!(documented.len() >= 10, "no key table found: {documented:?}");
+    for key in &documented {
+        assert!(
+            CHECKED.contains(&key.as_str()),
+            "docs/protocol.md documents {key}, but it has no round trip through the device process"
+        );
+    }
+    for key in CHECKED {
+        assert!(
+            documented.iter().any(|k| k == key),
+            "{key} is checked here but not documented in docs/protocol.md"
+        );
+    }
+}
+
+#[test]
+fn every_documented_key_round_trips_through_the_device_process() {
+    let _turn = serial();
+    let device = DeviceProcess::start(
+        "planar",
+        &[
+            "--patient",
+            "healthy",
+            "--inject-fault",
+            "mark@2.0",
+            "--inject-fault",
+            "release@2.2",
+        ],
+    );
+    // alive: the liveliness token (the client waits for it).
+    let (client, streams) = device.client();
+    let timeout = Duration::from_secs(5);
+
+    // profile: the queryable.
+    assert_eq!(client.profile(timeout).unwrap().name, "planar");
+    // state: at the control rate.
+    drain(&streams);
+    assert!(collect(&streams, 0.5).len() > 200, "state stream");
+    // status and stats: published on their own.
+    let status = streams.status.recv_timeout(timeout).expect("status");
+    assert_eq!(status.version, PROTOCOL_VERSION);
+    let stats = streams.stats.recv_timeout(timeout).expect("stats");
+    assert!(stats.ticks > 0);
+    // cmd/ping → pong: the same sequence back.
+    client.ping(4242, 1.5).unwrap();
+    let pong = streams.pong.recv_timeout(timeout).expect("pong");
+    assert_eq!((pong.sequence, pong.sender_time), (4242, 1.5));
+    // input: the device's button (injected at 2 s), pressed then released.
+    let pressed = streams.input.recv_timeout(timeout).expect("input");
+    assert!(pressed.pressed && pressed.input == "user_button");
+    // cmd/patient: the virtual patient moves the handle there.
+    client.patient_target(&[0.05, 0.0, 0.0], Some(0.8)).unwrap();
+    assert!(
+        wait_for(&streams, 10.0, || {}, |s| s.position[0] > 0.03).is_some(),
+        "cmd/patient did not move the handle"
+    );
+    client.patient_target(&[0.0, 0.0, 0.0], Some(0.8)).unwrap();
+    // cmd/heartbeat + cmd/control: arm with heartbeats only, and stay armed past the watchdog.
+    let mut seq = 0;
+    let mut heartbeat = || {
+        seq += 1;
+        client.heartbeat(seq).unwrap();
+    };
+    heartbeat();
+    client.control(ControlAction::Arm).unwrap();
+    let armed = wait_for(&streams, 5.0, &mut heartbeat, |s| {
+        s.safety_state == SafetyState::Armed as u8
+    });
+    assert!(
+        armed.is_some(),
+        "cmd/control arm with cmd/heartbeat did not arm"
+    );
+    drain(&streams);
+    let still = wait_for(&streams, 0.5, &mut heartbeat, |s| {
+        s.safety_state != SafetyState::Armed as u8
+    });
+    assert!(
+        still.is_none(),
+        "heartbeats alone did not keep the device armed"
+    );
+    // cmd/proxy: the sequence applied comes back in the state, and the coupling renders a force
+    // toward the proxy.
+    let mut proxy = proxy_at([0.03, 0.0, 0.0, 0.0, 0.0, 0.0], 777);
+    proxy.coupling_stiffness = 300.0;
+    proxy.coupling_damping = 5.0;
+    let pulled = wait_for(
+        &streams,
+        3.0,
+        || client.send_proxy(&proxy).unwrap(),
+        |s| s.proxy_sequence == 777 && s.rendered_force[0] > 1.0,
+    );
+    assert!(pulled.is_some(), "cmd/proxy was not rendered");
+    // cmd/assistance: the dead-band law about a reference ahead of the hand pushes toward it.
+    let mut assist = AssistanceMsg::from_command(None, 1);
+    assist.enabled = 1;
+    assist.reference_position[0] = 0.06;
+    assist.target[0] = 0.1;
+    assist.stiffness = 100.0;
+    assist.damping = 2.0;
+    let mut proxy = proxy_at([0.0; MAX_DOF], 778);
+    proxy.coupling_stiffness = 0.0;
+    let assisted = wait_for(
+        &streams,
+        3.0,
+        || {
+            client.send_proxy(&proxy).unwrap();
+            client.send_assistance(&assist).unwrap();
+        },
+        |s| s.proxy_sequence == 778 && s.rendered_force[0] > 1.0,
+    );
+    assert!(
+        assisted.is_some(),
+        "cmd/assistance was not rendered by the device"
+    );
+    // rejected: a malformed assistance (NaN) is refused with its key and reason.
+    let mut bad = assist;
+    bad.stiffness = f64::NAN;
+    client.send_assistance(&bad).unwrap();
+    let refusal = loop {
+        let r = streams.rejected.recv_timeout(timeout).expect("a rejection");
+        if r.key.ends_with("/cmd/assistance") {
+            break r;
+        }
+    };
+    assert!(refusal.reason.contains("stiffness"), "{}", refusal.reason);
+    // estop: a controlled stop, latched.
+    client.emergency_stop("protocol test", "estop key").unwrap();
+    let stopped = wait_for(
+        &streams,
+        5.0,
+        || {},
+        |s| s.safety_state == SafetyState::Stopped as u8,
+    )
+    .expect("estop stopped the device");
+    assert_eq!(stopped.safety_cause, SafetyCause::StopMessage as u8);
+    // rehab/estop: the global stop, after a reset back to idle.
+    client.control(ControlAction::Reset).unwrap();
+    assert!(
+        wait_for(
+            &streams,
+            5.0,
+            || {},
+            |s| s.safety_state == SafetyState::Idle as u8
+        )
+        .is_some(),
+        "reset"
+    );
+    client
+        .send_raw(
+            GLOBAL_ESTOP_KEY,
+            b"{\"version\":1,\"source\":\"test\"}".to_vec(),
+        )
+        .unwrap();
+    let stopped = wait_for(
+        &streams,
+        5.0,
+        || {},
+        |s| s.safety_state == SafetyState::Stopped as u8,
+    )
+    .expect("the global estop stopped the device");
+    assert_eq!(stopped.safety_cause, SafetyCause::StopMessage as u8);
+}
