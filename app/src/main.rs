@@ -442,6 +442,9 @@ fn run_replay(
             file.display()
         );
     }
+    if let Some(corrupt) = &recording.corrupt {
+        eprintln!("warning: {}: {corrupt}", file.display());
+    }
     if verify {
         let v = verify_run(&recording).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
         println!(
@@ -520,6 +523,9 @@ fn analyze_session(file: &Path, options: &HandOptions, json: bool) -> anyhow::Re
             "warning: {}: {cut}; analysing everything before the cut",
             file.display()
         );
+    }
+    if let Some(corrupt) = &recording.corrupt {
+        eprintln!("warning: {}: {corrupt}", file.display());
     }
     let analysis = rehab_app::session_analysis::analyze_recording(&recording, options)
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;

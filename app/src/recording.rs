@@ -306,8 +306,15 @@ impl Recorder {
         {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
-        let file = std::fs::File::create(path).map_err(io)?;
+        // Never over an existing recording (a session's data is not lost to a repeated --out).
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+            .map_err(io)?;
+        let sync = file.try_clone().map_err(io)?;
         let mut writer = McapSink::new(BufWriter::new(file), path)?;
+        writer.sync = Some(sync);
         writer.write_session(&info)?;
         let shared = Arc::new(RecorderShared {
             queue: ArrayQueue::new(QUEUE_CAPACITY),
@@ -421,6 +428,8 @@ struct McapSink<W: Write + Seek> {
     sequence: u32,
     messages: u64,
     path: PathBuf,
+    /// The file, to push written chunks to the disk once a second and at the end.
+    sync: Option<std::fs::File>,
 }
 
 impl<W: Write + Seek> McapSink<W> {
@@ -488,6 +497,7 @@ impl<W: Write + Seek> McapSink<W> {
             sequence: 0,
             messages: 0,
             path: path.to_owned(),
+            sync: None,
         })
     }
 
@@ -587,6 +597,18 @@ impl<W: Write + Seek> McapSink<W> {
                     last_time,
                     &serde_json::json!({"lost": shared.lost.load(Ordering::Relaxed), "messages": self.messages}),
                 )?;
+                // Once a second: the open chunk out and onto the disk, so a crash or a power cut
+                // loses at most the last second.
+                self.writer.flush().map_err(|e| RecordingError::Mcap {
+                    path: path.to_owned(),
+                    message: e.to_string(),
+                })?;
+                if let Some(file) = &self.sync {
+                    file.sync_data().map_err(|source| RecordingError::Io {
+                        path: path.to_owned(),
+                        source,
+                    })?;
+                }
             }
             let handles_gone = shared.live.load(Ordering::Acquire) == 0
                 || stop_seen.is_some_and(|t0| clock.now() - t0 > HANDLE_GRACE);
@@ -615,8 +637,15 @@ impl<W: Write + Seek> McapSink<W> {
             message: e.to_string(),
         })?;
         let messages = self.messages;
+        let sync = self.sync.take();
         // Dropping the writer flushes the file's buffer before its size is read.
         drop(self);
+        if let Some(file) = sync {
+            file.sync_all().map_err(|source| RecordingError::Io {
+                path: path.to_owned(),
+                source,
+            })?;
+        }
         let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
         let cpu_seconds = nix::time::clock_gettime(nix::time::ClockId::CLOCK_THREAD_CPUTIME_ID)
             .map_or(0.0, |t| t.tv_sec() as f64 + t.tv_nsec() as f64 * 1e-9);

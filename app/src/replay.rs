@@ -47,7 +47,7 @@ pub enum ReplayError {
 }
 
 /// A recording in memory.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct Recording {
     /// The header.
     pub header: Option<SessionHeader>,
@@ -73,6 +73,9 @@ pub struct Recording {
     pub lost: u64,
     /// Where the file was cut, if it was: (messages read before, why).
     pub truncated: Option<String>,
+    /// A chunk whose CRC does not match its contents: what and where. Reading stops there (the
+    /// bytes after it cannot be trusted); replay and analysis warn, verification fails.
+    pub corrupt: Option<String>,
 }
 
 impl Recording {
@@ -98,13 +101,23 @@ impl Recording {
         }
         let stream = mcap::MessageStream::new_with_options(
             bytes,
-            mcap::read::Options::IgnoreEndMagic.into(),
+            mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs,
         )
         .map_err(|e| foreign(format!("unreadable MCAP: {e}")))?;
+        let complete = bytes.len() >= 16 && bytes.ends_with(b"\x89MCAP0\r\n");
         let mut r = Recording::default();
         for message in stream {
             let m = match message {
                 Ok(m) => m,
+                // A finished file (it ends with the MCAP magic) cannot be cut: any error in it is
+                // corruption, as is a chunk whose CRC does not match.
+                Err(e) if complete || matches!(e, mcap::McapError::BadChunkCrc { .. }) => {
+                    r.corrupt = Some(format!(
+                        "a corrupt chunk after {} good messages ({e}): it and what follows are not used",
+                        r.messages
+                    ));
+                    break;
+                }
                 Err(e) => {
                     r.truncated = Some(format!(
                         "the file ends early (cut after {} messages): {e}",
@@ -169,9 +182,23 @@ impl Recording {
         Ok(r)
     }
 
-    /// Duration covered by scenes, s.
+    /// Duration covered by scenes, s: up to the last scene, bounded by the session's own span
+    /// (the last haptic tick or device state, plus a second), so a scene stamped far in the future
+    /// cannot make a replay render without end.
     pub fn duration(&self) -> f64 {
-        self.scenes.last().map_or(0.0, |s| s.0 as f64 * 1e-9)
+        let span = self
+            .ticks
+            .last()
+            .map(|t| t.0)
+            .into_iter()
+            .chain(self.states.last().map(|s| s.0))
+            .max()
+            .map_or(0.0, |t| t as f64 * 1e-9 + 1.0);
+        self.scenes
+            .iter()
+            .map(|s| s.0 as f64 * 1e-9)
+            .filter(|&t| t <= span)
+            .fold(0.0, f64::max)
     }
 }
 
@@ -371,6 +398,12 @@ fn compare_next<'a>(
 /// the recorded commands (pause, resume, …) at their ticks, and compares the proxy commands, the
 /// assistance commands and the scenes with the recorded ones, bit for bit.
 pub fn verify(recording: &Recording) -> Result<Verification, String> {
+    if let Some(corrupt) = &recording.corrupt {
+        return Err(format!("cannot verify a corrupt recording: {corrupt}"));
+    }
+    if recording.ticks.is_empty() {
+        return Err("the recording has no haptic ticks: nothing to verify".into());
+    }
     let exercise = recording
         .exercise
         .as_ref()

@@ -397,6 +397,7 @@ mod tests {
             messages: 0,
             lost: 0,
             truncated: None,
+            corrupt: None,
         };
         // A minimum-jerk reach from the centre to the N target over 1.5 s, at 1 kHz.
         for k in 0..=1500u64 {

@@ -574,3 +574,39 @@ fn taught_paths_prescriptions_and_sessions_round_trip_with_adherence() {
     r.deactivate_prescription(id).unwrap();
     assert!(!r.prescription("T-1", id).unwrap().active);
 }
+
+#[test]
+fn several_processes_opening_a_fresh_data_directory_at_once_all_succeed() {
+    // Six `rehab export` processes started together on an empty data directory: each opens the
+    // records (creating and migrating them); every one must succeed and the schema be complete.
+    for round in 0..3 {
+        let dir =
+            PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("concurrent-open-{round}"));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let children: Vec<_> = (0..6)
+            .map(|k| {
+                Command::new(env!("CARGO_BIN_EXE_rehab"))
+                    .arg("--data-dir")
+                    .arg(&dir)
+                    .args(["export", "--csv"])
+                    .arg(dir.join(format!("export-{k}")))
+                    .env("RUST_LOG", "warn")
+                    .stdout(Stdio::null())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for child in children {
+            let out = child.wait_with_output().unwrap();
+            assert!(
+                out.status.success(),
+                "round {round}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        let records = Records::open(&Records::default_path(&dir)).unwrap();
+        assert_eq!(records.schema_version().unwrap(), SCHEMA_VERSION);
+    }
+}

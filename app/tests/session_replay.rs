@@ -88,6 +88,63 @@ fn headless_session_records_replays_and_verifies() {
         assert!(v.scenes > 0);
     }
 
+    // Single-bit flips inside the data: never a silent change. Each copy is either refused as
+    // corrupt (named, and `--verify` fails) or, where the flip hit bytes no reader uses, reads
+    // back exactly as the original.
+    let mut refused = 0;
+    for k in 1..=9 {
+        let mut flipped = bytes.clone();
+        let at = 64 + (bytes.len() - 128) * k / 10;
+        flipped[at] ^= 1 << (k % 8);
+        let copy = dir.join(format!("flipped-{k}.mcap"));
+        std::fs::write(&copy, &flipped).unwrap();
+        let r = Recording::from_bytes(&flipped, &copy).unwrap();
+        let out = rehab(&["replay", copy.to_str().unwrap(), "--verify"]);
+        if r.corrupt.is_some() {
+            refused += 1;
+            assert!(!out.status.success(), "flip {k}: a corrupt file verified");
+            assert!(String::from_utf8_lossy(&out.stderr).contains("corrupt"));
+        } else {
+            assert_eq!(r.states, whole.states, "flip {k}: states changed silently");
+            assert_eq!(r.scenes, whole.scenes, "flip {k}: scenes changed silently");
+        }
+    }
+    assert!(refused >= 5, "only {refused} of 9 flips detected");
+
+    // A recording with no haptic ticks has nothing to verify.
+    let mut empty = whole.clone();
+    empty.ticks.clear();
+    assert!(
+        rehab_app::replay::verify(&empty)
+            .unwrap_err()
+            .contains("no haptic ticks")
+    );
+    // A scene stamped far past the session's end does not make the replay run on.
+    let mut far = whole.clone();
+    far.scenes.push((1 << 62, far.scenes[0].1.clone()));
+    assert!((far.duration() - whole.duration()).abs() < 1e-9);
+
+    // An existing recording is never overwritten.
+    let again = rehab(&[
+        "session",
+        "--headless",
+        "--device",
+        "sim:endpoint3d",
+        "--patient",
+        "healthy",
+        "--exercise",
+        exercise.to_str().unwrap(),
+        "--until-done",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success(), "overwrote {}", file.display());
+    assert_eq!(
+        std::fs::read(&file).unwrap(),
+        bytes,
+        "the first recording changed"
+    );
+
     let foreign = dir.join("foreign.mcap");
     std::fs::write(&foreign, b"this is not a recording").unwrap();
     let out = rehab(&["replay", foreign.to_str().unwrap(), "--verify"]);

@@ -842,4 +842,32 @@ mod tests {
             .to_string();
         assert!(e.contains("available: bedside"), "{e}");
     }
+
+    #[test]
+    fn profile_safety_thresholds_have_upper_bounds() {
+        let text = std::fs::read_to_string(default_profile_dir().join("planar.toml")).unwrap();
+        for (from, to, field) in [
+            (
+                "watchdog_timeout = 0.02",
+                "watchdog_timeout = 3600.0",
+                "safety.watchdog_timeout",
+            ),
+            ("max_force = 15.0", "max_force = 1e9", "safety.max_force"),
+            (
+                "spike_threshold = 0.005",
+                "spike_threshold = 1e9",
+                "safety.spike_threshold",
+            ),
+        ] {
+            assert!(text.contains(from), "{from}");
+            let bad = text.replacen(from, to, 1);
+            let e = DeviceProfile::from_toml(&bad, Path::new("p.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(field) && e.contains("largest allowed"),
+                "{field}: {e}"
+            );
+        }
+    }
 }

@@ -1049,6 +1049,16 @@ mod tests {
                 },
                 "unit vector",
             ),
+            (
+                {
+                    let mut m = proxy_msg();
+                    m.plane_count = 1;
+                    m.planes[0].normal = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+                    m.planes[0].offset = 1e308;
+                    m
+                },
+                "planes[0].offset = 100000000",
+            ),
         ];
         for (msg, expect) in cases {
             let e = validate_proxy(&encode_cdr(&msg), &p)
@@ -1057,8 +1067,26 @@ mod tests {
             assert!(e.contains(expect), "{e} (expected {expect})");
         }
         let bytes = encode_cdr(&proxy_msg());
+        assert_eq!(bytes.len(), PROXY_BYTES);
         let e = validate_proxy(&bytes[..50], &p).unwrap_err().to_string();
         assert!(e.contains("cannot decode proxy command"), "{e}");
+        // Trailing bytes: another layout, refused.
+        let mut long = bytes.clone();
+        long.extend_from_slice(&[0; 8]);
+        let e = validate_proxy(&long, &p).unwrap_err().to_string();
+        assert!(e.contains("expected exactly"), "{e}");
+        // Size limits per key, and a ping of any other size is not echoed.
+        assert_eq!(max_payload("rehab/device/x/cmd/proxy"), PROXY_BYTES);
+        assert_eq!(max_payload("rehab/device/x/cmd/control"), MAX_JSON_BYTES);
+        assert!(validate_ping(&vec![0; 10_000_000]).is_err());
+        let ping = encode_cdr(&HeartbeatMsg {
+            version: PROTOCOL_VERSION,
+            reserved: 0,
+            sequence: 1,
+            sender_time: 0.0,
+        });
+        assert_eq!(ping.len(), HEARTBEAT_BYTES);
+        assert!(validate_ping(&ping).is_ok());
     }
 
     #[test]
@@ -1091,6 +1119,25 @@ mod tests {
             .is_ok()
         );
         assert!(validate_control(b"not json", &p).is_err());
+        // An immovable handle (mass 1e300) or a gain with a typo is refused, never ignored.
+        let e = validate_control(
+            br#"{"version":1,"action":"set_admittance","mass":1e300,"damping":10,"stiffness":0}"#,
+            &p,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("set_admittance.mass") && e.contains("largest"),
+            "{e}"
+        );
+        let e = validate_control(br#"{"version":1,"action":"arm","force":true}"#, &p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field \"force\""), "{e}");
+        let e = validate_patient_target(br#"{"version":1,"target":[0,0,0],"speed":9}"#, &p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("speed"), "{e}");
     }
 
     #[test]

@@ -340,3 +340,82 @@ fn the_devices_button_is_published_on_change() {
         s.safety_cause
     );
 }
+
+#[test]
+fn a_flood_of_invalid_commands_and_heartbeats_leaves_the_state_and_commands_flowing() {
+    let _turn = serial();
+    let device = DeviceProcess::start("planar", &[]);
+    let (client, streams) = device.client();
+    // A stranger floods invalid proxies (NaN) and heartbeats from its own session.
+    let (flooder, _flood_streams) = device.client();
+    let flooder = std::sync::Arc::new(flooder);
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (f, s) = (flooder.clone(), stop.clone());
+    let flood = std::thread::Builder::new()
+        .name("flood".into())
+        .spawn(move || {
+            let mut bad = proxy_at([f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0], 1);
+            let mut sent = 0_u64;
+            while !s.load(std::sync::atomic::Ordering::Relaxed) {
+                bad.sequence += 1;
+                let _ = f.send_raw(&f.keys().proxy, encode_cdr(&bad));
+                let _ = f.heartbeat(bad.sequence);
+                sent += 2;
+            }
+            sent
+        })
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    // Meanwhile the app's commands get through: arm with heartbeats, then disarm.
+    drain(&streams);
+    let mut beat = 0;
+    let mut heartbeat = || {
+        beat += 1;
+        client.heartbeat(beat).unwrap();
+    };
+    heartbeat();
+    client.control(ControlAction::Arm).unwrap();
+    let armed = wait_for(&streams, 3.0, &mut heartbeat, |s| {
+        s.safety_state == SafetyState::Armed as u8
+    });
+    assert!(
+        armed.is_some(),
+        "the app's arm did not get through the flood"
+    );
+    client.control(ControlAction::Disarm).unwrap();
+    let disarmed = wait_for(&streams, 3.0, &mut heartbeat, |s| {
+        s.safety_state == SafetyState::Idle as u8 && s.safety_cause == SafetyCause::Commanded as u8
+    });
+    assert!(
+        disarmed.is_some(),
+        "the app's disarm did not get through the flood"
+    );
+    // The state stream keeps its rate during the flood: no long silence, no silent loss.
+    drain(&streams);
+    let mut arrivals = Vec::new();
+    let end = std::time::Instant::now() + Duration::from_secs(1);
+    let mut samples = Vec::new();
+    while std::time::Instant::now() < end {
+        if let Ok(s) = streams.state.recv_timeout(Duration::from_millis(50)) {
+            arrivals.push(std::time::Instant::now());
+            samples.push(s);
+        }
+    }
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let sent = flood.join().unwrap();
+    let longest = arrivals
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .max()
+        .unwrap_or(Duration::from_secs(1));
+    eprintln!(
+        "flood of {sent} messages: {} state samples in 1 s, longest silence {longest:?}",
+        samples.len()
+    );
+    assert!(samples.len() > 500, "only {} samples in 1 s", samples.len());
+    assert!(
+        longest < Duration::from_millis(250),
+        "the state stopped for {longest:?}"
+    );
+    check_gaps(&samples, &streams);
+}

@@ -87,8 +87,9 @@ fn every_documented_key_round_trips_through_the_device_process() {
     // status and stats: published on their own.
     let status = streams.status.recv_timeout(timeout).expect("status");
     assert_eq!(status.version, PROTOCOL_VERSION);
-    let stats = streams.stats.recv_timeout(timeout).expect("stats");
-    assert!(stats.ticks > 0);
+    // (The first report, at device time 0, may precede any tick.)
+    let ticking = (0..5).any(|_| streams.stats.recv_timeout(timeout).expect("stats").ticks > 0);
+    assert!(ticking, "stats never counted a tick");
     // cmd/ping → pong: the same sequence back.
     client.ping(4242, 1.5).unwrap();
     let pong = streams.pong.recv_timeout(timeout).expect("pong");

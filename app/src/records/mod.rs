@@ -314,6 +314,10 @@ impl Records {
             let _ = std::fs::create_dir_all(dir);
         }
         let mut conn = Connection::open(path).map_err(&sql)?;
+        // Another process (a second console, `rehab report`) may be opening the same file: wait
+        // for its locks instead of failing with "database is locked".
+        conn.busy_timeout(std::time::Duration::from_secs(10))
+            .map_err(&sql)?;
         // WAL with full sync: a confirmed transaction survives a crash or a power cut.
         conn.pragma_update(None, "journal_mode", "WAL")
             .map_err(&sql)?;
@@ -321,21 +325,30 @@ impl Records {
             .map_err(&sql)?;
         conn.pragma_update(None, "foreign_keys", "ON")
             .map_err(&sql)?;
-        let version: i64 = conn
-            .pragma_query_value(None, "user_version", |r| r.get(0))
-            .map_err(&sql)?;
         let known = MIGRATIONS.len() as i64;
-        if version > known {
-            return Err(RecordError::TooNew {
-                path: path.to_owned(),
-                found: version,
-                known,
-            });
-        }
-        for (n, (_, migration)) in MIGRATIONS.iter().enumerate().skip(version as usize) {
-            let tx = conn.transaction().map_err(&sql)?;
+        // Each migration under BEGIN IMMEDIATE (the write lock first), with `user_version` read
+        // inside it: of several processes opening a fresh directory at once, one migrates and
+        // the others find it done.
+        loop {
+            let tx = conn
+                .transaction_with_behavior(rusqlite::TransactionBehavior::Immediate)
+                .map_err(&sql)?;
+            let version: i64 = tx
+                .pragma_query_value(None, "user_version", |r| r.get(0))
+                .map_err(&sql)?;
+            if version > known {
+                return Err(RecordError::TooNew {
+                    path: path.to_owned(),
+                    found: version,
+                    known,
+                });
+            }
+            let Some((_, migration)) = MIGRATIONS.get(version as usize) else {
+                tx.commit().map_err(&sql)?;
+                break;
+            };
             tx.execute_batch(migration).map_err(&sql)?;
-            tx.pragma_update(None, "user_version", n as i64 + 1)
+            tx.pragma_update(None, "user_version", version + 1)
                 .map_err(&sql)?;
             tx.commit().map_err(&sql)?;
         }
