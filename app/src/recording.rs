@@ -311,7 +311,16 @@ impl Recorder {
             .write(true)
             .create_new(true)
             .open(path)
-            .map_err(io)?;
+            .map_err(|source| {
+                if source.kind() == std::io::ErrorKind::AlreadyExists {
+                    io(std::io::Error::new(
+                        source.kind(),
+                        "a recording is already there: refusing to overwrite it (choose another --out or remove it)",
+                    ))
+                } else {
+                    io(source)
+                }
+            })?;
         let sync = file.try_clone().map_err(io)?;
         let mut writer = McapSink::new(BufWriter::new(file), path)?;
         writer.sync = Some(sync);

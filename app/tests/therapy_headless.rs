@@ -30,6 +30,8 @@ fn run(name: &str) -> (PathBuf, Recording) {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("therapy_headless");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join(format!("{name}.mcap"));
+    // A recording is never overwritten: a rerun starts from a clean slate.
+    let _ = std::fs::remove_file(&file);
     let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/{name}.toml"));
     let (ok, out) = rehab(&[
         "session",
