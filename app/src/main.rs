@@ -436,14 +436,11 @@ fn run_replay(
     use rehab_app::replay::{Recording, RenderOptions, render_frames, verify as verify_run};
     use rehab_games::scene::CameraPreset;
     let recording = Recording::read(file)?;
-    if let Some(cut) = &recording.truncated {
+    if let Some(cut) = recording.incomplete() {
         eprintln!(
             "warning: {}: {cut}; using everything before the cut",
             file.display()
         );
-    }
-    if let Some(corrupt) = &recording.corrupt {
-        eprintln!("warning: {}: {corrupt}", file.display());
     }
     if verify {
         let v = verify_run(&recording).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
@@ -518,14 +515,11 @@ fn run_replay(
 
 fn analyze_session(file: &Path, options: &HandOptions, json: bool) -> anyhow::Result<()> {
     let recording = rehab_app::replay::Recording::read(file)?;
-    if let Some(cut) = &recording.truncated {
+    if let Some(cut) = recording.incomplete() {
         eprintln!(
             "warning: {}: {cut}; analysing everything before the cut",
             file.display()
         );
-    }
-    if let Some(corrupt) = &recording.corrupt {
-        eprintln!("warning: {}: {corrupt}", file.display());
     }
     let analysis = rehab_app::session_analysis::analyze_recording(&recording, options)
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;

@@ -182,6 +182,13 @@ impl Recording {
         Ok(r)
     }
 
+    /// Why the recording holds less than the session: the corrupt chunk it stops at, or the cut.
+    /// Replay, analysis and reports use what precedes it and say so; only [`verify`] tells the two
+    /// apart (a cut file verifies up to the cut, a corrupt one does not verify).
+    pub fn incomplete(&self) -> Option<&str> {
+        self.corrupt.as_deref().or(self.truncated.as_deref())
+    }
+
     /// Duration covered by scenes, s: up to the last scene, bounded by the session's own span
     /// (the last haptic tick or device state, plus a second), so a scene stamped far in the future
     /// cannot make a replay render without end.

@@ -60,7 +60,7 @@ pub struct SessionAnalysis {
     pub reaches: Vec<ReachAnalysis>,
     /// Outward reaches per direction, in the game's target order.
     pub directions: Vec<DirectionSummary>,
-    /// Where the recording was cut, if it was.
+    /// Where the recording was cut, or the corrupt chunk it stops at, if either.
     pub truncated: Option<String>,
 }
 
@@ -191,7 +191,7 @@ pub fn analyze_recording(
         game,
         reaches,
         directions,
-        truncated: recording.truncated.clone(),
+        truncated: recording.incomplete().map(str::to_owned),
     })
 }
 

@@ -23,19 +23,22 @@ fn headless_session_records_replays_and_verifies() {
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("clock.mcap");
     let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_window_test.toml");
-    let out = rehab(&[
-        "session",
-        "--headless",
-        "--device",
-        "sim:endpoint3d",
-        "--patient",
-        "healthy",
-        "--exercise",
-        exercise.to_str().unwrap(),
-        "--until-done",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
+    let session = || {
+        rehab(&[
+            "session",
+            "--headless",
+            "--device",
+            "sim:endpoint3d",
+            "--patient",
+            "healthy",
+            "--exercise",
+            exercise.to_str().unwrap(),
+            "--until-done",
+            "--out",
+            file.to_str().unwrap(),
+        ])
+    };
+    let out = session();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -125,19 +128,7 @@ fn headless_session_records_replays_and_verifies() {
     assert!((far.duration() - whole.duration()).abs() < 1e-9);
 
     // An existing recording is never overwritten.
-    let again = rehab(&[
-        "session",
-        "--headless",
-        "--device",
-        "sim:endpoint3d",
-        "--patient",
-        "healthy",
-        "--exercise",
-        exercise.to_str().unwrap(),
-        "--until-done",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
+    let again = session();
     assert!(!again.status.success(), "overwrote {}", file.display());
     assert_eq!(
         std::fs::read(&file).unwrap(),

@@ -597,6 +597,27 @@ fn workspace_reach(profile: &DeviceProfile) -> f64 {
         .sqrt()
 }
 
+/// A commanded velocity (a proxy's, an assistance reference's) is at most ten times the
+/// profile's speed limit: faster is no movement a patient makes.
+fn check_command_speed(
+    kind: &'static str,
+    name: &str,
+    i: usize,
+    value: f64,
+    profile: &DeviceProfile,
+) -> Result<(), MessageError> {
+    let vmax = 10.0 * profile.safety.max_velocity;
+    if value.abs() > vmax {
+        return Err(invalid(
+            kind,
+            format!("{name}[{i}]"),
+            value,
+            format!("faster than {vmax}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Validates a proxy command against the profile and turns it into a loop command.
 pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopCommand, MessageError> {
     const KIND: &str = "proxy command";
@@ -637,15 +658,7 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
                 format!("outside [{lo}, {hi}] (axis {})", a.name),
             ));
         }
-        let vmax = 10.0 * profile.safety.max_velocity;
-        if m.velocity[i].abs() > vmax {
-            return Err(invalid(
-                KIND,
-                format!("velocity[{i}]"),
-                m.velocity[i],
-                format!("faster than {vmax}"),
-            ));
-        }
+        check_command_speed(KIND, "velocity", i, m.velocity[i], profile)?;
     }
     let count = m.plane_count as usize;
     if count > MAX_PLANES {
@@ -658,6 +671,7 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
     }
     let mut planes = [ConstraintPlane::default(); MAX_PLANES];
     let dof = profile.dof();
+    let reach = workspace_reach(profile);
     for (i, p) in m.planes.iter().take(count).enumerate() {
         finite_all(KIND, &format!("planes[{i}].normal"), &p.normal)?;
         let norm = p.normal.iter().take(dof).map(|x| x * x).sum::<f64>().sqrt();
@@ -671,7 +685,6 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
         }
         // A plane's offset is its distance from the origin along its unit normal: within the
         // workspace (each axis's travel, plus that travel again as a margin, as the proxy).
-        let reach = workspace_reach(profile);
         if !(p.offset.is_finite() && p.offset.abs() <= reach) {
             return Err(invalid(
                 KIND,
@@ -743,16 +756,14 @@ pub fn validate_assistance(
             format!("outside [0, {max_d}]"),
         ));
     }
-    let vmax = 10.0 * profile.safety.max_velocity;
     for (i, a) in profile.axes.iter().enumerate() {
-        if m.reference_velocity[i].abs() > vmax {
-            return Err(invalid(
-                KIND,
-                format!("reference_velocity[{i}]"),
-                m.reference_velocity[i],
-                format!("faster than {vmax}"),
-            ));
-        }
+        check_command_speed(
+            KIND,
+            "reference_velocity",
+            i,
+            m.reference_velocity[i],
+            profile,
+        )?;
         if !(0.0..=max_k).contains(&m.side_stiffness[i]) {
             return Err(invalid(
                 KIND,

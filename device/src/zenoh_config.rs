@@ -62,6 +62,17 @@ fn is_loopback_endpoint(endpoint: &str) -> bool {
             .is_ok_and(|ip| ip.is_loopback())
 }
 
+/// The endpoints a configuration lists under `key` (`listen/endpoints`, `connect/endpoints`).
+fn endpoints(config: &zenoh::Config, key: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Ok(json) = config.get_json(key)
+        && let Ok(value) = serde_json::from_str::<serde_json::Value>(&json)
+    {
+        strings_in(&value, &mut out);
+    }
+    out
+}
+
 /// Every string inside a JSON value (an endpoint list is a list, or one list per mode).
 fn strings_in(value: &serde_json::Value, out: &mut Vec<String>) {
     match value {
@@ -130,17 +141,11 @@ impl ZenohArgs {
 
     /// Refuses what this build cannot honour or what would open the robot to the network.
     fn check(&self, config: &zenoh::Config) -> Result<(), ConfigError> {
-        let endpoints = |key: &str| -> Vec<String> {
-            let mut out = Vec::new();
-            if let Ok(json) = config.get_json(key)
-                && let Ok(value) = serde_json::from_str::<serde_json::Value>(&json)
-            {
-                strings_in(&value, &mut out);
-            }
-            out
-        };
-        let listen = endpoints("listen/endpoints");
-        for endpoint in listen.iter().chain(endpoints("connect/endpoints").iter()) {
+        let listen = endpoints(config, "listen/endpoints");
+        for endpoint in listen
+            .iter()
+            .chain(endpoints(config, "connect/endpoints").iter())
+        {
             let protocol = endpoint.split_once('/').map_or("", |(p, _)| p);
             if !SUPPORTED_TRANSPORTS.contains(&protocol) {
                 return Err(ConfigError(format!(
@@ -184,13 +189,9 @@ impl ZenohArgs {
         if !self.insecure_network {
             return None;
         }
-        let mut listen = Vec::new();
-        if let Ok(json) = config.get_json("listen/endpoints")
-            && let Ok(value) = serde_json::from_str::<serde_json::Value>(&json)
-        {
-            strings_in(&value, &mut listen);
-        }
-        listen.into_iter().find(|e| !is_loopback_endpoint(e))
+        endpoints(config, "listen/endpoints")
+            .into_iter()
+            .find(|e| !is_loopback_endpoint(e))
     }
 
     /// Options for a client of a device listening at `endpoint`.

@@ -163,17 +163,10 @@ impl Rig {
         };
         std::thread::sleep(Duration::from_millis(50));
         self.client.control(ControlAction::Arm).unwrap();
-        let end = Instant::now() + Duration::from_secs(10);
-        let mut armed = false;
-        while Instant::now() < end && !armed {
-            armed = self
-                .streams
-                .state
-                .try_iter()
-                .any(|s| s.safety_state == SafetyState::Armed as u8);
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        assert!(armed, "the device did not arm");
+        assert!(
+            self.saw_state(SafetyState::Armed, 10.0),
+            "the device did not arm"
+        );
         std::thread::sleep(Duration::from_millis(300));
         assert_eq!(
             self.outputs(),
@@ -181,6 +174,23 @@ impl Rig {
             "armed: enable on, DAC off centre"
         );
         keeper
+    }
+
+    /// Whether the device published `state` within `seconds`.
+    fn saw_state(&self, state: SafetyState, seconds: f64) -> bool {
+        let end = Instant::now() + Duration::from_secs_f64(seconds);
+        while Instant::now() < end {
+            if self
+                .streams
+                .state
+                .try_iter()
+                .any(|s| s.safety_state == state as u8)
+            {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        false
     }
 
     /// Waits up to `seconds` for the amplifier to be off with every DAC at centre.
@@ -253,20 +263,10 @@ fn a_request_timeout_fault_switches_the_amplifier_off() {
     let _keeper = rig.arm();
     // Every answer 200 ms late: past the 50 ms request timeout, well within the switch-off's own.
     rig.emulator.inject(EmulatorFault::Delay(0.2));
-    let faulted = {
-        let end = Instant::now() + Duration::from_secs(5);
-        let mut seen = false;
-        while Instant::now() < end && !seen {
-            seen = rig
-                .streams
-                .state
-                .try_iter()
-                .any(|s| s.safety_state == SafetyState::Fault as u8);
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        seen
-    };
-    assert!(faulted, "no fault on a timed-out request");
+    assert!(
+        rig.saw_state(SafetyState::Fault, 5.0),
+        "no fault on a timed-out request"
+    );
     assert!(
         rig.switched_off_within(1.0),
         "after the timeout fault the amplifier stayed on: {:?}",

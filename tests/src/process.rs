@@ -178,3 +178,30 @@ pub fn proxy_at(position: [f64; MAX_DOF], sequence: u64) -> ProxyCommandMsg {
         planes: [PlaneMsg::default(); 4],
     }
 }
+
+/// A controlling client's heartbeats: each call sends the next one (`cmd/heartbeat`).
+pub fn heartbeats(client: &DeviceClient) -> impl FnMut() + '_ {
+    let mut sequence = 0;
+    move || {
+        sequence += 1;
+        client.heartbeat(sequence).unwrap();
+    }
+}
+
+/// Arms the device with heartbeats only (no proxy), keeping them going while it waits up to
+/// `timeout` s; whether it armed.
+pub fn arm_with_heartbeats(
+    client: &DeviceClient,
+    streams: &DeviceStreams,
+    heartbeat: &mut impl FnMut(),
+    timeout: f64,
+) -> bool {
+    heartbeat();
+    client
+        .control(rehab_device::protocol::ControlAction::Arm)
+        .unwrap();
+    wait_for(streams, timeout, heartbeat, |s| {
+        s.safety_state == rehab_device::control_loop::SafetyState::Armed as u8
+    })
+    .is_some()
+}

@@ -12,7 +12,10 @@ use rehab_device::control_loop::{SafetyCause, SafetyState};
 use rehab_device::profile::MAX_DOF;
 use rehab_device::protocol::{ControlAction, ProxyCommandMsg, encode_cdr};
 use rehab_device::zenoh_config::ZenohArgs;
-use rehab_tests::process::{DeviceProcess, check_gaps, collect, drain, proxy_at, serial, wait_for};
+use rehab_tests::process::{
+    DeviceProcess, arm_with_heartbeats, check_gaps, collect, drain, heartbeats, proxy_at, serial,
+    wait_for,
+};
 use std::time::Duration;
 
 #[test]
@@ -80,17 +83,11 @@ fn planar_device_over_zenoh_end_to_end() {
 
     // Emergency stop while the patient moves the armed handle (the admittance renders the
     // patient's push; heartbeats, no proxy): a powered, controlled stop to rest, latched.
-    let mut beat = 500;
-    let mut heartbeat = || {
-        beat += 1;
-        client.heartbeat(beat).unwrap();
-    };
-    heartbeat();
-    client.control(ControlAction::Arm).unwrap();
-    wait_for(&streams, 5.0, &mut heartbeat, |s| {
-        s.safety_state == SafetyState::Armed as u8
-    })
-    .expect("armed with heartbeats");
+    let mut heartbeat = heartbeats(&client);
+    assert!(
+        arm_with_heartbeats(&client, &streams, &mut heartbeat, 5.0),
+        "armed with heartbeats"
+    );
     client.patient_target(&[-0.1, 0.0, 0.0], Some(0.8)).unwrap();
     let moving =
         wait_for(&streams, 5.0, &mut heartbeat, |s| s.velocity[0] < -0.05).expect("moving");
@@ -368,18 +365,9 @@ fn a_flood_of_invalid_commands_and_heartbeats_leaves_the_state_and_commands_flow
     std::thread::sleep(Duration::from_millis(300));
     // Meanwhile the app's commands get through: arm with heartbeats, then disarm.
     drain(&streams);
-    let mut beat = 0;
-    let mut heartbeat = || {
-        beat += 1;
-        client.heartbeat(beat).unwrap();
-    };
-    heartbeat();
-    client.control(ControlAction::Arm).unwrap();
-    let armed = wait_for(&streams, 3.0, &mut heartbeat, |s| {
-        s.safety_state == SafetyState::Armed as u8
-    });
+    let mut heartbeat = heartbeats(&client);
     assert!(
-        armed.is_some(),
+        arm_with_heartbeats(&client, &streams, &mut heartbeat, 3.0),
         "the app's arm did not get through the flood"
     );
     client.control(ControlAction::Disarm).unwrap();

@@ -9,7 +9,9 @@
 use rehab_device::control_loop::{SafetyCause, SafetyState};
 use rehab_device::profile::MAX_DOF;
 use rehab_device::protocol::{AssistanceMsg, ControlAction, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION};
-use rehab_tests::process::{DeviceProcess, collect, drain, proxy_at, serial, wait_for};
+use rehab_tests::process::{
+    DeviceProcess, arm_with_heartbeats, collect, drain, heartbeats, proxy_at, serial, wait_for,
+};
 use std::time::Duration;
 
 /// The keys of the table in docs/protocol.md, as written there (`rehab/device/<id>/state`, …).
@@ -105,18 +107,9 @@ fn every_documented_key_round_trips_through_the_device_process() {
     );
     client.patient_target(&[0.0, 0.0, 0.0], Some(0.8)).unwrap();
     // cmd/heartbeat + cmd/control: arm with heartbeats only, and stay armed past the watchdog.
-    let mut seq = 0;
-    let mut heartbeat = || {
-        seq += 1;
-        client.heartbeat(seq).unwrap();
-    };
-    heartbeat();
-    client.control(ControlAction::Arm).unwrap();
-    let armed = wait_for(&streams, 5.0, &mut heartbeat, |s| {
-        s.safety_state == SafetyState::Armed as u8
-    });
+    let mut heartbeat = heartbeats(&client);
     assert!(
-        armed.is_some(),
+        arm_with_heartbeats(&client, &streams, &mut heartbeat, 5.0),
         "cmd/control arm with cmd/heartbeat did not arm"
     );
     drain(&streams);

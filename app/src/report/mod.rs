@@ -128,7 +128,7 @@ pub fn session_report(recording: &Recording, source: &Path) -> Result<Report, Re
             header.side
         )),
     ];
-    if let Some(cut) = &recording.truncated {
+    if let Some(cut) = recording.incomplete() {
         blocks.push(Block::Text(format!("The recording was cut: {cut}")));
     }
     let mut csv = Vec::new();

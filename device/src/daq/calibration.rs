@@ -69,26 +69,54 @@ pub trait Operator {
     }
 }
 
-/// What stops a powered move or hold: the stop button, a change of the presence sensor, an
-/// interrupt. `presence_at_start` is the sensor's state when the move began.
-fn safety_stop(
-    map: &IoMap,
-    dio_state: u32,
-    presence_at_start: Option<bool>,
-    operator: &dyn Operator,
-) -> Option<&'static str> {
-    if map.stop_button.is_some_and(|b| b.is_on(dio_state)) {
-        return Some("the stop button");
+/// The safety inputs of one powered move or hold: the stop button, a change of the presence
+/// sensor since the move's first read, an interrupt. Each read goes through [`Self::check`].
+struct SafetyWatch {
+    /// The presence sensor's state at the first read (`Some(None)`: no sensor wired).
+    presence_at_start: Option<Option<bool>>,
+}
+
+impl SafetyWatch {
+    fn new() -> Self {
+        Self {
+            presence_at_start: None,
+        }
     }
-    if let (Some(p), Some(start)) = (map.presence, presence_at_start)
-        && p.is_on(dio_state) != start
-    {
-        return Some("the presence sensor");
+
+    /// Switches the robot off and stops the move when a safety input says so.
+    fn check(
+        &mut self,
+        daq: &mut ModbusDaq,
+        map: &IoMap,
+        i: usize,
+        dio_state: u32,
+        operator: &dyn Operator,
+    ) -> Result<(), CalibrationError> {
+        let at_start = *self
+            .presence_at_start
+            .get_or_insert(map.presence.map(|p| p.is_on(dio_state)));
+        let input = if map.stop_button.is_some_and(|b| b.is_on(dio_state)) {
+            Some("the stop button")
+        } else if let (Some(p), Some(start)) = (map.presence, at_start)
+            && p.is_on(dio_state) != start
+        {
+            Some("the presence sensor")
+        } else if operator.interrupted() {
+            Some("an interrupt (Ctrl-C)")
+        } else {
+            None
+        };
+        match input {
+            Some(input) => {
+                daq.switch_off()?;
+                Err(CalibrationError::Stopped {
+                    axis: map.axis[i].name.clone(),
+                    input,
+                })
+            }
+            None => Ok(()),
+        }
     }
-    if operator.interrupted() {
-        return Some("an interrupt (Ctrl-C)");
-    }
-    None
 }
 
 /// Asks the operator with the robot switched off.
@@ -177,19 +205,12 @@ fn move_to_switch(
         step: "the move to the limit switches",
         message,
     };
-    let mut presence: Option<Option<bool>> = None;
+    let mut watch = SafetyWatch::new();
     loop {
         next += PERIOD;
         clock.wait_until(next, 0.0);
         let raw = daq.read_raw()?;
-        let at_start = *presence.get_or_insert(map.presence.map(|p| p.is_on(raw.dio_state)));
-        if let Some(input) = safety_stop(map, raw.dio_state, at_start, operator) {
-            daq.switch_off()?;
-            return Err(CalibrationError::Stopped {
-                axis: axis.name.clone(),
-                input,
-            });
-        }
+        watch.check(daq, map, i, raw.dio_state, operator)?;
         let (lower, upper) = (
             axis.limits.min.is_on(raw.dio_state),
             axis.limits.max.is_on(raw.dio_state),
@@ -263,19 +284,12 @@ fn hold(
     let mut last: Option<f64> = None;
     let mut velocity = 0.0;
     let (mut sum, mut n) = (0.0, 0_u32);
-    let mut presence: Option<Option<bool>> = None;
+    let mut watch = SafetyWatch::new();
     while clock.now() < seconds {
         next += PERIOD;
         clock.wait_until(next, 0.0);
         let raw = daq.read_raw()?;
-        let at_start = *presence.get_or_insert(map.presence.map(|p| p.is_on(raw.dio_state)));
-        if let Some(input) = safety_stop(map, raw.dio_state, at_start, operator) {
-            daq.switch_off()?;
-            return Err(CalibrationError::Stopped {
-                axis: map.axis[i].name.clone(),
-                input,
-            });
-        }
+        watch.check(daq, map, i, raw.dio_state, operator)?;
         let x = e.zero_position + f64::from(raw.counts[i]) * e.units_per_count;
         if let Some(p) = last {
             velocity = 0.8 * velocity + 0.2 * (x - p) / PERIOD;

@@ -94,10 +94,7 @@ impl Registers {
             }
         }
         if addr == t7::DIO_STATE || addr == t7::DIO_STATE + 1 {
-            let dir = t7::words_u32(
-                self.word(t7::DIO_DIRECTION),
-                self.word(t7::DIO_DIRECTION + 1),
-            );
+            let dir = self.word_u32(t7::DIO_DIRECTION);
             let state = (self.dio_outputs & dir) | (self.dio_inputs & !dir);
             let [h, l] = t7::u32_words(state);
             return if addr == t7::DIO_STATE { h } else { l };
@@ -107,6 +104,11 @@ impl Registers {
 
     fn word(&self, addr: u16) -> u16 {
         self.words.get(&addr).copied().unwrap_or(0)
+    }
+
+    /// The 32-bit register at `addr` as stored (most significant word first).
+    fn word_u32(&self, addr: u16) -> u32 {
+        t7::words_u32(self.word(addr), self.word(addr.wrapping_add(1)))
     }
 
     fn write(&mut self, addr: u16, words: &[u16]) {
@@ -148,9 +150,8 @@ impl Shared {
     /// The T7's watchdog: acts once per silence longer than its timeout.
     fn check_watchdog(&self) {
         let mut r = lock(&self.registers);
-        let u32_at = |r: &Registers, a: u16| t7::words_u32(r.word(a), r.word(a + 1));
-        let timeout = u32_at(&r, t7::WATCHDOG_TIMEOUT_S_DEFAULT);
-        if u32_at(&r, t7::WATCHDOG_ENABLE_DEFAULT) != 1 || timeout == 0 {
+        let timeout = r.word_u32(t7::WATCHDOG_TIMEOUT_S_DEFAULT);
+        if r.word_u32(t7::WATCHDOG_ENABLE_DEFAULT) != 1 || timeout == 0 {
             return;
         }
         let now = self.clock.now();
@@ -162,17 +163,17 @@ impl Shared {
         if self.watchdog_tripped.swap(true, Ordering::AcqRel) {
             return;
         }
-        if u32_at(&r, t7::WATCHDOG_DIO_ENABLE_DEFAULT) == 1 {
-            let inhibit = u32_at(&r, t7::WATCHDOG_DIO_INHIBIT_DEFAULT);
-            let state = u32_at(&r, t7::WATCHDOG_DIO_STATE_DEFAULT);
-            let direction = u32_at(&r, t7::WATCHDOG_DIO_DIRECTION_DEFAULT);
+        if r.word_u32(t7::WATCHDOG_DIO_ENABLE_DEFAULT) == 1 {
+            let inhibit = r.word_u32(t7::WATCHDOG_DIO_INHIBIT_DEFAULT);
+            let state = r.word_u32(t7::WATCHDOG_DIO_STATE_DEFAULT);
+            let direction = r.word_u32(t7::WATCHDOG_DIO_DIRECTION_DEFAULT);
             r.dio_outputs = (r.dio_outputs & inhibit) | (state & !inhibit);
-            let current = u32_at(&r, t7::DIO_DIRECTION);
+            let current = r.word_u32(t7::DIO_DIRECTION);
             let new = (current & inhibit) | (direction & !inhibit);
             r.write(t7::DIO_DIRECTION, &t7::u32_words(new));
         }
         for dac in 0..t7::DAC_COUNT {
-            if u32_at(&r, t7::watchdog_dac_enable(dac)) == 1 {
+            if r.word_u32(t7::watchdog_dac_enable(dac)) == 1 {
                 let a = t7::watchdog_dac(dac);
                 let words = [r.word(a), r.word(a + 1)];
                 r.write(t7::dac(dac), &words);

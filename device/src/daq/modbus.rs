@@ -240,7 +240,6 @@ impl ModbusDaq {
         // Connecting (and configuring) may take longer than one request.
         self.ctx = Some(self.connect_context(self.timeout().max(Duration::from_secs(2)))?);
         // The amplifier off first, before anything else is configured.
-        self.outputs = None;
         self.write_off()?;
         // Quadrature counters: disable, choose the feature, enable (DIO-EF must be off while
         // configured).
@@ -256,7 +255,6 @@ impl ModbusDaq {
             t7::DIO_DIRECTION,
             &t7::u32_words(dir | 1 << self.map.enable.dio),
         )?;
-        self.outputs = None;
         self.write_off()?;
         self.configure_watchdog()?;
         let timeout = self.timeout();
@@ -345,17 +343,8 @@ impl ModbusDaq {
 
     /// Every DAC in use to its centre voltage and the enable line off, on the open connection.
     fn write_off(&mut self) -> Result<(), DriverError> {
-        let mut words = [0_u16; 4];
-        let mut used = [false; 2];
-        for a in &self.map.axis {
-            let amp = &a.amplifier;
-            let k = usize::from(amp.dac);
-            if let (Some(slot), Some(u)) = (words.get_mut(2 * k..2 * k + 2), used.get_mut(k)) {
-                slot.copy_from_slice(&t7::f32_words(amp.centre_volts as f32));
-                *u = true;
-            }
-        }
-        self.write_dacs(&words, used)?;
+        // A disabled command is zero force: each DAC at its centre.
+        self.write_dacs(&ActuatorCommand::default())?;
         let outputs = self.map.enable.set(0, false);
         self.write_words(t7::DIO_STATE, &t7::u32_words(outputs))?;
         self.outputs = Some(outputs);
@@ -380,10 +369,34 @@ impl ModbusDaq {
         result
     }
 
-    fn write_dacs(&mut self, words: &[u16; 4], used: [bool; 2]) -> Result<(), DriverError> {
+    /// Writes each wired DAC's voltage for `command` (the centre when disabled), saturated at the
+    /// actuator's limit and the amplifier's range.
+    fn write_dacs(&mut self, command: &ActuatorCommand) -> Result<(), DriverError> {
+        let mut words = [0_u16; 4];
+        let mut used = [false; 2];
+        for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
+            let amp = &a.amplifier;
+            let limit = self
+                .profile
+                .axes
+                .get(i)
+                .map_or(0.0, |x| x.max_actuator_force);
+            let force = if command.enabled && command.force[i].is_finite() {
+                command.force[i].clamp(-limit, limit)
+            } else {
+                0.0
+            };
+            let volts = (amp.centre_volts + force * amp.volts_per_newton)
+                .clamp(amp.min_volts, amp.max_volts);
+            let k = usize::from(amp.dac);
+            if let (Some(slot), Some(u)) = (words.get_mut(2 * k..2 * k + 2), used.get_mut(k)) {
+                slot.copy_from_slice(&t7::f32_words(volts as f32));
+                *u = true;
+            }
+        }
         // Both DACs in one request when both are wired; the one in use otherwise.
         match used {
-            [true, true] => self.write_words(t7::dac(0), words),
+            [true, true] => self.write_words(t7::dac(0), &words),
             [true, false] => self.write_words(t7::dac(0), &words[..2]),
             [false, true] => self.write_words(t7::dac(1), &words[2..]),
             [false, false] => Ok(()),
@@ -574,28 +587,6 @@ impl Device for ModbusDaq {
                 self.down.clone().unwrap_or_else(|| "not connected".into()),
             ));
         }
-        let mut words = [0_u16; 4];
-        let mut used = [false; 2];
-        for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
-            let amp = &a.amplifier;
-            let limit = self
-                .profile
-                .axes
-                .get(i)
-                .map_or(0.0, |x| x.max_actuator_force);
-            let force = if command.enabled && command.force[i].is_finite() {
-                command.force[i].clamp(-limit, limit)
-            } else {
-                0.0
-            };
-            let volts = (amp.centre_volts + force * amp.volts_per_newton)
-                .clamp(amp.min_volts, amp.max_volts);
-            let k = usize::from(amp.dac);
-            if let (Some(slot), Some(u)) = (words.get_mut(2 * k..2 * k + 2), used.get_mut(k)) {
-                slot.copy_from_slice(&t7::f32_words(volts as f32));
-                *u = true;
-            }
-        }
         if command.enabled {
             self.switched_off = false;
         }
@@ -605,7 +596,7 @@ impl Device for ModbusDaq {
             self.outputs = None;
         }
         self.last_write = now;
-        self.write_dacs(&words, used)?;
+        self.write_dacs(command)?;
         let outputs = self.map.enable.set(0, command.enabled);
         if self.outputs != Some(outputs) {
             self.write_words(t7::DIO_STATE, &t7::u32_words(outputs))?;
