@@ -78,6 +78,8 @@ pub struct DeviceView {
     pub embedded: bool,
     /// Seconds since the last state sample (device gone when large).
     pub state_age: f64,
+    /// The endpoint off loopback the device listens on without TLS, if it does.
+    pub insecure_listen: Option<String>,
 }
 
 /// The console's state.
@@ -334,6 +336,16 @@ impl ConsolePanel {
                 .color(colour)
                 .strong(),
         );
+        if let Some(endpoint) = &d.insecure_listen {
+            ui.label(
+                RichText::new(format!(
+                    "Not secured: the device listens on {endpoint} without TLS \
+                     (--insecure-network); anyone on that network can command it"
+                ))
+                .color(Color32::from_rgb(200, 40, 40))
+                .strong(),
+            );
+        }
         ui.small(&d.stats);
         ui.small(&d.haptic);
         ui.horizontal(|ui| {

@@ -20,6 +20,7 @@ pub mod analysis;
 pub mod assistant;
 pub mod console;
 pub mod device_link;
+pub mod exercise_limits;
 pub mod game;
 pub mod haptic;
 pub mod patients_panel;

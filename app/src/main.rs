@@ -386,7 +386,9 @@ fn run_session(
         patient_id: patient_id.clone(),
     })?;
     println!("{summary}");
-    println!("written to {}", summary.file.display());
+    if summary.recording_failure.is_none() {
+        println!("written to {}", summary.file.display());
+    }
     if let Some((mut r, id)) = records {
         use rehab_app::records::therapy::{SessionOutcome, SessionStatus};
         let cycles = match &exercise {
@@ -405,7 +407,9 @@ fn run_session(
         r.finish_session(
             id,
             &SessionOutcome {
-                status: if summary.finished {
+                status: if summary.recording_failure.is_some() {
+                    SessionStatus::Failed
+                } else if summary.finished {
                     SessionStatus::Completed
                 } else {
                     SessionStatus::Stopped
@@ -414,9 +418,13 @@ fn run_session(
                 cycles_done: done,
                 cycles_planned: cycles,
                 indicators,
+                failure: summary.recording_failure.clone(),
             },
         )?;
         println!("written to the records of patient {patient_id}");
+    }
+    if let Some(failure) = &summary.recording_failure {
+        anyhow::bail!("the recording {} failed: {failure}", summary.file.display());
     }
     Ok(())
 }

@@ -457,9 +457,9 @@ impl PatientsPanel {
     }
 
     /// The running session ended (see [`crate::program_panel::ProgramPanel::session_ended`]).
-    pub fn session_ended(&mut self, elapsed: f64, stopped: bool) {
+    pub fn session_ended(&mut self, elapsed: f64, stopped: bool, failure: Option<String>) {
         if let Some(r) = self.records.as_mut() {
-            self.program.session_ended(r, elapsed, stopped);
+            self.program.session_ended(r, elapsed, stopped, failure);
         }
         if let Some(p) = self.open.clone() {
             self.open_page(&p);

@@ -354,15 +354,19 @@ impl ProgramPanel {
             ui.label(a);
         }
         for s in self.sessions.iter().rev().take(10) {
+            let status = match s.status {
+                SessionStatus::Running => "running".to_owned(),
+                SessionStatus::Completed => "completed".to_owned(),
+                SessionStatus::Stopped => "stopped early".to_owned(),
+                SessionStatus::Failed => format!(
+                    "FAILED ({})",
+                    s.failure.as_deref().unwrap_or("no reason recorded")
+                ),
+            };
             ui.label(format!(
-                "{} {}: {}, {:.1} active min, {} of {} cycles",
+                "{} {}: {status}, {:.1} active min, {} of {} cycles",
                 s.started.get(..16).unwrap_or(&s.started).replace('T', " "),
                 s.game,
-                match s.status {
-                    SessionStatus::Running => "running",
-                    SessionStatus::Completed => "completed",
-                    SessionStatus::Stopped => "stopped early",
-                },
                 s.active_seconds / 60.0,
                 s.cycles_done,
                 s.cycles_planned
@@ -616,17 +620,27 @@ impl ProgramPanel {
     }
 
     /// The running session ended after `elapsed` s of game time (stopped by the therapist when
-    /// `stopped`): writes its outcome and, for diagnostics, the measurements.
-    pub fn session_ended(&mut self, records: &mut Records, elapsed: f64, stopped: bool) {
+    /// `stopped`; failed, with the reason, when its recording could not be written): writes its
+    /// outcome and, for diagnostics, the measurements.
+    pub fn session_ended(
+        &mut self,
+        records: &mut Records,
+        elapsed: f64,
+        stopped: bool,
+        failure: Option<String>,
+    ) {
         let Some(s) = self.open_session.take() else {
             return;
         };
         let outcome = SessionOutcome {
-            status: if s.completed && !stopped {
+            status: if failure.is_some() {
+                SessionStatus::Failed
+            } else if s.completed && !stopped {
                 SessionStatus::Completed
             } else {
                 SessionStatus::Stopped
             },
+            failure,
             active_seconds: if s.game == "plan" {
                 s.cycle_seconds
             } else {

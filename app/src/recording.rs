@@ -130,6 +130,8 @@ struct RecorderShared {
     origin_ns: AtomicU64,
     /// Set once the file is closed: later records are counted as lost.
     closed: AtomicBool,
+    /// The writer's first error (a full disk, a write error), set the moment it happens.
+    failure: std::sync::OnceLock<String>,
 }
 
 /// One end of the recorder that queues records (the haptic thread's, the UI's); never blocks.
@@ -331,6 +333,7 @@ impl Recorder {
             live: AtomicUsize::new(0),
             origin_ns: AtomicU64::new(u64::MAX),
             closed: AtomicBool::new(false),
+            failure: std::sync::OnceLock::new(),
         });
         let stop = Arc::new(AtomicBool::new(false));
         let (sh, s) = (Arc::clone(&shared), Arc::clone(&stop));
@@ -356,7 +359,13 @@ impl Recorder {
         }
     }
 
-    /// The file.
+    /// The writer's first error, as soon as it happened (the file stops growing there; the
+    /// session goes on and its records say it failed).
+    pub fn failure(&self) -> Option<&str> {
+        self.shared.failure.get().map(String::as_str)
+    }
+
+    /// Where the file is.
     pub fn path(&self) -> &Path {
         &self.path
     }
@@ -578,7 +587,23 @@ impl<W: Write + Seek> McapSink<W> {
         }
     }
 
+    /// Writes until stopped; the first error is published at once ([`Recorder::failure`]) and
+    /// logged, then returned.
     fn run(
+        self,
+        shared: &RecorderShared,
+        stop: &AtomicBool,
+        path: &Path,
+    ) -> Result<RecordingSummary, RecordingError> {
+        let result = self.write_until_stopped(shared, stop, path);
+        if let Err(e) = &result {
+            let _ = shared.failure.set(e.to_string());
+            tracing::error!(error = %e, "the recording failed: the session goes on unrecorded");
+        }
+        result
+    }
+
+    fn write_until_stopped(
         mut self,
         shared: &RecorderShared,
         stop: &AtomicBool,

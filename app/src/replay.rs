@@ -1,5 +1,5 @@
 //! Reading a session back: every channel of a recording (a truncated one up to its last complete
-//! chunk, with the cut reported), frames rendered offscreen with the app's own renderer, a contact
+//! chunk, with the cut reported; a corrupt chunk named and skipped), frames rendered offscreen with the app's own renderer, a contact
 //! sheet, and verification that the game and its haptic world reproduce the recorded scenes and
 //! proxy commands bit for bit.
 
@@ -46,6 +46,48 @@ pub enum ReplayError {
     },
 }
 
+/// The largest uncompressed chunk a recording may hold, bytes: our recorder writes 256 KiB chunks
+/// (`recording::CHUNK_SIZE`); a header claiming more than 64 MiB is corrupt.
+const MAX_CHUNK_BYTES: u64 = 64 * 1024 * 1024;
+
+/// A chunk decompressed into a buffer no larger than its header says (and at most
+/// [`MAX_CHUNK_BYTES`]) and checked against its CRC-32, before any record in it is parsed: the
+/// chunk as an uncompressed one, with its bytes. A corrupt chunk is an error here, never a garbage
+/// record length further on.
+fn checked_chunk(
+    header: mcap::records::ChunkHeader,
+    data: &[u8],
+) -> Result<(mcap::records::ChunkHeader, Vec<u8>), mcap::McapError> {
+    if header.compressed_size != data.len() as u64 || header.uncompressed_size > MAX_CHUNK_BYTES {
+        return Err(mcap::McapError::BadChunkLength {
+            header: header.compressed_size,
+            available: data.len() as u64,
+        });
+    }
+    let size = header.uncompressed_size as usize;
+    let plain = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => zstd::bulk::decompress(data, size)
+            .map_err(|e| mcap::McapError::DecompressionError(e.to_string()))?,
+        other => return Err(mcap::McapError::UnsupportedCompression(other.to_owned())),
+    };
+    let calculated = crc32fast::hash(&plain);
+    if plain.len() != size
+        || (header.uncompressed_crc != 0 && calculated != header.uncompressed_crc)
+    {
+        return Err(mcap::McapError::BadChunkCrc {
+            saved: header.uncompressed_crc,
+            calculated,
+        });
+    }
+    let header = mcap::records::ChunkHeader {
+        compression: String::new(),
+        compressed_size: plain.len() as u64,
+        ..header
+    };
+    Ok((header, plain))
+}
+
 /// A recording in memory.
 #[derive(Debug, Clone, Default)]
 pub struct Recording {
@@ -73,8 +115,9 @@ pub struct Recording {
     pub lost: u64,
     /// Where the file was cut, if it was: (messages read before, why).
     pub truncated: Option<String>,
-    /// A chunk whose CRC does not match its contents: what and where. Reading stops there (the
-    /// bytes after it cannot be trusted); replay and analysis warn, verification fails.
+    /// The chunks whose CRC does not match their contents (or a record that cannot be parsed in
+    /// a finished file): which, and why. A corrupt chunk's messages are skipped and reading goes
+    /// on; replay and analysis warn, verification fails.
     pub corrupt: Option<String>,
 }
 
@@ -99,81 +142,10 @@ impl Recording {
                 "not an MCAP file (no MCAP magic at the start)".into(),
             ));
         }
-        let stream = mcap::MessageStream::new_with_options(
-            bytes,
-            mcap::read::Options::IgnoreEndMagic | mcap::read::Options::ValidateChunkCrcs,
-        )
-        .map_err(|e| foreign(format!("unreadable MCAP: {e}")))?;
         let complete = bytes.len() >= 16 && bytes.ends_with(b"\x89MCAP0\r\n");
         let mut r = Recording::default();
-        for message in stream {
-            let m = match message {
-                Ok(m) => m,
-                // A finished file (it ends with the MCAP magic) cannot be cut: any error in it is
-                // corruption, as is a chunk whose CRC does not match.
-                Err(e) if complete || matches!(e, mcap::McapError::BadChunkCrc { .. }) => {
-                    r.corrupt = Some(format!(
-                        "a corrupt chunk after {} good messages ({e}): it and what follows are not used",
-                        r.messages
-                    ));
-                    break;
-                }
-                Err(e) => {
-                    r.truncated = Some(format!(
-                        "the file ends early (cut after {} messages): {e}",
-                        r.messages
-                    ));
-                    break;
-                }
-            };
-            r.messages += 1;
-            let t = m.log_time;
-            let data = m.data.as_ref();
-            match m.channel.topic.as_str() {
-                topic::STATE => {
-                    if let Ok(s) = decode_cdr::<DeviceStateMsg>(data, "state") {
-                        r.states.push((t, s));
-                    }
-                }
-                topic::PROXY => r.proxies.push((t, data.to_vec())),
-                topic::ASSISTANCE => r.assistances.push((t, data.to_vec())),
-                topic::CONTROL => {
-                    if let Ok(v) = serde_json::from_slice::<serde_json::Value>(data) {
-                        let command = v.get("command").and_then(serde_json::Value::as_str);
-                        let value = v.get("value").and_then(serde_json::Value::as_bool);
-                        if let (Some(c), Some(v)) = (command, value) {
-                            r.controls.push((t, c.to_owned(), v));
-                        }
-                    }
-                }
-                topic::SCENE => r.scenes.push((t, data.to_vec())),
-                topic::TICK => {
-                    if let Ok(v) = serde_json::from_slice::<serde_json::Value>(data) {
-                        let tick = v.get("tick").and_then(serde_json::Value::as_u64);
-                        let seq = v.get("state_sequence").and_then(serde_json::Value::as_u64);
-                        if let (Some(tick), Some(seq)) = (tick, seq) {
-                            r.ticks.push((t, tick, seq));
-                        }
-                    }
-                }
-                topic::EVENTS => {
-                    if let Ok(e) = serde_json::from_slice(data) {
-                        r.events.push((t, e));
-                    }
-                }
-                topic::HEADER => r.header = serde_json::from_slice(data).ok(),
-                topic::EXERCISE => r.exercise = serde_json::from_slice(data).ok(),
-                topic::RECORDER => {
-                    if let Some(lost) = serde_json::from_slice::<serde_json::Value>(data)
-                        .ok()
-                        .and_then(|v| v.get("lost").and_then(serde_json::Value::as_u64))
-                    {
-                        r.lost = lost;
-                    }
-                }
-                _ => {}
-            }
-        }
+        r.read_records(bytes, complete)
+            .map_err(|e| foreign(format!("unreadable MCAP: {e}")))?;
         if r.header.is_none() {
             return Err(foreign(
                 "not a rehab session recording (no /session/header channel)".into(),
@@ -182,7 +154,136 @@ impl Recording {
         Ok(r)
     }
 
-    /// Why the recording holds less than the session: the corrupt chunk it stops at, or the cut.
+    /// Reads every record of an MCAP file in order. Each chunk is decompressed and its CRC checked
+    /// on its own: a corrupt chunk is named and its messages skipped, and reading goes on with the
+    /// next one. A record that cannot be parsed ends the reading: in a finished file (`complete`:
+    /// it ends with the MCAP magic) that is corruption, otherwise the cut of a crash.
+    fn read_records(&mut self, bytes: &[u8], complete: bool) -> Result<(), mcap::McapError> {
+        use mcap::records::Record;
+        let reader = mcap::read::LinearReader::new_with_options(
+            bytes,
+            mcap::read::Options::IgnoreEndMagic.into(),
+        )?;
+        let mut topics: HashMap<u16, String> = HashMap::new();
+        let (mut chunks, mut corrupt) = (0_usize, Vec::new());
+        for record in reader {
+            match record {
+                Ok(Record::Channel(c)) => {
+                    topics.insert(c.id, c.topic);
+                }
+                Ok(Record::Message { header, data }) => {
+                    if let Some(topic) = topics.get(&header.channel_id) {
+                        self.take(topic, header.log_time, &data);
+                    }
+                }
+                Ok(Record::Chunk { header, data }) => {
+                    chunks += 1;
+                    // Checked whole (CRC first), then kept only if every record in it parses.
+                    let mut channels = Vec::new();
+                    let mut messages = Vec::new();
+                    let checked = checked_chunk(header, &data).and_then(|(header, plain)| {
+                        let inner = mcap::read::ChunkReader::new(header, &plain)?;
+                        for rec in inner {
+                            match rec? {
+                                Record::Channel(c) => channels.push(c),
+                                Record::Message { header, data } => {
+                                    messages.push((header, data.into_owned()))
+                                }
+                                _ => {}
+                            }
+                        }
+                        Ok(())
+                    });
+                    match checked {
+                        Ok(()) => {
+                            for c in channels {
+                                topics.insert(c.id, c.topic);
+                            }
+                            for (h, data) in messages {
+                                if let Some(topic) = topics.get(&h.channel_id).cloned() {
+                                    self.take(&topic, h.log_time, &data);
+                                }
+                            }
+                        }
+                        Err(e) => corrupt.push(format!("chunk {chunks} ({e})")),
+                    }
+                }
+                Ok(_) => {}
+                Err(e) if complete => {
+                    corrupt.push(format!(
+                        "the record after chunk {chunks} ({e}); nothing after it is used"
+                    ));
+                    break;
+                }
+                Err(e) => {
+                    self.truncated = Some(format!(
+                        "the file ends early (cut after {} messages): {e}",
+                        self.messages
+                    ));
+                    break;
+                }
+            }
+        }
+        if !corrupt.is_empty() {
+            self.corrupt = Some(format!(
+                "corrupt, skipped: {} (the other {} messages are used)",
+                corrupt.join("; "),
+                self.messages
+            ));
+        }
+        Ok(())
+    }
+
+    /// One message on `channel` (its topic) at log time `t`, ns.
+    fn take(&mut self, channel: &str, t: u64, data: &[u8]) {
+        self.messages += 1;
+        match channel {
+            topic::STATE => {
+                if let Ok(s) = decode_cdr::<DeviceStateMsg>(data, "state") {
+                    self.states.push((t, s));
+                }
+            }
+            topic::PROXY => self.proxies.push((t, data.to_vec())),
+            topic::ASSISTANCE => self.assistances.push((t, data.to_vec())),
+            topic::CONTROL => {
+                if let Ok(v) = serde_json::from_slice::<serde_json::Value>(data) {
+                    let command = v.get("command").and_then(serde_json::Value::as_str);
+                    let value = v.get("value").and_then(serde_json::Value::as_bool);
+                    if let (Some(c), Some(v)) = (command, value) {
+                        self.controls.push((t, c.to_owned(), v));
+                    }
+                }
+            }
+            topic::SCENE => self.scenes.push((t, data.to_vec())),
+            topic::TICK => {
+                if let Ok(v) = serde_json::from_slice::<serde_json::Value>(data) {
+                    let tick = v.get("tick").and_then(serde_json::Value::as_u64);
+                    let seq = v.get("state_sequence").and_then(serde_json::Value::as_u64);
+                    if let (Some(tick), Some(seq)) = (tick, seq) {
+                        self.ticks.push((t, tick, seq));
+                    }
+                }
+            }
+            topic::EVENTS => {
+                if let Ok(e) = serde_json::from_slice(data) {
+                    self.events.push((t, e));
+                }
+            }
+            topic::HEADER => self.header = serde_json::from_slice(data).ok(),
+            topic::EXERCISE => self.exercise = serde_json::from_slice(data).ok(),
+            topic::RECORDER => {
+                if let Some(lost) = serde_json::from_slice::<serde_json::Value>(data)
+                    .ok()
+                    .and_then(|v| v.get("lost").and_then(serde_json::Value::as_u64))
+                {
+                    self.lost = lost;
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Why the recording holds less than the session: its corrupt chunks (skipped), or the cut.
     /// Replay, analysis and reports use what precedes it and say so; only [`verify`] tells the two
     /// apart (a cut file verifies up to the cut, a corrupt one does not verify).
     pub fn incomplete(&self) -> Option<&str> {

@@ -50,6 +50,8 @@ pub struct SessionSummary {
     pub score: Option<f64>,
     /// The recording.
     pub recording: RecordingSummary,
+    /// Why the recording failed, if it did (the session itself ran to its end).
+    pub recording_failure: Option<String>,
     /// Its file.
     pub file: PathBuf,
     /// The haptic thread's period statistics.
@@ -74,6 +76,9 @@ impl std::fmt::Display for SessionSummary {
         writeln!(f, "timed out: {}", self.timeouts)?;
         if let Some(s) = self.score {
             writeln!(f, "score: {:.0} %", s * 100.0)?;
+        }
+        if let Some(failure) = &self.recording_failure {
+            writeln!(f, "recording FAILED: {failure}")?;
         }
         writeln!(
             f,
@@ -100,6 +105,8 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     let game =
         ActiveGame::new(&options.exercise).map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
     let (link, streams) = connect(&options.device)?;
+    crate::exercise_limits::check_exercise(&options.exercise, &link.profile)
+        .map_err(|e| anyhow::anyhow!("cannot start: {e}"))?;
     let virtual_patient = match &options.device {
         DeviceChoice::Embedded { patient, .. } => patient.as_deref(),
         DeviceChoice::Remote { .. } => None,
@@ -190,7 +197,12 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     }
     let _ = link.client.control(ControlAction::Disarm);
     drop(rec);
-    let recording = recorder.finish()?;
+    // A failed recording (a full disk) does not end the session: it was logged when it happened
+    // and the summary says so, for the records.
+    let (recording, recording_failure) = match recorder.finish() {
+        Ok(summary) => (summary, None),
+        Err(e) => (RecordingSummary::default(), Some(e.to_string())),
+    };
     let completed = events.iter().rev().find_map(|e| match e.kind {
         EventKind::Completed { reached, total } => Some((reached, total)),
         _ => None,
@@ -208,6 +220,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             _ => None,
         }),
         recording,
+        recording_failure,
         file: out,
         haptic,
     })

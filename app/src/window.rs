@@ -147,6 +147,9 @@ pub struct RehabApp {
     recording_ends_at: Option<f64>,
     /// Lines from recorders closing in the background.
     recordings_closed: (mpsc::Sender<String>, mpsc::Receiver<String>),
+    /// The running session's recording failed (a full disk): reported once, written to the
+    /// session's records.
+    recording_failure: Option<String>,
     /// The threads closing them (joined at exit, so no file is left half-written).
     closing: Vec<std::thread::JoinHandle<()>>,
 }
@@ -210,6 +213,7 @@ impl RehabApp {
             recording: None,
             recording_ends_at: None,
             recordings_closed: mpsc::channel(),
+            recording_failure: None,
             closing: Vec::new(),
         };
         app.connect(&cc.egui_ctx);
@@ -331,6 +335,13 @@ impl RehabApp {
                 return;
             }
         };
+        // The exercise's forces and speeds against this device's stops.
+        if let Some(r) = &self.running
+            && let Err(e) = crate::exercise_limits::check_exercise(exercise, &r.link.profile)
+        {
+            self.console.log(format!("cannot start: {e}"));
+            return;
+        }
         // A session still open in the records ends here.
         self.end_session_records(true);
         self.arm_pending = true;
@@ -399,6 +410,7 @@ impl RehabApp {
 
     /// Writes the running session's outcome to the records (once).
     fn end_session_records(&mut self, stopped: bool) {
+        self.check_recording_failure();
         let Some(start) = self.game_started_at.take() else {
             return;
         };
@@ -406,13 +418,29 @@ impl RehabApp {
             .running
             .as_ref()
             .map_or(start, |r| r.shared.haptic_time());
-        self.console.patients.session_ended(now - start, stopped);
+        self.console
+            .patients
+            .session_ended(now - start, stopped, self.recording_failure.clone());
+    }
+
+    /// Reports the active recording's failure to the console the moment the writer has one.
+    fn check_recording_failure(&mut self) {
+        if self.recording_failure.is_none()
+            && let Some(f) = self.recording.as_ref().and_then(|a| a.recorder.failure())
+        {
+            let f = f.to_owned();
+            self.console.log(format!(
+                "RECORDING FAILED: {f}; the session goes on unrecorded"
+            ));
+            self.recording_failure = Some(f);
+        }
     }
 
     /// Starts recording a session of `exercise` (unless recording is off); the haptic thread
     /// adopts the recorder before the game's first tick. Returns the line for the console log.
     fn begin_recording(&mut self, exercise: &Exercise, game: &str) -> Option<String> {
         self.end_recording();
+        self.recording_failure = None;
         if !self.options.record {
             return None;
         }
@@ -453,6 +481,7 @@ impl RehabApp {
     /// Ends the recording, if any: the haptic thread lets go of it and the file is closed in the
     /// background (the console hears when it is).
     fn end_recording(&mut self) {
+        self.check_recording_failure();
         self.recording_ends_at = None;
         let Some(active) = self.recording.take() else {
             return;
@@ -576,6 +605,7 @@ impl RehabApp {
         if let Some(s) = &self.status {
             self.console.device.state = s.state.clone();
             self.console.device.cause = s.cause.clone();
+            self.console.device.insecure_listen = s.insecure_listen.clone();
             if self.arm_pending {
                 if s.state == "armed" {
                     self.arm_pending = false;
@@ -598,6 +628,7 @@ impl RehabApp {
                 self.recording_ends_at = Some(now + 1.0);
             }
         }
+        self.check_recording_failure();
         if self.recording_ends_at.is_some_and(|t| now >= t) {
             self.end_recording();
         }

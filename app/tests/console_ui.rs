@@ -301,7 +301,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
             },
         ],
     );
-    h.state_mut().0.patients.session_ended(52.0, false);
+    h.state_mut().0.patients.session_ended(52.0, false, None);
     h.run();
     assert!(
         h.query_by_label_contains("x: range 0.240").is_some(),
@@ -334,7 +334,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
         total: 3,
     });
     feed(&mut h, kinds);
-    h.state_mut().0.patients.session_ended(30.0, false);
+    h.state_mut().0.patients.session_ended(30.0, false, None);
     h.run();
     assert!(
         h.query_by_label_contains("Path taught: 3 via points")
@@ -409,7 +409,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
             }])
             .collect(),
     );
-    h.state_mut().0.patients.session_ended(900.0, false);
+    h.state_mut().0.patients.session_ended(900.0, false, None);
     h.run();
     assert!(
         h.query_by_label_contains("plan: completed, 10.0 active min, 5 of 5 cycles")
@@ -425,4 +425,18 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
     let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
     let written = dir.join(format!("reports/W-1_{today}_{today}/report.pdf"));
     assert!(written.exists(), "{line}");
+}
+
+#[test]
+fn a_device_open_to_the_network_is_shown_in_the_console() {
+    let mut h = harness(console());
+    h.run();
+    assert!(h.query_by_label_contains("Not secured").is_none());
+    h.state_mut().0.device.insecure_listen = Some("tcp/0.0.0.0:7450".into());
+    h.run();
+    assert!(
+        h.query_by_label_contains("Not secured: the device listens on tcp/0.0.0.0:7450")
+            .is_some(),
+        "the console says the device is open to the network"
+    );
 }

@@ -328,7 +328,7 @@ fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
     }
     let mut r = Records::open(&path).unwrap();
     assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
-    assert_eq!(SCHEMA_VERSION, 3);
+    assert_eq!(SCHEMA_VERSION, 4);
     // Version 3's tables are there for the old patient.
     assert!(r.taught_paths("OLD-1").unwrap().is_empty());
     assert!(r.prescriptions("OLD-1").unwrap().is_empty());
@@ -392,6 +392,7 @@ fn csv_export_and_its_blinded_form() {
             cycles_done: 1,
             cycles_planned: 1,
             indicators: Some(serde_json::json!({"N": {"duration_s": 1.5, "peak_speed_m_s": 0.2}})),
+            failure: None,
         },
     )
     .unwrap();
@@ -525,6 +526,7 @@ fn taught_paths_prescriptions_and_sessions_round_trip_with_adherence() {
             cycles_done: 2,
             cycles_planned: 2,
             indicators: Some(serde_json::json!({"N": {"movement_time": 1.2}})),
+            failure: None,
         },
     )
     .unwrap();
@@ -537,6 +539,7 @@ fn taught_paths_prescriptions_and_sessions_round_trip_with_adherence() {
             cycles_done: 0,
             cycles_planned: 2,
             indicators: None,
+            failure: None,
         },
     )
     .unwrap();
@@ -609,4 +612,62 @@ fn several_processes_opening_a_fresh_data_directory_at_once_all_succeed() {
         let records = Records::open(&Records::default_path(&dir)).unwrap();
         assert_eq!(records.schema_version().unwrap(), SCHEMA_VERSION);
     }
+}
+
+#[test]
+fn records_of_version_3_migrate_and_keep_their_sessions_and_a_failed_session_keeps_its_reason() {
+    use rehab_app::records::therapy::{SessionOutcome, SessionStatus};
+    // A data directory as the previous release left it: migrations 1–3, one patient, one
+    // completed session.
+    let path = db("v3.sqlite");
+    {
+        let c = rusqlite::Connection::open(&path).unwrap();
+        for sql in [
+            include_str!("../migrations/0001_patients_and_assessments.sql"),
+            include_str!("../migrations/0002_diagnostics.sql"),
+            include_str!("../migrations/0003_prescriptions_and_sessions.sql"),
+        ] {
+            c.execute_batch(sql).unwrap();
+        }
+        c.execute_batch(
+            "PRAGMA user_version = 3;
+             INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, created)
+                 VALUES ('V-3', 'left', 0.3, 0.25, 0.08, '2026-12-01T10:00:00Z');
+             INSERT INTO session (patient_id, game, started, ended, status, active_seconds,
+                                  cycles_done, cycles_planned, recording)
+                 VALUES (1, 'clock', '2026-12-01T10:05:00Z', '2026-12-01T10:15:00Z',
+                         'completed', 600, 1, 1, 'old.mcap');",
+        )
+        .unwrap();
+    }
+    let mut r = Records::open(&path).unwrap();
+    assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
+    let sessions = r.sessions("V-3", None, None).unwrap();
+    assert_eq!(sessions.len(), 1);
+    assert_eq!(sessions[0].status, SessionStatus::Completed);
+    assert_eq!(sessions[0].recording.as_deref(), Some("old.mcap"));
+    assert_eq!(sessions[0].failure, None);
+
+    let exercise = rehab_games::exercise::Exercise::Clock(Default::default());
+    let s = r
+        .start_session("V-3", None, &exercise, Some("new.mcap"))
+        .unwrap();
+    r.finish_session(
+        s,
+        &SessionOutcome {
+            status: SessionStatus::Failed,
+            active_seconds: 42.0,
+            cycles_done: 0,
+            cycles_planned: 1,
+            indicators: None,
+            failure: Some("new.mcap: No space left on device".into()),
+        },
+    )
+    .unwrap();
+    let sessions = r.sessions("V-3", None, None).unwrap();
+    assert_eq!(sessions[1].status, SessionStatus::Failed);
+    assert_eq!(
+        sessions[1].failure.as_deref(),
+        Some("new.mcap: No space left on device")
+    );
 }

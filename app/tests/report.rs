@@ -139,6 +139,7 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
             cycles_done: 5,
             cycles_planned: 5,
             indicators: None,
+            failure: None,
         },
     )
     .unwrap();

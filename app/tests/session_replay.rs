@@ -95,6 +95,7 @@ fn headless_session_records_replays_and_verifies() {
     // corrupt (named, and `--verify` fails) or, where the flip hit bytes no reader uses, reads
     // back exactly as the original.
     let mut refused = 0;
+    let mut most_recovered = 0;
     for k in 1..=9 {
         let mut flipped = bytes.clone();
         let at = 64 + (bytes.len() - 128) * k / 10;
@@ -105,6 +106,7 @@ fn headless_session_records_replays_and_verifies() {
         let out = rehab(&["replay", copy.to_str().unwrap(), "--verify"]);
         if r.corrupt.is_some() {
             refused += 1;
+            most_recovered = most_recovered.max(r.messages);
             assert!(!out.status.success(), "flip {k}: a corrupt file verified");
             assert!(String::from_utf8_lossy(&out.stderr).contains("corrupt"));
         } else {
@@ -113,6 +115,12 @@ fn headless_session_records_replays_and_verifies() {
         }
     }
     assert!(refused >= 5, "only {refused} of 9 flips detected");
+    // A corrupt chunk is skipped, not the end of the reading: the chunks after it are used.
+    assert!(
+        most_recovered * 2 > whole.messages,
+        "at most {most_recovered} of {} messages recovered around a corrupt chunk",
+        whole.messages
+    );
 
     // A recording with no haptic ticks has nothing to verify.
     let mut empty = whole.clone();

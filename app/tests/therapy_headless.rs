@@ -265,3 +265,35 @@ fn a_registered_patients_headless_session_goes_into_the_records_and_the_report()
         "{html}"
     );
 }
+
+#[test]
+fn an_exercise_past_the_devices_force_stop_is_refused_at_start() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("therapy_headless");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("too_strong.mcap");
+    let _ = std::fs::remove_file(&file);
+    let exercise =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/isometric_too_strong.toml");
+    let (ok, out) = rehab(&[
+        "session",
+        "--headless",
+        "--device",
+        "sim:planar",
+        "--patient",
+        "healthy",
+        "--exercise",
+        exercise.to_str().unwrap(),
+        "--until-done",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(!ok, "{out}");
+    assert!(
+        out.contains("isometric.target_force = 100") && out.contains("15 N"),
+        "{out}"
+    );
+    assert!(
+        !file.exists(),
+        "nothing is recorded for a session that never started"
+    );
+}

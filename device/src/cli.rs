@@ -260,7 +260,9 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     if zenoh_args.listen.is_empty() && zenoh_args.connect.is_empty() {
         zenoh_args.listen.push(DEFAULT_DEVICE_ENDPOINT.to_owned());
     }
-    let session = zenoh::open(zenoh_args.config()?)
+    let config = zenoh_args.config()?;
+    let insecure_listen = zenoh_args.insecure_listen(&config);
+    let session = zenoh::open(config)
         .wait()
         .map_err(|e| anyhow::anyhow!("opening the zenoh session: {e}"))?;
     let channels = LoopChannels::new(rate);
@@ -276,7 +278,7 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
             .with_context(|| format!("installing the handler of signal {signal}"))?;
     }
     switch_off_on_panic(&channels);
-    let node = DeviceNode::start(&session, &keys, &profile, &channels)?;
+    let node = DeviceNode::start(&session, &keys, &profile, &channels, insecure_listen)?;
     let handle = spawn_control_loop(
         device,
         control,

@@ -71,12 +71,14 @@ impl DeviceNode {
         self.publisher_thread.as_ref().map(|h| h.thread().clone())
     }
 
-    /// Declares everything for device `keys` on `session`.
+    /// Declares everything for device `keys` on `session`. `insecure_listen`: the endpoint off
+    /// loopback it listens on without TLS, if any (said in every status message).
     pub fn start(
         session: &zenoh::Session,
         keys: &DeviceKeys,
         profile: &DeviceProfile,
         channels: &LoopChannels,
+        insecure_listen: Option<String>,
     ) -> Result<Self, NetworkError> {
         let rejections = Arc::new(Rejections {
             queue: ArrayQueue::new(REJECTION_QUEUE),
@@ -236,6 +238,7 @@ impl DeviceNode {
             profile.dof(),
             channels.clone(),
             rejections,
+            insecure_listen,
         )?);
         Ok(Self {
             _subscribers: subscribers,
@@ -260,6 +263,7 @@ fn spawn_publisher(
     dof: usize,
     channels: LoopChannels,
     rejections: Arc<Rejections>,
+    insecure_listen: Option<String>,
 ) -> Result<JoinHandle<()>, NetworkError> {
     // Block, not Drop: this thread may wait on a congested link (the loop never does; its
     // one-second queue absorbs it and counts what it cannot), so no sample is lost silently.
@@ -310,7 +314,10 @@ fn spawn_publisher(
                             state: st,
                             cause,
                         } => {
-                            let msg = StatusMsg::new(time, st, cause);
+                            let msg = StatusMsg {
+                                insecure_listen: insecure_listen.clone(),
+                                ..StatusMsg::new(time, st, cause)
+                            };
                             status
                                 .put(serde_json::to_string(&msg).unwrap_or_default())
                                 .wait()

@@ -429,6 +429,10 @@ pub struct StatusMsg {
     pub cause_code: u8,
     /// The cause, for people.
     pub cause: String,
+    /// The endpoint off loopback the device listens on without TLS (`--insecure-network`):
+    /// anyone on that network can command it. Absent when it listens on loopback only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub insecure_listen: Option<String>,
 }
 
 impl StatusMsg {
@@ -441,6 +445,7 @@ impl StatusMsg {
             state_code: state as u8,
             cause_code: cause as u8,
             cause: cause.describe().to_owned(),
+            insecure_listen: None,
         }
     }
 }

@@ -54,8 +54,13 @@ pub struct DeviceProcess {
 
 impl DeviceProcess {
     pub fn start(profile: &str, extra: &[&str]) -> Self {
-        let port = free_port();
-        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+        Self::start_at(profile, &endpoint, &endpoint, extra)
+    }
+
+    /// A device listening on `listen`, reached by its clients at `endpoint`.
+    pub fn start_at(profile: &str, listen: &str, endpoint: &str, extra: &[&str]) -> Self {
+        let port = endpoint.rsplit(':').next().unwrap_or("0");
         let id = format!("{profile}-{port}");
         let child = Command::new(device_binary())
             .args([
@@ -64,7 +69,7 @@ impl DeviceProcess {
                 "--id",
                 &id,
                 "--listen",
-                &endpoint,
+                listen,
                 "--duration",
                 "60",
             ])
@@ -79,7 +84,7 @@ impl DeviceProcess {
             .expect("starting rehab-device");
         Self {
             child,
-            endpoint,
+            endpoint: endpoint.to_owned(),
             id,
         }
     }

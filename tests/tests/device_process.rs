@@ -407,3 +407,51 @@ fn a_flood_of_invalid_commands_and_heartbeats_leaves_the_state_and_commands_flow
     );
     check_gaps(&samples, &streams);
 }
+
+#[test]
+fn listening_off_loopback_needs_insecure_network_and_the_status_says_so() {
+    let _turn = serial();
+    // Refused without the flag, with the reason and the way out.
+    let out = std::process::Command::new(rehab_tests::process::device_binary())
+        .args([
+            "--sim",
+            "planar",
+            "--listen",
+            "tcp/0.0.0.0:0",
+            "--duration",
+            "1",
+        ])
+        .env(
+            "REHAB_ASSETS",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
+        )
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "listened on every interface: {stderr}"
+    );
+    assert!(
+        stderr.contains("refusing to listen on") && stderr.contains("--insecure-network"),
+        "{stderr}"
+    );
+    // With the flag it runs, and every status message names the open endpoint (the console
+    // shows it); the client reaches it on loopback.
+    let port = rehab_tests::process::free_port();
+    let device = DeviceProcess::start_at(
+        "planar",
+        &format!("tcp/0.0.0.0:{port}"),
+        &format!("tcp/127.0.0.1:{port}"),
+        &["--insecure-network"],
+    );
+    let (_client, streams) = device.client();
+    let status = streams
+        .status
+        .recv_timeout(Duration::from_secs(5))
+        .expect("status");
+    assert_eq!(
+        status.insecure_listen.as_deref(),
+        Some(format!("tcp/0.0.0.0:{port}").as_str())
+    );
+}

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The migrations, in order.
-const MIGRATIONS: [(&str, &str); 3] = [
+const MIGRATIONS: [(&str, &str); 4] = [
     (
         "0001_patients_and_assessments",
         include_str!("../../migrations/0001_patients_and_assessments.sql"),
@@ -26,6 +26,10 @@ const MIGRATIONS: [(&str, &str); 3] = [
     (
         "0003_prescriptions_and_sessions",
         include_str!("../../migrations/0003_prescriptions_and_sessions.sql"),
+    ),
+    (
+        "0004_failed_sessions",
+        include_str!("../../migrations/0004_failed_sessions.sql"),
     ),
 ];
 

@@ -76,6 +76,8 @@ pub enum SessionStatus {
     Completed,
     /// Ended early.
     Stopped,
+    /// Its recording could not be written (the reason is in `failure`).
+    Failed,
 }
 
 impl SessionStatus {
@@ -84,6 +86,7 @@ impl SessionStatus {
             Self::Running => "running",
             Self::Completed => "completed",
             Self::Stopped => "stopped",
+            Self::Failed => "failed",
         }
     }
 
@@ -91,6 +94,7 @@ impl SessionStatus {
         match s {
             "completed" => Self::Completed,
             "stopped" => Self::Stopped,
+            "failed" => Self::Failed,
             _ => Self::Running,
         }
     }
@@ -121,6 +125,8 @@ pub struct SessionRecord {
     pub recording: Option<String>,
     /// The session's indicators (JSON), when analysed.
     pub indicators: Option<serde_json::Value>,
+    /// Why it failed, when it did.
+    pub failure: Option<String>,
 }
 
 /// How a session ended, as the app reports it.
@@ -136,6 +142,8 @@ pub struct SessionOutcome {
     pub cycles_planned: u32,
     /// Indicators (JSON), if analysed.
     pub indicators: Option<serde_json::Value>,
+    /// Why it failed (with [`SessionStatus::Failed`]).
+    pub failure: Option<String>,
 }
 
 /// Sessions done against sessions prescribed over a period.
@@ -400,7 +408,7 @@ impl Records {
             "session",
             id,
             "UPDATE session SET ended = ?2, status = ?3, active_seconds = ?4, \
-             cycles_done = ?5, cycles_planned = ?6, indicators = ?7 WHERE id = ?1",
+             cycles_done = ?5, cycles_planned = ?6, indicators = ?7, failure = ?8 WHERE id = ?1",
             params![
                 id,
                 ended,
@@ -408,7 +416,8 @@ impl Records {
                 outcome.active_seconds,
                 outcome.cycles_done,
                 outcome.cycles_planned,
-                indicators
+                indicators,
+                outcome.failure
             ],
         )
     }
@@ -455,7 +464,8 @@ impl Records {
             .conn
             .prepare(
                 "SELECT s.id, s.prescription_id, s.game, s.started, s.ended, s.status, \
-                 s.active_seconds, s.cycles_done, s.cycles_planned, s.recording, s.indicators \
+                 s.active_seconds, s.cycles_done, s.cycles_planned, s.recording, s.indicators, \
+                 s.failure \
                  FROM session s JOIN patient p ON p.id = s.patient_id WHERE p.pseudonym = ?1 \
                  AND (?2 IS NULL OR substr(s.started, 1, 10) >= ?2) \
                  AND (?3 IS NULL OR substr(s.started, 1, 10) <= ?3) ORDER BY s.started, s.id",
@@ -476,6 +486,7 @@ impl Records {
                         cycles_planned: r.get(8)?,
                         recording: r.get(9)?,
                         indicators: None,
+                        failure: r.get(11)?,
                     },
                     r.get::<_, Option<String>>(10)?,
                 ))

@@ -1,0 +1,196 @@
+//! An exercise checked against the device it is about to run on, at Start: an exercise type's
+//! own bounds (`rehab_games`) know nothing of the robot, so an isometric target of 100 N passes
+//! them and would only trip the planar robot's 15 N force stop mid-session. Here the exercise's
+//! forces are held below the device's force stop (`safety.max_force`), its speeds within the
+//! speed stop (`safety.max_velocity`), its distances within the free travel along its direction and
+//! its stiffnesses within `gain_limits.max_coupling_stiffness`; a plan is checked exercise by
+//! exercise. The error names the parameter, its value and the device's bound.
+
+use rehab_device::profile::DeviceProfile;
+use rehab_games::exercise::Exercise;
+
+/// Why an exercise cannot run on a device.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{game}.{field} = {value} {unit} is beyond what the device allows: {bound} (profile {profile})"
+)]
+pub struct ExerciseLimitError {
+    /// The exercise type.
+    pub game: &'static str,
+    /// The parameter.
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// Its unit.
+    pub unit: &'static str,
+    /// The device's bound, in words.
+    pub bound: String,
+    /// The device profile.
+    pub profile: String,
+}
+
+/// Checks `exercise` against `profile`.
+pub fn check_exercise(
+    exercise: &Exercise,
+    profile: &DeviceProfile,
+) -> Result<(), ExerciseLimitError> {
+    let s = &profile.safety;
+    // The free travel (between the soft boundaries) along a world direction: the first axis it
+    // runs out of, m.
+    let travel_along = |direction: [f64; 3]| {
+        let norm = direction.iter().map(|d| d * d).sum::<f64>().sqrt();
+        profile
+            .axes
+            .iter()
+            .zip(direction)
+            .filter(|(_, d)| *d != 0.0 && norm > 0.0)
+            .map(|(a, d)| {
+                (a.max_position - a.min_position - 2.0 * a.soft_boundary) / (d / norm).abs()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let fail = |game, field, value, unit, bound: String| ExerciseLimitError {
+        game,
+        field,
+        value,
+        unit,
+        bound,
+        profile: profile.name.clone(),
+    };
+    let force = |game, field, value: f64| {
+        if value < s.max_force {
+            Ok(())
+        } else {
+            Err(fail(
+                game,
+                field,
+                value,
+                "N",
+                format!("below the force stop of {} N", s.max_force),
+            ))
+        }
+    };
+    let speed = |game, field, value: f64| {
+        if value <= s.max_velocity {
+            Ok(())
+        } else {
+            Err(fail(
+                game,
+                field,
+                value,
+                "m/s",
+                format!("at most the speed stop of {} m/s", s.max_velocity),
+            ))
+        }
+    };
+    let distance = |game, field, value: f64, direction: [f64; 3]| {
+        let travel = travel_along(direction);
+        if value <= travel {
+            Ok(())
+        } else {
+            Err(fail(
+                game,
+                field,
+                value,
+                "m",
+                format!("at most the free travel along its direction, {travel:.3} m"),
+            ))
+        }
+    };
+    let stiffness = |game, field, value: f64| {
+        let max = profile.gain_limits.max_coupling_stiffness;
+        if value <= max {
+            Ok(())
+        } else {
+            Err(fail(
+                game,
+                field,
+                value,
+                "N/m",
+                format!("at most {max} N/m"),
+            ))
+        }
+    };
+    match exercise {
+        Exercise::Isometric(c) => force("isometric", "target_force", c.target_force),
+        Exercise::Isokinetic(c) => {
+            speed("isokinetic", "speed", c.speed)?;
+            force("isokinetic", "force_threshold", c.force_threshold)?;
+            distance("isokinetic", "distance", c.distance, c.direction)
+        }
+        Exercise::Isotonic(c) => {
+            force("isotonic", "load", c.load)?;
+            distance("isotonic", "distance", c.distance, c.direction)
+        }
+        Exercise::Path(c) => {
+            speed("path", "speed", c.speed)?;
+            stiffness("path", "assist_stiffness", c.assist_stiffness)
+        }
+        Exercise::Plan(p) => p
+            .exercises
+            .iter()
+            .try_for_each(|e| check_exercise(e, profile)),
+        Exercise::Clock(_)
+        | Exercise::Circle(_)
+        | Exercise::Maze(_)
+        | Exercise::Drinking(_)
+        | Exercise::Wiping(_)
+        | Exercise::Teach(_)
+        | Exercise::Diagnostics(_) => Ok(()),
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use rehab_device::profile::default_profile_dir;
+    use rehab_games::plan::SessionPlan;
+    use rehab_games::therapy::IsometricConfig;
+
+    #[test]
+    fn an_isometric_target_past_the_force_stop_is_refused_with_the_numbers() {
+        let planar = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
+        let ok = IsometricConfig {
+            target_force: 10.0,
+            ..IsometricConfig::default()
+        };
+        check_exercise(&Exercise::Isometric(ok), &planar).unwrap();
+        let too_strong = IsometricConfig {
+            target_force: 100.0,
+            ..ok
+        };
+        let e = check_exercise(&Exercise::Isometric(too_strong), &planar)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("isometric.target_force = 100")
+                && e.contains("15 N")
+                && e.contains("planar"),
+            "{e}"
+        );
+        // Inside a plan too.
+        let plan = Exercise::Plan(SessionPlan {
+            exercises: vec![Exercise::Isometric(too_strong)],
+            ..SessionPlan::default()
+        });
+        assert!(check_exercise(&plan, &planar).is_err());
+    }
+
+    #[test]
+    fn every_shipped_preset_fits_the_profiles_it_is_meant_for() {
+        let dir = default_profile_dir();
+        let planar = DeviceProfile::find("planar", &dir).unwrap();
+        let presets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
+        for name in [
+            "isometric",
+            "isokinetic",
+            "isotonic",
+            "passive_path",
+            "plan_arm",
+        ] {
+            let e = Exercise::from_file(&presets.join(format!("{name}.toml"))).unwrap();
+            check_exercise(&e, &planar).unwrap_or_else(|err| panic!("{name}: {err}"));
+        }
+    }
+}
