@@ -357,7 +357,9 @@ fn connect_daq(
     let map = IoMap::from_file(io)?;
     let mut daq = ModbusDaq::connect(addr, profile.clone(), map, dt)?;
     let rt = daq
-        .measure_round_trip(200)
+        // A second of ticks: its 99th percentile is the 10th slowest, not the 2nd (one stall of
+        // a loaded machine must not decide the rate).
+        .measure_round_trip(1000)
         .map_err(|e| anyhow::anyhow!("measuring the DAQ's round trip at {addr}: {e}"))?;
     tracing::info!(
         %addr,

@@ -133,6 +133,9 @@ pub struct ModbusDaq {
     last_write: f64,
 }
 
+/// Ticks of I/O run before the round trip is timed (not counted).
+pub const ROUND_TRIP_WARM_UP: usize = 50;
+
 /// How long a switch-off on a fresh connection may take to connect and be answered, s: longer
 /// than a tick's request timeout, since a slow link is often why it is needed.
 const SWITCH_OFF_TIMEOUT: Duration = Duration::from_millis(1000);
@@ -457,8 +460,13 @@ impl ModbusDaq {
     }
 
     /// Runs `ticks` ticks of I/O (reads, and a zero-force write with the amplifier disabled) and
-    /// times them: what the link sustains, measured before the loop starts.
+    /// times them: what the link sustains, measured before the loop starts. The first
+    /// [`ROUND_TRIP_WARM_UP`] ticks (a fresh connection, cold caches) are run but not counted.
     pub fn measure_round_trip(&mut self, ticks: usize) -> Result<RoundTrip, DriverError> {
+        for _ in 0..ROUND_TRIP_WARM_UP {
+            self.read()?;
+            self.write(&ActuatorCommand::default())?;
+        }
         let clock = crate::clock::MonotonicClock::new();
         let mut times = Vec::with_capacity(ticks);
         for _ in 0..ticks {
