@@ -267,16 +267,8 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("opening the zenoh session: {e}"))?;
     let channels = LoopChannels::new(rate);
     // SIGINT, SIGTERM and SIGHUP end the loop through its stop flag (it then switches the
-    // actuators off); a second one ends the process at once (the T7's watchdog then does it).
-    for signal in [
-        signal_hook::consts::SIGINT,
-        signal_hook::consts::SIGTERM,
-        signal_hook::consts::SIGHUP,
-    ] {
-        signal_hook::flag::register_conditional_shutdown(signal, 1, channels.stop.clone())
-            .and_then(|_| signal_hook::flag::register(signal, channels.stop.clone()))
-            .with_context(|| format!("installing the handler of signal {signal}"))?;
-    }
+    // actuators off).
+    stop_on_signals(&channels.stop)?;
     switch_off_on_panic(&channels);
     let node = DeviceNode::start(&session, &keys, &profile, &channels, insecure_listen)?;
     let handle = spawn_control_loop(
@@ -319,6 +311,21 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         "device stopped"
     );
     drop(session);
+    Ok(())
+}
+
+/// SIGINT, SIGTERM and SIGHUP set `flag` (whoever drives the hardware watches it and switches
+/// off); a second one ends the process at once (the T7's watchdog then switches off).
+fn stop_on_signals(flag: &std::sync::Arc<std::sync::atomic::AtomicBool>) -> anyhow::Result<()> {
+    for signal in [
+        signal_hook::consts::SIGINT,
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGHUP,
+    ] {
+        signal_hook::flag::register_conditional_shutdown(signal, 1, flag.clone())
+            .and_then(|_| signal_hook::flag::register(signal, flag.clone()))
+            .with_context(|| format!("installing the handler of signal {signal}"))?;
+    }
     Ok(())
 }
 
@@ -486,8 +493,11 @@ fn emulate_daq(args: &EmulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The operator at a terminal: each instruction waits for Enter (`q` aborts).
-struct TerminalOperator;
+/// The operator at a terminal: each instruction waits for Enter (`q` aborts); Ctrl-C (or
+/// SIGTERM) interrupts a move or hold in progress, which switches the robot off.
+struct TerminalOperator {
+    interrupted: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
 
 impl crate::daq::calibration::Operator for TerminalOperator {
     fn confirm(&mut self, instruction: &str) -> bool {
@@ -496,6 +506,10 @@ impl crate::daq::calibration::Operator for TerminalOperator {
         let _ = std::io::stdout().flush();
         let mut line = String::new();
         matches!(std::io::stdin().read_line(&mut line), Ok(n) if n > 0) && line.trim() != "q"
+    }
+
+    fn interrupted(&self) -> bool {
+        self.interrupted.load(Ordering::Relaxed)
     }
 }
 
@@ -506,11 +520,15 @@ fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     let profile = DeviceProfile::find(&args.profile, &default_profile_dir())?;
     let map = IoMap::from_file(&args.io)?;
     let addr = parse_address(&args.driver)?;
+    let mut operator = TerminalOperator {
+        interrupted: std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+    };
+    stop_on_signals(&operator.interrupted)?;
     let mut daq = ModbusDaq::connect(addr, profile, map, 1.0 / 1000.0)?;
     let date = crate::clock::rfc3339_now();
     let calibrated = calibrate(
         &mut daq,
-        &mut TerminalOperator,
+        &mut operator,
         &CalibrationOptions {
             known_force: args.known_force,
             speed: args.speed,

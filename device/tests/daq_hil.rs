@@ -341,3 +341,77 @@ fn calibration_recovers_the_emulators_gains() {
             .any(|n| n.contains("y: the amplifier's sign was inverted"))
     );
 }
+
+/// An operator who, once the robot moves, presses the stop button (`stop_line`) or hits Ctrl-C
+/// (an interrupt, seen from the 100th time the move looks, about 0.1 s into it).
+struct Interrupter<'a> {
+    emulator: &'a DaqEmulator,
+    stop_line: Option<u8>,
+    /// Looks left before the interrupt, once the move is confirmed.
+    countdown: std::cell::Cell<Option<u32>>,
+}
+
+impl rehab_device::daq::calibration::Operator for Interrupter<'_> {
+    fn confirm(&mut self, instruction: &str) -> bool {
+        if instruction.contains("move slowly") {
+            match self.stop_line {
+                // Active low: pressed is a low line.
+                Some(line) => self
+                    .emulator
+                    .inject(EmulatorFault::DigitalLevel(line, false)),
+                None => self.countdown.set(Some(100)),
+            }
+        }
+        true
+    }
+
+    fn interrupted(&self) -> bool {
+        match self.countdown.get() {
+            Some(0) => true,
+            Some(n) => {
+                self.countdown.set(Some(n - 1));
+                false
+            }
+            None => false,
+        }
+    }
+}
+
+#[test]
+fn calibration_stops_on_the_stop_button_and_on_ctrl_c_with_the_robot_off() {
+    let _turn = serial();
+    use rehab_device::daq::calibration::{CalibrationError, CalibrationOptions, calibrate};
+    let (_, map) = planar_xy();
+    let stop_line = map.stop_button.map(|b| b.dio);
+    for (what, line) in [
+        ("the stop button", stop_line),
+        ("an interrupt (Ctrl-C)", None),
+    ] {
+        let (emulator, mut daq, _) = rig();
+        let mut operator = Interrupter {
+            emulator: &emulator,
+            stop_line: line,
+            countdown: std::cell::Cell::new(None),
+        };
+        let e = calibrate(
+            &mut daq,
+            &mut operator,
+            &CalibrationOptions::default(),
+            "2026-12-16T00:00:00Z",
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, CalibrationError::Stopped { input, .. } if *input == what),
+            "{what}: {e}"
+        );
+        let (enabled, dacs) = emulator.outputs(&map);
+        assert!(!enabled, "{what}: the enable line stayed on");
+        for a in &map.axis {
+            let v = f64::from(dacs[usize::from(a.amplifier.dac)]);
+            assert!(
+                (v - a.amplifier.centre_volts).abs() < 1e-3,
+                "{what}: DAC at {v} V"
+            );
+        }
+    }
+}
