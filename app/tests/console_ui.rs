@@ -416,6 +416,22 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
             .is_some(),
         "the session is in the history"
     );
+    // A session whose recording failed (a full disk) is in the history as failed, with why.
+    h.state_mut()
+        .0
+        .patients
+        .session_started("W-1", prescription, &exercise, None);
+    h.state_mut().0.patients.session_ended(
+        60.0,
+        false,
+        Some("recordings/x.mcap: No space left on device".into()),
+    );
+    h.run();
+    assert!(
+        h.query_by_label_contains("FAILED (recordings/x.mcap: No space left on device)")
+            .is_some(),
+        "the failed session and its reason are in the history"
+    );
 
     // The report.
     h.get_by_label("Write report").click();

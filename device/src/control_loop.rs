@@ -21,7 +21,7 @@
 //! robot here is backdrivable, so with no active force the handle moves freely under the
 //! patient's or therapist's hand against only its own friction and inertia, which is the state a
 //! person can always get out of; a powered hold with nobody controlling the device is not. (A
-//! gravity-loaded rotary axis, the wrist module, sinks slowly under its 0.16 N·m load when idle.)
+//! gravity-loaded rotary axis, the wrist module's, gets no gravity compensation while idle.)
 
 use crate::driver::{ActuatorCommand, DriverError, SensorReading};
 use crate::profile::{AxisKind, DeviceProfile, MAX_DOF};

@@ -1171,6 +1171,11 @@ mod tests {
             damping: 5.0,
             side_stiffness: [1000.0, 1000.0, 5000.0, 0.0, 0.0, 0.0],
         };
+        assert_eq!(
+            encode_cdr(&ok).len(),
+            ASSISTANCE_BYTES,
+            "docs/protocol.md: 276 bytes"
+        );
         assert!(matches!(
             validate_assistance(&encode_cdr(&ok), &p),
             Ok(LoopCommand::Assistance(_))
