@@ -49,67 +49,44 @@ pub fn check_exercise(
             })
             .fold(f64::INFINITY, f64::min)
     };
-    let fail = |game, field, value, unit, bound: String| ExerciseLimitError {
-        game,
-        field,
-        value,
-        unit,
-        bound,
-        profile: profile.name.clone(),
+    // `within` is whether the value is inside the device's bound; `bound` says the bound in words.
+    let check = |within: bool, game, field, value, unit, bound: String| {
+        if within {
+            Ok(())
+        } else {
+            Err(ExerciseLimitError {
+                game,
+                field,
+                value,
+                unit,
+                bound,
+                profile: profile.name.clone(),
+            })
+        }
     };
     let force = |game, field, value: f64| {
-        if value < s.max_force {
-            Ok(())
-        } else {
-            Err(fail(
-                game,
-                field,
-                value,
-                "N",
-                format!("below the force stop of {} N", s.max_force),
-            ))
-        }
+        let bound = format!("below the force stop of {} N", s.max_force);
+        check(value < s.max_force, game, field, value, "N", bound)
     };
     let speed = |game, field, value: f64| {
-        if value <= s.max_velocity {
-            Ok(())
-        } else {
-            Err(fail(
-                game,
-                field,
-                value,
-                "m/s",
-                format!("at most the speed stop of {} m/s", s.max_velocity),
-            ))
-        }
+        let bound = format!("at most the speed stop of {} m/s", s.max_velocity);
+        check(value <= s.max_velocity, game, field, value, "m/s", bound)
     };
     let distance = |game, field, value: f64, direction: [f64; 3]| {
         let travel = travel_along(direction);
-        if value <= travel {
-            Ok(())
-        } else {
-            Err(fail(
-                game,
-                field,
-                value,
-                "m",
-                format!("at most the free travel along its direction, {travel:.3} m"),
-            ))
-        }
+        let bound = format!("at most the free travel along its direction, {travel:.3} m");
+        check(value <= travel, game, field, value, "m", bound)
     };
     let stiffness = |game, field, value: f64| {
         let max = profile.gain_limits.max_coupling_stiffness;
-        if value <= max {
-            Ok(())
-        } else {
-            Err(fail(
-                game,
-                field,
-                value,
-                "N/m",
-                format!("at most {max} N/m"),
-            ))
-        }
+        check(
+            value <= max,
+            game,
+            field,
+            value,
+            "N/m",
+            format!("at most {max} N/m"),
+        )
     };
     match exercise {
         Exercise::Isometric(c) => force("isometric", "target_force", c.target_force),

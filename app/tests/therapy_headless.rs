@@ -26,11 +26,12 @@ fn rehab(args: &[&str]) -> (bool, String) {
     )
 }
 
-fn run(name: &str) -> (PathBuf, Recording) {
+/// A headless session of `tests/data/{name}.toml` on the simulated planar robot, recorded to
+/// `{name}.mcap` (removed first: a recording is never overwritten); (file, success, output).
+fn session(name: &str) -> (PathBuf, bool, String) {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("therapy_headless");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join(format!("{name}.mcap"));
-    // A recording is never overwritten: a rerun starts from a clean slate.
     let _ = std::fs::remove_file(&file);
     let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/{name}.toml"));
     let (ok, out) = rehab(&[
@@ -46,6 +47,11 @@ fn run(name: &str) -> (PathBuf, Recording) {
         "--out",
         file.to_str().unwrap(),
     ]);
+    (file, ok, out)
+}
+
+fn run(name: &str) -> (PathBuf, Recording) {
+    let (file, ok, out) = session(name);
     assert!(ok, "{out}");
     assert!(out.contains("movements completed: 2 of 2"), "{out}");
     let (ok, out) = rehab(&["replay", file.to_str().unwrap(), "--verify"]);
@@ -268,25 +274,7 @@ fn a_registered_patients_headless_session_goes_into_the_records_and_the_report()
 
 #[test]
 fn an_exercise_past_the_devices_force_stop_is_refused_at_start() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("therapy_headless");
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("too_strong.mcap");
-    let _ = std::fs::remove_file(&file);
-    let exercise =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/isometric_too_strong.toml");
-    let (ok, out) = rehab(&[
-        "session",
-        "--headless",
-        "--device",
-        "sim:planar",
-        "--patient",
-        "healthy",
-        "--exercise",
-        exercise.to_str().unwrap(),
-        "--until-done",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
+    let (file, ok, out) = session("isometric_too_strong");
     assert!(!ok, "{out}");
     assert!(
         out.contains("isometric.target_force = 100") && out.contains("15 N"),
