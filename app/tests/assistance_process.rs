@@ -43,7 +43,7 @@ fn severe_patient_fails_unassisted_and_the_devices_assistance_helps_in_round_two
         "{stdout}\n{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let r = rehab_app::replay::Recording::read(&out).unwrap();
+    let r = rehab_app::recording::reader::Recording::read(&out).unwrap();
     let total = r
         .events
         .iter()

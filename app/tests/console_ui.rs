@@ -6,7 +6,7 @@
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use rehab_app::console::{ConsoleAction, ConsolePanel};
+use rehab_app::ui::console::{ConsoleAction, ConsolePanel};
 use rehab_device::client::DeviceClient;
 use rehab_device::zenoh_config::ZenohArgs;
 use std::path::Path;
@@ -120,7 +120,7 @@ fn the_emergency_stop_button_publishes_an_emergency_stop() {
     );
     for a in &actions {
         if *a == ConsoleAction::EmergencyStop {
-            let line = rehab_app::window::send_emergency_stop(&client);
+            let line = rehab_app::ui::window::send_emergency_stop(&client);
             assert_eq!(line, "EMERGENCY STOP sent");
         }
     }
@@ -133,8 +133,8 @@ fn the_emergency_stop_button_publishes_an_emergency_stop() {
 
 #[test]
 fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
-    use rehab_app::records::assessment::{ClinicalScales, FuglMeyer};
-    use rehab_app::records::{Patient, Records};
+    use rehab_app::clinic::records::assessment::{ClinicalScales, FuglMeyer};
+    use rehab_app::clinic::records::{Patient, Records};
     let path =
         std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("console_patients.sqlite");
     for ext in ["", "-wal", "-shm"] {
@@ -167,7 +167,7 @@ fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
         .add_assessment("P-002", "2026-11-02", &scales, "")
         .unwrap();
     let mut c = console();
-    c.patients = rehab_app::patients_panel::PatientsPanel::with_records(records);
+    c.patients = rehab_app::ui::patients_panel::PatientsPanel::with_records(records);
     c.patients.search = "P-".into();
     let mut h = harness(c);
     h.run();
@@ -222,7 +222,7 @@ fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
 /// fed to the panel as the window does (the sessions themselves run in the headless tests).
 #[test]
 fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
-    use rehab_app::records::{Patient, Records};
+    use rehab_app::clinic::records::{Patient, Records};
     use rehab_games::event::{EventKind, GameEvent};
     use rehab_games::exercise::Exercise;
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("console_program");
@@ -243,7 +243,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
         .unwrap();
     let mut c = console();
     let presets = c.patients.program.presets.clone();
-    c.patients = rehab_app::patients_panel::PatientsPanel::with_records(records);
+    c.patients = rehab_app::ui::patients_panel::PatientsPanel::with_records(records);
     c.patients.program.presets = presets;
     c.patients.program.reports_dir = dir.join("reports");
     let mut h = harness(c);

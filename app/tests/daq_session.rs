@@ -72,7 +72,7 @@ fn session(zenoh: &[String], device: &str, out: &Path) -> String {
 /// Mean farthest distance from the start (the origin) over the outward reaches, m.
 fn mean_excursion(file: &Path) -> f64 {
     use rehab_games::event::EventKind;
-    let r = rehab_app::replay::Recording::read(file).unwrap();
+    let r = rehab_app::recording::reader::Recording::read(file).unwrap();
     let mut shown = None;
     let mut excursions = Vec::new();
     for (t, e) in &r.events {
@@ -206,6 +206,8 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
         (hil_far - sim_far).abs() <= 0.1 * sim_far,
         "mean farthest excursion: HIL {hil_far:.4} m, simulated {sim_far:.4} m"
     );
-    let v = rehab_app::replay::verify(&rehab_app::replay::Recording::read(&hil).unwrap()).unwrap();
+    let v =
+        rehab_app::replay::verify(&rehab_app::recording::reader::Recording::read(&hil).unwrap())
+            .unwrap();
     assert_eq!(v.divergence, None);
 }

@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use proptest::prelude::*;
-use rehab_app::replay::Recording;
+use rehab_app::recording::reader::Recording;
 use std::path::{Path, PathBuf};
 
 fn golden() -> (PathBuf, Vec<u8>) {
@@ -52,7 +52,7 @@ proptest! {
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join(format!("{}.csv", std::process::id()));
         std::fs::write(&file, &text).unwrap();
-        if let Ok(t) = rehab_app::analysis::read_csv(&file) {
+        if let Ok(t) = rehab_app::analysis::reach::read_csv(&file) {
             prop_assert!(t.time().iter().all(|x| x.is_finite()));
             prop_assert!(t.position().iter().flatten().all(|x| x.is_finite()));
         }

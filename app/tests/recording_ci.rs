@@ -13,7 +13,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(clippy::disallowed_methods)] // Tests time their waits for a child process.
 
-use rehab_app::replay::{Recording, RenderOptions, render_frames, verify};
+use rehab_app::recording::reader::Recording;
+use rehab_app::replay::{RenderOptions, render_frames, verify};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};

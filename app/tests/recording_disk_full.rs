@@ -7,8 +7,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::records::Records;
-use rehab_app::records::therapy::SessionStatus;
+use rehab_app::clinic::records::Records;
+use rehab_app::clinic::records::therapy::SessionStatus;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -19,7 +19,7 @@ fn a_full_disk_fails_the_recording_at_once_and_the_session_row_says_so() {
     std::fs::create_dir_all(&dir).unwrap();
     {
         let mut r = Records::open(&Records::default_path(&dir)).unwrap();
-        r.add_patient(&rehab_app::records::Patient {
+        r.add_patient(&rehab_app::clinic::records::Patient {
             pseudonym: "DF-1".into(),
             affected_side: "left".into(),
             upper_arm_m: 0.31,
@@ -84,6 +84,6 @@ fn a_full_disk_fails_the_recording_at_once_and_the_session_row_says_so() {
     let failure = sessions[0].failure.as_deref().unwrap_or_default();
     assert!(failure.contains("full.mcap"), "{failure}");
     // What was written before the disk filled is still there to read.
-    let rec = rehab_app::replay::Recording::read(&out).unwrap();
+    let rec = rehab_app::recording::reader::Recording::read(&out).unwrap();
     assert!(rec.messages > 0 && rec.incomplete().is_some());
 }

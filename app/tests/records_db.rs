@@ -5,8 +5,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::records::assessment::{ClinicalScales, Fim, FuglMeyer, MotorStatusScale};
-use rehab_app::records::{Patient, RecordError, Records, SCHEMA_VERSION};
+use rehab_app::clinic::records::assessment::{ClinicalScales, Fim, FuglMeyer, MotorStatusScale};
+use rehab_app::clinic::records::{Patient, RecordError, Records, SCHEMA_VERSION};
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -349,9 +349,13 @@ fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
     };
     let axes = vec!["x".to_owned(), "y".to_owned()];
     for (date, range, force) in [("2026-10-06", 0.10, 8.0), ("2026-11-06", 0.15, 10.0)] {
-        let d =
-            rehab_app::records::Diagnostic::from_states(date, &axes, &states(range, force), None)
-                .unwrap();
+        let d = rehab_app::clinic::records::Diagnostic::from_states(
+            date,
+            &axes,
+            &states(range, force),
+            None,
+        )
+        .unwrap();
         r.add_diagnostics("OLD-1", &d).unwrap();
     }
     let progress = r.diagnostic_progress("OLD-1").unwrap();
@@ -365,9 +369,13 @@ fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
     assert_eq!(pull.change_percent, None, "no force toward − on x");
     assert!((progress[1].3.latest - 3.0).abs() < 1e-9);
     // A measurement that makes no sense is refused and nothing is stored.
-    let mut bad =
-        rehab_app::records::Diagnostic::from_states("2026-12-01", &axes, &states(0.1, 1.0), None)
-            .unwrap();
+    let mut bad = rehab_app::clinic::records::Diagnostic::from_states(
+        "2026-12-01",
+        &axes,
+        &states(0.1, 1.0),
+        None,
+    )
+    .unwrap();
     bad[1].range_of_motion = f64::NAN;
     let e = r.add_diagnostics("OLD-1", &bad).unwrap_err();
     assert!(e.to_string().starts_with("range_of_motion"), "{e}");
@@ -386,8 +394,8 @@ fn csv_export_and_its_blinded_form() {
     let s = r.start_session("E-1", None, &exercise, None).unwrap();
     r.finish_session(
         s,
-        &rehab_app::records::therapy::SessionOutcome {
-            status: rehab_app::records::therapy::SessionStatus::Completed,
+        &rehab_app::clinic::records::therapy::SessionOutcome {
+            status: rehab_app::clinic::records::therapy::SessionStatus::Completed,
             active_seconds: 95.5,
             cycles_done: 1,
             cycles_planned: 1,
@@ -431,7 +439,7 @@ fn csv_export_and_its_blinded_form() {
 
 #[test]
 fn taught_paths_prescriptions_and_sessions_round_trip_with_adherence() {
-    use rehab_app::records::therapy::{Prescription, SessionOutcome, SessionStatus};
+    use rehab_app::clinic::records::therapy::{Prescription, SessionOutcome, SessionStatus};
     use rehab_games::exercise::Exercise;
     use rehab_games::plan::SessionPlan;
     use rehab_games::therapy::IsometricConfig;
@@ -616,7 +624,7 @@ fn several_processes_opening_a_fresh_data_directory_at_once_all_succeed() {
 
 #[test]
 fn records_of_version_3_migrate_and_keep_their_sessions_and_a_failed_session_keeps_its_reason() {
-    use rehab_app::records::therapy::{SessionOutcome, SessionStatus};
+    use rehab_app::clinic::records::therapy::{SessionOutcome, SessionStatus};
     // A data directory as the previous release left it: migrations 1–3, one patient, one
     // completed session.
     let path = db("v3.sqlite");

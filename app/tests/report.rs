@@ -9,10 +9,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::records::therapy::{Prescription, SessionOutcome, SessionStatus};
-use rehab_app::records::{Diagnostic, Patient, Records};
-use rehab_app::replay::Recording;
-use rehab_app::report::{period_report, session_report};
+use rehab_app::clinic::records::therapy::{Prescription, SessionOutcome, SessionStatus};
+use rehab_app::clinic::records::{Diagnostic, Patient, Records};
+use rehab_app::clinic::report::{period_report, session_report};
+use rehab_app::recording::reader::Recording;
 use rehab_games::exercise::Exercise;
 use rehab_games::plan::SessionPlan;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::replay::Recording;
+use rehab_app::recording::reader::Recording;
 use std::path::Path;
 use std::process::Command;
 

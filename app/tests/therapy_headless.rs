@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::replay::Recording;
+use rehab_app::recording::reader::Recording;
 use rehab_games::event::EventKind;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -204,8 +204,8 @@ fn a_session_plan_runs_its_cycles_with_a_rest_between() {
 /// and the period report of the command line reads it.
 #[test]
 fn a_registered_patients_headless_session_goes_into_the_records_and_the_report() {
-    use rehab_app::records::therapy::SessionStatus;
-    use rehab_app::records::{Patient, Records};
+    use rehab_app::clinic::records::therapy::SessionStatus;
+    use rehab_app::clinic::records::{Patient, Records};
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("therapy_records");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

@@ -88,7 +88,7 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     assert_eq!(files.len(), 1, "{files:?}");
     let name = files[0].file_name().unwrap().to_string_lossy().into_owned();
     assert!(name.ends_with("_P-window_clock.mcap"), "{name}");
-    let recording = rehab_app::replay::Recording::read(&files[0]).unwrap();
+    let recording = rehab_app::recording::reader::Recording::read(&files[0]).unwrap();
     assert!(recording.truncated.is_none());
     assert_eq!(recording.lost, 0);
     let v = rehab_app::replay::verify(&recording).unwrap();

@@ -2,7 +2,6 @@
 //! and writes actuators through it and knows nothing else about the hardware.
 
 use crate::profile::{DeviceProfile, MAX_DOF};
-use crate::sim::SimFault;
 
 /// What the sensors read at one tick, in the profile's units per axis.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -89,4 +88,34 @@ pub trait Device: Send {
     fn safe_off(&mut self) -> Result<(), DriverError> {
         self.write(&ActuatorCommand::default())
     }
+}
+
+/// A sensor fault to inject (for tests and demonstrations of the safety layer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SimFault {
+    /// The encoder of an axis reads NaN.
+    NanPosition {
+        /// Axis index.
+        axis: usize,
+    },
+    /// The encoder of an axis stops counting.
+    StuckEncoder {
+        /// Axis index.
+        axis: usize,
+    },
+    /// Reads fail (the hardware stops answering).
+    Dropout,
+    /// One reading of an axis jumps by `jump` (m or rad).
+    Spike {
+        /// Axis index.
+        axis: usize,
+        /// Size of the jump.
+        jump: f64,
+    },
+    /// The handle breaks away from the limb.
+    Detach,
+    /// The device-side stop button is pressed.
+    StopButton,
+    /// The therapist's button is pressed (`true`) or released.
+    UserButton(bool),
 }

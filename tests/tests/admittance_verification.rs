@@ -10,7 +10,7 @@
 // Test and benchmark harness code: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::mass_spring_damper_release;
+use rehab_app::cli::check::mass_spring_damper_release;
 use rehab_device::sim::{AdmittanceRig, LinearAxisParams};
 use rehab_physics::{AdmittanceConfig, AdmittanceParams, DeviceLimits, PositionPd};
 

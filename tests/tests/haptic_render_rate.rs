@@ -1,12 +1,12 @@
-//! The render rate never changes the haptics: the app's haptic core (`rehab_app::haptic`) plays
+//! The render rate never changes the haptics: the app's haptic core (`rehab_app::live::haptic`) plays
 //! the maze with the virtual patient on the simulated planar robot (in process) while the "window"
 //! takes snapshots at 60 Hz, at 10 Hz, or never (minimised); the haptic trajectory (every proxy
 //! frame sent to the device) is bit-identical in the three runs.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::game::ActiveGame;
-use rehab_app::haptic::{HapticCommand, HapticCore};
+use rehab_app::live::game::ActiveGame;
+use rehab_app::live::haptic::{HapticCommand, HapticCore};
 use rehab_device::patient::PatientPreset;
 use rehab_device::protocol::DeviceStateMsg;
 use rehab_games::exercise::Exercise;

@@ -9,10 +9,11 @@ mod revolute_joint;
 mod robot;
 mod wires;
 
+pub use crate::driver::SimFault;
 pub use admittance_rig::{AdmittanceRig, AdmittanceRigSample};
 pub use linear_axis::{LinearAxisParams, LinearAxisPlant, LinearAxisState};
 pub use revolute_joint::{RevoluteJointParams, RevoluteJointPlant, RevoluteJointState};
-pub use robot::{RobotState, SimFault, SimulatedRobot};
+pub use robot::{RobotState, SimulatedRobot};
 pub use wires::{MAX_WIRES, WireModel};
 
 /// Errors building a simulated plant.

@@ -7,7 +7,7 @@
 //! the configuration-dependent inertia, noted in its profile.
 
 use super::wires::{MAX_WIRES, WireModel};
-use crate::driver::{ActuatorCommand, Device, DriverError, SensorReading};
+use crate::driver::{ActuatorCommand, Device, DriverError, SensorReading, SimFault};
 use crate::patient::{PatientInput, VirtualPatient};
 use crate::profile::{AxisKind, DeviceProfile, KinematicsProfile, MAX_DOF};
 use rand::SeedableRng;
@@ -16,36 +16,6 @@ use rehab_physics::{DiscreteSecondOrder, Discretisation};
 
 /// Sub-steps of the dynamics per control period.
 const SUBSTEPS: u32 = 10;
-
-/// A sensor fault to inject (for tests and demonstrations of the safety layer).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SimFault {
-    /// The encoder of an axis reads NaN.
-    NanPosition {
-        /// Axis index.
-        axis: usize,
-    },
-    /// The encoder of an axis stops counting.
-    StuckEncoder {
-        /// Axis index.
-        axis: usize,
-    },
-    /// Reads fail (the hardware stops answering).
-    Dropout,
-    /// One reading of an axis jumps by `jump` (m or rad).
-    Spike {
-        /// Axis index.
-        axis: usize,
-        /// Size of the jump.
-        jump: f64,
-    },
-    /// The handle breaks away from the limb.
-    Detach,
-    /// The device-side stop button is pressed.
-    StopButton,
-    /// The therapist's button is pressed (`true`) or released.
-    UserButton(bool),
-}
 
 /// True state of the simulated mechanism.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

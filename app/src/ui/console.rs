@@ -6,7 +6,7 @@
 //! The panel is pure UI: [`ConsolePanel::ui`] returns [`ConsoleAction`]s and the app carries them
 //! out, so the console is tested without a window or a device (`tests/console_ui.rs`).
 
-use crate::haptic::PlotPoint;
+use crate::live::haptic::PlotPoint;
 use egui::{Color32, RichText, Ui};
 use rehab_games::exercise::Exercise;
 use std::collections::VecDeque;
@@ -103,7 +103,7 @@ pub struct ConsolePanel {
     pub plot: VecDeque<PlotPoint>,
     log: VecDeque<String>,
     /// The patient records.
-    pub patients: crate::patients_panel::PatientsPanel,
+    pub patients: crate::ui::patients_panel::PatientsPanel,
 }
 
 const PATIENTS: [&str; 5] = ["healthy", "mild", "moderate", "severe", "passive"];
@@ -143,7 +143,7 @@ impl ConsolePanel {
             ));
         }
         let working = serde_json::to_value(&presets[0].1).unwrap_or_default();
-        let data_dir = default_data_dir();
+        let data_dir = crate::clinic::default_data_dir();
         let mut console = Self {
             presets,
             selected: 0,
@@ -161,7 +161,7 @@ impl ConsolePanel {
             device: DeviceView::default(),
             plot: VecDeque::new(),
             log: VecDeque::new(),
-            patients: crate::patients_panel::PatientsPanel::default(),
+            patients: crate::ui::patients_panel::PatientsPanel::default(),
         };
         console.patients.program.presets = console.presets.clone();
         console.revalidate();
@@ -272,7 +272,7 @@ impl ConsolePanel {
                     actions.push(ConsoleAction::SelectPatient(p));
                 }
                 for a in self.patients.take_actions() {
-                    use crate::program_panel::ProgramAction;
+                    use crate::ui::program_panel::ProgramAction;
                     actions.push(match a {
                         ProgramAction::Start {
                             exercise,
@@ -636,21 +636,6 @@ fn edit_value(ui: &mut Ui, value: &mut serde_json::Value, id: &str, label: egui:
             false
         }
     }
-}
-
-/// The app's data directory: `$REHAB_DATA_DIR`, else `$XDG_DATA_HOME/rehab`, else
-/// `~/.local/share/rehab`, else `./rehab-data`.
-pub fn default_data_dir() -> PathBuf {
-    if let Some(d) = std::env::var_os("REHAB_DATA_DIR") {
-        return PathBuf::from(d);
-    }
-    if let Some(d) = std::env::var_os("XDG_DATA_HOME") {
-        return PathBuf::from(d).join("rehab");
-    }
-    if let Some(h) = std::env::var_os("HOME") {
-        return PathBuf::from(h).join(".local/share/rehab");
-    }
-    PathBuf::from("rehab-data")
 }
 
 /// Writes an exercise preset as TOML, creating the folder; errors name the file.

@@ -21,7 +21,12 @@
 //! The recorder never blocks the haptic thread: records go through a bounded lock-free queue to a
 //! writer thread; a full queue drops the record and counts it, and the count is written to the
 //! file. Chunks are closed every [`CHUNK_SIZE`] bytes, so a session killed mid-way leaves a file
-//! readable up to its last complete chunk.
+//! readable up to its last complete chunk. [`reader`] reads a file back.
+//!
+//! Uses nothing else of the app: the haptic thread (`live`), the window and headless sessions write
+//! through it; `replay`, `analysis` and `clinic` read through [`reader`].
+
+pub mod reader;
 
 use crossbeam_queue::ArrayQueue;
 use rehab_device::patient::PatientPreset;
@@ -294,7 +299,7 @@ pub fn recording_path(data_dir: &Path, header: &SessionHeader) -> PathBuf {
     path
 }
 
-pub use rehab_device::clock::{rfc3339, rfc3339_now};
+use rehab_device::clock::rfc3339_now;
 
 impl Recorder {
     /// Creates the file and starts the writer thread.
@@ -428,15 +433,15 @@ pub mod topic {
 
 /// The ROS 2 message definitions the CDR channels use (from `docs/msg/`).
 fn ros2_schema(main: &str) -> String {
-    let plane = include_str!("../../docs/msg/Plane.msg");
+    let plane = include_str!("../../../docs/msg/Plane.msg");
     match main {
-        "DeviceState" => include_str!("../../docs/msg/DeviceState.msg").to_owned(),
+        "DeviceState" => include_str!("../../../docs/msg/DeviceState.msg").to_owned(),
         "ProxyCommand" => format!(
             "{}\n{}\nMSG: rehab_msgs/Plane\n{plane}",
-            include_str!("../../docs/msg/ProxyCommand.msg"),
+            include_str!("../../../docs/msg/ProxyCommand.msg"),
             "=".repeat(80)
         ),
-        _ => include_str!("../../docs/msg/Assistance.msg").to_owned(),
+        _ => include_str!("../../../docs/msg/Assistance.msg").to_owned(),
     }
 }
 
@@ -699,6 +704,7 @@ mod tests {
 
     #[test]
     fn rfc3339_of_known_instants() {
+        use rehab_device::clock::rfc3339;
         assert_eq!(rfc3339(0), "1970-01-01T00:00:00Z");
         assert_eq!(rfc3339(951_782_400), "2000-02-29T00:00:00Z");
         assert_eq!(rfc3339(1_797_381_715), "2026-12-16T00:41:55Z");

@@ -5,10 +5,10 @@
 //! points, cycles, measurements) and writes the session's outcome, and a diagnostic session's
 //! measurements, when it ends.
 
-use crate::records::therapy::{
+use crate::clinic::records::therapy::{
     Prescription, SessionOutcome, SessionRecord, SessionStatus, TaughtPath,
 };
-use crate::records::{Diagnostic, Records};
+use crate::clinic::records::{Diagnostic, Records};
 use egui::{Color32, RichText, Ui};
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
@@ -75,7 +75,7 @@ impl Default for PrescriptionForm {
         Self {
             name: "upper limb".into(),
             sessions_per_week: 10,
-            start_date: crate::recording::rfc3339_now()[..10].to_owned(),
+            start_date: rehab_device::clock::rfc3339_now()[..10].to_owned(),
             end_date: String::new(),
             cycles: 5,
             exercise_time: 180.0,
@@ -137,10 +137,10 @@ pub struct ProgramPanel {
 
 impl Default for ProgramPanel {
     fn default() -> Self {
-        let today = crate::recording::rfc3339_now()[..10].to_owned();
+        let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
         Self {
             presets: Vec::new(),
-            reports_dir: crate::console::default_data_dir().join("reports"),
+            reports_dir: crate::clinic::default_data_dir().join("reports"),
             paths: Vec::new(),
             prescriptions: Vec::new(),
             sessions: Vec::new(),
@@ -179,7 +179,7 @@ impl ProgramPanel {
             self.paths = records.taught_paths(pseudonym)?;
             self.prescriptions = records.prescriptions(pseudonym)?;
             self.sessions = records.sessions(pseudonym, None, None)?;
-            let to = crate::recording::rfc3339_now()[..10].to_owned();
+            let to = rehab_device::clock::rfc3339_now()[..10].to_owned();
             let from = records.days_before(&to, 27)?;
             let a = records.adherence(pseudonym, &from, &to)?;
             self.adherence = Some(format!(
@@ -190,7 +190,7 @@ impl ProgramPanel {
                     .map_or(String::new(), |r| format!(" ({:.0} %)", r * 100.0)),
                 a.active_minutes
             ));
-            Ok::<_, crate::records::RecordError>(())
+            Ok::<_, crate::clinic::records::RecordError>(())
         })();
         if let Err(e) = result {
             self.outcome = Some((false, e.to_string()));
@@ -527,9 +527,14 @@ impl ProgramPanel {
             "{pseudonym}_{from}_{to}{}",
             if self.report.blinded { "_blinded" } else { "" }
         ));
-        let result =
-            crate::report::period_report(records, pseudonym, &from, &to, self.report.blinded)
-                .and_then(|r| r.write(&dir));
+        let result = crate::clinic::report::period_report(
+            records,
+            pseudonym,
+            &from,
+            &to,
+            self.report.blinded,
+        )
+        .and_then(|r| r.write(&dir));
         self.outcome = Some(match result {
             Ok(_) => (
                 true,
@@ -666,7 +671,7 @@ impl ProgramPanel {
 
 /// The diagnostic rows of a diagnostics session's measurements (axes that moved or were pushed).
 fn diagnostics_of(measurements: &[(String, f64)]) -> Vec<Diagnostic> {
-    let date = crate::recording::rfc3339_now()[..10].to_owned();
+    let date = rehab_device::clock::rfc3339_now()[..10].to_owned();
     let get = |k: &str| {
         measurements
             .iter()

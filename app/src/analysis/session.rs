@@ -6,7 +6,7 @@
 //! measured interaction force). The desired path is the nominal one of the game: the clock's centre
 //! to the target for an outward reach, the previous target back to the centre for a return.
 
-use crate::replay::Recording;
+use crate::recording::reader::Recording;
 use rehab_games::event::EventKind;
 use rehab_games::exercise::Exercise;
 use rehab_games::metrics::hand::{HandIndicators, HandOptions, hand_indicators};

@@ -3,14 +3,14 @@
 //! events pass through (its `Completed` becomes the cycle's [`EventKind::CycleEnded`], so the
 //! session ends with the plan, not with its first exercise).
 
-use crate::game::{ActiveGame, GameOutput};
+use crate::live::game::{ActiveGame, GameOutput};
 use rehab_games::clock::{ConfigError, HandState};
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::plan::{PlanPhase, PlanSchedule, PlanTransition, SessionPlan};
 use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 
 /// The plan's haptic step, s (the haptic thread's rate).
-const DT: f64 = 1.0 / crate::haptic::HAPTIC_RATE_HZ;
+const DT: f64 = 1.0 / crate::live::haptic::HAPTIC_RATE_HZ;
 
 /// A plan in play.
 pub struct PlanSession {

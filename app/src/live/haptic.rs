@@ -11,7 +11,7 @@
 //! Per tick the thread does not log or lock against the UI. It allocates only when it builds a
 //! snapshot (60 Hz) and rarely inside rapier (buffers growing to their high-water mark).
 
-use crate::game::{ActiveGame, GameOutput};
+use crate::live::game::{ActiveGame, GameOutput};
 use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceClient;

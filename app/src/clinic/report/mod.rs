@@ -11,9 +11,9 @@
 
 pub mod page;
 
-use crate::records::{RecordError, Records};
-use crate::replay::Recording;
-use crate::session_analysis::{COLUMNS, analyze_recording};
+use crate::analysis::session::{COLUMNS, analyze_recording};
+use crate::clinic::records::{RecordError, Records};
+use crate::recording::reader::Recording;
 use base64::Engine as _;
 use page::{Block, Plot, Series};
 use rehab_games::event::EventKind;
@@ -657,7 +657,7 @@ pub fn period_report(
             height: 420,
         }));
         for (axis, rom, push, pull) in records.diagnostic_progress(pseudonym)? {
-            let pct = |p: &crate::records::Progress| {
+            let pct = |p: &crate::clinic::records::Progress| {
                 p.change_percent
                     .map_or("–".into(), |c| format!("{c:+.0} %"))
             };

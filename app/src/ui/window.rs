@@ -2,14 +2,14 @@
 //! large type, progress, and the stop button — also the space bar — always visible) and the
 //! therapist console beside it (F2 shows or hides it; F11 toggles full screen).
 
-use crate::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
-use crate::device_link::{DeviceChoice, DeviceLink, connect};
-use crate::game::ActiveGame;
-use crate::haptic::{HapticCommand, HapticShared, HapticStats, Snapshot, run_haptic_loop};
+use crate::live::device_link::{DeviceChoice, DeviceLink, connect};
+use crate::live::game::ActiveGame;
+use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, Snapshot, run_haptic_loop};
 use crate::recording::{
     Record, Recorder, RecorderHandle, RecordingSummary, SessionInfo, recording_path,
 };
 use crate::render::{Camera, SceneCallback, WindowScene};
+use crate::ui::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
 use crossbeam_queue::ArrayQueue;
 use egui::{Color32, RichText};
 use rehab_device::protocol::{ControlAction, StatsMsg, StatusMsg};
@@ -50,7 +50,7 @@ pub struct WindowOptions {
     /// Record the sessions (on unless asked otherwise).
     pub record: bool,
     /// The virtual assistant's settings (`None`: no assistant).
-    pub assistant: Option<crate::assistant::AssistantConfig>,
+    pub assistant: Option<crate::ui::assistant::AssistantConfig>,
 }
 
 /// The session being recorded.
@@ -124,14 +124,14 @@ pub struct RehabApp {
     done_seen_at: Option<f64>,
     /// Haptic time the running game started at, s (for the records' active time).
     game_started_at: Option<f64>,
-    assistant: Option<crate::assistant::VirtualAssistant>,
-    speaker: Option<crate::assistant::Speaker>,
+    assistant: Option<crate::ui::assistant::VirtualAssistant>,
+    speaker: Option<crate::ui::assistant::Speaker>,
     /// The assistant's latest words for the patient, until (UI time, s).
     assistant_line: Option<(String, f64)>,
     /// The assistant's alert for the therapist, until acknowledged.
     assistant_alert: Option<String>,
     /// Assistant messages waiting for the next frame's clock.
-    assistant_pending: Vec<crate::assistant::AssistantMessage>,
+    assistant_pending: Vec<crate::ui::assistant::AssistantMessage>,
     restart_pending: bool,
     /// Where the mouse drags the hand to, m (while dragging).
     mouse_target: Option<[f64; 3]>,
@@ -175,7 +175,9 @@ impl RehabApp {
         let mut console = ConsolePanel::new(&dir, &profile, &patient);
         console
             .patients
-            .open_records(&crate::records::Records::default_path(&options.data_dir));
+            .open_records(&crate::clinic::records::Records::default_path(
+                &options.data_dir,
+            ));
         if let Some(e) = &options.exercise
             && !console.select(e)
         {
@@ -196,10 +198,10 @@ impl RehabApp {
             started_at: 0.0,
             done_seen_at: None,
             game_started_at: None,
-            assistant: assistant_config.map(crate::assistant::VirtualAssistant::new),
+            assistant: assistant_config.map(crate::ui::assistant::VirtualAssistant::new),
             speaker: assistant_config
                 .filter(|a| a.speak)
-                .and_then(|_| crate::assistant::Speaker::find()),
+                .and_then(|_| crate::ui::assistant::Speaker::find()),
             assistant_line: None,
             assistant_alert: None,
             assistant_pending: Vec::new(),
@@ -337,7 +339,7 @@ impl RehabApp {
         };
         // The exercise's forces and speeds against this device's stops.
         if let Some(r) = &self.running
-            && let Err(e) = crate::exercise_limits::check_exercise(exercise, &r.link.profile)
+            && let Err(e) = crate::live::exercise_limits::check_exercise(exercise, &r.link.profile)
         {
             self.console.log(format!("cannot start: {e}"));
             return;
@@ -388,11 +390,11 @@ impl RehabApp {
     /// Shows (and speaks) what the assistant says; an alert goes to the therapist.
     fn assistant_says(
         &mut self,
-        m: crate::assistant::AssistantMessage,
+        m: crate::ui::assistant::AssistantMessage,
         now: f64,
         lines: &mut Vec<String>,
     ) {
-        use crate::assistant::MessageKind;
+        use crate::ui::assistant::MessageKind;
         if m.kind == MessageKind::Alert {
             lines.push(format!("ASSISTANT ALERT: {}", m.text));
             self.assistant_alert = Some(m.text);

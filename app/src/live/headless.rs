@@ -3,9 +3,9 @@
 //! recorder — ending with a printed summary. This is how CI and benchmarks make realistic
 //! recordings.
 
-use crate::device_link::{DeviceChoice, connect};
-use crate::game::ActiveGame;
-use crate::haptic::{HapticCommand, HapticShared, HapticStats, run_haptic_loop};
+use crate::live::device_link::{DeviceChoice, connect};
+use crate::live::game::ActiveGame;
+use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, run_haptic_loop};
 use crate::recording::{Record, Recorder, RecordingSummary, SessionInfo, recording_path};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::protocol::ControlAction;
@@ -105,7 +105,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     let game =
         ActiveGame::new(&options.exercise).map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
     let (link, streams) = connect(&options.device)?;
-    crate::exercise_limits::check_exercise(&options.exercise, &link.profile)
+    crate::live::exercise_limits::check_exercise(&options.exercise, &link.profile)
         .map_err(|e| anyhow::anyhow!("cannot start: {e}"))?;
     let virtual_patient = match &options.device {
         DeviceChoice::Embedded { patient, .. } => patient.as_deref(),

@@ -18,7 +18,7 @@ use rehab_games::therapy::{
 use rehab_games::wiping::WipingTask;
 use rehab_physics::HapticFrame;
 
-use crate::plan_session::PlanSession;
+use crate::live::plan_session::PlanSession;
 
 /// What one haptic step asks of the device.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -2,7 +2,7 @@
 //! value checked; a refusal names the field), the patient's page (details and assessments), and
 //! "Use for sessions", which makes the patient's pseudonym the one written in the recordings.
 
-use crate::records::{Patient, Records, StoredAssessment};
+use crate::clinic::records::{Patient, Records, StoredAssessment};
 use egui::{Color32, RichText, Ui};
 use std::path::Path;
 
@@ -82,7 +82,10 @@ pub struct AssessmentForm {
 impl Default for AssessmentForm {
     fn default() -> Self {
         Self {
-            date: crate::recording::rfc3339_now().chars().take(10).collect(),
+            date: rehab_device::clock::rfc3339_now()
+                .chars()
+                .take(10)
+                .collect(),
             fugl_meyer: (false, 0, 0, 0),
             motor_power: (false, 0),
             fim: (false, 18, 13),
@@ -96,8 +99,8 @@ impl Default for AssessmentForm {
 
 impl AssessmentForm {
     /// The scales entered.
-    pub fn scales(&self) -> crate::records::assessment::ClinicalScales {
-        use crate::records::assessment::{ClinicalScales, Fim, FuglMeyer};
+    pub fn scales(&self) -> crate::clinic::records::assessment::ClinicalScales {
+        use crate::clinic::records::assessment::{ClinicalScales, Fim, FuglMeyer};
         let (fm, sec, wh, total) = self.fugl_meyer;
         ClinicalScales {
             fugl_meyer: fm.then_some(FuglMeyer {
@@ -142,8 +145,8 @@ pub struct PatientsPanel {
     /// The patient the sessions are recorded for.
     pub in_use: Option<String>,
     /// The open patient's program: diagnostics, taught paths, prescriptions, sessions, report.
-    pub program: crate::program_panel::ProgramPanel,
-    actions: Vec<crate::program_panel::ProgramAction>,
+    pub program: crate::ui::program_panel::ProgramPanel,
+    actions: Vec<crate::ui::program_panel::ProgramAction>,
 }
 
 impl PatientsPanel {
@@ -176,7 +179,7 @@ impl PatientsPanel {
                 self.page = Some((p, a));
                 self.open = Some(pseudonym.to_owned());
                 self.program.reload(r, pseudonym);
-                let pct = |p: &crate::records::Progress| {
+                let pct = |p: &crate::clinic::records::Progress| {
                     p.change_percent
                         .map_or("–".to_owned(), |c| format!("{c:+.0} %"))
                 };
@@ -433,7 +436,7 @@ impl PatientsPanel {
     }
 
     /// What the program asked for since the last call (starts, teaching marks).
-    pub fn take_actions(&mut self) -> Vec<crate::program_panel::ProgramAction> {
+    pub fn take_actions(&mut self) -> Vec<crate::ui::program_panel::ProgramAction> {
         std::mem::take(&mut self.actions)
     }
 
@@ -456,7 +459,7 @@ impl PatientsPanel {
         self.program.on_event(e);
     }
 
-    /// The running session ended (see [`crate::program_panel::ProgramPanel::session_ended`]).
+    /// The running session ended (see [`crate::ui::program_panel::ProgramPanel::session_ended`]).
     pub fn session_ended(&mut self, elapsed: f64, stopped: bool, failure: Option<String>) {
         if let Some(r) = self.records.as_mut() {
             self.program.session_ended(r, elapsed, stopped, failure);

@@ -1,0 +1,148 @@
+//! The `rehab` command line: [`main`] parses the arguments and runs one subcommand, each in its own
+//! file (the window when none is given).
+//!
+//! May use every folder of the app.
+
+pub mod analyze;
+pub mod check;
+pub mod diagnose;
+pub mod export;
+pub mod replay;
+pub mod report;
+pub mod session;
+pub mod window;
+
+use crate::clinic::default_data_dir;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Open-source rehabilitation frontend. Without a subcommand: the bedside patient view and the
+/// therapist console, on an embedded simulated device (or a running one with --device-id).
+#[derive(Debug, Parser)]
+#[command(version, about)]
+pub struct Args {
+    #[command(subcommand)]
+    pub(crate) command: Option<Command>,
+    /// Profile of the embedded simulated device (planar, endpoint3d, bedside, elise3r, wrist).
+    #[arg(long, default_value = "planar")]
+    pub profile: String,
+    /// Virtual patient on the embedded device (healthy, mild, moderate, severe, passive).
+    #[arg(long, default_value = "healthy")]
+    pub patient: String,
+    /// Connect to a running device with this id instead of starting one (with --connect or a
+    /// router given by the zenoh options).
+    #[arg(long = "device-id")]
+    pub device_id: Option<String>,
+    #[command(flatten)]
+    pub(crate) zenoh: rehab_device::zenoh_config::ZenohArgs,
+    /// Exercise preset to select (a file stem in assets/exercises, e.g. clock_planar).
+    #[arg(long)]
+    pub exercise: Option<String>,
+    /// Start the exercise at once with the virtual patient playing.
+    #[arg(long)]
+    pub autostart: bool,
+    /// Start full screen (F11 toggles).
+    #[arg(long)]
+    pub fullscreen: bool,
+    /// Hide the therapist console at start (F2 toggles).
+    #[arg(long = "no-console")]
+    pub no_console: bool,
+    /// Window tests and docs: save `playing.png` (4 s in) and `done.png` (at the end) of the
+    /// window into this folder, then quit.
+    #[arg(long = "screenshot-dir")]
+    pub screenshot_dir: Option<PathBuf>,
+    /// Quit after this many seconds.
+    #[arg(long = "quit-after")]
+    pub quit_after: Option<f64>,
+    /// Do not draw the 3D scene (text and console only).
+    #[arg(long = "no-scene")]
+    pub no_scene: bool,
+    /// Pseudonymous id of the patient playing (written in the recordings).
+    #[arg(long = "patient-id", default_value = "anonymous")]
+    pub patient_id: String,
+    /// The data directory: recordings, presets (default: $REHAB_DATA_DIR, else
+    /// $XDG_DATA_HOME/rehab, else ~/.local/share/rehab).
+    #[arg(long = "data-dir", global = true)]
+    pub data_dir: Option<PathBuf>,
+    /// Do not record the sessions played in the window.
+    #[arg(long = "no-record")]
+    pub no_record: bool,
+    /// The virtual assistant alerts the therapist after this many seconds without movement or
+    /// effort (5–600).
+    #[arg(long = "assistant-idle", default_value_t = 20.0)]
+    pub assistant_idle: f64,
+    /// No virtual assistant.
+    #[arg(long = "no-assistant")]
+    pub no_assistant: bool,
+    /// The assistant shows its words but does not speak them (it speaks with espeak-ng where
+    /// installed).
+    #[arg(long = "no-speech")]
+    pub no_speech: bool,
+}
+
+/// The subcommands.
+// Parsed once at start; the size of the largest variant costs nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The control core's headline check: the simulated bedside robot released from a spring
+    /// offset against the analytic response.
+    Check(check::CheckArgs),
+    /// A complete closed-loop session with no window, recorded to MCAP; prints a summary.
+    Session(session::SessionArgs),
+    /// Render a recorded session to PNG frames and a contact sheet, or verify it.
+    Replay(replay::ReplayArgs),
+    /// Store the diagnostics (active range of motion and maximum voluntary force per axis and
+    /// direction) of a recorded transparent session in the patient's records.
+    Diagnose(diagnose::DiagnoseArgs),
+    /// Export the records as CSV (patients, assessments, diagnostics; pseudonymous ids only).
+    Export(export::ExportArgs),
+    /// Write a report: of one recorded session (`rehab report FILE.mcap --out DIR`) or of a
+    /// patient over a period from the records (`rehab report --patient ID --from DATE --to DATE
+    /// --out DIR`). Writes report.pdf (A4), report.html (one file) and CSV.
+    Report(report::ReportArgs),
+    /// Run a device process (what `rehab-device` runs; the app starts its embedded simulated
+    /// device this way).
+    #[command(after_help = rehab_device::cli::AFTER_HELP)]
+    Device(rehab_device::cli::DeviceArgs),
+    /// Movement indicators: of every reach of a recorded session (`rehab analyze FILE.mcap`),
+    /// with their means per direction, or of one reach in a CSV file (`--csv … --start …
+    /// --target …`).
+    Analyze(analyze::AnalyzeArgs),
+}
+
+/// The `rehab` command line: parses the arguments and runs the subcommand (the window without one).
+pub fn main() -> anyhow::Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info,zenoh=warn,wgpu=warn,naga=warn,eframe=warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let args = Args::parse();
+    let data_dir = args.data_dir.clone().unwrap_or_else(default_data_dir);
+    match args.command {
+        None => window::run(args),
+        Some(Command::Check(a)) => check::run(&a),
+        Some(Command::Device(device)) => rehab_device::cli::run(&device),
+        Some(Command::Export(a)) => export::run(&a, &data_dir),
+        Some(Command::Report(a)) => report::run(&a, &data_dir),
+        Some(Command::Diagnose(a)) => diagnose::run(&a, &data_dir),
+        Some(Command::Session(a)) => session::run(a, &args.zenoh, data_dir),
+        Some(Command::Replay(a)) => replay::run(a),
+        Some(Command::Analyze(a)) => analyze::run(a),
+    }
+}
+
+/// An exercise preset by name (a file stem in `assets/exercises`) or a `.toml` path.
+pub(crate) fn load_exercise(name: &str) -> anyhow::Result<rehab_games::exercise::Exercise> {
+    let path = if name.ends_with(".toml") {
+        PathBuf::from(name)
+    } else {
+        rehab_device::profile::default_profile_dir()
+            .join("../exercises")
+            .join(format!("{name}.toml"))
+    };
+    Ok(rehab_games::exercise::Exercise::from_file(&path)?)
+}

@@ -1,0 +1,132 @@
+//! `rehab replay`: a recorded session rendered to PNG frames and a contact sheet, or verified bit
+//! for bit against a re-run of its game.
+
+use std::path::{Path, PathBuf};
+
+/// Render a recorded session to PNG frames and a contact sheet, or verify it.
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// The recording (.mcap).
+    pub file: PathBuf,
+    /// Folder for the frames.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Frames per second.
+    #[arg(long, default_value_t = 30.0)]
+    pub fps: f64,
+    /// Frame size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    /// Start, s.
+    #[arg(long, default_value_t = 0.0)]
+    pub from: f64,
+    /// End, s.
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// Camera: game, top, perspective, first_person.
+    #[arg(long, default_value = "game")]
+    pub view: String,
+    /// Re-run the game from the recorded device state and check it reproduces the recorded
+    /// scenes and proxy commands bit for bit.
+    #[arg(long)]
+    pub verify: bool,
+    /// Benchmark: time the rendering as a multiple of real time, against a baseline that
+    /// only clears and reads back the same frames.
+    #[arg(long)]
+    pub bench: bool,
+}
+
+/// Renders or verifies.
+pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
+    let ReplayArgs {
+        file,
+        out,
+        fps,
+        size,
+        from,
+        to,
+        view,
+        verify,
+        bench,
+    } = args;
+    let (file, size, view): (&Path, &str, &str) = (&file, &size, &view);
+    use crate::recording::reader::Recording;
+    use crate::replay::{RenderOptions, render_frames, verify as verify_run};
+    use rehab_games::scene::CameraPreset;
+    let recording = Recording::read(file)?;
+    if let Some(cut) = recording.incomplete() {
+        eprintln!(
+            "warning: {}: {cut}; using everything before the cut",
+            file.display()
+        );
+    }
+    if verify {
+        let v = verify_run(&recording).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+        println!(
+            "verified {} ticks, {} proxy commands, {} assistance commands, {} scenes",
+            v.ticks, v.proxies, v.assistances, v.scenes
+        );
+        if let Some(d) = v.divergence {
+            anyhow::bail!("{}: the re-run diverges: {d}", file.display());
+        }
+        println!("the game and its haptic world reproduce the recording bit for bit");
+        return Ok(());
+    }
+    let Some(out) = out else {
+        anyhow::bail!("give --out DIR for the frames (or --verify)");
+    };
+    if !(fps.is_finite() && (1.0..=240.0).contains(&fps)) {
+        anyhow::bail!("--fps {fps} is out of range: expected 1 to 240");
+    }
+    let (w, h) = size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+        .ok_or_else(|| anyhow::anyhow!("--size {size:?}: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let view = match view {
+        "game" => None,
+        "top" => Some(CameraPreset::Top),
+        "perspective" => Some(CameraPreset::Perspective),
+        "first_person" | "patient" => Some(CameraPreset::FirstPerson),
+        other => anyhow::bail!("--view {other:?}: expected game, top, perspective, first_person"),
+    };
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let clock = rehab_device::clock::MonotonicClock::new();
+    let n = render_frames(
+        &recording,
+        &out,
+        &RenderOptions {
+            fps,
+            size: [w, h],
+            from,
+            to,
+            view,
+        },
+        |done, total| {
+            if tty {
+                eprint!("\rrendering {done}/{total} frames");
+            }
+        },
+    )?;
+    let rendering = clock.now();
+    if tty {
+        eprintln!();
+    }
+    println!("{n} frames and contact_sheet.png in {}", out.display());
+    if bench {
+        let baseline = crate::replay::clear_and_read_back(n, [w, h])?;
+        let session = n as f64 / fps;
+        println!(
+            "replay: {n} frames ({w}x{h}, {fps} fps, PNG) of {session:.1} s in {rendering:.2} s: \
+             {:.2}x real time ({:.1} ms per frame)",
+            session / rendering,
+            rendering / n.max(1) as f64 * 1e3
+        );
+        println!(
+            "baseline (clear + read back, no PNG): {baseline:.2} s: {:.2}x real time \
+             ({:.1} ms per frame)",
+            session / baseline,
+            baseline / n.max(1) as f64 * 1e3
+        );
+    }
+    Ok(())
+}

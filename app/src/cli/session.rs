@@ -1,0 +1,136 @@
+//! `rehab session --headless`: a complete closed-loop session with no window, recorded to MCAP and
+//! written to the records of a registered patient.
+
+use super::load_exercise;
+use std::path::PathBuf;
+
+/// A complete closed-loop session with no window, recorded to MCAP; prints a summary.
+#[derive(Debug, clap::Args)]
+pub struct SessionArgs {
+    /// No window (the only mode of this command; kept for the documented command line).
+    #[arg(long)]
+    pub headless: bool,
+    /// The device: `sim:<profile>` (an embedded simulated device) or `id:<device id>` (a
+    /// running one, reached with the zenoh options of the window's command line).
+    #[arg(long, default_value = "sim:planar")]
+    pub device: String,
+    /// Virtual patient of a simulated device.
+    #[arg(long, default_value = "healthy")]
+    pub patient: String,
+    /// Exercise: a preset name in assets/exercises or a .toml file.
+    #[arg(long)]
+    pub exercise: String,
+    /// Stop after this many seconds.
+    #[arg(long, conflicts_with = "until_done")]
+    pub duration: Option<f64>,
+    /// Stop when the game is over (at most 30 minutes).
+    #[arg(long = "until-done")]
+    pub until_done: bool,
+    /// The recording (default: named by date, patient and game under the data directory's
+    /// `recordings/`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Pseudonymous patient id written in the recording.
+    #[arg(long = "patient-id", default_value = "anonymous")]
+    pub patient_id: String,
+}
+
+/// Runs the session and prints its summary.
+pub fn run(
+    args: SessionArgs,
+    zenoh: &rehab_device::zenoh_config::ZenohArgs,
+    data_dir: PathBuf,
+) -> anyhow::Result<()> {
+    let SessionArgs {
+        device,
+        patient,
+        exercise,
+        duration,
+        out,
+        patient_id,
+        ..
+    } = args;
+    use crate::live::device_link::DeviceChoice;
+    use crate::live::headless::{SessionOptions, run_session};
+    let device = match device.split_once(':') {
+        Some(("sim", profile)) => DeviceChoice::Embedded {
+            profile: profile.to_owned(),
+            patient: Some(patient.to_owned()),
+        },
+        Some(("id", id)) => DeviceChoice::Remote {
+            id: id.to_owned(),
+            zenoh: zenoh.clone(),
+        },
+        _ => anyhow::bail!("--device {device:?}: expected sim:<profile> or id:<device id>"),
+    };
+    if let Some(d) = duration
+        && !(d.is_finite() && d > 0.0 && d <= 7200.0)
+    {
+        anyhow::bail!("--duration {d} s is out of range: expected 0 to 7200 s");
+    }
+    let exercise = load_exercise(&exercise)?;
+    // A registered patient's session goes into the records too (as the window does).
+    let mut records = None;
+    let records_path = crate::clinic::records::Records::default_path(&data_dir);
+    if records_path.exists() {
+        match crate::clinic::records::Records::open(&records_path) {
+            Ok(mut r) if r.patient_id(&patient_id)?.is_some() => {
+                let id = r.start_session(&patient_id, None, &exercise, None)?;
+                records = Some((r, id));
+            }
+            Ok(_) => {}
+            Err(e) => eprintln!("warning: the records are not written: {e}"),
+        }
+    }
+    let summary = run_session(&SessionOptions {
+        device,
+        exercise: exercise.clone(),
+        duration,
+        max_duration: 1800.0,
+        out,
+        data_dir,
+        patient_id: patient_id.clone(),
+    })?;
+    println!("{summary}");
+    if summary.recording_failure.is_none() {
+        println!("written to {}", summary.file.display());
+    }
+    if let Some((mut r, id)) = records {
+        use crate::clinic::records::therapy::{SessionOutcome, SessionStatus};
+        let cycles = match &exercise {
+            rehab_games::exercise::Exercise::Plan(p) => p.cycles,
+            _ => 1,
+        };
+        let done = match (&exercise, summary.completed) {
+            (rehab_games::exercise::Exercise::Plan(_), Some((reached, _))) => reached as u32,
+            (_, Some(_)) => 1,
+            (_, None) => 0,
+        };
+        let indicators = crate::recording::reader::Recording::read(&summary.file)
+            .ok()
+            .and_then(|rec| crate::clinic::report::session_indicators(&rec));
+        r.set_session_recording(id, &summary.file.display().to_string())?;
+        r.finish_session(
+            id,
+            &SessionOutcome {
+                status: if summary.recording_failure.is_some() {
+                    SessionStatus::Failed
+                } else if summary.finished {
+                    SessionStatus::Completed
+                } else {
+                    SessionStatus::Stopped
+                },
+                active_seconds: summary.seconds,
+                cycles_done: done,
+                cycles_planned: cycles,
+                indicators,
+                failure: summary.recording_failure.clone(),
+            },
+        )?;
+        println!("written to the records of patient {patient_id}");
+    }
+    if let Some(failure) = &summary.recording_failure {
+        anyhow::bail!("the recording {} failed: {failure}", summary.file.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,72 @@
+//! `rehab` without a subcommand: the bedside patient view and the therapist console in one window.
+
+use super::Args;
+
+/// Opens the window.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    use crate::live::device_link::DeviceChoice;
+    use crate::ui::window::{RehabApp, WindowOptions};
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        anyhow::bail!(
+            "no display (neither DISPLAY nor WAYLAND_DISPLAY is set). Without a screen use the \
+             headless commands: `rehab check`, `rehab analyze --csv …`, `rehab device --sim …`; \
+             or give the window a virtual display: `xvfb-run -a rehab`"
+        );
+    }
+    if let Some(q) = args.quit_after
+        && !(q.is_finite() && q > 0.0)
+    {
+        anyhow::bail!("--quit-after {q} s must be a positive number of seconds");
+    }
+    let device = match &args.device_id {
+        Some(id) => DeviceChoice::Remote {
+            id: id.clone(),
+            zenoh: args.zenoh.clone(),
+        },
+        None => DeviceChoice::Embedded {
+            profile: args.profile.clone(),
+            patient: Some(args.patient.clone()),
+        },
+    };
+    let options = WindowOptions {
+        device,
+        fullscreen: args.fullscreen,
+        console: !args.no_console,
+        exercise: args.exercise.clone(),
+        autostart: args.autostart,
+        screenshot_dir: args.screenshot_dir.clone(),
+        quit_after: args.quit_after,
+        no_scene: args.no_scene,
+        patient_id: args.patient_id.clone(),
+        data_dir: args
+            .data_dir
+            .clone()
+            .unwrap_or_else(crate::clinic::default_data_dir),
+        record: !args.no_record,
+        assistant: if args.no_assistant {
+            None
+        } else {
+            let a = crate::ui::assistant::AssistantConfig {
+                idle_alert_time: args.assistant_idle,
+                speak: !args.no_speech,
+                ..crate::ui::assistant::AssistantConfig::default()
+            };
+            a.validate().map_err(anyhow::Error::msg)?;
+            Some(a)
+        },
+    };
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("rehab")
+            .with_inner_size([1280.0, 720.0])
+            .with_fullscreen(args.fullscreen),
+        renderer: eframe::Renderer::Wgpu,
+        ..eframe::NativeOptions::default()
+    };
+    eframe::run_native(
+        "rehab",
+        native,
+        Box::new(move |cc| Ok(Box::new(RehabApp::new(cc, options)))),
+    )
+    .map_err(|e| anyhow::anyhow!("the window failed: {e}"))
+}
