@@ -9,6 +9,7 @@ use egui_kittest::kittest::Queryable;
 use rehab_app::ui::console::{ConsoleAction, ConsolePanel};
 use rehab_device::client::DeviceClient;
 use rehab_device::zenoh_config::ZenohArgs;
+use rehab_games::activity::Activity;
 use std::path::Path;
 use std::time::Duration;
 use zenoh::Wait;
@@ -72,7 +73,9 @@ fn a_value_out_of_bounds_blocks_start_and_shows_its_bound() {
         _ => None,
     });
     match started.as_deref() {
-        Some(rehab_games::exercise::Exercise::Clock(c)) => assert_eq!(c.reach, 0.12),
+        Some(rehab_games::exercise::Exercise::Activity(Activity::Clock(c))) => {
+            assert_eq!(c.reach, 0.12)
+        }
         other => panic!("expected a clock start, got {other:?}"),
     }
 }
@@ -275,7 +278,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
     h.get_by_label("Measure range and strength").click();
     h.run();
     let (exercise, patient, _) = last_start(&h).unwrap();
-    assert!(matches!(exercise, Exercise::Diagnostics(_)) && patient == "W-1");
+    assert!(matches!(exercise, Exercise::Activity(Activity::Diagnostics(_))) && patient == "W-1");
     h.state_mut()
         .0
         .patients
@@ -358,7 +361,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
     h.run();
     let (exercise, _, _) = last_start(&h).unwrap();
     match exercise {
-        Exercise::Path(c) => assert_eq!(c.via_points, points),
+        Exercise::Activity(Activity::Path(c)) => assert_eq!(c.via_points, points),
         other => panic!("{other:?}"),
     }
 
@@ -383,7 +386,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
     assert_eq!(
         plan.exercises
             .iter()
-            .map(Exercise::name)
+            .map(Activity::name)
             .collect::<Vec<_>>(),
         ["clock", "path"]
     );

@@ -7,6 +7,7 @@
 
 use rehab_app::clinic::records::assessment::{ClinicalScales, Fim, FuglMeyer, MotorStatusScale};
 use rehab_app::clinic::records::{Patient, RecordError, Records, SCHEMA_VERSION};
+use rehab_games::activity::Activity;
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -390,7 +391,7 @@ fn csv_export_and_its_blinded_form() {
     r.add_assessment("E-1", "2026-10-06", &scales(), "")
         .unwrap();
     // A session with its indicators, exported in long form.
-    let exercise = rehab_games::exercise::Exercise::Clock(Default::default());
+    let exercise = rehab_games::exercise::Exercise::Activity(Activity::Clock(Default::default()));
     let s = r.start_session("E-1", None, &exercise, None).unwrap();
     r.finish_session(
         s,
@@ -476,7 +477,7 @@ fn taught_paths_prescriptions_and_sessions_round_trip_with_adherence() {
     let plan = SessionPlan {
         name: "week 1".into(),
         cycles: 2,
-        exercises: vec![Exercise::Isometric(IsometricConfig::default())],
+        exercises: vec![Activity::Isometric(IsometricConfig::default())],
         ..SessionPlan::default()
     };
     let prescription = Prescription {
@@ -656,7 +657,7 @@ fn records_of_version_3_migrate_and_keep_their_sessions_and_a_failed_session_kee
     assert_eq!(sessions[0].recording.as_deref(), Some("old.mcap"));
     assert_eq!(sessions[0].failure, None);
 
-    let exercise = rehab_games::exercise::Exercise::Clock(Default::default());
+    let exercise = rehab_games::exercise::Exercise::Activity(Activity::Clock(Default::default()));
     let s = r
         .start_session("V-3", None, &exercise, Some("new.mcap"))
         .unwrap();

@@ -13,6 +13,7 @@ use rehab_app::clinic::records::therapy::{Prescription, SessionOutcome, SessionS
 use rehab_app::clinic::records::{Diagnostic, Patient, Records};
 use rehab_app::clinic::report::{period_report, session_report};
 use rehab_app::recording::reader::Recording;
+use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
 use rehab_games::plan::SessionPlan;
 use std::path::{Path, PathBuf};
@@ -104,7 +105,7 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
     .unwrap();
     let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
     let plan = SessionPlan {
-        exercises: vec![Exercise::Clock(Default::default())],
+        exercises: vec![Activity::Clock(Default::default())],
         ..SessionPlan::default()
     };
     let id = r

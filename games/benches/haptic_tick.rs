@@ -8,6 +8,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use rehab_games::activity::Activity;
 use rehab_games::clock::HandState;
 use rehab_games::drinking::{DrinkingConfig, DrinkingTask};
 use rehab_games::exercise::Exercise;
@@ -31,7 +32,7 @@ fn circle(t: f64, centre: [f64; 3], radius: f64) -> HandState {
 
 fn benches(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises/maze_large.toml");
-    let Exercise::Maze(config) = Exercise::from_file(&path).unwrap() else {
+    let Exercise::Activity(Activity::Maze(config)) = Exercise::from_file(&path).unwrap() else {
         panic!("maze_large.toml is not a maze");
     };
     let mut group = c.benchmark_group("haptic_tick");

@@ -246,6 +246,43 @@ impl CircleAssessment {
     }
 }
 
+impl crate::game::Game for CircleAssessment {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Circle
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        CircleAssessment::step(self, hand, events);
+        crate::game::GameOutput::default()
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        CircleAssessment::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        CircleAssessment::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        (self.completed(), self.config().repetitions as usize)
+    }
+
+    /// A point a quarter turn ahead of the hand on the circle.
+    fn patient_aim(&self, hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        let c = self.config();
+        let dx = hand.position[0] - c.centre[0];
+        let dy = hand.position[1] - c.centre[1];
+        let mirror = if c.side == Side::Left { -1.0 } else { 1.0 };
+        let a = dy.atan2(mirror * dx) + 0.6;
+        Some([
+            c.centre[0] + mirror * c.radius * a.cos(),
+            c.centre[1] + c.radius * a.sin(),
+            c.centre[2],
+        ])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

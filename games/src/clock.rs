@@ -14,6 +14,7 @@
 //! reconstructed arm and the force can be plugged in through [`ReachScorer`].
 
 use crate::event::{EventKind, GameEvent};
+pub use crate::game::{AssistanceSpec, HandState};
 use crate::metrics::hand::{HandOptions, hand_indicators};
 use crate::metrics::scores::{
     ContinuousAdaptation, duration_for_level, level, normalise_aiming, stiffness_for_level,
@@ -262,18 +263,6 @@ impl ClockConfig {
     }
 }
 
-/// The hand as the game sees it at a haptic tick.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct HandState {
-    /// Position, m.
-    pub position: [f64; 3],
-    /// Velocity, m/s.
-    pub velocity: [f64; 3],
-    /// Interaction force: what the limb applies to the handle, as the force sensor reads it, N
-    /// (the isometric, isokinetic and isotonic exercises and the passive exercise's resistance).
-    pub force: [f64; 3],
-}
-
 /// Scores of one outward reach: (C_K, C_t), each in [0, 1].
 pub trait ReachScorer: Send {
     /// Scores a reach recorded as `trajectory` from `start` to `target`.
@@ -332,26 +321,6 @@ pub struct DirectionAssistance {
     pub movement_time: f64,
     /// Last scores (C_K, C_t), for the continuous law.
     pub last_scores: Option<(f64, f64)>,
-}
-
-/// The assistance of the current reach, for a device that renders the dead-band law itself from
-/// its fresh position (the protocol's `cmd/assistance`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AssistanceSpec {
-    /// Minimum-jerk reference now, m.
-    pub reference_position: [f64; 3],
-    /// Its velocity, m/s.
-    pub reference_velocity: [f64; 3],
-    /// Start of the reach, m.
-    pub start: [f64; 3],
-    /// Target of the reach, m.
-    pub target: [f64; 3],
-    /// k, N/m.
-    pub stiffness: f64,
-    /// d, N·s/m.
-    pub damping: f64,
-    /// Side-spring stiffness per axis, N/m.
-    pub side_stiffness: [f64; 3],
 }
 
 /// The clock game's state.
@@ -776,6 +745,36 @@ impl ClockGame {
                 ClockLayout::Spatial => crate::scene::CameraPreset::Perspective,
             },
         }
+    }
+}
+
+impl crate::game::Game for ClockGame {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Clock
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        ClockGame::step(self, hand, events);
+        crate::game::GameOutput {
+            frame: None,
+            assistance: self.assistance_spec(),
+        }
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        ClockGame::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        ClockGame::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        (self.reached(), self.total_reaches())
+    }
+
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        self.assistance_spec().map(|s| s.target)
     }
 }
 

@@ -783,6 +783,32 @@ fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+impl crate::game::Game for DrinkingTask {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Drinking
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        crate::game::GameOutput::frame(DrinkingTask::step(self, hand, events))
+    }
+
+    fn scene(&self, _hand: &HandState) -> Scene {
+        DrinkingTask::scene(self)
+    }
+
+    fn is_done(&self) -> bool {
+        DrinkingTask::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        ((self.phase() as usize).min(5), DrinkingPhase::Done as usize)
+    }
+
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        Some(self.hand_target())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

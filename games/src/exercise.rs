@@ -7,47 +7,71 @@
 //! rounds = 2
 //! ```
 
-use crate::circle::CircleConfig;
-use crate::clock::{ClockConfig, ConfigError};
-use crate::drinking::DrinkingConfig;
-use crate::maze::MazeConfig;
-use crate::plan::SessionPlan;
-use crate::therapy::{
-    DiagnosticsConfig, IsokineticConfig, IsometricConfig, IsotonicConfig, PathExerciseConfig,
-    TeachConfig,
-};
-use crate::wiping::WipingConfig;
+use crate::activity::Activity;
+use crate::clock::ConfigError;
+use crate::game::{Game, GameKind};
+use crate::plan::{PlanSession, SessionPlan};
+use crate::therapy::{TeachConfig, TeachSession};
+use serde::de::Error as _;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// An exercise: which game, with its parameters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "game", rename_all = "snake_case")]
+/// An exercise: which game, with its parameters. In a file, one table whose `game` key selects the
+/// game (`game = "clock"`), whichever variant holds it.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Exercise {
-    /// The clock game.
-    Clock(ClockConfig),
-    /// The circle-drawing assessment.
-    Circle(CircleConfig),
-    /// The maze.
-    Maze(MazeConfig),
-    /// The drinking task.
-    Drinking(DrinkingConfig),
-    /// Wiping the table.
-    Wiping(WipingConfig),
-    /// Isometric: push against a fixed handle to a target force.
-    Isometric(IsometricConfig),
-    /// Isokinetic: the handle moves at a constant speed while pushed.
-    Isokinetic(IsokineticConfig),
-    /// Isotonic: move against a constant load.
-    Isotonic(IsotonicConfig),
-    /// Passive, active-assisted or active along a (taught) path.
-    Path(PathExerciseConfig),
+    /// A game or exercise type (what a plan can hold too).
+    Activity(Activity),
     /// Learning mode: teach a path by moving the limb.
     Teach(TeachConfig),
-    /// A session plan: cycles of exercises with rests.
+    /// A session plan: cycles of activities with rests.
     Plan(SessionPlan),
-    /// Diagnostics: range of motion and maximum force per direction.
-    Diagnostics(DiagnosticsConfig),
+}
+
+/// The two exercises a plan cannot hold, as their files write them.
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "game", rename_all = "snake_case")]
+enum Outer<T, P> {
+    Teach(T),
+    Plan(P),
+}
+
+impl Serialize for Exercise {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Activity(a) => a.serialize(serializer),
+            Self::Teach(t) => Outer::<_, &SessionPlan>::Teach(t).serialize(serializer),
+            Self::Plan(p) => Outer::<&TeachConfig, _>::Plan(p).serialize(serializer),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Exercise {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        // The table is read once into a value, then into the variant its `game` key names: the
+        // errors stay those of the variant's own fields.
+        let value = serde_json::Value::deserialize(deserializer)?;
+        let game = value.get("game").and_then(serde_json::Value::as_str);
+        match game.map(GameKind::from_name) {
+            None => Err(D::Error::missing_field("game")),
+            Some(None) => Err(D::Error::custom(format!(
+                "unknown game `{}`, expected one of {}",
+                game.unwrap_or_default(),
+                GameKind::ALL.map(GameKind::as_str).join(", ")
+            ))),
+            Some(Some(GameKind::Teach | GameKind::Plan)) => {
+                Outer::<TeachConfig, SessionPlan>::deserialize(value)
+                    .map(|o| match o {
+                        Outer::Teach(t) => Self::Teach(t),
+                        Outer::Plan(p) => Self::Plan(p),
+                    })
+                    .map_err(D::Error::custom)
+            }
+            Some(Some(_)) => Activity::deserialize(value)
+                .map(Self::Activity)
+                .map_err(D::Error::custom),
+        }
+    }
 }
 
 /// Errors loading an exercise.
@@ -107,61 +131,47 @@ impl Exercise {
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), ConfigError> {
         match self {
-            Self::Clock(c) => c.validate(),
-            Self::Circle(c) => c.validate(),
-            Self::Maze(c) => c.validate(),
-            Self::Drinking(c) => c.validate(),
-            Self::Wiping(c) => c.validate(),
-            Self::Isometric(c) => c.validate(),
-            Self::Isokinetic(c) => c.validate(),
-            Self::Isotonic(c) => c.validate(),
-            Self::Path(c) => c.validate(),
+            Self::Activity(a) => a.validate(),
             Self::Teach(c) => c.validate(),
             Self::Plan(p) => p.validate(),
-            Self::Diagnostics(c) => c.validate(),
+        }
+    }
+
+    /// Which game.
+    pub fn kind(&self) -> GameKind {
+        match self {
+            Self::Activity(a) => a.kind(),
+            Self::Teach(_) => GameKind::Teach,
+            Self::Plan(_) => GameKind::Plan,
         }
     }
 
     /// The game's name, as the recordings and the records write it.
     pub fn name(&self) -> &'static str {
-        match self {
-            Self::Clock(_) => "clock",
-            Self::Circle(_) => "circle",
-            Self::Maze(_) => "maze",
-            Self::Drinking(_) => "drinking",
-            Self::Wiping(_) => "wiping",
-            Self::Isometric(_) => "isometric",
-            Self::Isokinetic(_) => "isokinetic",
-            Self::Isotonic(_) => "isotonic",
-            Self::Path(_) => "path",
-            Self::Teach(_) => "teach",
-            Self::Plan(_) => "plan",
-            Self::Diagnostics(_) => "diagnostics",
-        }
+        self.kind().as_str()
     }
 
-    /// Sets how many repetitions the exercise runs (a plan's repetitions per cycle): the clock's
-    /// rounds of targets (rounded up), the others' repetitions; games without repetitions (maze,
-    /// drinking, wiping, teaching, plans) are left as they are.
-    pub fn set_repetitions(&mut self, n: u32) {
-        let n = n.max(1);
+    /// Builds the game (validating it).
+    pub fn start(&self) -> Result<Box<dyn Game>, ConfigError> {
+        Ok(match self {
+            Self::Activity(a) => a.start()?,
+            Self::Teach(c) => Box::new(TeachSession::new(*c)?),
+            Self::Plan(p) => Box::new(PlanSession::new(p.clone())?),
+        })
+    }
+
+    /// The activity, if this is one (not teaching, not a plan).
+    pub fn activity(&self) -> Option<&Activity> {
         match self {
-            Self::Clock(c) => {
-                let per_round = c.targets().len().max(1) as u32;
-                c.rounds = n.div_ceil(per_round);
-            }
-            Self::Circle(c) => c.repetitions = n,
-            Self::Isometric(c) => c.repetitions = n,
-            Self::Isokinetic(c) => c.repetitions = n,
-            Self::Isotonic(c) => c.repetitions = n,
-            Self::Path(c) => c.repetitions = n,
-            Self::Maze(_)
-            | Self::Drinking(_)
-            | Self::Wiping(_)
-            | Self::Teach(_)
-            | Self::Plan(_)
-            | Self::Diagnostics(_) => {}
+            Self::Activity(a) => Some(a),
+            _ => None,
         }
+    }
+}
+
+impl From<Activity> for Exercise {
+    fn from(a: Activity) -> Self {
+        Self::Activity(a)
     }
 }
 

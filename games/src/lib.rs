@@ -12,12 +12,14 @@
 //! The movement metrics ([`metrics`]) are here; the games issue adds the games. Depends on
 //! `rehab-physics`, and on `rustfft` for spectra.
 
+pub mod activity;
 pub mod body;
 pub mod circle;
 pub mod clock;
 pub mod drinking;
 pub mod event;
 pub mod exercise;
+pub mod game;
 pub mod maze;
 pub mod metrics;
 pub mod plan;

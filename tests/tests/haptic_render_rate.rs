@@ -5,10 +5,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::live::game::ActiveGame;
 use rehab_app::live::haptic::{HapticCommand, HapticCore};
 use rehab_device::patient::PatientPreset;
 use rehab_device::protocol::DeviceStateMsg;
+use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
 use rehab_games::maze::MazeConfig;
 use rehab_tests::ClosedLoopRig;
@@ -16,13 +16,14 @@ use rehab_tests::ClosedLoopRig;
 /// Runs 8 s; `snapshot_every`: ticks between snapshots (`None`: never). Returns the proxy bits.
 fn run(snapshot_every: Option<u64>) -> (Vec<[u64; 6]>, usize) {
     let mut rig = ClosedLoopRig::new("planar", PatientPreset::Mild.params(), 2);
-    let game = ActiveGame::new(&Exercise::Maze(MazeConfig {
+    let game = Exercise::Activity(Activity::Maze(MazeConfig {
         guidance_stiffness: 300.0,
         ..MazeConfig::default()
     }))
+    .start()
     .unwrap();
     let mut core = HapticCore::default();
-    core.apply(HapticCommand::Start(Box::new(game)));
+    core.apply(HapticCommand::Start(game));
     core.apply(HapticCommand::AutoPlay(true));
     let mut trace = Vec::new();
     let mut snapshots = 0;

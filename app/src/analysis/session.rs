@@ -7,6 +7,7 @@
 //! to the target for an outward reach, the previous target back to the centre for a return.
 
 use crate::recording::reader::Recording;
+use rehab_games::activity::Activity;
 use rehab_games::event::EventKind;
 use rehab_games::exercise::Exercise;
 use rehab_games::metrics::hand::{HandIndicators, HandOptions, hand_indicators};
@@ -77,9 +78,9 @@ pub fn analyze_recording(
     // A clock game, or a session plan with clock-game cycles (its other exercises' events are
     // left out: their "targets" are not reaches).
     let (config, in_plan) = match &recording.exercise {
-        Some(Exercise::Clock(c)) => (c, false),
+        Some(Exercise::Activity(Activity::Clock(c))) => (c, false),
         Some(Exercise::Plan(p)) => match p.exercises.iter().find_map(|e| match e {
-            Exercise::Clock(c) => Some(c),
+            Activity::Clock(c) => Some(c),
             _ => None,
         }) {
             Some(c) => (c, true),
@@ -89,7 +90,7 @@ pub fn analyze_recording(
                      plan has none ({})",
                     p.exercises
                         .iter()
-                        .map(Exercise::name)
+                        .map(Activity::name)
                         .collect::<Vec<_>>()
                         .join(", ")
                 ));
@@ -328,8 +329,8 @@ mod tests {
             header: None,
             exercise: Some(Exercise::Plan(SessionPlan {
                 exercises: vec![
-                    Exercise::Clock(clock.clone()),
-                    Exercise::Isometric(IsometricConfig::default()),
+                    Activity::Clock(clock.clone()),
+                    Activity::Isometric(IsometricConfig::default()),
                 ],
                 ..SessionPlan::default()
             })),
@@ -418,7 +419,7 @@ mod tests {
         assert!(a.reaches[0].reached);
         // A plan without a clock game is refused by name.
         recording.exercise = Some(Exercise::Plan(SessionPlan {
-            exercises: vec![Exercise::Isometric(IsometricConfig::default())],
+            exercises: vec![Activity::Isometric(IsometricConfig::default())],
             ..SessionPlan::default()
         }));
         let e = analyze_recording(&recording, &HandOptions::default()).unwrap_err();

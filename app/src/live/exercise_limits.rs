@@ -7,6 +7,7 @@
 //! exercise. The error names the parameter, its value and the device's bound.
 
 use rehab_device::profile::DeviceProfile;
+use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
 
 /// Why an exercise cannot run on a device.
@@ -89,31 +90,33 @@ pub fn check_exercise(
         )
     };
     match exercise {
-        Exercise::Isometric(c) => force("isometric", "target_force", c.target_force),
-        Exercise::Isokinetic(c) => {
+        Exercise::Activity(Activity::Isometric(c)) => {
+            force("isometric", "target_force", c.target_force)
+        }
+        Exercise::Activity(Activity::Isokinetic(c)) => {
             speed("isokinetic", "speed", c.speed)?;
             force("isokinetic", "force_threshold", c.force_threshold)?;
             distance("isokinetic", "distance", c.distance, c.direction)
         }
-        Exercise::Isotonic(c) => {
+        Exercise::Activity(Activity::Isotonic(c)) => {
             force("isotonic", "load", c.load)?;
             distance("isotonic", "distance", c.distance, c.direction)
         }
-        Exercise::Path(c) => {
+        Exercise::Activity(Activity::Path(c)) => {
             speed("path", "speed", c.speed)?;
             stiffness("path", "assist_stiffness", c.assist_stiffness)
         }
         Exercise::Plan(p) => p
             .exercises
             .iter()
-            .try_for_each(|e| check_exercise(e, profile)),
-        Exercise::Clock(_)
-        | Exercise::Circle(_)
-        | Exercise::Maze(_)
-        | Exercise::Drinking(_)
-        | Exercise::Wiping(_)
+            .try_for_each(|e| check_exercise(&Exercise::Activity(e.clone()), profile)),
+        Exercise::Activity(Activity::Clock(_))
+        | Exercise::Activity(Activity::Circle(_))
+        | Exercise::Activity(Activity::Maze(_))
+        | Exercise::Activity(Activity::Drinking(_))
+        | Exercise::Activity(Activity::Wiping(_))
         | Exercise::Teach(_)
-        | Exercise::Diagnostics(_) => Ok(()),
+        | Exercise::Activity(Activity::Diagnostics(_)) => Ok(()),
     }
 }
 
@@ -132,14 +135,17 @@ mod tests {
             target_force: 10.0,
             ..IsometricConfig::default()
         };
-        check_exercise(&Exercise::Isometric(ok), &planar).unwrap();
+        check_exercise(&Exercise::Activity(Activity::Isometric(ok)), &planar).unwrap();
         let too_strong = IsometricConfig {
             target_force: 100.0,
             ..ok
         };
-        let e = check_exercise(&Exercise::Isometric(too_strong), &planar)
-            .unwrap_err()
-            .to_string();
+        let e = check_exercise(
+            &Exercise::Activity(Activity::Isometric(too_strong)),
+            &planar,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.contains("isometric.target_force = 100")
                 && e.contains("15 N")
@@ -148,7 +154,7 @@ mod tests {
         );
         // Inside a plan too.
         let plan = Exercise::Plan(SessionPlan {
-            exercises: vec![Exercise::Isometric(too_strong)],
+            exercises: vec![Activity::Isometric(too_strong)],
             ..SessionPlan::default()
         });
         assert!(check_exercise(&plan, &planar).is_err());

@@ -11,13 +11,14 @@
 //! Per tick the thread does not log or lock against the UI. It allocates only when it builds a
 //! snapshot (60 Hz) and rarely inside rapier (buffers growing to their high-water mark).
 
-use crate::live::game::{ActiveGame, GameOutput};
+use crate::live::game::{Game, GameOutput, assistance_command, proxy_command};
 use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceClient;
 use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg};
 use rehab_games::clock::HandState;
 use rehab_games::event::GameEvent;
+use rehab_games::game::{GameKind, TeachAction};
 use rehab_games::scene::Scene;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -34,7 +35,7 @@ pub const PLOT_RATE_HZ: f64 = 100.0;
 #[derive(Debug)]
 pub enum HapticCommand {
     /// Play this game from now.
-    Start(Box<ActiveGame>),
+    Start(Box<dyn Game>),
     /// Pause (the proxy is held where it is; no game time passes) or resume.
     Pause(bool),
     /// End the game.
@@ -78,13 +79,16 @@ impl AssistanceLatch {
     /// The assistance message this tick sends, if any.
     pub fn message(
         &mut self,
-        command: Option<&rehab_device::control_loop::AssistanceCommand>,
+        spec: Option<&rehab_games::game::AssistanceSpec>,
         sequence: u64,
     ) -> Option<AssistanceMsg> {
-        match command {
+        match spec {
             Some(a) => {
                 self.active = true;
-                Some(AssistanceMsg::from_command(Some(a), sequence))
+                Some(AssistanceMsg::from_command(
+                    Some(&assistance_command(a)),
+                    sequence,
+                ))
             }
             None if self.active => {
                 self.active = false;
@@ -106,15 +110,15 @@ pub struct Snapshot {
     pub hand: HandState,
     /// The force the robot renders on the hand, N (for the force arrow).
     pub rendered_force: [f64; 3],
-    /// Game name, if any.
-    pub game: Option<&'static str>,
+    /// Which game, if any.
+    pub game: Option<GameKind>,
     /// (done, total).
     pub progress: (usize, usize),
     /// Whether the game is over.
     pub done: bool,
     /// Whether the game is paused.
     pub paused: bool,
-    /// Whether the patient is meant to rest or be moved now ([`ActiveGame::resting`]).
+    /// Whether the patient is meant to rest or be moved now ([`Game::resting`]).
     pub resting: bool,
 }
 
@@ -185,7 +189,7 @@ pub struct TickOutput {
 /// The pure part of the haptic thread: game, pause, auto-play; no I/O, no clock.
 #[derive(Debug, Default)]
 pub struct HapticCore {
-    game: Option<ActiveGame>,
+    game: Option<Box<dyn Game>>,
     paused: bool,
     auto_play: bool,
     last_aim: Option<[f64; 3]>,
@@ -200,7 +204,7 @@ impl HapticCore {
     pub fn apply(&mut self, command: HapticCommand) {
         match command {
             HapticCommand::Start(game) => {
-                self.game = Some(*game);
+                self.game = Some(game);
                 self.paused = false;
                 self.last_aim = None;
             }
@@ -211,19 +215,13 @@ impl HapticCore {
                 self.last_aim = None;
             }
             HapticCommand::MarkViaPoint | HapticCommand::FinishTeaching => {
-                if let Some(ActiveGame::Teach(t)) = self.game.as_mut() {
-                    let result = match command {
-                        HapticCommand::MarkViaPoint => t.mark(&mut self.events).map(|_| ()),
-                        _ => t.finish(&mut self.events),
-                    };
-                    if let Err(e) = result {
-                        self.events.push(GameEvent {
-                            time: self.time,
-                            kind: rehab_games::event::EventKind::Feedback {
-                                cue: e.cue().into(),
-                            },
-                        });
-                    }
+                let action = if matches!(command, HapticCommand::MarkViaPoint) {
+                    TeachAction::MarkViaPoint
+                } else {
+                    TeachAction::Finish
+                };
+                if let Some(game) = self.game.as_mut() {
+                    game.teach(action, self.time, &mut self.events);
                 }
             }
             // The thread's business, not the core's.
@@ -287,7 +285,7 @@ impl HapticCore {
 
     /// Whether a game runs and is over.
     pub fn game_done(&self) -> bool {
-        self.game.as_ref().is_some_and(ActiveGame::is_done)
+        self.game.as_ref().is_some_and(|g| g.is_done())
     }
 
     /// Moves the events of the last ticks out.
@@ -300,7 +298,7 @@ impl HapticCore {
         let (scene, game, progress, done, resting) = match &self.game {
             Some(g) => (
                 g.scene(&self.hand),
-                Some(g.name()),
+                Some(g.kind()),
                 g.progress(),
                 g.is_done(),
                 g.resting(),
@@ -418,7 +416,7 @@ pub fn run_haptic_loop(
                 },
             );
         }
-        let sent = match tick.output.proxy_command(sequence) {
+        let sent = match proxy_command(&tick.output, sequence) {
             Some(p) => {
                 let msg = ProxyCommandMsg::from_command(&p);
                 if let Some(r) = recorder {
@@ -498,8 +496,8 @@ mod tests {
     #[test]
     fn via_points_are_marked_where_the_hand_is_and_refusals_become_cues() {
         let mut core = HapticCore::default();
-        let game = ActiveGame::new(&Exercise::Teach(TeachConfig::default())).unwrap();
-        core.apply(HapticCommand::Start(Box::new(game)));
+        let game = Exercise::Teach(TeachConfig::default()).start().unwrap();
+        core.apply(HapticCommand::Start(game));
         let at = |x: f64, y: f64| DeviceStateMsg {
             position: [x, y, 0.0, 0.0, 0.0, 0.0],
             ..DeviceStateMsg::default()

@@ -4,7 +4,6 @@
 //! recordings.
 
 use crate::live::device_link::{DeviceChoice, connect};
-use crate::live::game::ActiveGame;
 use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, run_haptic_loop};
 use crate::recording::{Record, Recorder, RecordingSummary, SessionInfo, recording_path};
 use crossbeam_queue::ArrayQueue;
@@ -102,8 +101,10 @@ impl std::fmt::Display for SessionSummary {
 
 /// Runs a session to its end and returns the summary.
 pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
-    let game =
-        ActiveGame::new(&options.exercise).map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
+    let game = options
+        .exercise
+        .start()
+        .map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
     let (link, streams) = connect(&options.device)?;
     crate::live::exercise_limits::check_exercise(&options.exercise, &link.profile)
         .map_err(|e| anyhow::anyhow!("cannot start: {e}"))?;
@@ -113,7 +114,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     };
     let info = SessionInfo::new(
         &options.exercise,
-        game.name(),
+        game.kind().as_str(),
         &link.profile,
         virtual_patient,
         &options.patient_id,
@@ -133,7 +134,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         .commands
         .push(HapticCommand::Record(Some(recorder.handle())));
     let _ = shared.commands.push(HapticCommand::AutoPlay(true));
-    let _ = shared.commands.push(HapticCommand::Start(Box::new(game)));
+    let _ = shared.commands.push(HapticCommand::Start(game));
     #[allow(clippy::disallowed_methods)] // The haptic thread.
     let thread = std::thread::Builder::new()
         .name("haptic".into())

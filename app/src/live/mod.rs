@@ -11,4 +11,3 @@ pub mod exercise_limits;
 pub mod game;
 pub mod haptic;
 pub mod headless;
-pub mod plan_session;

@@ -4,7 +4,7 @@
 //!
 //! May use: `live` (the same game and haptic core as the session), `recording`, `render`.
 
-use crate::live::game::ActiveGame;
+use crate::live::game::{Game, proxy_command};
 use crate::live::haptic::{AssistanceLatch, HapticCommand, HapticCore};
 use crate::recording::reader::{ReadError, Recording};
 use crate::render::{Camera, OffscreenRenderer, RenderError};
@@ -238,11 +238,8 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
         .exercise
         .as_ref()
         .ok_or("the recording has no exercise configuration")?;
-    let new_game = || -> Result<Box<ActiveGame>, String> {
-        Ok(Box::new(
-            ActiveGame::new(exercise).map_err(|e| e.to_string())?,
-        ))
-    };
+    let new_game =
+        || -> Result<Box<dyn Game>, String> { exercise.start().map_err(|e| e.to_string()) };
     let mut core = HapticCore::default();
     if recording.controls.is_empty() {
         // Recordings from before commands were recorded: auto-play from the first tick.
@@ -293,7 +290,7 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
         let out = core.tick(state, dt);
         result.ticks += 1;
         core.take_events().for_each(drop);
-        if let Some(p) = out.output.proxy_command(tick) {
+        if let Some(p) = proxy_command(&out.output, tick) {
             let expected = encode_cdr(&ProxyCommandMsg::from_command(&p));
             if let Err(d) = compare_next(&mut proxies, "a proxy command", tick, t, &expected) {
                 result.divergence = Some(d);

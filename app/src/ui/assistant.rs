@@ -10,6 +10,7 @@
 
 use rehab_games::clock::HandState;
 use rehab_games::event::{EventKind, GameEvent};
+use rehab_games::game::GameKind;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
@@ -80,37 +81,6 @@ pub struct AssistantMessage {
     pub text: String,
 }
 
-/// The rules of a game in a sentence or two, for the patient.
-pub fn rules(game: &str) -> &'static str {
-    match game {
-        "clock" => {
-            "Move the ball to the yellow target, then back to the centre. The robot helps if you need it."
-        }
-        "circle" => "Draw the circle with your hand, going round the way the arrow shows.",
-        "maze" => "Find the way out of the maze. You will feel the walls.",
-        "drinking" => {
-            "Take the glass, bring it to your mouth and put it back on the table, gently so nothing spills."
-        }
-        "wiping" => "Wipe the table clean: press down a little and move over the dirty patches.",
-        "isometric" => "Push against the handle until the bar reaches the line, and hold it there.",
-        "isokinetic" => {
-            "Push, and the handle moves at a steady speed. Keep pushing to keep it moving."
-        }
-        "isotonic" => "Push the handle to the end against the load, then bring it back slowly.",
-        "path" => {
-            "Relax and let the robot guide your arm along the path. Move with it when you can."
-        }
-        "teach" => "Your therapist will move your arm. Just relax.",
-        "diagnostics" => {
-            "First move as far as you can in every direction, then push as hard as you can where the screen says."
-        }
-        "plan" => {
-            "Today's session has several parts with rests in between. The screen shows what comes next."
-        }
-        _ => "Follow what the screen shows.",
-    }
-}
-
 const ONBOARDING: &str = "Welcome! This robot helps you exercise your arm. Hold the handle and follow the screen. \
      You can stop at any time: the robot stops when you let go or when the red button is pressed.";
 
@@ -147,7 +117,7 @@ impl VirtualAssistant {
     /// rules.
     pub fn session_started(
         &mut self,
-        game: &str,
+        game: GameKind,
         first_time: bool,
         time: f64,
     ) -> Vec<AssistantMessage> {
@@ -162,7 +132,7 @@ impl VirtualAssistant {
         }
         out.push(AssistantMessage {
             kind: MessageKind::Rules,
-            text: rules(game).into(),
+            text: game.rules().into(),
         });
         out
     }
@@ -330,7 +300,7 @@ mod tests {
             idle_alert_time: 10.0,
             ..AssistantConfig::default()
         });
-        a.session_started("clock", false, 0.0);
+        a.session_started(GameKind::Clock, false, 0.0);
         let mut alerts = Vec::new();
         for k in 0..=300 {
             let t = f64::from(k) * 0.1;
@@ -390,25 +360,12 @@ mod tests {
     #[test]
     fn first_time_patients_get_onboarding_and_every_game_has_rules() {
         let mut a = VirtualAssistant::new(AssistantConfig::default());
-        let m = a.session_started("isometric", true, 0.0);
+        let m = a.session_started(GameKind::Isometric, true, 0.0);
         assert_eq!(m[0].kind, MessageKind::Onboarding);
-        assert_eq!(m[1].text, rules("isometric"));
-        assert_eq!(a.session_started("clock", false, 0.0).len(), 1);
-        for game in [
-            "clock",
-            "circle",
-            "maze",
-            "drinking",
-            "wiping",
-            "isometric",
-            "isokinetic",
-            "isotonic",
-            "path",
-            "teach",
-            "diagnostics",
-            "plan",
-        ] {
-            assert_ne!(rules(game), rules("unknown"), "{game} has no rules");
+        assert_eq!(m[1].text, GameKind::Isometric.rules());
+        assert_eq!(a.session_started(GameKind::Clock, false, 0.0).len(), 1);
+        for game in GameKind::ALL {
+            assert!(game.rules().len() > 20, "{game} has no rules");
         }
     }
 

@@ -8,6 +8,7 @@
 
 use crate::live::haptic::PlotPoint;
 use egui::{Color32, RichText, Ui};
+use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -139,7 +140,7 @@ impl ConsolePanel {
         if presets.is_empty() {
             presets.push((
                 "clock".into(),
-                Exercise::Clock(rehab_games::clock::ClockConfig::default()),
+                Exercise::Activity(Activity::Clock(rehab_games::clock::ClockConfig::default())),
             ));
         }
         let working = serde_json::to_value(&presets[0].1).unwrap_or_default();

@@ -10,6 +10,7 @@ use crate::clinic::records::therapy::{
 };
 use crate::clinic::records::{Diagnostic, Records};
 use egui::{Color32, RichText, Ui};
+use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use rehab_games::plan::SessionPlan;
@@ -216,7 +217,9 @@ impl ProgramPanel {
             .filter(|(_, e)| {
                 !matches!(
                     e,
-                    Exercise::Plan(_) | Exercise::Teach(_) | Exercise::Diagnostics(_)
+                    Exercise::Plan(_)
+                        | Exercise::Teach(_)
+                        | Exercise::Activity(Activity::Diagnostics(_))
                 )
             })
             .cloned()
@@ -248,8 +251,12 @@ impl ProgramPanel {
             let exercise = self
                 .presets
                 .iter()
-                .find_map(|(_, e)| matches!(e, Exercise::Diagnostics(_)).then(|| e.clone()))
-                .unwrap_or_else(|| Exercise::Diagnostics(DiagnosticsConfig::default()));
+                .find_map(|(_, e)| {
+                    matches!(e, Exercise::Activity(Activity::Diagnostics(_))).then(|| e.clone())
+                })
+                .unwrap_or_else(|| {
+                    Exercise::Activity(Activity::Diagnostics(DiagnosticsConfig::default()))
+                });
             actions.push(start(exercise, None));
         }
 
@@ -320,7 +327,7 @@ impl ProgramPanel {
                     plan.rest_time,
                     plan.exercises
                         .iter()
-                        .map(Exercise::name)
+                        .map(Activity::name)
                         .collect::<Vec<_>>()
                         .join(", "),
                     p.sessions_per_week,
@@ -475,10 +482,11 @@ impl ProgramPanel {
     pub fn prescribe(&mut self, records: &mut Records, pseudonym: &str) {
         let choices = self.choices();
         let f = &self.form;
-        let exercises: Vec<Exercise> = f
+        let exercises: Vec<Activity> = f
             .chosen
             .iter()
-            .filter_map(|c| choices.iter().find(|(n, _)| n == c).map(|(_, e)| e.clone()))
+            .filter_map(|c| choices.iter().find(|(n, _)| n == c))
+            .filter_map(|(_, e)| e.activity().cloned())
             .collect();
         let prescription = Prescription {
             id: 0,
@@ -490,6 +498,7 @@ impl ProgramPanel {
                 rest_time: f.rest_time,
                 repetitions_per_cycle: f.repetitions_per_cycle,
                 exercises,
+                ..SessionPlan::default()
             },
             sessions_per_week: f.sessions_per_week,
             start_date: f.start_date.trim().to_owned(),
@@ -699,11 +708,11 @@ fn diagnostics_of(measurements: &[(String, f64)]) -> Vec<Diagnostic> {
 
 /// A taught path as a path exercise: passive throughout, or first passive then `later`.
 fn path_exercise(path: &TaughtPath, later: PathMode) -> Exercise {
-    Exercise::Path(PathExerciseConfig {
+    Exercise::Activity(Activity::Path(PathExerciseConfig {
         name: path.name.chars().take(64).collect(),
         via_points: path.points.clone(),
         first_repetition: PathMode::Passive,
         mode: later,
         ..PathExerciseConfig::default()
-    })
+    }))
 }

@@ -3,7 +3,6 @@
 //! therapist console beside it (F2 shows or hides it; F11 toggles full screen).
 
 use crate::live::device_link::{DeviceChoice, DeviceLink, connect};
-use crate::live::game::ActiveGame;
 use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, Snapshot, run_haptic_loop};
 use crate::recording::{
     Record, Recorder, RecorderHandle, RecordingSummary, SessionInfo, recording_path,
@@ -13,8 +12,10 @@ use crate::ui::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
 use crossbeam_queue::ArrayQueue;
 use egui::{Color32, RichText};
 use rehab_device::protocol::{ControlAction, StatsMsg, StatusMsg};
+use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
+use rehab_games::game::GameKind;
 use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -326,11 +327,11 @@ impl RehabApp {
     fn start_exercise(&mut self, exercise: &Exercise, prescription_id: Option<i64>) {
         // A replayed path is held to the device's own tracking tolerance.
         let mut exercise = exercise.clone();
-        if let (Exercise::Path(c), Some(r)) = (&mut exercise, &self.running) {
+        if let (Exercise::Activity(Activity::Path(c)), Some(r)) = (&mut exercise, &self.running) {
             c.tracking_tolerance = r.link.profile.control.tracking_tolerance.clamp(0.001, 0.1);
         }
         let exercise = &exercise;
-        let game = match ActiveGame::new(exercise) {
+        let game = match exercise.start() {
             Ok(game) => game,
             Err(e) => {
                 self.console.log(format!("cannot start: {e}"));
@@ -347,18 +348,14 @@ impl RehabApp {
         // A session still open in the records ends here.
         self.end_session_records(true);
         self.arm_pending = true;
-        let recording = self.begin_recording(exercise, game.name());
+        let recording = self.begin_recording(exercise, game.kind().as_str());
         let Some(r) = &self.running else {
             return;
         };
         if let Some(line) = recording {
             self.console.log(line);
         }
-        if r.shared
-            .commands
-            .push(HapticCommand::Start(Box::new(game)))
-            .is_ok()
-        {
+        if r.shared.commands.push(HapticCommand::Start(game)).is_ok() {
             let started_at = r.shared.haptic_time();
             self.game_started_at = Some(started_at);
             if let Some(a) = self.assistant.as_mut() {
@@ -368,7 +365,7 @@ impl RehabApp {
                     .program
                     .sessions_count(&self.options.patient_id)
                     == Some(0);
-                let messages = a.session_started(exercise.name(), first_time, started_at);
+                let messages = a.session_started(exercise.kind(), first_time, started_at);
                 self.assistant_pending.extend(messages);
             }
             let file = self
@@ -583,7 +580,7 @@ impl RehabApp {
         let teaching = self
             .snapshot
             .as_ref()
-            .is_some_and(|s| s.game == Some("teach"));
+            .is_some_and(|s| s.game == Some(GameKind::Teach));
         while let Ok(m) = r.input.try_recv() {
             if m.pressed && teaching {
                 let _ = r.shared.commands.push(HapticCommand::MarkViaPoint);
@@ -981,7 +978,7 @@ impl eframe::App for RehabApp {
             && self
                 .snapshot
                 .as_ref()
-                .is_some_and(|s| s.game == Some("teach"))
+                .is_some_and(|s| s.game == Some(GameKind::Teach))
         {
             self.act(ConsoleAction::MarkViaPoint);
         }

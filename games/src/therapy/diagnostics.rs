@@ -319,6 +319,35 @@ fn direction_words(d: [f64; 3]) -> &'static str {
     }
 }
 
+impl crate::game::Game for DiagnosticsSession {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Diagnostics
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        crate::game::GameOutput {
+            frame: DiagnosticsSession::step(self, hand, events),
+            assistance: None,
+        }
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        DiagnosticsSession::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        DiagnosticsSession::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        DiagnosticsSession::progress(self)
+    }
+
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        Some(DiagnosticsSession::patient_aim(self))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -402,6 +402,36 @@ impl IsokineticExercise {
     }
 }
 
+impl crate::game::Game for IsokineticExercise {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Isokinetic
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        crate::game::GameOutput::frame(IsokineticExercise::step(self, hand, events))
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        IsokineticExercise::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        IsokineticExercise::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        IsokineticExercise::progress(self)
+    }
+
+    fn resting(&self) -> bool {
+        matches!(self.phase(), IsokineticPhase::Rest | IsokineticPhase::Ready)
+    }
+
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        Some(IsokineticExercise::patient_aim(self))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -364,6 +364,36 @@ impl IsometricExercise {
     }
 }
 
+impl crate::game::Game for IsometricExercise {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Isometric
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        crate::game::GameOutput::frame(IsometricExercise::step(self, hand, events))
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        IsometricExercise::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        IsometricExercise::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        IsometricExercise::progress(self)
+    }
+
+    fn resting(&self) -> bool {
+        matches!(self.phase(), IsometricPhase::Ready | IsometricPhase::Rest)
+    }
+
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        Some(IsometricExercise::patient_aim(self))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -296,6 +296,36 @@ impl IsotonicExercise {
     }
 }
 
+impl crate::game::Game for IsotonicExercise {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Isotonic
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        crate::game::GameOutput::frame(IsotonicExercise::step(self, hand, events))
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        IsotonicExercise::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        IsotonicExercise::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        IsotonicExercise::progress(self)
+    }
+
+    fn resting(&self) -> bool {
+        self.getting_ready()
+    }
+
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        Some(IsotonicExercise::patient_aim(self))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -566,6 +566,39 @@ impl PathExercise {
     }
 }
 
+impl crate::game::Game for PathExercise {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Path
+    }
+
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        crate::game::GameOutput::frame(PathExercise::step(self, hand, events))
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        PathExercise::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        PathExercise::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        PathExercise::progress(self)
+    }
+
+    fn resting(&self) -> bool {
+        matches!(
+            self.phase(),
+            PathPhase::Rest | PathPhase::Break | PathPhase::Approach
+        ) || self.mode() == PathMode::Passive
+    }
+
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        Some(PathExercise::patient_aim(self))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

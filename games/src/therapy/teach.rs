@@ -220,6 +220,54 @@ impl TeachSession {
     }
 }
 
+impl crate::game::Game for TeachSession {
+    fn kind(&self) -> crate::game::GameKind {
+        crate::game::GameKind::Teach
+    }
+
+    /// Transparent: heartbeats only, the device's own admittance.
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
+        TeachSession::step(self, hand, events);
+        crate::game::GameOutput::default()
+    }
+
+    fn scene(&self, hand: &HandState) -> Scene {
+        TeachSession::scene(self, hand)
+    }
+
+    fn is_done(&self) -> bool {
+        TeachSession::is_done(self)
+    }
+
+    fn progress(&self) -> (usize, usize) {
+        TeachSession::progress(self)
+    }
+
+    fn resting(&self) -> bool {
+        true
+    }
+
+    /// The therapist moves the limb.
+    fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
+        None
+    }
+
+    fn teach(&mut self, action: crate::game::TeachAction, time: f64, events: &mut Vec<GameEvent>) {
+        let result = match action {
+            crate::game::TeachAction::MarkViaPoint => self.mark(events).map(|_| ()),
+            crate::game::TeachAction::Finish => self.finish(events),
+        };
+        if let Err(e) = result {
+            events.push(GameEvent {
+                time,
+                kind: EventKind::Feedback {
+                    cue: e.cue().into(),
+                },
+            });
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,11 +3,15 @@
 //! Cycle k plays the plan's exercises in order, `exercises[k mod n]`, until that exercise is over
 //! or the exercise time is up; then the rest; after the last cycle a clear end.
 //!
-//! [`PlanSchedule`] is the clock of a plan (pure, stepped on the haptic step); the app runs the
-//! exercise of each cycle inside it.
+//! [`PlanSchedule`] is the clock of a plan (pure, stepped on the plan's time step);
+//! [`PlanSession`] plays it, running each cycle's activity inside it.
 
+mod session;
+
+pub use session::PlanSession;
+
+use crate::activity::Activity;
 use crate::clock::ConfigError;
-use crate::exercise::Exercise;
 use serde::{Deserialize, Serialize};
 
 /// A session plan.
@@ -25,8 +29,10 @@ pub struct SessionPlan {
     /// Repetitions per cycle (0–100; 0: each exercise's own). Default 0 (001: about 20). Applied
     /// to the exercises' repetition counts (the clock's rounds of targets, rounded up).
     pub repetitions_per_cycle: u32,
-    /// The exercises, in order (1–20; no plan inside a plan).
-    pub exercises: Vec<Exercise>,
+    /// The exercises, in order (1–20; a plan holds activities: no plan, no teaching).
+    pub exercises: Vec<Activity>,
+    /// Time step of the plan's clock, s (1e-4–0.01). Default 0.001 (the haptic thread's rate).
+    pub dt: f64,
 }
 
 impl Default for SessionPlan {
@@ -38,6 +44,7 @@ impl Default for SessionPlan {
             rest_time: 60.0,
             repetitions_per_cycle: 0,
             exercises: Vec::new(),
+            dt: 1e-3,
         }
     }
 }
@@ -66,36 +73,21 @@ impl SessionPlan {
                 message: "expected 1 to 64 characters".into(),
             });
         }
-        for (i, e) in self.exercises.iter().enumerate() {
-            if matches!(e, Exercise::Plan(_)) {
-                return Err(ConfigError {
-                    game: GAME,
-                    field: "exercises",
-                    value: format!("#{}", i + 1),
-                    message: "a plan cannot contain a plan".into(),
-                });
-            }
-            if matches!(e, Exercise::Teach(_)) {
-                return Err(ConfigError {
-                    game: GAME,
-                    field: "exercises",
-                    value: format!("#{}", i + 1),
-                    message: "teaching is done by the therapist, not in a plan".into(),
-                });
-            }
+        range("dt", self.dt, 1e-4, 0.01)?;
+        for i in 0..self.exercises.len() {
             self.exercise(i).validate()?;
         }
         Ok(())
     }
 
     /// The exercise of cycle `cycle` (0-based), with the plan's repetitions applied.
-    pub fn exercise(&self, cycle: usize) -> Exercise {
+    pub fn exercise(&self, cycle: usize) -> Activity {
         let n = self.exercises.len().max(1);
         let mut e = self
             .exercises
             .get(cycle % n)
             .cloned()
-            .unwrap_or(Exercise::Teach(Default::default()));
+            .unwrap_or(Activity::Diagnostics(Default::default()));
         if self.repetitions_per_cycle > 0 {
             e.set_repetitions(self.repetitions_per_cycle);
         }
@@ -238,8 +230,8 @@ mod tests {
             rest_time: 2.0,
             repetitions_per_cycle: 4,
             exercises: vec![
-                Exercise::Isometric(IsometricConfig::default()),
-                Exercise::Clock(Default::default()),
+                Activity::Isometric(IsometricConfig::default()),
+                Activity::Clock(Default::default()),
             ],
             ..SessionPlan::default()
         }
@@ -277,16 +269,25 @@ mod tests {
         // 10 + 2 + 5 + 2 + 10 s.
         assert!((t - 29.0).abs() < 0.01, "{t}");
         assert!((s.active_time() - 25.0).abs() < 0.01);
-        assert!(matches!(s.plan().exercise(1), Exercise::Clock(_)));
-        assert!(matches!(s.plan().exercise(2), Exercise::Isometric(c) if c.repetitions == 4));
+        assert!(matches!(s.plan().exercise(1), Activity::Clock(_)));
+        assert!(matches!(s.plan().exercise(2), Activity::Isometric(c) if c.repetitions == 4));
         assert_eq!(plan().planned_duration(), 34.0);
     }
 
     #[test]
-    fn nested_plans_and_empty_plans_are_refused() {
-        let mut p = plan();
-        p.exercises.push(Exercise::Plan(plan()));
-        assert_eq!(PlanSchedule::new(p).unwrap_err().field, "exercises");
+    fn nested_plans_teaching_in_plans_and_empty_plans_are_refused() {
+        use crate::exercise::Exercise;
+        use std::path::Path;
+        for inner in ["plan", "teach"] {
+            let text = format!("game = \"plan\"\n[[exercises]]\ngame = \"{inner}\"\n");
+            let e = Exercise::from_toml(&text, Path::new("p.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("p.toml") && e.contains(&format!("`{inner}`")),
+                "{e}"
+            );
+        }
         let p = SessionPlan::default();
         assert_eq!(PlanSchedule::new(p).unwrap_err().field, "exercises");
     }

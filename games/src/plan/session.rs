@@ -3,19 +3,17 @@
 //! events pass through (its `Completed` becomes the cycle's [`EventKind::CycleEnded`], so the
 //! session ends with the plan, not with its first exercise).
 
-use crate::live::game::{ActiveGame, GameOutput};
-use rehab_games::clock::{ConfigError, HandState};
-use rehab_games::event::{EventKind, GameEvent};
-use rehab_games::plan::{PlanPhase, PlanSchedule, PlanTransition, SessionPlan};
-use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
-
-/// The plan's haptic step, s (the haptic thread's rate).
-const DT: f64 = 1.0 / crate::live::haptic::HAPTIC_RATE_HZ;
+use super::{PlanPhase, PlanSchedule, PlanTransition, SessionPlan};
+use crate::clock::ConfigError;
+use crate::event::{EventKind, GameEvent};
+use crate::game::{Game, GameKind, GameOutput, HandState};
+use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 
 /// A plan in play.
 pub struct PlanSession {
     schedule: PlanSchedule,
-    current: Option<Box<ActiveGame>>,
+    current: Option<Box<dyn Game>>,
+    dt: f64,
     inner_events: Vec<GameEvent>,
     time: f64,
     cycles_finished: usize,
@@ -40,6 +38,7 @@ impl PlanSession {
     /// Validates the plan and every exercise in it.
     pub fn new(plan: SessionPlan) -> Result<Self, ConfigError> {
         Ok(Self {
+            dt: plan.dt,
             schedule: PlanSchedule::new(plan)?,
             current: None,
             inner_events: Vec::with_capacity(64),
@@ -54,14 +53,8 @@ impl PlanSession {
     }
 
     /// The exercise of the current cycle, if one is running.
-    pub fn current(&self) -> Option<&ActiveGame> {
+    pub fn current(&self) -> Option<&dyn Game> {
         self.current.as_deref()
-    }
-
-    /// Mutable access to the current exercise (teaching commands never reach a plan; this is for
-    /// the haptic core's pass-through).
-    pub fn current_mut(&mut self) -> Option<&mut ActiveGame> {
-        self.current.as_deref_mut()
     }
 
     fn end_cycle(&mut self, cycle: u32, events: &mut Vec<GameEvent>) {
@@ -77,7 +70,7 @@ impl PlanSession {
             time: self.time,
             kind: EventKind::CycleEnded {
                 cycle,
-                game: game.name().into(),
+                game: game.kind().as_str().into(),
                 done,
                 total,
                 finished,
@@ -85,25 +78,35 @@ impl PlanSession {
             },
         });
     }
+}
 
-    /// One haptic step.
-    pub fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> GameOutput {
-        self.time += DT;
+impl Game for PlanSession {
+    fn kind(&self) -> GameKind {
+        GameKind::Plan
+    }
+
+    fn resting(&self) -> bool {
+        self.current.as_deref().is_none_or(|g| g.resting())
+    }
+
+    /// One step of the plan's time step.
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> GameOutput {
+        self.time += self.dt;
         let exercise_done = self.current.as_ref().is_some_and(|g| g.is_done());
-        match self.schedule.step(DT, exercise_done) {
+        match self.schedule.step(self.dt, exercise_done) {
             Some(PlanTransition::StartExercise(k)) => {
                 let exercise = self.schedule.plan().exercise(k as usize);
                 // Every exercise was validated with the plan.
-                match ActiveGame::new(&exercise) {
+                match exercise.start() {
                     Ok(game) => {
                         events.push(GameEvent {
                             time: self.time,
                             kind: EventKind::CycleStarted {
                                 cycle: k,
-                                game: game.name().into(),
+                                game: game.kind().as_str().into(),
                             },
                         });
-                        self.current = Some(Box::new(game));
+                        self.current = Some(game);
                     }
                     Err(e) => {
                         tracing::error!(cycle = k, error = %e, "a plan's exercise failed to build");
@@ -139,12 +142,12 @@ impl PlanSession {
     }
 
     /// Whether the plan is over.
-    pub fn is_done(&self) -> bool {
+    fn is_done(&self) -> bool {
         self.schedule.phase() == PlanPhase::Done
     }
 
     /// (cycles done, cycles).
-    pub fn progress(&self) -> (usize, usize) {
+    fn progress(&self) -> (usize, usize) {
         let done = match self.schedule.phase() {
             PlanPhase::Exercise(k) => k as usize,
             PlanPhase::Rest(k) => k as usize + 1,
@@ -154,12 +157,12 @@ impl PlanSession {
     }
 
     /// Where a virtual patient aims: the current exercise's aim, the hand's place while resting.
-    pub fn patient_aim(&self, hand: &HandState, time: f64) -> Option<[f64; 3]> {
+    fn patient_aim(&self, hand: &HandState, time: f64) -> Option<[f64; 3]> {
         self.current.as_ref()?.patient_aim(hand, time)
     }
 
     /// What to draw: the exercise's scene with the plan's timer, the rest screen, or the end.
-    pub fn scene(&self, hand: &HandState) -> Scene {
+    fn scene(&self, hand: &HandState) -> Scene {
         let plan = self.schedule.plan();
         match (self.schedule.phase(), self.current.as_ref()) {
             (PlanPhase::Exercise(k), Some(game)) => {
@@ -182,7 +185,7 @@ impl PlanSession {
             },
             (phase, _) => {
                 let next = match phase {
-                    PlanPhase::Rest(k) => plan.exercise(k as usize + 1).name(),
+                    PlanPhase::Rest(k) => plan.exercise(k as usize + 1).kind().as_str(),
                     _ => "",
                 };
                 Scene {

@@ -1,0 +1,106 @@
+//! Key expressions of a device and the largest payload each command key accepts.
+
+use crate::control_loop::{
+    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause,
+    SafetyState, StateSample,
+};
+use crate::profile::{DeviceProfile, MAX_DOF};
+use rehab_physics::{AdmittanceConfig, AdmittanceParams};
+use serde::{Deserialize, Serialize};
+
+/// Key expressions of one device, all under `rehab/device/<id>/`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DeviceKeys {
+    /// The device id.
+    pub id: String,
+    /// `rehab/device/<id>/state`: [`DeviceStateMsg`] (CDR) every control tick.
+    pub state: String,
+    /// `rehab/device/<id>/status`: [`StatusMsg`] (JSON) when the safety state changes, and 1 Hz.
+    pub status: String,
+    /// `rehab/device/<id>/stats`: [`StatsMsg`] (JSON) once a second.
+    pub stats: String,
+    /// `rehab/device/<id>/cmd/proxy`: [`ProxyCommandMsg`] (CDR) from the controlling app.
+    pub proxy: String,
+    /// `rehab/device/<id>/cmd/heartbeat`: [`HeartbeatMsg`] (CDR) from the controlling app.
+    pub heartbeat: String,
+    /// `rehab/device/<id>/cmd/assistance`: [`AssistanceMsg`] (CDR) from the controlling app.
+    pub assistance: String,
+    /// `rehab/device/<id>/cmd/control`: [`ControlMsg`] (JSON): arm, disarm, reset, gains.
+    pub control: String,
+    /// `rehab/device/<id>/cmd/patient`: [`PatientTargetMsg`] (JSON), simulated devices only.
+    pub patient: String,
+    /// `rehab/device/<id>/cmd/ping`: [`HeartbeatMsg`] (CDR) echoed at once on `pong`.
+    pub ping: String,
+    /// `rehab/device/<id>/pong`: the echo of `ping`.
+    pub pong: String,
+    /// `rehab/device/<id>/rejected`: [`RejectedMsg`] (JSON) for every command refused.
+    pub rejected: String,
+    /// `rehab/device/<id>/estop`: emergency stop for this device (any payload stops it).
+    pub estop: String,
+    /// `rehab/device/<id>/profile`: queryable, replies the profile as JSON.
+    pub profile: String,
+    /// `rehab/device/<id>/alive`: liveliness token.
+    pub alive: String,
+    /// `input`: the device's own inputs for the operator (the therapist's button), on change.
+    pub input: String,
+}
+
+/// `rehab/estop`: emergency stop for every device (any payload stops them).
+pub const GLOBAL_ESTOP_KEY: &str = "rehab/estop";
+
+impl DeviceKeys {
+    /// The keys of device `id`. Ids are `[A-Za-z0-9_-]+`.
+    pub fn new(id: &str) -> Result<Self, String> {
+        if id.is_empty()
+            || !id
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(format!(
+                "device id {id:?} must be non-empty letters, digits, '_' or '-'"
+            ));
+        }
+        let k = |suffix: &str| format!("rehab/device/{id}/{suffix}");
+        Ok(Self {
+            id: id.to_owned(),
+            state: k("state"),
+            status: k("status"),
+            stats: k("stats"),
+            proxy: k("cmd/proxy"),
+            heartbeat: k("cmd/heartbeat"),
+            assistance: k("cmd/assistance"),
+            control: k("cmd/control"),
+            patient: k("cmd/patient"),
+            ping: k("cmd/ping"),
+            pong: k("pong"),
+            rejected: k("rejected"),
+            estop: k("estop"),
+            profile: k("profile"),
+            alive: k("alive"),
+            input: k("input"),
+        })
+    }
+}
+
+/// Largest JSON command (`cmd/control`, `cmd/patient`, an e-stop's who-and-why), bytes.
+pub const MAX_JSON_BYTES: usize = 1024;
+/// Size of a CDR proxy command, bytes (header + fixed layout, docs/protocol.md).
+pub const PROXY_BYTES: usize = 4 + 16 + 8 * (12 + 2 + MAX_PLANES * 8);
+/// Size of a CDR assistance command, bytes.
+pub const ASSISTANCE_BYTES: usize = 4 + 16 + 8 * (5 * MAX_DOF + 2);
+/// Size of a CDR heartbeat or ping, bytes.
+pub const HEARTBEAT_BYTES: usize = 4 + 24;
+
+/// The largest payload a device accepts on one of its command keys, bytes: the exact size of the
+/// fixed-layout CDR messages, [`MAX_JSON_BYTES`] for JSON ones.
+pub fn max_payload(key: &str) -> usize {
+    if key.ends_with("/cmd/proxy") {
+        PROXY_BYTES
+    } else if key.ends_with("/cmd/assistance") {
+        ASSISTANCE_BYTES
+    } else if key.ends_with("/cmd/heartbeat") || key.ends_with("/cmd/ping") {
+        HEARTBEAT_BYTES
+    } else {
+        MAX_JSON_BYTES
+    }
+}

@@ -1,0 +1,358 @@
+//! The protocol's messages: CDR ones at the loop's rate, JSON ones at low rates.
+
+use super::PROTOCOL_VERSION;
+use crate::control_loop::{
+    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause,
+    SafetyState, StateSample,
+};
+use crate::profile::{DeviceProfile, MAX_DOF};
+use rehab_physics::{AdmittanceConfig, AdmittanceParams};
+use serde::{Deserialize, Serialize};
+
+/// A change of one of the device's operator inputs (JSON on `input`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InputMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Device time, s.
+    pub time: f64,
+    /// Which input (`user_button`).
+    pub input: String,
+    /// Pressed (true) or released.
+    pub pressed: bool,
+}
+
+/// Device state, every tick (CDR). Arrays have [`MAX_DOF`] entries; the first `dof` are used.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct DeviceStateMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Degrees of freedom in use.
+    pub dof: u32,
+    /// Tick counter (no gaps unless samples were dropped).
+    pub sequence: u64,
+    /// Device time since start, s.
+    pub time: f64,
+    /// Position per axis, m or rad.
+    pub position: [f64; MAX_DOF],
+    /// Velocity, m/s or rad/s.
+    pub velocity: [f64; MAX_DOF],
+    /// Person's force on the handle, N or N·m.
+    pub measured_force: [f64; MAX_DOF],
+    /// Environment force rendered (coupling + planes), N or N·m.
+    pub rendered_force: [f64; MAX_DOF],
+    /// Motor command, N or N·m.
+    pub motor_force: [f64; MAX_DOF],
+    /// Coupling fade factor, 0–1.
+    pub coupling_gain: f64,
+    /// Age of the proxy state used, s (1e9 when none).
+    pub proxy_age: f64,
+    /// Sequence number of the last proxy command applied.
+    pub proxy_sequence: u64,
+    /// [`SafetyState`] as u8.
+    pub safety_state: u8,
+    /// [`SafetyCause`] as u8.
+    pub safety_cause: u8,
+}
+
+impl DeviceStateMsg {
+    /// From a loop sample.
+    pub fn from_sample(s: &StateSample, dof: usize) -> Self {
+        Self {
+            version: PROTOCOL_VERSION,
+            dof: dof as u32,
+            sequence: s.sequence,
+            time: s.time,
+            position: s.position,
+            velocity: s.velocity,
+            measured_force: s.measured_force,
+            rendered_force: s.rendered_force,
+            motor_force: s.motor_force,
+            coupling_gain: s.coupling_gain,
+            proxy_age: if s.proxy_age.is_finite() {
+                s.proxy_age
+            } else {
+                1e9
+            },
+            proxy_sequence: s.proxy_sequence,
+            safety_state: s.safety as u8,
+            safety_cause: s.cause as u8,
+        }
+    }
+}
+
+/// A contact plane in a proxy command (CDR).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PlaneMsg {
+    /// Unit normal into free space (first `dof` entries).
+    pub normal: [f64; MAX_DOF],
+    /// Offset: free space is normal·x ≥ offset.
+    pub offset: f64,
+    /// Stiffness, N/m or N·m/rad.
+    pub stiffness: f64,
+}
+
+/// The proxy's state and constraints (CDR), from the controlling app at its haptic rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ProxyCommandMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Planes in use (0–4).
+    pub plane_count: u32,
+    /// Sender's sequence number.
+    pub sequence: u64,
+    /// Proxy position.
+    pub position: [f64; MAX_DOF],
+    /// Proxy velocity.
+    pub velocity: [f64; MAX_DOF],
+    /// Coupling stiffness.
+    pub coupling_stiffness: f64,
+    /// Coupling damping.
+    pub coupling_damping: f64,
+    /// Planes; entries past `plane_count` are ignored.
+    pub planes: [PlaneMsg; MAX_PLANES],
+}
+
+impl ProxyCommandMsg {
+    /// The wire message of a proxy command.
+    pub fn from_command(c: &ProxyCommand) -> Self {
+        let mut planes = [PlaneMsg::default(); MAX_PLANES];
+        for (out, p) in planes.iter_mut().zip(c.planes.iter().take(c.plane_count)) {
+            *out = PlaneMsg {
+                normal: p.normal,
+                offset: p.offset,
+                stiffness: p.stiffness,
+            };
+        }
+        Self {
+            version: PROTOCOL_VERSION,
+            plane_count: c.plane_count.min(MAX_PLANES) as u32,
+            sequence: c.sequence,
+            position: c.position,
+            velocity: c.velocity,
+            coupling_stiffness: c.coupling_stiffness,
+            coupling_damping: c.coupling_damping,
+            planes,
+        }
+    }
+}
+
+/// Assist-as-needed (CDR): the dead-band law the device renders from its fresh position.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AssistanceMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// 1 = assist, 0 = stop assisting.
+    pub enabled: u32,
+    /// Sender's sequence number.
+    pub sequence: u64,
+    /// Minimum-jerk reference x_m,j now.
+    pub reference_position: [f64; MAX_DOF],
+    /// Its velocity.
+    pub reference_velocity: [f64; MAX_DOF],
+    /// Start x_i.
+    pub start: [f64; MAX_DOF],
+    /// Target x_f.
+    pub target: [f64; MAX_DOF],
+    /// k, N/m or N·m/rad.
+    pub stiffness: f64,
+    /// d, N·s/m or N·m·s/rad.
+    pub damping: f64,
+    /// Side-spring stiffness per axis (axes whose start equals the target).
+    pub side_stiffness: [f64; MAX_DOF],
+}
+
+impl AssistanceMsg {
+    /// The wire message of an assistance command (`None`: stop assisting).
+    pub fn from_command(c: Option<&AssistanceCommand>, sequence: u64) -> Self {
+        match c {
+            Some(c) => Self {
+                version: PROTOCOL_VERSION,
+                enabled: 1,
+                sequence,
+                reference_position: c.reference_position,
+                reference_velocity: c.reference_velocity,
+                start: c.start,
+                target: c.target,
+                stiffness: c.stiffness,
+                damping: c.damping,
+                side_stiffness: c.side_stiffness,
+            },
+            None => Self {
+                version: PROTOCOL_VERSION,
+                enabled: 0,
+                sequence,
+                reference_position: [0.0; MAX_DOF],
+                reference_velocity: [0.0; MAX_DOF],
+                start: [0.0; MAX_DOF],
+                target: [0.0; MAX_DOF],
+                stiffness: 0.0,
+                damping: 0.0,
+                side_stiffness: [0.0; MAX_DOF],
+            },
+        }
+    }
+}
+
+/// Heartbeat (and ping) (CDR).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HeartbeatMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// Sender's sequence number.
+    pub sequence: u64,
+    /// Sender's clock, s (echoed back in a pong).
+    pub sender_time: f64,
+}
+
+/// Control actions (JSON): `{"version": 1, "action": "arm"}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "action", rename_all = "snake_case")]
+pub enum ControlAction {
+    /// Start rendering the coupling (needs a heartbeat within the watchdog timeout).
+    Arm,
+    /// Stop rendering and hold.
+    Disarm,
+    /// Clear a latched stop or fault.
+    Reset,
+    /// New admittance gains, checked against the profile's bounds.
+    SetAdmittance {
+        /// kg or kg·m².
+        mass: f64,
+        /// N·s/m or N·m·s/rad.
+        damping: f64,
+        /// N/m or N·m/rad.
+        stiffness: f64,
+    },
+}
+
+/// A control message (JSON).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ControlMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// What to do.
+    #[serde(flatten)]
+    pub action: ControlAction,
+}
+
+/// A target for the simulated device's virtual patient (JSON).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatientTargetMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Target per axis (`dof` entries), m or rad.
+    pub target: Vec<f64>,
+    /// Planned movement time, s (the preset's when absent).
+    #[serde(default)]
+    pub movement_time: Option<f64>,
+}
+
+/// An emergency stop (JSON). Any payload on an e-stop key stops the device, even one that does not
+/// parse: this shape only adds who and why to the log.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EmergencyStopMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Who pressed it.
+    pub source: String,
+    /// Why.
+    #[serde(default)]
+    pub reason: String,
+}
+
+/// Safety status (JSON), on change and once a second.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StatusMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Device time, s.
+    pub time: f64,
+    /// `idle`, `armed`, `stopping`, `stopped` or `fault`.
+    pub state: String,
+    /// Numeric state (as in the state message).
+    pub state_code: u8,
+    /// Numeric cause.
+    pub cause_code: u8,
+    /// The cause, for people.
+    pub cause: String,
+    /// The endpoint off loopback the device listens on without TLS (`--insecure-network`):
+    /// anyone on that network can command it. Absent when it listens on loopback only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub insecure_listen: Option<String>,
+}
+
+impl StatusMsg {
+    /// From the loop's state.
+    pub fn new(time: f64, state: SafetyState, cause: SafetyCause) -> Self {
+        Self {
+            version: PROTOCOL_VERSION,
+            time,
+            state: state_name(state).to_owned(),
+            state_code: state as u8,
+            cause_code: cause as u8,
+            cause: cause.describe().to_owned(),
+            insecure_listen: None,
+        }
+    }
+}
+
+/// The name of a safety state.
+pub fn state_name(state: SafetyState) -> &'static str {
+    match state {
+        SafetyState::Idle => "idle",
+        SafetyState::Armed => "armed",
+        SafetyState::Stopping => "stopping",
+        SafetyState::Stopped => "stopped",
+        SafetyState::Fault => "fault",
+    }
+}
+
+/// Loop statistics (JSON), once a second; durations in s.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StatsMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Configured rate, Hz.
+    pub rate_hz: f64,
+    /// Ticks since start.
+    pub ticks: u64,
+    /// Ticks that started a period or more late.
+    pub overruns: u64,
+    /// Lateness p50.
+    pub lateness_p50: f64,
+    /// Lateness p99.
+    pub lateness_p99: f64,
+    /// Lateness p99.9.
+    pub lateness_p999: f64,
+    /// Lateness max.
+    pub lateness_max: f64,
+    /// Mean work per tick.
+    pub work_mean: f64,
+    /// Max work per tick.
+    pub work_max: f64,
+    /// State samples the publisher dropped (queue full).
+    pub samples_dropped: u64,
+    /// Commands refused because the loop's queue was full.
+    pub commands_dropped: u64,
+    /// Rendered forces clipped by the force limit.
+    pub force_limited: u64,
+    /// Ticks the passivity controller acted.
+    pub passivity_active: u64,
+    /// Sensor dropouts.
+    pub dropouts: u64,
+}
+
+/// A refused command (JSON).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RejectedMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// The key it came on.
+    pub key: String,
+    /// Why.
+    pub reason: String,
+}

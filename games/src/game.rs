@@ -1,0 +1,222 @@
+//! One interface for every game and exercise type: [`Game`], what the haptic thread steps at its
+//! rate and the patient view draws, built from an [`crate::exercise::Exercise`] by
+//! [`crate::exercise::Exercise::start`]. The app holds a `Box<dyn Game>` and knows no game by
+//! name: adding a game touches `rehab-games` and one arm of [`crate::activity::Activity::start`].
+
+use crate::event::GameEvent;
+use crate::scene::Scene;
+use rehab_physics::HapticFrame;
+use serde::{Deserialize, Serialize};
+
+/// The hand as the game sees it at a haptic tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HandState {
+    /// Position, m.
+    pub position: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Interaction force: what the limb applies to the handle, as the force sensor reads it, N
+    /// (the isometric, isokinetic and isotonic exercises and the passive exercise's resistance).
+    pub force: [f64; 3],
+}
+
+/// The assistance of the current reach, for a device that renders the dead-band law itself from
+/// its fresh position (the protocol's `cmd/assistance`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssistanceSpec {
+    /// Minimum-jerk reference now, m.
+    pub reference_position: [f64; 3],
+    /// Its velocity, m/s.
+    pub reference_velocity: [f64; 3],
+    /// Start of the reach, m.
+    pub start: [f64; 3],
+    /// Target of the reach, m.
+    pub target: [f64; 3],
+    /// k, N/m.
+    pub stiffness: f64,
+    /// d, N·s/m.
+    pub damping: f64,
+    /// Side-spring stiffness per axis, N/m.
+    pub side_stiffness: [f64; 3],
+}
+
+/// What one haptic step asks of the device.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GameOutput {
+    /// The proxy and its contact planes (haptic-world games and the exercise types).
+    pub frame: Option<HapticFrame>,
+    /// Assistance about a moving reference, rendered by the device (the clock game).
+    pub assistance: Option<AssistanceSpec>,
+}
+
+impl GameOutput {
+    /// A step that renders a haptic frame.
+    pub fn frame(frame: HapticFrame) -> Self {
+        Self {
+            frame: Some(frame),
+            assistance: None,
+        }
+    }
+}
+
+/// Which game: the name recordings and records write (`as_str`), and what the app may ask of a
+/// game without knowing it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GameKind {
+    /// The clock game.
+    Clock,
+    /// The circle-drawing assessment.
+    Circle,
+    /// The maze.
+    Maze,
+    /// The drinking task.
+    Drinking,
+    /// Wiping the table.
+    Wiping,
+    /// Isometric exercise.
+    Isometric,
+    /// Isokinetic exercise.
+    Isokinetic,
+    /// Isotonic exercise.
+    Isotonic,
+    /// Passive / active-assisted / active along a path.
+    Path,
+    /// Teaching a path.
+    Teach,
+    /// A session plan.
+    Plan,
+    /// Diagnostics: range of motion and maximum force.
+    Diagnostics,
+}
+
+impl GameKind {
+    /// Every game.
+    pub const ALL: [Self; 12] = [
+        Self::Clock,
+        Self::Circle,
+        Self::Maze,
+        Self::Drinking,
+        Self::Wiping,
+        Self::Isometric,
+        Self::Isokinetic,
+        Self::Isotonic,
+        Self::Path,
+        Self::Teach,
+        Self::Plan,
+        Self::Diagnostics,
+    ];
+
+    /// The name as the exercise files, recordings and records write it (`game = "clock"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Clock => "clock",
+            Self::Circle => "circle",
+            Self::Maze => "maze",
+            Self::Drinking => "drinking",
+            Self::Wiping => "wiping",
+            Self::Isometric => "isometric",
+            Self::Isokinetic => "isokinetic",
+            Self::Isotonic => "isotonic",
+            Self::Path => "path",
+            Self::Teach => "teach",
+            Self::Plan => "plan",
+            Self::Diagnostics => "diagnostics",
+        }
+    }
+
+    /// The game of a name (`None` for an unknown one).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+
+    /// What the patient is told the game asks of them, in one sentence (the assistant's rules).
+    pub fn rules(self) -> &'static str {
+        match self {
+            Self::Clock => {
+                "Move the ball to the yellow target, then back to the centre. The robot helps if you need it."
+            }
+            Self::Circle => "Draw the circle with your hand, going round the way the arrow shows.",
+            Self::Maze => "Find the way out of the maze. You will feel the walls.",
+            Self::Drinking => {
+                "Take the glass, bring it to your mouth and put it back on the table, gently so nothing spills."
+            }
+            Self::Wiping => {
+                "Wipe the table clean: press down a little and move over the dirty patches."
+            }
+            Self::Isometric => {
+                "Push against the handle until the bar reaches the line, and hold it there."
+            }
+            Self::Isokinetic => {
+                "Push, and the handle moves at a steady speed. Keep pushing to keep it moving."
+            }
+            Self::Isotonic => {
+                "Push the handle to the end against the load, then bring it back slowly."
+            }
+            Self::Path => {
+                "Relax and let the robot guide your arm along the path. Move with it when you can."
+            }
+            Self::Teach => "Your therapist will move your arm. Just relax.",
+            Self::Diagnostics => {
+                "First move as far as you can in every direction, then push as hard as you can where the screen says."
+            }
+            Self::Plan => {
+                "Today's session has several parts with rests in between. The screen shows what comes next."
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for GameKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The therapist's actions while teaching a path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TeachAction {
+    /// Mark a via point where the hand is.
+    MarkViaPoint,
+    /// Finish the path.
+    Finish,
+}
+
+/// A game or exercise being played, stepped on its fixed time step from the hand's state.
+pub trait Game: Send {
+    /// Which game.
+    fn kind(&self) -> GameKind;
+
+    /// One haptic step from the hand: what the device renders; events go into `events`.
+    fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> GameOutput;
+
+    /// What to draw.
+    fn scene(&self, hand: &HandState) -> Scene;
+
+    /// Whether it is over.
+    fn is_done(&self) -> bool;
+
+    /// Progress as (done, total) for the patient view.
+    fn progress(&self) -> (usize, usize);
+
+    /// Whether the patient is meant to rest or be moved now (a rest between cycles or
+    /// contractions, a passive repetition, teaching): no effort is expected, so stillness is not
+    /// a lack of cooperation.
+    fn resting(&self) -> bool {
+        false
+    }
+
+    /// Where a virtual patient playing this game should aim now (m), given the hand and the
+    /// haptic time `time` (s); `None` when nobody but the therapist moves the limb.
+    fn patient_aim(&self, hand: &HandState, time: f64) -> Option<[f64; 3]>;
+
+    /// The therapist's teaching action at haptic time `time` (s); games that do not teach ignore
+    /// it. A refusal becomes a feedback event.
+    fn teach(&mut self, _action: TeachAction, _time: f64, _events: &mut Vec<GameEvent>) {}
+}
+
+impl std::fmt::Debug for dyn Game {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.kind().as_str())
+    }
+}
