@@ -1,12 +1,6 @@
 //! CDR (OMG, little-endian, 4-byte encapsulation header) and JSON encoding of the messages.
 
 use super::MessageError;
-use crate::control_loop::{
-    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause,
-    SafetyState, StateSample,
-};
-use crate::profile::{DeviceProfile, MAX_DOF};
-use rehab_physics::{AdmittanceConfig, AdmittanceParams};
 use serde::{Deserialize, Serialize};
 
 /// Encodes a CDR message.
@@ -28,7 +22,7 @@ pub fn decode_cdr<T: for<'de> Deserialize<'de>>(
 
 /// Decodes a fixed-layout CDR command of exactly `size` bytes (trailing bytes are refused: the
 /// sender speaks another layout).
-fn decode_cdr_exact<T: for<'de> Deserialize<'de>>(
+pub(crate) fn decode_cdr_exact<T: for<'de> Deserialize<'de>>(
     bytes: &[u8],
     kind: &'static str,
     size: usize,

@@ -1,12 +1,7 @@
 //! Key expressions of a device and the largest payload each command key accepts.
 
-use crate::control_loop::{
-    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause,
-    SafetyState, StateSample,
-};
-use crate::profile::{DeviceProfile, MAX_DOF};
-use rehab_physics::{AdmittanceConfig, AdmittanceParams};
-use serde::{Deserialize, Serialize};
+use crate::control_loop::MAX_PLANES;
+use crate::profile::MAX_DOF;
 
 /// Key expressions of one device, all under `rehab/device/<id>/`.
 #[derive(Debug, Clone, PartialEq, Eq)]

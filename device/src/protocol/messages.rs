@@ -2,11 +2,9 @@
 
 use super::PROTOCOL_VERSION;
 use crate::control_loop::{
-    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause,
-    SafetyState, StateSample,
+    AssistanceCommand, MAX_PLANES, ProxyCommand, SafetyCause, SafetyState, StateSample,
 };
-use crate::profile::{DeviceProfile, MAX_DOF};
-use rehab_physics::{AdmittanceConfig, AdmittanceParams};
+use crate::profile::MAX_DOF;
 use serde::{Deserialize, Serialize};
 
 /// A change of one of the device's operator inputs (JSON on `input`).

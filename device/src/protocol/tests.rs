@@ -1,7 +1,9 @@
 //! Tests of the protocol: messages, their encoding and validation, against docs/protocol.md.
 
 use super::*;
+use crate::control_loop::{LoopCommand, MAX_PLANES, SafetyCause, SafetyState, StateSample};
 use crate::profile::default_profile_dir;
+use crate::profile::{DeviceProfile, MAX_DOF};
 
 fn planar() -> DeviceProfile {
     DeviceProfile::find("planar", &default_profile_dir()).unwrap()

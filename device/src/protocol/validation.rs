@@ -3,14 +3,12 @@
 
 use super::*;
 use crate::control_loop::{
-    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand, SafetyCause,
-    SafetyState, StateSample,
+    AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand,
 };
 use crate::profile::{DeviceProfile, MAX_DOF};
 use rehab_physics::{AdmittanceConfig, AdmittanceParams};
-use serde::{Deserialize, Serialize};
 
-fn check_version(kind: &'static str, got: u32) -> Result<(), MessageError> {
+pub(crate) fn check_version(kind: &'static str, got: u32) -> Result<(), MessageError> {
     if got == PROTOCOL_VERSION {
         Ok(())
     } else {
@@ -18,7 +16,7 @@ fn check_version(kind: &'static str, got: u32) -> Result<(), MessageError> {
     }
 }
 
-fn invalid(
+pub(crate) fn invalid(
     kind: &'static str,
     field: String,
     value: f64,
@@ -32,7 +30,11 @@ fn invalid(
     }
 }
 
-fn finite_all(kind: &'static str, name: &str, values: &[f64]) -> Result<(), MessageError> {
+pub(crate) fn finite_all(
+    kind: &'static str,
+    name: &str,
+    values: &[f64],
+) -> Result<(), MessageError> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(invalid(
             kind,
@@ -46,7 +48,7 @@ fn finite_all(kind: &'static str, name: &str, values: &[f64]) -> Result<(), Mess
 
 /// The farthest a point of the workspace (each axis's travel, widened by the travel on each side)
 /// lies from the origin, m (or rad).
-fn workspace_reach(profile: &DeviceProfile) -> f64 {
+pub(crate) fn workspace_reach(profile: &DeviceProfile) -> f64 {
     profile
         .axes
         .iter()
@@ -63,7 +65,7 @@ fn workspace_reach(profile: &DeviceProfile) -> f64 {
 
 /// A commanded velocity (a proxy's, an assistance reference's) is at most ten times the
 /// profile's speed limit: faster is no movement a patient makes.
-fn check_command_speed(
+pub(crate) fn check_command_speed(
     kind: &'static str,
     name: &str,
     i: usize,
