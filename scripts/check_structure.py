@@ -225,9 +225,23 @@ def main() -> int:
             if n > MAX_FILE_LINES and rel not in exceptions:
                 errors.append(f"{rel}: {n} lines (over {MAX_FILE_LINES}; split it, or say why "
                               "in ARCHITECTURE.md's \"Long files\")")
+    long_fns: set[str] = set()
+    for room in FN_LIMITED:
+        path = ROOT / room
+        files = sorted(path.rglob("*.rs")) if path.is_dir() else [path.with_suffix(".rs")]
+        for file in files:
+            if file.exists():
+                long_fns |= {f"{file.relative_to(ROOT)}::{name}" for name, _, _ in long_functions(file)}
     for rel in sorted(exceptions):
-        if not (ROOT / rel.split("::")[0]).exists():
+        path = ROOT / rel.split("::")[0]
+        if not path.exists():
             errors.append(f"ARCHITECTURE.md's \"Long files\" names {rel}, which does not exist")
+        elif "::" in rel and rel not in long_fns:
+            errors.append(f"ARCHITECTURE.md's \"Long files\" names {rel}, which is no longer "
+                          f"over {MAX_FN_LINES} lines (or not in a limited room): remove the row")
+        elif "::" not in rel and len(path.read_text(encoding="utf-8").split("\n")) - 1 <= MAX_FILE_LINES:
+            errors.append(f"ARCHITECTURE.md's \"Long files\" names {rel}, which is no longer "
+                          f"over {MAX_FILE_LINES} lines: remove the row")
 
     for room in FN_LIMITED:
         path = ROOT / room

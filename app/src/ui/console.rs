@@ -364,49 +364,55 @@ impl ConsolePanel {
             }
         });
         if self.device.embedded {
-            ui.horizontal(|ui| {
-                let label = ui.label("Profile").id;
-                egui::ComboBox::from_id_salt("profile")
-                    .selected_text(&self.profile)
-                    .show_ui(ui, |ui| {
-                        for p in PROFILES {
-                            ui.selectable_value(&mut self.profile, p.to_owned(), p);
-                        }
-                    })
-                    .response
-                    .labelled_by(label);
-                let label = ui.label("Virtual patient").id;
-                egui::ComboBox::from_id_salt("patient")
-                    .selected_text(&self.patient)
-                    .show_ui(ui, |ui| {
-                        for p in PATIENTS {
-                            ui.selectable_value(&mut self.patient, p.to_owned(), p);
-                        }
-                    })
-                    .response
-                    .labelled_by(label);
-                if ui.button("Apply").clicked() {
-                    actions.push(ConsoleAction::RestartDevice {
-                        profile: self.profile.clone(),
-                        patient: self.patient.clone(),
-                    });
-                }
-            });
-            let mut auto = self.auto_play;
-            if ui
-                .checkbox(
-                    &mut auto,
-                    "Virtual patient plays (off: drag with the mouse)",
-                )
-                .changed()
-            {
-                self.auto_play = auto;
-                actions.push(ConsoleAction::AutoPlay(auto));
-            }
+            self.simulator_section(ui, actions);
         }
     }
 
-    fn exercise_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
+    /// The embedded simulator's profile and virtual patient, and whether the patient plays.
+    fn simulator_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
+        ui.horizontal(|ui| {
+            let label = ui.label("Profile").id;
+            egui::ComboBox::from_id_salt("profile")
+                .selected_text(&self.profile)
+                .show_ui(ui, |ui| {
+                    for p in PROFILES {
+                        ui.selectable_value(&mut self.profile, p.to_owned(), p);
+                    }
+                })
+                .response
+                .labelled_by(label);
+            let label = ui.label("Virtual patient").id;
+            egui::ComboBox::from_id_salt("patient")
+                .selected_text(&self.patient)
+                .show_ui(ui, |ui| {
+                    for p in PATIENTS {
+                        ui.selectable_value(&mut self.patient, p.to_owned(), p);
+                    }
+                })
+                .response
+                .labelled_by(label);
+            if ui.button("Apply").clicked() {
+                actions.push(ConsoleAction::RestartDevice {
+                    profile: self.profile.clone(),
+                    patient: self.patient.clone(),
+                });
+            }
+        });
+        let mut auto = self.auto_play;
+        if ui
+            .checkbox(
+                &mut auto,
+                "Virtual patient plays (off: drag with the mouse)",
+            )
+            .changed()
+        {
+            self.auto_play = auto;
+            actions.push(ConsoleAction::AutoPlay(auto));
+        }
+    }
+
+    /// The preset chooser.
+    fn preset_chooser(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             let label = ui.label("Exercise").id;
             let current = self
@@ -430,6 +436,10 @@ impl ConsolePanel {
                 self.select(&name);
             }
         });
+    }
+
+    fn exercise_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
+        self.preset_chooser(ui);
         let invalid_field = self.invalid.as_ref().map(|(f, _)| f.clone());
         let mut changed = false;
         egui::ScrollArea::vertical()

@@ -211,6 +211,44 @@ impl PatientsPanel {
         }
         self.records.as_ref()?;
         let mut chosen = None;
+        self.list_ui(ui);
+        if let Some((p, assessments)) = &self.page {
+            ui.separator();
+            summary_ui(ui, p, assessments, &self.progress);
+            let pseudonym = p.pseudonym.clone();
+            if let Some(records) = self.records.as_mut() {
+                egui::CollapsingHeader::new("Therapy program")
+                    .id_salt("therapy program")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        let actions = self.program.ui(ui, &pseudonym);
+                        self.actions.extend(actions);
+                    });
+                self.program.apply_requests(records, &pseudonym);
+            }
+            egui::CollapsingHeader::new("New assessment")
+                .id_salt("new assessment")
+                .show(ui, |ui| self.assessment_ui(ui, &pseudonym));
+            let Some((p, _)) = &self.page else {
+                return chosen;
+            };
+            let in_use = self.in_use.as_deref() == Some(p.pseudonym.as_str());
+            if in_use {
+                ui.label(RichText::new("Sessions are recorded for this patient").italics());
+            } else if ui.button("Use for sessions").clicked() {
+                self.in_use = Some(p.pseudonym.clone());
+                chosen = Some(p.pseudonym.clone());
+            }
+        }
+        ui.separator();
+        egui::CollapsingHeader::new("Register a patient")
+            .id_salt("register patient")
+            .show(ui, |ui| self.form_ui(ui));
+        chosen
+    }
+
+    /// The search field and the matching patients (a click opens the page).
+    fn list_ui(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             let label = ui.label("Search");
             ui.text_edit_singleline(&mut self.search)
@@ -241,79 +279,6 @@ impl PatientsPanel {
             Ok(None) => {}
             Err(e) => self.error = Some(e.to_string()),
         }
-        if let Some((p, assessments)) = &self.page {
-            ui.separator();
-            ui.label(RichText::new(format!("Patient {}", p.pseudonym)).strong());
-            ui.label(format!(
-                "affected side {}; upper arm {:.2} m, forearm {:.2} m, hand {:.2} m",
-                p.affected_side, p.upper_arm_m, p.forearm_m, p.hand_m
-            ));
-            ui.label(format!(
-                "stroke {}, admitted {}{}",
-                p.stroke_date.as_deref().unwrap_or("–"),
-                p.admission_date.as_deref().unwrap_or("–"),
-                p.study_group
-                    .as_deref()
-                    .map_or(String::new(), |g| format!("; study group {g}"))
-            ));
-            if !self.progress.is_empty() {
-                ui.label("Diagnostics, latest (change since the first):");
-                for line in &self.progress {
-                    ui.label(line);
-                }
-            }
-            if assessments.is_empty() {
-                ui.weak("no assessments yet");
-            }
-            for a in assessments {
-                let s = &a.scales;
-                let mut parts = Vec::new();
-                if let Some(f) = s.fugl_meyer {
-                    parts.push(format!(
-                        "Fugl-Meyer {} ({} + {})",
-                        f.total, f.shoulder_elbow_coordination, f.wrist_hand
-                    ));
-                }
-                if let Some(m) = s.motor_power {
-                    parts.push(format!("Motor Power {m}"));
-                }
-                if let Some(f) = s.fim {
-                    parts.push(format!("FIM {} (motor {})", f.total, f.motor));
-                }
-                if let Some(m) = s.mmse {
-                    parts.push(format!("MMSE {m}"));
-                }
-                ui.label(format!("{}: {}", a.date, parts.join(", ")));
-            }
-            let pseudonym = p.pseudonym.clone();
-            if let Some(records) = self.records.as_mut() {
-                egui::CollapsingHeader::new("Therapy program")
-                    .id_salt("therapy program")
-                    .default_open(true)
-                    .show(ui, |ui| {
-                        let actions = self.program.ui(ui, records, &pseudonym);
-                        self.actions.extend(actions);
-                    });
-            }
-            egui::CollapsingHeader::new("New assessment")
-                .id_salt("new assessment")
-                .show(ui, |ui| self.assessment_ui(ui, &pseudonym));
-            let Some((p, _)) = &self.page else {
-                return chosen;
-            };
-            let in_use = self.in_use.as_deref() == Some(p.pseudonym.as_str());
-            if in_use {
-                ui.label(RichText::new("Sessions are recorded for this patient").italics());
-            } else if ui.button("Use for sessions").clicked() {
-                self.in_use = Some(p.pseudonym.clone());
-                chosen = Some(p.pseudonym.clone());
-            }
-        }
-        ui.separator();
-        egui::CollapsingHeader::new("Register a patient")
-            .id_salt("register patient")
-            .show(ui, |ui| self.form_ui(ui));
-        chosen
     }
 
     fn assessment_ui(&mut self, ui: &mut Ui, pseudonym: &str) {
@@ -489,5 +454,51 @@ impl PatientsPanel {
             }
             Err(e) => (false, format!("not registered: {e}")),
         });
+    }
+}
+
+/// The patient's record: side, limb lengths, dates, the diagnostics' progress, the assessments.
+fn summary_ui(ui: &mut Ui, p: &Patient, assessments: &[StoredAssessment], progress: &[String]) {
+    ui.label(RichText::new(format!("Patient {}", p.pseudonym)).strong());
+    ui.label(format!(
+        "affected side {}; upper arm {:.2} m, forearm {:.2} m, hand {:.2} m",
+        p.affected_side, p.upper_arm_m, p.forearm_m, p.hand_m
+    ));
+    ui.label(format!(
+        "stroke {}, admitted {}{}",
+        p.stroke_date.as_deref().unwrap_or("–"),
+        p.admission_date.as_deref().unwrap_or("–"),
+        p.study_group
+            .as_deref()
+            .map_or(String::new(), |g| format!("; study group {g}"))
+    ));
+    if !progress.is_empty() {
+        ui.label("Diagnostics, latest (change since the first):");
+        for line in progress {
+            ui.label(line);
+        }
+    }
+    if assessments.is_empty() {
+        ui.weak("no assessments yet");
+    }
+    for a in assessments {
+        let s = &a.scales;
+        let mut parts = Vec::new();
+        if let Some(f) = s.fugl_meyer {
+            parts.push(format!(
+                "Fugl-Meyer {} ({} + {})",
+                f.total, f.shoulder_elbow_coordination, f.wrist_hand
+            ));
+        }
+        if let Some(m) = s.motor_power {
+            parts.push(format!("Motor Power {m}"));
+        }
+        if let Some(f) = s.fim {
+            parts.push(format!("FIM {} (motor {})", f.total, f.motor));
+        }
+        if let Some(m) = s.mmse {
+            parts.push(format!("MMSE {m}"));
+        }
+        ui.label(format!("{}: {}", a.date, parts.join(", ")));
     }
 }

@@ -15,7 +15,7 @@ use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use rehab_games::plan::SessionPlan;
 use rehab_games::therapy::{DiagnosticsConfig, PathExerciseConfig, PathMode, TeachConfig};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What the therapist asked of the app from the program.
 #[derive(Debug, Clone, PartialEq)]
@@ -134,6 +134,7 @@ pub struct ProgramPanel {
     loaded_for: Option<String>,
     /// The last report written (its PDF).
     pub last_report: Option<PathBuf>,
+    requests: Vec<ProgramRequest>,
 }
 
 impl Default for ProgramPanel {
@@ -157,8 +158,48 @@ impl Default for ProgramPanel {
             open_session: None,
             loaded_for: None,
             last_report: None,
+            requests: Vec::new(),
         }
     }
+}
+
+/// What a button of the program asked of the records or the desktop, done after the frame's
+/// drawing ([`ProgramPanel::apply_requests`]).
+#[derive(Debug, Clone, PartialEq)]
+enum ProgramRequest {
+    /// Save the taught path under its typed name.
+    SaveTaughtPath,
+    /// End this prescription.
+    EndPrescription(i64),
+    /// Store the form's prescription.
+    Prescribe,
+    /// Write the period report.
+    WriteReport,
+    /// Open this report in the desktop's viewer.
+    OpenReport(PathBuf),
+}
+
+/// One prescription as the program lists it.
+fn prescription_line(p: &Prescription) -> String {
+    let plan = &p.plan;
+    format!(
+        "{}{}: {} × ({:.0} s + {:.0} s rest) of {}; {} a week from {}{}",
+        p.name,
+        if p.active { "" } else { " (ended)" },
+        plan.cycles,
+        plan.exercise_time,
+        plan.rest_time,
+        plan.exercises
+            .iter()
+            .map(Activity::name)
+            .collect::<Vec<_>>()
+            .join(", "),
+        p.sessions_per_week,
+        p.start_date,
+        p.end_date
+            .as_ref()
+            .map_or(String::new(), |e| format!(" to {e}"))
+    )
 }
 
 fn outcome_label(ui: &mut Ui, outcome: &Option<(bool, String)>) {
@@ -233,13 +274,10 @@ impl ProgramPanel {
         out
     }
 
-    /// Draws the program of `pseudonym`; returns what to start.
-    pub fn ui(
-        &mut self,
-        ui: &mut Ui,
-        records: &mut Records,
-        pseudonym: &str,
-    ) -> Vec<ProgramAction> {
+    /// Draws the program of `pseudonym`; returns what to start. Draws only: what the therapist
+    /// asks of the records (save, end, prescribe, write, open) is queued and done by
+    /// [`Self::apply_requests`] after the frame's drawing.
+    pub fn ui(&mut self, ui: &mut Ui, pseudonym: &str) -> Vec<ProgramAction> {
         let mut actions = Vec::new();
         let start = |exercise: Exercise, prescription_id| ProgramAction::Start {
             exercise: Box::new(exercise),
@@ -259,7 +297,6 @@ impl ProgramPanel {
                 });
             actions.push(start(exercise, None));
         }
-
         ui.label(RichText::new("Taught paths").strong());
         for p in &self.paths {
             ui.horizontal(|ui| {
@@ -269,11 +306,43 @@ impl ProgramPanel {
                 }
             });
         }
+        self.teaching_ui(ui, pseudonym, &mut actions);
+        self.prescriptions_ui(ui, pseudonym, &mut actions);
+        self.sessions_ui(ui);
+        self.report_ui(ui);
+        outcome_label(ui, &self.outcome);
+        actions
+    }
+
+    /// Does what the last frame's buttons asked of the records and the desktop.
+    pub fn apply_requests(&mut self, records: &mut Records, pseudonym: &str) {
+        for request in std::mem::take(&mut self.requests) {
+            match request {
+                ProgramRequest::SaveTaughtPath => self.save_taught_path(records, pseudonym),
+                ProgramRequest::EndPrescription(id) => {
+                    if let Err(e) = records.deactivate_prescription(id) {
+                        self.outcome = Some((false, e.to_string()));
+                    }
+                    self.reload(records, pseudonym);
+                }
+                ProgramRequest::Prescribe => self.prescribe(records, pseudonym),
+                ProgramRequest::WriteReport => self.write_report(records, pseudonym),
+                ProgramRequest::OpenReport(pdf) => self.open_report(&pdf),
+            }
+        }
+    }
+
+    /// Teaching a path: start it, mark via points, finish, name and save it.
+    fn teaching_ui(&mut self, ui: &mut Ui, pseudonym: &str, actions: &mut Vec<ProgramAction>) {
         match &mut self.teaching {
             None => {
                 if ui.button("Teach a new path").clicked() {
                     self.teaching = Some(Teaching::default());
-                    actions.push(start(Exercise::Teach(TeachConfig::default()), None));
+                    actions.push(ProgramAction::Start {
+                        exercise: Box::new(Exercise::Teach(TeachConfig::default())),
+                        patient: pseudonym.to_owned(),
+                        prescription_id: None,
+                    });
                 }
             }
             Some(t) if !t.finished => {
@@ -305,57 +374,42 @@ impl ProgramPanel {
                     ui.text_edit_singleline(&mut t.name).labelled_by(l.id);
                 });
                 if ui.button("Save path").clicked() {
-                    self.save_taught_path(records, pseudonym);
+                    self.requests.push(ProgramRequest::SaveTaughtPath);
                 }
             }
         }
+    }
 
+    /// The prescriptions, each startable and endable, and the new-prescription form.
+    fn prescriptions_ui(&mut self, ui: &mut Ui, pseudonym: &str, actions: &mut Vec<ProgramAction>) {
         ui.label(RichText::new("Prescriptions").strong());
         if self.prescriptions.is_empty() {
             ui.weak("no prescriptions yet");
         }
-        let mut deactivate = None;
         for p in &self.prescriptions {
             ui.horizontal(|ui| {
-                let plan = &p.plan;
-                ui.label(format!(
-                    "{}{}: {} × ({:.0} s + {:.0} s rest) of {}; {} a week from {}{}",
-                    p.name,
-                    if p.active { "" } else { " (ended)" },
-                    plan.cycles,
-                    plan.exercise_time,
-                    plan.rest_time,
-                    plan.exercises
-                        .iter()
-                        .map(Activity::name)
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    p.sessions_per_week,
-                    p.start_date,
-                    p.end_date
-                        .as_ref()
-                        .map_or(String::new(), |e| format!(" to {e}"))
-                ));
+                ui.label(prescription_line(p));
                 if p.active {
                     if ui.button(format!("Start {}", p.name)).clicked() {
-                        actions.push(start(Exercise::Plan(p.plan.clone()), Some(p.id)));
+                        actions.push(ProgramAction::Start {
+                            exercise: Box::new(Exercise::Plan(p.plan.clone())),
+                            patient: pseudonym.to_owned(),
+                            prescription_id: Some(p.id),
+                        });
                     }
                     if ui.button("End").clicked() {
-                        deactivate = Some(p.id);
+                        self.requests.push(ProgramRequest::EndPrescription(p.id));
                     }
                 }
             });
         }
-        if let Some(id) = deactivate {
-            if let Err(e) = records.deactivate_prescription(id) {
-                self.outcome = Some((false, e.to_string()));
-            }
-            self.reload(records, pseudonym);
-        }
         egui::CollapsingHeader::new("New prescription")
             .id_salt("new prescription")
-            .show(ui, |ui| self.prescription_ui(ui, records, pseudonym));
+            .show(ui, |ui| self.prescription_ui(ui));
+    }
 
+    /// The last ten sessions and the adherence.
+    fn sessions_ui(&self, ui: &mut Ui) {
         ui.label(RichText::new("Sessions").strong());
         if let Some(a) = &self.adherence {
             ui.label(a);
@@ -379,7 +433,10 @@ impl ProgramPanel {
                 s.cycles_planned
             ));
         }
+    }
 
+    /// The period report's form: write it, open the last one.
+    fn report_ui(&mut self, ui: &mut Ui) {
         ui.label(RichText::new("Report").strong());
         ui.horizontal(|ui| {
             let l = ui.label("From");
@@ -394,34 +451,37 @@ impl ProgramPanel {
         ui.checkbox(&mut self.report.blinded, "Blinded (hide the study group)");
         ui.horizontal(|ui| {
             if ui.button("Write report").clicked() {
-                self.write_report(records, pseudonym);
+                self.requests.push(ProgramRequest::WriteReport);
             }
             if let Some(pdf) = self.last_report.clone()
                 && ui.button("Open report").clicked()
             {
-                // The desktop's PDF viewer, to read or print it; reaped off the UI thread.
-                match std::process::Command::new("xdg-open")
-                    .arg(&pdf)
-                    .stdout(std::process::Stdio::null())
-                    .stderr(std::process::Stdio::null())
-                    .spawn()
-                {
-                    Ok(mut child) => {
-                        let _ = std::thread::Builder::new()
-                            .name("report viewer".into())
-                            .spawn(move || child.wait());
-                    }
-                    Err(e) => {
-                        self.outcome = Some((false, format!("cannot open {}: {e}", pdf.display())));
-                    }
-                }
+                self.requests.push(ProgramRequest::OpenReport(pdf));
             }
         });
-        outcome_label(ui, &self.outcome);
-        actions
     }
 
-    fn prescription_ui(&mut self, ui: &mut Ui, records: &mut Records, pseudonym: &str) {
+    /// Opens a report in the desktop's PDF viewer, to read or print it; the viewer is reaped off
+    /// the UI thread.
+    fn open_report(&mut self, pdf: &Path) {
+        match std::process::Command::new("xdg-open")
+            .arg(pdf)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+        {
+            Ok(mut child) => {
+                let _ = std::thread::Builder::new()
+                    .name("report viewer".into())
+                    .spawn(move || child.wait());
+            }
+            Err(e) => {
+                self.outcome = Some((false, format!("cannot open {}: {e}", pdf.display())));
+            }
+        }
+    }
+
+    fn prescription_ui(&mut self, ui: &mut Ui) {
         let choices = self.choices();
         let f = &mut self.form;
         egui::Grid::new("prescription form")
@@ -474,7 +534,7 @@ impl ProgramPanel {
             }
         }
         if ui.button("Prescribe").clicked() {
-            self.prescribe(records, pseudonym);
+            self.requests.push(ProgramRequest::Prescribe);
         }
     }
 

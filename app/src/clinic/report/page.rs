@@ -4,6 +4,7 @@
 //! page against a golden image.
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 use std::sync::Once;
@@ -305,7 +306,12 @@ fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
     (pad(xs), pad(ys))
 }
 
-fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Result<(), DrawError> {
+/// The plot's axis ranges (whole numbers centred on the ticks for an integer x axis; the same
+/// metres per pixel on both axes for an equal-axes plot) and the number of x labels.
+fn plot_ranges(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    plot: &Plot,
+) -> ((f64, f64), (f64, f64), usize) {
     let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(plot);
     let mut x_labels = 8;
     if plot.x_integer {
@@ -328,40 +334,15 @@ fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Resul
         (x0, x1) = (cx - per_px * pw / 2.0, cx + per_px * pw / 2.0);
         (y0, y1) = (cy - per_px * ph / 2.0, cy + per_px * ph / 2.0);
     }
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            plot.title.clone(),
-            (FONT, 24).into_font().style(FontStyle::Bold),
-        )
-        .margin(8)
-        .x_label_area_size(56)
-        .y_label_area_size(86)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(draw_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(plot.x_label.clone())
-        .y_desc(plot.y_label.clone())
-        .label_style((FONT, 17))
-        .axis_desc_style((FONT, 19))
-        .light_line_style(RGBColor(238, 238, 238))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .x_labels(x_labels)
-        .y_labels(8)
-        .x_label_formatter(&|v| {
-            if plot.x_integer {
-                if (v - v.round()).abs() < 1e-6 {
-                    format!("{}", v.round() as i64)
-                } else {
-                    String::new()
-                }
-            } else {
-                tick_label(*v)
-            }
-        })
-        .y_label_formatter(&|v| tick_label(*v))
-        .draw()
-        .map_err(draw_error)?;
+    ((x0, x1), (y0, y1), x_labels)
+}
+
+/// Each series: a dashed grey line without a colour (a desired path), else a coloured line with
+/// its legend entry and, if asked, markers.
+fn draw_series(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    plot: &Plot,
+) -> Result<(), DrawError> {
     for s in &plot.series {
         let points = s.points.iter().copied();
         match s.colour {
@@ -396,6 +377,46 @@ fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Resul
             }
         }
     }
+    Ok(())
+}
+
+fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Result<(), DrawError> {
+    let ((x0, x1), (y0, y1), x_labels) = plot_ranges(area, plot);
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            plot.title.clone(),
+            (FONT, 24).into_font().style(FontStyle::Bold),
+        )
+        .margin(8)
+        .x_label_area_size(56)
+        .y_label_area_size(86)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_error)?;
+    chart
+        .configure_mesh()
+        .x_desc(plot.x_label.clone())
+        .y_desc(plot.y_label.clone())
+        .label_style((FONT, 17))
+        .axis_desc_style((FONT, 19))
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .x_labels(x_labels)
+        .y_labels(8)
+        .x_label_formatter(&|v| {
+            if plot.x_integer {
+                if (v - v.round()).abs() < 1e-6 {
+                    format!("{}", v.round() as i64)
+                } else {
+                    String::new()
+                }
+            } else {
+                tick_label(*v)
+            }
+        })
+        .y_label_formatter(&|v| tick_label(*v))
+        .draw()
+        .map_err(draw_error)?;
+    draw_series(&mut chart, plot)?;
     for (text, at) in &plot.labels {
         chart
             .draw_series(std::iter::once(Text::new(

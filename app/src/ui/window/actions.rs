@@ -1,0 +1,161 @@
+//! The therapist's actions (from the console, the keys, the STOP button) carried out: the
+//! device commands, starting and stopping a game with its recording and records, the assistant's
+//! words.
+
+use super::*;
+
+impl RehabApp {
+    pub(super) fn act(&mut self, action: ConsoleAction) {
+        let Some(r) = &self.running else {
+            return;
+        };
+        match action {
+            ConsoleAction::Start(exercise) => self.start_exercise(&exercise, None),
+            ConsoleAction::StartFor {
+                exercise,
+                patient,
+                prescription_id,
+            } => {
+                if self.options.patient_id != patient {
+                    self.console
+                        .log(format!("sessions are now recorded for patient {patient}"));
+                    self.options.patient_id = patient.clone();
+                    self.console.patients.in_use = Some(patient);
+                }
+                self.start_exercise(&exercise, prescription_id);
+            }
+            ConsoleAction::MarkViaPoint => {
+                let _ = r.shared.commands.push(HapticCommand::MarkViaPoint);
+            }
+            ConsoleAction::FinishTeaching => {
+                let _ = r.shared.commands.push(HapticCommand::FinishTeaching);
+            }
+            ConsoleAction::Pause(p) => {
+                let _ = r.shared.commands.push(HapticCommand::Pause(p));
+            }
+            ConsoleAction::Stop => {
+                let _ = r.shared.commands.push(HapticCommand::Stop);
+                self.console.set_running(false);
+                self.end_session_records(true);
+                self.end_recording();
+            }
+            ConsoleAction::EmergencyStop => {
+                let line = send_emergency_stop(&r.link.client);
+                self.console.log(line);
+            }
+            ConsoleAction::Reset => {
+                let _ = r.link.client.control(ControlAction::Reset);
+                self.arm_pending = true;
+                self.console.log("reset; arming".into());
+            }
+            ConsoleAction::AutoPlay(a) => {
+                let _ = r.shared.commands.push(HapticCommand::AutoPlay(a));
+            }
+            ConsoleAction::SavePreset(path, exercise) => {
+                let line = match save_preset(&path, &exercise) {
+                    Ok(()) => format!("preset saved to {}", path.display()),
+                    Err(e) => format!("preset not saved: {e}"),
+                };
+                self.console.log(line);
+            }
+            ConsoleAction::SelectPatient(p) => {
+                self.console
+                    .log(format!("sessions are now recorded for patient {p}"));
+                self.options.patient_id = p;
+            }
+            ConsoleAction::RestartDevice { profile, patient } => {
+                self.options.device = DeviceChoice::Embedded {
+                    profile,
+                    patient: Some(patient),
+                };
+                self.console.set_running(false);
+                self.restart_pending = true;
+            }
+        }
+    }
+
+    /// Starts `exercise` (recorded, and written to the patient's records when the patient is
+    /// registered), from a prescription if given.
+    pub(super) fn start_exercise(&mut self, exercise: &Exercise, prescription_id: Option<i64>) {
+        // A replayed path is held to the device's own tracking tolerance.
+        let mut exercise = exercise.clone();
+        if let (Exercise::Activity(Activity::Path(c)), Some(r)) = (&mut exercise, &self.running) {
+            c.tracking_tolerance = r.link.profile.control.tracking_tolerance.clamp(0.001, 0.1);
+        }
+        let exercise = &exercise;
+        let game = match exercise.start() {
+            Ok(game) => game,
+            Err(e) => {
+                self.console.log(format!("cannot start: {e}"));
+                return;
+            }
+        };
+        // The exercise's forces and speeds against this device's stops.
+        if let Some(r) = &self.running
+            && let Err(e) = crate::live::exercise_limits::check_exercise(exercise, &r.link.profile)
+        {
+            self.console.log(format!("cannot start: {e}"));
+            return;
+        }
+        // A session still open in the records ends here.
+        self.end_session_records(true);
+        self.arm_pending = true;
+        let recording = self.begin_recording(exercise, game.kind().as_str());
+        let Some(r) = &self.running else {
+            return;
+        };
+        if let Some(line) = recording {
+            self.console.log(line);
+        }
+        if r.shared.commands.push(HapticCommand::Start(game)).is_ok() {
+            let started_at = r.shared.haptic_time();
+            self.game_started_at = Some(started_at);
+            if let Some(a) = self.assistant.as_mut() {
+                let first_time = self
+                    .console
+                    .patients
+                    .program
+                    .sessions_count(&self.options.patient_id)
+                    == Some(0);
+                let messages = a.session_started(exercise.kind(), first_time, started_at);
+                self.assistant_pending.extend(messages);
+            }
+            let file = self
+                .recording
+                .as_ref()
+                .map(|a| a.recorder.path().display().to_string());
+            self.console.patients.session_started(
+                &self.options.patient_id,
+                prescription_id,
+                exercise,
+                file.as_deref(),
+            );
+            self.console.set_running(true);
+            self.done_seen_at = None;
+            self.console.log("exercise started".into());
+        }
+    }
+
+    /// Shows (and speaks) what the assistant says; an alert goes to the therapist.
+    pub(super) fn assistant_says(
+        &mut self,
+        m: crate::ui::assistant::AssistantMessage,
+        now: f64,
+        lines: &mut Vec<String>,
+    ) {
+        use crate::ui::assistant::MessageKind;
+        if m.kind == MessageKind::Alert {
+            lines.push(format!("ASSISTANT ALERT: {}", m.text));
+            self.assistant_alert = Some(m.text);
+            return;
+        }
+        lines.push(format!("assistant: {}", m.text));
+        if let Some(s) = self.speaker.as_mut()
+            && let Err(e) = s.say(&m.text)
+        {
+            lines.push(format!("speech ({}): {e}", s.program().display()));
+            self.speaker = None;
+        }
+        self.assistant_line = Some((m.text, now + 8.0));
+    }
+}

@@ -1,0 +1,157 @@
+//! What the haptic thread and the device sent since the last frame, into the patient view, the
+//! console, the assistant and the recording.
+
+use super::*;
+
+impl RehabApp {
+    /// Everything the haptic thread and the device sent since the last frame, into the patient
+    /// view, the console, the assistant and the recording; then the session's end, if it came.
+    pub(super) fn drain(&mut self, now: f64) {
+        if self.running.is_none() {
+            return;
+        }
+        let mut lines = Vec::new();
+        self.drain_haptic(now, &mut lines);
+        self.drain_device(&mut lines);
+        for l in lines {
+            self.console.log(l);
+        }
+        self.update_device_view(now);
+        self.check_session_end(now);
+    }
+
+    /// Snapshots, game events, plot points and statistics from the haptic thread.
+    pub(super) fn drain_haptic(&mut self, now: f64, lines: &mut Vec<String>) {
+        let Some(r) = &self.running else {
+            return;
+        };
+        while let Some(s) = r.shared.snapshots.pop() {
+            if self.snapshot.as_ref().is_none_or(|old| old.time != s.time) {
+                self.last_state_at = now;
+            }
+            if let Some(a) = self.assistant.as_mut()
+                && s.game.is_some()
+                && !s.done
+                && !s.paused
+                && !s.resting
+                && let Some(m) = a.observe(s.time, &s.hand)
+            {
+                self.assistant_pending.push(m);
+            }
+            self.snapshot = Some(s);
+        }
+        while let Some(e) = r.shared.events.pop() {
+            lines.push(describe(&e));
+            self.console.patients.on_event(&e);
+            if let Some(m) = self
+                .assistant
+                .as_mut()
+                .and_then(|a| a.on_event(r.shared.haptic_time(), &e))
+            {
+                self.assistant_pending.push(m);
+            }
+        }
+        while let Some(p) = r.shared.plot.pop() {
+            self.console.push_plot(p);
+        }
+        while let Some(s) = r.stats.pop() {
+            self.haptic_stats = s;
+        }
+    }
+
+    /// Status, statistics, refusals and button presses from the device; closed recordings.
+    pub(super) fn drain_device(&mut self, lines: &mut Vec<String>) {
+        let Some(r) = &self.running else {
+            return;
+        };
+        let rec = self.recording.as_ref().map(|a| &a.handle);
+        while let Ok(s) = r.status.try_recv() {
+            if let Some(h) = rec {
+                h.record(r.shared.haptic_time(), Record::Status(s.clone()));
+            }
+            if self.status.as_ref().is_none_or(|o| o.state != s.state) {
+                lines.push(format!("safety: {} ({})", s.state, s.cause));
+            }
+            self.status = Some(s);
+        }
+        while let Ok(s) = r.device_stats.try_recv() {
+            if let Some(h) = rec {
+                h.record(r.shared.haptic_time(), Record::Stats(s));
+            }
+            self.console.device.stats = format!(
+                "device loop {:.0} Hz: p99 late {:.0} µs, max {:.0} µs, overruns {}, drops {}",
+                s.rate_hz,
+                s.lateness_p99 * 1e6,
+                s.lateness_max * 1e6,
+                s.overruns,
+                s.samples_dropped
+            );
+        }
+        while let Ok(m) = r.rejected.try_recv() {
+            lines.push(format!("device refused {}: {}", m.key, m.reason));
+        }
+        // The therapist's button on the device marks a via point while teaching.
+        let teaching = self
+            .snapshot
+            .as_ref()
+            .is_some_and(|s| s.game == Some(GameKind::Teach));
+        while let Ok(m) = r.input.try_recv() {
+            if m.pressed && teaching {
+                let _ = r.shared.commands.push(HapticCommand::MarkViaPoint);
+                lines.push("via point marked from the device's button".into());
+            }
+        }
+        while let Ok(line) = self.recordings_closed.1.try_recv() {
+            lines.push(line);
+        }
+    }
+
+    /// The console's device lines; re-sends a pending arm until the device is armed.
+    pub(super) fn update_device_view(&mut self, now: f64) {
+        let Some(r) = &self.running else {
+            return;
+        };
+        let h = self.haptic_stats;
+        self.console.device.haptic = format!(
+            "haptic thread {} ticks: overruns {}, max late {:.0} µs, work {:.1} µs",
+            h.ticks,
+            h.overruns,
+            h.lateness_max * 1e6,
+            h.work_mean * 1e6
+        );
+        if let Some(s) = &self.status {
+            self.console.device.state = s.state.clone();
+            self.console.device.cause = s.cause.clone();
+            self.console.device.insecure_listen = s.insecure_listen.clone();
+            if self.arm_pending {
+                if s.state == "armed" {
+                    self.arm_pending = false;
+                } else if s.state == "idle" && now - self.last_arm_at > 0.25 {
+                    self.last_arm_at = now;
+                    let _ = r.link.client.control(ControlAction::Arm);
+                }
+            }
+        }
+    }
+
+    /// A game that is over ends the session (its records, and its recording a second later).
+    pub(super) fn check_session_end(&mut self, now: f64) {
+        self.console.device.state_age = now - self.last_state_at;
+        if let Some(s) = &self.snapshot
+            && s.done
+            && self.done_seen_at.is_none()
+        {
+            self.done_seen_at = Some(now);
+            self.console.set_running(false);
+            self.end_session_records(false);
+            if self.recording.is_some() {
+                // A second more on record after the end.
+                self.recording_ends_at = Some(now + 1.0);
+            }
+        }
+        self.check_recording_failure();
+        if self.recording_ends_at.is_some_and(|t| now >= t) {
+            self.end_recording();
+        }
+    }
+}

@@ -1,0 +1,107 @@
+//! Parts of each frame around the patient view: the keys, the console panel at the side, and the
+//! window tests' hooks (screenshots, quit after).
+
+use super::*;
+
+impl RehabApp {
+    /// The keyboard: space is the emergency stop, F2 the console, F11 full screen, M a via point
+    /// while teaching (unless typing into a field).
+    pub(super) fn keys(&mut self, ctx: &egui::Context) {
+        let (space, f2, f11, mark) = ctx.input(|i| {
+            (
+                i.key_pressed(egui::Key::Space),
+                i.key_pressed(egui::Key::F2),
+                i.key_pressed(egui::Key::F11),
+                i.key_pressed(egui::Key::M),
+            )
+        });
+        // M marks a via point while teaching (unless typing into a field).
+        if mark
+            && !ctx.egui_wants_keyboard_input()
+            && self
+                .snapshot
+                .as_ref()
+                .is_some_and(|s| s.game == Some(GameKind::Teach))
+        {
+            self.act(ConsoleAction::MarkViaPoint);
+        }
+        if space {
+            self.act(ConsoleAction::EmergencyStop);
+        }
+        if f2 {
+            self.show_console = !self.show_console;
+        }
+        if f11 {
+            self.options.fullscreen = !self.options.fullscreen;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Fullscreen(self.options.fullscreen));
+        }
+    }
+
+    /// The therapist's console at the side (with the assistant's alert above it).
+    pub(super) fn console_panel(&mut self, ui: &mut egui::Ui) {
+        if !self.show_console {
+            return;
+        }
+        {
+            let side = if self.left_handed_view {
+                egui::Panel::left("console")
+            } else {
+                egui::Panel::right("console")
+            };
+            let actions = side
+                .resizable(true)
+                .default_size(460.0)
+                .show(ui, |ui| {
+                    if let Some(alert) = self.assistant_alert.clone() {
+                        egui::Frame::default()
+                            .fill(Color32::from_rgb(250, 225, 200))
+                            .inner_margin(6.0)
+                            .show(ui, |ui| {
+                                ui.label(
+                                    RichText::new(format!("Assistant: {alert}"))
+                                        .strong()
+                                        .color(Color32::from_rgb(150, 40, 0)),
+                                );
+                                if ui.button("Acknowledge").clicked() {
+                                    self.assistant_alert = None;
+                                }
+                            });
+                    }
+                    egui::ScrollArea::vertical()
+                        .id_salt("console scroll")
+                        .show(ui, |ui| self.console.ui(ui))
+                        .inner
+                })
+                .inner;
+            for a in actions {
+                self.act(a);
+            }
+        }
+    }
+
+    /// Window tests: a screenshot while playing, one once the game is over, then quit
+    /// (`--screenshot-dir`, `--quit-after`).
+    pub(super) fn test_hooks(&mut self, ctx: &egui::Context, now: f64) {
+        // Window tests: a screenshot while playing, one once the game is over, then quit.
+        if let Some(dir) = self.options.screenshot_dir.clone() {
+            let playing_for = self.snapshot.as_ref().map_or(0.0, |s| s.time);
+            if self.screenshot_dir_shots == 0 && self.console_running() && playing_for > 4.0 {
+                self.screenshot_dir_shots = 1;
+                request_screenshot(ctx, dir.join("playing.png"), false);
+            }
+            if let Some(done_at) = self.done_seen_at
+                && now - done_at > 1.0
+                && self.screenshot_dir_shots < 2
+            {
+                self.screenshot_dir_shots = 2;
+                request_screenshot(ctx, dir.join("done.png"), true);
+            }
+        }
+        if let Some(q) = self.options.quit_after
+            && now - self.started_at > q
+        {
+            tracing::warn!(seconds = q, "quitting after --quit-after");
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+}

@@ -1,0 +1,444 @@
+//! The native window: the bedside patient view (the game's 3D scene, one instruction at a time in
+//! large type, progress, and the stop button — also the space bar — always visible) and the
+//! therapist console beside it (F2 shows or hides it; F11 toggles full screen).
+
+// The window's jobs, one file each (methods of `RehabApp`).
+mod actions;
+mod drain;
+mod frame;
+mod patient_view;
+mod session_records;
+
+use crate::live::device_link::{DeviceChoice, DeviceLink, connect};
+use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, Snapshot, run_haptic_loop};
+use crate::recording::{
+    Record, Recorder, RecorderHandle, RecordingSummary, SessionInfo, recording_path,
+};
+use crate::render::{Camera, SceneCallback, WindowScene};
+use crate::ui::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
+use crossbeam_queue::ArrayQueue;
+use egui::{Color32, RichText};
+use rehab_device::protocol::{ControlAction, StatsMsg, StatusMsg};
+use rehab_games::activity::Activity;
+use rehab_games::event::{EventKind, GameEvent};
+use rehab_games::exercise::Exercise;
+use rehab_games::game::GameKind;
+use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+
+/// Force arrow scale, m per N.
+const ARROW_M_PER_N: f64 = 0.008;
+
+/// Options of the window.
+#[derive(Debug, Clone)]
+pub struct WindowOptions {
+    /// Which device.
+    pub device: DeviceChoice,
+    /// Start full screen.
+    pub fullscreen: bool,
+    /// Show the console at start.
+    pub console: bool,
+    /// Exercise preset to select at start (by name).
+    pub exercise: Option<String>,
+    /// Start it at once with the virtual patient playing (demos and window tests).
+    pub autostart: bool,
+    /// Window tests: save `playing.png` here 4 s into the exercise and `done.png` once it is
+    /// over, then quit.
+    pub screenshot_dir: Option<std::path::PathBuf>,
+    /// Quit after this many seconds whatever happens (window tests).
+    pub quit_after: Option<f64>,
+    /// Do not draw the 3D scene (text and console only): low-power PCs and benchmarks.
+    pub no_scene: bool,
+    /// Pseudonymous id of the patient playing (written in the recordings).
+    pub patient_id: String,
+    /// The data directory: every session is recorded to its `recordings/`.
+    pub data_dir: std::path::PathBuf,
+    /// Record the sessions (on unless asked otherwise).
+    pub record: bool,
+    /// The virtual assistant's settings (`None`: no assistant).
+    pub assistant: Option<crate::ui::assistant::AssistantConfig>,
+}
+
+/// The session being recorded.
+struct ActiveRecording {
+    recorder: Recorder,
+    /// The UI's end: safety status and loop statistics.
+    handle: RecorderHandle,
+}
+
+struct Running {
+    link: DeviceLink,
+    shared: Arc<HapticShared>,
+    stats: Arc<ArrayQueue<HapticStats>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    status: mpsc::Receiver<StatusMsg>,
+    device_stats: mpsc::Receiver<StatsMsg>,
+    rejected: mpsc::Receiver<rehab_device::protocol::RejectedMsg>,
+    input: mpsc::Receiver<rehab_device::protocol::InputMsg>,
+}
+
+impl Running {
+    fn start(choice: &DeviceChoice) -> Result<Self, String> {
+        let (link, streams) = connect(choice).map_err(|e| e.to_string())?;
+        let shared = Arc::new(HapticShared::default());
+        let stats = Arc::new(ArrayQueue::new(4));
+        let client = Arc::clone(&link.client);
+        let (thread_shared, thread_stats) = (Arc::clone(&shared), Arc::clone(&stats));
+        let state = streams.state;
+        #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
+        let thread = std::thread::Builder::new()
+            .name("haptic".into())
+            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats))
+            .map_err(|e| format!("starting the haptic thread: {e}"))?;
+        let _ = link.client.control(ControlAction::Arm);
+        Ok(Self {
+            link,
+            shared,
+            stats,
+            thread: Some(thread),
+            status: streams.status,
+            device_stats: streams.stats,
+            rejected: streams.rejected,
+            input: streams.input,
+        })
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The app.
+pub struct RehabApp {
+    options: WindowOptions,
+    running: Option<Running>,
+    error: Option<String>,
+    console: ConsolePanel,
+    show_console: bool,
+    snapshot: Option<Snapshot>,
+    status: Option<StatusMsg>,
+    last_state_at: f64,
+    haptic_stats: HapticStats,
+    camera: Option<CameraPreset>,
+    left_handed_view: bool,
+    started_at: f64,
+    done_seen_at: Option<f64>,
+    /// Haptic time the running game started at, s (for the records' active time).
+    game_started_at: Option<f64>,
+    assistant: Option<crate::ui::assistant::VirtualAssistant>,
+    speaker: Option<crate::ui::assistant::Speaker>,
+    /// The assistant's latest words for the patient, until (UI time, s).
+    assistant_line: Option<(String, f64)>,
+    /// The assistant's alert for the therapist, until acknowledged.
+    assistant_alert: Option<String>,
+    /// Assistant messages waiting for the next frame's clock.
+    assistant_pending: Vec<crate::ui::assistant::AssistantMessage>,
+    restart_pending: bool,
+    /// Where the mouse drags the hand to, m (while dragging).
+    mouse_target: Option<[f64; 3]>,
+    /// Arm once the device reports idle (it needs our heartbeats first).
+    arm_pending: bool,
+    last_arm_at: f64,
+    /// Frame intervals, s (for the summary at exit).
+    frame_times: Vec<f64>,
+    last_frame_at: Option<f64>,
+    screenshot_dir_shots: u8,
+    recording: Option<ActiveRecording>,
+    /// When the recording of a finished game ends (a second after the end, on record).
+    recording_ends_at: Option<f64>,
+    /// Lines from recorders closing in the background.
+    recordings_closed: (mpsc::Sender<String>, mpsc::Receiver<String>),
+    /// The running session's recording failed (a full disk): reported once, written to the
+    /// session's records.
+    recording_failure: Option<String>,
+    /// The threads closing them (joined at exit, so no file is left half-written).
+    closing: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl RehabApp {
+    /// Builds the app: connects the device (starting the embedded one), starts the haptic thread,
+    /// and registers the scene renderer with egui-wgpu.
+    pub fn new(cc: &eframe::CreationContext<'_>, options: WindowOptions) -> Self {
+        let assistant_config = options.assistant;
+        if let Some(rs) = cc.wgpu_render_state.as_ref() {
+            let scene = WindowScene::new(&rs.device, rs.target_format);
+            rs.renderer.write().callback_resources.insert(scene);
+        }
+        cc.egui_ctx.set_zoom_factor(1.0);
+        let (profile, patient) = match &options.device {
+            DeviceChoice::Embedded { profile, patient } => (
+                profile.clone(),
+                patient.clone().unwrap_or_else(|| "healthy".into()),
+            ),
+            DeviceChoice::Remote { .. } => (String::new(), "healthy".into()),
+        };
+        let dir = rehab_device::profile::default_profile_dir().join("../exercises");
+        let mut console = ConsolePanel::new(&dir, &profile, &patient);
+        console
+            .patients
+            .open_records(&crate::clinic::records::Records::default_path(
+                &options.data_dir,
+            ));
+        if let Some(e) = &options.exercise
+            && !console.select(e)
+        {
+            console.log(format!("no exercise preset named {e:?}"));
+        }
+        let mut app = Self {
+            show_console: options.console,
+            options,
+            running: None,
+            error: None,
+            console,
+            snapshot: None,
+            status: None,
+            last_state_at: 0.0,
+            haptic_stats: HapticStats::default(),
+            camera: None,
+            left_handed_view: false,
+            started_at: 0.0,
+            done_seen_at: None,
+            game_started_at: None,
+            assistant: assistant_config.map(crate::ui::assistant::VirtualAssistant::new),
+            speaker: assistant_config
+                .filter(|a| a.speak)
+                .and_then(|_| crate::ui::assistant::Speaker::find()),
+            assistant_line: None,
+            assistant_alert: None,
+            assistant_pending: Vec::new(),
+            restart_pending: false,
+            mouse_target: None,
+            arm_pending: true,
+            last_arm_at: f64::NEG_INFINITY,
+            frame_times: Vec::new(),
+            last_frame_at: None,
+            screenshot_dir_shots: 0,
+            recording: None,
+            recording_ends_at: None,
+            recordings_closed: mpsc::channel(),
+            recording_failure: None,
+            closing: Vec::new(),
+        };
+        app.connect(&cc.egui_ctx);
+        if app.options.autostart {
+            app.act(ConsoleAction::AutoPlay(true));
+            if let Ok(e) = app.console.exercise() {
+                app.act(ConsoleAction::Start(Box::new(e)));
+            }
+        }
+        app
+    }
+
+    fn connect(&mut self, ctx: &egui::Context) {
+        self.end_recording();
+        self.running = None;
+        match Running::start(&self.options.device) {
+            Ok(r) => {
+                self.console.device = DeviceView {
+                    id: r.link.client.keys().id.clone(),
+                    profile: r.link.profile.name.clone(),
+                    embedded: r.link.embedded.is_some(),
+                    ..DeviceView::default()
+                };
+                self.console.log(format!(
+                    "connected to {} ({})",
+                    r.link.client.keys().id,
+                    r.link.profile.name
+                ));
+                self.running = Some(r);
+                self.error = None;
+                self.last_state_at = ctx.input(|i| i.time);
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    fn console_running(&self) -> bool {
+        self.snapshot
+            .as_ref()
+            .is_some_and(|s| s.game.is_some() && !s.done)
+    }
+}
+
+fn describe(e: &GameEvent) -> String {
+    let what = match &e.kind {
+        EventKind::TargetShown { reach, direction } => format!("target {direction} (#{reach})"),
+        EventKind::TargetReached { reach, duration } => {
+            format!("reached #{reach} in {duration:.1} s")
+        }
+        EventKind::ReachTimedOut { reach } => format!("timed out #{reach}"),
+        EventKind::AssistanceChanged {
+            direction,
+            stiffness,
+            movement_time,
+        } => format!("assistance {direction}: {stiffness:.1} N/m, {movement_time:.1} s"),
+        EventKind::Collision { object } => format!("touched {object}"),
+        EventKind::Spill {
+            fraction,
+            remaining,
+        } => format!(
+            "spilled {:.1} % ({:.0} % left)",
+            fraction * 100.0,
+            remaining * 100.0
+        ),
+        EventKind::PhaseChanged {
+            phase,
+            previous_duration,
+        } => format!("phase {phase} (previous {previous_duration:.1} s)"),
+        EventKind::Feedback { cue } => format!("cue: {cue}"),
+        EventKind::Score { what, score } => format!("score {what}: {:.0} %", score * 100.0),
+        EventKind::Completed { reached, total } => format!("completed: {reached} of {total}"),
+        EventKind::CycleStarted { cycle, game } => format!("cycle {}: {game}", cycle + 1),
+        EventKind::CycleEnded {
+            cycle,
+            game,
+            done,
+            total,
+            duration,
+            ..
+        } => format!(
+            "cycle {} ({game}) ended: {done} of {total} in {duration:.0} s",
+            cycle + 1
+        ),
+        EventKind::Measurement { what, value, unit } => format!("{what}: {value:.3} {unit}"),
+        EventKind::ViaPointMarked { index, position } => format!(
+            "via point {index} at ({:.3}, {:.3}, {:.3}) m",
+            position[0], position[1], position[2]
+        ),
+    };
+    format!("{:>7.2} s  {what}", e.time)
+}
+
+/// Sends the emergency stop of the console's or the patient view's stop button (or the space
+/// bar); returns the line for the event log.
+pub fn send_emergency_stop(client: &rehab_device::client::DeviceClient) -> String {
+    match client.emergency_stop("app", "stop button") {
+        Ok(()) => "EMERGENCY STOP sent".into(),
+        Err(e) => format!("EMERGENCY STOP could not be sent: {e}"),
+    }
+}
+
+/// Asks for a screenshot of the window, saved as PNG at `path`; closes the window after if asked.
+fn request_screenshot(ctx: &egui::Context, path: std::path::PathBuf, close_after: bool) {
+    let close = ctx.clone();
+    ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
+        egui::ScreenshotCallback::new(move |image| {
+            let [w, h] = image.size;
+            let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let saved = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
+                .ok_or_else(|| "bad screenshot".to_string())
+                .and_then(|img| img.save(&path).map_err(|e| e.to_string()));
+            match saved {
+                Ok(()) => tracing::info!(path = %path.display(), "screenshot saved"),
+                Err(e) => {
+                    tracing::error!(path = %path.display(), error = %e, "screenshot not saved")
+                }
+            }
+            if close_after {
+                close.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            close.request_repaint();
+        }),
+    ));
+}
+
+/// The console's line for a closed recording.
+fn closed_line(
+    path: &std::path::Path,
+    result: Result<RecordingSummary, crate::recording::RecordingError>,
+) -> String {
+    match result {
+        Ok(s) if s.lost == 0 => format!(
+            "recording saved: {} ({} messages, {} kB)",
+            path.display(),
+            s.messages,
+            s.bytes / 1000
+        ),
+        Ok(s) => format!(
+            "recording saved: {} ({} messages; {} records LOST to a full queue)",
+            path.display(),
+            s.messages,
+            s.lost
+        ),
+        Err(e) => format!("the recording failed: {e}"),
+    }
+}
+
+impl Drop for RehabApp {
+    fn drop(&mut self) {
+        // Stop the haptic thread (it lets go of the recorder), then close the file here: the
+        // process is ending and must not lose the session's end.
+        self.running = None;
+        if let Some(active) = self.recording.take() {
+            drop(active.handle);
+            let path = active.recorder.path().to_owned();
+            tracing::info!("{}", closed_line(&path, active.recorder.finish()));
+        }
+        for t in self.closing.drain(..) {
+            let _ = t.join();
+        }
+        while let Ok(line) = self.recordings_closed.1.try_recv() {
+            tracing::info!("{line}");
+        }
+        let mut t = std::mem::take(&mut self.frame_times);
+        if t.len() > 10 {
+            t.sort_by(f64::total_cmp);
+            let pick = |q: f64| t[((t.len() - 1) as f64 * q) as usize] * 1e3;
+            let h = self.haptic_stats;
+            tracing::info!(
+                frames = t.len(),
+                frame_p50_ms = pick(0.5),
+                frame_p99_ms = pick(0.99),
+                haptic_ticks = h.ticks,
+                haptic_overruns = h.overruns,
+                haptic_max_late_us = h.lateness_max * 1e6,
+                haptic_work_us = h.work_mean * 1e6,
+                "session summary"
+            );
+        }
+    }
+}
+
+impl eframe::App for RehabApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let now = ctx.input(|i| i.time);
+        if self.started_at == 0.0 {
+            self.started_at = now;
+        }
+        if let Some(last) = self.last_frame_at {
+            self.frame_times.push(now - last);
+        }
+        self.last_frame_at = Some(now);
+        if self.restart_pending {
+            self.restart_pending = false;
+            self.connect(&ctx);
+        }
+        self.drain(now);
+        let mut said = Vec::new();
+        for m in std::mem::take(&mut self.assistant_pending) {
+            self.assistant_says(m, now, &mut said);
+        }
+        for l in said {
+            self.console.log(l);
+        }
+        self.keys(&ctx);
+        self.console_panel(ui);
+        egui::CentralPanel::default()
+            .frame(
+                egui::Frame::default()
+                    .fill(Color32::from_rgb(225, 232, 240))
+                    .inner_margin(12.0),
+            )
+            .show(ui, |ui| self.patient_view(ui));
+        self.test_hooks(&ctx, now);
+        ctx.request_repaint();
+    }
+}

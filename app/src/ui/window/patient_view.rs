@@ -1,0 +1,195 @@
+//! The patient's screen: the headline and STOP button, what the robot is doing, the progress and
+//! the assistant's words, the 3D scene (the mouse as the hand) and the view choice.
+
+use super::*;
+
+impl RehabApp {
+    /// The patient's screen: the headline with the STOP button, what the robot is doing, the
+    /// progress and the assistant's words, the scene (the mouse as the hand), the view choice.
+    pub(super) fn patient_view(&mut self, ui: &mut egui::Ui) {
+        let snapshot = self.snapshot.clone();
+        self.headline_ui(ui, snapshot.as_ref());
+        if !self.status_ui(ui, snapshot.as_ref()) {
+            return;
+        }
+        self.scene_ui(ui, snapshot.as_ref());
+        ui.horizontal(|ui| {
+            ui.label("View");
+            for (p, name) in [
+                (None, "game's"),
+                (Some(CameraPreset::Top), "top"),
+                (Some(CameraPreset::Perspective), "perspective"),
+                (Some(CameraPreset::FirstPerson), "first person"),
+            ] {
+                ui.selectable_value(&mut self.camera, p, name);
+            }
+            ui.checkbox(&mut self.left_handed_view, "console on the left");
+        });
+    }
+
+    /// The game's first line of text (or the welcome) and the STOP button.
+    pub(super) fn headline_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
+        let big = |t: &str| RichText::new(t).size(34.0).strong();
+        ui.horizontal(|ui| {
+            let text = snapshot
+                .and_then(|s| s.scene.text.first().cloned())
+                .unwrap_or_else(|| "Welcome — your therapist will start the exercise".into());
+            ui.label(big(&text).color(Color32::from_rgb(20, 30, 50)));
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                let stop = egui::Button::new(
+                    RichText::new("  STOP  ")
+                        .size(34.0)
+                        .strong()
+                        .color(Color32::WHITE),
+                )
+                .fill(Color32::from_rgb(190, 30, 30))
+                .min_size(egui::vec2(180.0, 64.0));
+                if ui
+                    .add(stop)
+                    .on_hover_text("Emergency stop (space bar)")
+                    .clicked()
+                {
+                    self.act(ConsoleAction::EmergencyStop);
+                }
+            });
+        });
+    }
+
+    /// The connection, the robot's state, the progress and the assistant's line; `false` when
+    /// the robot is not connected (nothing else to show).
+    pub(super) fn status_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) -> bool {
+        let big = |t: &str| RichText::new(t).size(34.0).strong();
+        let stopped = self
+            .status
+            .as_ref()
+            .is_some_and(|s| matches!(s.state.as_str(), "stopped" | "stopping" | "fault"));
+        if let Some(e) = &self.error {
+            ui.label(big("The robot is not connected").color(Color32::from_rgb(190, 30, 30)));
+            ui.label(RichText::new(e).size(18.0));
+            if ui.button(RichText::new("Try again").size(24.0)).clicked() {
+                let ctx = ui.ctx().clone();
+                self.connect(&ctx);
+            }
+            return false;
+        }
+        if stopped {
+            ui.label(
+                big("Stopped — rest your arm; your therapist will restart")
+                    .color(Color32::from_rgb(190, 30, 30)),
+            );
+        } else if self.console.device.state_age > 0.5 && self.running.is_some() {
+            ui.label(
+                big("The robot does not answer — please wait for your therapist")
+                    .color(Color32::from_rgb(190, 30, 30)),
+            );
+        }
+        if let Some(s) = snapshot {
+            let (done, total) = s.progress;
+            if total > 0 {
+                ui.horizontal(|ui| {
+                    ui.label(RichText::new(format!("{done} of {total}")).size(26.0));
+                    ui.add(
+                        egui::ProgressBar::new(done as f32 / total as f32)
+                            .desired_height(22.0)
+                            .fill(Color32::from_rgb(60, 150, 90)),
+                    );
+                });
+            }
+            for line in s.scene.text.iter().skip(1) {
+                ui.label(RichText::new(line).size(24.0));
+            }
+        }
+        let now = ui.input(|i| i.time);
+        if let Some((line, until)) = &self.assistant_line {
+            if now < *until {
+                ui.label(
+                    RichText::new(line)
+                        .size(26.0)
+                        .italics()
+                        .color(Color32::from_rgb(30, 90, 160)),
+                );
+            } else {
+                self.assistant_line = None;
+            }
+        }
+        true
+    }
+
+    /// The 3D scene in the rest of the view; a mouse drag in the top view moves the hand.
+    pub(super) fn scene_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let scene = self.decorated_scene(snapshot);
+        let preset = self.camera.unwrap_or(scene.camera);
+        let camera = Camera::for_scene(preset, &scene);
+        let ppp = ui.ctx().pixels_per_point();
+        let size = [
+            (rect.width() * ppp).round().max(16.0) as u32,
+            (rect.height() * ppp).round().max(16.0) as u32,
+        ];
+        // Mouse drag as the hand (when the virtual patient does not play), in the top view: the
+        // point under the pointer becomes the patient's target (a spring pulls the handle);
+        // with Shift held, vertical mouse movement lifts or lowers the hand instead.
+        if !response.dragged() {
+            self.mouse_target = None;
+        }
+        if response.dragged()
+            && let (Some(pos), Some(s), Some(r)) =
+                (response.interact_pointer_pos(), snapshot, &self.running)
+            && preset == CameraPreset::Top
+            && let Some(h) = camera.orthographic_half_height
+        {
+            let aspect = f64::from(rect.width()) / f64::from(rect.height());
+            let metres_per_point = 2.0 * h / f64::from(rect.height());
+            let target = self.mouse_target.get_or_insert(s.hand.position);
+            if ui.input(|i| i.modifiers.shift) {
+                target[2] -= f64::from(response.drag_delta().y) * metres_per_point;
+            } else {
+                let u = f64::from((pos.x - rect.center().x) / (rect.width() / 2.0));
+                let v = f64::from((rect.center().y - pos.y) / (rect.height() / 2.0));
+                target[0] = camera.target[0] + u * h * aspect;
+                target[1] = camera.target[1] + v * h;
+            }
+            let _ = r.link.client.patient_target(&*target, Some(0.15));
+        }
+        if !self.options.no_scene {
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                rect,
+                SceneCallback {
+                    scene: Arc::new(scene),
+                    camera,
+                    size,
+                },
+            ));
+        }
+    }
+
+    /// The game's scene plus the force arrow at the hand.
+    pub(super) fn decorated_scene(&self, snapshot: Option<&Snapshot>) -> Scene {
+        let Some(s) = snapshot else {
+            return Scene::default();
+        };
+        let mut scene = (*s.scene).clone();
+        let f = s.rendered_force;
+        let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        if size > 0.3 {
+            let from = s.hand.position;
+            let to = [
+                from[0] + f[0] * ARROW_M_PER_N,
+                from[1] + f[1] * ARROW_M_PER_N,
+                from[2] + f[2] * ARROW_M_PER_N,
+            ];
+            scene.items.push(SceneItem {
+                name: "force".into(),
+                shape: Shape::Segment {
+                    from,
+                    to,
+                    width: 0.004,
+                },
+                position: from,
+                colour: Colour([0.9, 0.45, 0.1, 1.0]),
+            });
+        }
+        scene
+    }
+}
