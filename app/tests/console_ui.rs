@@ -84,11 +84,7 @@ fn a_value_out_of_bounds_blocks_start_and_shows_its_bound() {
 fn the_emergency_stop_button_publishes_an_emergency_stop() {
     // A stand-in for the device's side: a zenoh peer listening on loopback, subscribed to the
     // device's e-stop key.
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
+    let port = rehab_device::zenoh_config::free_loopback_port().unwrap();
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let device_side = zenoh::open(
         ZenohArgs {

@@ -1,4 +1,4 @@
-//! Reports (issue 8): the report of a recorded session has its plots (hand paths over the desired
+//! Reports: the report of a recorded session has its plots (hand paths over the desired
 //! paths, velocity profiles) and its indicator table in the PDF, the HTML and the CSV; its first
 //! printed page matches the golden image `tests/golden/report_page_1.png` (drawn on the CPU with
 //! plotters and a bundled font, so the pixels are the same on every machine; a small tolerance

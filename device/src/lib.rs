@@ -2,9 +2,10 @@
 //!
 //! # What belongs here
 //! - Simulated robots ([`sim`]): the plants that stand in for hardware, integrated on a fixed step,
-//!   and (with the device-process issue) the virtual patient that moves them.
-//! - The driver interface every robot implements, the fixed-rate control loop with its statistics,
-//!   the safety layer and the zenoh protocol (the device-process issue builds these on this crate).
+//!   and the virtual patient that moves them.
+//! - The driver interface every robot implements (the simulator and the DAQ driver), the
+//!   fixed-rate control loop with its statistics, the safety layer, the zenoh protocol and node,
+//!   and the device process's command line.
 //!
 //! # What does not
 //! Control laws (they are pure functions in `rehab-physics`), games and rendering.

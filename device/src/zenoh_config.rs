@@ -4,8 +4,8 @@
 //!
 //! Closed by default: multicast and gossip scouting off; a session with no `--listen` listens on
 //! nothing (zenoh's own default would be `tcp/[::]:0`, every interface); a listen endpoint off
-//! loopback is refused unless `--insecure-network` is given (this build has no TLS yet: the ward
-//! issue adds it), and then a warning is logged at every start. A setting this build cannot
+//! loopback is refused unless `--insecure-network` is given (this build has no TLS: it is
+//! not compiled in), and then a warning is logged at every start. A setting this build cannot
 //! honour — a transport other than TCP, user/password authentication (zenoh's `auth_usrpwd`
 //! feature is not compiled in) — is an error, never silently ignored.
 
@@ -202,6 +202,15 @@ impl ZenohArgs {
             ..Self::default()
         }
     }
+}
+
+/// A TCP port on 127.0.0.1 that is free now (the operating system picks it): the listen port of
+/// an embedded device, a benchmark's or a test's. Another process may take it before it is bound,
+/// so whoever binds it reports a failure to bind.
+pub fn free_loopback_port() -> std::io::Result<u16> {
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")?
+        .local_addr()?
+        .port())
 }
 
 #[cfg(test)]

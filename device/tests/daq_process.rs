@@ -29,11 +29,7 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
+    rehab_device::zenoh_config::free_loopback_port().unwrap()
 }
 
 struct Rig {

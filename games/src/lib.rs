@@ -9,7 +9,7 @@
 //!
 //! # What does not
 //! Rendering (wgpu, egui), networking (zenoh) and hardware. A game never knows how it is drawn.
-//! The movement metrics ([`metrics`]) are here; the games issue adds the games. Depends on
+//! Every game and exercise type implements [`game::Game`]. Depends on
 //! `rehab-physics`, and on `rustfft` for spectra.
 
 pub mod activity;

@@ -477,11 +477,6 @@ impl HapticWorld {
         Ok(id)
     }
 
-    /// Number of obstacles and objects.
-    pub fn body_count(&self) -> usize {
-        self.bodies.len()
-    }
-
     /// Holds a dynamic object rigidly at its present pose relative to the proxy (a grasp). The
     /// hand then feels its weight and its contacts.
     pub fn grasp(&mut self, id: BodyId) -> Result<(), HapticWorldError> {

@@ -26,11 +26,7 @@ pub fn device_binary() -> PathBuf {
 }
 
 pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
+    rehab_device::zenoh_config::free_loopback_port().unwrap()
 }
 
 /// Device processes spin before each deadline; on a 2-core CI machine several at once starve each

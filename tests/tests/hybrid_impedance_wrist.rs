@@ -45,7 +45,7 @@ impl WristRig {
     fn new(discretisation: Discretisation, dt: f64) -> Self {
         let plant = RevoluteJointPlant::new(RevoluteJointParams::default(), dt).unwrap();
         let hic = wrist_law(discretisation, dt);
-        let model_inertia = 1.1 * plant.params().joint_inertia();
+        let model_inertia = 1.1 * plant.dynamics().inertia;
         Self {
             plant,
             hic,
@@ -72,7 +72,7 @@ impl WristRig {
         );
         let wc = 2.0 * PI * 20.0;
         let (kp, kv) = (wc * wc, 2.0 * wc);
-        let p = self.plant.params();
+        let p = self.plant.dynamics();
         let accel = sp.acceleration
             + kp * (sp.position - self.joint.angle)
             + kv * (sp.velocity - self.joint.velocity);

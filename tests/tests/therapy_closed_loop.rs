@@ -6,7 +6,7 @@
 //!   patient's force reaches the target.
 //! - Isokinetic: while the handle moves its speed along the line is the set speed (±20 %, the law's
 //!   and the device's transients at the ramp's starts and stops aside).
-//! - Teach and replay (issue 8): the patient's arm is moved to three via points, which are
+//! - Teach and replay: the patient's arm is moved to three via points, which are
 //!   marked; the path is replayed passively with a passive (no effort) patient, and the hand stays
 //!   within the exercise's tracking tolerance of the spline (10 mm) and passes each via point.
 

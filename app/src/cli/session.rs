@@ -6,9 +6,11 @@ use std::path::PathBuf;
 
 /// A complete closed-loop session with no window, recorded to MCAP; prints a summary.
 #[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("length").required(true).args(["duration", "until_done"])))]
 pub struct SessionArgs {
-    /// No window (the only mode of this command; kept for the documented command line).
-    #[arg(long)]
+    /// No window: required, so a script says what it runs (the window is `rehab` without a
+    /// subcommand).
+    #[arg(long, required = true)]
     pub headless: bool,
     /// The device: `sim:<profile>` (an embedded simulated device) or `id:<device id>` (a
     /// running one, reached with the zenoh options of the window's command line).
@@ -20,10 +22,10 @@ pub struct SessionArgs {
     /// Exercise: a preset name in assets/exercises or a .toml file.
     #[arg(long)]
     pub exercise: String,
-    /// Stop after this many seconds.
+    /// Stop after this many seconds (or `--until-done`; one of the two is required).
     #[arg(long, conflicts_with = "until_done")]
     pub duration: Option<f64>,
-    /// Stop when the game is over (at most 30 minutes).
+    /// Stop when the game is over (at most 30 minutes; or `--duration`).
     #[arg(long = "until-done")]
     pub until_done: bool,
     /// The recording (default: named by date, patient and game under the data directory's

@@ -59,10 +59,7 @@ pub struct EmbeddedDevice {
 impl EmbeddedDevice {
     /// Starts `rehab device --sim <profile>` (this executable) with a virtual patient.
     pub fn start(profile: &str, patient: Option<&str>, id: &str) -> Result<Self, LinkError> {
-        let port = std::net::TcpListener::bind("127.0.0.1:0")
-            .and_then(|l| l.local_addr())
-            .map_err(LinkError::Port)?
-            .port();
+        let port = rehab_device::zenoh_config::free_loopback_port().map_err(LinkError::Port)?;
         let endpoint = format!("tcp/127.0.0.1:{port}");
         let exe = std::env::current_exe().map_err(|source| LinkError::Spawn {
             command: "rehab device".into(),

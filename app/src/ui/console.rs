@@ -8,6 +8,8 @@
 
 use crate::live::haptic::PlotPoint;
 use egui::{Color32, RichText, Ui};
+use rehab_device::patient::PatientPreset;
+use rehab_device::profile::{DeviceProfile, default_profile_dir};
 use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
 use std::collections::VecDeque;
@@ -106,16 +108,6 @@ pub struct ConsolePanel {
     /// The patient records.
     pub patients: crate::ui::patients_panel::PatientsPanel,
 }
-
-const PATIENTS: [&str; 5] = ["healthy", "mild", "moderate", "severe", "passive"];
-const PROFILES: [&str; 6] = [
-    "planar",
-    "endpoint3d",
-    "bedside",
-    "elise3r",
-    "wrist",
-    "nerebot",
-];
 
 impl ConsolePanel {
     /// A console with the presets found in `dir` (TOML exercises), the first one selected.
@@ -375,8 +367,8 @@ impl ConsolePanel {
             egui::ComboBox::from_id_salt("profile")
                 .selected_text(&self.profile)
                 .show_ui(ui, |ui| {
-                    for p in PROFILES {
-                        ui.selectable_value(&mut self.profile, p.to_owned(), p);
+                    for p in DeviceProfile::available(&default_profile_dir()) {
+                        ui.selectable_value(&mut self.profile, p.clone(), p);
                     }
                 })
                 .response
@@ -385,7 +377,7 @@ impl ConsolePanel {
             egui::ComboBox::from_id_salt("patient")
                 .selected_text(&self.patient)
                 .show_ui(ui, |ui| {
-                    for p in PATIENTS {
+                    for p in PatientPreset::ALL.map(PatientPreset::name) {
                         ui.selectable_value(&mut self.patient, p.to_owned(), p);
                     }
                 })

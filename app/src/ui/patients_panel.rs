@@ -434,11 +434,6 @@ impl PatientsPanel {
         }
     }
 
-    /// The records, if open.
-    pub fn records_mut(&mut self) -> Option<&mut Records> {
-        self.records.as_mut()
-    }
-
     /// Registers the form's patient (what the Register button does).
     pub fn register(&mut self) {
         let patient = self.form.patient();

@@ -215,9 +215,7 @@ fn udp_rtt(samples: usize, interval: f64) -> anyhow::Result<Vec<f64>> {
 
 fn zenoh_rtt(samples: usize, interval: f64, low_latency: bool) -> anyhow::Result<Vec<f64>> {
     let profile = DeviceProfile::find("planar", &default_profile_dir())?;
-    let port = std::net::TcpListener::bind("127.0.0.1:0")?
-        .local_addr()?
-        .port();
+    let port = rehab_device::zenoh_config::free_loopback_port()?;
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let keys = DeviceKeys::new("bench").map_err(anyhow::Error::msg)?;
     let device_args = ZenohArgs {

@@ -19,6 +19,9 @@ pub struct LinearAxisParams {
     pub max_force: f64,
     /// Sub-steps per control period, ≥ 1. Default 10.
     pub substeps: u32,
+    /// Hard stops at the ends of travel (min, max), m: an inelastic end (the position held, the
+    /// velocity into the stop zeroed) at each sub-step. Default none.
+    pub travel: Option<(f64, f64)>,
 }
 
 impl Default for LinearAxisParams {
@@ -30,6 +33,7 @@ impl Default for LinearAxisParams {
             coulomb_speed: 1e-3,
             max_force: 222.4,
             substeps: 10,
+            travel: None,
         }
     }
 }
@@ -98,8 +102,17 @@ impl LinearAxisPlant {
                 state.velocity,
                 motor + external_force - friction,
             );
-            state.position = x;
-            state.velocity = v;
+            (state.position, state.velocity) = hard_stops(p.travel, x, v);
         }
+    }
+}
+
+/// An inelastic end of travel: a position past a stop is held at the stop, a velocity into it
+/// zeroed.
+pub(crate) fn hard_stops(travel: Option<(f64, f64)>, x: f64, v: f64) -> (f64, f64) {
+    match travel {
+        Some((min, _)) if x < min => (min, v.max(0.0)),
+        Some((_, max)) if x > max => (max, v.min(0.0)),
+        _ => (x, v),
     }
 }

@@ -12,7 +12,9 @@ mod wires;
 pub use crate::driver::SimFault;
 pub use admittance_rig::{AdmittanceRig, AdmittanceRigSample};
 pub use linear_axis::{LinearAxisParams, LinearAxisPlant, LinearAxisState};
-pub use revolute_joint::{RevoluteJointParams, RevoluteJointPlant, RevoluteJointState};
+pub use revolute_joint::{
+    JointDynamics, RevoluteJointParams, RevoluteJointPlant, RevoluteJointState,
+};
 pub use robot::{RobotState, SimulatedRobot};
 pub use wires::{MAX_WIRES, WireModel};
 

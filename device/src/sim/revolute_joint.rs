@@ -23,6 +23,11 @@ pub struct RevoluteJointParams {
     pub max_torque: f64,
     /// Sub-steps per control period, ≥ 1. Default 10.
     pub substeps: u32,
+    /// Coulomb friction, N·m, ≥ 0, smoothed as `T_c·tanh(ω / 1 mrad/s)`. Default 0 (002 models
+    /// none).
+    pub coulomb_friction: f64,
+    /// Hard stops at the ends of travel (min, max), rad. Default none.
+    pub travel: Option<(f64, f64)>,
 }
 
 impl Default for RevoluteJointParams {
@@ -35,6 +40,8 @@ impl Default for RevoluteJointParams {
             gravity: 9.81,
             max_torque: 5.0,
             substeps: 10,
+            coulomb_friction: 0.0,
+            travel: None,
         }
     }
 }
@@ -48,6 +55,46 @@ impl RevoluteJointParams {
     /// Gravity torque `m·g·l·sin θ` that the motor must hold, N·m.
     pub fn gravity_torque(&self, angle: f64) -> f64 {
         self.link_mass * self.gravity * self.com_distance * angle.sin()
+    }
+
+    /// The joint's dynamics, lumped about its axis.
+    pub fn dynamics(&self) -> JointDynamics {
+        JointDynamics {
+            inertia: self.joint_inertia(),
+            gravity_load: self.link_mass * self.gravity * self.com_distance,
+            viscous_friction: self.viscous_friction,
+            coulomb_friction: self.coulomb_friction,
+            max_torque: self.max_torque,
+            substeps: self.substeps,
+            travel: self.travel,
+        }
+    }
+}
+
+/// A joint's dynamics lumped about its axis, as a device profile gives a rotary axis: what the
+/// plant integrates, `J·θ̈ = τ_m + τ_e − G·sin θ − b·θ̇ − T_c·tanh(θ̇ / 1 mrad/s)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointDynamics {
+    /// Inertia about the axis J, kg·m², > 0.
+    pub inertia: f64,
+    /// Gravity torque with the link horizontal G, N·m, ≥ 0 (the torque is `G·sin θ`).
+    pub gravity_load: f64,
+    /// Viscous friction b, N·m·s/rad, ≥ 0.
+    pub viscous_friction: f64,
+    /// Coulomb friction T_c, N·m, ≥ 0.
+    pub coulomb_friction: f64,
+    /// Motor torque limit, N·m, > 0.
+    pub max_torque: f64,
+    /// Sub-steps per control period, ≥ 1.
+    pub substeps: u32,
+    /// Hard stops (min, max), rad.
+    pub travel: Option<(f64, f64)>,
+}
+
+impl JointDynamics {
+    /// Gravity torque `G·sin θ` that the motor must hold, N·m.
+    pub fn gravity_torque(&self, angle: f64) -> f64 {
+        self.gravity_load * angle.sin()
     }
 }
 
@@ -63,7 +110,7 @@ pub struct RevoluteJointState {
 /// The plant, discretised for one control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RevoluteJointPlant {
-    params: RevoluteJointParams,
+    dynamics: JointDynamics,
     substep: DiscreteSecondOrder,
 }
 
@@ -80,36 +127,55 @@ impl RevoluteJointPlant {
             "m",
         )?;
         rehab_physics::ParameterError::check_non_negative("gravity", params.gravity, "m/s²")?;
-        rehab_physics::ParameterError::check_positive("max_torque", params.max_torque, "N·m")?;
-        let substep = DiscreteSecondOrder::new(
-            params.joint_inertia(),
-            params.viscous_friction,
-            0.0,
-            dt / f64::from(params.substeps),
-            Discretisation::ExactZeroOrderHold,
-        )?;
-        Ok(Self { params, substep })
+        Self::from_dynamics(params.dynamics(), dt)
     }
 
-    /// The parameters.
-    pub fn params(&self) -> &RevoluteJointParams {
-        &self.params
+    /// Builds the plant of lumped dynamics (a profile's rotary axis) for a control period `dt`
+    /// (s).
+    pub fn from_dynamics(dynamics: JointDynamics, dt: f64) -> Result<Self, PlantError> {
+        if dynamics.substeps == 0 {
+            return Err(PlantError::Substeps(0));
+        }
+        rehab_physics::ParameterError::check_non_negative(
+            "gravity_load",
+            dynamics.gravity_load,
+            "N·m",
+        )?;
+        rehab_physics::ParameterError::check_non_negative(
+            "coulomb_friction",
+            dynamics.coulomb_friction,
+            "N·m",
+        )?;
+        rehab_physics::ParameterError::check_positive("max_torque", dynamics.max_torque, "N·m")?;
+        let substep = DiscreteSecondOrder::new(
+            dynamics.inertia,
+            dynamics.viscous_friction,
+            0.0,
+            dt / f64::from(dynamics.substeps),
+            Discretisation::ExactZeroOrderHold,
+        )?;
+        Ok(Self { dynamics, substep })
+    }
+
+    /// The dynamics it integrates.
+    pub fn dynamics(&self) -> &JointDynamics {
+        &self.dynamics
     }
 
     /// Advances one control period with the motor torque (N·m, saturated) and the limb's torque on
     /// the joint (N·m) held over the period.
     pub fn step(&self, state: &mut RevoluteJointState, motor_torque: f64, external_torque: f64) {
-        let p = &self.params;
+        let p = &self.dynamics;
         let motor = if motor_torque.is_finite() {
             motor_torque.clamp(-p.max_torque, p.max_torque)
         } else {
             0.0
         };
         for _ in 0..p.substeps {
-            let u = motor + external_torque - p.gravity_torque(state.angle);
+            let friction = p.coulomb_friction * (state.velocity / 1e-3).tanh();
+            let u = motor + external_torque - p.gravity_torque(state.angle) - friction;
             let (q, v) = self.substep.step(state.angle, state.velocity, u);
-            state.angle = q;
-            state.velocity = v;
+            (state.angle, state.velocity) = super::linear_axis::hard_stops(p.travel, q, v);
         }
     }
 }

@@ -1,4 +1,5 @@
-//! A simulated robot built from a [`DeviceProfile`]: per-axis rigid-body dynamics with actuator
+//! A simulated robot built from a [`DeviceProfile`]: per-axis rigid-body dynamics (the
+//! [`super::LinearAxisPlant`] and [`super::RevoluteJointPlant`] the reproductions test) with actuator
 //! limits, viscous and Coulomb friction, gravity on rotary links and hard stops, sub-stepped
 //! inside each control period; an encoder with the profile's resolution; a force sensor with
 //! seeded Gaussian noise; a presence sensor with a breakaway force; and fault injection.
@@ -7,15 +8,86 @@
 //! the configuration-dependent inertia, noted in its profile.
 
 use super::wires::{MAX_WIRES, WireModel};
+use super::{
+    JointDynamics, LinearAxisParams, LinearAxisPlant, LinearAxisState, RevoluteJointPlant,
+    RevoluteJointState,
+};
 use crate::driver::{ActuatorCommand, Device, DriverError, SensorReading, SimFault};
 use crate::patient::{PatientInput, VirtualPatient};
 use crate::profile::{AxisKind, DeviceProfile, KinematicsProfile, MAX_DOF};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rehab_physics::{DiscreteSecondOrder, Discretisation};
 
 /// Sub-steps of the dynamics per control period.
 const SUBSTEPS: u32 = 10;
+
+/// One axis's plant: the same [`LinearAxisPlant`] and [`RevoluteJointPlant`] the physics
+/// reproductions and `rehab check` test, built from the profile's axis.
+#[derive(Debug, Clone, Copy)]
+enum AxisPlant {
+    Linear(LinearAxisPlant),
+    Revolute(RevoluteJointPlant),
+}
+
+impl AxisPlant {
+    /// The plant of a profile's axis for a control period `dt` (s). `max_force`: the actuator
+    /// limit the plant saturates at (N or N·m).
+    fn new(
+        axis: &crate::profile::AxisProfile,
+        dt: f64,
+        max_force: f64,
+    ) -> Result<Self, super::PlantError> {
+        let travel = Some((axis.min_position, axis.max_position));
+        Ok(match axis.kind {
+            AxisKind::Linear => Self::Linear(LinearAxisPlant::new(
+                LinearAxisParams {
+                    mass: axis.mass,
+                    viscous_friction: axis.viscous_friction,
+                    coulomb_friction: axis.coulomb_friction,
+                    coulomb_speed: 1e-3,
+                    max_force,
+                    substeps: SUBSTEPS,
+                    travel,
+                },
+                dt,
+            )?),
+            AxisKind::Rotary => Self::Revolute(RevoluteJointPlant::from_dynamics(
+                JointDynamics {
+                    inertia: axis.mass,
+                    gravity_load: axis.gravity_load,
+                    viscous_friction: axis.viscous_friction,
+                    coulomb_friction: axis.coulomb_friction,
+                    max_torque: max_force,
+                    substeps: SUBSTEPS,
+                    travel,
+                },
+                dt,
+            )?),
+        })
+    }
+
+    /// One control period from (`x`, `v`) with the motor and the person's force held.
+    fn step(&self, x: f64, v: f64, motor: f64, external: f64) -> (f64, f64) {
+        match self {
+            Self::Linear(p) => {
+                let mut s = LinearAxisState {
+                    position: x,
+                    velocity: v,
+                };
+                p.step(&mut s, motor, external);
+                (s.position, s.velocity)
+            }
+            Self::Revolute(p) => {
+                let mut s = RevoluteJointState {
+                    angle: x,
+                    velocity: v,
+                };
+                p.step(&mut s, motor, external);
+                (s.angle, s.velocity)
+            }
+        }
+    }
+}
 
 /// True state of the simulated mechanism.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -32,7 +104,7 @@ pub struct RobotState {
 pub struct SimulatedRobot {
     profile: DeviceProfile,
     dt: f64,
-    axes: [Option<DiscreteSecondOrder>; MAX_DOF],
+    axes: [Option<AxisPlant>; MAX_DOF],
     state: RobotState,
     command: ActuatorCommand,
     rng: ChaCha8Rng,
@@ -64,14 +136,16 @@ impl SimulatedRobot {
         let mut axes = [None; MAX_DOF];
         let mut state = RobotState::default();
         let profile_kinematics = profile.kinematics.clone();
+        // A wire-driven device's axes are moved by its wires (whose own limits the wire model
+        // applies), not by an actuator per axis: their plants do not saturate.
+        let wire_driven = matches!(profile.kinematics, KinematicsProfile::WireDriven { .. });
         for (i, a) in profile.axes.iter().enumerate().take(MAX_DOF) {
-            axes[i] = Some(DiscreteSecondOrder::new(
-                a.mass,
-                a.viscous_friction,
-                0.0,
-                dt / f64::from(SUBSTEPS),
-                Discretisation::ExactZeroOrderHold,
-            )?);
+            let max_force = if wire_driven {
+                f64::MAX
+            } else {
+                a.max_actuator_force
+            };
+            axes[i] = Some(AxisPlant::new(a, dt, max_force)?);
             state.position[i] = a.home;
         }
         Ok(Self {
@@ -274,31 +348,16 @@ impl Device for SimulatedRobot {
                 handle[2] -= weight;
             }
         }
-        for (i, axis) in self.profile.axes.iter().enumerate().take(MAX_DOF) {
-            let Some(discrete) = self.axes[i] else {
+        for (i, plant) in self.axes.iter().enumerate() {
+            let Some(plant) = plant else {
                 continue;
             };
-            let motor = motors[i];
-            let (mut x, mut v) = (self.state.position[i], self.state.velocity[i]);
-            for _ in 0..SUBSTEPS {
-                let gravity = match axis.kind {
-                    AxisKind::Rotary => axis.gravity_load * x.sin(),
-                    AxisKind::Linear => 0.0,
-                };
-                // Coulomb friction, smoothed over 1 mm/s (or 1 mrad/s).
-                let friction = axis.coulomb_friction * (v / 1e-3).tanh();
-                (x, v) = discrete.step(x, v, motor + handle[i] - gravity - friction);
-                // Hard stops: an inelastic end of travel.
-                if x < axis.min_position {
-                    x = axis.min_position;
-                    v = v.max(0.0);
-                } else if x > axis.max_position {
-                    x = axis.max_position;
-                    v = v.min(0.0);
-                }
-            }
-            self.state.position[i] = x;
-            self.state.velocity[i] = v;
+            (self.state.position[i], self.state.velocity[i]) = plant.step(
+                self.state.position[i],
+                self.state.velocity[i],
+                motors[i],
+                handle[i],
+            );
         }
         self.state.time += self.dt;
         Ok(())
@@ -318,5 +377,79 @@ impl Device for SimulatedRobot {
     fn inject_fault(&mut self, fault: SimFault) -> bool {
         self.inject(fault);
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::default_profile_dir;
+    use rehab_physics::{DiscreteSecondOrder, Discretisation};
+
+    /// The robot's axes, now the plants the physics reproductions and `rehab check` test
+    /// (`LinearAxisPlant`, `RevoluteJointPlant`), integrate bit for bit what its own per-axis
+    /// loop did before (second order per sub-step with gravity on rotary links, smoothed Coulomb
+    /// friction and inelastic hard stops, written out here): 3 s of a motor force that drives each
+    /// axis into its ends.
+    #[test]
+    fn the_plants_integrate_what_the_robot_integrated() {
+        let dt = 1e-3;
+        for name in ["bedside", "wrist", "planar"] {
+            let profile = DeviceProfile::find(name, &default_profile_dir()).unwrap();
+            let mut robot = SimulatedRobot::new(profile.clone(), dt, 7).unwrap();
+            let mut state: Vec<(f64, f64)> = profile.axes.iter().map(|a| (a.home, 0.0)).collect();
+            let mut stops = vec![false; profile.axes.len()];
+            for tick in 0..3000 {
+                let t = f64::from(tick) * dt;
+                let mut command = ActuatorCommand {
+                    force: [0.0; MAX_DOF],
+                    enabled: true,
+                };
+                for (i, a) in profile.axes.iter().enumerate() {
+                    command.force[i] = 0.8 * a.max_actuator_force * (2.0 * t).sin();
+                }
+                robot.write(&command).unwrap();
+                for (i, a) in profile.axes.iter().enumerate() {
+                    let discrete = DiscreteSecondOrder::new(
+                        a.mass,
+                        a.viscous_friction,
+                        0.0,
+                        dt / f64::from(SUBSTEPS),
+                        Discretisation::ExactZeroOrderHold,
+                    )
+                    .unwrap();
+                    let (mut x, mut v) = state[i];
+                    for _ in 0..SUBSTEPS {
+                        let gravity = match a.kind {
+                            AxisKind::Rotary => a.gravity_load * x.sin(),
+                            AxisKind::Linear => 0.0,
+                        };
+                        let friction = a.coulomb_friction * (v / 1e-3).tanh();
+                        (x, v) = discrete.step(x, v, command.force[i] - gravity - friction);
+                        if x < a.min_position {
+                            (x, v) = (a.min_position, v.max(0.0));
+                        } else if x > a.max_position {
+                            (x, v) = (a.max_position, v.min(0.0));
+                        }
+                    }
+                    state[i] = (x, v);
+                    stops[i] |= x == a.min_position || x == a.max_position;
+                    assert_eq!(
+                        robot.state().position[i].to_bits(),
+                        x.to_bits(),
+                        "{name} {i}"
+                    );
+                    assert_eq!(
+                        robot.state().velocity[i].to_bits(),
+                        v.to_bits(),
+                        "{name} {i}"
+                    );
+                }
+            }
+            assert!(
+                stops.iter().all(|&s| s),
+                "{name}: every axis reached a stop"
+            );
+        }
     }
 }

@@ -1,4 +1,4 @@
-//! Reports for the therapist (issue 8): per session, from its recording — the hand paths drawn over
+//! Reports for the therapist: per session, from its recording — the hand paths drawn over
 //! the desired paths, the velocity profiles averaged per direction, the indicators per direction;
 //! or for an exercise type its measurements — and over a period, from the records — sessions and
 //! adherence, each direction's indicators across sessions with whether the change exceeds the

@@ -98,12 +98,6 @@ pub const COLOURS: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-/// The colour of series `i` as an HTML hex string.
-pub fn colour_hex(i: usize) -> String {
-    let c = COLOURS[i % COLOURS.len()];
-    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
-}
-
 /// Characters of body text per printed line (Ubuntu Light at 21 px over the 1 060 px column).
 const TEXT_COLUMNS: usize = 96;
 
