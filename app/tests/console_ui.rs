@@ -437,7 +437,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
     h.run();
     let (ok, line) = h.state().0.patients.program.outcome.clone().unwrap();
     assert!(ok, "{line}");
-    let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
+    let today = rehab_device::timekeeping::rfc3339_now()[..10].to_owned();
     let written = dir.join(format!("reports/W-1_{today}_{today}/report.pdf"));
     assert!(written.exists(), "{line}");
 }

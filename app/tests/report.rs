@@ -103,7 +103,7 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
         study_group: Some("robot-arm".into()),
     })
     .unwrap();
-    let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
+    let today = rehab_device::timekeeping::rfc3339_now()[..10].to_owned();
     let plan = SessionPlan {
         exercises: vec![Activity::Clock(Default::default())],
         ..SessionPlan::default()

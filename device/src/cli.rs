@@ -340,7 +340,7 @@ fn switch_off_on_panic(channels: &LoopChannels) {
         stop.store(true, Ordering::Release);
         let in_loop = std::thread::current().name() == Some("control-loop");
         if !in_loop {
-            let clock = crate::clock::MonotonicClock::new();
+            let clock = crate::timekeeping::MonotonicClock::new();
             while !off.load(Ordering::Acquire) && clock.now() < 1.0 {
                 std::thread::sleep(std::time::Duration::from_millis(1));
             }
@@ -525,7 +525,7 @@ fn calibrate(args: &CalibrateArgs) -> anyhow::Result<()> {
     };
     stop_on_signals(&operator.interrupted)?;
     let mut daq = ModbusDaq::connect(addr, profile, map, 1.0 / 1000.0)?;
-    let date = crate::clock::rfc3339_now();
+    let date = crate::timekeeping::rfc3339_now();
     let calibrated = calibrate(
         &mut daq,
         &mut operator,

@@ -12,7 +12,6 @@
 
 pub mod cli;
 pub mod client;
-pub mod clock;
 pub mod control_loop;
 pub mod daq;
 pub mod driver;
@@ -23,4 +22,5 @@ pub mod protocol;
 pub mod runner;
 pub mod sim;
 pub mod stats;
+pub mod timekeeping;
 pub mod zenoh_config;

@@ -293,7 +293,7 @@ fn spawn_publisher(
     std::thread::Builder::new()
         .name("device-publisher".into())
         .spawn(move || {
-            let clock = crate::clock::MonotonicClock::new();
+            let clock = crate::timekeeping::MonotonicClock::new();
             let mut next_summary = 1.0;
             let mut summarised = 0_u64;
             let mut last_refusal: Option<RejectedMsg> = None;

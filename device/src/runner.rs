@@ -8,13 +8,13 @@
 //! disabled, confirmed by the hardware or logged as failed; then [`LoopChannels::switched_off`]
 //! is set (a panic elsewhere in the process waits for it, see `cli`).
 
-use crate::clock::{MonotonicClock, set_timer_slack};
 use crate::control_loop::{ControlLoop, LoopCommand, SafetyCause, SafetyState, StateSample};
 use crate::driver::Device;
 use crate::profile::MAX_DOF;
 use crate::protocol::{PROTOCOL_VERSION, StatsMsg};
 use crate::sim::SimFault;
 use crate::stats::LoopStatistics;
+use crate::timekeeping::{MonotonicClock, set_timer_slack};
 use crossbeam_queue::ArrayQueue;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};

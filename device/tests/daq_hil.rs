@@ -6,7 +6,6 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(clippy::disallowed_methods)] // Tests pace their ticks with the clock.
 
-use rehab_device::clock::MonotonicClock;
 use rehab_device::control_loop::{ControlLoop, LoopCommand, SafetyCause, SafetyState};
 use rehab_device::daq::emulator::{DaqEmulator, EmulatorConfig, EmulatorFault};
 use rehab_device::daq::io_map::IoMap;
@@ -14,6 +13,7 @@ use rehab_device::daq::modbus::ModbusDaq;
 use rehab_device::daq::t7;
 use rehab_device::driver::{ActuatorCommand, Device};
 use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
+use rehab_device::timekeeping::MonotonicClock;
 use std::path::Path;
 
 /// Each test runs an emulator (a plant thread at 1 kHz) and a 1 kHz loop of its own; on a 2-core

@@ -13,7 +13,7 @@ use rehab_games::clock::HandState;
 use rehab_games::drinking::{DrinkingConfig, DrinkingTask};
 use rehab_games::exercise::Exercise;
 use rehab_games::maze::MazeGame;
-use rehab_physics::haptic_world::{HandleState, HapticWorld, HapticWorldConfig};
+use rehab_physics::haptic_world::{HandleMotion, HapticWorld, HapticWorldConfig};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -43,7 +43,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             t += 0.001;
             let h = circle(t, [0.0; 3], 0.05);
-            black_box(empty.step(&HandleState {
+            black_box(empty.step(&HandleMotion {
                 position: h.position,
                 velocity: h.velocity,
             }))

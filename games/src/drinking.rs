@@ -21,7 +21,7 @@ use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use crate::slosh::Slosh;
 use crate::world::{ProxySetup, add_table, proxy_world, world_error};
 use rehab_physics::haptic_world::{
-    BodyId, HandleState, HapticFrame, HapticWorld, ObjectSpec, ObstacleShape,
+    BodyId, HandleMotion, HapticFrame, HapticWorld, ObjectSpec, ObstacleShape,
 };
 use serde::{Deserialize, Serialize};
 
@@ -432,7 +432,7 @@ impl DrinkingTask {
             self.started = true;
             self.enter(DrinkingPhase::ReachGlass, events);
         }
-        let frame = self.world.step(&HandleState {
+        let frame = self.world.step(&HandleMotion {
             position: hand.position,
             velocity: hand.velocity,
         });

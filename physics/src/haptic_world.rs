@@ -240,7 +240,7 @@ impl HapticFrame {
 
     /// The force the device would render at `hand` (coupling + planes), N: what the patient
     /// feels, for tests and for logging; the device computes it itself.
-    pub fn force_on_hand(&self, hand: &HandleState) -> [f64; 3] {
+    pub fn force_on_hand(&self, hand: &HandleMotion) -> [f64; 3] {
         let mut f = self.coupling.force_on_device(
             &hand.position,
             &hand.velocity,
@@ -261,7 +261,7 @@ impl HapticFrame {
 
 /// The device's handle as the world last heard of it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct HandleState {
+pub struct HandleMotion {
     /// Position, m.
     pub position: [f64; 3],
     /// Velocity, m/s.
@@ -590,7 +590,7 @@ impl HapticWorld {
     }
 
     /// One fixed step from the latest handle state.
-    pub fn step(&mut self, handle: &HandleState) -> HapticFrame {
+    pub fn step(&mut self, handle: &HandleMotion) -> HapticFrame {
         let mut handle = *handle;
         if let Some(z) = self.config.planar {
             handle.position[2] = z;
@@ -751,7 +751,7 @@ mod tests {
     #[test]
     fn proxy_follows_the_handle_in_free_space() {
         let mut w = HapticWorld::new(HapticWorldConfig::default()).unwrap();
-        let hand = HandleState {
+        let hand = HandleMotion {
             position: [0.02, -0.01, 0.03],
             velocity: [0.0; 3],
         };
@@ -772,7 +772,7 @@ mod tests {
     fn proxy_stays_outside_a_wall_and_reports_its_plane() {
         let mut w = wall_world();
         // The hand pushes 3 cm into the wall.
-        let hand = HandleState {
+        let hand = HandleMotion {
             position: [0.08, 0.0, 0.0],
             velocity: [0.0; 3],
         };
@@ -811,7 +811,7 @@ mod tests {
         )
         .unwrap();
         // The handle jumps 20 cm past the wall (a proxy force of 200 N).
-        let hand = HandleState {
+        let hand = HandleMotion {
             position: [0.2, 0.0, 0.0],
             velocity: [0.0; 3],
         };
@@ -828,7 +828,7 @@ mod tests {
             let mut out = Vec::new();
             for i in 0..1500 {
                 let t = f64::from(i) * 0.001;
-                let hand = HandleState {
+                let hand = HandleMotion {
                     position: [0.07 * (3.0 * t).sin(), 0.03 * (5.0 * t).cos(), 0.0],
                     velocity: [0.21 * (3.0 * t).cos(), -0.15 * (5.0 * t).sin(), 0.0],
                 };
@@ -884,7 +884,7 @@ mod tests {
             .unwrap();
         w.grasp(glass).unwrap();
         assert_eq!(w.grasp(glass), Err(HapticWorldError::AlreadyHolding(glass)));
-        let hand = HandleState {
+        let hand = HandleMotion {
             position: [0.0, 0.0, 0.1],
             velocity: [0.0; 3],
         };
@@ -899,7 +899,7 @@ mod tests {
         assert!((g.position[1] - 0.045).abs() < 1e-3, "{g:?}");
         assert!(g.tilt < 0.01, "{g:?}");
         // Lower the hand until the glass stands on the table: a plane with +z normal appears.
-        let low = HandleState {
+        let low = HandleMotion {
             position: [0.0, 0.0, 0.04],
             velocity: [0.0; 3],
         };
@@ -922,7 +922,7 @@ mod tests {
     #[test]
     fn mirrored_frame_renders_the_mirrored_force() {
         let mut w = wall_world();
-        let hand = HandleState {
+        let hand = HandleMotion {
             position: [0.06, 0.01, 0.0],
             velocity: [0.01, 0.0, 0.0],
         };
@@ -930,7 +930,7 @@ mod tests {
         for _ in 0..500 {
             f = w.step(&hand);
         }
-        let mirrored_hand = HandleState {
+        let mirrored_hand = HandleMotion {
             position: [-0.06, 0.01, 0.0],
             velocity: [-0.01, 0.0, 0.0],
         };

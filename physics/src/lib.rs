@@ -41,7 +41,7 @@ pub use discrete::{DiscreteSecondOrder, Discretisation};
 pub use error::ParameterError;
 pub use gain_bounds::{AdmittanceConfig, DeviceLimits, GainBoundViolation};
 pub use haptic_world::{
-    BodyId, ContactPlane, HandleState, HapticFrame, HapticWorld, HapticWorldConfig,
+    BodyId, ContactPlane, HandleMotion, HapticFrame, HapticWorld, HapticWorldConfig,
     HapticWorldError, ObjectSpec, ObjectState, ObstacleShape,
 };
 pub use hybrid_impedance::{

@@ -90,7 +90,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         other => anyhow::bail!("--view {other:?}: expected game, top, perspective, first_person"),
     };
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let clock = rehab_device::clock::MonotonicClock::new();
+    let clock = rehab_device::timekeeping::MonotonicClock::new();
     let n = render_frames(
         &recording,
         &out,

@@ -50,7 +50,7 @@ pub fn run(args: &ReportArgs, data_dir: &Path) -> anyhow::Result<()> {
                 &crate::clinic::records::Records::default_path(data_dir),
             )?;
             let to = to.map_or_else(
-                || rehab_device::clock::rfc3339_now()[..10].to_owned(),
+                || rehab_device::timekeeping::rfc3339_now()[..10].to_owned(),
                 str::to_owned,
             );
             let from = match from {

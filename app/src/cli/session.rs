@@ -98,37 +98,24 @@ pub fn run(
         println!("written to {}", summary.file.display());
     }
     if let Some((mut r, id)) = records {
-        use crate::clinic::records::therapy::{SessionOutcome, SessionStatus};
-        let cycles = match &exercise {
-            rehab_games::exercise::Exercise::Plan(p) => p.cycles,
-            _ => 1,
-        };
-        let done = match (&exercise, summary.completed) {
-            (rehab_games::exercise::Exercise::Plan(_), Some((reached, _))) => reached as u32,
-            (_, Some(_)) => 1,
-            (_, None) => 0,
-        };
+        // The same session log as the window's, from the session's events.
+        let mut log = crate::clinic::session_log::SessionLog::new(&exercise);
+        for e in &summary.events {
+            log.on_event(e);
+        }
         let indicators = crate::recording::reader::Recording::read(&summary.file)
             .ok()
             .and_then(|rec| crate::clinic::report::session_indicators(&rec));
         r.set_session_recording(id, &summary.file.display().to_string())?;
-        r.finish_session(
-            id,
-            &SessionOutcome {
-                status: if summary.recording_failure.is_some() {
-                    SessionStatus::Failed
-                } else if summary.finished {
-                    SessionStatus::Completed
-                } else {
-                    SessionStatus::Stopped
-                },
-                active_seconds: summary.seconds,
-                cycles_done: done,
-                cycles_planned: cycles,
-                indicators,
-                failure: summary.recording_failure.clone(),
-            },
-        )?;
+        let outcome = crate::clinic::records::therapy::SessionOutcome {
+            indicators,
+            ..log.outcome(
+                summary.game_seconds,
+                false,
+                summary.recording_failure.clone(),
+            )
+        };
+        r.finish_session(id, &outcome)?;
         println!("written to the records of patient {patient_id}");
     }
     if let Some(failure) = &summary.recording_failure {

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 pub mod records;
 pub mod report;
+pub mod session_log;
 
 /// The app's data directory: `$REHAB_DATA_DIR`, else `$XDG_DATA_HOME/rehab`, else
 /// `~/.local/share/rehab`, else `./rehab-data`.

@@ -342,8 +342,8 @@ pub fn run_haptic_loop(
     stats: &ArrayQueue<HapticStats>,
 ) {
     let mut recorder: Option<RecorderHandle> = None;
-    let clock = rehab_device::clock::MonotonicClock::new();
-    rehab_device::clock::set_timer_slack(1_000);
+    let clock = rehab_device::timekeeping::MonotonicClock::new();
+    rehab_device::timekeeping::set_timer_slack(1_000);
     let dt = 1.0 / HAPTIC_RATE_HZ;
     let mut core = HapticCore::default();
     let mut sequence = 0_u64;

@@ -41,6 +41,10 @@ pub struct SessionSummary {
     pub seconds: f64,
     /// Whether the game finished.
     pub finished: bool,
+    /// Haptic time when the session ended, s.
+    pub game_seconds: f64,
+    /// Every game event, in order (for the records' session log).
+    pub events: Vec<GameEvent>,
     /// Targets/phases/patches reached and their total (from the game's `completed` event).
     pub completed: Option<(usize, usize)>,
     /// Reaches that timed out.
@@ -140,7 +144,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         .name("haptic".into())
         .spawn(move || run_haptic_loop(&s2, &client, &state, &st2))?;
 
-    let clock = rehab_device::clock::MonotonicClock::new();
+    let clock = rehab_device::timekeeping::MonotonicClock::new();
     let limit = options.duration.unwrap_or(options.max_duration);
     let mut events: Vec<GameEvent> = Vec::new();
     let mut last_arm = f64::NEG_INFINITY;
@@ -210,6 +214,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     });
     Ok(SessionSummary {
         seconds: clock.now(),
+        game_seconds: shared.haptic_time(),
         finished: finished || completed.is_some(),
         completed,
         timeouts: events
@@ -224,5 +229,6 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         recording_failure,
         file: out,
         haptic,
+        events,
     })
 }

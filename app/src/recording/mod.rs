@@ -299,7 +299,7 @@ pub fn recording_path(data_dir: &Path, header: &SessionHeader) -> PathBuf {
     path
 }
 
-use rehab_device::clock::rfc3339_now;
+use rehab_device::timekeeping::rfc3339_now;
 
 impl Recorder {
     /// Creates the file and starts the writer thread.
@@ -616,7 +616,7 @@ impl<W: Write + Seek> McapSink<W> {
     ) -> Result<RecordingSummary, RecordingError> {
         let mut last_time = 0;
         let mut last_report = 0;
-        let clock = rehab_device::clock::MonotonicClock::new();
+        let clock = rehab_device::timekeeping::MonotonicClock::new();
         let mut stop_seen: Option<f64> = None;
         loop {
             let stopping = stop.load(Ordering::Acquire);
@@ -704,7 +704,7 @@ mod tests {
 
     #[test]
     fn rfc3339_of_known_instants() {
-        use rehab_device::clock::rfc3339;
+        use rehab_device::timekeeping::rfc3339;
         assert_eq!(rfc3339(0), "1970-01-01T00:00:00Z");
         assert_eq!(rfc3339(951_782_400), "2000-02-29T00:00:00Z");
         assert_eq!(rfc3339(1_797_381_715), "2026-12-16T00:41:55Z");

@@ -138,7 +138,7 @@ pub fn clear_and_read_back(frames: usize, size: [u32; 2]) -> Result<f64, ReplayE
     let mut renderer = OffscreenRenderer::new()?;
     let scene = Scene::default();
     let camera = Camera::for_scene(CameraPreset::Top, &scene);
-    let clock = rehab_device::clock::MonotonicClock::new();
+    let clock = rehab_device::timekeeping::MonotonicClock::new();
     for _ in 0..frames {
         let image = renderer.render(&scene, &camera, size)?;
         std::hint::black_box(image);

@@ -82,7 +82,7 @@ pub struct AssessmentForm {
 impl Default for AssessmentForm {
     fn default() -> Self {
         Self {
-            date: rehab_device::clock::rfc3339_now()
+            date: rehab_device::timekeeping::rfc3339_now()
                 .chars()
                 .take(10)
                 .collect(),

@@ -5,14 +5,14 @@
 //! points, cycles, measurements) and writes the session's outcome, and a diagnostic session's
 //! measurements, when it ends.
 
-use crate::clinic::records::therapy::{
-    Prescription, SessionOutcome, SessionRecord, SessionStatus, TaughtPath,
-};
+use crate::clinic::records::therapy::{Prescription, SessionRecord, SessionStatus, TaughtPath};
 use crate::clinic::records::{Diagnostic, Records};
+use crate::clinic::session_log::SessionLog;
 use egui::{Color32, RichText, Ui};
 use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
+use rehab_games::game::GameKind;
 use rehab_games::plan::SessionPlan;
 use rehab_games::therapy::{DiagnosticsConfig, PathExerciseConfig, PathMode, TeachConfig};
 use std::path::{Path, PathBuf};
@@ -76,7 +76,7 @@ impl Default for PrescriptionForm {
         Self {
             name: "upper limb".into(),
             sessions_per_week: 10,
-            start_date: rehab_device::clock::rfc3339_now()[..10].to_owned(),
+            start_date: rehab_device::timekeeping::rfc3339_now()[..10].to_owned(),
             end_date: String::new(),
             cycles: 5,
             exercise_time: 180.0,
@@ -103,12 +103,7 @@ pub struct ReportForm {
 struct OpenSession {
     id: i64,
     pseudonym: String,
-    game: &'static str,
-    cycles_planned: u32,
-    cycles_done: u32,
-    cycle_seconds: f64,
-    completed: bool,
-    measurements: Vec<(String, f64)>,
+    log: SessionLog,
 }
 
 /// The program section of the patient page.
@@ -139,7 +134,7 @@ pub struct ProgramPanel {
 
 impl Default for ProgramPanel {
     fn default() -> Self {
-        let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
+        let today = rehab_device::timekeeping::rfc3339_now()[..10].to_owned();
         Self {
             presets: Vec::new(),
             reports_dir: crate::clinic::default_data_dir().join("reports"),
@@ -221,7 +216,7 @@ impl ProgramPanel {
             self.paths = records.taught_paths(pseudonym)?;
             self.prescriptions = records.prescriptions(pseudonym)?;
             self.sessions = records.sessions(pseudonym, None, None)?;
-            let to = rehab_device::clock::rfc3339_now()[..10].to_owned();
+            let to = rehab_device::timekeeping::rfc3339_now()[..10].to_owned();
             let from = records.days_before(&to, 27)?;
             let a = records.adherence(pseudonym, &from, &to)?;
             self.adherence = Some(format!(
@@ -635,15 +630,7 @@ impl ProgramPanel {
                 self.open_session = Some(OpenSession {
                     id,
                     pseudonym: pseudonym.to_owned(),
-                    game: exercise.name(),
-                    cycles_planned: match exercise {
-                        Exercise::Plan(p) => p.cycles,
-                        _ => 1,
-                    },
-                    cycles_done: 0,
-                    cycle_seconds: 0.0,
-                    completed: false,
-                    measurements: Vec::new(),
+                    log: SessionLog::new(exercise),
                 });
             }
             Err(e) => self.outcome = Some((false, format!("session not in the records: {e}"))),
@@ -670,26 +657,8 @@ impl ProgramPanel {
                 _ => {}
             }
         }
-        let Some(s) = &mut self.open_session else {
-            return;
-        };
-        match &e.kind {
-            EventKind::CycleEnded {
-                finished, duration, ..
-            } => {
-                s.cycles_done += u32::from(*finished);
-                s.cycle_seconds += duration;
-            }
-            EventKind::Completed { .. } => {
-                s.completed = true;
-                if s.game != "plan" {
-                    s.cycles_done = 1;
-                }
-            }
-            EventKind::Measurement { what, value, .. } => {
-                s.measurements.push((what.clone(), *value))
-            }
-            _ => {}
+        if let Some(s) = &mut self.open_session {
+            s.log.on_event(e);
         }
     }
 
@@ -706,27 +675,10 @@ impl ProgramPanel {
         let Some(s) = self.open_session.take() else {
             return;
         };
-        let outcome = SessionOutcome {
-            status: if failure.is_some() {
-                SessionStatus::Failed
-            } else if s.completed && !stopped {
-                SessionStatus::Completed
-            } else {
-                SessionStatus::Stopped
-            },
-            failure,
-            active_seconds: if s.game == "plan" {
-                s.cycle_seconds
-            } else {
-                elapsed.max(0.0)
-            },
-            cycles_done: s.cycles_done,
-            cycles_planned: s.cycles_planned,
-            indicators: None,
-        };
+        let outcome = s.log.outcome(elapsed, stopped, failure);
         let mut result = records.finish_session(s.id, &outcome);
-        if result.is_ok() && s.game == "diagnostics" && s.completed {
-            result = records.add_diagnostics(&s.pseudonym, &diagnostics_of(&s.measurements));
+        if result.is_ok() && s.log.kind() == GameKind::Diagnostics && s.log.completed() {
+            result = records.add_diagnostics(&s.pseudonym, &diagnostics_of(s.log.measurements()));
             if result.is_ok() {
                 self.outcome = Some((true, "diagnostics stored".into()));
             }
@@ -740,7 +692,7 @@ impl ProgramPanel {
 
 /// The diagnostic rows of a diagnostics session's measurements (axes that moved or were pushed).
 fn diagnostics_of(measurements: &[(String, f64)]) -> Vec<Diagnostic> {
-    let date = rehab_device::clock::rfc3339_now()[..10].to_owned();
+    let date = rehab_device::timekeeping::rfc3339_now()[..10].to_owned();
     let get = |k: &str| {
         measurements
             .iter()

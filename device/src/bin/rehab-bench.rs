@@ -13,7 +13,6 @@
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
 use rehab_device::client::DeviceClient;
-use rehab_device::clock::{MonotonicClock, set_timer_slack};
 use rehab_device::control_loop::{ConstraintPlane, ControlLoop, LoopCommand, ProxyCommand};
 use rehab_device::driver::Device;
 use rehab_device::network::DeviceNode;
@@ -22,6 +21,7 @@ use rehab_device::protocol::DeviceKeys;
 use rehab_device::runner::{LoopChannels, RunnerConfig, spawn_control_loop};
 use rehab_device::sim::SimulatedRobot;
 use rehab_device::stats::LoopStatistics;
+use rehab_device::timekeeping::{MonotonicClock, set_timer_slack};
 use rehab_device::zenoh_config::ZenohArgs;
 use std::time::{Duration, Instant};
 use zenoh::Wait;

@@ -32,7 +32,7 @@ use rehab_physics::{
 };
 
 /// Largest number of contact planes in one proxy command.
-pub const MAX_PLANES: usize = 4;
+pub const MAX_PLANES: usize = rehab_physics::haptic_world::MAX_CONTACT_PLANES;
 
 /// A contact constraint at the proxy: free space is `normal·x ≥ offset`; behind it a spring of
 /// `stiffness` pushes back along `normal` (units of the axes).

@@ -157,7 +157,7 @@ const PERIOD: f64 = 1e-3;
 
 /// Mean of the raw readings over `seconds` at the control period.
 fn average(daq: &mut ModbusDaq, seconds: f64) -> Result<RawReading, DriverError> {
-    let clock = crate::clock::MonotonicClock::new();
+    let clock = crate::timekeeping::MonotonicClock::new();
     let n = (seconds / PERIOD).round().max(1.0) as usize;
     let mut sum = [0.0; MAX_DOF];
     let mut last = RawReading::default();
@@ -194,7 +194,7 @@ fn move_to_switch(
     let axis = &map.axis[i];
     let limit = daq.profile().axes[i].max_actuator_force;
     let scale = axis.encoder.units_per_count.abs();
-    let clock = crate::clock::MonotonicClock::new();
+    let clock = crate::timekeeping::MonotonicClock::new();
     let mut next = clock.now();
     let mut last_counts: Option<i32> = None;
     let mut speed = 0.0;
@@ -279,7 +279,7 @@ fn hold(
     const DAMPING: f64 = 60.0;
     let limit = daq.profile().axes[i].max_actuator_force;
     let e = map.axis[i].encoder;
-    let clock = crate::clock::MonotonicClock::new();
+    let clock = crate::timekeeping::MonotonicClock::new();
     let mut next = clock.now();
     let mut last: Option<f64> = None;
     let mut velocity = 0.0;

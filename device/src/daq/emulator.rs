@@ -139,7 +139,7 @@ struct Shared {
     patient_target: Mutex<Option<([f64; MAX_DOF], Option<f64>)>>,
     fixture: Mutex<[f64; MAX_DOF]>,
     /// The emulator's clock, and the time of the last request on it, ns.
-    clock: crate::clock::MonotonicClock,
+    clock: crate::timekeeping::MonotonicClock,
     last_request_ns: AtomicU64,
     /// Watchdog timeouts so far, and whether the current silence already tripped it.
     watchdog_trips: AtomicU64,
@@ -231,7 +231,7 @@ impl DaqEmulator {
             requests: AtomicU64::new(0),
             patient_target: Mutex::new(None),
             fixture: Mutex::new([0.0; MAX_DOF]),
-            clock: crate::clock::MonotonicClock::new(),
+            clock: crate::timekeeping::MonotonicClock::new(),
             last_request_ns: AtomicU64::new(0),
             watchdog_trips: AtomicU64::new(0),
             watchdog_tripped: AtomicBool::new(false),
@@ -346,7 +346,7 @@ struct Plant {
 
 impl Plant {
     fn run(&mut self, shared: &Shared, dt: f64) {
-        let clock = crate::clock::MonotonicClock::new();
+        let clock = crate::timekeeping::MonotonicClock::new();
         let mut next = clock.now();
         while !shared.stop.load(Ordering::Acquire) {
             next += dt;

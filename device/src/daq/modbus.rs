@@ -129,7 +129,7 @@ pub struct ModbusDaq {
     off_tried: bool,
     /// The driver's clock, and when it last wrote to the T7, s: after a silence long enough for
     /// the T7's watchdog to have acted, the enable line is written again even if unchanged.
-    clock: crate::clock::MonotonicClock,
+    clock: crate::timekeeping::MonotonicClock,
     last_write: f64,
 }
 
@@ -191,7 +191,7 @@ impl ModbusDaq {
             down: None,
             switched_off: false,
             off_tried: false,
-            clock: crate::clock::MonotonicClock::new(),
+            clock: crate::timekeeping::MonotonicClock::new(),
             last_write: 0.0,
         };
         daq.set_period(dt);
@@ -467,7 +467,7 @@ impl ModbusDaq {
             self.read()?;
             self.write(&ActuatorCommand::default())?;
         }
-        let clock = crate::clock::MonotonicClock::new();
+        let clock = crate::timekeeping::MonotonicClock::new();
         let mut times = Vec::with_capacity(ticks);
         for _ in 0..ticks {
             let t0 = clock.now();

@@ -8,7 +8,7 @@ use crate::clock::{ConfigError, HandState, Side};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, proxy_world, world_error};
-use rehab_physics::haptic_world::{HandleState, HapticFrame, HapticWorld, ObstacleShape};
+use rehab_physics::haptic_world::{HandleMotion, HapticFrame, HapticWorld, ObstacleShape};
 
 /// Height of the wall boxes, m (only drawn; the proxy moves in the plane).
 const WALL_HEIGHT: f64 = 0.03;
@@ -225,7 +225,7 @@ impl MazeGame {
             });
         }
         self.update_guidance(&c);
-        let frame = self.world.step(&HandleState {
+        let frame = self.world.step(&HandleMotion {
             position: hand.position,
             velocity: hand.velocity,
         });

@@ -100,7 +100,7 @@ fn a_hand_pushing_straight_at_the_goal_is_held_by_the_walls() {
     assert!(!game.is_done(), "the proxy went through walls");
     assert!(game.wall_contacts() >= 1);
     // The hand feels the wall: the force on it points back toward the proxy, at least K·d.
-    let f = game.frame().force_on_hand(&HandleState {
+    let f = game.frame().force_on_hand(&HandleMotion {
         position: goal,
         velocity: [0.0; 3],
     });

@@ -15,7 +15,7 @@ use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, add_table, proxy_world};
-use rehab_physics::haptic_world::{BodyId, HandleState, HapticFrame, HapticWorld};
+use rehab_physics::haptic_world::{BodyId, HandleMotion, HapticFrame, HapticWorld};
 use serde::{Deserialize, Serialize};
 
 /// Below this horizontal speed the sponge is not wiping, m/s.
@@ -282,7 +282,7 @@ impl WipingTask {
                 },
             });
         }
-        let handle = HandleState {
+        let handle = HandleMotion {
             position: hand.position,
             velocity: hand.velocity,
         };

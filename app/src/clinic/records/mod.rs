@@ -382,7 +382,7 @@ impl Records {
                 format!("{:?} is already registered", patient.pseudonym),
             ));
         }
-        let created = rehab_device::clock::rfc3339_now();
+        let created = rehab_device::timekeeping::rfc3339_now();
         self.insert_row(
             "INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, \
              stroke_date, admission_date, study_group, created) \
@@ -508,7 +508,7 @@ impl Records {
         scales.validate()?;
         let patient = self.require_patient(pseudonym)?;
         let json = serde_json::to_string(scales).map_err(|e| invalid("scales", e.to_string()))?;
-        let created = rehab_device::clock::rfc3339_now();
+        let created = rehab_device::timekeeping::rfc3339_now();
         self.insert_row(
             "INSERT INTO assessment (patient_id, date, scales, notes, created) \
              VALUES (?1, ?2, ?3, ?4, ?5)",
@@ -565,7 +565,7 @@ impl Records {
             d.validate()?;
         }
         let patient = self.require_patient(pseudonym)?;
-        let created = rehab_device::clock::rfc3339_now();
+        let created = rehab_device::timekeeping::rfc3339_now();
         let sql = sqlite_error(&self.path);
         let tx = self.conn.transaction().map_err(&sql)?;
         for d in diagnostics {

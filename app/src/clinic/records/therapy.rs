@@ -200,7 +200,7 @@ impl Records {
         }
         let patient = self.require_patient(pseudonym)?;
         let json = serde_json::to_string(points).map_err(|e| invalid("points", e.to_string()))?;
-        let created = rehab_device::clock::rfc3339_now();
+        let created = rehab_device::timekeeping::rfc3339_now();
         let sql = sqlite_error(&self.path);
         let tx = self.conn.transaction().map_err(&sql)?;
         let taken: Option<i64> = tx
@@ -275,7 +275,7 @@ impl Records {
         let patient = self.require_patient(pseudonym)?;
         let plan = serde_json::to_string(&prescription.plan)
             .map_err(|e| invalid("plan", e.to_string()))?;
-        let created = rehab_device::clock::rfc3339_now();
+        let created = rehab_device::timekeeping::rfc3339_now();
         self.insert_row(
             "INSERT INTO prescription (patient_id, name, plan, sessions_per_week, start_date, \
              end_date, active, created) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
@@ -295,7 +295,7 @@ impl Records {
     /// Ends a prescription today (it stays in the history; its end date becomes today unless it
     /// ended earlier, so adherence stops counting it from tomorrow).
     pub fn deactivate_prescription(&mut self, id: i64) -> Result<(), RecordError> {
-        let today = rehab_device::clock::rfc3339_now()[..10].to_owned();
+        let today = rehab_device::timekeeping::rfc3339_now()[..10].to_owned();
         self.update_row(
             "prescription",
             id,
@@ -376,7 +376,7 @@ impl Records {
             Exercise::Plan(p) => p.cycles,
             _ => 1,
         };
-        let started = rehab_device::clock::rfc3339_now();
+        let started = rehab_device::timekeeping::rfc3339_now();
         self.insert_row(
             "INSERT INTO session (patient_id, prescription_id, game, started, status, \
              cycles_planned, recording) VALUES (?1, ?2, ?3, ?4, 'running', ?5, ?6)",
@@ -399,7 +399,7 @@ impl Records {
                 format!("{} is not a duration", outcome.active_seconds),
             ));
         }
-        let ended = rehab_device::clock::rfc3339_now();
+        let ended = rehab_device::timekeeping::rfc3339_now();
         let indicators = outcome
             .indicators
             .as_ref()
