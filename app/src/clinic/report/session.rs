@@ -117,7 +117,6 @@ fn reach_blocks(
     }));
     let (head, rows) = indicator_table(analysis, blocks);
     csv.push(("indicators.csv".to_owned(), csv_of(&head, &rows)));
-    csv.push(("indicators.csv".to_owned(), csv_of(&head, &rows)));
 }
 
 /// Each outward reach's path (a series per reach, the desired path once per direction, its label)
