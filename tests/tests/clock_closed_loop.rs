@@ -9,7 +9,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_device::control_loop::{AssistanceCommand, ControlLoop, LoopCommand};
+use rehab_device::control_loop::{ControlLoop, LoopCommand};
 use rehab_device::driver::Device;
 use rehab_device::patient::{PatientPreset, VirtualPatient};
 use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
@@ -52,16 +52,10 @@ fn play(preset: PatientPreset, config: ClockConfig) -> (ClockGame, Vec<GameEvent
         }
         all.extend(events.iter().cloned());
         match game.assistance_spec() {
-            Some(spec) => control.apply(&LoopCommand::Assistance(AssistanceCommand {
-                sequence: 0,
-                reference_position: six(spec.reference_position),
-                reference_velocity: six(spec.reference_velocity),
-                start: six(spec.start),
-                target: six(spec.target),
-                stiffness: spec.stiffness,
-                damping: spec.damping,
-                side_stiffness: six(spec.side_stiffness),
-            })),
+            // The app's conversion of the game's assistance into the device's command.
+            Some(spec) => control.apply(&LoopCommand::Assistance(
+                rehab_app::live::game::assistance_command(&spec),
+            )),
             None => control.apply(&LoopCommand::ClearAssistance),
         }
         let reading = robot.read();

@@ -1,0 +1,276 @@
+//! The MCAP side of the recorder's writer thread: the channels with their schemas (ROS 2 message
+//! definitions for the CDR channels, JSON schemas for the rest), one message per record, chunks
+//! pushed to the disk once a second.
+
+use super::*;
+
+/// The ROS 2 message definitions the CDR channels use (from `docs/msg/`).
+fn ros2_schema(main: &str) -> String {
+    let plane = include_str!("../../../docs/msg/Plane.msg");
+    match main {
+        "DeviceState" => include_str!("../../../docs/msg/DeviceState.msg").to_owned(),
+        "ProxyCommand" => format!(
+            "{}\n{}\nMSG: rehab_msgs/Plane\n{plane}",
+            include_str!("../../../docs/msg/ProxyCommand.msg"),
+            "=".repeat(80)
+        ),
+        _ => include_str!("../../../docs/msg/Assistance.msg").to_owned(),
+    }
+}
+
+pub(super) struct McapSink<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    channels: BTreeMap<&'static str, u16>,
+    sequence: u32,
+    messages: u64,
+    path: PathBuf,
+    /// The file, to push written chunks to the disk once a second and at the end.
+    pub(super) sync: Option<std::fs::File>,
+}
+
+impl<W: Write + Seek> McapSink<W> {
+    pub(super) fn new(w: W, path: &Path) -> Result<Self, RecordingError> {
+        let mcap_err = |e: mcap::McapError| RecordingError::Mcap {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        let mut writer = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("rehab ", env!("CARGO_PKG_VERSION")))
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(CHUNK_SIZE))
+            .create(w)
+            .map_err(mcap_err)?;
+        let mut channels = BTreeMap::new();
+        let empty = BTreeMap::new();
+        for (topic, name) in [
+            (topic::STATE, "DeviceState"),
+            (topic::PROXY, "ProxyCommand"),
+            (topic::ASSISTANCE, "Assistance"),
+        ] {
+            let schema = writer
+                .add_schema(
+                    &format!("rehab_msgs/msg/{name}"),
+                    "ros2msg",
+                    ros2_schema(name).as_bytes(),
+                )
+                .map_err(mcap_err)?;
+            let id = writer
+                .add_channel(schema, topic, "cdr", &empty)
+                .map_err(mcap_err)?;
+            channels.insert(topic, id);
+        }
+        for t in [
+            topic::TICK,
+            topic::CONTROL,
+            topic::EVENTS,
+            topic::SCENE,
+            topic::STATUS,
+            topic::STATS,
+            topic::EXERCISE,
+            topic::PROFILE,
+            topic::PATIENT,
+            topic::HEADER,
+            topic::RECORDER,
+        ] {
+            // A permissive JSON schema: tools decode the JSON as is; the Rust types are the
+            // definition (docs/recording.md lists their fields).
+            let schema = writer
+                .add_schema(
+                    &format!("rehab{}", t.replace('/', ".")),
+                    "jsonschema",
+                    br#"{"type":"object"}"#,
+                )
+                .map_err(mcap_err)?;
+            let id = writer
+                .add_channel(schema, t, "json", &empty)
+                .map_err(mcap_err)?;
+            channels.insert(t, id);
+        }
+        Ok(Self {
+            writer,
+            channels,
+            sequence: 0,
+            messages: 0,
+            path: path.to_owned(),
+            sync: None,
+        })
+    }
+
+    pub(super) fn write(
+        &mut self,
+        topic: &str,
+        log_time: u64,
+        data: &[u8],
+    ) -> Result<(), RecordingError> {
+        let Some(&channel_id) = self.channels.get(topic) else {
+            return Ok(());
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        self.messages += 1;
+        self.writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id,
+                    sequence: self.sequence,
+                    log_time,
+                    publish_time: log_time,
+                },
+                data,
+            )
+            .map_err(|e| RecordingError::Mcap {
+                path: self.path.clone(),
+                message: e.to_string(),
+            })
+    }
+
+    pub(super) fn write_json<T: Serialize>(
+        &mut self,
+        topic: &str,
+        log_time: u64,
+        value: &T,
+    ) -> Result<(), RecordingError> {
+        let bytes = serde_json::to_vec(value).map_err(|e| RecordingError::Mcap {
+            path: self.path.clone(),
+            message: e.to_string(),
+        })?;
+        self.write(topic, log_time, &bytes)
+    }
+
+    pub(super) fn write_session(&mut self, info: &SessionInfo) -> Result<(), RecordingError> {
+        self.write_json(topic::HEADER, 0, &info.header)?;
+        self.write_json(topic::EXERCISE, 0, &info.exercise)?;
+        self.write_json(topic::PROFILE, 0, &info.profile)?;
+        self.write_json(topic::PATIENT, 0, &info.patient)?;
+        Ok(())
+    }
+
+    pub(super) fn write_record(&mut self, t: u64, record: &Record) -> Result<(), RecordingError> {
+        match record {
+            Record::State(m) => self.write(topic::STATE, t, &encode_cdr(m)),
+            Record::Proxy(m) => self.write(topic::PROXY, t, &encode_cdr(m)),
+            Record::Assistance(m) => self.write(topic::ASSISTANCE, t, &encode_cdr(m)),
+            Record::Tick {
+                tick,
+                state_sequence,
+            } => self.write_json(
+                topic::TICK,
+                t,
+                &serde_json::json!({"tick": tick, "state_sequence": state_sequence}),
+            ),
+            Record::Control { command, value } => self.write_json(
+                topic::CONTROL,
+                t,
+                &serde_json::json!({"command": command, "value": value}),
+            ),
+            Record::Event(e) => self.write_json(topic::EVENTS, t, e),
+            Record::Scene(s) => self.write_json(topic::SCENE, t, s.as_ref()),
+            Record::Status(s) => self.write_json(topic::STATUS, t, s),
+            Record::Stats(s) => self.write_json(topic::STATS, t, s),
+        }
+    }
+
+    /// Writes until stopped; the first error is published at once ([`Recorder::failure`]) and
+    /// logged, then returned.
+    pub(super) fn run(
+        self,
+        shared: &RecorderShared,
+        stop: &AtomicBool,
+        path: &Path,
+    ) -> Result<RecordingSummary, RecordingError> {
+        let result = self.write_until_stopped(shared, stop, path);
+        if let Err(e) = &result {
+            let _ = shared.failure.set(e.to_string());
+            tracing::error!(error = %e, "the recording failed: the session goes on unrecorded");
+        }
+        result
+    }
+
+    pub(super) fn write_until_stopped(
+        mut self,
+        shared: &RecorderShared,
+        stop: &AtomicBool,
+        path: &Path,
+    ) -> Result<RecordingSummary, RecordingError> {
+        let mut last_time = 0;
+        let mut last_report = 0;
+        let clock = rehab_device::timekeeping::MonotonicClock::new();
+        let mut stop_seen: Option<f64> = None;
+        loop {
+            let stopping = stop.load(Ordering::Acquire);
+            if stopping && stop_seen.is_none() {
+                stop_seen = Some(clock.now());
+            }
+            let mut wrote = false;
+            while let Some((t, r)) = shared.queue.pop() {
+                self.write_record(t, &r)?;
+                last_time = last_time.max(t);
+                wrote = true;
+            }
+            if last_time >= last_report + 1_000_000_000 {
+                last_report = last_time;
+                self.write_json(
+                    topic::RECORDER,
+                    last_time,
+                    &serde_json::json!({"lost": shared.lost.load(Ordering::Relaxed), "messages": self.messages}),
+                )?;
+                // Once a second: the open chunk out and onto the disk, so a crash or a power cut
+                // loses at most the last second.
+                self.writer.flush().map_err(|e| RecordingError::Mcap {
+                    path: path.to_owned(),
+                    message: e.to_string(),
+                })?;
+                if let Some(file) = &self.sync {
+                    file.sync_data().map_err(|source| RecordingError::Io {
+                        path: path.to_owned(),
+                        source,
+                    })?;
+                }
+            }
+            let handles_gone = shared.live.load(Ordering::Acquire) == 0
+                || stop_seen.is_some_and(|t0| clock.now() - t0 > HANDLE_GRACE);
+            if stopping && handles_gone && shared.queue.is_empty() {
+                shared.closed.store(true, Ordering::Release);
+                // Anything pushed between the last pop and `closed` is still written.
+                while let Some((t, r)) = shared.queue.pop() {
+                    self.write_record(t, &r)?;
+                    last_time = last_time.max(t);
+                }
+                break;
+            }
+            if !wrote {
+                #[allow(clippy::disallowed_methods)] // The writer idles between bursts.
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+        }
+        let lost_total = shared.lost.load(Ordering::Relaxed);
+        self.write_json(
+            topic::RECORDER,
+            last_time,
+            &serde_json::json!({"lost": lost_total, "messages": self.messages, "final": true}),
+        )?;
+        self.writer.finish().map_err(|e| RecordingError::Mcap {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        let messages = self.messages;
+        let sync = self.sync.take();
+        // Dropping the writer flushes the file's buffer before its size is read.
+        drop(self);
+        if let Some(file) = sync {
+            file.sync_all().map_err(|source| RecordingError::Io {
+                path: path.to_owned(),
+                source,
+            })?;
+        }
+        let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+        let cpu_seconds = nix::time::clock_gettime(nix::time::ClockId::CLOCK_THREAD_CPUTIME_ID)
+            .map_or(0.0, |t| t.tv_sec() as f64 + t.tv_nsec() as f64 * 1e-9);
+        Ok(RecordingSummary {
+            messages,
+            lost: lost_total,
+            bytes,
+            cpu_seconds,
+        })
+    }
+}
