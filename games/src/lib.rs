@@ -16,6 +16,7 @@ pub mod activity;
 pub mod body;
 pub mod circle;
 pub mod clock;
+mod config_error;
 pub mod drinking;
 pub mod event;
 pub mod exercise;
