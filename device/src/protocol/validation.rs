@@ -30,6 +30,23 @@ pub(crate) fn invalid(
     }
 }
 
+/// `Ok` when `value` is finite and within `[lo, hi]`; else the refusal of `kind` naming the field,
+/// the value and `why` (the accepted range as the message says it). The one range check of every
+/// command.
+pub(crate) fn check_in(
+    kind: &'static str,
+    field: impl FnOnce() -> String,
+    value: f64,
+    (lo, hi): (f64, f64),
+    why: impl FnOnce() -> String,
+) -> Result<(), MessageError> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(invalid(kind, field(), value, why()))
+    }
+}
+
 pub(crate) fn finite_all(
     kind: &'static str,
     name: &str,
@@ -104,26 +121,24 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
             g.max_coupling_damping,
         ),
     ] {
-        if !(value.is_finite() && (0.0..=max).contains(&value)) {
-            return Err(invalid(
-                KIND,
-                name.into(),
-                value,
-                format!("outside [0, {max}] of profile {}", profile.name),
-            ));
-        }
+        check_in(
+            KIND,
+            || name.into(),
+            value,
+            (0.0, max),
+            || format!("outside [0, {max}] of profile {}", profile.name),
+        )?;
     }
     for (i, a) in profile.axes.iter().enumerate() {
         let travel = a.max_position - a.min_position;
         let (lo, hi) = (a.min_position - travel, a.max_position + travel);
-        if !(lo..=hi).contains(&m.position[i]) {
-            return Err(invalid(
-                KIND,
-                format!("position[{i}]"),
-                m.position[i],
-                format!("outside [{lo}, {hi}] (axis {})", a.name),
-            ));
-        }
+        check_in(
+            KIND,
+            || format!("position[{i}]"),
+            m.position[i],
+            (lo, hi),
+            || format!("outside [{lo}, {hi}] (axis {})", a.name),
+        )?;
         check_command_speed(KIND, "velocity", i, m.velocity[i], profile)?;
     }
     let count = m.plane_count as usize;
@@ -151,22 +166,21 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
         }
         // A plane's offset is its distance from the origin along its unit normal: within the
         // workspace (each axis's travel, plus that travel again as a margin, as the proxy).
-        if !(p.offset.is_finite() && p.offset.abs() <= reach) {
-            return Err(invalid(
-                KIND,
-                format!("planes[{i}].offset"),
-                p.offset,
-                format!("outside [-{reach:.3}, {reach:.3}], the workspace plus a margin"),
-            ));
-        }
-        if !(p.stiffness.is_finite() && (0.0..=g.max_coupling_stiffness).contains(&p.stiffness)) {
-            return Err(invalid(
-                KIND,
-                format!("planes[{i}].stiffness"),
-                p.stiffness,
-                format!("outside [0, {}]", g.max_coupling_stiffness),
-            ));
-        }
+        check_in(
+            KIND,
+            || format!("planes[{i}].offset"),
+            p.offset,
+            (-reach, reach),
+            || format!("outside [-{reach:.3}, {reach:.3}], the workspace plus a margin"),
+        )?;
+        let max_k = g.max_coupling_stiffness;
+        check_in(
+            KIND,
+            || format!("planes[{i}].stiffness"),
+            p.stiffness,
+            (0.0, max_k),
+            || format!("outside [0, {max_k}]"),
+        )?;
         planes[i] = ConstraintPlane {
             normal: p.normal,
             offset: p.offset,
@@ -206,22 +220,20 @@ pub fn validate_assistance(
     }
     let max_k = profile.gain_limits.max_coupling_stiffness;
     let max_d = profile.gain_limits.max_coupling_damping;
-    if !(m.stiffness.is_finite() && (0.0..=max_k).contains(&m.stiffness)) {
-        return Err(invalid(
-            KIND,
-            "stiffness".into(),
-            m.stiffness,
-            format!("outside [0, {max_k}]"),
-        ));
-    }
-    if !(m.damping.is_finite() && (0.0..=max_d).contains(&m.damping)) {
-        return Err(invalid(
-            KIND,
-            "damping".into(),
-            m.damping,
-            format!("outside [0, {max_d}]"),
-        ));
-    }
+    check_in(
+        KIND,
+        || "stiffness".into(),
+        m.stiffness,
+        (0.0, max_k),
+        || format!("outside [0, {max_k}]"),
+    )?;
+    check_in(
+        KIND,
+        || "damping".into(),
+        m.damping,
+        (0.0, max_d),
+        || format!("outside [0, {max_d}]"),
+    )?;
     for (i, a) in profile.axes.iter().enumerate() {
         check_command_speed(
             KIND,
@@ -230,30 +242,30 @@ pub fn validate_assistance(
             m.reference_velocity[i],
             profile,
         )?;
-        if !(0.0..=max_k).contains(&m.side_stiffness[i]) {
-            return Err(invalid(
-                KIND,
-                format!("side_stiffness[{i}]"),
-                m.side_stiffness[i],
-                format!("outside [0, {max_k}]"),
-            ));
-        }
+        check_in(
+            KIND,
+            || format!("side_stiffness[{i}]"),
+            m.side_stiffness[i],
+            (0.0, max_k),
+            || format!("outside [0, {max_k}]"),
+        )?;
         for (name, v) in [
             ("reference_position", m.reference_position[i]),
             ("start", m.start[i]),
             ("target", m.target[i]),
         ] {
-            if !(a.min_position..=a.max_position).contains(&v) {
-                return Err(invalid(
-                    KIND,
-                    format!("{name}[{i}]"),
-                    v,
+            check_in(
+                KIND,
+                || format!("{name}[{i}]"),
+                v,
+                (a.min_position, a.max_position),
+                || {
                     format!(
                         "outside the travel [{}, {}] (axis {})",
                         a.min_position, a.max_position, a.name
-                    ),
-                ));
-            }
+                    )
+                },
+            )?;
         }
     }
     Ok(LoopCommand::Assistance(AssistanceCommand {
@@ -336,14 +348,13 @@ pub fn validate_control(
                 ("damping", damping, bounds.max_damping),
                 ("stiffness", stiffness, bounds.max_stiffness),
             ] {
-                if !(v.is_finite() && v <= max) {
-                    return Err(invalid(
-                        KIND,
-                        format!("set_admittance.{name}"),
-                        v,
-                        format!("above the profile's largest, {max}"),
-                    ));
-                }
+                check_in(
+                    KIND,
+                    || format!("set_admittance.{name}"),
+                    v,
+                    (f64::NEG_INFINITY, max),
+                    || format!("above the profile's largest, {max}"),
+                )?;
             }
             profile
                 .device_limits()
@@ -383,28 +394,28 @@ pub fn validate_patient_target(
     }
     let mut target = [0.0; MAX_DOF];
     for (i, (t, a)) in m.target.iter().zip(profile.axes.iter()).enumerate() {
-        if !(t.is_finite() && (a.min_position..=a.max_position).contains(t)) {
-            return Err(invalid(
-                KIND,
-                format!("target[{i}]"),
-                *t,
+        check_in(
+            KIND,
+            || format!("target[{i}]"),
+            *t,
+            (a.min_position, a.max_position),
+            || {
                 format!(
                     "outside the travel [{}, {}]",
                     a.min_position, a.max_position
-                ),
-            ));
-        }
+                )
+            },
+        )?;
         target[i] = *t;
     }
-    if let Some(t) = m.movement_time
-        && !(t.is_finite() && (0.1..=60.0).contains(&t))
-    {
-        return Err(invalid(
+    if let Some(t) = m.movement_time {
+        check_in(
             KIND,
-            "movement_time".into(),
+            || "movement_time".into(),
             t,
-            "outside [0.1, 60] s",
-        ));
+            (0.1, 60.0),
+            || "outside [0.1, 60] s".into(),
+        )?;
     }
     Ok((target, m.movement_time))
 }
