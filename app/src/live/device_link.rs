@@ -26,16 +26,6 @@ pub enum LinkError {
     /// No free port.
     #[error("finding a free loopback port for the embedded device: {0}")]
     Port(std::io::Error),
-    /// The child exited early.
-    #[error(
-        "the embedded device exited at start ({status}); run `rehab device --sim {profile}` to see why"
-    )]
-    Exited {
-        /// Exit status.
-        status: String,
-        /// Profile.
-        profile: String,
-    },
     /// zenoh or the device did not answer.
     #[error("device {id:?}: {message}")]
     Device {
@@ -85,17 +75,6 @@ impl EmbeddedDevice {
             id: id.to_owned(),
             endpoint,
         })
-    }
-
-    /// Whether the process still runs (`Err` with its status if not).
-    pub fn check_running(&mut self, profile: &str) -> Result<(), LinkError> {
-        match self.child.try_wait() {
-            Ok(Some(status)) => Err(LinkError::Exited {
-                status: status.to_string(),
-                profile: profile.to_owned(),
-            }),
-            _ => Ok(()),
-        }
     }
 }
 

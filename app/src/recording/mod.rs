@@ -171,11 +171,6 @@ impl RecorderHandle {
             true
         }
     }
-
-    /// Records lost so far.
-    pub fn lost(&self) -> u64 {
-        self.shared.lost.load(Ordering::Relaxed)
-    }
 }
 
 impl Drop for RecorderHandle {

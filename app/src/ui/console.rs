@@ -206,11 +206,6 @@ impl ConsolePanel {
         serde_json::from_value(self.working.clone()).map_err(|e| ("exercise".into(), e.to_string()))
     }
 
-    /// Why the exercise cannot start, if it cannot.
-    pub fn invalid(&self) -> Option<&(String, String)> {
-        self.invalid.as_ref()
-    }
-
     /// Whether a game runs (set by the app).
     pub fn set_running(&mut self, running: bool) {
         self.running = running;

@@ -13,8 +13,6 @@ use std::sync::Once;
 pub const PAGE_WIDTH: u32 = 1240;
 /// Page height, px.
 pub const PAGE_HEIGHT: u32 = 1754;
-/// Dots per inch of the page bitmap.
-pub const DPI: f64 = 150.0;
 const MARGIN: i32 = 90;
 const FONT: &str = "sans-serif";
 
