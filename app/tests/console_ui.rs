@@ -22,6 +22,7 @@ fn harness(console: ConsolePanel) -> Harness<'static, State> {
         .build_ui_state(
             |ui, state: &mut State| {
                 let actions = state.0.ui(ui);
+                state.0.apply_requests();
                 state.1.extend(actions);
             },
             (console, Vec::new()),

@@ -10,6 +10,9 @@
 //! Conventions: the device frame (x right, y forward, z up, metres); colours are linear RGBA
 //! into an sRGB target. Translucent items (alpha < 1) are drawn after the opaque ones, farthest
 //! first, without writing depth.
+//!
+//! Uses nothing else of the app (only the games' scene description): the window (`ui`) and the
+//! replay (`replay`) draw through it.
 
 mod camera;
 mod mesh;

@@ -246,6 +246,12 @@ impl ConsolePanel {
         };
     }
 
+    /// Does what the last frame asked of the records (the patient page and its program): call it
+    /// after [`Self::ui`].
+    pub fn apply_requests(&mut self) {
+        self.patients.apply_requests();
+    }
+
     /// Draws the console; returns what the therapist did.
     pub fn ui(&mut self, ui: &mut Ui) -> Vec<ConsoleAction> {
         let mut actions = Vec::new();

@@ -147,6 +147,19 @@ pub struct PatientsPanel {
     /// The open patient's program: diagnostics, taught paths, prescriptions, sessions, report.
     pub program: crate::ui::program_panel::ProgramPanel,
     actions: Vec<crate::ui::program_panel::ProgramAction>,
+    requests: Vec<PatientsRequest>,
+}
+
+/// What a click on the patient page asked of the records, done after the frame's drawing
+/// ([`PatientsPanel::apply_requests`]).
+#[derive(Debug, Clone, PartialEq)]
+enum PatientsRequest {
+    /// Open this patient's page.
+    Open(String),
+    /// Store the assessment form for this patient.
+    SaveAssessment(String),
+    /// Register the form's patient.
+    Register,
 }
 
 impl PatientsPanel {
@@ -204,7 +217,23 @@ impl PatientsPanel {
         }
     }
 
-    /// Draws the panel; returns the pseudonym chosen for the sessions, when one is.
+    /// Does what the last frame's clicks asked of the records: the page to open, the assessment
+    /// to store, the patient to register, and the open program's requests.
+    pub fn apply_requests(&mut self) {
+        for request in std::mem::take(&mut self.requests) {
+            match request {
+                PatientsRequest::Open(p) => self.open_page(&p),
+                PatientsRequest::SaveAssessment(p) => self.save_assessment(&p),
+                PatientsRequest::Register => self.register(),
+            }
+        }
+        if let (Some(records), Some((p, _))) = (self.records.as_mut(), &self.page) {
+            self.program.apply_requests(records, &p.pseudonym);
+        }
+    }
+
+    /// Draws the panel (no I/O: see [`Self::apply_requests`]); returns the pseudonym chosen for
+    /// the sessions, when one is.
     pub fn ui(&mut self, ui: &mut Ui) -> Option<String> {
         if let Some(e) = &self.error {
             ui.colored_label(Color32::from_rgb(200, 40, 40), e);
@@ -216,16 +245,13 @@ impl PatientsPanel {
             ui.separator();
             summary_ui(ui, p, assessments, &self.progress);
             let pseudonym = p.pseudonym.clone();
-            if let Some(records) = self.records.as_mut() {
-                egui::CollapsingHeader::new("Therapy program")
-                    .id_salt("therapy program")
-                    .default_open(true)
-                    .show(ui, |ui| {
-                        let actions = self.program.ui(ui, &pseudonym);
-                        self.actions.extend(actions);
-                    });
-                self.program.apply_requests(records, &pseudonym);
-            }
+            egui::CollapsingHeader::new("Therapy program")
+                .id_salt("therapy program")
+                .default_open(true)
+                .show(ui, |ui| {
+                    let actions = self.program.ui(ui, &pseudonym);
+                    self.actions.extend(actions);
+                });
             egui::CollapsingHeader::new("New assessment")
                 .id_salt("new assessment")
                 .show(ui, |ui| self.assessment_ui(ui, &pseudonym));
@@ -271,7 +297,7 @@ impl PatientsPanel {
                         for p in &list {
                             let open = self.open.as_deref() == Some(p.as_str());
                             if ui.selectable_label(open, p).clicked() {
-                                self.open_page(p);
+                                self.requests.push(PatientsRequest::Open(p.clone()));
                             }
                         }
                     });
@@ -319,7 +345,8 @@ impl PatientsPanel {
                 ui.end_row();
             });
         if ui.button("Save assessment").clicked() {
-            self.save_assessment(pseudonym);
+            self.requests
+                .push(PatientsRequest::SaveAssessment(pseudonym.to_owned()));
         }
         if let Some((ok, line)) = &self.assessment_outcome {
             let colour = if *ok {
@@ -388,7 +415,7 @@ impl PatientsPanel {
                 }
             });
         if ui.button("Register").clicked() {
-            self.register();
+            self.requests.push(PatientsRequest::Register);
         }
         if let Some((ok, line)) = &self.outcome {
             let colour = if *ok {

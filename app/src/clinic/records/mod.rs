@@ -78,6 +78,24 @@ pub enum RecordError {
     },
 }
 
+/// Runs `f` again while SQLite answers `SQLITE_BUSY` (for up to 10 s): a journal-mode change, or
+/// a first read of a fresh WAL file that another process is still setting up, can be answered
+/// busy at once, without waiting in the busy handler (six `rehab export` started together on an
+/// empty data directory showed it on a loaded machine).
+fn retry_while_busy<T>(mut f: impl FnMut() -> rusqlite::Result<T>) -> rusqlite::Result<T> {
+    let clock = rehab_device::timekeeping::MonotonicClock::new();
+    loop {
+        match f() {
+            Err(rusqlite::Error::SqliteFailure(e, _))
+                if e.code == rusqlite::ErrorCode::DatabaseBusy && clock.now() < 10.0 =>
+            {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            other => return other,
+        }
+    }
+}
+
 /// Maps SQLite errors on the file at `path` (usable while the connection is borrowed).
 fn sqlite_error(path: &Path) -> impl Fn(rusqlite::Error) -> RecordError + '_ {
     move |source| RecordError::Sqlite {
@@ -326,8 +344,7 @@ impl Records {
         conn.busy_timeout(std::time::Duration::from_secs(10))
             .map_err(&sql)?;
         // WAL with full sync: a confirmed transaction survives a crash or a power cut.
-        conn.pragma_update(None, "journal_mode", "WAL")
-            .map_err(&sql)?;
+        retry_while_busy(|| conn.pragma_update(None, "journal_mode", "WAL")).map_err(&sql)?;
         conn.pragma_update(None, "synchronous", "FULL")
             .map_err(&sql)?;
         conn.pragma_update(None, "foreign_keys", "ON")

@@ -73,6 +73,8 @@ impl RehabApp {
                         .inner
                 })
                 .inner;
+            // What the console's panels asked of the records, after the drawing.
+            self.console.apply_requests();
             for a in actions {
                 self.act(a);
             }
