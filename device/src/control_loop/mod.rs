@@ -35,8 +35,9 @@ use rehab_physics::{
 pub const MAX_PLANES: usize = rehab_physics::haptic_world::MAX_CONTACT_PLANES;
 
 /// A contact constraint at the proxy: free space is `normal·x ≥ offset`; behind it a spring of
-/// `stiffness` pushes back along `normal` (units of the axes).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// `stiffness` pushes back along `normal` (units of the axes). Also the protocol's `PlaneMsg`
+/// (its CDR layout: `docs/msg/Plane.msg`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ConstraintPlane {
     /// Unit normal pointing into free space (first `dof` entries used).
     pub normal: [f64; MAX_DOF],

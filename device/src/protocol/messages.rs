@@ -2,7 +2,8 @@
 
 use super::PROTOCOL_VERSION;
 use crate::control_loop::{
-    AssistanceCommand, MAX_PLANES, ProxyCommand, SafetyCause, SafetyState, StateSample,
+    AssistanceCommand, ConstraintPlane, MAX_PLANES, ProxyCommand, SafetyCause, SafetyState,
+    StateSample,
 };
 use crate::profile::MAX_DOF;
 use serde::{Deserialize, Serialize};
@@ -79,16 +80,9 @@ impl DeviceStateMsg {
     }
 }
 
-/// A contact plane in a proxy command (CDR).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct PlaneMsg {
-    /// Unit normal into free space (first `dof` entries).
-    pub normal: [f64; MAX_DOF],
-    /// Offset: free space is normal·x ≥ offset.
-    pub offset: f64,
-    /// Stiffness, N/m or N·m/rad.
-    pub stiffness: f64,
-}
+/// A contact plane in a proxy command (CDR, `rehab_msgs/Plane`): the control loop's own
+/// [`ConstraintPlane`], one type on the wire and in the loop.
+pub type PlaneMsg = ConstraintPlane;
 
 /// The proxy's state and constraints (CDR), from the controlling app at its haptic rate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -181,11 +181,7 @@ pub fn validate_proxy(bytes: &[u8], profile: &DeviceProfile) -> Result<LoopComma
             (0.0, max_k),
             || format!("outside [0, {max_k}]"),
         )?;
-        planes[i] = ConstraintPlane {
-            normal: p.normal,
-            offset: p.offset,
-            stiffness: p.stiffness,
-        };
+        planes[i] = *p;
     }
     Ok(LoopCommand::Proxy(ProxyCommand {
         sequence: m.sequence,
