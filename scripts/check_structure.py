@@ -225,13 +225,15 @@ def main() -> int:
             if n > MAX_FILE_LINES and rel not in exceptions:
                 errors.append(f"{rel}: {n} lines (over {MAX_FILE_LINES}; split it, or say why "
                               "in ARCHITECTURE.md's \"Long files\")")
-    long_fns: set[str] = set()
+    # Functions over the limit in the limited rooms: "path::fn" -> (first line, length).
+    long_fns: dict[str, tuple[int, int]] = {}
     for room in FN_LIMITED:
         path = ROOT / room
         files = sorted(path.rglob("*.rs")) if path.is_dir() else [path.with_suffix(".rs")]
         for file in files:
             if file.exists():
-                long_fns |= {f"{file.relative_to(ROOT)}::{name}" for name, _, _ in long_functions(file)}
+                for name, line, length in long_functions(file):
+                    long_fns[f"{file.relative_to(ROOT)}::{name}"] = (line, length)
     for rel in sorted(exceptions):
         path = ROOT / rel.split("::")[0]
         if not path.exists():
@@ -242,18 +244,11 @@ def main() -> int:
         elif "::" not in rel and len(path.read_text(encoding="utf-8").split("\n")) - 1 <= MAX_FILE_LINES:
             errors.append(f"ARCHITECTURE.md's \"Long files\" names {rel}, which is no longer "
                           f"over {MAX_FILE_LINES} lines: remove the row")
-
-    for room in FN_LIMITED:
-        path = ROOT / room
-        files = sorted(path.rglob("*.rs")) if path.is_dir() else [path.with_suffix(".rs")]
-        for file in files:
-            if not file.exists():
-                continue
-            for name, line, length in long_functions(file):
-                if f"{file.relative_to(ROOT)}::{name}" in exceptions:
-                    continue
-                errors.append(f"{file.relative_to(ROOT)}:{line}: fn {name} is {length} lines "
-                              f"(at most {MAX_FN_LINES} in {room})")
+    for key, (line, length) in sorted(long_fns.items()):
+        if key not in exceptions:
+            file, name = key.split("::")
+            errors.append(f"{file}:{line}: fn {name} is {length} lines (at most {MAX_FN_LINES} "
+                          "in its room)")
 
     for e in errors:
         print(e)

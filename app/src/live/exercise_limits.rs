@@ -30,11 +30,23 @@ pub struct ExerciseLimitError {
     pub profile: String,
 }
 
-/// Checks `exercise` against `profile`.
+/// Checks `exercise` against `profile` (a plan activity by activity; teaching sets nothing).
 pub fn check_exercise(
     exercise: &Exercise,
     profile: &DeviceProfile,
 ) -> Result<(), ExerciseLimitError> {
+    match exercise {
+        Exercise::Activity(a) => check_activity(a, profile),
+        Exercise::Plan(p) => p
+            .exercises
+            .iter()
+            .try_for_each(|a| check_activity(a, profile)),
+        Exercise::Teach(_) => Ok(()),
+    }
+}
+
+/// Checks one game or exercise type against `profile`.
+fn check_activity(activity: &Activity, profile: &DeviceProfile) -> Result<(), ExerciseLimitError> {
     let s = &profile.safety;
     // The free travel (between the soft boundaries) along a world direction: the first axis it
     // runs out of, m.
@@ -89,34 +101,27 @@ pub fn check_exercise(
             format!("at most {max} N/m"),
         )
     };
-    match exercise {
-        Exercise::Activity(Activity::Isometric(c)) => {
-            force("isometric", "target_force", c.target_force)
-        }
-        Exercise::Activity(Activity::Isokinetic(c)) => {
+    match activity {
+        Activity::Isometric(c) => force("isometric", "target_force", c.target_force),
+        Activity::Isokinetic(c) => {
             speed("isokinetic", "speed", c.speed)?;
             force("isokinetic", "force_threshold", c.force_threshold)?;
             distance("isokinetic", "distance", c.distance, c.direction)
         }
-        Exercise::Activity(Activity::Isotonic(c)) => {
+        Activity::Isotonic(c) => {
             force("isotonic", "load", c.load)?;
             distance("isotonic", "distance", c.distance, c.direction)
         }
-        Exercise::Activity(Activity::Path(c)) => {
+        Activity::Path(c) => {
             speed("path", "speed", c.speed)?;
             stiffness("path", "assist_stiffness", c.assist_stiffness)
         }
-        Exercise::Plan(p) => p
-            .exercises
-            .iter()
-            .try_for_each(|e| check_exercise(&Exercise::Activity(e.clone()), profile)),
-        Exercise::Activity(Activity::Clock(_))
-        | Exercise::Activity(Activity::Circle(_))
-        | Exercise::Activity(Activity::Maze(_))
-        | Exercise::Activity(Activity::Drinking(_))
-        | Exercise::Activity(Activity::Wiping(_))
-        | Exercise::Teach(_)
-        | Exercise::Activity(Activity::Diagnostics(_)) => Ok(()),
+        Activity::Clock(_)
+        | Activity::Circle(_)
+        | Activity::Maze(_)
+        | Activity::Drinking(_)
+        | Activity::Wiping(_)
+        | Activity::Diagnostics(_) => Ok(()),
     }
 }
 

@@ -37,6 +37,17 @@ pub enum ProgramAction {
     FinishTeaching,
 }
 
+impl ProgramAction {
+    /// Start `exercise` for `patient` (from the prescription `prescription_id`, if any).
+    fn start(exercise: Exercise, patient: &str, prescription_id: Option<i64>) -> Self {
+        Self::Start {
+            exercise: Box::new(exercise),
+            patient: patient.to_owned(),
+            prescription_id,
+        }
+    }
+}
+
 /// A path being taught.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Teaching {
@@ -276,11 +287,8 @@ impl ProgramPanel {
     /// [`Self::apply_requests`] after the frame's drawing.
     pub fn ui(&mut self, ui: &mut Ui, pseudonym: &str) -> Vec<ProgramAction> {
         let mut actions = Vec::new();
-        let start = |exercise: Exercise, prescription_id| ProgramAction::Start {
-            exercise: Box::new(exercise),
-            patient: pseudonym.to_owned(),
-            prescription_id,
-        };
+        let start =
+            |exercise, prescription_id| ProgramAction::start(exercise, pseudonym, prescription_id);
         ui.label(RichText::new("Diagnostics").strong());
         if ui.button("Measure range and strength").clicked() {
             let exercise = self
@@ -335,11 +343,11 @@ impl ProgramPanel {
             None => {
                 if ui.button("Teach a new path").clicked() {
                     self.teaching = Some(Teaching::default());
-                    actions.push(ProgramAction::Start {
-                        exercise: Box::new(Exercise::Teach(TeachConfig::default())),
-                        patient: pseudonym.to_owned(),
-                        prescription_id: None,
-                    });
+                    actions.push(ProgramAction::start(
+                        Exercise::Teach(TeachConfig::default()),
+                        pseudonym,
+                        None,
+                    ));
                 }
             }
             Some(t) if !t.finished => {
@@ -388,11 +396,11 @@ impl ProgramPanel {
                 ui.label(prescription_line(p));
                 if p.active {
                     if ui.button(format!("Start {}", p.name)).clicked() {
-                        actions.push(ProgramAction::Start {
-                            exercise: Box::new(Exercise::Plan(p.plan.clone())),
-                            patient: pseudonym.to_owned(),
-                            prescription_id: Some(p.id),
-                        });
+                        actions.push(ProgramAction::start(
+                            Exercise::Plan(p.plan.clone()),
+                            pseudonym,
+                            Some(p.id),
+                        ));
                     }
                     if ui.button("End").clicked() {
                         self.requests.push(ProgramRequest::EndPrescription(p.id));
