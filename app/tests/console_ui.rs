@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT as _, Queryable};
 use rehab_app::ui::console::{ConsoleAction, ConsolePanel};
 use rehab_device::client::DeviceClient;
 use rehab_device::zenoh_config::ZenohArgs;
@@ -455,4 +455,32 @@ fn a_device_open_to_the_network_is_shown_in_the_console() {
             .is_some(),
         "the console says the device is open to the network"
     );
+}
+
+#[test]
+fn the_exercise_list_offers_only_what_the_connected_robot_can_play() {
+    let mut c = console();
+    let dir = rehab_device::profile::default_profile_dir();
+    c.set_device_profile(rehab_device::profile::DeviceProfile::find("bedside", &dir).unwrap());
+    let mut h = harness(c);
+    h.run();
+    // The planar clock the console had selected gave way to the first bedside game.
+    assert!(
+        h.state().0.fits(
+            &rehab_games::exercise::Exercise::from_file(
+                &Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises/block_push.toml")
+            )
+            .unwrap()
+        )
+    );
+    let chooser = h
+        .query_all_by_role(egui::accesskit::Role::ComboBox)
+        .find(|n| n.accesskit_node().label().as_deref() == Some("Exercise"))
+        .expect("the exercise chooser");
+    assert_eq!(chooser.value().as_deref(), Some("block_push"), "selected");
+    chooser.click();
+    h.run();
+    assert!(h.query_by_label("bricks").is_some(), "listed");
+    assert!(h.query_by_label("clock_planar").is_none(), "not listed");
+    assert!(h.query_by_label("wrist_gates").is_none(), "not listed");
 }

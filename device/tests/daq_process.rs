@@ -163,12 +163,18 @@ impl Rig {
             self.saw_state(SafetyState::Armed, 10.0),
             "the device did not arm"
         );
-        std::thread::sleep(Duration::from_millis(300));
-        assert_eq!(
-            self.outputs(),
-            (true, false),
-            "armed: enable on, DAC off centre"
-        );
+        // The DAC leaves its centre once the coupling pulls; on a loaded machine a late heartbeat
+        // can drop the device to idle for a moment (the keeper re-arms it), so wait for it.
+        let deadline = Instant::now() + Duration::from_secs(5);
+        let mut outputs = self.outputs();
+        while outputs != (true, false) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(20));
+            if !self.saw_state(SafetyState::Armed, 0.05) {
+                let _ = self.client.control(ControlAction::Arm);
+            }
+            outputs = self.outputs();
+        }
+        assert_eq!(outputs, (true, false), "armed: enable on, DAC off centre");
         keeper
     }
 

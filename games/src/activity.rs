@@ -2,10 +2,13 @@
 //! teaching, so a plan inside a plan cannot be written — and the one factory that starts its
 //! [`Game`].
 
+use crate::block::{BlockConfig, BlockGame};
+use crate::bricks::{BricksConfig, BricksGame};
 use crate::circle::{CircleAssessment, CircleConfig};
 use crate::clock::{ClockConfig, ClockGame, ConfigError};
 use crate::drinking::{DrinkingConfig, DrinkingTask};
 use crate::game::{Game, GameKind};
+use crate::gates::{GatesConfig, GatesGame};
 use crate::maze::{MazeConfig, MazeGame};
 use crate::therapy::{
     DiagnosticsConfig, DiagnosticsSession, IsokineticConfig, IsokineticExercise, IsometricConfig,
@@ -38,6 +41,12 @@ pub enum Activity {
     Path(PathExerciseConfig),
     /// Diagnostics: range of motion and maximum force per direction.
     Diagnostics(DiagnosticsConfig),
+    /// Pushing a block to a mark (one linear axis: the bedside robot).
+    Block(BlockConfig),
+    /// A brick breaker with the foot as the paddle (one linear axis: the bedside robot).
+    Bricks(BricksConfig),
+    /// Steering through gates with one wrist joint (the wrist robot).
+    Gates(GatesConfig),
 }
 
 impl Activity {
@@ -54,6 +63,9 @@ impl Activity {
             Self::Isotonic(c) => c.validate(),
             Self::Path(c) => c.validate(),
             Self::Diagnostics(c) => c.validate(),
+            Self::Block(c) => c.validate(),
+            Self::Bricks(c) => c.validate(),
+            Self::Gates(c) => c.validate(),
         }
     }
 
@@ -70,6 +82,9 @@ impl Activity {
             Self::Isotonic(_) => GameKind::Isotonic,
             Self::Path(_) => GameKind::Path,
             Self::Diagnostics(_) => GameKind::Diagnostics,
+            Self::Block(_) => GameKind::Block,
+            Self::Bricks(_) => GameKind::Bricks,
+            Self::Gates(_) => GameKind::Gates,
         }
     }
 
@@ -91,7 +106,71 @@ impl Activity {
             Self::Isotonic(c) => Box::new(IsotonicExercise::new(*c)?),
             Self::Path(c) => Box::new(PathExercise::new(c.clone())?),
             Self::Diagnostics(c) => Box::new(DiagnosticsSession::new(c.clone())?),
+            Self::Block(c) => Box::new(BlockGame::new(c.clone())?),
+            Self::Bricks(c) => Box::new(BricksGame::new(c.clone())?),
+            Self::Gates(c) => Box::new(GatesGame::new(c.clone())?),
         })
+    }
+
+    /// What the activity asks of the robot (forces, speeds, distances, stiffnesses), for a check
+    /// against the device before it starts: its own bounds here know nothing of the robot, so an
+    /// isometric target of 100 N passes them and would only trip a 15 N force stop mid-session.
+    /// Games that only follow the hand ask nothing.
+    pub fn demands(&self) -> Vec<DeviceDemand> {
+        let d = |field, amount| DeviceDemand { field, amount };
+        match self {
+            Self::Isometric(c) => vec![d("target_force", Demand::Force(c.target_force))],
+            Self::Isokinetic(c) => vec![
+                d("speed", Demand::Speed(c.speed)),
+                d("force_threshold", Demand::Force(c.force_threshold)),
+                d("distance", Demand::Distance(c.distance, c.direction)),
+            ],
+            Self::Isotonic(c) => vec![
+                d("load", Demand::Force(c.load)),
+                d("distance", Demand::Distance(c.distance, c.direction)),
+            ],
+            Self::Path(c) => vec![
+                d("speed", Demand::Speed(c.speed)),
+                d("assist_stiffness", Demand::Stiffness(c.assist_stiffness)),
+            ],
+            Self::Clock(_)
+            | Self::Circle(_)
+            | Self::Maze(_)
+            | Self::Drinking(_)
+            | Self::Wiping(_)
+            | Self::Diagnostics(_)
+            | Self::Bricks(_)
+            | Self::Gates(_) => Vec::new(),
+            Self::Block(c) => vec![d("block_mass", Demand::Force(c.sliding_force()))],
+        }
+    }
+
+    /// The device axes the activity moves (by index, each linear or rotary): a device without
+    /// them cannot play it (the console offers the activity only where it fits, and a start on
+    /// another device is refused). Axes past the device's are not moved (a planar robot's z).
+    /// Path, diagnostics and teaching adapt to the device's axes and need none in particular.
+    pub fn axes_needed(&self) -> Vec<(usize, AxisUse)> {
+        let linear = |n: usize| (0..n).map(|i| (i, AxisUse::Linear)).collect::<Vec<_>>();
+        let along = |direction: [f64; 3]| {
+            (0..3)
+                .filter(|&i| direction[i] != 0.0)
+                .map(|i| (i, AxisUse::Linear))
+                .collect::<Vec<_>>()
+        };
+        match self {
+            Self::Clock(c) => match c.layout {
+                crate::clock::ClockLayout::Planar => linear(2),
+                crate::clock::ClockLayout::Spatial => linear(3),
+            },
+            Self::Circle(_) | Self::Maze(_) => linear(2),
+            Self::Drinking(_) | Self::Wiping(_) => linear(3),
+            Self::Isometric(c) => along(c.direction),
+            Self::Isokinetic(c) => along(c.direction),
+            Self::Isotonic(c) => along(c.direction),
+            Self::Block(_) | Self::Bricks(_) => linear(1),
+            Self::Gates(c) => vec![(c.axis, AxisUse::Rotary)],
+            Self::Path(_) | Self::Diagnostics(_) => Vec::new(),
+        }
     }
 
     /// Sets how many repetitions the activity runs (a plan's repetitions per cycle): the clock's
@@ -109,7 +188,53 @@ impl Activity {
             Self::Isokinetic(c) => c.repetitions = n,
             Self::Isotonic(c) => c.repetitions = n,
             Self::Path(c) => c.repetitions = n,
-            Self::Maze(_) | Self::Drinking(_) | Self::Wiping(_) | Self::Diagnostics(_) => {}
+            Self::Block(c) => c.repetitions = n,
+            Self::Gates(c) => c.gates = n,
+            Self::Maze(_)
+            | Self::Drinking(_)
+            | Self::Wiping(_)
+            | Self::Diagnostics(_)
+            | Self::Bricks(_) => {}
         }
+    }
+}
+
+/// One thing an activity asks of the robot: a parameter and the amount.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeviceDemand {
+    /// The activity's parameter, as written in its configuration.
+    pub field: &'static str,
+    /// What it asks.
+    pub amount: Demand,
+}
+
+/// An amount the robot must be able to give.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Demand {
+    /// A force the patient is asked to push or is loaded with, N: below the force stop.
+    Force(f64),
+    /// A speed the handle is moved at, m/s: within the speed stop.
+    Speed(f64),
+    /// A distance, m, along a world direction: within the free travel that way.
+    Distance(f64, [f64; 3]),
+    /// A coupling stiffness, N/m: within the device's gain limit.
+    Stiffness(f64),
+}
+
+/// How an activity uses a device axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxisUse {
+    /// Positions in m, forces in N.
+    Linear,
+    /// Angles in rad, torques in N·m.
+    Rotary,
+}
+
+impl std::fmt::Display for AxisUse {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Linear => "linear",
+            Self::Rotary => "rotary",
+        })
     }
 }

@@ -1,7 +1,10 @@
-//! The one error for a game's or exercise's parameter out of its range, naming the game, the
-//! field and what is accepted.
+//! The one error for a game's or exercise's configuration, naming the game, the field and what is
+//! accepted. A value out of its range is checked by the project's one range check
+//! ([`rehab_physics::OutOfRange`]) and carried here with the game that refused it.
 
-/// A configuration value out of range, naming the field.
+use rehab_physics::OutOfRange;
+
+/// A configuration value refused, naming the game and the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{game} configuration: {field} = {value}: {message}")]
 pub struct ConfigError {
@@ -24,15 +27,19 @@ impl ConfigError {
         lo: f64,
         hi: f64,
     ) -> Result<(), Self> {
-        if value.is_finite() && (lo..=hi).contains(&value) {
-            Ok(())
-        } else {
-            Err(Self {
-                game,
-                field,
-                value: value.to_string(),
-                message: format!("expected {lo} to {hi}"),
-            })
+        OutOfRange::check(field, value, lo, hi, "")
+            .map(|_| ())
+            .map_err(|e| Self::out_of_range(game, field, &e))
+    }
+
+    /// The range error `e` of `game`'s `field` (the field's name is the configuration's, not the
+    /// physics parameter's where a game hands a value on).
+    pub fn out_of_range(game: &'static str, field: &'static str, e: &OutOfRange) -> Self {
+        Self {
+            game,
+            field,
+            value: e.value.to_string(),
+            message: e.reason(),
         }
     }
 }

@@ -88,11 +88,17 @@ pub enum GameKind {
     Plan,
     /// Diagnostics: range of motion and maximum force.
     Diagnostics,
+    /// Pushing a block to a mark (one axis).
+    Block,
+    /// A brick breaker with the foot as the paddle (one axis).
+    Bricks,
+    /// Steering through gates with one wrist joint.
+    Gates,
 }
 
 impl GameKind {
     /// Every game.
-    pub const ALL: [Self; 12] = [
+    pub const ALL: [Self; 15] = [
         Self::Clock,
         Self::Circle,
         Self::Maze,
@@ -105,6 +111,9 @@ impl GameKind {
         Self::Teach,
         Self::Plan,
         Self::Diagnostics,
+        Self::Block,
+        Self::Bricks,
+        Self::Gates,
     ];
 
     /// The name as the exercise files, recordings and records write it (`game = "clock"`).
@@ -122,6 +131,9 @@ impl GameKind {
             Self::Teach => "teach",
             Self::Plan => "plan",
             Self::Diagnostics => "diagnostics",
+            Self::Block => "block",
+            Self::Bricks => "bricks",
+            Self::Gates => "gates",
         }
     }
 
@@ -163,6 +175,11 @@ impl GameKind {
             Self::Plan => {
                 "Today's session has several parts with rests in between. The screen shows what comes next."
             }
+            Self::Block => "Push the block with your foot until it stops on the green line.",
+            Self::Bricks => {
+                "Move your foot to catch the ball with the paddle and break all the bricks."
+            }
+            Self::Gates => "Bend your wrist to steer the boat through each yellow gate.",
         }
     }
 }

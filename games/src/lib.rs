@@ -13,7 +13,9 @@
 //! `rehab-physics`, and on `rustfft` for spectra.
 
 pub mod activity;
+pub mod block;
 pub mod body;
+pub mod bricks;
 pub mod circle;
 pub mod clock;
 mod config_error;
@@ -21,6 +23,7 @@ pub mod drinking;
 pub mod event;
 pub mod exercise;
 pub mod game;
+pub mod gates;
 pub mod maze;
 pub mod metrics;
 pub mod plan;

@@ -96,6 +96,31 @@ pub enum CameraPreset {
 }
 
 impl Scene {
+    /// What the patient sees before a game starts: the table in front of them and their hand on
+    /// it at `hand` (m), so the screen shows where they are, not an empty rectangle.
+    pub fn idle(hand: [f64; 3]) -> Self {
+        Self {
+            items: vec![
+                SceneItem {
+                    name: "table".into(),
+                    shape: Shape::Cuboid {
+                        half_extents: [0.3, 0.22, 0.01],
+                    },
+                    position: [0.0, 0.0, hand[2].min(0.0) - 0.03],
+                    colour: Colour::TABLE,
+                },
+                SceneItem {
+                    name: "hand".into(),
+                    shape: Shape::Sphere { radius: 0.012 },
+                    position: hand,
+                    colour: Colour::HAND,
+                },
+            ],
+            text: Vec::new(),
+            camera: CameraPreset::Perspective,
+        }
+    }
+
     /// The scene mirrored about x = 0 (left-arm play of a layout made for the right arm).
     pub fn mirrored_x(mut self) -> Self {
         let flip = |p: &mut [f64; 3]| p[0] = -p[0];

@@ -38,7 +38,7 @@ pub use admittance::{AdmittanceModel, AdmittanceParams, AdmittanceState, Positio
 pub use assistance::{DeadBandAssistance, DeadBandAxisState, DeadBandCase, DeadBandParams};
 pub use coupling::{CouplingImpedance, CouplingImpedanceFilter, VirtualCoupling};
 pub use discrete::{DiscreteSecondOrder, Discretisation};
-pub use error::ParameterError;
+pub use error::{OutOfRange, ParameterError};
 pub use gain_bounds::{AdmittanceConfig, DeviceLimits, GainBoundViolation};
 pub use haptic_world::{
     BodyId, ContactPlane, HandleMotion, HapticFrame, HapticWorld, HapticWorldConfig,

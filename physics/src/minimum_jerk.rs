@@ -1,7 +1,7 @@
 //! The minimum-jerk reference (Flash & Hogan; 004 L885):
 //! `τ = t/t_m`, `s(τ) = L·(10τ³ − 15τ⁴ + 6τ⁵)`, point `p_i + s/L·(p_f − p_i)`.
 
-use crate::error::{ParameterError, positive};
+use crate::error::{ParameterError, in_range, positive};
 
 /// A straight minimum-jerk movement from `start` to `end` in `duration` seconds, in `N` dimensions.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,8 +16,8 @@ impl<const N: usize> MinimumJerk<N> {
     pub fn new(start: [f64; N], end: [f64; N], duration: f64) -> Result<Self, ParameterError> {
         positive("duration", duration, f64::INFINITY, "s")?;
         for (name, p) in [("start", &start), ("end", &end)] {
-            if let Some(bad) = p.iter().find(|x| !x.is_finite()) {
-                return Err(ParameterError::NotFinite { name, value: *bad });
+            for &x in p {
+                in_range(name, x, f64::NEG_INFINITY, f64::INFINITY, "m")?;
             }
         }
         Ok(Self {

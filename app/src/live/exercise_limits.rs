@@ -1,13 +1,13 @@
 //! An exercise checked against the device it is about to run on, at Start: an exercise type's
 //! own bounds (`rehab_games`) know nothing of the robot, so an isometric target of 100 N passes
-//! them and would only trip the planar robot's 15 N force stop mid-session. Here the exercise's
-//! forces are held below the device's force stop (`safety.max_force`), its speeds within the
+//! them and would only trip the planar robot's 15 N force stop mid-session. Each activity says
+//! what it asks of the robot (`Activity::demands`); here those forces are held below the device's force stop (`safety.max_force`), its speeds within the
 //! speed stop (`safety.max_velocity`), its distances within the free travel along its direction and
 //! its stiffnesses within `gain_limits.max_coupling_stiffness`; a plan is checked exercise by
 //! exercise. The error names the parameter, its value and the device's bound.
 
-use rehab_device::profile::DeviceProfile;
-use rehab_games::activity::Activity;
+use rehab_device::profile::{AxisKind, DeviceProfile};
+use rehab_games::activity::{Activity, AxisUse, Demand};
 use rehab_games::exercise::Exercise;
 
 /// Why an exercise cannot run on a device.
@@ -30,17 +30,79 @@ pub struct ExerciseLimitError {
     pub profile: String,
 }
 
-/// Checks `exercise` against `profile` (a plan activity by activity; teaching sets nothing).
-pub fn check_exercise(
-    exercise: &Exercise,
-    profile: &DeviceProfile,
-) -> Result<(), ExerciseLimitError> {
+/// Why an exercise cannot start on a device: it needs an axis the device does not have, or asks
+/// more than the device allows.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExerciseRefusal {
+    /// The activity moves an axis the device lacks (or has of the other kind).
+    #[error(
+        "{game} moves axis {axis} as a {needed} axis, but profile {profile} {has}: it suits {suits}"
+    )]
+    Axes {
+        /// The activity.
+        game: &'static str,
+        /// The axis index.
+        axis: usize,
+        /// How the activity uses it.
+        needed: AxisUse,
+        /// What the device has there, in words.
+        has: String,
+        /// The device profile.
+        profile: String,
+        /// What kind of device the activity suits, in words.
+        suits: String,
+    },
+    /// A parameter beyond the device's limits.
+    #[error(transparent)]
+    Limit(#[from] ExerciseLimitError),
+}
+
+/// Whether `activity` can move on `profile`'s axes: `Err` names the first axis it lacks.
+pub fn check_axes(activity: &Activity, profile: &DeviceProfile) -> Result<(), ExerciseRefusal> {
+    let needed = activity.axes_needed();
+    for &(axis, use_) in &needed {
+        let has = match profile.axes.get(axis) {
+            None => Some(format!("has {} axes", profile.axes.len())),
+            Some(a) => {
+                let kind = match a.kind {
+                    AxisKind::Linear => AxisUse::Linear,
+                    AxisKind::Rotary => AxisUse::Rotary,
+                };
+                (kind != use_).then(|| format!("has a {kind} axis {} there", a.name))
+            }
+        };
+        if let Some(has) = has {
+            let suits = needed
+                .iter()
+                .map(|(i, u)| format!("axis {i} {u}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(ExerciseRefusal::Axes {
+                game: activity.name(),
+                axis,
+                needed: use_,
+                has,
+                profile: profile.name.clone(),
+                suits: format!("a device with {suits}"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Checks `exercise` against `profile` (a plan activity by activity; teaching sets nothing): its
+/// axes first, then its limits.
+pub fn check_exercise(exercise: &Exercise, profile: &DeviceProfile) -> Result<(), ExerciseRefusal> {
     match exercise {
-        Exercise::Activity(a) => check_activity(a, profile),
-        Exercise::Plan(p) => p
-            .exercises
-            .iter()
-            .try_for_each(|a| check_activity(a, profile)),
+        Exercise::Activity(a) => check_axes(a, profile).and_then(|()| {
+            check_activity(a, profile)?;
+            Ok(())
+        }),
+        Exercise::Plan(p) => p.exercises.iter().try_for_each(|a| {
+            check_axes(a, profile)?;
+            check_activity(a, profile)?;
+            Ok(())
+        }),
         Exercise::Teach(_) => Ok(()),
     }
 }
@@ -101,28 +163,16 @@ fn check_activity(activity: &Activity, profile: &DeviceProfile) -> Result<(), Ex
             format!("at most {max} N/m"),
         )
     };
-    match activity {
-        Activity::Isometric(c) => force("isometric", "target_force", c.target_force),
-        Activity::Isokinetic(c) => {
-            speed("isokinetic", "speed", c.speed)?;
-            force("isokinetic", "force_threshold", c.force_threshold)?;
-            distance("isokinetic", "distance", c.distance, c.direction)
-        }
-        Activity::Isotonic(c) => {
-            force("isotonic", "load", c.load)?;
-            distance("isotonic", "distance", c.distance, c.direction)
-        }
-        Activity::Path(c) => {
-            speed("path", "speed", c.speed)?;
-            stiffness("path", "assist_stiffness", c.assist_stiffness)
-        }
-        Activity::Clock(_)
-        | Activity::Circle(_)
-        | Activity::Maze(_)
-        | Activity::Drinking(_)
-        | Activity::Wiping(_)
-        | Activity::Diagnostics(_) => Ok(()),
-    }
+    let game = activity.name();
+    activity
+        .demands()
+        .into_iter()
+        .try_for_each(|d| match d.amount {
+            Demand::Force(v) => force(game, d.field, v),
+            Demand::Speed(v) => speed(game, d.field, v),
+            Demand::Distance(v, direction) => distance(game, d.field, v, direction),
+            Demand::Stiffness(v) => stiffness(game, d.field, v),
+        })
 }
 
 #[cfg(test)]

@@ -4,15 +4,14 @@
 //! recordings.
 
 use crate::live::device_link::{DeviceChoice, connect};
-use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, run_haptic_loop};
-use crate::recording::{Record, Recorder, RecordingSummary, SessionInfo, recording_path};
-use crossbeam_queue::ArrayQueue;
-use rehab_device::protocol::ControlAction;
+use crate::live::haptic::{HapticCommand, HapticStats};
+use crate::live::station::Station;
+use crate::recording::{Recorder, RecordingSummary, SessionInfo, recording_path};
+use rehab_device::control_loop::SafetyState;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 /// What a headless session runs.
@@ -128,52 +127,45 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         None => recording_path(&options.data_dir, &info.header),
     };
     let recorder = Recorder::start(&out, info)?;
-    let shared = Arc::new(HapticShared::default());
-    let stats = Arc::new(ArrayQueue::new(4));
-    let client = Arc::clone(&link.client);
-    let (s2, st2) = (Arc::clone(&shared), Arc::clone(&stats));
-    let state = streams.state;
     // Queued before the thread starts, so the recording and the game start at its first tick.
-    let _ = shared
-        .commands
-        .push(HapticCommand::Record(Some(recorder.handle())));
-    let _ = shared.commands.push(HapticCommand::AutoPlay(true));
-    let _ = shared.commands.push(HapticCommand::Start(game));
-    #[allow(clippy::disallowed_methods)] // The haptic thread.
-    let thread = std::thread::Builder::new()
-        .name("haptic".into())
-        .spawn(move || run_haptic_loop(&s2, &client, &state, &st2))?;
+    let mut station = Station::spawn(
+        link,
+        streams,
+        vec![
+            HapticCommand::Record(Some(recorder.handle())),
+            HapticCommand::AutoPlay(true),
+            HapticCommand::Start(game),
+        ],
+    )?;
+    let shared = Arc::clone(&station.shared);
 
     let clock = rehab_device::timekeeping::MonotonicClock::new();
     let limit = options.duration.unwrap_or(options.max_duration);
     let mut events: Vec<GameEvent> = Vec::new();
-    let mut last_arm = f64::NEG_INFINITY;
-    let mut armed = false;
     let mut finished = false;
     let mut haptic = HapticStats::default();
     let rec = recorder.handle();
     while clock.now() < limit {
         #[allow(clippy::disallowed_methods)] // The supervisor polls at 50 Hz.
         std::thread::sleep(Duration::from_millis(20));
-        while let Ok(s) = streams.status.try_recv() {
-            armed = s.state == "armed";
-            if matches!(s.state.as_str(), "stopped" | "fault") {
-                tracing::warn!(state = %s.state, cause = %s.cause, "the device stopped");
-            }
-            rec.record(shared.haptic_time(), Record::Status(s));
+        // A device that went idle (its watchdog) is armed again; a stop waits for a reset.
+        if station.safety_state() != SafetyState::Armed {
+            station.request_arm();
         }
-        while let Ok(s) = streams.stats.try_recv() {
-            rec.record(shared.haptic_time(), Record::Stats(s));
-        }
-        // Arm once the device has our heartbeats (it refuses before).
-        if !armed && clock.now() - last_arm > 0.25 {
-            last_arm = clock.now();
-            let _ = link.client.control(ControlAction::Arm);
-        }
+        station.poll_device(
+            clock.now(),
+            Some(&rec),
+            |s| {
+                if matches!(s.state, SafetyState::Stopped | SafetyState::Fault) {
+                    tracing::warn!(state = %s.state, cause = %s.cause, "the device stopped");
+                }
+            },
+            |_| {},
+        );
         while let Some(e) = shared.events.pop() {
             events.push(e);
         }
-        while let Some(s) = stats.pop() {
+        while let Some(s) = station.stats.pop() {
             haptic = s;
         }
         while shared.snapshots.pop().is_some() {}
@@ -193,14 +185,10 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             break;
         }
     }
-    shared.stop.store(true, Ordering::Relaxed);
-    thread
-        .join()
-        .map_err(|_| anyhow::anyhow!("the haptic thread panicked"))?;
+    station.stop()?;
     while let Some(e) = shared.events.pop() {
         events.push(e);
     }
-    let _ = link.client.control(ControlAction::Disarm);
     drop(rec);
     // A failed recording (a full disk) does not end the session: it was logged when it happened
     // and the summary says so, for the records.

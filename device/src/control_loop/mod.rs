@@ -147,8 +147,9 @@ pub enum LoopCommand {
     ClearAssistance,
 }
 
-/// Safety state, as published.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Safety state, as published (its number in the state message, its name in the status JSON).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[repr(u8)]
 pub enum SafetyState {
     /// Damped hold, no coupling: waiting to be armed.
@@ -162,6 +163,32 @@ pub enum SafetyState {
     Stopped = 3,
     /// A sensor fault: motor off, latched until reset.
     Fault = 4,
+}
+
+impl SafetyState {
+    /// The name in the status message and the logs: `idle`, `armed`, `stopping`, `stopped`,
+    /// `fault`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Idle => "idle",
+            Self::Armed => "armed",
+            Self::Stopping => "stopping",
+            Self::Stopped => "stopped",
+            Self::Fault => "fault",
+        }
+    }
+
+    /// Stopping, stopped or in a fault: the device brought the patient to rest and waits for a
+    /// reset.
+    pub fn is_stopped(self) -> bool {
+        matches!(self, Self::Stopping | Self::Stopped | Self::Fault)
+    }
+}
+
+impl std::fmt::Display for SafetyState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// Why the safety state last changed.

@@ -36,7 +36,8 @@ pub enum ProfileError {
         /// Cause, with line and column.
         source: Box<toml::de::Error>,
     },
-    /// A value is out of its range.
+    /// A value out of its range ([`rehab_physics::OutOfRange`]'s check and words) or inconsistent
+    /// with another (travel, kinematics, gains above their limits).
     #[error("device profile {path}: {field}: {message}")]
     Invalid {
         /// File.

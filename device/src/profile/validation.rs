@@ -2,6 +2,7 @@
 //! and the field), the axes, the kinematics and the safety limits consistent with each other.
 
 use super::*;
+use rehab_physics::OutOfRange;
 
 impl DeviceProfile {
     /// Checks every field of the profile read from `path` (named in the error).
@@ -11,22 +12,20 @@ impl DeviceProfile {
             field,
             message,
         };
+        let out_of_range = |range: OutOfRange| ProfileError::Invalid {
+            path: path.to_owned(),
+            message: range.value_and_reason(),
+            field: range.field.into_owned(),
+        };
         let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(invalid(
-                    field.to_owned(),
-                    format!("must be a positive number, got {v}"),
-                ))
-            }
+            OutOfRange::check_positive(field.to_owned(), v, f64::INFINITY, "")
+                .map(|_| ())
+                .map_err(out_of_range)
         };
         let non_negative = |field: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(invalid(field.to_owned(), format!("must be ≥ 0, got {v}")))
-            }
+            OutOfRange::check(field.to_owned(), v, 0.0, f64::INFINITY, "")
+                .map(|_| ())
+                .map_err(out_of_range)
         };
         if self.axes.is_empty() || self.axes.len() > MAX_DOF {
             return Err(invalid(
@@ -34,12 +33,7 @@ impl DeviceProfile {
                 format!("need 1 to {MAX_DOF} axes, got {}", self.axes.len()),
             ));
         }
-        if !(self.rate_hz.is_finite() && (100.0..=10_000.0).contains(&self.rate_hz)) {
-            return Err(invalid(
-                "rate_hz".into(),
-                format!("expected 100 to 10000 Hz, got {}", self.rate_hz),
-            ));
-        }
+        OutOfRange::check("rate_hz", self.rate_hz, 100.0, 10_000.0, "Hz").map_err(out_of_range)?;
         for (i, a) in self.axes.iter().enumerate() {
             let f = |name: &str| format!("axes[{i}].{name}");
             positive(&f("mass"), a.mass)?;

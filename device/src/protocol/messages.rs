@@ -263,8 +263,8 @@ pub struct StatusMsg {
     pub version: u32,
     /// Device time, s.
     pub time: f64,
-    /// `idle`, `armed`, `stopping`, `stopped` or `fault`.
-    pub state: String,
+    /// `idle`, `armed`, `stopping`, `stopped` or `fault` in the JSON.
+    pub state: SafetyState,
     /// Numeric state (as in the state message).
     pub state_code: u8,
     /// Numeric cause.
@@ -283,23 +283,12 @@ impl StatusMsg {
         Self {
             version: PROTOCOL_VERSION,
             time,
-            state: state_name(state).to_owned(),
+            state,
             state_code: state as u8,
             cause_code: cause as u8,
             cause: cause.describe().to_owned(),
             insecure_listen: None,
         }
-    }
-}
-
-/// The name of a safety state.
-pub fn state_name(state: SafetyState) -> &'static str {
-    match state {
-        SafetyState::Idle => "idle",
-        SafetyState::Armed => "armed",
-        SafetyState::Stopping => "stopping",
-        SafetyState::Stopped => "stopped",
-        SafetyState::Fault => "fault",
     }
 }
 

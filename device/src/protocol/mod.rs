@@ -44,7 +44,8 @@ pub enum MessageError {
         /// Version received.
         got: u32,
     },
-    /// A value is NaN, infinite or outside the profile's bounds.
+    /// A value NaN, infinite or outside the profile's bounds (by [`rehab_physics::OutOfRange`]'s
+    /// check, in its words), or refused for another reason (a normal that is not a unit vector).
     #[error("{kind}: {field} = {value}: {reason}")]
     Invalid {
         /// Message type.

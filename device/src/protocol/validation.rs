@@ -6,7 +6,7 @@ use crate::control_loop::{
     AssistanceCommand, ConstraintPlane, LoopCommand, MAX_PLANES, ProxyCommand,
 };
 use crate::profile::{DeviceProfile, MAX_DOF};
-use rehab_physics::{AdmittanceConfig, AdmittanceParams};
+use rehab_physics::{AdmittanceConfig, AdmittanceParams, OutOfRange};
 
 pub(crate) fn check_version(kind: &'static str, got: u32) -> Result<(), MessageError> {
     if got == PROTOCOL_VERSION {
@@ -31,8 +31,9 @@ pub(crate) fn invalid(
 }
 
 /// `Ok` when `value` is finite and within `[lo, hi]`; else the refusal of `kind` naming the field,
-/// the value and `why` (the accepted range as the message says it). The one range check of every
-/// command.
+/// the value and `why` (the accepted range as the message says it, with where it comes from). The
+/// one range check of every command, by the project's one range check
+/// ([`rehab_physics::OutOfRange`]).
 pub(crate) fn check_in(
     kind: &'static str,
     field: impl FnOnce() -> String,
@@ -40,10 +41,9 @@ pub(crate) fn check_in(
     (lo, hi): (f64, f64),
     why: impl FnOnce() -> String,
 ) -> Result<(), MessageError> {
-    if value.is_finite() && (lo..=hi).contains(&value) {
-        Ok(())
-    } else {
-        Err(invalid(kind, field(), value, why()))
+    match OutOfRange::check("", value, lo, hi, "") {
+        Ok(_) => Ok(()),
+        Err(_) => Err(invalid(kind, field(), value, why())),
     }
 }
 
@@ -90,15 +90,13 @@ pub(crate) fn check_command_speed(
     profile: &DeviceProfile,
 ) -> Result<(), MessageError> {
     let vmax = 10.0 * profile.safety.max_velocity;
-    if value.abs() > vmax {
-        return Err(invalid(
-            kind,
-            format!("{name}[{i}]"),
-            value,
-            format!("faster than {vmax}"),
-        ));
-    }
-    Ok(())
+    check_in(
+        kind,
+        || format!("{name}[{i}]"),
+        value,
+        (-vmax, vmax),
+        || format!("faster than {vmax}"),
+    )
 }
 
 /// Validates a proxy command against the profile and turns it into a loop command.

@@ -279,6 +279,29 @@ impl HapticWorld {
         })
     }
 
+    /// Puts a dynamic object back at `position` (m), upright and at rest: a game's next
+    /// repetition (the block pushed to its mark returns to its start). Refused for an obstacle, a
+    /// held object, or a non-finite position.
+    pub fn place_object(&mut self, id: BodyId, position: [f64; 3]) -> Result<(), HapticWorldError> {
+        for p in position {
+            check_range("position", p, -10.0, 10.0, "m")?;
+        }
+        if self.held.is_some_and(|(held, _)| held == id) {
+            return Err(HapticWorldError::AlreadyHolding(id));
+        }
+        let body = self
+            .bodies
+            .get(id.0 as usize)
+            .and_then(|b| b.body)
+            .and_then(|h| self.world.bodies.get_mut(h))
+            .ok_or(HapticWorldError::NoSuchObject(id))?;
+        body.set_translation(to_vector(position), true);
+        body.set_rotation(Rotation::IDENTITY, true);
+        body.set_linvel(Vector::ZERO, true);
+        body.set_angvel(AngVector::ZERO, true);
+        Ok(())
+    }
+
     /// The proxy's position, m.
     pub fn proxy_position(&self) -> [f64; 3] {
         self.world

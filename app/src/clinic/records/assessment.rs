@@ -2,6 +2,7 @@
 //! of range, or parts that do not add up to their total, is refused with the field named.
 
 use super::RecordError;
+use rehab_physics::OutOfRange;
 use serde::{Deserialize, Serialize};
 
 /// One assessment session's scales; any may be missing (not assessed that day).
@@ -64,31 +65,14 @@ pub struct Fim {
     pub motor: u8,
 }
 
-fn range<T: PartialOrd + std::fmt::Display + Copy>(
-    field: &str,
-    value: T,
-    lo: T,
-    hi: T,
-) -> Result<(), RecordError> {
-    if value >= lo && value <= hi {
-        Ok(())
-    } else {
-        Err(RecordError::Invalid {
-            field: field.to_owned(),
-            message: format!("{value} is outside {lo}–{hi}"),
-        })
-    }
+/// A score within `[lo, hi]`, by the project's one range check.
+fn range<T: Into<f64>>(field: &str, value: T, lo: T, hi: T) -> Result<(), RecordError> {
+    finite_range(field, value.into(), lo.into(), hi.into())
 }
 
 fn finite_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), RecordError> {
-    if value.is_finite() {
-        range(field, value, lo, hi)
-    } else {
-        Err(RecordError::Invalid {
-            field: field.to_owned(),
-            message: format!("{value} is not a number"),
-        })
-    }
+    OutOfRange::check(field.to_owned(), value, lo, hi, "")?;
+    Ok(())
 }
 
 impl ClinicalScales {
@@ -153,13 +137,8 @@ impl ClinicalScales {
                 });
             }
         }
-        if let Some(t) = self.nine_hole_peg_s
-            && !(t.is_finite() && t > 0.0 && t <= 300.0)
-        {
-            return Err(RecordError::Invalid {
-                field: "nine_hole_peg_s".into(),
-                message: format!("{t} s is outside (0, 300] s"),
-            });
+        if let Some(t) = self.nine_hole_peg_s {
+            OutOfRange::check_positive("nine_hole_peg_s", t, 300.0, "s")?;
         }
         if let Some(m) = self.mmse {
             range("mmse", m, 0, 30)?;

@@ -12,6 +12,7 @@ mod diagnostics;
 mod export;
 
 use assessment::ClinicalScales;
+use rehab_physics::OutOfRange;
 use rusqlite::{Connection, OptionalExtension as _, params};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -50,7 +51,8 @@ pub enum RecordError {
         /// Cause.
         source: rusqlite::Error,
     },
-    /// A value is out of range or inconsistent.
+    /// A value out of its range ([`OutOfRange`]'s check and words), inconsistent with another, or
+    /// not one of its choices.
     #[error("{field}: {message}")]
     Invalid {
         /// The field.
@@ -126,6 +128,15 @@ pub struct Patient {
     pub study_group: Option<String>,
 }
 
+impl From<OutOfRange> for RecordError {
+    fn from(e: OutOfRange) -> Self {
+        Self::Invalid {
+            message: e.value_and_reason(),
+            field: e.field.into_owned(),
+        }
+    }
+}
+
 fn invalid(field: &str, message: String) -> RecordError {
     RecordError::Invalid {
         field: field.to_owned(),
@@ -188,9 +199,7 @@ impl Patient {
             ("forearm_m", self.forearm_m, 0.15, 0.5),
             ("hand_m", self.hand_m, 0.1, 0.3),
         ] {
-            if !(v.is_finite() && (lo..=hi).contains(&v)) {
-                return Err(invalid(field, format!("{v} m is outside {lo}–{hi} m")));
-            }
+            OutOfRange::check(field, v, lo, hi, "m")?;
         }
         if let Some(d) = &self.stroke_date {
             check_date("stroke_date", d)?;

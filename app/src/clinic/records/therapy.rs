@@ -3,6 +3,7 @@
 use super::{RecordError, Records, check_date, invalid, sqlite_error};
 use rehab_games::exercise::Exercise;
 use rehab_games::plan::SessionPlan;
+use rehab_physics::OutOfRange;
 use rusqlite::{OptionalExtension as _, params};
 use serde::{Deserialize, Serialize};
 
@@ -44,12 +45,13 @@ impl Prescription {
         if self.name.trim().is_empty() || self.name.len() > 64 {
             return Err(invalid("name", "expected 1 to 64 characters".into()));
         }
-        if !(1..=14).contains(&self.sessions_per_week) {
-            return Err(invalid(
-                "sessions_per_week",
-                format!("{} is outside 1 to 14", self.sessions_per_week),
-            ));
-        }
+        OutOfRange::check(
+            "sessions_per_week",
+            f64::from(self.sessions_per_week),
+            1.0,
+            14.0,
+            "",
+        )?;
         check_date("start_date", &self.start_date)?;
         if let Some(end) = &self.end_date {
             check_date("end_date", end)?;

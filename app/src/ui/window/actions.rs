@@ -45,7 +45,9 @@ impl RehabApp {
             }
             ConsoleAction::Reset => {
                 let _ = r.link.client.control(ControlAction::Reset);
-                self.arm_pending = true;
+                if let Some(r) = &mut self.running {
+                    r.request_arm();
+                }
                 self.console.log("reset; arming".into());
             }
             ConsoleAction::AutoPlay(a) => {
@@ -99,7 +101,9 @@ impl RehabApp {
         }
         // A session still open in the records ends here.
         self.end_session_records(true);
-        self.arm_pending = true;
+        if let Some(r) = &mut self.running {
+            r.request_arm();
+        }
         let recording = self.begin_recording(exercise, game.kind().as_str());
         let Some(r) = &self.running else {
             return;

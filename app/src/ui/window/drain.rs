@@ -12,11 +12,11 @@ impl RehabApp {
         }
         let mut lines = Vec::new();
         self.drain_haptic(now, &mut lines);
-        self.drain_device(&mut lines);
+        self.drain_device(now, &mut lines);
         for l in lines {
             self.console.log(l);
         }
-        self.update_device_view(now);
+        self.update_device_view();
         self.check_session_end(now);
     }
 
@@ -60,33 +60,32 @@ impl RehabApp {
     }
 
     /// Status, statistics, refusals and button presses from the device; closed recordings.
-    pub(super) fn drain_device(&mut self, lines: &mut Vec<String>) {
-        let Some(r) = &self.running else {
+    pub(super) fn drain_device(&mut self, now: f64, lines: &mut Vec<String>) {
+        let Some(r) = &mut self.running else {
             return;
         };
         let rec = self.recording.as_ref().map(|a| &a.handle);
-        while let Ok(s) = r.status.try_recv() {
-            if let Some(h) = rec {
-                h.record(r.shared.haptic_time(), Record::Status(s.clone()));
-            }
-            if self.status.as_ref().is_none_or(|o| o.state != s.state) {
-                lines.push(format!("safety: {} ({})", s.state, s.cause));
-            }
-            self.status = Some(s);
-        }
-        while let Ok(s) = r.device_stats.try_recv() {
-            if let Some(h) = rec {
-                h.record(r.shared.haptic_time(), Record::Stats(s));
-            }
-            self.console.device.stats = format!(
-                "device loop {:.0} Hz: p99 late {:.0} µs, max {:.0} µs, overruns {}, drops {}",
-                s.rate_hz,
-                s.lateness_p99 * 1e6,
-                s.lateness_max * 1e6,
-                s.overruns,
-                s.samples_dropped
-            );
-        }
+        let (status, device) = (&mut self.status, &mut self.console.device);
+        r.poll_device(
+            now,
+            rec,
+            |s| {
+                if status.as_ref().is_none_or(|o| o.state != s.state) {
+                    lines.push(format!("safety: {} ({})", s.state, s.cause));
+                }
+                *status = Some(s.clone());
+            },
+            |s| {
+                device.stats = format!(
+                    "device loop {:.0} Hz: p99 late {:.0} µs, max {:.0} µs, overruns {}, drops {}",
+                    s.rate_hz,
+                    s.lateness_p99 * 1e6,
+                    s.lateness_max * 1e6,
+                    s.overruns,
+                    s.samples_dropped
+                );
+            },
+        );
         while let Ok(m) = r.rejected.try_recv() {
             lines.push(format!("device refused {}: {}", m.key, m.reason));
         }
@@ -106,11 +105,11 @@ impl RehabApp {
         }
     }
 
-    /// The console's device lines; re-sends a pending arm until the device is armed.
-    pub(super) fn update_device_view(&mut self, now: f64) {
-        let Some(r) = &self.running else {
+    /// The console's device lines.
+    pub(super) fn update_device_view(&mut self) {
+        if self.running.is_none() {
             return;
-        };
+        }
         let h = self.haptic_stats;
         self.console.device.haptic = format!(
             "haptic thread {} ticks: overruns {}, max late {:.0} µs, work {:.1} µs",
@@ -120,17 +119,9 @@ impl RehabApp {
             h.work_mean * 1e6
         );
         if let Some(s) = &self.status {
-            self.console.device.state = s.state.clone();
+            self.console.device.state = Some(s.state);
             self.console.device.cause = s.cause.clone();
             self.console.device.insecure_listen = s.insecure_listen.clone();
-            if self.arm_pending {
-                if s.state == "armed" {
-                    self.arm_pending = false;
-                } else if s.state == "idle" && now - self.last_arm_at > 0.25 {
-                    self.last_arm_at = now;
-                    let _ = r.link.client.control(ControlAction::Arm);
-                }
-            }
         }
     }
 

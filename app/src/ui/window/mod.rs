@@ -9,23 +9,20 @@ mod frame;
 mod patient_view;
 mod session_records;
 
-use crate::live::device_link::{DeviceChoice, DeviceLink, connect};
-use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, Snapshot, run_haptic_loop};
-use crate::recording::{
-    Record, Recorder, RecorderHandle, RecordingSummary, SessionInfo, recording_path,
-};
+use crate::live::device_link::DeviceChoice;
+use crate::live::haptic::{HapticCommand, HapticStats, Snapshot};
+use crate::live::station::Station;
+use crate::recording::{Recorder, RecorderHandle, RecordingSummary, SessionInfo, recording_path};
 use crate::render::{Camera, SceneCallback, WindowScene};
 use crate::ui::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
-use crossbeam_queue::ArrayQueue;
 use egui::{Color32, RichText};
-use rehab_device::protocol::{ControlAction, StatsMsg, StatusMsg};
+use rehab_device::protocol::{ControlAction, StatusMsg};
 use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use rehab_games::game::GameKind;
 use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
 use std::sync::mpsc;
 
 /// Force arrow scale, m per N.
@@ -68,57 +65,10 @@ struct ActiveRecording {
     handle: RecorderHandle,
 }
 
-struct Running {
-    link: DeviceLink,
-    shared: Arc<HapticShared>,
-    stats: Arc<ArrayQueue<HapticStats>>,
-    thread: Option<std::thread::JoinHandle<()>>,
-    status: mpsc::Receiver<StatusMsg>,
-    device_stats: mpsc::Receiver<StatsMsg>,
-    rejected: mpsc::Receiver<rehab_device::protocol::RejectedMsg>,
-    input: mpsc::Receiver<rehab_device::protocol::InputMsg>,
-}
-
-impl Running {
-    fn start(choice: &DeviceChoice) -> Result<Self, String> {
-        let (link, streams) = connect(choice).map_err(|e| e.to_string())?;
-        let shared = Arc::new(HapticShared::default());
-        let stats = Arc::new(ArrayQueue::new(4));
-        let client = Arc::clone(&link.client);
-        let (thread_shared, thread_stats) = (Arc::clone(&shared), Arc::clone(&stats));
-        let state = streams.state;
-        #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
-        let thread = std::thread::Builder::new()
-            .name("haptic".into())
-            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats))
-            .map_err(|e| format!("starting the haptic thread: {e}"))?;
-        let _ = link.client.control(ControlAction::Arm);
-        Ok(Self {
-            link,
-            shared,
-            stats,
-            thread: Some(thread),
-            status: streams.status,
-            device_stats: streams.stats,
-            rejected: streams.rejected,
-            input: streams.input,
-        })
-    }
-}
-
-impl Drop for Running {
-    fn drop(&mut self) {
-        self.shared.stop.store(true, Ordering::Relaxed);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
-}
-
 /// The app.
 pub struct RehabApp {
     options: WindowOptions,
-    running: Option<Running>,
+    running: Option<Station>,
     error: Option<String>,
     console: ConsolePanel,
     show_console: bool,
@@ -144,8 +94,6 @@ pub struct RehabApp {
     /// Where the mouse drags the hand to, m (while dragging).
     mouse_target: Option<[f64; 3]>,
     /// Arm once the device reports idle (it needs our heartbeats first).
-    arm_pending: bool,
-    last_arm_at: f64,
     /// Frame intervals, s (for the summary at exit).
     frame_times: Vec<f64>,
     last_frame_at: Option<f64>,
@@ -215,8 +163,6 @@ impl RehabApp {
             assistant_pending: Vec::new(),
             restart_pending: false,
             mouse_target: None,
-            arm_pending: true,
-            last_arm_at: f64::NEG_INFINITY,
             frame_times: Vec::new(),
             last_frame_at: None,
             screenshot_dir_shots: 0,
@@ -239,7 +185,7 @@ impl RehabApp {
     fn connect(&mut self, ctx: &egui::Context) {
         self.end_recording();
         self.running = None;
-        match Running::start(&self.options.device) {
+        match Station::start(&self.options.device).map_err(|e| e.to_string()) {
             Ok(r) => {
                 self.console.device = DeviceView {
                     id: r.link.client.keys().id.clone(),
@@ -252,6 +198,7 @@ impl RehabApp {
                     r.link.client.keys().id,
                     r.link.profile.name
                 ));
+                self.console.set_device_profile(r.link.profile.clone());
                 self.running = Some(r);
                 self.error = None;
                 self.last_state_at = ctx.input(|i| i.time);

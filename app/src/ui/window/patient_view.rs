@@ -29,40 +29,19 @@ impl RehabApp {
 
     /// The game's first line of text (or the welcome) and the STOP button.
     pub(super) fn headline_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
-        let big = |t: &str| RichText::new(t).size(34.0).strong();
-        ui.horizontal(|ui| {
-            let text = snapshot
-                .and_then(|s| s.scene.text.first().cloned())
-                .unwrap_or_else(|| "Welcome — your therapist will start the exercise".into());
-            ui.label(big(&text).color(Color32::from_rgb(20, 30, 50)));
-            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                let stop = egui::Button::new(
-                    RichText::new("  STOP  ")
-                        .size(34.0)
-                        .strong()
-                        .color(Color32::WHITE),
-                )
-                .fill(Color32::from_rgb(190, 30, 30))
-                .min_size(egui::vec2(180.0, 64.0));
-                if ui
-                    .add(stop)
-                    .on_hover_text("Emergency stop (space bar)")
-                    .clicked()
-                {
-                    self.act(ConsoleAction::EmergencyStop);
-                }
-            });
-        });
+        let text = snapshot
+            .and_then(|s| s.scene.text.first().cloned())
+            .unwrap_or_else(|| WELCOME.into());
+        if headline(ui, &text) {
+            self.act(ConsoleAction::EmergencyStop);
+        }
     }
 
     /// The connection, the robot's state, the progress and the assistant's line; `false` when
     /// the robot is not connected (nothing else to show).
     pub(super) fn status_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) -> bool {
         let big = |t: &str| RichText::new(t).size(34.0).strong();
-        let stopped = self
-            .status
-            .as_ref()
-            .is_some_and(|s| matches!(s.state.as_str(), "stopped" | "stopping" | "fault"));
+        let stopped = self.status.as_ref().is_some_and(|s| s.state.is_stopped());
         if let Some(e) = &self.error {
             ui.label(big("The robot is not connected").color(Color32::from_rgb(190, 30, 30)));
             ui.label(RichText::new(e).size(18.0));
@@ -167,8 +146,11 @@ impl RehabApp {
     /// The game's scene plus the force arrow at the hand.
     pub(super) fn decorated_scene(&self, snapshot: Option<&Snapshot>) -> Scene {
         let Some(s) = snapshot else {
-            return Scene::default();
+            return Scene::idle([0.0; 3]);
         };
+        if s.game.is_none() || s.scene.items.is_empty() {
+            return Scene::idle(s.hand.position);
+        }
         let mut scene = (*s.scene).clone();
         let f = s.rendered_force;
         let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
@@ -191,5 +173,74 @@ impl RehabApp {
             });
         }
         scene
+    }
+}
+
+/// The patient view's headline before a game gives one.
+const WELCOME: &str = "Welcome — your therapist will start the exercise";
+
+/// The headline and the STOP button beside it: the button first, on the right, so it always has
+/// its place; the headline wraps in the width left (never under the button). True when STOP was
+/// pressed.
+pub(crate) fn headline(ui: &mut egui::Ui, text: &str) -> bool {
+    let mut stop_pressed = false;
+    ui.with_layout(egui::Layout::right_to_left(egui::Align::Min), |ui| {
+        let stop = egui::Button::new(
+            RichText::new("  STOP  ")
+                .size(34.0)
+                .strong()
+                .color(Color32::WHITE),
+        )
+        .fill(Color32::from_rgb(190, 30, 30))
+        .min_size(egui::vec2(180.0, 64.0));
+        stop_pressed = ui
+            .add(stop)
+            .on_hover_text("Emergency stop (space bar)")
+            .clicked();
+        ui.with_layout(egui::Layout::left_to_right(egui::Align::Min), |ui| {
+            ui.add(
+                egui::Label::new(
+                    RichText::new(text)
+                        .size(34.0)
+                        .strong()
+                        .color(Color32::from_rgb(20, 30, 50)),
+                )
+                .wrap(),
+            );
+        });
+    });
+    stop_pressed
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+
+    #[test]
+    fn the_headline_never_runs_under_the_stop_button() {
+        let long = "Move the ball to the yellow target, then back to the centre, and keep going";
+        for (w, h) in [(800.0, 600.0), (1280.0, 720.0), (1920.0, 1080.0)] {
+            for text in [WELCOME, long] {
+                let mut harness = Harness::builder()
+                    .with_size(egui::vec2(w, h))
+                    .build_ui(|ui| {
+                        headline(ui, text);
+                    });
+                harness.run();
+                let stop = harness.get_by_label("  STOP  ").rect();
+                let line = harness.get_by_label(text).rect();
+                assert!(
+                    line.max.x <= stop.min.x && line.min.x >= 0.0,
+                    "{w}×{h}: the headline {line:?} overlaps STOP {stop:?}"
+                );
+                assert!(
+                    stop.max.x <= w && stop.min.x >= 0.0,
+                    "{w}×{h}: STOP {stop:?} off screen"
+                );
+            }
+        }
     }
 }

@@ -6,8 +6,14 @@
 //! The panel is pure UI: [`ConsolePanel::ui`] returns [`ConsoleAction`]s and the app carries them
 //! out, so the console is tested without a window or a device (`tests/console_ui.rs`).
 
+mod plots;
+mod presets;
+
+pub use presets::save_preset;
+
 use crate::live::haptic::PlotPoint;
 use egui::{Color32, RichText, Ui};
+use rehab_device::control_loop::SafetyState;
 use rehab_device::patient::PatientPreset;
 use rehab_device::profile::{DeviceProfile, default_profile_dir};
 use rehab_games::activity::Activity;
@@ -69,8 +75,8 @@ pub struct DeviceView {
     pub id: String,
     /// Profile name.
     pub profile: String,
-    /// Safety state ("armed", "stopped", …).
-    pub state: String,
+    /// Safety state; `None` until the device's first status.
+    pub state: Option<SafetyState>,
     /// Its cause.
     pub cause: String,
     /// Loop statistics line.
@@ -107,6 +113,8 @@ pub struct ConsolePanel {
     log: VecDeque<String>,
     /// The patient records.
     pub patients: crate::ui::patients_panel::PatientsPanel,
+    /// The connected device's profile: only the presets whose axes it has are offered.
+    device_profile: Option<DeviceProfile>,
 }
 
 impl ConsolePanel {
@@ -155,39 +163,11 @@ impl ConsolePanel {
             plot: VecDeque::new(),
             log: VecDeque::new(),
             patients: crate::ui::patients_panel::PatientsPanel::default(),
+            device_profile: None,
         };
         console.patients.program.presets = console.presets.clone();
         console.revalidate();
         console
-    }
-
-    /// Selects a preset by name, or loads an exercise file (a path ending in `.toml`); false if
-    /// there is no such preset (a file's error goes to the log).
-    pub fn select(&mut self, name: &str) -> bool {
-        if name.ends_with(".toml") {
-            match Exercise::from_file(Path::new(name)) {
-                Ok(e) => {
-                    let stem = Path::new(name)
-                        .file_stem()
-                        .map(|s| s.to_string_lossy().into_owned())
-                        .unwrap_or_else(|| name.to_owned());
-                    self.presets.retain(|(n, _)| *n != stem);
-                    self.presets.push((stem.clone(), e));
-                    return self.select(&stem);
-                }
-                Err(e) => {
-                    self.log(e.to_string());
-                    return false;
-                }
-            }
-        }
-        let Some(i) = self.presets.iter().position(|(n, _)| n == name) else {
-            return false;
-        };
-        self.selected = i;
-        self.working = serde_json::to_value(&self.presets[i].1).unwrap_or_default();
-        self.revalidate();
-        true
     }
 
     /// Sets one top-level parameter (as the editor would) and revalidates.
@@ -220,18 +200,6 @@ impl ConsolePanel {
             self.log.pop_front();
         }
         self.log.push_back(line);
-    }
-
-    /// Adds plot points, keeping [`PLOT_SECONDS`].
-    pub fn push_plot(&mut self, p: PlotPoint) {
-        self.plot.push_back(p);
-        while let (Some(first), Some(last)) = (self.plot.front(), self.plot.back()) {
-            if last.time - first.time > PLOT_SECONDS || last.time < first.time {
-                self.plot.pop_front();
-            } else {
-                break;
-            }
-        }
     }
 
     fn revalidate(&mut self) {
@@ -303,21 +271,25 @@ impl ConsolePanel {
     fn device_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
         let d = &self.device;
         let gone = d.state_age > 0.5;
-        let (colour, what) = match (gone, d.state.as_str()) {
+        let (colour, what) = match (gone, d.state) {
             (true, _) => (
                 Color32::from_rgb(200, 40, 40),
                 "No data from the device: check that it is on and connected, then Reset".to_owned(),
             ),
-            (false, "armed") => (Color32::from_rgb(40, 140, 60), "Running".to_owned()),
-            (false, "idle") => (Color32::GRAY, "Idle: press Reset to arm".to_owned()),
-            (false, "stopped" | "stopping" | "fault") => (
+            (false, Some(SafetyState::Armed)) => {
+                (Color32::from_rgb(40, 140, 60), "Running".to_owned())
+            }
+            (false, Some(SafetyState::Idle)) => {
+                (Color32::GRAY, "Idle: press Reset to arm".to_owned())
+            }
+            (false, Some(_stopped)) => (
                 Color32::from_rgb(200, 40, 40),
                 format!(
                     "Stopped ({}): make the patient safe, then Reset to continue",
                     d.cause
                 ),
             ),
-            (false, other) => (Color32::GRAY, other.to_owned()),
+            (false, None) => (Color32::GRAY, "Waiting for the device".to_owned()),
         };
         ui.label(format!(
             "Device {} ({}{})",
@@ -326,9 +298,12 @@ impl ConsolePanel {
             if d.embedded { ", simulated" } else { "" }
         ));
         ui.label(
-            RichText::new(format!("Safety: {} — {what}", d.state))
-                .color(colour)
-                .strong(),
+            RichText::new(format!(
+                "Safety: {} — {what}",
+                d.state.map_or("unknown", SafetyState::name)
+            ))
+            .color(colour)
+            .strong(),
         );
         if let Some(endpoint) = &d.insecure_listen {
             ui.label(
@@ -404,33 +379,6 @@ impl ConsolePanel {
         }
     }
 
-    /// The preset chooser.
-    fn preset_chooser(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
-            let label = ui.label("Exercise").id;
-            let current = self
-                .presets
-                .get(self.selected)
-                .map(|p| p.0.clone())
-                .unwrap_or_default();
-            let mut chosen = None;
-            egui::ComboBox::from_id_salt("exercise")
-                .selected_text(&current)
-                .show_ui(ui, |ui| {
-                    for (i, (name, _)) in self.presets.iter().enumerate() {
-                        if ui.selectable_label(i == self.selected, name).clicked() {
-                            chosen = Some(name.clone());
-                        }
-                    }
-                })
-                .response
-                .labelled_by(label);
-            if let Some(name) = chosen {
-                self.select(&name);
-            }
-        });
-    }
-
     fn exercise_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
         self.preset_chooser(ui);
         let invalid_field = self.invalid.as_ref().map(|(f, _)| f.clone());
@@ -502,80 +450,4 @@ impl ConsolePanel {
             }
         });
     }
-
-    fn plots(&self, ui: &mut Ui) {
-        use egui_plot::{Legend, Line, Plot, PlotPoints};
-        let t0 = self.plot.back().map_or(0.0, |p| p.time);
-        let series = |f: &dyn Fn(&PlotPoint) -> f64| -> PlotPoints<'static> {
-            self.plot.iter().map(|p| [p.time - t0, f(p)]).collect()
-        };
-        let height = 110.0;
-        for (title, unit, pick) in [
-            (
-                "Position",
-                "m",
-                [
-                    &(|p: &PlotPoint| p.position[0]) as &dyn Fn(&PlotPoint) -> f64,
-                    &|p: &PlotPoint| p.position[1],
-                    &|p: &PlotPoint| p.position[2],
-                ],
-            ),
-            (
-                "Velocity",
-                "m/s",
-                [
-                    &(|p: &PlotPoint| p.velocity[0]) as &dyn Fn(&PlotPoint) -> f64,
-                    &|p: &PlotPoint| p.velocity[1],
-                    &|p: &PlotPoint| p.velocity[2],
-                ],
-            ),
-            (
-                "Measured force",
-                "N",
-                [
-                    &(|p: &PlotPoint| p.measured_force[0]) as &dyn Fn(&PlotPoint) -> f64,
-                    &|p: &PlotPoint| p.measured_force[1],
-                    &|p: &PlotPoint| p.measured_force[2],
-                ],
-            ),
-            (
-                "Coupling force",
-                "N",
-                [
-                    &(|p: &PlotPoint| p.rendered_force[0]) as &dyn Fn(&PlotPoint) -> f64,
-                    &|p: &PlotPoint| p.rendered_force[1],
-                    &|p: &PlotPoint| p.rendered_force[2],
-                ],
-            ),
-        ] {
-            ui.label(format!("{title} [{unit}]"));
-            Plot::new(title)
-                .height(height)
-                .legend(Legend::default())
-                .allow_scroll(false)
-                .show(ui, |plot| {
-                    for (axis, f) in ["x", "y", "z"].iter().zip(pick) {
-                        plot.line(Line::new(*axis, series(f)));
-                    }
-                });
-        }
-    }
-}
-
-/// Writes an exercise preset as TOML, creating the folder; errors name the file.
-pub fn save_preset(path: &Path, exercise: &Exercise) -> Result<(), String> {
-    let text = toml::to_string_pretty(exercise)
-        .map_err(|e| format!("{}: encoding the preset: {e}", path.display()))?;
-    if let Some(dir) = path.parent()
-        && !dir.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    }
-    // Write beside and rename, so a crash never leaves half a preset.
-    let tmp = path.with_extension("toml.partial");
-    std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Exercise::from_file(path)
-        .map(|_| ())
-        .map_err(|e| e.to_string())
 }

@@ -1,0 +1,190 @@
+//! The station while a device is connected: the link, the haptic thread that plays the game
+//! against the device's state, the device's status, statistics, refusals and button presses, and
+//! the arming that follows the device's heartbeat check. The window and headless sessions both run
+//! one; neither starts, arms or stops the haptic thread itself.
+
+use crate::live::device_link::{DeviceChoice, DeviceLink, LinkError, connect};
+use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, run_haptic_loop};
+use crate::recording::{Record, RecorderHandle};
+use crossbeam_queue::ArrayQueue;
+use rehab_device::client::DeviceStreams;
+use rehab_device::control_loop::SafetyState;
+use rehab_device::protocol::{ControlAction, InputMsg, RejectedMsg, StatsMsg, StatusMsg};
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+
+/// How often an arm request is repeated while the device is not armed yet, s (it refuses until it
+/// has the app's heartbeats).
+const ARM_RETRY_S: f64 = 0.25;
+
+/// Errors starting a station.
+#[derive(Debug, thiserror::Error)]
+pub enum StationError {
+    /// No device.
+    #[error(transparent)]
+    Link(#[from] LinkError),
+    /// The haptic thread could not be started.
+    #[error("starting the haptic thread: {0}")]
+    Thread(std::io::Error),
+    /// The haptic thread panicked (found when it was stopped).
+    #[error("the haptic thread panicked")]
+    Panicked,
+}
+
+/// A connected device and the haptic thread playing against it. Dropping it stops and joins the
+/// thread (the embedded device, if any, ends with the link).
+pub struct Station {
+    /// The device.
+    pub link: DeviceLink,
+    /// What the haptic thread and the UI share.
+    pub shared: Arc<HapticShared>,
+    /// The haptic thread's period statistics, newest last.
+    pub stats: Arc<ArrayQueue<HapticStats>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    /// The device's safety status (each change, and once a second).
+    pub status: mpsc::Receiver<StatusMsg>,
+    /// The device loop's statistics.
+    pub device_stats: mpsc::Receiver<StatsMsg>,
+    /// Commands the device refused.
+    pub rejected: mpsc::Receiver<RejectedMsg>,
+    /// The device's buttons.
+    pub input: mpsc::Receiver<InputMsg>,
+    arming: Arming,
+}
+
+impl Station {
+    /// Connects to the device `choice` names and starts the haptic thread; see [`Self::spawn`].
+    pub fn start(choice: &DeviceChoice) -> Result<Self, StationError> {
+        let (link, streams) = connect(choice)?;
+        Self::spawn(link, streams, Vec::new())
+    }
+
+    /// Starts the haptic thread on `link`, with `first` queued before its first tick (a game and
+    /// its recorder start at that tick), and asks the device to arm.
+    pub fn spawn(
+        link: DeviceLink,
+        streams: DeviceStreams,
+        first: Vec<HapticCommand>,
+    ) -> Result<Self, StationError> {
+        let shared = Arc::new(HapticShared::default());
+        for c in first {
+            // The queue is empty here and longer than any start-up list.
+            let _ = shared.commands.push(c);
+        }
+        let stats = Arc::new(ArrayQueue::new(4));
+        let client = Arc::clone(&link.client);
+        let (thread_shared, thread_stats) = (Arc::clone(&shared), Arc::clone(&stats));
+        let state = streams.state;
+        #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
+        let thread = std::thread::Builder::new()
+            .name("haptic".into())
+            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats))
+            .map_err(StationError::Thread)?;
+        let mut station = Self {
+            link,
+            shared,
+            stats,
+            thread: Some(thread),
+            status: streams.status,
+            device_stats: streams.stats,
+            rejected: streams.rejected,
+            input: streams.input,
+            arming: Arming::default(),
+        };
+        station.request_arm();
+        Ok(station)
+    }
+
+    /// Asks the device to arm (at the next [`Self::poll_device`]), and again every quarter
+    /// second while it stays idle, until it is armed. A request while one is pending changes
+    /// nothing.
+    pub fn request_arm(&mut self) {
+        if !self.arming.pending {
+            self.arming.pending = true;
+            self.arming.last_at = f64::NEG_INFINITY;
+        }
+    }
+
+    /// The device's status and statistics since the last call: each to `on_status` and
+    /// `on_stats`, both to the recording when there is one; then the arm request repeated if the
+    /// device is still idle (`now`: the caller's clock, s). Returns the last state seen.
+    pub fn poll_device(
+        &mut self,
+        now: f64,
+        rec: Option<&RecorderHandle>,
+        mut on_status: impl FnMut(&StatusMsg),
+        mut on_stats: impl FnMut(&StatsMsg),
+    ) -> Option<SafetyState> {
+        let mut last = None;
+        while let Ok(s) = self.status.try_recv() {
+            on_status(&s);
+            last = Some(s.state);
+            if let Some(h) = rec {
+                h.record(self.shared.haptic_time(), Record::Status(s));
+            }
+        }
+        while let Ok(s) = self.device_stats.try_recv() {
+            on_stats(&s);
+            if let Some(h) = rec {
+                h.record(self.shared.haptic_time(), Record::Stats(s));
+            }
+        }
+        if let Some(state) = last {
+            self.arming.state = state;
+        }
+        if self.arming.pending {
+            if self.arming.state == SafetyState::Armed {
+                self.arming.pending = false;
+            } else if self.arming.state == SafetyState::Idle
+                && now - self.arming.last_at > ARM_RETRY_S
+            {
+                self.arming.last_at = now;
+                let _ = self.link.client.control(ControlAction::Arm);
+            }
+        }
+        last
+    }
+
+    /// The device's safety state as last seen (idle before its first status).
+    pub fn safety_state(&self) -> SafetyState {
+        self.arming.state
+    }
+
+    /// Stops and joins the haptic thread, then disarms the device; an error if the thread
+    /// panicked.
+    pub fn stop(&mut self) -> Result<(), StationError> {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        let joined = self.thread.take().map_or(Ok(()), |t| t.join());
+        let _ = self.link.client.control(ControlAction::Disarm);
+        joined.map_err(|_| StationError::Panicked)
+    }
+}
+
+impl Drop for Station {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Arming follows the device's heartbeat check: a request is repeated while the device is idle,
+/// and ends once it is armed (a stop or fault waits for the therapist's reset).
+#[derive(Debug, Clone, Copy)]
+struct Arming {
+    pending: bool,
+    last_at: f64,
+    state: SafetyState,
+}
+
+impl Default for Arming {
+    fn default() -> Self {
+        Self {
+            pending: false,
+            last_at: f64::NEG_INFINITY,
+            state: SafetyState::Idle,
+        }
+    }
+}
