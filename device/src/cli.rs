@@ -126,6 +126,11 @@ pub struct EmulateArgs {
     /// Seed of the sensor noise and the virtual patient.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// The emulated T7's command-response time, ms: 1.0 is a T7 over Ethernet, 0.6 over USB
+    /// (LabJack's datasheet, appendix A-1). Default 0: answer as fast as loopback does (the
+    /// hardware-in-the-loop tests).
+    #[arg(long = "t7-latency-ms", default_value_t = 0.0)]
+    pub t7_latency_ms: f64,
     /// The id of the device process driving this emulator: its virtual patient follows the
     /// targets sent to `rehab/device/<id>/cmd/patient` (reached with the zenoh options).
     #[arg(long = "device-id")]
@@ -385,6 +390,12 @@ fn emulate_daq(args: &EmulateArgs) -> anyhow::Result<()> {
     use crate::daq::emulator::{DaqEmulator, EmulatorConfig, EmulatorFault};
     use crate::daq::io_map::IoMap;
     use std::io::BufRead as _;
+    if !(args.t7_latency_ms.is_finite() && (0.0..=100.0).contains(&args.t7_latency_ms)) {
+        anyhow::bail!(
+            "--t7-latency-ms {} is out of range: expected 0 to 100 ms",
+            args.t7_latency_ms
+        );
+    }
     let profile = DeviceProfile::find(&args.profile, &default_profile_dir())?;
     let map = IoMap::from_file(&args.io)?;
     let patient = match &args.patient {
@@ -428,6 +439,9 @@ fn emulate_daq(args: &EmulateArgs) -> anyhow::Result<()> {
         }
         None => None,
     };
+    if args.t7_latency_ms > 0.0 {
+        emulator.inject(EmulatorFault::Delay(args.t7_latency_ms * 1e-3));
+    }
     println!("listening on {}", emulator.addr());
     tracing::info!(addr = %emulator.addr(), profile = %profile.name, "DAQ emulator running");
     let stdin = std::io::stdin();

@@ -59,6 +59,75 @@ fn rig_with(edit: impl Fn(&mut DeviceProfile)) -> (DaqEmulator, ModbusDaq, Devic
 }
 
 #[test]
+fn each_request_mode_moves_the_robot_in_its_number_of_requests_a_tick() {
+    use rehab_device::daq::io_map::DaqRequests;
+    let _turn = serial();
+    let (profile, map) = planar_xy();
+    // (mode, pipelined, requests a tick: three reads and the DAC write; the reads and the write
+    // as one feedback request each; one request carrying both)
+    for (requests, pipelined, per_tick) in [
+        (DaqRequests::Registers, false, 4),
+        (DaqRequests::Feedback, false, 2),
+        (DaqRequests::Feedback, true, 1),
+    ] {
+        // A robot at rest at the centre for each mode.
+        let emulator = DaqEmulator::start(EmulatorConfig {
+            profile: profile.clone(),
+            map: map.clone(),
+            patient: None,
+            seed: 3,
+            listen: "127.0.0.1:0".parse().unwrap(),
+        })
+        .unwrap();
+        let mut map = map.clone();
+        map.daq.requests = requests;
+        map.daq.pipelined = pipelined;
+        map.daq.request_timeout = 0.05;
+        let mut daq = ModbusDaq::connect(emulator.addr(), profile.clone(), map, 1e-3).unwrap();
+        let start = daq.read().unwrap().position[0];
+        let (before, feedback_before) = (emulator.requests(), emulator.feedback_requests());
+        let clock = MonotonicClock::new();
+        let mut force = [0.0; MAX_DOF];
+        force[0] = 4.0;
+        let ticks = 300;
+        let mut next = clock.now();
+        for _ in 0..ticks {
+            next += 1e-3;
+            clock.wait_until(next, 0.0);
+            daq.read().unwrap();
+            daq.write(&ActuatorCommand {
+                force,
+                enabled: true,
+            })
+            .unwrap();
+        }
+        let sent = emulator.requests() - before;
+        let feedback = emulator.feedback_requests() - feedback_before;
+        let mode = format!("{requests:?}, pipelined {pipelined}");
+        // The enable line's one change rides in the write's request in feedback mode, and is a
+        // request of its own with the registers; pipelined, the first tick's readings need a
+        // request of their own (no write brought them).
+        let extra = u64::from(requests == DaqRequests::Registers || pipelined);
+        assert_eq!(sent, per_tick * ticks + extra, "{mode}");
+        assert_eq!(daq.requests_per_tick() as u64, per_tick, "{mode}");
+        if requests == DaqRequests::Registers {
+            assert_eq!(feedback, 0, "{mode}: no feedback requests");
+        } else {
+            assert_eq!(feedback, sent, "{mode}: only feedback requests");
+        }
+        daq.write(&ActuatorCommand::default()).unwrap();
+        let moved = daq.read().unwrap().position[0] - start;
+        assert!(moved > 0.005, "{mode}: x moved only {moved} m from {start}");
+        drop(daq);
+        let (enabled, _) = emulator.outputs(&planar_xy().1);
+        assert!(
+            !enabled,
+            "{mode}: the dropped driver switched the amplifier off"
+        );
+    }
+}
+
+#[test]
 fn the_driver_reads_and_moves_the_emulated_robot() {
     let _turn = serial();
     let (emulator, mut daq, _) = rig();

@@ -176,3 +176,54 @@ fn device_control_loop_allocates_nothing_after_warm_up() {
         "allocations in 5000 device control-loop ticks"
     );
 }
+
+#[test]
+fn the_modbus_feedback_driver_allocates_nothing_per_tick() {
+    use rehab_device::daq::emulator::{DaqEmulator, EmulatorConfig};
+    use rehab_device::daq::io_map::{DaqRequests, IoMap};
+    use rehab_device::daq::modbus::ModbusDaq;
+    use rehab_device::driver::ActuatorCommand;
+    let profile = DeviceProfile::find("planar_xy", &default_profile_dir()).unwrap();
+    let map = IoMap::from_file(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/io/t7_planar_xy.toml"),
+    )
+    .unwrap();
+    let emulator = DaqEmulator::start(EmulatorConfig {
+        profile: profile.clone(),
+        map: map.clone(),
+        patient: None,
+        seed: 3,
+        listen: "127.0.0.1:0".parse().unwrap(),
+    })
+    .unwrap();
+    for pipelined in [false, true] {
+        let mut map = map.clone();
+        map.daq.requests = DaqRequests::Feedback;
+        map.daq.pipelined = pipelined;
+        map.daq.request_timeout = 0.5;
+        let mut daq = ModbusDaq::connect(emulator.addr(), profile.clone(), map, 1e-3).unwrap();
+        let mut force = [0.0; MAX_DOF];
+        let mut tick = |n: usize| {
+            // The enable line changes now and then, so its write is in the counted ticks too.
+            force[0] = if n % 200 < 100 { 1.0 } else { -1.0 };
+            daq.read().unwrap();
+            daq.write(&ActuatorCommand {
+                force,
+                enabled: n % 400 < 300,
+            })
+            .unwrap();
+        };
+        for n in 0..100 {
+            tick(n);
+        }
+        let allocations = count_allocations(|| {
+            for n in 100..1100 {
+                tick(n);
+            }
+        });
+        assert_eq!(
+            allocations, 0,
+            "allocations in 1000 ticks of the feedback driver (pipelined: {pipelined})"
+        );
+    }
+}

@@ -62,9 +62,13 @@ enum Bench {
         /// Round trips per measurement.
         #[arg(long, default_value_t = 5000)]
         samples: usize,
-        /// Seconds of control loop on the driver.
+        /// Seconds of control loop on the driver, per request mode.
         #[arg(long, default_value_t = 20.0)]
         seconds: f64,
+        /// The emulated T7's command-response time, ms (LabJack's datasheet, appendix A-1: 1.0
+        /// over Ethernet, 0.6 over USB; 0: as fast as loopback answers).
+        #[arg(long, default_value_t = 0.0)]
+        t7_latency_ms: f64,
     },
     /// Virtual wall rendered with a delayed proxy against zero delay.
     Wall {
@@ -373,9 +377,9 @@ fn tcp_rtt(samples: usize) -> anyhow::Result<Vec<f64>> {
     Ok(out)
 }
 
-fn daq(samples: usize, seconds: f64) -> anyhow::Result<()> {
-    use rehab_device::daq::emulator::{DaqEmulator, EmulatorConfig};
-    use rehab_device::daq::io_map::IoMap;
+fn daq(samples: usize, seconds: f64, t7_latency_ms: f64) -> anyhow::Result<()> {
+    use rehab_device::daq::emulator::{DaqEmulator, EmulatorConfig, EmulatorFault};
+    use rehab_device::daq::io_map::{DaqRequests, IoMap};
     use rehab_device::daq::modbus::ModbusDaq;
     use tokio_modbus::client::sync::Reader as _;
     let profile = DeviceProfile::find("planar_xy", &default_profile_dir())?;
@@ -390,8 +394,12 @@ fn daq(samples: usize, seconds: f64) -> anyhow::Result<()> {
         seed: 1,
         listen: "127.0.0.1:0".parse()?,
     })?;
+    if t7_latency_ms > 0.0 {
+        emulator.inject(EmulatorFault::Delay(t7_latency_ms * 1e-3));
+        println!("emulated T7 command-response time: {t7_latency_ms} ms");
+    }
     println!(
-        "raw TCP ping-pong (12 → 13 bytes)   {}",
+        "raw TCP ping-pong (12 → 13 bytes)        {}",
         percentiles(tcp_rtt(samples)?)
     );
     // One 2-register read at a time, on a fresh connection with or without a request timeout.
@@ -407,61 +415,72 @@ fn daq(samples: usize, seconds: f64) -> anyhow::Result<()> {
         Ok(times)
     };
     println!(
-        "one Modbus read (2 registers)       {}",
+        "one Modbus read (2 registers)            {}",
         percentiles(reads(None)?)
     );
     println!(
-        "one Modbus read, with a timeout     {}",
+        "one Modbus read, with a timeout          {}",
         percentiles(reads(Some(Duration::from_millis(500)))?)
     );
-    let mut daq = ModbusDaq::connect(emulator.addr(), profile.clone(), map, 1e-3)?;
-    let rt = daq
-        .measure_round_trip(samples)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
-    println!(
-        "one tick's I/O ({} requests)          mean={:.1} µs p99={:.1} µs max={:.1} µs → sustains {:.0} Hz",
-        rt.requests_per_tick,
-        rt.tick_mean * 1e6,
-        rt.tick_p99 * 1e6,
-        rt.tick_max * 1e6,
-        rt.sustainable_rate()
-    );
-    let control = ControlLoop::new(profile.clone(), 1e-3)?;
-    let channels = LoopChannels::new(1000.0);
-    let handle = spawn_control_loop(
-        Box::new(daq),
-        control,
-        RunnerConfig {
-            rate_hz: 1000.0,
-            spin: 200e-6,
-            duration: Some(seconds),
-            faults: Vec::new(),
-        },
-        channels.clone(),
-        None,
-    )?;
-    // Drain what the loop publishes (no network here).
-    while !handle.is_finished() {
-        while channels.outbound.pop().is_some() {}
-        std::thread::sleep(Duration::from_millis(5));
+    for (requests, pipelined, name) in [
+        (DaqRequests::Registers, false, "registers"),
+        (DaqRequests::Feedback, false, "feedback"),
+        (DaqRequests::Feedback, true, "feedback, pipelined"),
+    ] {
+        let mut map = map.clone();
+        map.daq.requests = requests;
+        map.daq.pipelined = pipelined;
+        let mut daq = ModbusDaq::connect(emulator.addr(), profile.clone(), map, 1e-3)?;
+        let times = daq
+            .tick_io_times(samples)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        println!(
+            "one tick's I/O, {name} ({} requests){} {}",
+            daq.requests_per_tick(),
+            " ".repeat(18_usize.saturating_sub(name.len())),
+            percentiles(times)
+        );
+        let control = ControlLoop::new(profile.clone(), 1e-3)?;
+        let channels = LoopChannels::new(1000.0);
+        let handle = spawn_control_loop(
+            Box::new(daq),
+            control,
+            RunnerConfig {
+                rate_hz: 1000.0,
+                spin: 200e-6,
+                duration: Some(seconds),
+                faults: Vec::new(),
+            },
+            channels.clone(),
+            None,
+        )?;
+        // Drain what the loop publishes (no network here).
+        while !handle.is_finished() {
+            while channels.outbound.pop().is_some() {}
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let report = handle
+            .join()
+            .map_err(|_| anyhow::anyhow!("the loop panicked"))?;
+        let s = report.statistics.summary();
+        println!(
+            "  control loop on it at 1000 Hz for {seconds} s: {} ticks ({:.1} Hz achieved), \
+             overruns {}, late p50 {:.0} µs p99 {:.0} µs max {:.0} µs, work mean {:.0} µs, final {:?}",
+            s.ticks,
+            s.ticks as f64 / seconds,
+            s.overruns,
+            s.p50 * 1e6,
+            s.p99 * 1e6,
+            s.max * 1e6,
+            s.mean_work * 1e6,
+            report.safety
+        );
     }
-    let report = handle
-        .join()
-        .map_err(|_| anyhow::anyhow!("the loop panicked"))?;
-    let s = report.statistics.summary();
     println!(
-        "control loop on the driver at 1000 Hz for {seconds} s: {} ticks ({:.1} Hz achieved), \
-         overruns {}, late p50 {:.0} µs p99 {:.0} µs max {:.0} µs, work mean {:.0} µs, final {:?}",
-        s.ticks,
-        s.ticks as f64 / seconds,
-        s.overruns,
-        s.p50 * 1e6,
-        s.p99 * 1e6,
-        s.max * 1e6,
-        s.mean_work * 1e6,
-        report.safety
+        "emulator answered {} requests ({} of them Modbus Feedback)",
+        emulator.requests(),
+        emulator.feedback_requests()
     );
-    println!("emulator answered {} requests", emulator.requests());
     Ok(())
 }
 
@@ -479,7 +498,11 @@ fn main() -> anyhow::Result<()> {
                 percentiles(zenoh_rtt(samples, interval, low_latency)?)
             );
         }
-        Bench::Daq { samples, seconds } => daq(samples, seconds)?,
+        Bench::Daq {
+            samples,
+            seconds,
+            t7_latency_ms,
+        } => daq(samples, seconds, t7_latency_ms)?,
         Bench::Wall { delay } => wall(delay)?,
     }
     Ok(())

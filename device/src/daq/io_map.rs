@@ -102,6 +102,28 @@ pub struct DaqSettings {
     /// 1 to 60; default 1 (the shortest the T7 can do).
     #[serde(default = "default_watchdog_timeout")]
     pub watchdog_timeout: u32,
+    /// How a tick talks to the DAQ. Default `feedback`.
+    #[serde(default)]
+    pub requests: DaqRequests,
+    /// With `requests = "feedback"`: the write of tick n and the reads for tick n+1 in one
+    /// request, so a tick is one round trip; the readings the loop then works from were taken
+    /// one period before (a one-tick sensing delay). Off: a tick is two round trips (its reads,
+    /// then its write) with fresh readings. Default off.
+    #[serde(default)]
+    pub pipelined: bool,
+}
+
+/// How a tick's reads and writes travel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DaqRequests {
+    /// LabJack's Modbus Feedback (function 76): every register a tick reads in one request and
+    /// every register it writes in another (one request for both when `pipelined`).
+    #[default]
+    Feedback,
+    /// The standard Modbus functions (read and write holding registers): three reads and one or
+    /// two writes a tick, for DAQs without Modbus Feedback.
+    Registers,
 }
 
 fn default_watchdog_timeout() -> u32 {

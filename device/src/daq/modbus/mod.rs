@@ -1,12 +1,17 @@
 //! The DAQ driver: a robot wired to a LabJack T7 (its [`IoMap`]), read and commanded over
 //! Modbus TCP at the control rate, behind the same [`Device`] interface as the simulator.
 //!
-//! Per tick: one read of the analog inputs in use (one contiguous block of `AIN#` registers), one
-//! of the encoders' `DIO#_EF_READ_A` counts (one block), one of `DIO_STATE` (limit switches,
-//! presence, stop button), and one write of the `DAC#` commands (both DACs in one request);
-//! `DIO_STATE` is written only when the enable output changes. Four round trips: the T7's
-//! standard Modbus functions cannot read registers that are far apart in one request (LabJack's
-//! own "Modbus feedback" function could; not used yet).
+//! Per tick, with `daq.requests = "feedback"` (the default): LabJack's Modbus Feedback
+//! ([`feedback`], function 76) carries every register the tick reads (the analog inputs in use as
+//! one block of `AIN#`, the encoders' `DIO#_EF_READ_A` counts as one block, `DIO_STATE`: limit
+//! switches, presence, stop button) in one request, and every register it writes (the `DAC#`
+//! commands; `DIO_STATE` only when the enable output changes) in another: two round trips, over a
+//! plain TCP socket with no allocation. With `daq.pipelined` the write of tick n and the reads for
+//! tick n+1 travel in one request: one round trip a tick, and the loop works from readings one
+//! period old. With `daq.requests = "registers"` (DAQs without Modbus Feedback) the standard
+//! functions take four round trips a tick (three reads and the write) through tokio-modbus's
+//! synchronous client, which allocates a small vector per read. The T7 is configured and
+//! switched off through that client in every mode (not per tick).
 //!
 //! Switching off: every DAC in use to its centre voltage and the enable line off
 //! ([`ModbusDaq::switch_off`]) on every way out of the control loop (the runner calls
@@ -23,15 +28,19 @@
 //! limit switch ([`SensorReading::limit_switch`]). After a fault the driver sends nothing until
 //! [`Device::reconnect`] (an explicit reset of the fault).
 //!
-//! The Modbus client (tokio-modbus's synchronous one) allocates a small vector per read: the one
-//! allocation in the control loop's tick with this driver.
-
+pub mod feedback;
+mod feedback_tick;
+mod round_trip;
 mod watchdog;
 
-use super::io_map::IoMap;
+pub use round_trip::{ROUND_TRIP_WARM_UP, RoundTrip};
+
+use super::io_map::{DaqRequests, IoMap};
 use super::t7;
 use crate::driver::{ActuatorCommand, Device, DriverError, SensorReading};
 use crate::profile::{DeviceProfile, MAX_DOF};
+use feedback::{FeedbackError, FeedbackLink, Frame};
+use feedback_tick::read_frames;
 use std::net::SocketAddr;
 use std::time::Duration;
 use tokio_modbus::client::sync::{self, Context, Reader as _, Writer as _};
@@ -81,32 +90,6 @@ pub fn parse_address(text: &str) -> Result<SocketAddr, DaqError> {
         .ok_or_else(|| DaqError::Address(text.to_owned()))
 }
 
-/// Round-trip statistics of the tick's requests, s.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RoundTrip {
-    /// Ticks measured.
-    pub ticks: usize,
-    /// Mean time of one tick's I/O (all its requests), s.
-    pub tick_mean: f64,
-    /// 99th percentile of a tick's I/O, s.
-    pub tick_p99: f64,
-    /// Slowest tick's I/O, s.
-    pub tick_max: f64,
-    /// Requests per tick.
-    pub requests_per_tick: usize,
-}
-
-impl RoundTrip {
-    /// The fastest control rate this link sustains with 25 % headroom on the 99th percentile, Hz.
-    pub fn sustainable_rate(&self) -> f64 {
-        if self.tick_p99 > 0.0 {
-            1.0 / (1.25 * self.tick_p99)
-        } else {
-            f64::INFINITY
-        }
-    }
-}
-
 /// A robot behind a LabJack T7 on Modbus TCP.
 pub struct ModbusDaq {
     profile: DeviceProfile,
@@ -133,10 +116,13 @@ pub struct ModbusDaq {
     /// the T7's watchdog to have acted, the enable line is written again even if unchanged.
     clock: crate::timekeeping::MonotonicClock,
     last_write: f64,
+    /// The ticks' Modbus Feedback connection (`requests = "feedback"`), beside `ctx`.
+    feedback: Option<FeedbackLink>,
+    /// Words the last feedback exchange read.
+    rx: [u16; feedback::MAX_PACKET_BYTES],
+    /// Pipelined: the readings that came back with the last write, for the next tick's read.
+    pending: Option<RawReading>,
 }
-
-/// Ticks of I/O run before the round trip is timed (not counted).
-pub const ROUND_TRIP_WARM_UP: usize = 50;
 
 /// How long a switch-off on a fresh connection may take to connect and be answered, s: longer
 /// than a tick's request timeout, since a slow link is often why it is needed.
@@ -173,7 +159,11 @@ impl ModbusDaq {
         map.check_profile(&profile)?;
         let ain_block = block(map.axis.iter().map(|a| t7::ain(a.load_cell.ain)));
         let ef_block = block(map.axis.iter().map(|a| t7::ef_read_a(a.encoder.dio)));
-        if ain_block.1 > t7::MAX_READ_REGISTERS || ef_block.1 > t7::MAX_READ_REGISTERS {
+        let feedback_fits = FeedbackLink::requests_for(&read_frames(ain_block, ef_block)).is_ok();
+        if ain_block.1 > t7::MAX_READ_REGISTERS
+            || ef_block.1 > t7::MAX_READ_REGISTERS
+            || (map.daq.requests == DaqRequests::Feedback && !feedback_fits)
+        {
             return Err(DaqError::Configure {
                 addr,
                 message: "the analog inputs (or encoders) in use are too far apart for one read"
@@ -195,6 +185,9 @@ impl ModbusDaq {
             off_tried: false,
             clock: crate::timekeeping::MonotonicClock::new(),
             last_write: 0.0,
+            feedback: None,
+            rx: [0; feedback::MAX_PACKET_BYTES],
+            pending: None,
         };
         daq.set_period(dt);
         daq.open().map_err(|e| match e {
@@ -266,6 +259,18 @@ impl ModbusDaq {
         if let Some(c) = self.ctx.as_mut() {
             c.set_timeout(timeout);
         }
+        self.pending = None;
+        self.feedback = None;
+        if self.map.daq.requests == DaqRequests::Feedback {
+            let link = FeedbackLink::connect(
+                self.addr,
+                self.map.daq.unit_id,
+                self.timeout().max(Duration::from_secs(2)),
+            )
+            .and_then(|mut l| l.set_timeout(timeout).map(|()| l))
+            .map_err(|e| DriverError::ConnectionLost(format!("{}: {e}", self.addr)))?;
+            self.feedback = Some(link);
+        }
         self.down = None;
         self.off_tried = false;
         Ok(())
@@ -302,6 +307,18 @@ impl ModbusDaq {
     /// Writes each wired DAC's voltage for `command` (the centre when disabled), saturated at the
     /// actuator's limit and the amplifier's range.
     fn write_dacs(&mut self, command: &ActuatorCommand) -> Result<(), DriverError> {
+        let (words, used) = self.dac_words(command);
+        // Both DACs in one request when both are wired; the one in use otherwise.
+        match used {
+            [true, true] => self.write_words(t7::dac(0), &words),
+            [true, false] => self.write_words(t7::dac(0), &words[..2]),
+            [false, true] => self.write_words(t7::dac(1), &words[2..]),
+            [false, false] => Ok(()),
+        }
+    }
+
+    /// Each DAC's words for `command` (DAC0's two, then DAC1's) and which DACs are wired.
+    fn dac_words(&self, command: &ActuatorCommand) -> ([u16; 4], [bool; 2]) {
         let mut words = [0_u16; 4];
         let mut used = [false; 2];
         for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
@@ -324,13 +341,7 @@ impl ModbusDaq {
                 *u = true;
             }
         }
-        // Both DACs in one request when both are wired; the one in use otherwise.
-        match used {
-            [true, true] => self.write_words(t7::dac(0), &words),
-            [true, false] => self.write_words(t7::dac(0), &words[..2]),
-            [false, true] => self.write_words(t7::dac(1), &words[2..]),
-            [false, false] => Ok(()),
-        }
+        (words, used)
     }
 
     fn lost(&mut self, what: &str, e: tokio_modbus::Error) -> DriverError {
@@ -385,38 +396,6 @@ impl ModbusDaq {
             _ => Err(DriverError::Hardware(format!("short read at {addr}"))),
         }
     }
-
-    /// Runs `ticks` ticks of I/O (reads, and a zero-force write with the amplifier disabled) and
-    /// times them: what the link sustains, measured before the loop starts. The first
-    /// [`ROUND_TRIP_WARM_UP`] ticks (a fresh connection, cold caches) are run but not counted.
-    pub fn measure_round_trip(&mut self, ticks: usize) -> Result<RoundTrip, DriverError> {
-        for _ in 0..ROUND_TRIP_WARM_UP {
-            self.read()?;
-            self.write(&ActuatorCommand::default())?;
-        }
-        let clock = crate::timekeeping::MonotonicClock::new();
-        let mut times = Vec::with_capacity(ticks);
-        for _ in 0..ticks {
-            let t0 = clock.now();
-            self.read()?;
-            self.write(&ActuatorCommand::default())?;
-            times.push(clock.now() - t0);
-        }
-        times.sort_by(f64::total_cmp);
-        let pick = |q: f64| {
-            times
-                .get(((times.len().saturating_sub(1)) as f64 * q) as usize)
-                .copied()
-                .unwrap_or(0.0)
-        };
-        Ok(RoundTrip {
-            ticks,
-            tick_mean: times.iter().sum::<f64>() / times.len().max(1) as f64,
-            tick_p99: pick(0.99),
-            tick_max: pick(1.0),
-            requests_per_tick: 4,
-        })
-    }
 }
 
 /// The DAQ's readings before any scaling: what calibration works from.
@@ -434,20 +413,38 @@ impl ModbusDaq {
     /// Reads the load-cell voltages, the encoder counts and the digital lines, unscaled and
     /// unchecked.
     pub fn read_raw(&mut self) -> Result<RawReading, DriverError> {
+        if self.map.daq.requests == DaqRequests::Feedback {
+            if let Some(raw) = self.pending.take() {
+                return Ok(raw);
+            }
+            let frames = read_frames(self.ain_block, self.ef_block);
+            self.feedback_exchange(&frames)?;
+            return self.decode_feedback(0);
+        }
         let ain = self.read_words(self.ain_block.0, self.ain_block.1)?;
         let ef = self.read_words(self.ef_block.0, self.ef_block.1)?;
         let dio_state = self.read_u32(t7::DIO_STATE)?;
+        self.decode_raw(&ain, &ef, dio_state)
+    }
+
+    /// The readings from the `AIN#` block's words, the encoders' block's and `DIO_STATE`.
+    fn decode_raw(
+        &self,
+        ain: &[u16],
+        ef: &[u16],
+        dio_state: u32,
+    ) -> Result<RawReading, DriverError> {
         let mut raw = RawReading {
             dio_state,
             ..RawReading::default()
         };
         for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
             let off = usize::from(t7::ain(a.load_cell.ain) - self.ain_block.0);
-            let (h, l) = word_pair(&ain, off)
+            let (h, l) = word_pair(ain, off)
                 .ok_or_else(|| DriverError::Hardware(format!("AIN{} missing", a.load_cell.ain)))?;
             raw.volts[i] = f64::from(t7::words_f32(h, l));
             let off = usize::from(t7::ef_read_a(a.encoder.dio) - self.ef_block.0);
-            let (h, l) = word_pair(&ef, off).ok_or_else(|| {
+            let (h, l) = word_pair(ef, off).ok_or_else(|| {
                 DriverError::Hardware(format!("DIO{}_EF_READ_A missing", a.encoder.dio))
             })?;
             raw.counts[i] = t7::words_u32(h, l) as i32;
@@ -531,8 +528,11 @@ impl Device for ModbusDaq {
             self.outputs = None;
         }
         self.last_write = now;
-        self.write_dacs(command)?;
         let outputs = self.map.enable.set(0, command.enabled);
+        if self.map.daq.requests == DaqRequests::Feedback {
+            return self.write_feedback(command, outputs);
+        }
+        self.write_dacs(command)?;
         if self.outputs != Some(outputs) {
             self.write_words(t7::DIO_STATE, &t7::u32_words(outputs))?;
             self.outputs = Some(outputs);

@@ -15,6 +15,8 @@
 //! `WATCHDOG_DIO_ENABLE_DEFAULT`, every line not inhibited takes its default state and direction;
 //! the next request re-arms it.
 
+mod server;
+
 use super::io_map::IoMap;
 use super::t7;
 use crate::driver::{ActuatorCommand, Device as _};
@@ -136,6 +138,8 @@ struct Shared {
     dropped: AtomicBool,
     stop: AtomicBool,
     requests: AtomicU64,
+    /// Of them, Modbus Feedback requests.
+    feedback_requests: AtomicU64,
     patient_target: Mutex<Option<([f64; MAX_DOF], Option<f64>)>>,
     fixture: Mutex<[f64; MAX_DOF]>,
     /// The emulator's clock, and the time of the last request on it, ns.
@@ -229,6 +233,7 @@ impl DaqEmulator {
             dropped: AtomicBool::new(false),
             stop: AtomicBool::new(false),
             requests: AtomicU64::new(0),
+            feedback_requests: AtomicU64::new(0),
             patient_target: Mutex::new(None),
             fixture: Mutex::new([0.0; MAX_DOF]),
             clock: crate::timekeeping::MonotonicClock::new(),
@@ -261,7 +266,7 @@ impl DaqEmulator {
         threads.push(
             std::thread::Builder::new()
                 .name("daq-modbus".into())
-                .spawn(move || serve(&s, addr, listener))?,
+                .spawn(move || server::serve(&s, addr, listener))?,
         );
         Ok(Self {
             shared,
@@ -278,6 +283,11 @@ impl DaqEmulator {
     /// Requests answered so far.
     pub fn requests(&self) -> u64 {
         self.shared.requests.load(Ordering::Relaxed)
+    }
+
+    /// Modbus Feedback (function 76) requests answered so far.
+    pub fn feedback_requests(&self) -> u64 {
+        self.shared.feedback_requests.load(Ordering::Relaxed)
     }
 
     /// How often the T7's hardware watchdog has acted.
@@ -440,110 +450,4 @@ impl Plant {
             }
         }
     }
-}
-
-#[derive(Clone)]
-struct T7Service {
-    shared: Arc<Shared>,
-}
-
-impl tokio_modbus::server::Service for T7Service {
-    type Request = SlaveRequest<'static>;
-    type Response = Response;
-    type Exception = ExceptionCode;
-    type Future = Pin<Box<dyn Future<Output = Result<Response, ExceptionCode>> + Send>>;
-
-    fn call(&self, req: Self::Request) -> Self::Future {
-        let shared = Arc::clone(&self.shared);
-        Box::pin(async move {
-            let delay = shared.delay_ns.load(Ordering::Relaxed);
-            if delay > 0 {
-                tokio::time::sleep(Duration::from_nanos(delay)).await;
-            }
-            shared.requests.fetch_add(1, Ordering::Relaxed);
-            shared
-                .last_request_ns
-                .store((shared.clock.now() * 1e9) as u64, Ordering::Release);
-            let mut r = lock(&shared.registers);
-            match req.request {
-                Request::ReadHoldingRegisters(addr, n) | Request::ReadInputRegisters(addr, n) => {
-                    if n == 0 || n > t7::MAX_READ_REGISTERS {
-                        return Err(ExceptionCode::IllegalDataValue);
-                    }
-                    Ok(Response::ReadHoldingRegisters(
-                        (0..n).map(|k| r.read(addr.wrapping_add(k))).collect(),
-                    ))
-                }
-                Request::WriteMultipleRegisters(addr, words) => {
-                    r.write(addr, &words);
-                    Ok(Response::WriteMultipleRegisters(addr, words.len() as u16))
-                }
-                Request::WriteSingleRegister(addr, word) => {
-                    r.write(addr, &[word]);
-                    Ok(Response::WriteSingleRegister(addr, word))
-                }
-                _ => Err(ExceptionCode::IllegalFunction),
-            }
-        })
-    }
-}
-
-fn serve(shared: &Arc<Shared>, addr: SocketAddr, first: std::net::TcpListener) {
-    let Ok(runtime) = tokio::runtime::Builder::new_current_thread()
-        .enable_io()
-        .enable_time()
-        .build()
-    else {
-        tracing::error!("the emulator's runtime did not start");
-        return;
-    };
-    runtime.block_on(async {
-        let mut first = Some(first);
-        while !shared.stop.load(Ordering::Acquire) {
-            if shared.dropped.load(Ordering::Acquire) {
-                first = None;
-                tokio::time::sleep(Duration::from_millis(5)).await;
-                continue;
-            }
-            let bound = match first.take() {
-                Some(l) => tokio::net::TcpListener::from_std(l),
-                None => tokio::net::TcpListener::bind(addr).await,
-            };
-            let listener = match bound {
-                Ok(l) => l,
-                Err(e) => {
-                    tracing::warn!(%addr, error = %e, "the emulator cannot listen; retrying");
-                    tokio::time::sleep(Duration::from_millis(50)).await;
-                    continue;
-                }
-            };
-            let server = tokio_modbus::server::tcp::Server::new(listener);
-            let service = T7Service {
-                shared: Arc::clone(shared),
-            };
-            let on_connected = move |stream: tokio::net::TcpStream, socket: SocketAddr| {
-                let service = service.clone();
-                let _ = stream.set_nodelay(true);
-                async move {
-                    tokio_modbus::server::tcp::accept_tcp_connection(stream, socket, |_| {
-                        Ok(Some(service.clone()))
-                    })
-                }
-            };
-            let s = Arc::clone(shared);
-            // Serve until dropped (every connection closes with the server) or stopped.
-            let abort = async move {
-                while !s.dropped.load(Ordering::Acquire) && !s.stop.load(Ordering::Acquire) {
-                    tokio::time::sleep(Duration::from_millis(2)).await;
-                }
-            };
-            let _ = server
-                .serve_until(
-                    &on_connected,
-                    |e| tracing::debug!(error = %e, "modbus connection"),
-                    abort,
-                )
-                .await;
-        }
-    });
 }
