@@ -25,6 +25,35 @@ pub fn device_binary() -> PathBuf {
     bin
 }
 
+/// The workspace's `rehab` binary (the app), next to this test's executable.
+pub fn rehab_binary() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().and_then(|d| d.parent()).unwrap();
+    let bin = dir.join(format!("rehab{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        bin.exists(),
+        "{} not built: run the tests with `cargo test --workspace`",
+        bin.display()
+    );
+    bin
+}
+
+/// A child process killed (and reaped) when the test lets go of it, however the test ends.
+pub struct KillOnDrop(pub Child);
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        kill_and_reap(&mut self.0);
+    }
+}
+
+/// Kills `child` and waits for it (errors ignored: it may have ended already).
+pub fn kill_and_reap(child: &mut Child) {
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// A free TCP port on loopback (the device's own helper: one in the workspace).
 pub fn free_port() -> u16 {
     rehab_device::zenoh_config::free_loopback_port().unwrap()
 }
@@ -100,8 +129,7 @@ impl DeviceProcess {
 
 impl Drop for DeviceProcess {
     fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        kill_and_reap(&mut self.child);
     }
 }
 

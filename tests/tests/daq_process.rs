@@ -16,21 +16,10 @@ use rehab_device::daq::io_map::IoMap;
 use rehab_device::profile::{DeviceProfile, default_profile_dir};
 use rehab_device::protocol::ControlAction;
 use rehab_device::zenoh_config::ZenohArgs;
+use rehab_tests::process::{device_binary, free_port, kill_and_reap, serial};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
-fn free_port() -> u16 {
-    rehab_device::zenoh_config::free_loopback_port().unwrap()
-}
 
 struct Rig {
     emulator: DaqEmulator,
@@ -58,8 +47,7 @@ impl Drop for Keeper {
 
 impl Drop for Rig {
     fn drop(&mut self) {
-        let _ = self.device.kill();
-        let _ = self.device.wait();
+        kill_and_reap(&mut self.device);
     }
 }
 
@@ -87,7 +75,7 @@ fn rig(name: &str, extra: &[&str]) -> Rig {
     let port = free_port();
     let endpoint = format!("tcp/127.0.0.1:{port}");
     let id = format!("daq-{name}-{port}");
-    let device = Command::new(env!("CARGO_BIN_EXE_rehab-device"))
+    let device = Command::new(device_binary())
         .arg("--driver")
         .arg(format!("modbus-tcp://{}", emulator.addr()))
         .args(["--profile", "planar_xy", "--io"])

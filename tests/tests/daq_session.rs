@@ -11,22 +11,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use rehab_tests::process::{KillOnDrop, free_port, rehab_binary};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-
-fn free_port() -> u16 {
-    rehab_device::zenoh_config::free_loopback_port().unwrap()
-}
-
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use std::process::{Command, Stdio};
 
 fn assets(rel: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -37,8 +25,9 @@ fn assets(rel: &str) -> String {
 }
 
 fn session(zenoh: &[String], device: &str, out: &Path) -> String {
-    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_planar_short.toml");
-    let o = Command::new(env!("CARGO_BIN_EXE_rehab"))
+    let exercise =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../app/tests/data/clock_planar_short.toml");
+    let o = Command::new(rehab_binary())
         .args(zenoh)
         .args([
             "session",
@@ -94,7 +83,7 @@ fn mean_excursion(file: &Path) -> f64 {
 
 /// (mean reach time of the outward reaches, s; reaches reached)
 fn reach_means(file: &Path) -> (f64, usize) {
-    let o = Command::new(env!("CARGO_BIN_EXE_rehab"))
+    let o = Command::new(rehab_binary())
         .arg("analyze")
         .arg(file)
         .arg("--json")
@@ -133,9 +122,9 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
     .unwrap();
     let (device_port, emulator_port) = (free_port(), free_port());
     let id = format!("hil-{device_port}");
-    let rehab = env!("CARGO_BIN_EXE_rehab");
+    let rehab = rehab_binary();
 
-    let mut emulator = Command::new(rehab)
+    let mut emulator = Command::new(&rehab)
         .args(["device", "emulate-daq", "--profile", "planar_xy", "--io"])
         .arg(assets("assets/io/t7_planar_xy.toml"))
         .args(["--patient", "healthy", "--modbus-listen", "127.0.0.1:0"])
@@ -150,14 +139,14 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
     BufReader::new(emulator.stdout.take().unwrap())
         .read_line(&mut line)
         .unwrap();
-    let _emulator = Killed(emulator);
+    let _emulator = KillOnDrop(emulator);
     let modbus = line
         .trim()
         .strip_prefix("listening on ")
         .unwrap_or_else(|| panic!("emulator said {line:?}"))
         .to_owned();
 
-    let device = Command::new(rehab)
+    let device = Command::new(&rehab)
         .args(["device", "--driver"])
         .arg(format!("modbus-tcp://{modbus}"))
         .args(["--profile", "planar_xy", "--io"])
@@ -168,7 +157,7 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
         .env("RUST_LOG", "warn")
         .spawn()
         .unwrap();
-    let _device = Killed(device);
+    let _device = KillOnDrop(device);
 
     let hil = dir.join("hil.mcap");
     let zenoh = vec![
