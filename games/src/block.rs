@@ -14,8 +14,8 @@ use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
-use crate::world::{ProxySetup, proxy_world, world_error};
-use rehab_physics::haptic_world::{BodyId, HandleMotion, HapticWorld, ObjectSpec, ObstacleShape};
+use crate::world::{ProxySetup, first_axis_handle, proxy_world, world_error};
+use rehab_physics::haptic_world::{BodyId, HapticWorld, ObjectSpec, ObstacleShape};
 use serde::{Deserialize, Serialize};
 
 const GAME: &str = "block";
@@ -258,20 +258,9 @@ impl BlockGame {
         if self.repetition >= self.config.repetitions {
             self.phase = Phase::Done;
             let total = self.config.repetitions as usize;
-            events.push(GameEvent {
-                time: self.time,
-                kind: EventKind::Score {
-                    what: GAME.into(),
-                    score: self.reached as f64 / total as f64,
-                },
-            });
-            events.push(GameEvent {
-                time: self.time,
-                kind: EventKind::Completed {
-                    reached: self.reached,
-                    total,
-                },
-            });
+            let score = self.reached as f64 / total as f64;
+            events.push(GameEvent::score(self.time, GAME, score));
+            events.push(GameEvent::completed(self.time, self.reached, total));
         } else {
             self.phase = Phase::Return;
         }
@@ -301,10 +290,7 @@ impl Game for BlockGame {
             self.show_mark(events);
         }
         self.time += self.config.dt;
-        let frame = self.world.step(&HandleMotion {
-            position: [hand.position[0], 0.0, 0.0],
-            velocity: [hand.velocity[0], 0.0, 0.0],
-        });
+        let frame = self.world.step(&first_axis_handle(hand));
         if let Ok(s) = self.world.object_state(self.block) {
             self.block_x = s.position[0];
             self.block_speed = s.velocity[0].abs();

@@ -14,8 +14,8 @@ use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
-use crate::world::{ProxySetup, proxy_world, world_error};
-use rehab_physics::haptic_world::{HandleMotion, HapticWorld, ObstacleShape};
+use crate::world::{ProxySetup, first_axis_handle, proxy_world, world_error};
+use rehab_physics::haptic_world::{HapticWorld, ObstacleShape};
 use serde::{Deserialize, Serialize};
 
 const GAME: &str = "bricks";
@@ -369,17 +369,12 @@ impl BricksGame {
         self.ball = None;
         let total = self.bricks.len();
         let reached = total - self.bricks_left();
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::Score {
-                what: GAME.into(),
-                score: reached as f64 / total as f64,
-            },
-        });
-        events.push(GameEvent {
-            time: self.time,
-            kind: EventKind::Completed { reached, total },
-        });
+        events.push(GameEvent::score(
+            self.time,
+            GAME,
+            reached as f64 / total as f64,
+        ));
+        events.push(GameEvent::completed(self.time, reached, total));
     }
 }
 
@@ -416,10 +411,7 @@ impl Game for BricksGame {
             });
         }
         self.time += self.config.dt;
-        let frame = self.world.step(&HandleMotion {
-            position: [hand.position[0], 0.0, 0.0],
-            velocity: [hand.velocity[0], 0.0, 0.0],
-        });
+        let frame = self.world.step(&first_axis_handle(hand));
         self.paddle = frame.proxy_position[0];
         let touching = !frame.planes().is_empty();
         if touching && !self.touching_wall {

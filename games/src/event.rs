@@ -12,6 +12,25 @@ pub struct GameEvent {
 }
 
 impl GameEvent {
+    /// A score of `what`, 0–1, at `time` (s).
+    pub fn score(time: f64, what: impl Into<String>, score: f64) -> Self {
+        Self {
+            time,
+            kind: EventKind::Score {
+                what: what.into(),
+                score,
+            },
+        }
+    }
+
+    /// The game over at `time` (s), with `reached` of `total` done.
+    pub fn completed(time: f64, reached: usize, total: usize) -> Self {
+        Self {
+            time,
+            kind: EventKind::Completed { reached, total },
+        }
+    }
+
     /// A measurement of `value` (in `unit`, SI) at `time` (s).
     pub fn measurement(time: f64, what: impl Into<String>, value: f64, unit: &str) -> Self {
         Self {

@@ -167,20 +167,9 @@ impl Game for GatesGame {
             if self.next >= c.gates as usize {
                 self.done = true;
                 let total = c.gates as usize;
-                events.push(GameEvent {
-                    time: self.time,
-                    kind: EventKind::Score {
-                        what: GAME.into(),
-                        score: self.passed as f64 / total as f64,
-                    },
-                });
-                events.push(GameEvent {
-                    time: self.time,
-                    kind: EventKind::Completed {
-                        reached: self.passed,
-                        total,
-                    },
-                });
+                let score = self.passed as f64 / total as f64;
+                events.push(GameEvent::score(self.time, GAME, score));
+                events.push(GameEvent::completed(self.time, self.passed, total));
             } else {
                 events.push(GameEvent {
                     time: self.time,

@@ -1,10 +1,10 @@
 //! Building the haptic worlds of the games: one proxy set-up, one way to report a world's error as
 //! a configuration error of the game, and the table the daily-living tasks share.
 
-use crate::clock::ConfigError;
+use crate::clock::{ConfigError, HandState};
 use rehab_physics::VirtualCoupling;
 use rehab_physics::haptic_world::{
-    BodyId, HapticWorld, HapticWorldConfig, HapticWorldError, ObstacleShape,
+    BodyId, HandleMotion, HapticWorld, HapticWorldConfig, HapticWorldError, ObstacleShape,
 };
 
 /// Half extents of the table top, m (bigger than any workspace we ship).
@@ -72,4 +72,13 @@ pub(crate) fn add_table(
             stiffness,
         )
         .map_err(world_error(game))
+}
+
+/// The hand on a one-axis robot as the haptic world's handle: its first axis along x, nothing
+/// across (the other coordinates of a one-axis device are not measured).
+pub(crate) fn first_axis_handle(hand: &HandState) -> HandleMotion {
+    HandleMotion {
+        position: [hand.position[0], 0.0, 0.0],
+        velocity: [hand.velocity[0], 0.0, 0.0],
+    }
 }
