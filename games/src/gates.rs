@@ -17,9 +17,11 @@ use serde::{Deserialize, Serialize};
 
 const GAME: &str = "gates";
 /// Screen metres per radian of the steering joint.
-const SCREEN_M_PER_RAD: f64 = 0.4;
+const SCREEN_M_PER_RAD: f64 = 0.6;
 /// Screen metres the river moves per second.
-const SCREEN_SPEED: f64 = 0.08;
+const SCREEN_SPEED: f64 = 0.05;
+/// Gates shown ahead of the boat.
+const GATES_SHOWN: usize = 3;
 /// Where each gate centre lies, as a fraction of the amplitude.
 /// No step between neighbours is larger than the amplitude.
 const PATTERN: [f64; 8] = [0.0, 1.0, 0.5, -0.5, -1.0, -0.5, 0.5, 0.0];
@@ -185,17 +187,19 @@ impl Game for GatesGame {
 
     fn scene(&self, _hand: &HandState) -> Scene {
         let c = &self.config;
-        let river = self.screen_x(c.centre + c.amplitude + 2.0 * c.gate_half_width);
-        let ahead = SCREEN_SPEED * 4.0 * c.interval;
+        let bank = self.screen_x(c.centre + c.amplitude + 2.0 * c.gate_half_width);
+        let ahead = SCREEN_SPEED * GATES_SHOWN as f64 * c.interval;
+        let behind = 0.05;
         let mut items = vec![SceneItem {
             name: "river".into(),
             shape: Shape::Cuboid {
-                half_extents: [river, ahead / 2.0, 0.002],
+                half_extents: [bank, (ahead + behind) / 2.0, 0.002],
             },
-            position: [0.0, ahead / 2.0 - 0.05, -0.01],
-            colour: Colour::GLASS,
+            position: [0.0, (ahead - behind) / 2.0, -0.01],
+            colour: Colour::RIVER,
         }];
-        for i in self.next..(self.next + 4).min(c.gates as usize) {
+        // Each gate: a boom from each bank to the gate's post, the opening between the posts.
+        for i in self.next..(self.next + GATES_SHOWN).min(c.gates as usize) {
             let y = (c.gate_time(i) - self.time) * SCREEN_SPEED;
             let colour = if i == self.next {
                 Colour::TARGET
@@ -203,25 +207,22 @@ impl Game for GatesGame {
                 Colour::INACTIVE
             };
             for (side, sign) in [("left", -1.0), ("right", 1.0)] {
+                let post = self.screen_x(c.gate_centre(i) + sign * c.gate_half_width);
                 items.push(SceneItem {
                     name: format!("gate_{i}_{side}"),
-                    shape: Shape::Cylinder {
-                        half_height: 0.02,
-                        radius: 0.006,
-                        axis: [0.0, 0.0, 1.0],
+                    shape: Shape::Segment {
+                        from: [post, y, 0.005],
+                        to: [sign * bank, y, 0.005],
+                        width: 0.016,
                     },
-                    position: [
-                        self.screen_x(c.gate_centre(i) + sign * c.gate_half_width),
-                        y,
-                        0.01,
-                    ],
+                    position: [post, y, 0.005],
                     colour,
                 });
             }
         }
         items.push(SceneItem {
             name: "boat".into(),
-            shape: Shape::Sphere { radius: 0.012 },
+            shape: Shape::Sphere { radius: 0.02 },
             position: [self.screen_x(self.angle), 0.0, 0.01],
             colour: Colour::HAND,
         });

@@ -26,6 +26,8 @@ impl Colour {
     pub const TABLE: Self = Self([0.72, 0.62, 0.5, 1.0]);
     /// A glass (translucent).
     pub const GLASS: Self = Self([0.7, 0.85, 0.95, 0.6]);
+    /// Water to steer on (the gates game's river).
+    pub const RIVER: Self = Self([0.62, 0.84, 0.78, 1.0]);
     /// Something still to be done (dirt to wipe).
     pub const DIRT: Self = Self([0.5, 0.38, 0.25, 1.0]);
 }

@@ -96,7 +96,10 @@ impl RehabApp {
 
     /// The 3D scene in the rest of the view; a mouse drag in the top view moves the hand.
     pub(super) fn scene_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
-        let rect = ui.available_rect_before_wrap();
+        // The view choice's row stays on screen below the scene.
+        let mut rect = ui.available_rect_before_wrap();
+        let row = ui.spacing().interact_size.y + 2.0 * ui.spacing().item_spacing.y;
+        rect.max.y = (rect.max.y - row).max(rect.min.y + 16.0);
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let scene = self.decorated_scene(snapshot);
         let preset = self.camera.unwrap_or(scene.camera);
@@ -179,13 +182,16 @@ impl RehabApp {
 /// The patient view's headline before a game gives one.
 const WELCOME: &str = "Welcome — your therapist will start the exercise";
 
-/// The headline and the STOP button beside it: the button first, on the right, so it always has
-/// its place; the headline wraps in the width left (never under the button). True when STOP was
-/// pressed.
+/// Below this width (points) the STOP button takes a row of its own above the headline.
+const NARROW_VIEW: f32 = 560.0;
+
+/// The headline and the STOP button: the button first, on the right, so it always has its place;
+/// the headline wraps in the width left (never under the button), or, in a narrow view (the
+/// console beside the game on a small screen), on its own rows below the button, smaller. True
+/// when STOP was pressed.
 pub(crate) fn headline(ui: &mut egui::Ui, text: &str) -> bool {
-    let mut stop_pressed = false;
-    ui.with_layout(egui::Layout::right_to_left(egui::Align::Min), |ui| {
-        let stop = egui::Button::new(
+    let stop = |ui: &mut egui::Ui| {
+        let button = egui::Button::new(
             RichText::new("  STOP  ")
                 .size(34.0)
                 .strong()
@@ -193,20 +199,33 @@ pub(crate) fn headline(ui: &mut egui::Ui, text: &str) -> bool {
         )
         .fill(Color32::from_rgb(190, 30, 30))
         .min_size(egui::vec2(180.0, 64.0));
-        stop_pressed = ui
-            .add(stop)
+        ui.add(button)
             .on_hover_text("Emergency stop (space bar)")
-            .clicked();
+            .clicked()
+    };
+    let line = |ui: &mut egui::Ui, size: f32| {
+        ui.add(
+            egui::Label::new(
+                RichText::new(text)
+                    .size(size)
+                    .strong()
+                    .color(Color32::from_rgb(20, 30, 50)),
+            )
+            .wrap(),
+        );
+    };
+    let mut stop_pressed = false;
+    if ui.available_width() < NARROW_VIEW {
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Min), |ui| {
+            stop_pressed = stop(ui);
+        });
+        line(ui, 24.0);
+        return stop_pressed;
+    }
+    ui.with_layout(egui::Layout::right_to_left(egui::Align::Min), |ui| {
+        stop_pressed = stop(ui);
         ui.with_layout(egui::Layout::left_to_right(egui::Align::Min), |ui| {
-            ui.add(
-                egui::Label::new(
-                    RichText::new(text)
-                        .size(34.0)
-                        .strong()
-                        .color(Color32::from_rgb(20, 30, 50)),
-                )
-                .wrap(),
-            );
+            line(ui, 34.0);
         });
     });
     stop_pressed
@@ -222,7 +241,13 @@ mod tests {
     #[test]
     fn the_headline_never_runs_under_the_stop_button() {
         let long = "Move the ball to the yellow target, then back to the centre, and keep going";
-        for (w, h) in [(800.0, 600.0), (1280.0, 720.0), (1920.0, 1080.0)] {
+        // The whole window, and the patient's half of it beside the console at 800×600.
+        for (w, h) in [
+            (340.0, 600.0),
+            (800.0, 600.0),
+            (1280.0, 720.0),
+            (1920.0, 1080.0),
+        ] {
             for text in [WELCOME, long] {
                 let mut harness = Harness::builder()
                     .with_size(egui::vec2(w, h))
@@ -233,8 +258,8 @@ mod tests {
                 let stop = harness.get_by_label("  STOP  ").rect();
                 let line = harness.get_by_label(text).rect();
                 assert!(
-                    line.max.x <= stop.min.x && line.min.x >= 0.0,
-                    "{w}×{h}: the headline {line:?} overlaps STOP {stop:?}"
+                    !line.intersects(stop) && line.min.x >= 0.0 && line.max.x <= w,
+                    "{w}×{h}: the headline {line:?} overlaps STOP {stop:?} or leaves the view"
                 );
                 assert!(
                     stop.max.x <= w && stop.min.x >= 0.0,
