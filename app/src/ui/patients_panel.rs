@@ -133,6 +133,9 @@ pub struct PatientsPanel {
     pub error: Option<String>,
     /// The search text.
     pub search: String,
+    /// The patients matching the search, as last read from the records, and the search text they
+    /// are for (`None`: not read yet, or the records changed).
+    matches: (Option<String>, Vec<String>),
     /// The registration form.
     pub form: PatientForm,
     /// The last registration's outcome: (ok, line).
@@ -160,6 +163,8 @@ enum PatientsRequest {
     SaveAssessment(String),
     /// Register the form's patient.
     Register,
+    /// Read the patients matching the search text.
+    Search,
 }
 
 impl PatientsPanel {
@@ -224,7 +229,11 @@ impl PatientsPanel {
             match request {
                 PatientsRequest::Open(p) => self.open_page(&p),
                 PatientsRequest::SaveAssessment(p) => self.save_assessment(&p),
-                PatientsRequest::Register => self.register(),
+                PatientsRequest::Register => {
+                    self.register();
+                    self.matches.0 = None;
+                }
+                PatientsRequest::Search => self.search_records(),
             }
         }
         if let (Some(records), Some((p, _))) = (self.records.as_mut(), &self.page) {
@@ -280,30 +289,39 @@ impl PatientsPanel {
             ui.text_edit_singleline(&mut self.search)
                 .labelled_by(label.id);
         });
-        let found = self
-            .records
-            .as_ref()
-            .map(|r| r.search_patients(self.search.trim()))
-            .transpose();
-        match found {
-            Ok(Some(list)) => {
-                egui::ScrollArea::vertical()
-                    .id_salt("patient list")
-                    .max_height(120.0)
-                    .show(ui, |ui| {
-                        if list.is_empty() {
-                            ui.weak("no patients match");
-                        }
-                        for p in &list {
-                            let open = self.open.as_deref() == Some(p.as_str());
-                            if ui.selectable_label(open, p).clicked() {
-                                self.requests.push(PatientsRequest::Open(p.clone()));
-                            }
-                        }
-                    });
+        // The list is read from the records after the frame, when the search text changed.
+        if self.matches.0.as_deref() != Some(self.search.trim()) {
+            if !self.requests.contains(&PatientsRequest::Search) {
+                self.requests.push(PatientsRequest::Search);
             }
-            Ok(None) => {}
-            Err(e) => self.error = Some(e.to_string()),
+            ui.ctx().request_repaint();
+        }
+        if let (Some(_), list) = &self.matches {
+            let list = list.clone();
+            egui::ScrollArea::vertical()
+                .id_salt("patient list")
+                .max_height(120.0)
+                .show(ui, |ui| {
+                    if list.is_empty() {
+                        ui.weak("no patients match");
+                    }
+                    for p in &list {
+                        let open = self.open.as_deref() == Some(p.as_str());
+                        if ui.selectable_label(open, p).clicked() {
+                            self.requests.push(PatientsRequest::Open(p.clone()));
+                        }
+                    }
+                });
+        }
+    }
+
+    /// Reads the patients matching the search text (a request of the list).
+    fn search_records(&mut self) {
+        let search = self.search.trim().to_owned();
+        match self.records.as_ref().map(|r| r.search_patients(&search)) {
+            Some(Ok(list)) => self.matches = (Some(search), list),
+            Some(Err(e)) => self.error = Some(e.to_string()),
+            None => {}
         }
     }
 

@@ -19,32 +19,11 @@ pub struct WireModel {
     max_tension: f64,
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
+type V3 = nalgebra::Vector3<f64>;
 
-fn det3(m: [[f64; 3]; 3]) -> f64 {
-    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-}
-
-/// Solves `m x = b` by Cramer's rule (`None` when singular).
-fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let d = det3(m);
-    if !d.is_finite() || d.abs() < 1e-12 {
-        return None;
-    }
-    let mut x = [0.0; 3];
-    for (k, xk) in x.iter_mut().enumerate() {
-        let mut mk = m;
-        for r in 0..3 {
-            mk[r][k] = b[r];
-        }
-        *xk = det3(mk) / d;
-    }
-    Some(x)
-}
+/// Below this determinant the wires' directions are taken as degenerate (no change from the
+/// pre-tension is solved for).
+const SINGULAR: f64 = 1e-12;
 
 impl WireModel {
     /// The wires from `anchors` (the first [`MAX_WIRES`]), tensions in `[pretension, max_tension]`.
@@ -66,12 +45,11 @@ impl WireModel {
     }
 
     /// Unit vectors from the cuff at `p` toward each anchor (the direction each wire pulls).
-    fn directions(&self, p: [f64; 3]) -> [[f64; 3]; MAX_WIRES] {
-        let mut u = [[0.0; 3]; MAX_WIRES];
+    fn directions(&self, p: [f64; 3]) -> [V3; MAX_WIRES] {
+        let mut u = [V3::zeros(); MAX_WIRES];
         for (ui, a) in u.iter_mut().zip(&self.anchors[..self.count]) {
-            let d = sub(*a, p);
-            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-9);
-            *ui = [d[0] / n, d[1] / n, d[2] / n];
+            let d = V3::from(*a) - V3::from(p);
+            *ui = d / d.norm().max(1e-9);
         }
         u
     }
@@ -87,36 +65,27 @@ impl WireModel {
         let u = self.directions(position);
         let n = self.count;
         let t0 = self.pretension;
-        // Residual the changes from pre-tension must produce.
-        let mut r = force;
-        for ui in &u[..n] {
-            for k in 0..3 {
-                r[k] -= t0 * ui[k];
-            }
-        }
-        // U Uᵀ (3 × 3).
-        let mut g = [[0.0; 3]; 3];
-        for ui in &u[..n] {
-            for a in 0..3 {
-                for b in 0..3 {
-                    g[a][b] += ui[a] * ui[b];
-                }
-            }
-        }
-        let y = solve3(g, r).unwrap_or([0.0; 3]);
-        let mut out = [0.0; 3];
+        // Residual the changes from pre-tension must produce, and U Uᵀ (3 × 3).
+        let r = V3::from(force) - u[..n].iter().fold(V3::zeros(), |acc, ui| acc + ui * t0);
+        let g = u[..n].iter().fold(nalgebra::Matrix3::zeros(), |acc, ui| {
+            acc + ui * ui.transpose()
+        });
+        // The least-norm change of tensions: y = (U Uᵀ)⁻¹ r, Δt_i = u_i · y.
+        let y = if g.determinant().abs() < SINGULAR {
+            V3::zeros()
+        } else {
+            g.lu().solve(&r).unwrap_or_else(V3::zeros)
+        };
+        let mut out = V3::zeros();
         for (i, ui) in u[..n].iter().enumerate() {
-            let dt = ui[0] * y[0] + ui[1] * y[1] + ui[2] * y[2];
-            let t = (t0 + dt).clamp(self.pretension, self.max_tension);
+            let t = (t0 + ui.dot(&y)).clamp(self.pretension, self.max_tension);
             tensions[i] = t;
-            for k in 0..3 {
-                out[k] += t * ui[k];
-            }
+            out += ui * t;
         }
         for t in tensions[n..].iter_mut() {
             *t = 0.0;
         }
-        out
+        out.into()
     }
 }
 

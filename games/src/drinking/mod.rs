@@ -473,12 +473,14 @@ impl DrinkingTask {
     }
 }
 
+type V3 = nalgebra::Vector3<f64>;
+
 fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+    (V3::from(a) + V3::from(b)).into()
 }
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    (V3::from(a) - V3::from(b)).norm()
 }
 
 impl crate::game::Game for DrinkingTask {

@@ -4,9 +4,7 @@
 //! measurement. Emits [`EventKind::Measurement`]s named `range_x`, `max_force_+x`, `max_force_-x`,
 //! … (axes x, y, z of the handle).
 
-use super::{
-    HicRenderer, ImpedanceConfig, LineFrame, add_scaled, dot, force_bar, hand_item, unit_direction,
-};
+use super::{HicRenderer, ImpedanceConfig, LineFrame, V3, force_bar, hand_item, unit_direction};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Scene};
@@ -206,7 +204,7 @@ impl DiagnosticsSession {
             }
             Phase::Push(k) => {
                 let d = self.direction(k);
-                self.force = dot(hand.force, d);
+                self.force = V3::from(hand.force).dot(&V3::from(d));
                 self.peak = self.peak.max(self.force);
                 let frame = self
                     .law
@@ -259,7 +257,9 @@ impl DiagnosticsSession {
                 let k = ((self.time - self.phase_start) / 2.5) as usize % corners.len();
                 [corners[k][0], corners[k][1], self.anchor[2]]
             }
-            Phase::Push(k) => add_scaled(self.anchor, self.direction(k), 0.05),
+            Phase::Push(k) => {
+                <[f64; 3]>::from(V3::from(self.anchor) + V3::from(self.direction(k)) * (0.05))
+            }
             Phase::Rest(_) | Phase::Done => self.anchor,
         }
     }

@@ -3,8 +3,8 @@
 //! motion above a threshold, and stands still otherwise; out to the end of the line and back.
 
 use super::{
-    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, StrokeMeasure, add_scaled, dot, hand_item,
-    segment, unit_direction,
+    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, StrokeMeasure, V3, hand_item, segment,
+    unit_direction,
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
@@ -210,7 +210,7 @@ impl IsokineticExercise {
             self.start = self.law.first_tick(hand, events);
         }
         self.time += dt;
-        let along = dot(hand.force, self.direction);
+        let along = V3::from(hand.force).dot(&V3::from(self.direction));
         let in_phase = self.time - self.phase_start;
         self.ramp_velocity = 0.0;
         match self.phase {
@@ -334,10 +334,12 @@ impl IsokineticExercise {
     /// Where a virtual patient should aim: beyond the end of the stroke it is on.
     pub fn patient_aim(&self) -> [f64; 3] {
         match self.phase {
-            IsokineticPhase::Out => {
-                add_scaled(self.start, self.direction, self.config.distance + 0.05)
+            IsokineticPhase::Out => <[f64; 3]>::from(
+                V3::from(self.start) + V3::from(self.direction) * (self.config.distance + 0.05),
+            ),
+            IsokineticPhase::Back => {
+                <[f64; 3]>::from(V3::from(self.start) + V3::from(self.direction) * (-0.05))
             }
-            IsokineticPhase::Back => add_scaled(self.start, self.direction, -0.05),
             IsokineticPhase::Ready | IsokineticPhase::Rest | IsokineticPhase::Done => self.start,
         }
     }
@@ -349,8 +351,10 @@ impl IsokineticExercise {
 
     /// What to draw: the line, the ramp's position, the hand, and whether to push or pull.
     pub fn scene(&self, hand: &HandState) -> Scene {
-        let end = add_scaled(self.start, self.direction, self.config.distance);
-        let ramp = add_scaled(self.start, self.direction, self.ramp);
+        let end = <[f64; 3]>::from(
+            V3::from(self.start) + V3::from(self.direction) * (self.config.distance),
+        );
+        let ramp = <[f64; 3]>::from(V3::from(self.start) + V3::from(self.direction) * (self.ramp));
         let moving = self.ramp_velocity != 0.0;
         let items = vec![
             segment("line".into(), self.start, end, 0.004, Colour::PATH_PENDING),

@@ -3,7 +3,7 @@
 //! bar to a target force, holds it, rests, and again.
 
 use super::{
-    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, dot, force_bar, hand_item, unit_direction,
+    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, V3, force_bar, hand_item, unit_direction,
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
@@ -200,7 +200,7 @@ impl IsometricExercise {
             self.anchor = self.law.first_tick(hand, events);
         }
         self.time += dt;
-        self.force = dot(hand.force, self.direction);
+        self.force = V3::from(hand.force).dot(&V3::from(self.direction));
         let in_phase = self.time - self.phase_start;
         match self.phase {
             IsometricPhase::Ready if in_phase >= READY_TIME => {
@@ -310,7 +310,7 @@ impl IsometricExercise {
     /// (so it pushes with its strength), at the handle otherwise.
     pub fn patient_aim(&self) -> [f64; 3] {
         if self.phase == IsometricPhase::Contract {
-            super::add_scaled(self.anchor, self.direction, 0.05)
+            <[f64; 3]>::from(V3::from(self.anchor) + V3::from(self.direction) * (0.05))
         } else {
             self.anchor
         }
@@ -330,7 +330,7 @@ impl IsometricExercise {
         items.push(super::segment(
             "push_direction".into(),
             self.anchor,
-            super::add_scaled(self.anchor, self.direction, 0.04),
+            <[f64; 3]>::from(V3::from(self.anchor) + V3::from(self.direction) * (0.04)),
             0.004,
             crate::scene::Colour::TARGET,
         ));

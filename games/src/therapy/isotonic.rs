@@ -3,8 +3,8 @@
 //! hard ends at the start and at the stroke's length; across it the hand is held on the line.
 
 use super::{
-    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, StrokeMeasure, add_scaled, dot, hand_item,
-    segment, unit_direction,
+    HicRenderer, ImpedanceConfig, LineFrame, READY_TIME, StrokeMeasure, V3, hand_item, segment,
+    unit_direction,
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
@@ -183,7 +183,7 @@ impl IsotonicExercise {
             law.stop_along_at(self.config.distance);
         }
         self.along = law.along();
-        let force = dot(hand.force, self.direction);
+        let force = V3::from(hand.force).dot(&V3::from(self.direction));
         self.stroke.add(force, self.outward);
         if self.outward && self.along >= END_FRACTION * self.config.distance {
             self.outward = false;
@@ -247,7 +247,9 @@ impl IsotonicExercise {
     /// Where a virtual patient should aim: beyond the end going out, at the start coming back.
     pub fn patient_aim(&self) -> [f64; 3] {
         if self.outward && !self.done && self.started {
-            add_scaled(self.start, self.direction, self.config.distance + 0.05)
+            <[f64; 3]>::from(
+                V3::from(self.start) + V3::from(self.direction) * (self.config.distance + 0.05),
+            )
         } else {
             self.start
         }
@@ -260,7 +262,9 @@ impl IsotonicExercise {
 
     /// What to draw: the line, the end to reach, the hand.
     pub fn scene(&self, hand: &HandState) -> Scene {
-        let end = add_scaled(self.start, self.direction, self.config.distance);
+        let end = <[f64; 3]>::from(
+            V3::from(self.start) + V3::from(self.direction) * (self.config.distance),
+        );
         let items = vec![
             segment("line".into(), self.start, end, 0.004, Colour::PATH_PENDING),
             SceneItem {

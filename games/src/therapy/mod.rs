@@ -123,33 +123,13 @@ impl Default for ImpedanceConfig {
     }
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn add_scaled(a: [f64; 3], b: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
-}
+/// The vectors of the exercise types' geometry (nalgebra's; the configurations and the hand keep
+/// plain `[f64; 3]`, converted at the edges).
+pub(crate) type V3 = nalgebra::Vector3<f64>;
 
 /// A unit direction from a configured one, or the error naming the field.
 fn unit_direction(game: &'static str, direction: [f64; 3]) -> Result<[f64; 3], ConfigError> {
-    let n = norm(direction);
+    let n = V3::from(direction).norm();
     if !n.is_finite() || n < 1e-6 {
         return Err(ConfigError {
             game,
@@ -171,44 +151,39 @@ struct LineFrame {
 
 impl LineFrame {
     fn new(origin: [f64; 3], direction: [f64; 3]) -> Self {
+        let d = V3::from(direction);
         let up = if direction[2].abs() < 0.9 {
-            [0.0, 0.0, 1.0]
+            V3::z()
         } else {
-            [1.0, 0.0, 0.0]
+            V3::x()
         };
-        let across = cross(up, direction);
-        let n = norm(across);
-        let across = [across[0] / n, across[1] / n, across[2] / n];
-        let third = cross(direction, across);
+        let across = up.cross(&d).normalize();
+        let third = d.cross(&across);
         Self {
             origin,
-            axes: [direction, across, third],
+            axes: [direction, across.into(), third.into()],
         }
+    }
+
+    /// The frame's axes as the rows of a rotation (world → local).
+    fn rotation(&self) -> nalgebra::Matrix3<f64> {
+        nalgebra::Matrix3::from_rows(&self.axes.map(|a| V3::from(a).transpose()))
     }
 
     fn local_point(&self, p: [f64; 3]) -> [f64; 3] {
-        let d = sub(p, self.origin);
-        self.axes.map(|a| dot(d, a))
+        (self.rotation() * (V3::from(p) - V3::from(self.origin))).into()
     }
 
     fn vector_to_local(&self, v: [f64; 3]) -> [f64; 3] {
-        self.axes.map(|a| dot(v, a))
+        (self.rotation() * V3::from(v)).into()
     }
 
     fn world_point(&self, l: [f64; 3]) -> [f64; 3] {
-        let mut p = self.origin;
-        for (a, x) in self.axes.iter().zip(l) {
-            p = add_scaled(p, *a, x);
-        }
-        p
+        (V3::from(self.origin) + self.rotation().transpose() * V3::from(l)).into()
     }
 
     fn vector_to_world(&self, l: [f64; 3]) -> [f64; 3] {
-        let mut v = [0.0; 3];
-        for (a, x) in self.axes.iter().zip(l) {
-            v = add_scaled(v, *a, x);
-        }
-        v
+        (self.rotation().transpose() * V3::from(l)).into()
     }
 }
 
@@ -489,13 +464,15 @@ mod tests {
             for i in 0..3 {
                 for j in 0..3 {
                     let expected = if i == j { 1.0 } else { 0.0 };
-                    assert!((dot(f.axes[i], f.axes[j]) - expected).abs() < 1e-12);
+                    let dot = V3::from(f.axes[i]).dot(&V3::from(f.axes[j]));
+                    assert!((dot - expected).abs() < 1e-12);
                 }
             }
             let p = [0.3, 0.1, -0.4];
             let back = f.world_point(f.local_point(p));
-            assert!(norm(sub(back, p)) < 1e-12);
-            assert!((f.local_point(add_scaled(f.origin, d, 0.2))[0] - 0.2).abs() < 1e-12);
+            assert!((V3::from(back) - V3::from(p)).norm() < 1e-12);
+            let along: [f64; 3] = (V3::from(f.origin) + V3::from(d) * 0.2).into();
+            assert!((f.local_point(along)[0] - 0.2).abs() < 1e-12);
         }
         // A planar direction keeps axis 2 vertical.
         let f = LineFrame::new([0.0; 3], [0.6, 0.8, 0.0]);

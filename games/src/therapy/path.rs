@@ -8,7 +8,7 @@
 //! with low K_d (the device helps along the reference, the patient does the rest); active S = 0,
 //! F_d = 0 (transparent; the moving reference is only shown).
 
-use super::{HicRenderer, ImpedanceConfig, LineFrame, dot, hand_item, norm, segment, sub};
+use super::{HicRenderer, ImpedanceConfig, LineFrame, V3, hand_item, segment};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
@@ -179,7 +179,7 @@ impl PathExercise {
             self.started = true;
             self.stiff.reset_to(hand.position);
             self.assisted.reset_to(hand.position);
-            if norm(sub(hand.position, rest)) > APPROACH_SKIP {
+            if (V3::from(hand.position) - V3::from(rest)).norm() > APPROACH_SKIP {
                 // Validated limits; two distinct points.
                 self.approach =
                     CubicSplinePath::new(vec![hand.position, rest], self.config.limits()).ok();
@@ -243,19 +243,19 @@ impl PathExercise {
 
     fn measure_tick(&mut self, hand: &HandState) {
         let v = self.reference.1;
-        let speed = norm(v);
+        let speed = V3::from(v).norm();
         // Resistance: the patient's force against the motion (along the reference's velocity);
         // at rest, its magnitude.
         self.resistance = if speed > 1e-6 {
-            -dot(hand.force, v) / speed
+            -V3::from(hand.force).dot(&V3::from(v)) / speed
         } else {
-            norm(hand.force)
+            V3::from(hand.force).norm()
         };
         let m = &mut self.measure;
         m.resistance_sum += self.resistance;
         m.resistance_peak = m.resistance_peak.max(self.resistance);
         m.ticks += 1;
-        let error = norm(sub(hand.position, self.reference.0));
+        let error = (V3::from(hand.position) - V3::from(self.reference.0)).norm();
         m.tracking_error_max = m.tracking_error_max.max(error);
     }
 

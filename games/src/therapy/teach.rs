@@ -4,7 +4,7 @@
 //! the first point marked is the rest position. Finishing gives the points for a
 //! [`super::PathExerciseConfig`].
 
-use super::{norm, segment, sub};
+use super::{V3, segment};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
@@ -128,7 +128,7 @@ impl TeachSession {
         }
         let p = self.hand.position;
         if let Some(last) = self.points.last() {
-            let distance = norm(sub(p, *last));
+            let distance = (V3::from(p) - V3::from(*last)).norm();
             if distance < self.config.min_spacing {
                 return Err(TeachError::TooClose {
                     index,

@@ -472,7 +472,7 @@ fn insert_plane(frame: &mut HapticFrame, plane: ContactPlane) {
 }
 
 fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    to_vector(*a).dot(to_vector(*b))
 }
 
 fn to_vector(v: [f64; 3]) -> Vector {

@@ -1,7 +1,7 @@
 //! The path exercise's parameters: its mode, its points, speeds, repetitions and series, checked.
 
 use crate::clock::ConfigError;
-use crate::therapy::{ImpedanceConfig, add_scaled, sub};
+use crate::therapy::{ImpedanceConfig, V3};
 use rehab_physics::{CubicSplinePath, SplineLimits};
 use serde::{Deserialize, Serialize};
 
@@ -137,7 +137,7 @@ impl PathExerciseConfig {
         let rest = self.via_points.first().copied().unwrap_or_default();
         self.via_points
             .iter()
-            .map(|p| add_scaled(rest, sub(*p, rest), scale))
+            .map(|p| <[f64; 3]>::from(V3::from(rest) + (V3::from(*p) - V3::from(rest)) * scale))
             .collect()
     }
 
