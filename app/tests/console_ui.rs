@@ -484,3 +484,51 @@ fn the_exercise_list_offers_only_what_the_connected_robot_can_play() {
     assert!(h.query_by_label("clock_planar").is_none(), "not listed");
     assert!(h.query_by_label("wrist_gates").is_none(), "not listed");
 }
+
+#[test]
+fn the_therapists_presets_come_from_the_data_directory_and_a_broken_one_is_listed_with_its_error()
+{
+    let data = Path::new(env!("CARGO_TARGET_TMPDIR")).join("console_presets");
+    let _ = std::fs::remove_dir_all(&data);
+    std::fs::create_dir_all(data.join("presets")).unwrap();
+    std::fs::write(
+        data.join("presets/mrs_b_clock.toml"),
+        "game = \"clock\"\nreach = 0.1\n",
+    )
+    .unwrap();
+    std::fs::write(
+        data.join("presets/typo.toml"),
+        "game = \"clock\"\nreech = 0.1\n",
+    )
+    .unwrap();
+    let mut c = console();
+    c.use_data_dir(&data);
+    // The own preset is offered and selectable; Save preset writes into the data directory.
+    assert!(c.select("mrs_b_clock"));
+    let mut h = harness(c);
+    h.run();
+    let log_names_the_file = h
+        .query_all_by_label_contains("typo.toml does not load")
+        .next()
+        .is_some();
+    assert!(log_names_the_file, "the console log names the broken file");
+    let chooser = h
+        .query_all_by_role(egui::accesskit::Role::ComboBox)
+        .find(|n| n.accesskit_node().label().as_deref() == Some("Exercise"))
+        .expect("the exercise chooser");
+    chooser.click();
+    h.run();
+    assert!(
+        h.query_by_label("typo.toml (does not load)").is_some(),
+        "listed, not dropped"
+    );
+    let save = h
+        .query_all(egui_kittest::kittest::by().role(egui::accesskit::Role::TextInput))
+        .filter_map(|n| n.value())
+        .find(|v| v.ends_with("my_exercise.toml"));
+    assert_eq!(
+        save.as_deref(),
+        Some(data.join("presets/my_exercise.toml").to_str().unwrap()),
+        "the save path respects the data directory"
+    );
+}

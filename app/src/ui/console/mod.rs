@@ -115,28 +115,14 @@ pub struct ConsolePanel {
     pub patients: crate::ui::patients_panel::PatientsPanel,
     /// The connected device's profile: only the presets whose axes it has are offered.
     device_profile: Option<DeviceProfile>,
+    /// Preset files that do not load: (file, why), listed in the chooser, never dropped.
+    broken: Vec<(PathBuf, String)>,
 }
 
 impl ConsolePanel {
     /// A console with the presets found in `dir` (TOML exercises), the first one selected.
     pub fn new(dir: &Path, profile: &str, patient: &str) -> Self {
-        let mut presets = Vec::new();
-        if let Ok(entries) = std::fs::read_dir(dir) {
-            let mut paths: Vec<PathBuf> = entries
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-                .collect();
-            paths.sort();
-            for p in paths {
-                if let Ok(e) = Exercise::from_file(&p) {
-                    let name = p
-                        .file_stem()
-                        .map(|s| s.to_string_lossy().into_owned())
-                        .unwrap_or_default();
-                    presets.push((name, e));
-                }
-            }
-        }
+        let (mut presets, broken) = presets::load_presets(dir);
         if presets.is_empty() {
             presets.push((
                 "clock".into(),
@@ -164,7 +150,9 @@ impl ConsolePanel {
             log: VecDeque::new(),
             patients: crate::ui::patients_panel::PatientsPanel::default(),
             device_profile: None,
+            broken: Vec::new(),
         };
+        console.add_broken(broken);
         console.patients.program.presets = console.presets.clone();
         console.revalidate();
         console

@@ -3,7 +3,61 @@
 
 use super::*;
 
+/// Presets by name.
+type Presets = Vec<(String, Exercise)>;
+/// Preset files that do not load, with why.
+type BrokenPresets = Vec<(PathBuf, String)>;
+
+/// The presets in `dir` (its `*.toml`, sorted by name) and the files that do not load, with why.
+pub(super) fn load_presets(dir: &Path) -> (Presets, BrokenPresets) {
+    let (mut presets, mut broken) = (Vec::new(), Vec::new());
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return (presets, broken);
+    };
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    for p in paths {
+        match Exercise::from_file(&p) {
+            Ok(e) => {
+                let name = p
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                presets.push((name, e));
+            }
+            Err(e) => broken.push((p, e.to_string())),
+        }
+    }
+    (presets, broken)
+}
+
 impl ConsolePanel {
+    /// The data directory in use (`--data-dir`): the therapist's presets in its `presets/` join
+    /// the list (one of a shipped preset's name replaces it), and Save preset writes there.
+    pub fn use_data_dir(&mut self, data_dir: &Path) {
+        let dir = data_dir.join("presets");
+        self.save_path = dir.join("my_exercise.toml").display().to_string();
+        let (own, broken) = load_presets(&dir);
+        for (name, e) in own {
+            self.presets.retain(|(n, _)| *n != name);
+            self.presets.push((name, e));
+        }
+        self.add_broken(broken);
+        self.patients.program.presets = self.presets.clone();
+    }
+
+    /// Preset files that do not load: logged once and listed in the chooser with the reason.
+    pub(super) fn add_broken(&mut self, broken: BrokenPresets) {
+        for (path, why) in broken {
+            self.log(format!("preset {} does not load: {why}", path.display()));
+            self.broken.retain(|(p, _)| *p != path);
+            self.broken.push((path, why));
+        }
+    }
+
     /// Selects a preset by name, or loads an exercise file (a path ending in `.toml`); false if
     /// there is no such preset (a file's error goes to the log).
     pub fn select(&mut self, name: &str) -> bool {
@@ -90,6 +144,17 @@ impl ConsolePanel {
                         if ui.selectable_label(i == self.selected, name).clicked() {
                             chosen = Some(name.clone());
                         }
+                    }
+                    for (path, why) in &self.broken {
+                        let name = path
+                            .file_name()
+                            .map(|s| s.to_string_lossy().into_owned())
+                            .unwrap_or_default();
+                        ui.add_enabled(
+                            false,
+                            egui::Button::selectable(false, format!("{name} (does not load)")),
+                        )
+                        .on_disabled_hover_text(why);
                     }
                 })
                 .response

@@ -129,6 +129,7 @@ impl RehabApp {
         };
         let dir = rehab_device::profile::default_profile_dir().join("../exercises");
         let mut console = ConsolePanel::new(&dir, &profile, &patient);
+        console.use_data_dir(&options.data_dir);
         console
             .patients
             .open_records(&crate::clinic::records::Records::default_path(
