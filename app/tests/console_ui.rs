@@ -486,8 +486,7 @@ fn the_exercise_list_offers_only_what_the_connected_robot_can_play() {
 }
 
 #[test]
-fn the_therapists_presets_come_from_the_data_directory_and_a_broken_one_is_listed_with_its_error()
-{
+fn the_therapists_presets_come_from_the_data_directory_and_a_broken_one_is_listed_with_its_error() {
     let data = Path::new(env!("CARGO_TARGET_TMPDIR")).join("console_presets");
     let _ = std::fs::remove_dir_all(&data);
     std::fs::create_dir_all(data.join("presets")).unwrap();

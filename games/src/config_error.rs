@@ -33,13 +33,14 @@ impl ConfigError {
     }
 
     /// The range error `e` of `game`'s `field` (the field's name is the configuration's, not the
-    /// physics parameter's where a game hands a value on).
+    /// physics parameter's where a game hands a value on), in the games' words: "expected 0.02 to
+    /// 0.4".
     pub fn out_of_range(game: &'static str, field: &'static str, e: &OutOfRange) -> Self {
         Self {
             game,
             field,
             value: e.value.to_string(),
-            message: e.reason(),
+            message: format!("expected {} to {}", e.min, e.max),
         }
     }
 }

@@ -185,6 +185,19 @@ impl SafetyState {
     }
 }
 
+/// A state compares equal to its name (`state == "armed"`), as the status JSON writes it.
+impl PartialEq<str> for SafetyState {
+    fn eq(&self, other: &str) -> bool {
+        self.name() == other
+    }
+}
+
+impl PartialEq<&str> for SafetyState {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
 impl std::fmt::Display for SafetyState {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())

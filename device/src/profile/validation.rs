@@ -12,20 +12,22 @@ impl DeviceProfile {
             field,
             message,
         };
-        let out_of_range = |range: OutOfRange| ProfileError::Invalid {
-            path: path.to_owned(),
-            message: range.value_and_reason(),
-            field: range.field.into_owned(),
-        };
+        // The one range check; the profile's own words (what its users have read since the first
+        // profiles).
         let positive = |field: &str, v: f64| {
-            OutOfRange::check_positive(field.to_owned(), v, f64::INFINITY, "")
+            OutOfRange::check_positive("", v, f64::INFINITY, "")
                 .map(|_| ())
-                .map_err(out_of_range)
+                .map_err(|_| {
+                    invalid(
+                        field.to_owned(),
+                        format!("must be a positive number, got {v}"),
+                    )
+                })
         };
         let non_negative = |field: &str, v: f64| {
-            OutOfRange::check(field.to_owned(), v, 0.0, f64::INFINITY, "")
+            OutOfRange::check("", v, 0.0, f64::INFINITY, "")
                 .map(|_| ())
-                .map_err(out_of_range)
+                .map_err(|_| invalid(field.to_owned(), format!("must be ≥ 0, got {v}")))
         };
         if self.axes.is_empty() || self.axes.len() > MAX_DOF {
             return Err(invalid(
@@ -33,7 +35,12 @@ impl DeviceProfile {
                 format!("need 1 to {MAX_DOF} axes, got {}", self.axes.len()),
             ));
         }
-        OutOfRange::check("rate_hz", self.rate_hz, 100.0, 10_000.0, "Hz").map_err(out_of_range)?;
+        OutOfRange::check("rate_hz", self.rate_hz, 100.0, 10_000.0, "Hz").map_err(|_| {
+            invalid(
+                "rate_hz".into(),
+                format!("expected 100 to 10000 Hz, got {}", self.rate_hz),
+            )
+        })?;
         for (i, a) in self.axes.iter().enumerate() {
             let f = |name: &str| format!("axes[{i}].{name}");
             positive(&f("mass"), a.mass)?;
