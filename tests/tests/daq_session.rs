@@ -11,7 +11,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_tests::process::{KillOnDrop, free_port, rehab_binary};
+use rehab_tests::process::{KillOnDrop, free_port, rehab_binary, serial};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -108,6 +108,7 @@ fn reach_means(file: &Path) -> (f64, usize) {
 
 #[test]
 fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() {
+    let _turn = serial();
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("daq_session");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -195,4 +196,76 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
         rehab_app::replay::verify(&rehab_app::recording::reader::Recording::read(&hil).unwrap())
             .unwrap();
     assert_eq!(v.divergence, None);
+}
+
+/// The emulated T7 answering each request after 1 ms (a T7 over Ethernet, LabJack's datasheet
+/// appendix A-1): the device process measures the round trip at start, says it cannot run the
+/// profile's 1 kHz and at what rate it runs instead; one request a tick (pipelined) sustains about
+/// twice the rate of two (reads, then the write).
+#[test]
+fn a_t7_answering_in_a_millisecond_cannot_run_1khz_and_the_device_says_at_what_rate_it_runs() {
+    let _turn = serial();
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("daq_session_t7_latency");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let rehab = rehab_binary();
+    let mut emulator = Command::new(&rehab)
+        .args(["device", "emulate-daq", "--profile", "planar_xy", "--io"])
+        .arg(assets("assets/io/t7_planar_xy.toml"))
+        .args(["--modbus-listen", "127.0.0.1:0", "--t7-latency-ms", "1.0"])
+        .env("RUST_LOG", "warn")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(emulator.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let _emulator = KillOnDrop(emulator);
+    let modbus = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap_or_else(|| panic!("emulator said {line:?}"))
+        .to_owned();
+    let map_text = std::fs::read_to_string(assets("assets/io/t7_planar_xy.toml")).unwrap();
+    let mut rates = Vec::new();
+    for pipelined in [false, true] {
+        let map = dir.join(format!("pipelined_{pipelined}.toml"));
+        let text = map_text
+            .replace("request_timeout = 0.005", "request_timeout = 0.1")
+            .replace("pipelined = false", &format!("pipelined = {pipelined}"));
+        std::fs::write(&map, text).unwrap();
+        let out = Command::new(&rehab)
+            .args(["device", "--driver"])
+            .arg(format!("modbus-tcp://{modbus}"))
+            .args(["--profile", "planar_xy", "--io"])
+            .arg(&map)
+            .args(["--listen"])
+            .arg(format!("tcp/127.0.0.1:{}", free_port()))
+            .args(["--duration", "1"])
+            .env("RUST_LOG", "warn")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "pipelined {pipelined}: {stderr}");
+        let sustains = stderr
+            .split("round trip sustains ")
+            .nth(1)
+            .and_then(|rest| rest.split(" Hz").next())
+            .and_then(|n| n.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("pipelined {pipelined}: no rate said: {stderr}"));
+        assert!(
+            stderr.contains("not the configured 1000 Hz: running the control loop at"),
+            "{stderr}"
+        );
+        assert!(sustains < 1000.0, "pipelined {pipelined}: {sustains} Hz");
+        rates.push(sustains);
+    }
+    assert!(
+        rates[1] > 1.4 * rates[0],
+        "one request a tick sustains {} Hz, two {} Hz",
+        rates[1],
+        rates[0]
+    );
 }
