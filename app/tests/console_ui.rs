@@ -531,3 +531,15 @@ fn the_therapists_presets_come_from_the_data_directory_and_a_broken_one_is_liste
         "the save path respects the data directory"
     );
 }
+
+#[test]
+fn the_plots_name_the_connected_devices_axes_in_their_units() {
+    let dir = rehab_device::profile::default_profile_dir();
+    for (profile, unit) in [("wrist", "Position [rad]"), ("bedside", "Position [m]")] {
+        let mut c = console();
+        c.set_device_profile(rehab_device::profile::DeviceProfile::find(profile, &dir).unwrap());
+        let mut h = harness(c);
+        h.run();
+        assert!(h.query_by_label(unit).is_some(), "{profile}: {unit}");
+    }
+}

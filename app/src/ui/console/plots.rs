@@ -22,10 +22,27 @@ impl ConsolePanel {
             self.plot.iter().map(|p| [p.time - t0, f(p)]).collect()
         };
         let height = 110.0;
+        // The connected device's axes (the first three, as the hand has), by name, in their
+        // units; x, y, z in m before a device is connected.
+        let (names, rotary): (Vec<String>, bool) = match &self.device_profile {
+            Some(p) => (
+                p.axes.iter().take(3).map(|a| a.name.clone()).collect(),
+                p.axes
+                    .iter()
+                    .take(3)
+                    .all(|a| a.kind == rehab_device::profile::AxisKind::Rotary),
+            ),
+            None => (vec!["x".into(), "y".into(), "z".into()], false),
+        };
+        let (length, speed, force) = if rotary {
+            ("rad", "rad/s", "N·m")
+        } else {
+            ("m", "m/s", "N")
+        };
         for (title, unit, pick) in [
             (
                 "Position",
-                "m",
+                length,
                 [
                     &(|p: &PlotPoint| p.position[0]) as &dyn Fn(&PlotPoint) -> f64,
                     &|p: &PlotPoint| p.position[1],
@@ -34,7 +51,7 @@ impl ConsolePanel {
             ),
             (
                 "Velocity",
-                "m/s",
+                speed,
                 [
                     &(|p: &PlotPoint| p.velocity[0]) as &dyn Fn(&PlotPoint) -> f64,
                     &|p: &PlotPoint| p.velocity[1],
@@ -43,7 +60,7 @@ impl ConsolePanel {
             ),
             (
                 "Measured force",
-                "N",
+                force,
                 [
                     &(|p: &PlotPoint| p.measured_force[0]) as &dyn Fn(&PlotPoint) -> f64,
                     &|p: &PlotPoint| p.measured_force[1],
@@ -52,7 +69,7 @@ impl ConsolePanel {
             ),
             (
                 "Coupling force",
-                "N",
+                force,
                 [
                     &(|p: &PlotPoint| p.rendered_force[0]) as &dyn Fn(&PlotPoint) -> f64,
                     &|p: &PlotPoint| p.rendered_force[1],
@@ -66,8 +83,8 @@ impl ConsolePanel {
                 .legend(Legend::default())
                 .allow_scroll(false)
                 .show(ui, |plot| {
-                    for (axis, f) in ["x", "y", "z"].iter().zip(pick) {
-                        plot.line(Line::new(*axis, series(f)));
+                    for (axis, f) in names.iter().zip(pick) {
+                        plot.line(Line::new(axis.as_str(), series(f)));
                     }
                 });
         }
