@@ -232,3 +232,36 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod suits {
+    use super::*;
+    use rehab_device::profile::default_profile_dir;
+
+    /// Every shipped preset says which shipped profiles it suits (its `# Suits:` line), and that
+    /// is exactly where it starts: its axes exist and its demands fit the device's limits.
+    #[test]
+    fn every_shipped_preset_says_truly_which_profiles_it_suits() {
+        let dir = default_profile_dir();
+        let presets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
+        for entry in std::fs::read_dir(&presets).unwrap() {
+            let path = entry.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let said: Vec<&str> = text
+                .lines()
+                .find_map(|l| l.strip_prefix("# Suits:"))
+                .unwrap_or_else(|| panic!("{}: no `# Suits:` line", path.display()))
+                .split(',')
+                .map(str::trim)
+                .collect();
+            let e = Exercise::from_file(&path).unwrap();
+            let fits: Vec<String> = DeviceProfile::available(&dir)
+                .into_iter()
+                .filter(|n| check_exercise(&e, &DeviceProfile::find(n, &dir).unwrap()).is_ok())
+                .collect();
+            assert_eq!(said, fits, "{}", path.display());
+            assert!(!fits.is_empty(), "{} plays nowhere", path.display());
+        }
+    }
+}
