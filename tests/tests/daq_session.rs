@@ -24,6 +24,32 @@ fn assets(rel: &str) -> String {
         .to_string()
 }
 
+/// `rehab device emulate-daq` (the planar_xy robot on the shipped T7 map, Modbus on a free
+/// loopback port) with `extra` arguments; the process, killed when dropped, and its Modbus address.
+fn emulator(extra: &[&str]) -> (KillOnDrop, String) {
+    let mut emulator = Command::new(rehab_binary())
+        .args(["device", "emulate-daq", "--profile", "planar_xy", "--io"])
+        .arg(assets("assets/io/t7_planar_xy.toml"))
+        .args(["--modbus-listen", "127.0.0.1:0"])
+        .args(extra)
+        .env("RUST_LOG", "warn")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdout = emulator.stdout.take().unwrap();
+    // Killed however the test ends from here.
+    let emulator = KillOnDrop(emulator);
+    let mut line = String::new();
+    BufReader::new(stdout).read_line(&mut line).unwrap();
+    let modbus = line
+        .trim()
+        .strip_prefix("listening on ")
+        .unwrap_or_else(|| panic!("emulator said {line:?}"))
+        .to_owned();
+    (emulator, modbus)
+}
+
 fn session(zenoh: &[String], device: &str, out: &Path) -> String {
     let exercise =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../app/tests/data/clock_planar_short.toml");
@@ -125,27 +151,14 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
     let id = format!("hil-{device_port}");
     let rehab = rehab_binary();
 
-    let mut emulator = Command::new(&rehab)
-        .args(["device", "emulate-daq", "--profile", "planar_xy", "--io"])
-        .arg(assets("assets/io/t7_planar_xy.toml"))
-        .args(["--patient", "healthy", "--modbus-listen", "127.0.0.1:0"])
-        .args(["--device-id", &id, "--listen"])
-        .arg(format!("tcp/127.0.0.1:{emulator_port}"))
-        .env("RUST_LOG", "warn")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(emulator.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let _emulator = KillOnDrop(emulator);
-    let modbus = line
-        .trim()
-        .strip_prefix("listening on ")
-        .unwrap_or_else(|| panic!("emulator said {line:?}"))
-        .to_owned();
+    let (_emulator, modbus) = emulator(&[
+        "--patient",
+        "healthy",
+        "--device-id",
+        &id,
+        "--listen",
+        &format!("tcp/127.0.0.1:{emulator_port}"),
+    ]);
 
     let device = Command::new(&rehab)
         .args(["device", "--driver"])
@@ -209,25 +222,7 @@ fn a_t7_answering_in_a_millisecond_cannot_run_1khz_and_the_device_says_at_what_r
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let rehab = rehab_binary();
-    let mut emulator = Command::new(&rehab)
-        .args(["device", "emulate-daq", "--profile", "planar_xy", "--io"])
-        .arg(assets("assets/io/t7_planar_xy.toml"))
-        .args(["--modbus-listen", "127.0.0.1:0", "--t7-latency-ms", "1.0"])
-        .env("RUST_LOG", "warn")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(emulator.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let _emulator = KillOnDrop(emulator);
-    let modbus = line
-        .trim()
-        .strip_prefix("listening on ")
-        .unwrap_or_else(|| panic!("emulator said {line:?}"))
-        .to_owned();
+    let (_emulator, modbus) = emulator(&["--t7-latency-ms", "1.0"]);
     let map_text = std::fs::read_to_string(assets("assets/io/t7_planar_xy.toml")).unwrap();
     let mut rates = Vec::new();
     for pipelined in [false, true] {

@@ -1,10 +1,12 @@
 //! An exercise checked against the device it is about to run on, at Start: an exercise type's
 //! own bounds (`rehab_games`) know nothing of the robot, so an isometric target of 100 N passes
 //! them and would only trip the planar robot's 15 N force stop mid-session. Each activity says
-//! what it asks of the robot (`Activity::demands`); here those forces are held below the device's force stop (`safety.max_force`), its speeds within the
-//! speed stop (`safety.max_velocity`), its distances within the free travel along its direction and
-//! its stiffnesses within `gain_limits.max_coupling_stiffness`; a plan is checked exercise by
-//! exercise. The error names the parameter, its value and the device's bound.
+//! what it asks of the robot (`Activity::demands`) and which axes it moves
+//! (`Activity::axes_needed`); here the axes must exist with the right kind, its forces are held
+//! below the device's force stop (`safety.max_force`), its speeds within the speed stop
+//! (`safety.max_velocity`), its distances within the free travel along its direction and its
+//! stiffnesses within `gain_limits.max_coupling_stiffness`; a plan is checked exercise by
+//! exercise. The error names the parameter (or the axis), its value and the device's bound.
 
 use rehab_device::profile::{AxisKind, DeviceProfile};
 use rehab_games::activity::{Activity, AxisUse, Demand};
@@ -93,16 +95,13 @@ pub fn check_axes(activity: &Activity, profile: &DeviceProfile) -> Result<(), Ex
 /// Checks `exercise` against `profile` (a plan activity by activity; teaching sets nothing): its
 /// axes first, then its limits.
 pub fn check_exercise(exercise: &Exercise, profile: &DeviceProfile) -> Result<(), ExerciseRefusal> {
+    let check = |a: &Activity| -> Result<(), ExerciseRefusal> {
+        check_axes(a, profile)?;
+        Ok(check_activity(a, profile)?)
+    };
     match exercise {
-        Exercise::Activity(a) => check_axes(a, profile).and_then(|()| {
-            check_activity(a, profile)?;
-            Ok(())
-        }),
-        Exercise::Plan(p) => p.exercises.iter().try_for_each(|a| {
-            check_axes(a, profile)?;
-            check_activity(a, profile)?;
-            Ok(())
-        }),
+        Exercise::Activity(a) => check(a),
+        Exercise::Plan(p) => p.exercises.iter().try_for_each(check),
         Exercise::Teach(_) => Ok(()),
     }
 }

@@ -42,10 +42,10 @@ pub struct Station {
     /// The haptic thread's period statistics, newest last.
     pub stats: Arc<ArrayQueue<HapticStats>>,
     thread: Option<std::thread::JoinHandle<()>>,
-    /// The device's safety status (each change, and once a second).
-    pub status: mpsc::Receiver<StatusMsg>,
-    /// The device loop's statistics.
-    pub device_stats: mpsc::Receiver<StatsMsg>,
+    /// The device's safety status (each change, and once a second), read by `poll_device`.
+    status: mpsc::Receiver<StatusMsg>,
+    /// The device loop's statistics, read by `poll_device`.
+    device_stats: mpsc::Receiver<StatsMsg>,
     /// Commands the device refused.
     pub rejected: mpsc::Receiver<RejectedMsg>,
     /// The device's buttons.

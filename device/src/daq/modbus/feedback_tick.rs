@@ -1,18 +1,19 @@
 //! The tick over Modbus Feedback: the reads and the write as feedback requests, their answers
 //! decoded, and how many requests a tick takes.
 
+use super::dac_span;
 use super::*;
 
 impl ModbusDaq {
     /// One tick's feedback frames carried out; the words read are in `self.rx`.
-    pub(super) fn feedback_exchange(&mut self, frames: &[Frame<'_>]) -> Result<usize, DriverError> {
+    pub(super) fn feedback_exchange(&mut self, frames: &[Frame<'_>]) -> Result<(), DriverError> {
         let Some(link) = self.feedback.as_mut() else {
             return Err(DriverError::ConnectionLost(
                 self.down.clone().unwrap_or_else(|| "not connected".into()),
             ));
         };
         match link.transact(frames, &mut self.rx) {
-            Ok(n) => Ok(n),
+            Ok(_) => Ok(()),
             Err(FeedbackError::Exception { code }) => Err(DriverError::Hardware(format!(
                 "a feedback request at {}: Modbus exception {code}",
                 self.addr
@@ -32,10 +33,10 @@ impl ModbusDaq {
         }
     }
 
-    /// The readings in `self.rx` after the read frames (from word `at`).
-    pub(super) fn decode_feedback(&self, at: usize) -> Result<RawReading, DriverError> {
+    /// The readings in `self.rx` after an exchange whose only reads were [`read_frames`].
+    pub(super) fn decode_feedback(&self) -> Result<RawReading, DriverError> {
         let (ain_n, ef_n) = (usize::from(self.ain_block.1), usize::from(self.ef_block.1));
-        let words = self.rx.get(at..at + ain_n + ef_n + 2).ok_or_else(|| {
+        let words = self.rx.get(..ain_n + ef_n + 2).ok_or_else(|| {
             DriverError::Hardware("a feedback answer shorter than its reads".into())
         })?;
         let (ain, rest) = words.split_at(ain_n);
@@ -54,11 +55,11 @@ impl ModbusDaq {
             (DaqRequests::Registers, _) => 4,
             (DaqRequests::Feedback, false) => FeedbackLink::requests_for(&reads).unwrap_or(1) + 1,
             (DaqRequests::Feedback, true) => {
-                let (words, _) = self.dac_words(&ActuatorCommand::default());
-                let mut frames = vec![Frame::Write {
-                    addr: t7::dac(0),
-                    words: &words,
-                }];
+                let (words, used) = self.dac_words(&ActuatorCommand::default());
+                let mut frames: Vec<Frame<'_>> = dac_span(&words, used)
+                    .map(|(addr, words)| Frame::Write { addr, words })
+                    .into_iter()
+                    .collect();
                 frames.extend_from_slice(&reads);
                 FeedbackLink::requests_for(&frames).unwrap_or(1)
             }
@@ -85,20 +86,8 @@ impl ModbusDaq {
                 n += 1;
             }
         };
-        match used {
-            [true, true] => push(Frame::Write {
-                addr: t7::dac(0),
-                words: &dac,
-            }),
-            [true, false] => push(Frame::Write {
-                addr: t7::dac(0),
-                words: &dac[..2],
-            }),
-            [false, true] => push(Frame::Write {
-                addr: t7::dac(1),
-                words: &dac[2..],
-            }),
-            [false, false] => {}
+        if let Some((addr, words)) = dac_span(&dac, used) {
+            push(Frame::Write { addr, words });
         }
         if self.outputs != Some(outputs) {
             push(Frame::Write {
@@ -119,7 +108,7 @@ impl ModbusDaq {
         self.feedback_exchange(frames)?;
         self.outputs = Some(outputs);
         if pipelined {
-            self.pending = Some(self.decode_feedback(0)?);
+            self.pending = Some(self.decode_feedback()?);
         }
         Ok(())
     }

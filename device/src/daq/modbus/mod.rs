@@ -308,12 +308,9 @@ impl ModbusDaq {
     /// actuator's limit and the amplifier's range.
     fn write_dacs(&mut self, command: &ActuatorCommand) -> Result<(), DriverError> {
         let (words, used) = self.dac_words(command);
-        // Both DACs in one request when both are wired; the one in use otherwise.
-        match used {
-            [true, true] => self.write_words(t7::dac(0), &words),
-            [true, false] => self.write_words(t7::dac(0), &words[..2]),
-            [false, true] => self.write_words(t7::dac(1), &words[2..]),
-            [false, false] => Ok(()),
+        match dac_span(&words, used) {
+            Some((addr, span)) => self.write_words(addr, span),
+            None => Ok(()),
         }
     }
 
@@ -419,7 +416,7 @@ impl ModbusDaq {
             }
             let frames = read_frames(self.ain_block, self.ef_block);
             self.feedback_exchange(&frames)?;
-            return self.decode_feedback(0);
+            return self.decode_feedback();
         }
         let ain = self.read_words(self.ain_block.0, self.ain_block.1)?;
         let ef = self.read_words(self.ef_block.0, self.ef_block.1)?;
@@ -450,6 +447,17 @@ impl ModbusDaq {
             raw.counts[i] = t7::words_u32(h, l) as i32;
         }
         Ok(raw)
+    }
+}
+
+/// The registers a tick writes for the DACs in use, from [`ModbusDaq::dac_words`]: both DACs in
+/// one write when both are wired, the one in use otherwise (`None`: no DAC wired).
+fn dac_span(words: &[u16; 4], used: [bool; 2]) -> Option<(u16, &[u16])> {
+    match used {
+        [true, true] => Some((t7::dac(0), &words[..])),
+        [true, false] => Some((t7::dac(0), &words[..2])),
+        [false, true] => Some((t7::dac(1), &words[2..])),
+        [false, false] => None,
     }
 }
 
