@@ -66,6 +66,12 @@ pub struct DeviceArgs {
     /// this, so a crashed app never leaves a robot process behind). Linux only.
     #[arg(long = "exit-with-parent")]
     pub exit_with_parent: bool,
+    /// Join a ward: the station's zenoh configuration made by `rehab ward config`
+    /// (`station-<id>.json5`; client of the ward's router over TLS with this station's
+    /// certificate). Its status and control go through the router; the state stream and the haptic
+    /// commands stay on this machine's own session (docs/ward.md).
+    #[arg(long)]
+    pub ward: Option<std::path::PathBuf>,
     /// zenoh transport options.
     #[command(flatten)]
     pub zenoh: ZenohArgs,
@@ -275,7 +281,12 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     // actuators off).
     stop_on_signals(&channels.stop)?;
     switch_off_on_panic(&channels);
-    let node = DeviceNode::start(&session, &keys, &profile, &channels, insecure_listen)?;
+    let ward = args
+        .ward
+        .as_deref()
+        .map(|path| ward_config(path, &keys.id))
+        .transpose()?;
+    let node = DeviceNode::start(&session, &keys, &profile, &channels, insecure_listen, ward)?;
     let handle = spawn_control_loop(
         device,
         control,
@@ -317,6 +328,17 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     );
     drop(session);
     Ok(())
+}
+
+/// The station's configuration for its ward's router, after checking it and its certificate
+/// (station `id`'s, valid, from the ward's CA): a bad set-up is refused here, at start.
+fn ward_config(path: &std::path::Path, id: &str) -> anyhow::Result<zenoh::Config> {
+    use crate::ward::{Role, configs};
+    let what = format!("--ward {}", path.display());
+    let config = configs::read_config(path)?;
+    configs::check_member(&config, &what, (Role::Station, Some(id)))?;
+    tracing::info!(ward = %path.display(), station = id, "joining the ward (TLS, through its router)");
+    Ok(config)
 }
 
 /// SIGINT, SIGTERM and SIGHUP set `flag` (whoever drives the hardware watches it and switches

@@ -23,4 +23,5 @@ pub mod runner;
 pub mod sim;
 pub mod stats;
 pub mod timekeeping;
+pub mod ward;
 pub mod zenoh_config;

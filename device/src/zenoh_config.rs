@@ -3,11 +3,13 @@
 //! a config file or a router to join instead, and a `--cfg KEY:VALUE` escape hatch.
 //!
 //! Closed by default: multicast and gossip scouting off; a session with no `--listen` listens on
-//! nothing (zenoh's own default would be `tcp/[::]:0`, every interface); a listen endpoint off
-//! loopback is refused unless `--insecure-network` is given (this build has no TLS: it is
-//! not compiled in), and then a warning is logged at every start. A setting this build cannot
-//! honour — a transport other than TCP, user/password authentication (zenoh's `auth_usrpwd`
-//! feature is not compiled in) — is an error, never silently ignored.
+//! nothing (zenoh's own default would be `tcp/[::]:0`, every interface); a plain TCP endpoint
+//! off loopback is refused unless `--insecure-network` is given, and then a warning is logged at
+//! every start. A TLS endpoint (`tls/HOST:PORT`) off loopback is accepted only with mutual
+//! authentication on (`transport/link/tls/enable_mtls`), the way a ward's router listens
+//! (docs/ward.md). A setting this build cannot honour — a transport other than TCP and TLS,
+//! user/password authentication (zenoh's `auth_usrpwd` feature is not compiled in) — is an
+//! error, never silently ignored.
 
 use clap::Args;
 use std::path::PathBuf;
@@ -43,8 +45,8 @@ pub struct ZenohArgs {
     pub insecure_network: bool,
 }
 
-/// Transports this build of zenoh has (`transport_tcp` only).
-const SUPPORTED_TRANSPORTS: &[&str] = &["tcp"];
+/// Transports this build of zenoh has (`transport_tcp`, `transport_tls`).
+const SUPPORTED_TRANSPORTS: &[&str] = &["tcp", "tls"];
 
 /// Whether an endpoint's host is a loopback address (`127.0.0.0/8`, `::1`, `localhost`).
 fn is_loopback_endpoint(endpoint: &str) -> bool {
@@ -149,13 +151,31 @@ impl ZenohArgs {
             let protocol = endpoint.split_once('/').map_or("", |(p, _)| p);
             if !SUPPORTED_TRANSPORTS.contains(&protocol) {
                 return Err(ConfigError(format!(
-                    "endpoint {endpoint:?}: this build of zenoh has only the TCP transport \
-                     (tcp/HOST:PORT); {protocol:?} cannot be honoured"
+                    "endpoint {endpoint:?}: this build of zenoh has only the TCP and TLS \
+                     transports (tcp/HOST:PORT, tls/HOST:PORT); {protocol:?} cannot be honoured"
                 )));
             }
         }
+        let mtls = config
+            .get_json("transport/link/tls/enable_mtls")
+            .is_ok_and(|v| v.trim() == "true");
+        let unauthenticated = |e: &&String| e.starts_with("tcp/") || !mtls;
+        if let Some(open) = listen
+            .iter()
+            .filter(|e| !is_loopback_endpoint(e))
+            .find(|e| e.starts_with("tls/") && !mtls)
+        {
+            return Err(ConfigError(format!(
+                "refusing to listen on {open:?}: TLS without mutual authentication lets anyone \
+                 who reaches it join. Set transport/link/tls/enable_mtls to true with the ward's \
+                 certificates (rehab ward config)"
+            )));
+        }
         if !self.insecure_network
-            && let Some(open) = listen.iter().find(|e| !is_loopback_endpoint(e))
+            && let Some(open) = listen
+                .iter()
+                .filter(unauthenticated)
+                .find(|e| !is_loopback_endpoint(e))
         {
             return Err(ConfigError(format!(
                 "refusing to listen on {open:?}: off loopback without TLS anyone on that network \
@@ -191,7 +211,7 @@ impl ZenohArgs {
         }
         endpoints(config, "listen/endpoints")
             .into_iter()
-            .find(|e| !is_loopback_endpoint(e))
+            .find(|e| e.starts_with("tcp/") && !is_loopback_endpoint(e))
     }
 
     /// Options for a client of a device listening at `endpoint`.
@@ -258,11 +278,25 @@ mod tests {
     }
 
     #[test]
+    fn tls_off_loopback_needs_mutual_authentication() {
+        let e = listen(&["tls/0.0.0.0:7447"], true).unwrap_err().to_string();
+        assert!(e.contains("enable_mtls"), "{e}");
+        let args = ZenohArgs {
+            listen: vec!["tls/0.0.0.0:7447".into()],
+            mode: "peer".into(),
+            cfg: vec!["transport/link/tls/enable_mtls:true".into()],
+            ..Default::default()
+        };
+        let config = args.config().unwrap();
+        assert_eq!(args.insecure_listen(&config), None);
+    }
+
+    #[test]
     fn settings_this_build_cannot_honour_are_errors() {
-        let e = listen(&["tls/127.0.0.1:7450"], false)
+        let e = listen(&["quic/127.0.0.1:7450"], false)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("only the TCP transport"), "{e}");
+        assert!(e.contains("only the TCP and TLS transports"), "{e}");
         let e = ZenohArgs {
             cfg: vec![r#"transport/auth/usrpwd/user:"nurse""#.into()],
             mode: "peer".into(),

@@ -10,6 +10,7 @@ pub mod export;
 pub mod replay;
 pub mod report;
 pub mod session;
+pub mod ward;
 pub mod window;
 
 use crate::clinic::default_data_dir;
@@ -109,18 +110,39 @@ pub enum Command {
     /// with their means per direction, or of one reach in a CSV file (`--csv … --start …
     /// --target …`).
     Analyze(analyze::AnalyzeArgs),
+    /// The ward's certificates: `rehab pki init` (its certificate authority), `rehab pki issue`
+    /// (a participant's certificate, its role in the common name), `rehab pki check`.
+    Pki(ward::PkiArgs),
+    /// A ward of bedside stations behind one router: `rehab ward config` writes every
+    /// participant's zenoh configuration and the router's access control (docs/ward.md).
+    Ward(ward::WardArgs),
+    /// The ward's zenoh router (TLS with mutual authentication, access control by certificate);
+    /// refuses a bad set-up at start and logs every access it denies.
+    Router(ward::RouterArgs),
 }
 
 /// The `rehab` command line: parses the arguments and runs the subcommand (the window without one).
 pub fn main() -> anyhow::Result<()> {
-    tracing_subscriber::fmt()
-        .with_env_filter(
+    use tracing_subscriber::Layer as _;
+    use tracing_subscriber::layer::SubscriberExt as _;
+    use tracing_subscriber::util::SubscriberInitExt as _;
+    let args = Args::parse();
+    let log = tracing_subscriber::fmt::layer()
+        .with_writer(std::io::stderr)
+        .with_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
                 .unwrap_or_else(|_| "info,zenoh=warn,wgpu=warn,naga=warn,eframe=warn".into()),
-        )
-        .with_writer(std::io::stderr)
+        );
+    // The router also logs what its access control denies (zenoh says it at TRACE only).
+    let denials = matches!(args.command, Some(Command::Router(_))).then(|| {
+        ward::AccessDenials::default().with_filter(tracing_subscriber::filter::filter_fn(|m| {
+            ward::is_access_control(m.target())
+        }))
+    });
+    tracing_subscriber::registry()
+        .with(log)
+        .with(denials)
         .init();
-    let args = Args::parse();
     let data_dir = args.data_dir.clone().unwrap_or_else(default_data_dir);
     match args.command {
         None => window::run(args),
@@ -132,6 +154,9 @@ pub fn main() -> anyhow::Result<()> {
         Some(Command::Session(a)) => session::run(a, &args.zenoh, data_dir),
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
+        Some(Command::Pki(a)) => ward::run_pki(&a),
+        Some(Command::Ward(a)) => ward::run_ward(&a),
+        Some(Command::Router(a)) => ward::run_router(&a),
     }
 }
 

@@ -232,7 +232,7 @@ fn zenoh_rtt(samples: usize, interval: f64, low_latency: bool) -> anyhow::Result
         .wait()
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let channels = LoopChannels::new(1000.0);
-    let node = DeviceNode::start(&session, &keys, &profile, &channels, None)?;
+    let node = DeviceNode::start(&session, &keys, &profile, &channels, None, None)?;
     let mut client_args = ZenohArgs::client_of(&endpoint);
     client_args.low_latency = low_latency;
     let (client, streams) = DeviceClient::connect(client_args.config()?, "bench")?;

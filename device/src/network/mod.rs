@@ -7,6 +7,8 @@
 //! bounded queue (the rest are only counted), are published after the state, and are logged as one
 //! summary line per second, never one line per refusal.
 
+mod ward_link;
+
 use crate::control_loop::{LoopCommand, StopSource};
 use crate::profile::DeviceProfile;
 use crate::protocol::{
@@ -15,14 +17,14 @@ use crate::protocol::{
 };
 use crate::runner::{DeviceCommand, LoopChannels, Outbound};
 use crossbeam_queue::ArrayQueue;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::thread::JoinHandle;
 use zenoh::Wait;
 use zenoh::qos::{CongestionControl, Priority};
 
 /// Decodes and validates one command payload; `None`: handled without the queue (a heartbeat).
-type CommandDecoder =
+pub(crate) type CommandDecoder =
     Box<dyn Fn(&[u8]) -> Result<Option<DeviceCommand>, MessageError> + Send + Sync>;
 
 /// Refused commands waiting to be published: at most this many; more are only counted.
@@ -32,7 +34,7 @@ const REJECTIONS_PER_PASS: usize = 8;
 
 /// Refused commands on their way to the `rejected` key and the log.
 #[derive(Debug)]
-struct Rejections {
+pub(crate) struct Rejections {
     queue: ArrayQueue<RejectedMsg>,
     total: AtomicU64,
 }
@@ -51,9 +53,9 @@ impl Rejections {
 /// Errors starting the node.
 #[derive(Debug, thiserror::Error)]
 #[error("zenoh: {0}")]
-pub struct NetworkError(String);
+pub struct NetworkError(pub(crate) String);
 
-fn zerr(what: &str) -> impl Fn(zenoh::Error) -> NetworkError + '_ {
+pub(crate) fn zerr(what: &str) -> impl Fn(zenoh::Error) -> NetworkError + '_ {
     move |e| NetworkError(format!("{what}: {e}"))
 }
 
@@ -63,6 +65,7 @@ pub struct DeviceNode {
     _queryable: zenoh::query::Queryable<()>,
     _token: zenoh::liveliness::LivelinessToken,
     publisher_thread: Option<JoinHandle<()>>,
+    ward_thread: Option<JoinHandle<()>>,
 }
 
 impl DeviceNode {
@@ -72,13 +75,19 @@ impl DeviceNode {
     }
 
     /// Declares everything for device `keys` on `session`. `insecure_listen`: the endpoint off
-    /// loopback it listens on without TLS, if any (said in every status message).
+    /// loopback it listens on without TLS, if any (said in every status message). `ward`: the
+    /// session linking the station to its ward's router, if any: on it the device hears its
+    /// control commands and the e-stops, answers its profile, holds its liveliness token and
+    /// publishes its status, statistics and refusals; never its state stream or the haptic
+    /// commands, which stay on the station's own `session` (docs/ward.md). The ward's session is
+    /// opened on a thread of its own, retried until the router answers: the station runs without.
     pub fn start(
         session: &zenoh::Session,
         keys: &DeviceKeys,
         profile: &DeviceProfile,
         channels: &LoopChannels,
         insecure_listen: Option<String>,
+        ward: Option<zenoh::Config>,
     ) -> Result<Self, NetworkError> {
         let rejections = Arc::new(Rejections {
             queue: ArrayQueue::new(REJECTION_QUEUE),
@@ -87,36 +96,14 @@ impl DeviceNode {
         let profile = Arc::new(profile.clone());
         let mut subscribers = Vec::new();
 
-        // A command subscriber: decode + validate off the loop, then queue; refusals are published.
         let mut subscribe = |key: &str, handle: CommandDecoder| {
-            let channels = channels.clone();
-            let reject = rejections.clone();
-            let key_name = key.to_owned();
-            let limit = protocol::max_payload(key);
-            let sub = session
-                .declare_subscriber(key)
-                .callback(move |sample| {
-                    let size = sample.payload().len();
-                    let refusal = if size > limit {
-                        Some(MessageError::TooLarge { bytes: size, limit }.to_string())
-                    } else {
-                        let bytes = sample.payload().to_bytes();
-                        match handle(&bytes) {
-                            Ok(None) => None,
-                            Ok(Some(command)) if channels.send(command) => None,
-                            Ok(Some(_)) => {
-                                Some("the control loop's command queue is full".to_owned())
-                            }
-                            Err(e) => Some(e.to_string()),
-                        }
-                    };
-                    if let Some(reason) = refusal {
-                        reject.push(&key_name, reason);
-                    }
-                })
-                .wait()
-                .map_err(zerr(key))?;
-            subscribers.push(sub);
+            subscribers.push(declare_command(
+                session,
+                key,
+                handle,
+                channels,
+                &rejections,
+            )?);
             Ok::<(), NetworkError>(())
         };
         let p = profile.clone();
@@ -143,13 +130,7 @@ impl DeviceNode {
                 protocol::validate_assistance(b, &p).map(|c| Some(DeviceCommand::Loop(c)))
             }),
         )?;
-        let p = profile.clone();
-        subscribe(
-            &keys.control,
-            Box::new(move |b| {
-                protocol::validate_control(b, &p).map(|c| Some(DeviceCommand::Loop(c)))
-            }),
-        )?;
+        subscribe(&keys.control, control_decoder(&profile))?;
         let p = profile.clone();
         subscribe(
             &keys.patient,
@@ -159,36 +140,7 @@ impl DeviceNode {
             }),
         )?;
         // Emergency stop: any payload stops, on the device's key and the global one.
-        for key in [keys.estop.as_str(), GLOBAL_ESTOP_KEY] {
-            let channels = channels.clone();
-            let sub = session
-                .declare_subscriber(key)
-                .callback(move |sample| {
-                    // Never refused: a stop that cannot be queued is retried until it is.
-                    let command =
-                        DeviceCommand::Loop(LoopCommand::EmergencyStop(StopSource::Message));
-                    while channels.commands.push(command).is_err() {
-                        std::thread::yield_now();
-                    }
-                    // Who and why, for the log, from a payload of a sane size only.
-                    let size = sample.payload().len();
-                    let parsed = (size <= protocol::MAX_JSON_BYTES)
-                        .then(|| {
-                            serde_json::from_slice::<EmergencyStopMsg>(&sample.payload().to_bytes())
-                                .ok()
-                        })
-                        .flatten();
-                    match parsed {
-                        Some(m) => {
-                            tracing::warn!(source = %m.source, reason = %m.reason, "emergency stop")
-                        }
-                        None => tracing::warn!(bytes = size, "emergency stop (unparsed payload)"),
-                    }
-                })
-                .wait()
-                .map_err(zerr(key))?;
-            subscribers.push(sub);
-        }
+        subscribers.extend(declare_estops(session, keys, channels)?);
         // Ping → pong, echoed at once from the callback (round-trip measurements).
         let pong = session
             .declare_publisher(keys.pong.clone())
@@ -217,21 +169,23 @@ impl DeviceNode {
 
         let profile_json =
             serde_json::to_string(profile.as_ref()).map_err(|e| NetworkError(e.to_string()))?;
-        let queryable = session
-            .declare_queryable(&keys.profile)
-            .callback(move |query| {
-                let _ = query
-                    .reply(query.key_expr().clone(), profile_json.clone())
-                    .wait();
+        let (queryable, token) = declare_presence(session, keys, profile_json.clone())?;
+        let ward_publishers = Arc::new(OnceLock::new());
+        let ward_thread = ward
+            .map(|config| {
+                ward_link::spawn(
+                    config,
+                    ward_link::StationSurface {
+                        keys: keys.clone(),
+                        profile: profile.clone(),
+                        profile_json,
+                        channels: channels.clone(),
+                        rejections: rejections.clone(),
+                        publishers: ward_publishers.clone(),
+                    },
+                )
             })
-            .wait()
-            .map_err(zerr(&keys.profile))?;
-        let token = session
-            .liveliness()
-            .declare_token(&keys.alive)
-            .wait()
-            .map_err(zerr(&keys.alive))?;
-
+            .transpose()?;
         let publisher_thread = Some(spawn_publisher(
             session,
             keys,
@@ -239,21 +193,161 @@ impl DeviceNode {
             channels.clone(),
             rejections,
             insecure_listen,
+            ward_publishers,
         )?);
         Ok(Self {
             _subscribers: subscribers,
             _queryable: queryable,
             _token: token,
             publisher_thread,
+            ward_thread,
         })
     }
 
     /// Waits for the publisher thread after the loop's stop flag was set.
     pub fn join(mut self) {
-        if let Some(h) = self.publisher_thread.take() {
+        for h in [self.publisher_thread.take(), self.ward_thread.take()]
+            .into_iter()
+            .flatten()
+        {
             h.thread().unpark();
             let _ = h.join();
         }
+    }
+}
+
+/// A command subscriber on `session`: decode + validate off the loop, then queue; refusals are
+/// published.
+pub(crate) fn declare_command(
+    session: &zenoh::Session,
+    key: &str,
+    handle: CommandDecoder,
+    channels: &LoopChannels,
+    rejections: &Arc<Rejections>,
+) -> Result<zenoh::pubsub::Subscriber<()>, NetworkError> {
+    let channels = channels.clone();
+    let reject = rejections.clone();
+    let key_name = key.to_owned();
+    let limit = protocol::max_payload(key);
+    session
+        .declare_subscriber(key)
+        .callback(move |sample| {
+            let size = sample.payload().len();
+            let refusal = if size > limit {
+                Some(MessageError::TooLarge { bytes: size, limit }.to_string())
+            } else {
+                let bytes = sample.payload().to_bytes();
+                match handle(&bytes) {
+                    Ok(None) => None,
+                    Ok(Some(command)) if channels.send(command) => None,
+                    Ok(Some(_)) => Some("the control loop's command queue is full".to_owned()),
+                    Err(e) => Some(e.to_string()),
+                }
+            };
+            if let Some(reason) = refusal {
+                reject.push(&key_name, reason);
+            }
+        })
+        .wait()
+        .map_err(zerr(key))
+}
+
+/// The decoder of `cmd/control` (arm, disarm, reset, gains) for `profile`.
+pub(crate) fn control_decoder(profile: &Arc<DeviceProfile>) -> CommandDecoder {
+    let p = profile.clone();
+    Box::new(move |b| protocol::validate_control(b, &p).map(|c| Some(DeviceCommand::Loop(c))))
+}
+
+/// The e-stop subscribers (the device's key and the global one) on `session`.
+pub(crate) fn declare_estops(
+    session: &zenoh::Session,
+    keys: &DeviceKeys,
+    channels: &LoopChannels,
+) -> Result<Vec<zenoh::pubsub::Subscriber<()>>, NetworkError> {
+    // Emergency stop: any payload stops, on the device's key and the global one.
+    let mut subscribers = Vec::new();
+    for key in [keys.estop.as_str(), GLOBAL_ESTOP_KEY] {
+        let channels = channels.clone();
+        let sub = session
+            .declare_subscriber(key)
+            .callback(move |sample| {
+                // Never refused: a stop that cannot be queued is retried until it is.
+                let command = DeviceCommand::Loop(LoopCommand::EmergencyStop(StopSource::Message));
+                while channels.commands.push(command).is_err() {
+                    std::thread::yield_now();
+                }
+                // Who and why, for the log, from a payload of a sane size only.
+                let size = sample.payload().len();
+                let parsed = (size <= protocol::MAX_JSON_BYTES)
+                    .then(|| {
+                        serde_json::from_slice::<EmergencyStopMsg>(&sample.payload().to_bytes())
+                            .ok()
+                    })
+                    .flatten();
+                match parsed {
+                    Some(m) => {
+                        tracing::warn!(source = %m.source, reason = %m.reason, "emergency stop")
+                    }
+                    None => tracing::warn!(bytes = size, "emergency stop (unparsed payload)"),
+                }
+            })
+            .wait()
+            .map_err(zerr(key))?;
+        subscribers.push(sub);
+    }
+    Ok(subscribers)
+}
+
+/// The profile queryable and the liveliness token on `session`.
+pub(crate) fn declare_presence(
+    session: &zenoh::Session,
+    keys: &DeviceKeys,
+    profile_json: String,
+) -> Result<
+    (
+        zenoh::query::Queryable<()>,
+        zenoh::liveliness::LivelinessToken,
+    ),
+    NetworkError,
+> {
+    let queryable = session
+        .declare_queryable(&keys.profile)
+        .callback(move |query| {
+            let _ = query
+                .reply(query.key_expr().clone(), profile_json.clone())
+                .wait();
+        })
+        .wait()
+        .map_err(zerr(&keys.profile))?;
+    let token = session
+        .liveliness()
+        .declare_token(&keys.alive)
+        .wait()
+        .map_err(zerr(&keys.alive))?;
+    Ok((queryable, token))
+}
+
+/// What the device publishes on its ward's session: the low-rate keys only.
+pub(crate) struct WardPublishers {
+    status: zenoh::pubsub::Publisher<'static>,
+    stats: zenoh::pubsub::Publisher<'static>,
+    rejected: zenoh::pubsub::Publisher<'static>,
+}
+
+impl WardPublishers {
+    pub(crate) fn declare(ward: &zenoh::Session, keys: &DeviceKeys) -> Result<Self, NetworkError> {
+        // Drop, not Block: a slow or lost router never holds up the station's publisher thread.
+        let declare = |key: &String| {
+            ward.declare_publisher(key.clone())
+                .congestion_control(CongestionControl::Drop)
+                .wait()
+                .map_err(zerr(key))
+        };
+        Ok(Self {
+            status: declare(&keys.status)?,
+            stats: declare(&keys.stats)?,
+            rejected: declare(&keys.rejected)?,
+        })
     }
 }
 
@@ -264,6 +358,7 @@ fn spawn_publisher(
     channels: LoopChannels,
     rejections: Arc<Rejections>,
     insecure_listen: Option<String>,
+    ward: Arc<OnceLock<WardPublishers>>,
 ) -> Result<JoinHandle<()>, NetworkError> {
     // Block, not Drop: this thread may wait on a congested link (the loop never does; its
     // one-second queue absorbs it and counts what it cannot), so no sample is lost silently.
@@ -318,13 +413,19 @@ fn spawn_publisher(
                                 insecure_listen: insecure_listen.clone(),
                                 ..StatusMsg::new(time, st, cause)
                             };
-                            status
-                                .put(serde_json::to_string(&msg).unwrap_or_default())
-                                .wait()
+                            let json = serde_json::to_string(&msg).unwrap_or_default();
+                            if let Some(w) = ward.get() {
+                                let _ = w.status.put(json.clone()).wait();
+                            }
+                            status.put(json).wait()
                         }
-                        Outbound::Stats(msg) => stats
-                            .put(serde_json::to_string(&msg).unwrap_or_default())
-                            .wait(),
+                        Outbound::Stats(msg) => {
+                            let json = serde_json::to_string(&msg).unwrap_or_default();
+                            if let Some(w) = ward.get() {
+                                let _ = w.stats.put(json.clone()).wait();
+                            }
+                            stats.put(json).wait()
+                        }
                         Outbound::Input { time, pressed } => {
                             let msg = protocol::InputMsg {
                                 version: PROTOCOL_VERSION,
@@ -346,9 +447,11 @@ fn spawn_publisher(
                     let Some(r) = rejections.queue.pop() else {
                         break;
                     };
-                    let _ = rejected
-                        .put(serde_json::to_string(&r).unwrap_or_default())
-                        .wait();
+                    let json = serde_json::to_string(&r).unwrap_or_default();
+                    if let Some(w) = ward.get() {
+                        let _ = w.rejected.put(json.clone()).wait();
+                    }
+                    let _ = rejected.put(json).wait();
                     last_refusal = Some(r);
                 }
                 let now = clock.now();

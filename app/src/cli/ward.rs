@@ -1,0 +1,291 @@
+//! The ward's command lines (docs/ward.md): `rehab pki` (the ward's certificates), `rehab ward
+//! config` (every participant's zenoh configuration and the router's access control, from the
+//! ward file) and `rehab router` (the ward's zenoh router, refusing a bad set-up at start and
+//! logging every access it denies).
+
+use anyhow::Context as _;
+use rehab_device::ward::{Role, WardPlan, configs, pki};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use zenoh::Wait as _;
+
+/// `rehab pki`: the ward's certificate authority and certificates.
+#[derive(Debug, clap::Args)]
+pub struct PkiArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub action: PkiAction,
+}
+
+/// The PKI actions.
+#[derive(Debug, clap::Subcommand)]
+pub enum PkiAction {
+    /// Create the ward's certificate authority (ca.pem, ca.key) in --dir.
+    Init {
+        /// The PKI directory (keep ca.key off the stations: it signs every certificate).
+        #[arg(long)]
+        dir: PathBuf,
+        /// The ward's name (written in the CA's certificate).
+        #[arg(long)]
+        ward: String,
+        /// Days the CA is valid; participants' certificates default to a tenth of it.
+        #[arg(long, default_value_t = 10 * pki::DEFAULT_VALID_DAYS)]
+        days: u32,
+    },
+    /// Issue a participant's certificate (ROLE-NAME.pem and .key in --dir), or with --ward every
+    /// participant's of a ward file that has none yet.
+    Issue {
+        /// The PKI directory (with the CA).
+        #[arg(long)]
+        dir: PathBuf,
+        /// router, station, console or display.
+        #[arg(long, required_unless_present = "ward")]
+        role: Option<String>,
+        /// The participant's name (a station's is its device id).
+        #[arg(required_unless_present = "ward")]
+        name: Option<String>,
+        /// A router's host names and addresses (repeatable).
+        #[arg(long = "host")]
+        hosts: Vec<String>,
+        /// Issue for every participant of this ward file (the router's hosts from the file).
+        #[arg(long, conflicts_with_all = ["role", "name"])]
+        ward: Option<PathBuf>,
+        /// Days the certificate is valid.
+        #[arg(long, default_value_t = pki::DEFAULT_VALID_DAYS)]
+        days: u32,
+    },
+    /// Check a participant's certificate against the ward's CA and its key; prints who it names.
+    Check {
+        /// The PKI directory (with ca.pem).
+        #[arg(long)]
+        dir: PathBuf,
+        /// The role.
+        #[arg(long)]
+        role: String,
+        /// The name.
+        name: String,
+    },
+}
+
+/// `rehab ward`: a ward of stations behind one router.
+#[derive(Debug, clap::Args)]
+pub struct WardArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub action: WardAction,
+}
+
+/// The ward actions.
+#[derive(Debug, clap::Subcommand)]
+pub enum WardAction {
+    /// Write the router's and every participant's zenoh configuration (router.json5,
+    /// ROLE-NAME.json5), with the access control generated from the ward file.
+    Config {
+        /// The ward file (docs/ward.md).
+        #[arg(long)]
+        ward: PathBuf,
+        /// Where the certificates are on the machines that will use these files (default: the
+        /// PKI directory beside the ward file, `pki/`).
+        #[arg(long)]
+        pki: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// `rehab router`: the ward's zenoh router.
+#[derive(Debug, clap::Args)]
+pub struct RouterArgs {
+    /// The router's zenoh configuration (router.json5 from `rehab ward config`, or zenohd's).
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Stop after this many seconds (tests).
+    #[arg(long)]
+    pub duration: Option<f64>,
+}
+
+/// Runs `rehab pki`.
+pub fn run_pki(args: &PkiArgs) -> anyhow::Result<()> {
+    match &args.action {
+        PkiAction::Init { dir, ward, days } => {
+            let ca = pki::init(dir, ward, *days)?;
+            println!("ward CA written: {}", ca.display());
+        }
+        PkiAction::Issue {
+            dir,
+            role,
+            name,
+            hosts,
+            ward,
+            days,
+        } => {
+            let wanted: Vec<(Role, String, Vec<String>)> = match (ward, role, name) {
+                (Some(file), _, _) => {
+                    let plan = WardPlan::from_file(file)?;
+                    plan.participants()
+                        .into_iter()
+                        .filter(|(r, n)| !pki::IdentityFiles::in_dir(dir, *r, n).cert.exists())
+                        .map(|(r, n)| (r, n, plan.router.hosts.clone()))
+                        .collect()
+                }
+                (None, Some(role), Some(name)) => {
+                    vec![(Role::from_name(role)?, name.clone(), hosts.clone())]
+                }
+                _ => anyhow::bail!("give --role and NAME, or --ward FILE"),
+            };
+            for (role, name, hosts) in wanted {
+                let files = pki::issue(dir, role, &name, &hosts, *days)?;
+                println!(
+                    "{}: {} (key {})",
+                    role.common_name(&name),
+                    files.cert.display(),
+                    files.key.display()
+                );
+            }
+        }
+        PkiAction::Check { dir, role, name } => {
+            let files = pki::IdentityFiles::in_dir(dir, Role::from_name(role)?, name);
+            let id = pki::check_identity(&files)?;
+            println!(
+                "{}: valid, signed by {}, expires at {} (Unix time)",
+                id.role.common_name(&id.name),
+                files.ca.display(),
+                id.not_after_unix
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Runs `rehab ward`.
+pub fn run_ward(args: &WardArgs) -> anyhow::Result<()> {
+    match &args.action {
+        WardAction::Config { ward, pki, out } => {
+            let plan = WardPlan::from_file(ward)?;
+            let pki = match pki {
+                Some(p) => p.clone(),
+                None => ward
+                    .parent()
+                    .map_or_else(|| PathBuf::from("pki"), |d| d.join("pki")),
+            };
+            for file in configs::write_all(&plan, &pki, out)? {
+                println!("{}", file.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs the ward's router until SIGINT/SIGTERM (or `--duration`).
+pub fn run_router(args: &RouterArgs) -> anyhow::Result<()> {
+    let what = format!("--config {}", args.config.display());
+    let config = configs::read_config(&args.config)?;
+    let name = configs::check_router(&config, &what)?;
+    let listen = config.get_json("listen/endpoints").unwrap_or_default();
+    let session = zenoh::open(config)
+        .wait()
+        .map_err(|e| anyhow::anyhow!("{what}: starting the router: {e}"))?;
+    tracing::info!(router = %name, listen = %listen, "ward router running (TLS, mutual authentication, access control)");
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, stop.clone()).context("installing signal handlers")?;
+    }
+    let clock = rehab_device::timekeeping::MonotonicClock::new();
+    while !stop.load(Ordering::Relaxed) && args.duration.is_none_or(|d| clock.now() < d) {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    session
+        .close()
+        .wait()
+        .map_err(|e| anyhow::anyhow!("closing the router: {e}"))?;
+    tracing::info!("ward router stopped");
+    Ok(())
+}
+
+/// zenoh's access-control decisions (its TRACE events), as a `tracing` target prefix.
+const ACL_TARGET: &str = "zenoh::net::routing::interceptor::access_control";
+/// Denials written to the log per second at most; the rest are counted in one line.
+const DENIALS_PER_SECOND: u64 = 10;
+
+/// A log layer for the router: every access zenoh's access control denies (and every link that
+/// matches no subject) becomes a WARN line, at most [`DENIALS_PER_SECOND`] a second plus a count.
+#[derive(Default)]
+pub struct AccessDenials {
+    this_second: AtomicU64,
+    second: AtomicU64,
+    epoch: std::sync::OnceLock<rehab_device::timekeeping::MonotonicClock>,
+}
+
+/// Lines zenoh writes while it caches a key expression's permissions (one per kind of message).
+const CACHING_LINES: u8 = 9;
+
+thread_local! {
+    /// Lines left of a caching burst on this thread.
+    static CACHING_LINES_LEFT: std::cell::Cell<u8> = const { std::cell::Cell::new(0) };
+}
+
+struct MessageField(String);
+
+impl tracing::field::Visit for MessageField {
+    fn record_debug(&mut self, field: &tracing::field::Field, value: &dyn std::fmt::Debug) {
+        if field.name() == "message" {
+            self.0 = format!("{value:?}");
+        }
+    }
+}
+
+impl<S: tracing::Subscriber> tracing_subscriber::Layer<S> for AccessDenials {
+    fn on_event(
+        &self,
+        event: &tracing::Event<'_>,
+        _ctx: tracing_subscriber::layer::Context<'_, S>,
+    ) {
+        let mut message = MessageField(String::new());
+        event.record(&mut message);
+        let m = &message.0;
+        // zenoh works out every permission of a key expression at once when it first meets it
+        // (a "caching permissions" line, then one line per kind of message): those are not
+        // attempts. What a participant really sent and was refused comes after, one line each.
+        if m.contains("caching permissions") {
+            CACHING_LINES_LEFT.set(CACHING_LINES);
+            return;
+        }
+        if CACHING_LINES_LEFT.get() > 0 && !m.starts_with("Using cached result") {
+            CACHING_LINES_LEFT.set(CACHING_LINES_LEFT.get() - 1);
+            return;
+        }
+        // Only what came in: what the router withholds going out (a station's declarations
+        // kept from another station) is the rules working, not an attempt.
+        let denied = (m.contains("unauthorized") && m.contains("(ingress)"))
+            || m.contains("did not match any configured ACL subject");
+        if !denied {
+            return;
+        }
+        let epoch = self
+            .epoch
+            .get_or_init(rehab_device::timekeeping::MonotonicClock::new);
+        let second = epoch.now() as u64;
+        let previous = self.second.swap(second, Ordering::Relaxed);
+        if previous != second {
+            let dropped = self
+                .this_second
+                .swap(0, Ordering::Relaxed)
+                .saturating_sub(DENIALS_PER_SECOND);
+            if dropped > 0 {
+                eprintln!(
+                    "WARN rehab::ward: access denied {dropped} more times in the last second"
+                );
+            }
+        }
+        if self.this_second.fetch_add(1, Ordering::Relaxed) < DENIALS_PER_SECOND {
+            eprintln!("WARN rehab::ward: access denied: {}", message.0);
+        }
+    }
+}
+
+/// Whether an event's target is zenoh's access control.
+pub fn is_access_control(target: &str) -> bool {
+    target.starts_with(ACL_TARGET)
+}

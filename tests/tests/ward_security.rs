@@ -1,0 +1,392 @@
+//! The ward closed, through the real processes (issue 18): certificates made by `rehab pki`,
+//! configurations by `rehab ward config`, the router `rehab router` with TLS and access control,
+//! a station `rehab-device --ward`; then clients holding each kind of certificate (or none) try
+//! what their role may and may not do.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+#![allow(clippy::disallowed_methods)] // Wall-clock timeouts of a test harness.
+
+use rehab_device::client::{DeviceClient, DeviceStreams};
+use rehab_device::control_loop::SafetyState;
+use rehab_device::protocol::ControlAction;
+use rehab_device::ward::configs::read_config;
+use rehab_device::zenoh_config::ZenohArgs;
+use rehab_tests::process::{
+    KillOnDrop, arm_with_heartbeats, device_binary, free_port, heartbeats, rehab_binary, serial,
+    wait_for,
+};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+use zenoh::Wait as _;
+
+struct Ward {
+    dir: PathBuf,
+    router_port: u16,
+}
+
+impl Ward {
+    /// A ward file with two stations, a console and a display, its PKI and its configurations,
+    /// all made by the `rehab` command line.
+    fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("rehab-ward-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let router_port = free_port();
+        std::fs::write(
+            dir.join("ward.toml"),
+            format!(
+                "name = \"unit3\"\n[router]\nlisten = \"tls/127.0.0.1:{router_port}\"\n\
+                 connect = \"tls/127.0.0.1:{router_port}\"\nhosts = [\"127.0.0.1\"]\n\
+                 [[station]]\nid = \"bed1\"\n[[station]]\nid = \"bed2\"\n\
+                 [[console]]\nname = \"therapist\"\n[[display]]\nname = \"tablet\"\n"
+            ),
+        )
+        .unwrap();
+        let ward = Self { dir, router_port };
+        ward.rehab_ok(&["pki", "init", "--dir", "pki", "--ward", "unit3"]);
+        ward.rehab_ok(&["pki", "issue", "--dir", "pki", "--ward", "ward.toml"]);
+        ward.rehab_ok(&["ward", "config", "--ward", "ward.toml", "--out", "zenoh"]);
+        ward
+    }
+
+    fn rehab(&self, args: &[&str]) -> Output {
+        Command::new(rehab_binary())
+            .current_dir(&self.dir)
+            .args(args)
+            .output()
+            .unwrap()
+    }
+
+    fn rehab_ok(&self, args: &[&str]) {
+        let out = self.rehab(args);
+        assert!(
+            out.status.success(),
+            "rehab {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+
+    fn path(&self, rel: &str) -> PathBuf {
+        self.dir.join(rel)
+    }
+
+    /// The router, its log in `router.log`.
+    fn router(&self, config: &str) -> KillOnDrop {
+        let log = std::fs::File::create(self.path("router.log")).unwrap();
+        KillOnDrop(
+            Command::new(rehab_binary())
+                .current_dir(&self.dir)
+                .args(["router", "--config", config, "--duration", "120"])
+                .stdout(Stdio::null())
+                .stderr(log)
+                .spawn()
+                .unwrap(),
+        )
+    }
+
+    fn router_log(&self) -> String {
+        std::fs::read_to_string(self.path("router.log")).unwrap_or_default()
+    }
+
+    /// Station `id`'s device, on its own loopback endpoint, joined to the ward.
+    fn station(&self, id: &str, local: &str) -> KillOnDrop {
+        KillOnDrop(
+            Command::new(device_binary())
+                .current_dir(&self.dir)
+                .args(["--sim", "bedside", "--id", id, "--listen", local])
+                .args(["--duration", "120", "--spin-us", "0"])
+                .args(["--ward", &format!("zenoh/station-{id}.json5")])
+                .env(
+                    "REHAB_ASSETS",
+                    concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
+                )
+                .stdout(Stdio::null())
+                .stderr(Stdio::inherit())
+                .spawn()
+                .unwrap(),
+        )
+    }
+
+    /// A client of device `id` through the router, holding participant `member`'s certificate.
+    /// The paths in the generated configuration are relative to the ward's directory.
+    fn member(&self, member: &str, id: &str) -> (DeviceClient, DeviceStreams) {
+        let config = absolute_config(&self.dir, &format!("zenoh/{member}.json5"));
+        // A client's session needs the router up: the router process may still be starting.
+        let end = Instant::now() + Duration::from_secs(20);
+        loop {
+            match DeviceClient::connect(config.clone(), id) {
+                Ok(client) => return client,
+                Err(e) if Instant::now() > end => panic!("{member} could not join: {e}"),
+                Err(_) => std::thread::sleep(Duration::from_millis(200)),
+            }
+        }
+    }
+}
+
+impl Drop for Ward {
+    fn drop(&mut self) {
+        if std::env::var_os("KEEP_WARD").is_none() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
+/// A generated configuration with its certificate paths made absolute under `dir`.
+fn absolute_config(dir: &Path, rel: &str) -> zenoh::Config {
+    let text = std::fs::read_to_string(dir.join(rel)).unwrap();
+    let pki = format!("\"{}/pki/", dir.display());
+    let text = text.replace("\"pki/", &pki);
+    zenoh::Config::from_json5(&text).unwrap()
+}
+
+/// Whether the device is armed in any state sample within `seconds`, keeping the local app's
+/// heartbeats going.
+fn armed_within(streams: &DeviceStreams, seconds: f64, keep_alive: &mut impl FnMut()) -> bool {
+    wait_for(streams, seconds, keep_alive, |s| {
+        s.safety_state == SafetyState::Armed as u8
+    })
+    .is_some()
+}
+
+fn wait_until(seconds: f64, mut f: impl FnMut() -> bool) -> bool {
+    let end = Instant::now() + Duration::from_secs_f64(seconds);
+    while Instant::now() < end {
+        if f() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
+}
+
+#[test]
+fn only_a_console_commands_a_device_and_anyone_authenticated_stops_it() {
+    let _turn = serial();
+    let ward = Ward::new("roles");
+    let _router = ward.router("zenoh/router.json5");
+    let local = format!("tcp/127.0.0.1:{}", free_port());
+    let _bed1 = ward.station("bed1", &local);
+
+    // The station's own app, on its loopback: heartbeats make the device armable, and it sees
+    // the state stream (which never crosses the router).
+    let (app, app_streams) =
+        DeviceClient::connect(ZenohArgs::client_of(&local).config().unwrap(), "bed1").unwrap();
+    app.wait_alive(Duration::from_secs(20)).unwrap();
+    let mut beat = heartbeats(&app);
+
+    // Every member sees the station through the router (its liveliness token crosses it).
+    let (console, console_streams) = ward.member("console-therapist", "bed1");
+    console.wait_alive(Duration::from_secs(20)).unwrap();
+    let (display, display_streams) = ward.member("display-tablet", "bed1");
+    display.wait_alive(Duration::from_secs(20)).unwrap();
+    let (intruder, _intruder_streams) = ward.member("station-bed2", "bed1");
+
+    // A display cannot arm the device: the router drops it and logs the attempt.
+    display.control(ControlAction::Arm).unwrap();
+    assert!(
+        !armed_within(&app_streams, 1.5, &mut beat),
+        "a display armed the device"
+    );
+    assert!(
+        wait_until(5.0, || {
+            let log = ward.router_log();
+            log.contains("access denied")
+                && log.contains("display:tablet")
+                && log.contains("rehab/device/bed1/cmd/control")
+        }),
+        "the router did not log the display's attempt:\n{}",
+        ward.router_log()
+    );
+    // Another station cannot command this station's device.
+    intruder.control(ControlAction::Arm).unwrap();
+    assert!(
+        !armed_within(&app_streams, 1.5, &mut beat),
+        "station bed2 armed bed1's device"
+    );
+    assert!(ward.router_log().contains("station:bed2"));
+
+    // A console can, through the router; and its status reaches the console and the display.
+    console.control(ControlAction::Arm).unwrap();
+    assert!(
+        armed_within(&app_streams, 5.0, &mut beat),
+        "the console could not arm the device"
+    );
+    for (who, streams) in [("console", &console_streams), ("display", &display_streams)] {
+        let seen = wait_until(5.0, || {
+            streams
+                .status
+                .try_iter()
+                .any(|s| s.state == SafetyState::Armed)
+        });
+        assert!(
+            seen,
+            "the {who} never saw the armed status through the router"
+        );
+    }
+    // No state stream on the ward: the 1 kHz loop stays on the station.
+    assert!(console_streams.state.try_recv().is_err());
+
+    // Anyone authenticated may stop it: the display's e-stop does.
+    display.emergency_stop("tablet", "test").unwrap();
+    let stopped = wait_for(&app_streams, 5.0, &mut beat, |s| {
+        s.safety_state != SafetyState::Armed as u8
+    });
+    assert!(
+        stopped.is_some(),
+        "the display's e-stop did not stop the device"
+    );
+    // And the device, re-armed by its own app, is stopped by a console's ward-wide e-stop.
+    app.control(ControlAction::Reset).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(arm_with_heartbeats(&app, &app_streams, &mut beat, 5.0));
+    console.emergency_stop("therapist", "ward stop").unwrap();
+    let stopped = wait_for(&app_streams, 5.0, &mut beat, |s| {
+        s.safety_state != SafetyState::Armed as u8
+    });
+    assert!(
+        stopped.is_some(),
+        "the console's e-stop did not stop the device"
+    );
+}
+
+#[test]
+fn a_client_without_the_wards_certificate_cannot_join() {
+    let _turn = serial();
+    let ward = Ward::new("outsiders");
+    let _router = ward.router("zenoh/router.json5");
+    let endpoint = format!("tls/127.0.0.1:{}", ward.router_port);
+    // The router is up: a member with its certificate joins.
+    let member = absolute_config(&ward.dir, "zenoh/console-therapist.json5");
+    let mut opened = false;
+    for _ in 0..40 {
+        if let Ok(s) = zenoh::open(member.clone()).wait() {
+            let _ = s.close().wait();
+            opened = true;
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(250));
+    }
+    assert!(opened, "the console could not join its own ward");
+
+    // No client certificate at all: the router refuses the handshake.
+    let ca = ward.path("pki/ca.pem").display().to_string();
+    let anonymous = format!(
+        "{{ mode: 'client', connect: {{ endpoints: ['{endpoint}'] }}, \
+         scouting: {{ multicast: {{ enabled: false }} }}, \
+         transport: {{ link: {{ tls: {{ root_ca_certificate: '{ca}' }} }} }} }}"
+    );
+    let anonymous = zenoh::Config::from_json5(&anonymous).unwrap();
+    assert!(
+        zenoh::open(anonymous).wait().is_err(),
+        "a client without a certificate joined the ward"
+    );
+
+    // A certificate from another CA: refused by the router, and by our own start-up check.
+    let other = ward.path("other");
+    ward.rehab_ok(&["pki", "init", "--dir", "other", "--ward", "elsewhere"]);
+    ward.rehab_ok(&[
+        "pki",
+        "issue",
+        "--dir",
+        "other",
+        "--role",
+        "console",
+        "therapist",
+    ]);
+    let foreign = format!(
+        "{{ mode: 'client', connect: {{ endpoints: ['{endpoint}'] }}, \
+         scouting: {{ multicast: {{ enabled: false }} }}, \
+         transport: {{ link: {{ tls: {{ root_ca_certificate: '{ca}', enable_mtls: true, \
+         connect_certificate: '{0}/console-therapist.pem', \
+         connect_private_key: '{0}/console-therapist.key' }} }} }} }}",
+        other.display()
+    );
+    assert!(
+        zenoh::open(zenoh::Config::from_json5(&foreign).unwrap())
+            .wait()
+            .is_err(),
+        "a client with a foreign CA's certificate joined the ward"
+    );
+    std::fs::write(ward.path("foreign.json5"), &foreign).unwrap();
+    let config = read_config(&ward.path("foreign.json5")).unwrap();
+    let e = rehab_device::ward::configs::check_member(
+        &config,
+        "foreign",
+        (rehab_device::ward::Role::Console, None),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("not signed by the ward's CA"), "{e}");
+}
+
+#[test]
+fn bad_set_ups_are_refused_at_start_with_the_reason() {
+    let _turn = serial();
+    let ward = Ward::new("refusals");
+
+    // A station id used twice.
+    let text = std::fs::read_to_string(ward.path("ward.toml")).unwrap();
+    std::fs::write(
+        ward.path("twice.toml"),
+        text.replace("\"bed2\"", "\"bed1\""),
+    )
+    .unwrap();
+    let out = ward.rehab(&["ward", "config", "--ward", "twice.toml", "--out", "z2"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("used twice"), "{err}");
+
+    // Access rules that would let a display command a device: the router will not start.
+    let router = std::fs::read_to_string(ward.path("zenoh/router.json5")).unwrap();
+    let mut config: serde_json::Value = serde_json::from_str(&router).unwrap();
+    for rule in config["access_control"]["rules"].as_array_mut().unwrap() {
+        if rule["id"] == "display-tablet-says-in" {
+            rule["key_exprs"] = serde_json::json!(["rehab/**"]);
+        }
+    }
+    std::fs::write(ward.path("open.json5"), config.to_string()).unwrap();
+    let out = ward.rehab(&["router", "--config", "open.json5", "--duration", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("a display may only watch"),
+        "{err}"
+    );
+
+    // A station holding another station's configuration, an expired certificate, a key that
+    // is not the certificate's: the device will not start.
+    let device = |id: &str, config: &str| {
+        Command::new(device_binary())
+            .current_dir(&ward.dir)
+            .args(["--sim", "bedside", "--id", id, "--duration", "1"])
+            .args(["--listen", &format!("tcp/127.0.0.1:{}", free_port())])
+            .args(["--ward", config])
+            .env(
+                "REHAB_ASSETS",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
+            )
+            .output()
+            .unwrap()
+    };
+    let out = device("bed1", "zenoh/station-bed2.json5");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("station:bed2, expected station:bed1"),
+        "{err}"
+    );
+    std::fs::copy(ward.path("pki/station-bed1.key"), ward.path("pki/bed1.key")).unwrap();
+    ward.rehab_ok(&[
+        "pki", "issue", "--dir", "pki", "--role", "station", "bed2", "--days", "0",
+    ]);
+    std::thread::sleep(Duration::from_millis(1100));
+    let out = device("bed2", "zenoh/station-bed2.json5");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("expired"), "{err}");
+    ward.rehab_ok(&["pki", "issue", "--dir", "pki", "--role", "station", "bed1"]);
+    std::fs::copy(ward.path("pki/bed1.key"), ward.path("pki/station-bed1.key")).unwrap();
+    let out = device("bed1", "zenoh/station-bed1.json5");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("does not belong to the certificate"),
+        "{err}"
+    );
+}
