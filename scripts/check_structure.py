@@ -38,8 +38,9 @@ ALLOWED = {
     "analysis": {"recording"},
     "replay": {"live", "recording", "render"},
     "clinic": {"analysis", "recording"},
-    "ui": {"live", "clinic", "recording", "render", "analysis", "replay"},
-    "cli": {"live", "clinic", "recording", "render", "analysis", "replay", "ui"},
+    "ward": set(),
+    "ui": {"live", "clinic", "recording", "render", "analysis", "replay", "ward"},
+    "cli": {"live", "clinic", "recording", "render", "analysis", "replay", "ui", "ward"},
 }
 
 MAX_FILE_LINES = 600

@@ -21,7 +21,8 @@
 //! | [`analysis`] | movement indicators of a CSV or a recording | `recording` |
 //! | [`replay`] | frames and bit-for-bit verification of a recording | `live`, `recording`, `render` |
 //! | [`clinic`] | records (SQLite) and reports | `analysis`, `recording` |
-//! | [`ui`] | window, console, panels, assistant | all but `cli` |
+//! | [`ward`] | the therapist's ward: every station's card, fed through the ward's router | — |
+//! | [`ui`] | window, console, panels, assistant, ward view | all but `cli` |
 //! | [`cli`] | one file per `rehab` subcommand | all |
 
 pub mod analysis;
@@ -32,3 +33,4 @@ pub mod recording;
 pub mod render;
 pub mod replay;
 pub mod ui;
+pub mod ward;

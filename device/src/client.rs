@@ -279,7 +279,20 @@ impl DeviceClient {
             .map_err(zerr)
     }
 
-    /// Emergency stop on this device's key.
+    /// Says what the station's session is doing, for the ward (`cmd/summary`; at most 10 Hz).
+    pub fn send_session_summary(
+        &self,
+        summary: &protocol::SessionSummaryMsg,
+    ) -> Result<(), ClientError> {
+        let json = serde_json::to_string(summary).map_err(|e| ClientError::Zenoh(e.to_string()))?;
+        self.session
+            .put(&self.keys.session_summary, json)
+            .congestion_control(CongestionControl::Drop)
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// Stops the device (`estop`, never refused), saying who and why for its log.
     pub fn emergency_stop(&self, source: &str, reason: &str) -> Result<(), ClientError> {
         let msg = EmergencyStopMsg {
             version: PROTOCOL_VERSION,

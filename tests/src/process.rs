@@ -53,6 +53,21 @@ pub fn kill_and_reap(child: &mut Child) {
     let _ = child.wait();
 }
 
+/// The workspace's assets, for `REHAB_ASSETS` of a child process.
+pub const ASSETS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets");
+
+/// Polls `f` every 50 ms for up to `seconds`; whether it held.
+pub fn wait_until(seconds: f64, mut f: impl FnMut() -> bool) -> bool {
+    let end = Instant::now() + Duration::from_secs_f64(seconds);
+    while Instant::now() < end {
+        if f() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
+}
+
 /// A free TCP port on loopback (the device's own helper: one in the workspace).
 pub fn free_port() -> u16 {
     rehab_device::zenoh_config::free_loopback_port().unwrap()

@@ -8,11 +8,15 @@
 
 use rehab_device::control_loop::{SafetyCause, SafetyState};
 use rehab_device::profile::MAX_DOF;
-use rehab_device::protocol::{AssistanceMsg, ControlAction, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION};
+use rehab_device::protocol::{
+    AssistanceMsg, ControlAction, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION, SessionSummaryMsg,
+    StationSummaryMsg,
+};
 use rehab_tests::process::{
     DeviceProcess, arm_with_heartbeats, collect, drain, heartbeats, proxy_at, serial, wait_for,
 };
 use std::time::Duration;
+use zenoh::Wait as _;
 
 /// The keys of the table in docs/protocol.md, as written there (`rehab/device/<id>/state`, …).
 fn documented_keys() -> Vec<String> {
@@ -42,6 +46,8 @@ const CHECKED: &[&str] = &[
     "rehab/device/<id>/cmd/assistance",
     "rehab/device/<id>/rejected",
     "rehab/device/<id>/estop",
+    "rehab/device/<id>/cmd/summary",
+    "rehab/device/<id>/summary",
     "rehab/estop",
 ];
 
@@ -175,6 +181,59 @@ fn every_documented_key_round_trips_through_the_device_process() {
     )
     .expect("estop stopped the device");
     assert_eq!(stopped.safety_cause, SafetyCause::StopMessage as u8);
+    // cmd/summary → summary: the app's session summary comes back in the station's, with the
+    // device's own state (stopped, just above); a malformed one is refused.
+    let watcher = zenoh::open(
+        rehab_device::zenoh_config::ZenohArgs::client_of(&device.endpoint)
+            .config()
+            .unwrap(),
+    )
+    .wait()
+    .unwrap();
+    let summaries = watcher
+        .declare_subscriber(client.keys().summary.clone())
+        .wait()
+        .unwrap();
+    let session = SessionSummaryMsg {
+        version: PROTOCOL_VERSION,
+        patient: "p-17".into(),
+        exercise: "clock_planar".into(),
+        activity: "playing".into(),
+        done: 3,
+        total: 8,
+        elapsed: 42.0,
+        idle_alert: true,
+    };
+    client.send_session_summary(&session).unwrap();
+    let end = std::time::Instant::now() + timeout;
+    let station = loop {
+        assert!(
+            std::time::Instant::now() < end,
+            "no station summary with the session"
+        );
+        let Ok(Some(sample)) = summaries.recv_timeout(Duration::from_millis(500)) else {
+            continue;
+        };
+        let m: StationSummaryMsg = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+        if m.session.is_some() {
+            break m;
+        }
+    };
+    assert_eq!(station.session.as_ref(), Some(&session));
+    assert_eq!(station.state, SafetyState::Stopped);
+    client
+        .send_raw(
+            &client.keys().session_summary,
+            br#"{"version":1,"patient":"p","exercise":"e","activity":"dancing","done":0,"total":0,"elapsed":0,"idle_alert":false}"#.to_vec(),
+        )
+        .unwrap();
+    let refusal = loop {
+        let r = streams.rejected.recv_timeout(timeout).expect("a rejection");
+        if r.key.ends_with("/cmd/summary") {
+            break r;
+        }
+    };
+    assert!(refusal.reason.contains("dancing"), "{}", refusal.reason);
     // rehab/estop: the global stop, after a reset back to idle.
     client.control(ControlAction::Reset).unwrap();
     assert!(

@@ -12,8 +12,8 @@ use rehab_device::protocol::ControlAction;
 use rehab_device::ward::configs::read_config;
 use rehab_device::zenoh_config::ZenohArgs;
 use rehab_tests::process::{
-    KillOnDrop, arm_with_heartbeats, device_binary, free_port, heartbeats, rehab_binary, serial,
-    wait_for,
+    ASSETS, KillOnDrop, arm_with_heartbeats, device_binary, free_port, heartbeats, rehab_binary,
+    serial, wait_for, wait_until,
 };
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -97,10 +97,7 @@ impl Ward {
                 .args(["--sim", "bedside", "--id", id, "--listen", local])
                 .args(["--duration", "120", "--spin-us", "0"])
                 .args(["--ward", &format!("zenoh/station-{id}.json5")])
-                .env(
-                    "REHAB_ASSETS",
-                    concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
-                )
+                .env("REHAB_ASSETS", ASSETS)
                 .stdout(Stdio::null())
                 .stderr(Stdio::inherit())
                 .spawn()
@@ -147,17 +144,6 @@ fn armed_within(streams: &DeviceStreams, seconds: f64, keep_alive: &mut impl FnM
         s.safety_state == SafetyState::Armed as u8
     })
     .is_some()
-}
-
-fn wait_until(seconds: f64, mut f: impl FnMut() -> bool) -> bool {
-    let end = Instant::now() + Duration::from_secs_f64(seconds);
-    while Instant::now() < end {
-        if f() {
-            return true;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    false
 }
 
 #[test]
@@ -360,10 +346,7 @@ fn bad_set_ups_are_refused_at_start_with_the_reason() {
             .args(["--sim", "bedside", "--id", id, "--duration", "1"])
             .args(["--listen", &format!("tcp/127.0.0.1:{}", free_port())])
             .args(["--ward", config])
-            .env(
-                "REHAB_ASSETS",
-                concat!(env!("CARGO_MANIFEST_DIR"), "/../assets"),
-            )
+            .env("REHAB_ASSETS", ASSETS)
             .output()
             .unwrap()
     };
@@ -388,5 +371,136 @@ fn bad_set_ups_are_refused_at_start_with_the_reason() {
     assert!(
         !out.status.success() && err.contains("does not belong to the certificate"),
         "{err}"
+    );
+}
+
+/// The console's board, fed by a real `WardWatch` through the router, polled until `f` holds.
+fn board_until(
+    watch: &rehab_app::ward::WardWatch,
+    board: &mut rehab_app::ward::WardBoard,
+    clock: &Instant,
+    seconds: f64,
+    mut keep_alive: impl FnMut(),
+    f: impl Fn(&rehab_app::ward::WardBoard, f64) -> bool,
+) -> Option<f64> {
+    let start = clock.elapsed().as_secs_f64();
+    while clock.elapsed().as_secs_f64() - start < seconds {
+        keep_alive();
+        let now = clock.elapsed().as_secs_f64();
+        for e in watch.events() {
+            if std::env::var_os("WARD_DEBUG").is_some() {
+                eprintln!("{now:.2} {e:?}");
+            }
+            board.apply(e, now);
+        }
+        if f(board, now) {
+            return Some(now - start);
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    None
+}
+
+#[test]
+fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_station_plays_on() {
+    use rehab_app::ward::{Attention, WardBoard, WardWatch};
+    use rehab_device::protocol::{PROTOCOL_VERSION, SessionSummaryMsg};
+    let _turn = serial();
+    let ward = Ward::new("faults");
+    let mut router = ward.router("zenoh/router.json5");
+    let local = format!("tcp/127.0.0.1:{}", free_port());
+    let mut bed1 = ward.station("bed1", &local);
+    let (app, app_streams) =
+        DeviceClient::connect(ZenohArgs::client_of(&local).config().unwrap(), "bed1").unwrap();
+    app.wait_alive(Duration::from_secs(20)).unwrap();
+    let mut sequence = 0;
+    let summary = SessionSummaryMsg {
+        version: PROTOCOL_VERSION,
+        patient: "p-17".into(),
+        exercise: "clock_planar".into(),
+        activity: "playing".into(),
+        done: 2,
+        total: 8,
+        elapsed: 30.0,
+        idle_alert: false,
+    };
+    // The station's app: heartbeats and its session summary, as the window sends them.
+    let mut station_app = || {
+        sequence += 1;
+        app.heartbeat(sequence).unwrap();
+        if sequence % 5 == 0 {
+            app.send_session_summary(&summary).unwrap();
+        }
+    };
+    let console = absolute_config(&ward.dir, "zenoh/console-therapist.json5");
+    let watch = WardWatch::start(console, "console:therapist").unwrap();
+    let mut board = WardBoard::default();
+    let clock = Instant::now();
+    let playing = |b: &WardBoard, now: f64| {
+        b.cards(now)
+            .first()
+            .is_some_and(|c| c.id == "bed1" && c.attention(now) == Attention::Playing)
+    };
+    let unreachable = |b: &WardBoard, now: f64| {
+        b.cards(now)
+            .first()
+            .is_some_and(|c| c.attention(now) == Attention::Unreachable)
+    };
+    assert!(
+        board_until(&watch, &mut board, &clock, 20.0, &mut station_app, playing).is_some(),
+        "the card never showed bed1 playing"
+    );
+    let card = board.cards(clock.elapsed().as_secs_f64())[0].clone();
+    let session = card.summary.unwrap().session.unwrap();
+    assert_eq!((session.patient.as_str(), session.done), ("p-17", 2));
+    // The station armed by its own app (the loop is local).
+    app.control(ControlAction::Arm).unwrap();
+    assert!(armed_within(&app_streams, 5.0, &mut station_app));
+
+    // The router dies: the card says so within 2 s; the station's loop goes on, still armed.
+    rehab_tests::process::kill_and_reap(&mut router.0);
+    let seen = board_until(
+        &watch,
+        &mut board,
+        &clock,
+        2.0,
+        &mut station_app,
+        unreachable,
+    );
+    assert!(seen.is_some(), "the lost router was not shown within 2 s");
+    let mut states = Vec::new();
+    let end = Instant::now() + Duration::from_secs(1);
+    while Instant::now() < end {
+        station_app();
+        states.extend(app_streams.state.try_iter());
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(
+        states.len() > 500,
+        "the station's loop stalled: {} samples",
+        states.len()
+    );
+    assert!(
+        states
+            .iter()
+            .all(|s| s.safety_state == SafetyState::Armed as u8),
+        "the station's session did not go on without the router"
+    );
+    // The router comes back: so does the card.
+    let _router = ward.router("zenoh/router.json5");
+    assert!(
+        board_until(&watch, &mut board, &clock, 20.0, &mut station_app, playing).is_some(),
+        "the card did not come back with the router"
+    );
+    // The station is killed: within 2 s.
+    rehab_tests::process::kill_and_reap(&mut bed1.0);
+    let seen = board_until(&watch, &mut board, &clock, 2.0, || {}, unreachable);
+    assert!(
+        seen.is_some(),
+        "the killed station was not shown within 2 s"
+    );
+    eprintln!(
+        "killed station shown after {:.2} s",
+        seen.unwrap_or_default()
     );
 }

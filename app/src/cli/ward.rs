@@ -93,6 +93,22 @@ pub enum WardAction {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The therapist's ward view: every station as a card, most urgent first, with an e-stop per
+    /// station and one for the ward (a console's or a display's configuration).
+    View {
+        /// The console's zenoh configuration (console-NAME.json5 from `rehab ward config`).
+        #[arg(long)]
+        config: PathBuf,
+        /// Close after this many seconds (tests, screenshots).
+        #[arg(long = "quit-after")]
+        quit_after: Option<f64>,
+        /// Save a PNG of the window here just before closing (with --quit-after).
+        #[arg(long, requires = "quit_after")]
+        screenshot: Option<PathBuf>,
+        /// Do not say the alarms aloud.
+        #[arg(long = "no-speech")]
+        no_speech: bool,
+    },
 }
 
 /// `rehab router`: the ward's zenoh router.
@@ -174,8 +190,53 @@ pub fn run_ward(args: &WardArgs) -> anyhow::Result<()> {
                 println!("{}", file.display());
             }
         }
+        WardAction::View {
+            config,
+            quit_after,
+            screenshot,
+            no_speech,
+        } => run_view(config, *quit_after, screenshot.clone(), !*no_speech)?,
     }
     Ok(())
+}
+
+/// Opens the ward view with a console's (or a display's) configuration.
+fn run_view(
+    path: &std::path::Path,
+    quit_after: Option<f64>,
+    screenshot: Option<PathBuf>,
+    speak: bool,
+) -> anyhow::Result<()> {
+    use crate::ui::ward_view::{WardApp, WardView};
+    let what = format!("--config {}", path.display());
+    let config = configs::read_config(path)?;
+    let name = configs::check_member(&config, &what, (Role::Console, None))
+        .map(|n| Role::Console.common_name(&n))
+        .or_else(|_| {
+            configs::check_member(&config, &what, (Role::Display, None))
+                .map(|n| Role::Display.common_name(&n))
+        })?;
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        anyhow::bail!(
+            "no display (DISPLAY or WAYLAND_DISPLAY): try `xvfb-run -a rehab ward view …`"
+        );
+    }
+    let watch = crate::ward::WardWatch::start(config, &name)
+        .map_err(|e| anyhow::anyhow!("starting the ward's session: {e}"))?;
+    let view = WardView::new(Some(watch), &name, speak);
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("rehab — ward")
+            .with_inner_size([1280.0, 720.0]),
+        renderer: eframe::Renderer::Wgpu,
+        ..eframe::NativeOptions::default()
+    };
+    eframe::run_native(
+        "rehab-ward",
+        native,
+        Box::new(move |_cc| Ok(Box::new(WardApp::new(view, quit_after, screenshot)))),
+    )
+    .map_err(|e| anyhow::anyhow!("the ward view's window failed: {e}"))
 }
 
 /// Runs the ward's router until SIGINT/SIGTERM (or `--duration`).

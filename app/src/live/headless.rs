@@ -5,7 +5,7 @@
 
 use crate::live::device_link::{DeviceChoice, connect};
 use crate::live::haptic::{HapticCommand, HapticStats};
-use crate::live::station::Station;
+use crate::live::station::{Station, session_summary};
 use crate::recording::{Recorder, RecordingSummary, SessionInfo, recording_path};
 use rehab_device::control_loop::SafetyState;
 use rehab_games::event::{EventKind, GameEvent};
@@ -108,6 +108,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         .exercise
         .start()
         .map_err(|e| anyhow::anyhow!("the exercise: {e}"))?;
+    let game_kind = game.kind().as_str().to_owned();
     let (link, streams) = connect(&options.device)?;
     crate::live::exercise_limits::check_exercise(&options.exercise, &link.profile)
         .map_err(|e| anyhow::anyhow!("cannot start: {e}"))?;
@@ -117,7 +118,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     };
     let info = SessionInfo::new(
         &options.exercise,
-        game.kind().as_str(),
+        &game_kind,
         &link.profile,
         virtual_patient,
         &options.patient_id,
@@ -145,6 +146,8 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     let mut finished = false;
     let mut haptic = HapticStats::default();
     let rec = recorder.handle();
+    let exercise_name = &game_kind;
+    let mut last_snapshot = None;
     while clock.now() < limit {
         #[allow(clippy::disallowed_methods)] // The supervisor polls at 50 Hz.
         std::thread::sleep(Duration::from_millis(20));
@@ -168,7 +171,19 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         while let Some(s) = station.stats.pop() {
             haptic = s;
         }
-        while shared.snapshots.pop().is_some() {}
+        while let Some(s) = shared.snapshots.pop() {
+            last_snapshot = Some(s);
+        }
+        // The game starts at the haptic thread's first tick: elapsed is its own time.
+        station.publish_summary(clock.now(), || {
+            session_summary(
+                last_snapshot.as_ref(),
+                &options.patient_id,
+                exercise_name,
+                Some(0.0),
+                false,
+            )
+        });
         while shared.plot.pop().is_some() {}
         if options.duration.is_none()
             && events

@@ -9,7 +9,9 @@ use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceStreams;
 use rehab_device::control_loop::SafetyState;
-use rehab_device::protocol::{ControlAction, InputMsg, RejectedMsg, StatsMsg, StatusMsg};
+use rehab_device::protocol::{
+    ControlAction, InputMsg, PROTOCOL_VERSION, RejectedMsg, SessionSummaryMsg, StatsMsg, StatusMsg,
+};
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::sync::mpsc;
@@ -17,6 +19,8 @@ use std::sync::mpsc;
 /// How often an arm request is repeated while the device is not armed yet, s (it refuses until it
 /// has the app's heartbeats).
 const ARM_RETRY_S: f64 = 0.25;
+/// How often the session's summary goes to the device for the ward, s (10 Hz).
+const SUMMARY_PERIOD_S: f64 = 0.1;
 
 /// Errors starting a station.
 #[derive(Debug, thiserror::Error)]
@@ -51,6 +55,7 @@ pub struct Station {
     /// The device's buttons.
     pub input: mpsc::Receiver<InputMsg>,
     arming: Arming,
+    summary_due: f64,
 }
 
 impl Station {
@@ -91,9 +96,23 @@ impl Station {
             rejected: streams.rejected,
             input: streams.input,
             arming: Arming::default(),
+            summary_due: f64::NEG_INFINITY,
         };
         station.request_arm();
         Ok(station)
+    }
+
+    /// Says what the session is doing, for the station's summary on the ward (`cmd/summary`), at
+    /// most every [`SUMMARY_PERIOD_S`] (`now`: the caller's clock, s); `summary` is only built
+    /// when it is sent.
+    pub fn publish_summary(&mut self, now: f64, summary: impl FnOnce() -> SessionSummaryMsg) {
+        if now < self.summary_due {
+            return;
+        }
+        self.summary_due = now + SUMMARY_PERIOD_S;
+        if let Err(e) = self.link.client.send_session_summary(&summary()) {
+            tracing::debug!("session summary not sent: {e}");
+        }
     }
 
     /// Asks the device to arm (at the next [`Self::poll_device`]), and again every quarter
@@ -186,5 +205,49 @@ impl Default for Arming {
             last_at: f64::NEG_INFINITY,
             state: SafetyState::Idle,
         }
+    }
+}
+
+/// The session's summary for the ward from the latest snapshot: `patient` (pseudonymous id),
+/// `exercise` (the preset's name), `started_at` (the haptic time the game started, s), whether
+/// the assistant's idle alert is up.
+pub fn session_summary(
+    snapshot: Option<&crate::live::haptic::Snapshot>,
+    patient: &str,
+    exercise: &str,
+    started_at: Option<f64>,
+    idle_alert: bool,
+) -> SessionSummaryMsg {
+    let limit = |s: &str| {
+        s.chars()
+            .filter(|c| !c.is_control())
+            .take(rehab_device::protocol::MAX_SUMMARY_TEXT)
+            .collect::<String>()
+    };
+    let playing = snapshot.filter(|s| s.game.is_some());
+    let activity = match playing {
+        None => "idle",
+        Some(s) if s.done => "done",
+        Some(s) if s.paused => "paused",
+        Some(s) if s.resting => "resting",
+        Some(_) => "playing",
+    };
+    let (done, total) = playing.map_or((0, 0), |s| s.progress);
+    let count = |n: usize| u32::try_from(n).unwrap_or(u32::MAX).min(100_000);
+    let (done, total) = (count(done), count(total));
+    let done = if total > 0 { done.min(total) } else { done };
+    let elapsed = match (playing, started_at) {
+        (Some(s), Some(t0)) => (s.time - t0).clamp(0.0, 86_400.0),
+        _ => 0.0,
+    };
+    SessionSummaryMsg {
+        version: PROTOCOL_VERSION,
+        patient: limit(patient),
+        exercise: limit(if playing.is_some() { exercise } else { "" }),
+        activity: activity.into(),
+        done,
+        total,
+        elapsed,
+        idle_alert,
     }
 }

@@ -10,4 +10,5 @@ pub mod console;
 mod json_editor;
 pub mod patients_panel;
 pub mod program_panel;
+pub mod ward_view;
 pub mod window;

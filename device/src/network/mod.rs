@@ -13,7 +13,7 @@ use crate::control_loop::{LoopCommand, StopSource};
 use crate::profile::DeviceProfile;
 use crate::protocol::{
     self, DeviceKeys, DeviceStateMsg, EmergencyStopMsg, GLOBAL_ESTOP_KEY, MessageError,
-    PROTOCOL_VERSION, RejectedMsg, StatusMsg,
+    PROTOCOL_VERSION, RejectedMsg, SessionSummaryMsg, StationSummaryMsg, StatusMsg,
 };
 use crate::runner::{DeviceCommand, LoopChannels, Outbound};
 use crossbeam_queue::ArrayQueue;
@@ -26,6 +26,44 @@ use zenoh::qos::{CongestionControl, Priority};
 /// Decodes and validates one command payload; `None`: handled without the queue (a heartbeat).
 pub(crate) type CommandDecoder =
     Box<dyn Fn(&[u8]) -> Result<Option<DeviceCommand>, MessageError> + Send + Sync>;
+
+/// How often the station's summary is published, s (10 Hz: a ward view's card).
+const STATION_SUMMARY_PERIOD: f64 = 0.1;
+/// An app's session summary older than this is left out of the station's, s (no app there).
+const SESSION_SUMMARY_STALE: f64 = 2.0;
+
+/// The app's latest session summary and when it came (written by a zenoh callback, read by the
+/// publisher thread; never touched by the control loop).
+#[derive(Default)]
+pub(crate) struct SessionSummarySlot {
+    clock: crate::timekeeping::MonotonicClock,
+    latest: std::sync::Mutex<Option<(f64, SessionSummaryMsg)>>,
+}
+
+impl SessionSummarySlot {
+    fn store(&self, m: SessionSummaryMsg) {
+        let now = self.clock.now();
+        if let Ok(mut slot) = self.latest.lock() {
+            *slot = Some((now, m));
+        }
+    }
+
+    /// The latest summary, if it is younger than `stale` s.
+    fn latest(&self, stale: f64) -> Option<SessionSummaryMsg> {
+        let now = self.clock.now();
+        let slot = self.latest.lock().ok()?;
+        slot.as_ref()
+            .filter(|(at, _)| now - at < stale)
+            .map(|(_, m)| m.clone())
+    }
+}
+
+/// What the publisher thread needs beyond the station's own session: the ward's publishers (set
+/// once the ward session is up) and the app's latest session summary.
+struct StationSummarySources {
+    ward: Arc<OnceLock<WardPublishers>>,
+    session_summary: Arc<SessionSummarySlot>,
+}
 
 /// Refused commands waiting to be published: at most this many; more are only counted.
 const REJECTION_QUEUE: usize = 64;
@@ -139,6 +177,18 @@ impl DeviceNode {
                     .map(|(t, m)| Some(DeviceCommand::PatientTarget(t, m)))
             }),
         )?;
+        // The app's session summary, kept for the station's summary (never sent to the loop).
+        let summary = Arc::new(SessionSummarySlot::default());
+        let slot = summary.clone();
+        subscribe(
+            &keys.session_summary,
+            Box::new(move |b| {
+                protocol::validate_session_summary(b).map(|m| {
+                    slot.store(m);
+                    None
+                })
+            }),
+        )?;
         // Emergency stop: any payload stops, on the device's key and the global one.
         subscribers.extend(declare_estops(session, keys, channels)?);
         // Ping → pong, echoed at once from the callback (round-trip measurements).
@@ -193,7 +243,10 @@ impl DeviceNode {
             channels.clone(),
             rejections,
             insecure_listen,
-            ward_publishers,
+            StationSummarySources {
+                ward: ward_publishers,
+                session_summary: summary,
+            },
         )?);
         Ok(Self {
             _subscribers: subscribers,
@@ -329,6 +382,7 @@ pub(crate) fn declare_presence(
 
 /// What the device publishes on its ward's session: the low-rate keys only.
 pub(crate) struct WardPublishers {
+    summary: zenoh::pubsub::Publisher<'static>,
     status: zenoh::pubsub::Publisher<'static>,
     stats: zenoh::pubsub::Publisher<'static>,
     rejected: zenoh::pubsub::Publisher<'static>,
@@ -344,6 +398,7 @@ impl WardPublishers {
                 .map_err(zerr(key))
         };
         Ok(Self {
+            summary: declare(&keys.summary)?,
             status: declare(&keys.status)?,
             stats: declare(&keys.stats)?,
             rejected: declare(&keys.rejected)?,
@@ -358,7 +413,10 @@ fn spawn_publisher(
     channels: LoopChannels,
     rejections: Arc<Rejections>,
     insecure_listen: Option<String>,
-    ward: Arc<OnceLock<WardPublishers>>,
+    StationSummarySources {
+        ward,
+        session_summary,
+    }: StationSummarySources,
 ) -> Result<JoinHandle<()>, NetworkError> {
     // Block, not Drop: this thread may wait on a congested link (the loop never does; its
     // one-second queue absorbs it and counts what it cannot), so no sample is lost silently.
@@ -380,6 +438,11 @@ fn spawn_publisher(
         .declare_publisher(keys.rejected.clone())
         .wait()
         .map_err(zerr(&keys.rejected))?;
+    let summary = session
+        .declare_publisher(keys.summary.clone())
+        .congestion_control(CongestionControl::Drop)
+        .wait()
+        .map_err(zerr(&keys.summary))?;
     let input = session
         .declare_publisher(keys.input.clone())
         .congestion_control(CongestionControl::Block)
@@ -392,6 +455,14 @@ fn spawn_publisher(
             let mut next_summary = 1.0;
             let mut summarised = 0_u64;
             let mut last_refusal: Option<RejectedMsg> = None;
+            let mut station = StationSummaryMsg {
+                version: PROTOCOL_VERSION,
+                time: 0.0,
+                state: crate::control_loop::SafetyState::Idle,
+                cause: String::new(),
+                session: None,
+            };
+            let mut next_station_summary = 0.0;
             loop {
                 while let Some(out) = channels.outbound.pop() {
                     let result = match out {
@@ -413,6 +484,8 @@ fn spawn_publisher(
                                 insecure_listen: insecure_listen.clone(),
                                 ..StatusMsg::new(time, st, cause)
                             };
+                            (station.time, station.state) = (msg.time, msg.state);
+                            station.cause.clone_from(&msg.cause);
                             let json = serde_json::to_string(&msg).unwrap_or_default();
                             if let Some(w) = ward.get() {
                                 let _ = w.status.put(json.clone()).wait();
@@ -455,6 +528,15 @@ fn spawn_publisher(
                     last_refusal = Some(r);
                 }
                 let now = clock.now();
+                if now >= next_station_summary {
+                    next_station_summary = now + STATION_SUMMARY_PERIOD;
+                    station.session = session_summary.latest(SESSION_SUMMARY_STALE);
+                    let json = serde_json::to_string(&station).unwrap_or_default();
+                    if let Some(w) = ward.get() {
+                        let _ = w.summary.put(json.clone()).wait();
+                    }
+                    let _ = summary.put(json).wait();
+                }
                 if now >= next_summary {
                     next_summary = now + 1.0;
                     let total = rejections.total.load(Ordering::Relaxed);

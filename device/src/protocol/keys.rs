@@ -38,6 +38,10 @@ pub struct DeviceKeys {
     pub alive: String,
     /// `input`: the device's own inputs for the operator (the therapist's button), on change.
     pub input: String,
+    /// `rehab/device/<id>/cmd/summary`: [`SessionSummaryMsg`] (JSON) from the station's app.
+    pub session_summary: String,
+    /// `rehab/device/<id>/summary`: [`StationSummaryMsg`] (JSON) at 10 Hz, for the ward.
+    pub summary: String,
 }
 
 /// `rehab/estop`: emergency stop for every device (any payload stops them).
@@ -73,6 +77,8 @@ impl DeviceKeys {
             profile: k("profile"),
             alive: k("alive"),
             input: k("input"),
+            session_summary: k("cmd/summary"),
+            summary: k("summary"),
         })
     }
 }

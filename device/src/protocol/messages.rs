@@ -337,3 +337,43 @@ pub struct RejectedMsg {
     /// Why.
     pub reason: String,
 }
+
+/// What the station's app says of its session for the ward (JSON, on `cmd/summary`, at most
+/// 10 Hz): the device adds its own safety state and publishes the station's [`StationSummaryMsg`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionSummaryMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// The patient's pseudonymous id (never a name).
+    pub patient: String,
+    /// The exercise or plan being played (empty when none is chosen).
+    pub exercise: String,
+    /// `idle` (no session), `playing`, `paused`, `resting` or `done`.
+    pub activity: String,
+    /// Items (targets, repetitions) done so far.
+    pub done: u32,
+    /// Items in the exercise (0 when it has no count).
+    pub total: u32,
+    /// Seconds since the session started.
+    pub elapsed: f64,
+    /// The virtual assistant alerts that the patient has not moved or pushed for a while.
+    pub idle_alert: bool,
+}
+
+/// A station's summary for the ward (JSON, `summary`, 10 Hz): the device's safety state and the
+/// app's [`SessionSummaryMsg`], so one small message makes a card of the therapist's ward view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StationSummaryMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Device time, s.
+    pub time: f64,
+    /// The device's safety state.
+    pub state: SafetyState,
+    /// Its cause, for people.
+    pub cause: String,
+    /// The app's part; absent when no app has said anything for 2 s (none is connected).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub session: Option<SessionSummaryMsg>,
+}

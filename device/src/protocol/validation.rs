@@ -413,3 +413,53 @@ pub fn validate_patient_target(
     }
     Ok((target, m.movement_time))
 }
+
+/// Longest text field of a session summary, characters.
+pub const MAX_SUMMARY_TEXT: usize = 64;
+
+/// Validates the app's session summary (`cmd/summary`).
+pub fn validate_session_summary(bytes: &[u8]) -> Result<SessionSummaryMsg, MessageError> {
+    const KIND: &str = "session summary";
+    let m: SessionSummaryMsg = decode_json(bytes, KIND)?;
+    check_version(KIND, m.version)?;
+    for (field, text) in [("patient", &m.patient), ("exercise", &m.exercise)] {
+        if text.chars().count() > MAX_SUMMARY_TEXT || text.chars().any(char::is_control) {
+            return Err(invalid(
+                KIND,
+                field.into(),
+                text.chars().count() as f64,
+                format!("at most {MAX_SUMMARY_TEXT} printable characters"),
+            ));
+        }
+    }
+    if !["idle", "playing", "paused", "resting", "done"].contains(&m.activity.as_str()) {
+        return Err(invalid(
+            KIND,
+            "activity".into(),
+            f64::NAN,
+            format!(
+                "{:?}: expected idle, playing, paused, resting or done",
+                m.activity
+            ),
+        ));
+    }
+    if m.total > 100_000 || m.done > 100_000 || (m.total > 0 && m.done > m.total) {
+        return Err(invalid(
+            KIND,
+            "done".into(),
+            f64::from(m.done),
+            format!(
+                "of {} items: at most the total, and both at most 100000",
+                m.total
+            ),
+        ));
+    }
+    check_in(
+        KIND,
+        || "elapsed".into(),
+        m.elapsed,
+        (0.0, 86_400.0),
+        || "outside [0, 86400] s".into(),
+    )?;
+    Ok(m)
+}

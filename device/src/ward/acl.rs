@@ -5,7 +5,7 @@
 //!
 //! | role | publishes (put, reply, queryable, liveliness token) | hears (subscribe, query) |
 //! |---|---|---|
-//! | station `S` | `rehab/device/S/{status,stats,rejected,profile,alive}` | `rehab/device/S/cmd/**`, `rehab/device/S/estop`, `rehab/estop` |
+//! | station `S` | `rehab/device/S/{summary,status,stats,rejected,profile,alive}` | `rehab/device/S/cmd/**`, `rehab/device/S/estop`, `rehab/estop` |
 //! | console | `rehab/device/*/cmd/**`, `rehab/device/*/estop`, `rehab/estop` | `rehab/**` |
 //! | display | `rehab/device/*/estop`, `rehab/estop` (an e-stop, nothing else) | its station's (or every station's) published keys |
 //!
@@ -18,9 +18,9 @@ use zenoh::key_expr::KeyExpr;
 
 /// What a station's device publishes on the ward, under `rehab/device/<id>/` (the network
 /// module's ward session: never the state stream).
-const STATION_PUBLISHES: [&str; 5] = ["status", "stats", "rejected", "profile", "alive"];
+const STATION_PUBLISHES: [&str; 6] = ["summary", "status", "stats", "rejected", "profile", "alive"];
 /// What a display may watch, under `rehab/device/<id>/`.
-const DISPLAY_WATCHES: [&str; 3] = ["status", "stats", "alive"];
+const DISPLAY_WATCHES: [&str; 4] = ["summary", "status", "stats", "alive"];
 
 /// Messages that carry what a participant says (checked as it comes in).
 const SAYS: [&str; 5] = [

@@ -120,6 +120,13 @@ pub struct ConsolePanel {
 }
 
 impl ConsolePanel {
+    /// The name of the preset selected (the file stem), if any.
+    pub fn selected_preset_name(&self) -> Option<&str> {
+        self.presets
+            .get(self.selected)
+            .map(|(name, _)| name.as_str())
+    }
+
     /// A console with the presets found in `dir` (TOML exercises), the first one selected.
     pub fn new(dir: &Path, profile: &str, patient: &str) -> Self {
         let (mut presets, broken) = presets::load_presets(dir);

@@ -104,7 +104,8 @@ impl RehabApp {
         if let Some(r) = &mut self.running {
             r.request_arm();
         }
-        let recording = self.begin_recording(exercise, game.kind().as_str());
+        let game_kind = game.kind().as_str();
+        let recording = self.begin_recording(exercise, game_kind);
         let Some(r) = &self.running else {
             return;
         };
@@ -114,6 +115,11 @@ impl RehabApp {
         if r.shared.commands.push(HapticCommand::Start(game)).is_ok() {
             let started_at = r.shared.haptic_time();
             self.game_started_at = Some(started_at);
+            self.playing_exercise = self
+                .console
+                .selected_preset_name()
+                .unwrap_or(game_kind)
+                .to_owned();
             if let Some(a) = self.assistant.as_mut() {
                 let first_time = self
                     .console

@@ -17,7 +17,22 @@ impl RehabApp {
             self.console.log(l);
         }
         self.update_device_view();
+        self.publish_summary(now);
         self.check_session_end(now);
+    }
+
+    /// What the session is doing, to the device's station summary for the ward (10 Hz).
+    fn publish_summary(&mut self, now: f64) {
+        let (snapshot, alert) = (self.snapshot.as_ref(), self.assistant_alert.is_some());
+        let (patient, exercise) = (&self.options.patient_id, &self.playing_exercise);
+        let started_at = self.game_started_at;
+        if let Some(r) = &mut self.running {
+            r.publish_summary(now, || {
+                crate::live::station::session_summary(
+                    snapshot, patient, exercise, started_at, alert,
+                )
+            });
+        }
     }
 
     /// Snapshots, game events, plot points and statistics from the haptic thread.

@@ -82,6 +82,8 @@ pub struct RehabApp {
     done_seen_at: Option<f64>,
     /// Haptic time the running game started at, s (for the records' active time).
     game_started_at: Option<f64>,
+    /// The preset being played (for the ward's summary).
+    playing_exercise: String,
     assistant: Option<crate::ui::assistant::VirtualAssistant>,
     speaker: Option<crate::ui::assistant::Speaker>,
     /// The assistant's latest words for the patient, until (UI time, s).
@@ -155,6 +157,7 @@ impl RehabApp {
             started_at: 0.0,
             done_seen_at: None,
             game_started_at: None,
+            playing_exercise: String::new(),
             assistant: assistant_config.map(crate::ui::assistant::VirtualAssistant::new),
             speaker: assistant_config
                 .filter(|a| a.speak)
@@ -274,7 +277,7 @@ pub fn send_emergency_stop(client: &rehab_device::client::DeviceClient) -> Strin
 }
 
 /// Asks for a screenshot of the window, saved as PNG at `path`; closes the window after if asked.
-fn request_screenshot(ctx: &egui::Context, path: std::path::PathBuf, close_after: bool) {
+pub(crate) fn request_screenshot(ctx: &egui::Context, path: std::path::PathBuf, close_after: bool) {
     let close = ctx.clone();
     ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
         egui::ScreenshotCallback::new(move |image| {

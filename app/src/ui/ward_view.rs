@@ -1,0 +1,333 @@
+//! The therapist's ward view (`rehab ward view`): one card per station, most urgent first, a card
+//! that flashes (and a spoken alarm) on a fault, a station that cannot be reached or a patient
+//! the assistant finds idle, an e-stop per station and one for the whole ward.
+
+use crate::ward::{Attention, StationCard, WardBoard, WardEvent, WardWatch};
+use egui::{Color32, RichText};
+use std::collections::BTreeSet;
+
+/// Narrowest card, points: four to a row on a 1280-point screen.
+const CARD_MIN_WIDTH: f32 = 270.0;
+
+/// What a click on the view asked for.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum WardAction {
+    /// Stop station `id`'s robot.
+    Stop(String),
+    /// Stop every robot.
+    StopAll,
+}
+
+/// The ward view's state.
+pub struct WardView {
+    board: WardBoard,
+    watch: Option<WardWatch>,
+    /// Who this console is (in the e-stops' log lines).
+    pub who: String,
+    /// The last thing a button did, for the status line.
+    pub note: String,
+    alarmed: BTreeSet<String>,
+    speaker: Option<crate::ui::assistant::Speaker>,
+}
+
+impl WardView {
+    /// A view fed by `watch` (none: fed by [`Self::apply`] only, as the tests do); `speak`:
+    /// say the alarms aloud where espeak-ng is installed.
+    pub fn new(watch: Option<WardWatch>, who: &str, speak: bool) -> Self {
+        Self {
+            board: WardBoard::default(),
+            watch,
+            who: who.to_owned(),
+            note: String::new(),
+            alarmed: BTreeSet::new(),
+            speaker: speak.then(crate::ui::assistant::Speaker::find).flatten(),
+        }
+    }
+
+    /// Applies events from the ward at `now` (s).
+    pub fn apply(&mut self, events: Vec<WardEvent>, now: f64) {
+        for e in events {
+            self.board.apply(e, now);
+        }
+    }
+
+    /// The board.
+    pub fn board(&self) -> &WardBoard {
+        &self.board
+    }
+
+    /// Draws the view at `now` (s); returns what was clicked (already sent when linked).
+    pub fn ui(&mut self, ui: &mut egui::Ui, now: f64) -> Vec<WardAction> {
+        if let Some(w) = &self.watch {
+            let events = w.events();
+            self.apply(events, now);
+        }
+        self.sound_alarms(now);
+        let mut actions = Vec::new();
+        ui.horizontal(|ui| {
+            let stations = self.board.cards(now).len();
+            ui.heading(RichText::new(format!("Ward — {stations} stations")).size(28.0));
+            let (text, colour) = if self.board.linked() {
+                (
+                    "linked to the ward's router",
+                    Color32::from_rgb(40, 120, 60),
+                )
+            } else {
+                (
+                    "NOT linked to the ward's router",
+                    Color32::from_rgb(190, 30, 30),
+                )
+            };
+            ui.label(RichText::new(text).size(18.0).color(colour));
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                let stop_all = egui::Button::new(
+                    RichText::new("STOP ALL ROBOTS")
+                        .size(24.0)
+                        .strong()
+                        .color(Color32::WHITE),
+                )
+                .fill(Color32::from_rgb(200, 20, 20));
+                if ui.add(stop_all).clicked() {
+                    actions.push(WardAction::StopAll);
+                }
+            });
+        });
+        if !self.note.is_empty() {
+            ui.label(RichText::new(&self.note).size(16.0));
+        }
+        ui.separator();
+        let flash_on = (now * 2.0).floor() as i64 % 2 == 0;
+        // As many cards to a row as fit, sharing the width.
+        let gap = ui.spacing().item_spacing.x;
+        let available = ui.available_width();
+        let per_row = ((available + gap) / (CARD_MIN_WIDTH + 2.0 * CARD_MARGIN + gap))
+            .floor()
+            .max(1.0);
+        let width = (available + gap) / per_row - gap - 2.0 * CARD_MARGIN;
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                for card in self.board.cards(now) {
+                    if card_ui(ui, card, now, flash_on, width) {
+                        actions.push(WardAction::Stop(card.id.clone()));
+                    }
+                }
+            });
+        });
+        for a in &actions {
+            self.send(a);
+        }
+        // Flashing and staleness need frames even when nothing comes in.
+        ui.ctx()
+            .request_repaint_after(std::time::Duration::from_millis(250));
+        actions
+    }
+
+    fn send(&mut self, action: &WardAction) {
+        let Some(w) = &self.watch else {
+            self.note = "not linked to a ward: nothing sent".into();
+            return;
+        };
+        let (what, result) = match action {
+            WardAction::Stop(id) => (
+                format!("STOP sent to {id}"),
+                w.estop(id, &self.who, "ward view stop button"),
+            ),
+            WardAction::StopAll => (
+                "STOP sent to every robot of the ward".to_owned(),
+                w.estop_all(&self.who, "ward view stop-all button"),
+            ),
+        };
+        self.note = match result {
+            Ok(()) => what,
+            Err(e) => format!("{what} FAILED: {e}"),
+        };
+        tracing::warn!(note = %self.note, "ward view");
+    }
+
+    /// Says each station that starts alarming, once per alarm.
+    fn sound_alarms(&mut self, now: f64) {
+        let alarming: BTreeSet<String> = self
+            .board
+            .alarming(now)
+            .into_iter()
+            .map(str::to_owned)
+            .collect();
+        for id in alarming.difference(&self.alarmed) {
+            let what = self
+                .board
+                .cards(now)
+                .into_iter()
+                .find(|c| &c.id == id)
+                .map_or("needs you", |c| c.attention(now).describe());
+            tracing::warn!(station = %id, what, "ward alarm");
+            if let Some(s) = self.speaker.as_mut() {
+                let _ = s.say(&format!("Station {id}: {what}"));
+            }
+        }
+        self.alarmed = alarming;
+    }
+}
+
+/// A card's inner margin and border, points.
+const CARD_MARGIN: f32 = 13.0;
+
+/// Draws one card `width` wide; returns whether its STOP was clicked.
+fn card_ui(ui: &mut egui::Ui, card: &StationCard, now: f64, flash_on: bool, width: f32) -> bool {
+    let attention = card.attention(now);
+    let colour = match attention {
+        Attention::Fault | Attention::Stopped => Color32::from_rgb(190, 30, 30),
+        Attention::Unreachable => Color32::from_rgb(150, 90, 0),
+        Attention::IdleAlert => Color32::from_rgb(200, 120, 0),
+        Attention::Playing => Color32::from_rgb(40, 120, 60),
+        Attention::Quiet => Color32::from_gray(90),
+    };
+    let fill = if attention.alarms() && flash_on {
+        Color32::from_rgb(95, 30, 20)
+    } else {
+        ui.visuals().extreme_bg_color
+    };
+    let mut stop = false;
+    egui::Frame::group(ui.style())
+        .fill(fill)
+        .stroke(egui::Stroke::new(3.0, colour))
+        .inner_margin(10.0)
+        .show(ui, |ui| {
+            ui.set_width(width);
+            ui.vertical(|ui| card_lines(ui, card, now, attention, colour, &mut stop));
+        });
+    stop
+}
+
+fn card_lines(
+    ui: &mut egui::Ui,
+    card: &StationCard,
+    now: f64,
+    attention: Attention,
+    colour: Color32,
+    stop: &mut bool,
+) {
+    ui.horizontal(|ui| {
+        ui.label(RichText::new(&card.id).size(26.0).strong());
+        ui.label(
+            RichText::new(attention.describe())
+                .size(20.0)
+                .strong()
+                .color(colour),
+        );
+    });
+    match &card.summary {
+        Some(s) => {
+            let state = s.state.to_string();
+            let cause = if s.cause.is_empty() || s.cause == state || s.cause == "none" {
+                String::new()
+            } else {
+                format!(" — {}", s.cause)
+            };
+            ui.label(RichText::new(format!("robot: {}{cause}", s.state)).size(16.0));
+            match &s.session {
+                Some(p) => session_lines(ui, p),
+                None => {
+                    ui.label(RichText::new("no app connected").size(16.0));
+                }
+            }
+        }
+        None => {
+            ui.label(RichText::new("not heard from yet").size(16.0));
+        }
+    }
+    if !card.reachable(now) && card.heard_at.is_finite() {
+        ui.label(
+            RichText::new(format!("last heard {:.0} s ago", now - card.heard_at))
+                .size(16.0)
+                .color(colour),
+        );
+    }
+    let button = egui::Button::new(
+        RichText::new(format!("STOP {}", card.id))
+            .size(20.0)
+            .strong()
+            .color(Color32::WHITE),
+    )
+    .fill(Color32::from_rgb(200, 20, 20));
+    *stop = ui.add(button).clicked();
+}
+
+fn session_lines(ui: &mut egui::Ui, p: &rehab_device::protocol::SessionSummaryMsg) {
+    ui.label(RichText::new(format!("patient {}", p.patient)).size(18.0));
+    if p.activity == "idle" {
+        ui.label(RichText::new("no exercise running").size(16.0));
+        return;
+    }
+    ui.label(
+        RichText::new(format!(
+            "{} — {} — {:.0} min {:02.0} s",
+            p.exercise,
+            p.activity,
+            (p.elapsed / 60.0).floor(),
+            p.elapsed % 60.0
+        ))
+        .size(16.0),
+    );
+    if p.total > 0 {
+        ui.add(
+            egui::ProgressBar::new(p.done as f32 / p.total as f32)
+                .desired_width(ui.available_width())
+                .desired_height(18.0)
+                .text(format!("{} of {}", p.done, p.total)),
+        );
+    }
+    if p.idle_alert {
+        ui.label(
+            RichText::new("the patient has not moved for a while")
+                .size(16.0)
+                .color(Color32::from_rgb(200, 120, 0)),
+        );
+    }
+}
+
+/// The ward view as an eframe app (`rehab ward view`).
+pub struct WardApp {
+    view: WardView,
+    quit_after: Option<f64>,
+    screenshot: Option<std::path::PathBuf>,
+    shot_taken: bool,
+}
+
+impl WardApp {
+    /// A window on `view`; closes after `quit_after` s, saving a screenshot to `screenshot` first.
+    pub fn new(
+        view: WardView,
+        quit_after: Option<f64>,
+        screenshot: Option<std::path::PathBuf>,
+    ) -> Self {
+        Self {
+            view,
+            quit_after,
+            screenshot,
+            shot_taken: false,
+        }
+    }
+}
+
+impl eframe::App for WardApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        let ctx = &ctx;
+        let now = ctx.input(|i| i.time);
+        egui::CentralPanel::default().show(ui, |ui| {
+            self.view.ui(ui, now);
+        });
+        if let Some(q) = self.quit_after
+            && now >= q
+        {
+            match self.screenshot.clone() {
+                Some(path) if !self.shot_taken => {
+                    self.shot_taken = true;
+                    crate::ui::window::request_screenshot(ctx, path, true);
+                }
+                Some(_) => {}
+                None => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            }
+        }
+    }
+}

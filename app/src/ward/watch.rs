@@ -1,0 +1,238 @@
+//! The console's session with the ward's router: the stations' liveliness tokens and summaries
+//! in, e-stops and control commands out. Opened on a thread of its own, retried every second
+//! until the router answers; its link to the router is checked twice a second.
+
+use super::WardEvent;
+use rehab_device::protocol::{
+    ControlAction, ControlMsg, DeviceKeys, EmergencyStopMsg, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION,
+    StationSummaryMsg,
+};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock, mpsc};
+use std::time::Duration;
+use zenoh::Wait as _;
+use zenoh::qos::CongestionControl;
+
+/// Every station's liveliness token.
+const ALIVE: &str = "rehab/device/*/alive";
+
+/// The station id in a key `rehab/device/<id>/…`.
+fn station_of(key: &str) -> Option<String> {
+    let mut parts = key.split('/');
+    match (parts.next(), parts.next(), parts.next()) {
+        (Some("rehab"), Some("device"), Some(id)) if !id.is_empty() => Some(id.to_owned()),
+        _ => None,
+    }
+}
+
+/// The console's view of the ward. Dropping it closes the session.
+pub struct WardWatch {
+    events: mpsc::Receiver<WardEvent>,
+    session: Arc<OnceLock<zenoh::Session>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl WardWatch {
+    /// Starts watching with `config` (a console's or display's, from `rehab ward config`).
+    pub fn start(config: zenoh::Config, who: &str) -> std::io::Result<Self> {
+        let (tx, events) = mpsc::channel();
+        let session = Arc::new(OnceLock::new());
+        let stop = Arc::new(AtomicBool::new(false));
+        let (s, st) = (session.clone(), stop.clone());
+        let who = who.to_owned();
+        let thread = std::thread::Builder::new()
+            .name("ward-watch".into())
+            .spawn(move || watch(config, &tx, &s, &st, &who))?;
+        Ok(Self {
+            events,
+            session,
+            stop,
+            thread: Some(thread),
+        })
+    }
+
+    /// What came since the last call.
+    pub fn events(&self) -> Vec<WardEvent> {
+        self.events.try_iter().collect()
+    }
+
+    fn put(&self, key: &str, json: String) -> Result<(), String> {
+        let session = self
+            .session
+            .get()
+            .ok_or_else(|| "not linked to the ward's router yet".to_owned())?;
+        session
+            .put(key, json)
+            .congestion_control(CongestionControl::Block)
+            .wait()
+            .map_err(|e| e.to_string())
+    }
+
+    /// Stops station `id`'s robot (its `estop` key); `who` and `why` go to its log.
+    pub fn estop(&self, id: &str, who: &str, why: &str) -> Result<(), String> {
+        let keys = DeviceKeys::new(id)?;
+        self.put(&keys.estop, estop_json(who, why))
+    }
+
+    /// Stops every robot of the ward (`rehab/estop`).
+    pub fn estop_all(&self, who: &str, why: &str) -> Result<(), String> {
+        self.put(GLOBAL_ESTOP_KEY, estop_json(who, why))
+    }
+
+    /// Sends station `id`'s device a control command (arm, disarm, reset).
+    pub fn control(&self, id: &str, action: ControlAction) -> Result<(), String> {
+        let keys = DeviceKeys::new(id)?;
+        let msg = ControlMsg {
+            version: PROTOCOL_VERSION,
+            action,
+        };
+        self.put(
+            &keys.control,
+            serde_json::to_string(&msg).map_err(|e| e.to_string())?,
+        )
+    }
+}
+
+impl Drop for WardWatch {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            t.thread().unpark();
+            let _ = t.join();
+        }
+    }
+}
+
+fn estop_json(who: &str, why: &str) -> String {
+    serde_json::to_string(&EmergencyStopMsg {
+        version: PROTOCOL_VERSION,
+        source: who.to_owned(),
+        reason: why.to_owned(),
+    })
+    .unwrap_or_default()
+}
+
+fn watch(
+    config: zenoh::Config,
+    tx: &mpsc::Sender<WardEvent>,
+    slot: &OnceLock<zenoh::Session>,
+    stop: &AtomicBool,
+    who: &str,
+) {
+    let mut warned = false;
+    let session = loop {
+        if stop.load(Ordering::Relaxed) {
+            return;
+        }
+        match zenoh::open(config.clone()).wait() {
+            Ok(s) => break s,
+            Err(e) => {
+                if !warned {
+                    tracing::warn!(who, "ward: the router does not answer yet ({e}); retrying");
+                    warned = true;
+                }
+                std::thread::park_timeout(Duration::from_secs(1));
+            }
+        }
+    };
+    // Each station's summary is subscribed by its own key once its token is seen: the ward's
+    // access rules let a station hear of subscriptions to its own keys only, not of a wildcard
+    // over every station's.
+    let (seen_tx, seen) = mpsc::channel::<String>();
+    let alive_tx = tx.clone();
+    let tokens = session
+        .liveliness()
+        .declare_subscriber(ALIVE)
+        .history(true)
+        .callback(move |sample| {
+            if let Some(id) = station_of(sample.key_expr().as_str()) {
+                let event = match sample.kind() {
+                    zenoh::sample::SampleKind::Put => {
+                        let _ = seen_tx.send(id.clone());
+                        WardEvent::Alive(id)
+                    }
+                    zenoh::sample::SampleKind::Delete => WardEvent::Gone(id),
+                };
+                let _ = alive_tx.send(event);
+            }
+        })
+        .wait();
+    let tokens = match tokens {
+        Ok(t) => t,
+        Err(e) => {
+            tracing::error!("ward: subscribing to the stations' tokens failed: {e}");
+            return;
+        }
+    };
+    let session = slot.get_or_init(|| session);
+    tracing::info!(who, "ward: linked to the router");
+    let mut summaries = std::collections::BTreeMap::new();
+    let mut linked = None;
+    let mut next_link_check = 0_u32;
+    while !stop.load(Ordering::Relaxed) {
+        for id in seen.try_iter() {
+            if summaries.contains_key(&id) {
+                continue;
+            }
+            match subscribe_summary(session, &id, tx.clone()) {
+                Ok(sub) => {
+                    summaries.insert(id, sub);
+                }
+                Err(e) => tracing::error!(station = %id, "ward: subscribing to its summary: {e}"),
+            }
+        }
+        if next_link_check == 0 {
+            let up = session.info().routers_zid().wait().next().is_some();
+            if linked != Some(up) {
+                linked = Some(up);
+                let _ = tx.send(WardEvent::Linked(up));
+            }
+            next_link_check = 5;
+        }
+        next_link_check -= 1;
+        std::thread::park_timeout(Duration::from_millis(100));
+    }
+    drop((tokens, summaries));
+}
+
+/// Station `id`'s summaries into `tx`.
+fn subscribe_summary(
+    session: &zenoh::Session,
+    id: &str,
+    tx: mpsc::Sender<WardEvent>,
+) -> Result<zenoh::pubsub::Subscriber<()>, String> {
+    let keys = DeviceKeys::new(id)?;
+    let id = id.to_owned();
+    session
+        .declare_subscriber(keys.summary)
+        .callback(move |sample| {
+            let bytes = sample.payload().to_bytes();
+            if bytes.len() <= 4096
+                && let Ok(m) = serde_json::from_slice::<StationSummaryMsg>(&bytes)
+            {
+                let _ = tx.send(WardEvent::Summary(id.clone(), m));
+            }
+        })
+        .wait()
+        .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn station_ids_come_from_their_keys() {
+        assert_eq!(
+            station_of("rehab/device/bed1/alive").as_deref(),
+            Some("bed1")
+        );
+        assert_eq!(
+            station_of("rehab/device/bed1/summary").as_deref(),
+            Some("bed1")
+        );
+        assert_eq!(station_of("rehab/estop"), None);
+        assert_eq!(station_of("other/device/bed1/alive"), None);
+    }
+}

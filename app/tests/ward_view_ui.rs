@@ -1,0 +1,103 @@
+//! The therapist's ward view without a window (egui_kittest): its cards in the order of what
+//! needs attention, what they say, and the stop buttons.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use rehab_app::ui::ward_view::{WardAction, WardView};
+use rehab_app::ward::WardEvent;
+use rehab_device::control_loop::SafetyState;
+use rehab_device::protocol::{PROTOCOL_VERSION, SessionSummaryMsg, StationSummaryMsg};
+
+type State = (WardView, Vec<WardAction>);
+
+fn station(state: SafetyState, cause: &str, activity: &str, idle: bool) -> StationSummaryMsg {
+    StationSummaryMsg {
+        version: PROTOCOL_VERSION,
+        time: 10.0,
+        state,
+        cause: cause.into(),
+        session: Some(SessionSummaryMsg {
+            version: PROTOCOL_VERSION,
+            patient: "p-17".into(),
+            exercise: "clock_planar".into(),
+            activity: activity.into(),
+            done: 3,
+            total: 8,
+            elapsed: 95.0,
+            idle_alert: idle,
+        }),
+    }
+}
+
+fn harness() -> Harness<'static, State> {
+    let mut view = WardView::new(None, "console:test", false);
+    let mut events = vec![WardEvent::Linked(true)];
+    for (id, s) in [
+        (
+            "bed1",
+            station(SafetyState::Armed, "armed", "playing", false),
+        ),
+        (
+            "bed2",
+            station(SafetyState::Fault, "encoder stuck", "paused", false),
+        ),
+        (
+            "bed3",
+            station(SafetyState::Armed, "armed", "playing", true),
+        ),
+    ] {
+        events.push(WardEvent::Alive(id.into()));
+        events.push(WardEvent::Summary(id.into(), s));
+    }
+    view.apply(events, 0.0);
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .build_ui_state(
+            |ui, state: &mut State| {
+                // The view's clock stays at the events' time: nothing goes stale.
+                let actions = state.0.ui(ui, 0.5);
+                state.1.extend(actions);
+            },
+            (view, Vec::new()),
+        )
+}
+
+#[test]
+fn the_ward_view_shows_every_station_most_urgent_first_with_its_stop() {
+    let mut h = harness();
+    h.run();
+    for text in [
+        "Ward — 3 stations",
+        "linked to the ward's router",
+        "FAULT",
+        "encoder stuck",
+        "patient idle",
+        "the patient has not moved for a while",
+        "clock_planar — playing — 1 min 35 s",
+        "3 of 8",
+    ] {
+        assert!(
+            h.query_all_by_label_contains(text).next().is_some(),
+            "{text:?} is not shown"
+        );
+    }
+    // Most urgent first: the fault, then the idle patient, then the one playing.
+    let order = h.state().0.board().cards(0.5);
+    let ids: Vec<&str> = order.iter().map(|c| c.id.as_str()).collect();
+    assert_eq!(ids, ["bed2", "bed3", "bed1"]);
+    h.get_by_label("STOP bed2").click();
+    h.run();
+    h.get_by_label("STOP ALL ROBOTS").click();
+    h.run();
+    assert_eq!(
+        h.state().1,
+        vec![WardAction::Stop("bed2".into()), WardAction::StopAll]
+    );
+    // Without a link to a ward nothing is sent, and the view says so.
+    assert!(
+        h.query_by_label_contains("nothing sent").is_some(),
+        "the view does not say the stop went nowhere"
+    );
+}
