@@ -176,10 +176,10 @@ fn only_a_console_commands_a_device_and_anyone_authenticated_stops_it() {
     );
     assert!(
         wait_until(5.0, || {
-            let log = ward.router_log();
-            log.contains("access denied")
-                && log.contains("display:tablet")
-                && log.contains("rehab/device/bed1/cmd/control")
+            ward.router_log().contains(
+                "access denied: display:tablet may not Put (ingress) on \
+                 rehab/device/bed1/cmd/control",
+            )
         }),
         "the router did not log the display's attempt:\n{}",
         ward.router_log()
@@ -190,7 +190,12 @@ fn only_a_console_commands_a_device_and_anyone_authenticated_stops_it() {
         !armed_within(&app_streams, 1.5, &mut beat),
         "station bed2 armed bed1's device"
     );
-    assert!(ward.router_log().contains("station:bed2"));
+    assert!(
+        wait_until(5.0, || ward.router_log().contains(
+            "access denied: station:bed2 may not Put (ingress) on rehab/device/bed1/cmd/control"
+        )),
+        "the router did not log the other station's attempt"
+    );
 
     // A console can, through the router; and its status reaches the console and the display.
     console.control(ControlAction::Arm).unwrap();

@@ -3,6 +3,7 @@
 //!
 //! May use every folder of the app.
 
+pub mod access_log;
 pub mod analyze;
 pub mod check;
 pub mod diagnose;
@@ -135,9 +136,9 @@ pub fn main() -> anyhow::Result<()> {
         );
     // The router also logs what its access control denies (zenoh says it at TRACE only).
     let denials = matches!(args.command, Some(Command::Router(_))).then(|| {
-        ward::AccessDenials::default().with_filter(tracing_subscriber::filter::filter_fn(|m| {
-            ward::is_access_control(m.target())
-        }))
+        access_log::AccessDenials::default().with_filter(tracing_subscriber::filter::filter_fn(
+            |m| access_log::is_access_control(m.target()),
+        ))
     });
     tracing_subscriber::registry()
         .with(log)

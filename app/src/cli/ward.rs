@@ -7,7 +7,7 @@ use anyhow::Context as _;
 use rehab_device::ward::{Role, WardPlan, configs, pki};
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use zenoh::Wait as _;
 
 /// `rehab pki`: the ward's certificate authority and certificates.
@@ -263,90 +263,4 @@ pub fn run_router(args: &RouterArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("closing the router: {e}"))?;
     tracing::info!("ward router stopped");
     Ok(())
-}
-
-/// zenoh's access-control decisions (its TRACE events), as a `tracing` target prefix.
-const ACL_TARGET: &str = "zenoh::net::routing::interceptor::access_control";
-/// Denials written to the log per second at most; the rest are counted in one line.
-const DENIALS_PER_SECOND: u64 = 10;
-
-/// A log layer for the router: every access zenoh's access control denies (and every link that
-/// matches no subject) becomes a WARN line, at most [`DENIALS_PER_SECOND`] a second plus a count.
-#[derive(Default)]
-pub struct AccessDenials {
-    this_second: AtomicU64,
-    second: AtomicU64,
-    epoch: std::sync::OnceLock<rehab_device::timekeeping::MonotonicClock>,
-}
-
-/// Lines zenoh writes while it caches a key expression's permissions (one per kind of message).
-const CACHING_LINES: u8 = 9;
-
-thread_local! {
-    /// Lines left of a caching burst on this thread.
-    static CACHING_LINES_LEFT: std::cell::Cell<u8> = const { std::cell::Cell::new(0) };
-}
-
-struct MessageField(String);
-
-impl tracing::field::Visit for MessageField {
-    fn record_debug(&mut self, field: &tracing::field::Field, value: &dyn std::fmt::Debug) {
-        if field.name() == "message" {
-            self.0 = format!("{value:?}");
-        }
-    }
-}
-
-impl<S: tracing::Subscriber> tracing_subscriber::Layer<S> for AccessDenials {
-    fn on_event(
-        &self,
-        event: &tracing::Event<'_>,
-        _ctx: tracing_subscriber::layer::Context<'_, S>,
-    ) {
-        let mut message = MessageField(String::new());
-        event.record(&mut message);
-        let m = &message.0;
-        // zenoh works out every permission of a key expression at once when it first meets it
-        // (a "caching permissions" line, then one line per kind of message): those are not
-        // attempts. What a participant really sent and was refused comes after, one line each.
-        if m.contains("caching permissions") {
-            CACHING_LINES_LEFT.set(CACHING_LINES);
-            return;
-        }
-        if CACHING_LINES_LEFT.get() > 0 && !m.starts_with("Using cached result") {
-            CACHING_LINES_LEFT.set(CACHING_LINES_LEFT.get() - 1);
-            return;
-        }
-        // Only what came in: what the router withholds going out (a station's declarations
-        // kept from another station) is the rules working, not an attempt.
-        let denied = (m.contains("unauthorized") && m.contains("(ingress)"))
-            || m.contains("did not match any configured ACL subject");
-        if !denied {
-            return;
-        }
-        let epoch = self
-            .epoch
-            .get_or_init(rehab_device::timekeeping::MonotonicClock::new);
-        let second = epoch.now() as u64;
-        let previous = self.second.swap(second, Ordering::Relaxed);
-        if previous != second {
-            let dropped = self
-                .this_second
-                .swap(0, Ordering::Relaxed)
-                .saturating_sub(DENIALS_PER_SECOND);
-            if dropped > 0 {
-                eprintln!(
-                    "WARN rehab::ward: access denied {dropped} more times in the last second"
-                );
-            }
-        }
-        if self.this_second.fetch_add(1, Ordering::Relaxed) < DENIALS_PER_SECOND {
-            eprintln!("WARN rehab::ward: access denied: {}", message.0);
-        }
-    }
-}
-
-/// Whether an event's target is zenoh's access control.
-pub fn is_access_control(target: &str) -> bool {
-    target.starts_with(ACL_TARGET)
 }

@@ -11,6 +11,8 @@
 //!
 //! Each line is two pairs of rules: what the participant sends is allowed coming in (ingress)
 //! and what others declare for it going out (egress), and the other way round for what it hears.
+//! Displays and stations also see that devices subscribe to their commands (nothing more), so a
+//! command they send anyway reaches the router and is refused and logged there.
 
 use super::{Role, WardError, WardPlan};
 use serde_json::{Value, json};
@@ -95,12 +97,25 @@ pub fn access_control(plan: &WardPlan) -> Value {
         }
         let (says, hears) = keys_of(plan, role, &name);
         let id = format!("{}-{name}", role.name());
+        // Displays and stations are shown that devices listen to their commands (a subscriber
+        // declaration, nothing else), so a command one of them sends anyway reaches the router,
+        // is refused there and logged, instead of being dropped unseen by its own session.
+        let shown = match role {
+            Role::Display | Role::Station => vec!["rehab/device/*/cmd/**".to_owned()],
+            _ => Vec::new(),
+        };
         let mut rule_ids = Vec::new();
         for (what, messages, flow, keys) in [
             ("says-in", &SAYS[..], "ingress", &says),
             ("says-out", &HEARS[..], "egress", &says),
             ("hears-in", &HEARS[..], "ingress", &hears),
             ("hears-out", &SAYS[..], "egress", &hears),
+            (
+                "attempts-seen",
+                &["declare_subscriber"][..],
+                "egress",
+                &shown,
+            ),
         ] {
             if keys.is_empty() {
                 continue;
