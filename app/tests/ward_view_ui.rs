@@ -101,3 +101,32 @@ fn the_ward_view_shows_every_station_most_urgent_first_with_its_stop() {
         "the view does not say the stop went nowhere"
     );
 }
+
+#[test]
+fn a_session_request_waits_for_the_therapists_confirmation() {
+    let mut h = harness();
+    h.run();
+    h.get_by_label("End bed1").click();
+    h.run();
+    assert!(h.state().1.is_empty(), "sent before it was confirmed");
+    assert!(
+        h.query_by_label_contains("End the session at bed1?")
+            .is_some()
+    );
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(h.state().1.is_empty(), "sent though cancelled");
+    h.get_by_label("Pause bed3").click();
+    h.run();
+    h.get_by_label("Yes, pause").click();
+    h.run();
+    assert_eq!(
+        h.state().1,
+        vec![WardAction::Session(
+            "bed3".into(),
+            rehab_device::protocol::SessionAction::Pause
+        )]
+    );
+    // A faulted robot is offered no start.
+    assert!(h.query_by_label_contains("Start bed2").is_none());
+}

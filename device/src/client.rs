@@ -77,6 +77,8 @@ pub struct DeviceStreams {
     pub stats: mpsc::Receiver<StatsMsg>,
     /// The device's operator inputs (the therapist's button), on change.
     pub input: mpsc::Receiver<protocol::InputMsg>,
+    /// Requests about the station's session from a console (start, pause, resume, stop).
+    pub session_requests: mpsc::Receiver<protocol::SessionRequestMsg>,
 }
 
 impl DeviceClient {
@@ -133,6 +135,12 @@ impl DeviceClient {
             |b| protocol::decode_json::<protocol::InputMsg>(b, "input").ok(),
             &mut subscribers,
         )?;
+        let session_requests = subscribe(
+            &session,
+            &keys.session,
+            |b| protocol::validate_session_request(b).ok(),
+            &mut subscribers,
+        )?;
         Ok((
             Self {
                 session,
@@ -149,6 +157,7 @@ impl DeviceClient {
                 pong,
                 stats,
                 input,
+                session_requests,
             },
         ))
     }
@@ -288,6 +297,25 @@ impl DeviceClient {
         self.session
             .put(&self.keys.session_summary, json)
             .congestion_control(CongestionControl::Drop)
+            .wait()
+            .map_err(zerr)
+    }
+
+    /// Asks the station's app to start, pause, resume or stop its session (`cmd/session`).
+    pub fn request_session(
+        &self,
+        action: protocol::SessionAction,
+        source: &str,
+    ) -> Result<(), ClientError> {
+        let msg = protocol::SessionRequestMsg {
+            version: PROTOCOL_VERSION,
+            action,
+            source: source.to_owned(),
+        };
+        let json = serde_json::to_string(&msg).map_err(|e| ClientError::Zenoh(e.to_string()))?;
+        self.session
+            .put(&self.keys.session_request, json)
+            .congestion_control(CongestionControl::Block)
             .wait()
             .map_err(zerr)
     }

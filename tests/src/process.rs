@@ -47,6 +47,33 @@ impl Drop for KillOnDrop {
     }
 }
 
+/// A child started in a process group of its own (`Command::process_group(0)`, e.g. `xvfb-run`
+/// and the program it runs): the whole group is ended (SIGTERM, then SIGKILL after 2 s) and the
+/// child reaped when the test lets go of it.
+pub struct KillGroupOnDrop(pub Child);
+
+impl Drop for KillGroupOnDrop {
+    fn drop(&mut self) {
+        use nix::sys::signal::{Signal, killpg};
+        use nix::unistd::Pid;
+        let Ok(pid) = i32::try_from(self.0.id()) else {
+            kill_and_reap(&mut self.0);
+            return;
+        };
+        let group = Pid::from_raw(pid);
+        let _ = killpg(group, Signal::SIGTERM);
+        let end = Instant::now() + Duration::from_secs(2);
+        while Instant::now() < end {
+            if matches!(self.0.try_wait(), Ok(Some(_))) {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = killpg(group, Signal::SIGKILL);
+        let _ = self.0.wait();
+    }
+}
+
 /// Kills `child` and waits for it (errors ignored: it may have ended already).
 pub fn kill_and_reap(child: &mut Child) {
     let _ = child.kill();

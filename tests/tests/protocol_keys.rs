@@ -9,8 +9,8 @@
 use rehab_device::control_loop::{SafetyCause, SafetyState};
 use rehab_device::profile::MAX_DOF;
 use rehab_device::protocol::{
-    AssistanceMsg, ControlAction, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION, SessionSummaryMsg,
-    StationSummaryMsg,
+    AssistanceMsg, ControlAction, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION, SessionAction,
+    SessionSummaryMsg, StationSummaryMsg,
 };
 use rehab_tests::process::{
     DeviceProcess, arm_with_heartbeats, collect, drain, heartbeats, proxy_at, serial, wait_for,
@@ -48,6 +48,8 @@ const CHECKED: &[&str] = &[
     "rehab/device/<id>/estop",
     "rehab/device/<id>/cmd/summary",
     "rehab/device/<id>/summary",
+    "rehab/device/<id>/cmd/session",
+    "rehab/device/<id>/session",
     "rehab/estop",
 ];
 
@@ -234,6 +236,31 @@ fn every_documented_key_round_trips_through_the_device_process() {
         }
     };
     assert!(refusal.reason.contains("dancing"), "{}", refusal.reason);
+    // cmd/session → session: a console's request, handed to the station's app; a bad one refused.
+    client
+        .request_session(SessionAction::Pause, "console:protocol-test")
+        .unwrap();
+    let request = streams
+        .session_requests
+        .recv_timeout(timeout)
+        .expect("the session request was not handed on");
+    assert_eq!(
+        (request.action, request.source.as_str()),
+        (SessionAction::Pause, "console:protocol-test")
+    );
+    client
+        .send_raw(
+            &client.keys().session_request,
+            br#"{"version":1,"action":"dance","source":"x"}"#.to_vec(),
+        )
+        .unwrap();
+    let refusal = loop {
+        let r = streams.rejected.recv_timeout(timeout).expect("a rejection");
+        if r.key.ends_with("/cmd/session") {
+            break r;
+        }
+    };
+    assert!(refusal.reason.contains("dance"), "{}", refusal.reason);
     // rehab/estop: the global stop, after a reset back to idle.
     client.control(ControlAction::Reset).unwrap();
     assert!(

@@ -12,9 +12,10 @@ use rehab_device::protocol::ControlAction;
 use rehab_device::ward::configs::read_config;
 use rehab_device::zenoh_config::ZenohArgs;
 use rehab_tests::process::{
-    ASSETS, KillOnDrop, arm_with_heartbeats, device_binary, free_port, heartbeats, rehab_binary,
-    serial, wait_for, wait_until,
+    ASSETS, KillGroupOnDrop, KillOnDrop, arm_with_heartbeats, device_binary, free_port, heartbeats,
+    rehab_binary, serial, wait_for, wait_until,
 };
+use std::os::unix::process::CommandExt as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -507,5 +508,155 @@ fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_statio
     eprintln!(
         "killed station shown after {:.2} s",
         seen.unwrap_or_default()
+    );
+}
+
+#[test]
+fn a_console_starts_pauses_and_ends_a_stations_session_and_the_stations_stop_wins() {
+    use rehab_app::ward::{WardBoard, WardWatch};
+    use rehab_device::protocol::SessionAction;
+    let _turn = serial();
+    let ward = Ward::new("sessions");
+    let _router = ward.router("zenoh/router.json5");
+    let port = free_port();
+    let local = format!("tcp/127.0.0.1:{port}");
+    let _bed1 = ward.station("bed1", &local);
+    // The station's app: the real window, under Xvfb, on the station's loopback.
+    let data = ward.path("data");
+    let _window = KillGroupOnDrop(
+        Command::new("xvfb-run")
+            .process_group(0)
+            .args(["-a", "-s", "-screen 0 1280x720x24"])
+            .arg(rehab_binary())
+            .args(["--device-id", "bed1", "--connect", &local])
+            .args(["--exercise", "block_push", "--quit-after", "90"])
+            .args(["--patient-id", "p-017", "--no-assistant", "--data-dir"])
+            .arg(&data)
+            .env("REHAB_ASSETS", ASSETS)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("xvfb-run is needed (Debian package xvfb; scripts/test installs it)"),
+    );
+    let console = absolute_config(&ward.dir, "zenoh/console-therapist.json5");
+    let watch = WardWatch::start(console, "console:therapist").unwrap();
+    let mut board = WardBoard::default();
+    let clock = Instant::now();
+    let activity_is = |wanted: &'static [&'static str]| {
+        move |b: &WardBoard, now: f64| {
+            b.cards(now).iter().any(|c| {
+                c.id == "bed1"
+                    && c.reachable(now)
+                    && c.summary
+                        .as_ref()
+                        .and_then(|s| s.session.as_ref())
+                        .is_some_and(|p| wanted.contains(&p.activity.as_str()))
+            })
+        }
+    };
+    assert!(
+        board_until(
+            &watch,
+            &mut board,
+            &clock,
+            60.0,
+            || {},
+            activity_is(&["idle"])
+        )
+        .is_some(),
+        "the station's window never said it is ready"
+    );
+    let ask = |action| {
+        // The router may still be sending the first summaries: retry until linked.
+        assert!(wait_until(10.0, || watch
+            .session("bed1", action, "console:therapist")
+            .is_ok()));
+    };
+    ask(SessionAction::Start);
+    assert!(
+        board_until(
+            &watch,
+            &mut board,
+            &clock,
+            15.0,
+            || {},
+            activity_is(&["playing"])
+        )
+        .is_some(),
+        "the ward's start did not start the station's session"
+    );
+    let card = board.cards(clock.elapsed().as_secs_f64())[0].clone();
+    let session = card.summary.unwrap().session.unwrap();
+    assert_eq!(
+        (session.patient.as_str(), session.exercise.as_str()),
+        ("p-017", "block_push")
+    );
+    ask(SessionAction::Pause);
+    assert!(
+        board_until(
+            &watch,
+            &mut board,
+            &clock,
+            10.0,
+            || {},
+            activity_is(&["paused"])
+        )
+        .is_some(),
+        "the ward's pause did not pause it"
+    );
+    ask(SessionAction::Resume);
+    assert!(
+        board_until(
+            &watch,
+            &mut board,
+            &clock,
+            10.0,
+            || {},
+            activity_is(&["playing"])
+        )
+        .is_some(),
+        "the ward's resume did not resume it"
+    );
+    ask(SessionAction::Stop);
+    assert!(
+        board_until(
+            &watch,
+            &mut board,
+            &clock,
+            10.0,
+            || {},
+            activity_is(&["idle", "done"])
+        )
+        .is_some(),
+        "the ward's end did not end it"
+    );
+    // The station's own STOP (its app's e-stop on its loopback) wins over the ward's start.
+    let (station_app, _streams) =
+        DeviceClient::connect(ZenohArgs::client_of(&local).config().unwrap(), "bed1").unwrap();
+    station_app.wait_alive(Duration::from_secs(10)).unwrap();
+    station_app
+        .emergency_stop("bedside", "patient asked")
+        .unwrap();
+    let stopped = |b: &WardBoard, now: f64| {
+        b.cards(now).iter().any(|c| {
+            c.summary
+                .as_ref()
+                .is_some_and(|s| s.state == SafetyState::Stopped)
+        })
+    };
+    assert!(board_until(&watch, &mut board, &clock, 10.0, || {}, stopped).is_some());
+    ask(SessionAction::Start);
+    assert!(
+        board_until(
+            &watch,
+            &mut board,
+            &clock,
+            3.0,
+            || {},
+            activity_is(&["playing"])
+        )
+        .is_none(),
+        "the ward started a session on a robot stopped at the station"
     );
 }

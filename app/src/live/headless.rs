@@ -8,6 +8,7 @@ use crate::live::haptic::{HapticCommand, HapticStats};
 use crate::live::station::{Station, session_summary};
 use crate::recording::{Recorder, RecordingSummary, SessionInfo, recording_path};
 use rehab_device::control_loop::SafetyState;
+use rehab_device::protocol::SessionAction;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use std::path::PathBuf;
@@ -165,6 +166,20 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             },
             |_| {},
         );
+        // A headless session is run by its command line: a console on the ward may end it
+        // early; what else it asks is logged and left.
+        let mut ended = false;
+        for m in station.session_requests.try_iter() {
+            if m.action == SessionAction::Stop {
+                tracing::warn!(source = %m.source, "session ended from the ward");
+                ended = true;
+            } else {
+                tracing::info!(source = %m.source, action = ?m.action, "session request ignored: a headless session runs as its command line says");
+            }
+        }
+        if ended {
+            break;
+        }
         while let Some(e) = shared.events.pop() {
             events.push(e);
         }

@@ -10,7 +10,8 @@ use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceStreams;
 use rehab_device::control_loop::SafetyState;
 use rehab_device::protocol::{
-    ControlAction, InputMsg, PROTOCOL_VERSION, RejectedMsg, SessionSummaryMsg, StatsMsg, StatusMsg,
+    ControlAction, InputMsg, PROTOCOL_VERSION, RejectedMsg, SessionRequestMsg, SessionSummaryMsg,
+    StatsMsg, StatusMsg,
 };
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -54,6 +55,8 @@ pub struct Station {
     pub rejected: mpsc::Receiver<RejectedMsg>,
     /// The device's buttons.
     pub input: mpsc::Receiver<InputMsg>,
+    /// Requests about the session from a console on the ward (through the device).
+    pub session_requests: mpsc::Receiver<SessionRequestMsg>,
     arming: Arming,
     summary_due: f64,
 }
@@ -95,6 +98,7 @@ impl Station {
             device_stats: streams.stats,
             rejected: streams.rejected,
             input: streams.input,
+            session_requests: streams.session_requests,
             arming: Arming::default(),
             summary_due: f64::NEG_INFINITY,
         };

@@ -4,6 +4,7 @@
 
 use crate::ward::{Attention, StationCard, WardBoard, WardEvent, WardWatch};
 use egui::{Color32, RichText};
+use rehab_device::protocol::SessionAction;
 use std::collections::BTreeSet;
 
 /// Narrowest card, points: four to a row on a 1280-point screen.
@@ -16,6 +17,8 @@ pub enum WardAction {
     Stop(String),
     /// Stop every robot.
     StopAll,
+    /// Ask station `id`'s app to start, pause, resume or end its session (after a confirmation).
+    Session(String, SessionAction),
 }
 
 /// The ward view's state.
@@ -28,6 +31,8 @@ pub struct WardView {
     pub note: String,
     alarmed: BTreeSet<String>,
     speaker: Option<crate::ui::assistant::Speaker>,
+    /// A session request waiting for the therapist's confirmation.
+    confirm: Option<(String, SessionAction)>,
 }
 
 impl WardView {
@@ -40,6 +45,7 @@ impl WardView {
             who: who.to_owned(),
             note: String::new(),
             alarmed: BTreeSet::new(),
+            confirm: None,
             speaker: speak.then(crate::ui::assistant::Speaker::find).flatten(),
         }
     }
@@ -107,12 +113,17 @@ impl WardView {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.horizontal_wrapped(|ui| {
                 for card in self.board.cards(now) {
-                    if card_ui(ui, card, now, flash_on, width) {
-                        actions.push(WardAction::Stop(card.id.clone()));
+                    match card_ui(ui, card, now, flash_on, width) {
+                        Some(CardClick::Stop) => actions.push(WardAction::Stop(card.id.clone())),
+                        Some(CardClick::Session(a)) => self.confirm = Some((card.id.clone(), a)),
+                        None => {}
                     }
                 }
             });
         });
+        if let Some(action) = self.confirm_ui(ui) {
+            actions.push(action);
+        }
         for a in &actions {
             self.send(a);
         }
@@ -120,6 +131,41 @@ impl WardView {
         ui.ctx()
             .request_repaint_after(std::time::Duration::from_millis(250));
         actions
+    }
+
+    /// The confirmation of a pending session request; the request once confirmed.
+    fn confirm_ui(&mut self, ui: &mut egui::Ui) -> Option<WardAction> {
+        let (id, action) = self.confirm.clone()?;
+        let verb = session_verb(action);
+        let mut answer = None;
+        let modal = egui::Modal::new(egui::Id::unique("ward-confirm")).show(ui.ctx(), |ui| {
+            ui.label(RichText::new(format!("{verb} the session at {id}?")).size(22.0));
+            ui.label("The station's own STOP always wins.");
+            ui.horizontal(|ui| {
+                if ui
+                    .button(RichText::new(format!("Yes, {}", verb.to_lowercase())).size(20.0))
+                    .clicked()
+                {
+                    answer = Some(true);
+                }
+                if ui.button(RichText::new("Cancel").size(20.0)).clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+        if modal.should_close() && answer.is_none() {
+            answer = Some(false);
+        }
+        match answer? {
+            true => {
+                self.confirm = None;
+                Some(WardAction::Session(id, action))
+            }
+            false => {
+                self.confirm = None;
+                None
+            }
+        }
     }
 
     fn send(&mut self, action: &WardAction) {
@@ -135,6 +181,10 @@ impl WardView {
             WardAction::StopAll => (
                 "STOP sent to every robot of the ward".to_owned(),
                 w.estop_all(&self.who, "ward view stop-all button"),
+            ),
+            WardAction::Session(id, a) => (
+                format!("{} asked of {id}", session_verb(*a)),
+                w.session(id, *a, &self.who),
             ),
         };
         self.note = match result {
@@ -168,11 +218,33 @@ impl WardView {
     }
 }
 
+/// What a click on a card asked for.
+enum CardClick {
+    Stop,
+    Session(SessionAction),
+}
+
+/// The word for a session request.
+fn session_verb(action: SessionAction) -> &'static str {
+    match action {
+        SessionAction::Start => "Start",
+        SessionAction::Pause => "Pause",
+        SessionAction::Resume => "Resume",
+        SessionAction::Stop => "End",
+    }
+}
+
 /// A card's inner margin and border, points.
 const CARD_MARGIN: f32 = 13.0;
 
-/// Draws one card `width` wide; returns whether its STOP was clicked.
-fn card_ui(ui: &mut egui::Ui, card: &StationCard, now: f64, flash_on: bool, width: f32) -> bool {
+/// Draws one card `width` wide; returns what was clicked on it.
+fn card_ui(
+    ui: &mut egui::Ui,
+    card: &StationCard,
+    now: f64,
+    flash_on: bool,
+    width: f32,
+) -> Option<CardClick> {
     let attention = card.attention(now);
     let colour = match attention {
         Attention::Fault | Attention::Stopped => Color32::from_rgb(190, 30, 30),
@@ -186,16 +258,16 @@ fn card_ui(ui: &mut egui::Ui, card: &StationCard, now: f64, flash_on: bool, widt
     } else {
         ui.visuals().extreme_bg_color
     };
-    let mut stop = false;
+    let mut click = None;
     egui::Frame::group(ui.style())
         .fill(fill)
         .stroke(egui::Stroke::new(3.0, colour))
         .inner_margin(10.0)
         .show(ui, |ui| {
             ui.set_width(width);
-            ui.vertical(|ui| card_lines(ui, card, now, attention, colour, &mut stop));
+            ui.vertical(|ui| card_lines(ui, card, now, attention, colour, &mut click));
         });
-    stop
+    click
 }
 
 fn card_lines(
@@ -204,7 +276,7 @@ fn card_lines(
     now: f64,
     attention: Attention,
     colour: Color32,
-    stop: &mut bool,
+    click: &mut Option<CardClick>,
 ) {
     ui.horizontal(|ui| {
         ui.label(RichText::new(&card.id).size(26.0).strong());
@@ -249,7 +321,32 @@ fn card_lines(
             .color(Color32::WHITE),
     )
     .fill(Color32::from_rgb(200, 20, 20));
-    *stop = ui.add(button).clicked();
+    ui.horizontal(|ui| {
+        if ui.add(button).clicked() {
+            *click = Some(CardClick::Stop);
+        }
+        if !card.reachable(now) {
+            return;
+        }
+        let activity = card
+            .summary
+            .as_ref()
+            .and_then(|s| s.session.as_ref())
+            .map(|p| p.activity.as_str());
+        let stopped = attention == Attention::Fault || attention == Attention::Stopped;
+        let offered: &[SessionAction] = match activity {
+            Some("playing" | "resting") => &[SessionAction::Pause, SessionAction::Stop],
+            Some("paused") => &[SessionAction::Resume, SessionAction::Stop],
+            Some(_) if !stopped => &[SessionAction::Start],
+            _ => &[],
+        };
+        for a in offered {
+            let label = RichText::new(format!("{} {}", session_verb(*a), card.id)).size(18.0);
+            if ui.button(label).clicked() {
+                *click = Some(CardClick::Session(*a));
+            }
+        }
+    });
 }
 
 fn session_lines(ui: &mut egui::Ui, p: &rehab_device::protocol::SessionSummaryMsg) {

@@ -5,7 +5,7 @@
 use super::WardEvent;
 use rehab_device::protocol::{
     ControlAction, ControlMsg, DeviceKeys, EmergencyStopMsg, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION,
-    StationSummaryMsg,
+    SessionAction, SessionRequestMsg, StationSummaryMsg,
 };
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock, mpsc};
@@ -78,6 +78,20 @@ impl WardWatch {
     /// Stops every robot of the ward (`rehab/estop`).
     pub fn estop_all(&self, who: &str, why: &str) -> Result<(), String> {
         self.put(GLOBAL_ESTOP_KEY, estop_json(who, why))
+    }
+
+    /// Asks station `id`'s app to start, pause, resume or end its session; `who` goes to its log.
+    pub fn session(&self, id: &str, action: SessionAction, who: &str) -> Result<(), String> {
+        let keys = DeviceKeys::new(id)?;
+        let msg = SessionRequestMsg {
+            version: PROTOCOL_VERSION,
+            action,
+            source: who.to_owned(),
+        };
+        self.put(
+            &keys.session_request,
+            serde_json::to_string(&msg).map_err(|e| e.to_string())?,
+        )
     }
 
     /// Sends station `id`'s device a control command (arm, disarm, reset).

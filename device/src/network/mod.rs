@@ -9,11 +9,13 @@
 
 mod ward_link;
 
+use ward_link::{SessionSummarySlot, WardPublishers};
+
 use crate::control_loop::{LoopCommand, StopSource};
 use crate::profile::DeviceProfile;
 use crate::protocol::{
     self, DeviceKeys, DeviceStateMsg, EmergencyStopMsg, GLOBAL_ESTOP_KEY, MessageError,
-    PROTOCOL_VERSION, RejectedMsg, SessionSummaryMsg, StationSummaryMsg, StatusMsg,
+    PROTOCOL_VERSION, RejectedMsg, StationSummaryMsg, StatusMsg,
 };
 use crate::runner::{DeviceCommand, LoopChannels, Outbound};
 use crossbeam_queue::ArrayQueue;
@@ -31,32 +33,6 @@ pub(crate) type CommandDecoder =
 const STATION_SUMMARY_PERIOD: f64 = 0.1;
 /// An app's session summary older than this is left out of the station's, s (no app there).
 const SESSION_SUMMARY_STALE: f64 = 2.0;
-
-/// The app's latest session summary and when it came (written by a zenoh callback, read by the
-/// publisher thread; never touched by the control loop).
-#[derive(Default)]
-pub(crate) struct SessionSummarySlot {
-    clock: crate::timekeeping::MonotonicClock,
-    latest: std::sync::Mutex<Option<(f64, SessionSummaryMsg)>>,
-}
-
-impl SessionSummarySlot {
-    fn store(&self, m: SessionSummaryMsg) {
-        let now = self.clock.now();
-        if let Ok(mut slot) = self.latest.lock() {
-            *slot = Some((now, m));
-        }
-    }
-
-    /// The latest summary, if it is younger than `stale` s.
-    fn latest(&self, stale: f64) -> Option<SessionSummaryMsg> {
-        let now = self.clock.now();
-        let slot = self.latest.lock().ok()?;
-        slot.as_ref()
-            .filter(|(at, _)| now - at < stale)
-            .map(|(_, m)| m.clone())
-    }
-}
 
 /// What the publisher thread needs beyond the station's own session: the ward's publishers (set
 /// once the ward session is up) and the app's latest session summary.
@@ -189,6 +165,19 @@ impl DeviceNode {
                 })
             }),
         )?;
+        // Session requests (start, pause, stop) go on to the station's app on `session`.
+        let session_out = Arc::new(
+            session
+                .declare_publisher(keys.session.clone())
+                .wait()
+                .map_err(zerr(&keys.session))?,
+        );
+        subscribers.push(declare_session_relay(
+            session,
+            keys,
+            session_out.clone(),
+            &rejections,
+        )?);
         // Emergency stop: any payload stops, on the device's key and the global one.
         subscribers.extend(declare_estops(session, keys, channels)?);
         // Ping → pong, echoed at once from the callback (round-trip measurements).
@@ -232,6 +221,7 @@ impl DeviceNode {
                         channels: channels.clone(),
                         rejections: rejections.clone(),
                         publishers: ward_publishers.clone(),
+                        session_out,
                     },
                 )
             })
@@ -303,6 +293,40 @@ pub(crate) fn declare_command(
         })
         .wait()
         .map_err(zerr(key))
+}
+
+/// `cmd/session` on `on` (the station's own session or the ward's): each valid request is handed
+/// to the station's app on `session`, a bad one refused.
+pub(crate) fn declare_session_relay(
+    on: &zenoh::Session,
+    keys: &DeviceKeys,
+    out: Arc<zenoh::pubsub::Publisher<'static>>,
+    rejections: &Arc<Rejections>,
+) -> Result<zenoh::pubsub::Subscriber<()>, NetworkError> {
+    let reject = rejections.clone();
+    let key = keys.session_request.clone();
+    on.declare_subscriber(&keys.session_request)
+        .callback(move |sample| {
+            let bytes = sample.payload().to_bytes();
+            let result = if bytes.len() > protocol::MAX_JSON_BYTES {
+                Err(MessageError::TooLarge {
+                    bytes: bytes.len(),
+                    limit: protocol::MAX_JSON_BYTES,
+                }
+                .to_string())
+            } else {
+                protocol::validate_session_request(&bytes).map_err(|e| e.to_string())
+            };
+            match result {
+                Ok(m) => {
+                    tracing::info!(action = ?m.action, source = %m.source, "session request");
+                    let _ = out.put(bytes.to_vec()).wait();
+                }
+                Err(reason) => reject.push(&key, reason),
+            }
+        })
+        .wait()
+        .map_err(zerr(&keys.session_request))
 }
 
 /// The decoder of `cmd/control` (arm, disarm, reset, gains) for `profile`.
@@ -378,32 +402,6 @@ pub(crate) fn declare_presence(
         .wait()
         .map_err(zerr(&keys.alive))?;
     Ok((queryable, token))
-}
-
-/// What the device publishes on its ward's session: the low-rate keys only.
-pub(crate) struct WardPublishers {
-    summary: zenoh::pubsub::Publisher<'static>,
-    status: zenoh::pubsub::Publisher<'static>,
-    stats: zenoh::pubsub::Publisher<'static>,
-    rejected: zenoh::pubsub::Publisher<'static>,
-}
-
-impl WardPublishers {
-    pub(crate) fn declare(ward: &zenoh::Session, keys: &DeviceKeys) -> Result<Self, NetworkError> {
-        // Drop, not Block: a slow or lost router never holds up the station's publisher thread.
-        let declare = |key: &String| {
-            ward.declare_publisher(key.clone())
-                .congestion_control(CongestionControl::Drop)
-                .wait()
-                .map_err(zerr(key))
-        };
-        Ok(Self {
-            summary: declare(&keys.summary)?,
-            status: declare(&keys.status)?,
-            stats: declare(&keys.stats)?,
-            rejected: declare(&keys.rejected)?,
-        })
-    }
 }
 
 fn spawn_publisher(

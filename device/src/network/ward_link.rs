@@ -1,24 +1,27 @@
 //! A station's link to its ward: a thread that opens the station's session with the ward's router
 //! (client mode, TLS with the station's certificate), retrying until the router answers, then
 //! declares on it what the ward may see and do of this device — its control commands, the
-//! e-stops, its profile, its liveliness token, its status, statistics and refusals — and holds
+//! e-stops, the session requests for its app, its profile, its liveliness token, its summary,
+//! status, statistics and refusals — and holds
 //! them until the device stops. The state stream and the haptic commands never go on it.
 //!
 //! zenoh's client mode reconnects to the router by itself when a link drops; this thread only
 //! covers a router that is not there yet when the station starts.
 
 use super::{
-    CommandDecoder, NetworkError, Rejections, WardPublishers, control_decoder, declare_command,
-    declare_estops, declare_presence,
+    CommandDecoder, NetworkError, Rejections, control_decoder, declare_command, declare_estops,
+    declare_presence, declare_session_relay, zerr,
 };
 use crate::profile::DeviceProfile;
 use crate::protocol::DeviceKeys;
+use crate::protocol::SessionSummaryMsg;
 use crate::runner::LoopChannels;
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, OnceLock};
 use std::thread::JoinHandle;
 use std::time::Duration;
 use zenoh::Wait as _;
+use zenoh::qos::CongestionControl;
 
 /// How long between two tries to reach the router.
 const RETRY: Duration = Duration::from_secs(1);
@@ -33,6 +36,8 @@ pub(crate) struct StationSurface {
     pub channels: LoopChannels,
     pub rejections: Arc<Rejections>,
     pub publishers: Arc<OnceLock<WardPublishers>>,
+    /// The station's own `session` publisher: session requests from the ward go to its app.
+    pub session_out: Arc<zenoh::pubsub::Publisher<'static>>,
 }
 
 /// Starts the station's ward thread; it ends when the device's stop flag is set.
@@ -102,6 +107,12 @@ fn declare(session: &zenoh::Session, s: &StationSurface) -> Result<Declared, Net
         &s.rejections,
     )?];
     subscribers.extend(declare_estops(session, &s.keys, &s.channels)?);
+    subscribers.push(declare_session_relay(
+        session,
+        &s.keys,
+        s.session_out.clone(),
+        &s.rejections,
+    )?);
     let (queryable, token) = declare_presence(session, &s.keys, s.profile_json.clone())?;
     let _ = s.publishers.set(WardPublishers::declare(session, &s.keys)?);
     Ok(Declared {
@@ -109,4 +120,56 @@ fn declare(session: &zenoh::Session, s: &StationSurface) -> Result<Declared, Net
         _queryable: queryable,
         _token: token,
     })
+}
+
+/// What the device publishes on its ward's session: the low-rate keys only.
+pub(crate) struct WardPublishers {
+    pub(super) summary: zenoh::pubsub::Publisher<'static>,
+    pub(super) status: zenoh::pubsub::Publisher<'static>,
+    pub(super) stats: zenoh::pubsub::Publisher<'static>,
+    pub(super) rejected: zenoh::pubsub::Publisher<'static>,
+}
+
+impl WardPublishers {
+    pub(crate) fn declare(ward: &zenoh::Session, keys: &DeviceKeys) -> Result<Self, NetworkError> {
+        // Drop, not Block: a slow or lost router never holds up the station's publisher thread.
+        let declare = |key: &String| {
+            ward.declare_publisher(key.clone())
+                .congestion_control(CongestionControl::Drop)
+                .wait()
+                .map_err(zerr(key))
+        };
+        Ok(Self {
+            summary: declare(&keys.summary)?,
+            status: declare(&keys.status)?,
+            stats: declare(&keys.stats)?,
+            rejected: declare(&keys.rejected)?,
+        })
+    }
+}
+
+/// The app's latest session summary and when it came (written by a zenoh callback, read by the
+/// publisher thread; never touched by the control loop).
+#[derive(Default)]
+pub(crate) struct SessionSummarySlot {
+    clock: crate::timekeeping::MonotonicClock,
+    latest: std::sync::Mutex<Option<(f64, SessionSummaryMsg)>>,
+}
+
+impl SessionSummarySlot {
+    pub(super) fn store(&self, m: SessionSummaryMsg) {
+        let now = self.clock.now();
+        if let Ok(mut slot) = self.latest.lock() {
+            *slot = Some((now, m));
+        }
+    }
+
+    /// The latest summary, if it is younger than `stale` s.
+    pub(super) fn latest(&self, stale: f64) -> Option<SessionSummaryMsg> {
+        let now = self.clock.now();
+        let slot = self.latest.lock().ok()?;
+        slot.as_ref()
+            .filter(|(at, _)| now - at < stale)
+            .map(|(_, m)| m.clone())
+    }
 }

@@ -42,6 +42,10 @@ pub struct DeviceKeys {
     pub session_summary: String,
     /// `rehab/device/<id>/summary`: [`StationSummaryMsg`] (JSON) at 10 Hz, for the ward.
     pub summary: String,
+    /// `rehab/device/<id>/cmd/session`: [`SessionRequestMsg`] (JSON) from a console.
+    pub session_request: String,
+    /// `rehab/device/<id>/session`: the accepted [`SessionRequestMsg`], for the station's app.
+    pub session: String,
 }
 
 /// `rehab/estop`: emergency stop for every device (any payload stops them).
@@ -79,6 +83,8 @@ impl DeviceKeys {
             input: k("input"),
             session_summary: k("cmd/summary"),
             summary: k("summary"),
+            session_request: k("cmd/session"),
+            session: k("session"),
         })
     }
 }

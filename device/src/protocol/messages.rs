@@ -377,3 +377,31 @@ pub struct StationSummaryMsg {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub session: Option<SessionSummaryMsg>,
 }
+
+/// What a session request asks of the station's app.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SessionAction {
+    /// Start the session the station's console has ready (the patient's prescribed exercise).
+    Start,
+    /// Pause the game.
+    Pause,
+    /// Resume it.
+    Resume,
+    /// End the session (recorded and kept, as the console's Stop).
+    Stop,
+}
+
+/// A request to the station's app about its session (JSON), from a console on the ward
+/// (`cmd/session`); the device hands it to its app on `session`. The station's own STOP wins: a
+/// start is refused while the robot is stopped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionRequestMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// What to do.
+    pub action: SessionAction,
+    /// Who asks (a console's certificate name), for the station's log.
+    pub source: String,
+}

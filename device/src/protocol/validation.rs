@@ -463,3 +463,19 @@ pub fn validate_session_summary(bytes: &[u8]) -> Result<SessionSummaryMsg, Messa
     )?;
     Ok(m)
 }
+
+/// Validates a session request (`cmd/session`).
+pub fn validate_session_request(bytes: &[u8]) -> Result<SessionRequestMsg, MessageError> {
+    const KIND: &str = "session request";
+    let m: SessionRequestMsg = decode_json(bytes, KIND)?;
+    check_version(KIND, m.version)?;
+    if m.source.chars().count() > MAX_SUMMARY_TEXT || m.source.chars().any(char::is_control) {
+        return Err(invalid(
+            KIND,
+            "source".into(),
+            m.source.chars().count() as f64,
+            format!("at most {MAX_SUMMARY_TEXT} printable characters"),
+        ));
+    }
+    Ok(m)
+}

@@ -181,6 +181,16 @@ impl ConsolePanel {
         serde_json::from_value(self.working.clone()).map_err(|e| ("exercise".into(), e.to_string()))
     }
 
+    /// Whether a game runs.
+    pub fn is_running(&self) -> bool {
+        self.running
+    }
+
+    /// Shows the game paused (`true`) or playing, as a pause from elsewhere (the ward) left it.
+    pub fn set_paused(&mut self, paused: bool) {
+        self.paused = paused && self.running;
+    }
+
     /// Whether a game runs (set by the app).
     pub fn set_running(&mut self, running: bool) {
         self.running = running;

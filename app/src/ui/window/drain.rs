@@ -115,8 +115,57 @@ impl RehabApp {
                 lines.push("via point marked from the device's button".into());
             }
         }
+        let requests: Vec<SessionRequestMsg> = r.session_requests.try_iter().collect();
         while let Ok(line) = self.recordings_closed.1.try_recv() {
             lines.push(line);
+        }
+        for m in requests {
+            lines.push(self.on_session_request(&m));
+        }
+    }
+
+    /// A console on the ward asks to start, pause, resume or end the session; returns the line
+    /// for the event log. The station's own STOP wins: nothing starts while the robot is stopped.
+    fn on_session_request(&mut self, m: &SessionRequestMsg) -> String {
+        let who = &m.source;
+        let stopped = self.status.as_ref().is_some_and(|s| s.state.is_stopped());
+        let running = self.console.is_running();
+        match m.action {
+            SessionAction::Start if stopped => format!(
+                "{who} asked to start: refused, the robot is stopped at the station (reset it \
+                 here first)"
+            ),
+            SessionAction::Start if running => {
+                format!("{who} asked to start: refused, a session is running")
+            }
+            SessionAction::Start => match self.console.exercise() {
+                Ok(e) => {
+                    self.act(ConsoleAction::Start(Box::new(e)));
+                    format!("session started from the ward by {who}")
+                }
+                Err((field, why)) => {
+                    format!(
+                        "{who} asked to start: refused, the exercise is not valid ({field}: {why})"
+                    )
+                }
+            },
+            SessionAction::Pause | SessionAction::Resume if running => {
+                let pause = m.action == SessionAction::Pause;
+                self.console.set_paused(pause);
+                self.act(ConsoleAction::Pause(pause));
+                format!(
+                    "session {} from the ward by {who}",
+                    if pause { "paused" } else { "resumed" }
+                )
+            }
+            SessionAction::Stop if running => {
+                self.act(ConsoleAction::Stop);
+                format!("session ended from the ward by {who}")
+            }
+            _ => format!(
+                "{who} asked to {:?} the session: nothing is running",
+                m.action
+            ),
         }
     }
 

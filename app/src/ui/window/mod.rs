@@ -16,7 +16,7 @@ use crate::recording::{Recorder, RecorderHandle, RecordingSummary, SessionInfo, 
 use crate::render::{Camera, SceneCallback, WindowScene};
 use crate::ui::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
 use egui::{Color32, RichText};
-use rehab_device::protocol::{ControlAction, StatusMsg};
+use rehab_device::protocol::{ControlAction, SessionAction, SessionRequestMsg, StatusMsg};
 use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
