@@ -402,7 +402,8 @@ fn board_until(
         if f(board, now) {
             return Some(now - start);
         }
-        std::thread::sleep(Duration::from_millis(20));
+        // Often enough for a keep-alive of heartbeats (the device's watchdog is 20 ms).
+        std::thread::sleep(Duration::from_millis(5));
     }
     None
 }
@@ -486,11 +487,15 @@ fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_statio
         "the station's loop stalled: {} samples",
         states.len()
     );
+    let not_armed = states
+        .iter()
+        .find(|s| s.safety_state != SafetyState::Armed as u8);
     assert!(
-        states
-            .iter()
-            .all(|s| s.safety_state == SafetyState::Armed as u8),
-        "the station's session did not go on without the router"
+        not_armed.is_none(),
+        "the station's session did not go on without the router: state {:?} cause {:?} at {:?}",
+        not_armed.map(|s| s.safety_state),
+        not_armed.map(|s| s.safety_cause),
+        not_armed.map(|s| s.time)
     );
     // The router comes back: so does the card.
     let _router = ward.router("zenoh/router.json5");
@@ -658,5 +663,55 @@ fn a_console_starts_pauses_and_ends_a_stations_session_and_the_stations_stop_win
         )
         .is_none(),
         "the ward started a session on a robot stopped at the station"
+    );
+}
+
+#[test]
+fn the_bedside_app_joins_its_embedded_device_to_the_ward() {
+    use rehab_app::ward::{Attention, WardBoard, WardWatch};
+    let _turn = serial();
+    let ward = Ward::new("embedded");
+    let _router = ward.router("zenoh/router.json5");
+    // `rehab --ward`: the window's own simulated device joins the ward as station bed2.
+    let _window = KillGroupOnDrop(
+        Command::new("xvfb-run")
+            .process_group(0)
+            .current_dir(&ward.dir)
+            .args(["-a", "-s", "-screen 0 1280x720x24"])
+            .arg(rehab_binary())
+            .args(["--ward", "zenoh/station-bed2.json5", "--profile", "planar"])
+            .args([
+                "--quit-after",
+                "60",
+                "--patient-id",
+                "p-042",
+                "--no-assistant",
+            ])
+            .arg("--data-dir")
+            .arg(ward.path("data"))
+            .env("REHAB_ASSETS", ASSETS)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("xvfb-run is needed (Debian package xvfb; scripts/test installs it)"),
+    );
+    let console = absolute_config(&ward.dir, "zenoh/console-therapist.json5");
+    let watch = WardWatch::start(console, "console:therapist").unwrap();
+    let mut board = WardBoard::default();
+    let clock = Instant::now();
+    let ready = |b: &WardBoard, now: f64| {
+        b.cards(now).iter().any(|c| {
+            c.id == "bed2"
+                && c.attention(now) == Attention::Quiet
+                && c.summary
+                    .as_ref()
+                    .and_then(|s| s.session.as_ref())
+                    .is_some_and(|p| p.patient == "p-042")
+        })
+    };
+    assert!(
+        board_until(&watch, &mut board, &clock, 60.0, || {}, ready).is_some(),
+        "the bedside app's embedded device never showed on the ward as bed2"
     );
 }

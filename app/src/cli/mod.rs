@@ -35,6 +35,11 @@ pub struct Args {
     /// router given by the zenoh options).
     #[arg(long = "device-id")]
     pub device_id: Option<String>,
+    /// Join the embedded simulated device to a ward: the station's configuration from `rehab
+    /// ward config` (`station-ID.json5`); the device takes the station's name as its id
+    /// (docs/ward.md).
+    #[arg(long, conflicts_with = "device_id")]
+    pub ward: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) zenoh: rehab_device::zenoh_config::ZenohArgs,
     /// Exercise preset to select (a file stem in assets/exercises, e.g. clock_planar).

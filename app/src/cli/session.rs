@@ -58,6 +58,7 @@ pub fn run(
         Some(("sim", profile)) => DeviceChoice::Embedded {
             profile: profile.to_owned(),
             patient: Some(patient.to_owned()),
+            ward: None,
         },
         Some(("id", id)) => DeviceChoice::Remote {
             id: id.to_owned(),

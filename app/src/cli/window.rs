@@ -26,6 +26,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => DeviceChoice::Embedded {
             profile: args.profile.clone(),
             patient: Some(args.patient.clone()),
+            ward: args.ward.clone(),
         },
     };
     let options = WindowOptions {

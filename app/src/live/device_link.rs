@@ -47,8 +47,14 @@ pub struct EmbeddedDevice {
 }
 
 impl EmbeddedDevice {
-    /// Starts `rehab device --sim <profile>` (this executable) with a virtual patient.
-    pub fn start(profile: &str, patient: Option<&str>, id: &str) -> Result<Self, LinkError> {
+    /// Starts `rehab device --sim <profile>` (this executable) with a virtual patient, joined to
+    /// the ward of the station configuration `ward` if given.
+    pub fn start(
+        profile: &str,
+        patient: Option<&str>,
+        id: &str,
+        ward: Option<&std::path::Path>,
+    ) -> Result<Self, LinkError> {
         let port = rehab_device::zenoh_config::free_loopback_port().map_err(LinkError::Port)?;
         let endpoint = format!("tcp/127.0.0.1:{port}");
         let exe = std::env::current_exe().map_err(|source| LinkError::Spawn {
@@ -65,6 +71,9 @@ impl EmbeddedDevice {
             .stdout(Stdio::null());
         if let Some(p) = patient {
             command.args(["--patient", p]);
+        }
+        if let Some(w) = ward {
+            command.arg("--ward").arg(w);
         }
         let child = command.spawn().map_err(|source| LinkError::Spawn {
             command: format!("{} device --sim {profile}", exe.display()),
@@ -114,6 +123,9 @@ pub enum DeviceChoice {
         profile: String,
         /// Patient preset.
         patient: Option<String>,
+        /// The station's ward configuration (`station-ID.json5`): the device joins the ward
+        /// through its router, with the station's name as its id.
+        ward: Option<std::path::PathBuf>,
     },
     /// Connect to a running device with this id through these zenoh options.
     Remote {
@@ -124,12 +136,32 @@ pub enum DeviceChoice {
     },
 }
 
+/// The station a ward configuration is for (its certificate's name), checked as the device
+/// will check it.
+fn station_of(path: &std::path::Path) -> Result<String, LinkError> {
+    use rehab_device::ward::{Role, configs};
+    let what = format!("--ward {}", path.display());
+    let fail = |message: String| LinkError::Device {
+        id: "embedded".into(),
+        message,
+    };
+    let config = configs::read_config(path).map_err(|e| fail(e.to_string()))?;
+    configs::check_member(&config, &what, (Role::Station, None)).map_err(|e| fail(e.to_string()))
+}
+
 /// Connects (starting the embedded device first if asked).
 pub fn connect(choice: &DeviceChoice) -> Result<(DeviceLink, DeviceStreams), LinkError> {
     let (embedded, id, zenoh) = match choice {
-        DeviceChoice::Embedded { profile, patient } => {
-            let id = format!("embedded-{}", std::process::id());
-            let device = EmbeddedDevice::start(profile, patient.as_deref(), &id)?;
+        DeviceChoice::Embedded {
+            profile,
+            patient,
+            ward,
+        } => {
+            let id = match ward {
+                Some(path) => station_of(path)?,
+                None => format!("embedded-{}", std::process::id()),
+            };
+            let device = EmbeddedDevice::start(profile, patient.as_deref(), &id, ward.as_deref())?;
             let zenoh = ZenohArgs::client_of(&device.endpoint);
             (Some(device), id, zenoh)
         }

@@ -482,6 +482,11 @@ fn spawn_publisher(
                                 insecure_listen: insecure_listen.clone(),
                                 ..StatusMsg::new(time, st, cause)
                             };
+                            // A change of state goes into the station's summary at once
+                            // (a ward's card shows a fault without waiting for the next tenth).
+                            if station.state != msg.state {
+                                next_station_summary = f64::NEG_INFINITY;
+                            }
                             (station.time, station.state) = (msg.time, msg.state);
                             station.cause.clone_from(&msg.cause);
                             let json = serde_json::to_string(&msg).unwrap_or_default();

@@ -66,9 +66,14 @@ impl RehabApp {
                 self.options.patient_id = p;
             }
             ConsoleAction::RestartDevice { profile, patient } => {
+                let ward = match &self.options.device {
+                    DeviceChoice::Embedded { ward, .. } => ward.clone(),
+                    DeviceChoice::Remote { .. } => None,
+                };
                 self.options.device = DeviceChoice::Embedded {
                     profile,
                     patient: Some(patient),
+                    ward,
                 };
                 self.console.set_running(false);
                 self.restart_pending = true;

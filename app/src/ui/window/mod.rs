@@ -123,7 +123,9 @@ impl RehabApp {
         }
         cc.egui_ctx.set_zoom_factor(1.0);
         let (profile, patient) = match &options.device {
-            DeviceChoice::Embedded { profile, patient } => (
+            DeviceChoice::Embedded {
+                profile, patient, ..
+            } => (
                 profile.clone(),
                 patient.clone().unwrap_or_else(|| "healthy".into()),
             ),

@@ -7,8 +7,12 @@
 //!   against a raw UDP ping-pong on loopback.
 //! - `wall`: the rendered stiffness and stability of a virtual wall held by the app-side proxy,
 //!   with the proxy delayed by the measured network latency, against zero delay.
+//! - `ward`: a ward under load seen from a console through its router (`scripts/bench_ward.sh`
+//!   starts the router and the stations).
 
 #![allow(clippy::disallowed_methods)] // A benchmark reads the wall clock.
+
+mod ward;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
@@ -75,6 +79,26 @@ enum Bench {
         /// Proxy delay, s (use the measured zenoh p99).
         #[arg(long, default_value_t = 0.0007)]
         delay: f64,
+    },
+    /// A ward under load, from a console through its router: the probe station stopped and
+    /// reset over and over (request → its card says so), summaries/s, the stations' loop
+    /// statistics, the router's CPU.
+    Ward {
+        /// The console's zenoh configuration (`rehab ward config`).
+        #[arg(long)]
+        config: std::path::PathBuf,
+        /// The probe station (a device with no app).
+        #[arg(long)]
+        probe: String,
+        /// Every station to watch, comma-separated (the probe among them).
+        #[arg(long, value_delimiter = ',')]
+        stations: Vec<String>,
+        /// Seconds of probing.
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
+        /// The router's process id, for its CPU time.
+        #[arg(long = "router-pid")]
+        router_pid: Option<u32>,
     },
 }
 
@@ -504,6 +528,13 @@ fn main() -> anyhow::Result<()> {
             t7_latency_ms,
         } => daq(samples, seconds, t7_latency_ms)?,
         Bench::Wall { delay } => wall(delay)?,
+        Bench::Ward {
+            config,
+            probe,
+            stations,
+            seconds,
+            router_pid,
+        } => ward::run(&config, &probe, &stations, seconds, router_pid)?,
     }
     Ok(())
 }
