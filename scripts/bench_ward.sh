@@ -41,7 +41,7 @@ done
 sleep 2
 for i in $(seq 1 "$N"); do
   P=$((PORT + 1 + i))
-  "$R" --connect "tcp/127.0.0.1:$P" --data-dir data session --headless --device "id:bed$i" \
+  "$R" --connect "tcp/127.0.0.1:$P" --data-dir "data$i" session --headless --device "id:bed$i" \
     --exercise clock_planar --duration $((SECONDS_RUN + 20)) --patient-id "p-$i" \
     > "session$i.log" 2>&1 &
 done

@@ -268,6 +268,23 @@ mod tests {
         // The display bound to bed1 watches only bed1.
         assert!(text.contains("rehab/device/bed1/status"));
         assert!(!text.contains("rehab/device/*/status"));
+        // Displays and stations are shown the devices' command subscriptions (so what they send
+        // anyway reaches the router and is logged), consoles need no such rule.
+        let ids: Vec<&str> = acl["rules"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|r| r["id"].as_str())
+            .filter(|id| id.ends_with("attempts-seen"))
+            .collect();
+        assert_eq!(
+            ids,
+            [
+                "station-bed1-attempts-seen",
+                "station-bed2-attempts-seen",
+                "display-tablet-attempts-seen"
+            ]
+        );
     }
 
     #[test]
