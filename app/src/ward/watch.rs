@@ -62,9 +62,12 @@ impl WardWatch {
             .session
             .get()
             .ok_or_else(|| "not linked to the ward's router yet".to_owned())?;
+        // Sent at once (express), never dropped (block): an e-stop or a request of the
+        // therapist's is one small message.
         session
             .put(key, json)
             .congestion_control(CongestionControl::Block)
+            .express(true)
             .wait()
             .map_err(|e| e.to_string())
     }

@@ -133,9 +133,14 @@ pub(crate) struct WardPublishers {
 impl WardPublishers {
     pub(crate) fn declare(ward: &zenoh::Session, keys: &DeviceKeys) -> Result<Self, NetworkError> {
         // Drop, not Block: a slow or lost router never holds up the station's publisher thread.
+        // Express and above the data priority: a few small messages a second, each sent at once
+        // rather than batched behind others, so a change of state reaches the cards without
+        // waiting (and is not the one dropped when a queue is momentarily full).
         let declare = |key: &String| {
             ward.declare_publisher(key.clone())
                 .congestion_control(CongestionControl::Drop)
+                .priority(zenoh::qos::Priority::InteractiveHigh)
+                .express(true)
                 .wait()
                 .map_err(zerr(key))
         };

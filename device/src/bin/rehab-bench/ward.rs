@@ -118,8 +118,11 @@ pub fn run(
         action: ControlAction::Reset,
     })?;
     while start.elapsed().as_secs_f64() < seconds {
+        // As the ward view sends it (`WardWatch`): express, blocking.
         session
             .put(&probe_keys.estop, estop.clone())
+            .congestion_control(zenoh::qos::CongestionControl::Block)
+            .express(true)
             .wait()
             .map_err(|e| anyhow::anyhow!("{e}"))?;
         match wait_state(&[SafetyState::Stopping, SafetyState::Stopped], 5.0) {
@@ -130,6 +133,8 @@ pub fn run(
         let _ = wait_state(&[SafetyState::Stopped], 5.0);
         session
             .put(&probe_keys.control, reset.clone())
+            .congestion_control(zenoh::qos::CongestionControl::Block)
+            .express(true)
             .wait()
             .map_err(|e| anyhow::anyhow!("{e}"))?;
         match wait_state(&[SafetyState::Idle], 5.0) {
