@@ -597,45 +597,19 @@ fn a_console_starts_pauses_and_ends_a_stations_session_and_the_stations_stop_win
         (session.patient.as_str(), session.exercise.as_str()),
         ("p-017", "block_push")
     );
-    ask(SessionAction::Pause);
-    assert!(
-        board_until(
-            &watch,
-            &mut board,
-            &clock,
-            10.0,
-            || {},
-            activity_is(&["paused"])
-        )
-        .is_some(),
-        "the ward's pause did not pause it"
-    );
-    ask(SessionAction::Resume);
-    assert!(
-        board_until(
-            &watch,
-            &mut board,
-            &clock,
-            10.0,
-            || {},
-            activity_is(&["playing"])
-        )
-        .is_some(),
-        "the ward's resume did not resume it"
-    );
-    ask(SessionAction::Stop);
-    assert!(
-        board_until(
-            &watch,
-            &mut board,
-            &clock,
-            10.0,
-            || {},
-            activity_is(&["idle", "done"])
-        )
-        .is_some(),
-        "the ward's end did not end it"
-    );
+    let steps: [(SessionAction, &'static [&'static str]); 3] = [
+        (SessionAction::Pause, &["paused"]),
+        (SessionAction::Resume, &["playing"]),
+        (SessionAction::Stop, &["idle", "done"]),
+    ];
+    for (action, wanted) in steps {
+        ask(action);
+        let done = board_until(&watch, &mut board, &clock, 10.0, || {}, activity_is(wanted));
+        assert!(
+            done.is_some(),
+            "the ward's {action:?} did not make it {wanted:?}"
+        );
+    }
     // The station's own STOP (its app's e-stop on its loopback) wins over the ward's start.
     let (station_app, _streams) =
         DeviceClient::connect(ZenohArgs::client_of(&local).config().unwrap(), "bed1").unwrap();
