@@ -48,16 +48,18 @@ pub struct ZenohArgs {
 /// Transports this build of zenoh has (`transport_tcp`, `transport_tls`).
 const SUPPORTED_TRANSPORTS: &[&str] = &["tcp", "tls"];
 
+/// The host of an endpoint `PROTO/HOST:PORT` (zenoh's `?metadata` and `#config` parts and the
+/// port dropped, the brackets of an IPv6 address removed).
+pub fn endpoint_host(endpoint: &str) -> &str {
+    let address = endpoint.split_once('/').map_or(endpoint, |(_, a)| a);
+    let address = address.split(['?', '#']).next().unwrap_or(address);
+    let host = address.rsplit_once(':').map_or(address, |(h, _port)| h);
+    host.trim_start_matches('[').trim_end_matches(']')
+}
+
 /// Whether an endpoint's host is a loopback address (`127.0.0.0/8`, `::1`, `localhost`).
 fn is_loopback_endpoint(endpoint: &str) -> bool {
-    let address = endpoint.split_once('/').map_or(endpoint, |(_, a)| a);
-    // Drop zenoh's `?metadata` and `#config` parts, then the port.
-    let address = address.split(['?', '#']).next().unwrap_or(address);
-    let host = match address.rsplit_once(':') {
-        Some((host, _port)) => host,
-        None => address,
-    };
-    let host = host.trim_start_matches('[').trim_end_matches(']');
+    let host = endpoint_host(endpoint);
     host == "localhost"
         || host
             .parse::<std::net::IpAddr>()
@@ -275,6 +277,13 @@ mod tests {
             "[]"
         );
         assert_eq!(client.get_json("scouting/gossip/enabled").unwrap(), "false");
+    }
+
+    #[test]
+    fn endpoint_hosts() {
+        assert_eq!(endpoint_host("tls/127.0.0.1:7447"), "127.0.0.1");
+        assert_eq!(endpoint_host("tls/[::1]:7447"), "::1");
+        assert_eq!(endpoint_host("tls/ward:7447#iface=eth0"), "ward");
     }
 
     #[test]

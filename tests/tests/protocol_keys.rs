@@ -29,6 +29,20 @@ fn documented_keys() -> Vec<String> {
         .collect()
 }
 
+/// The next refusal of a command on the key ending in `suffix` (others are skipped).
+fn refusal_on(
+    streams: &rehab_device::client::DeviceStreams,
+    suffix: &str,
+    timeout: Duration,
+) -> rehab_device::protocol::RejectedMsg {
+    loop {
+        let r = streams.rejected.recv_timeout(timeout).expect("a rejection");
+        if r.key.ends_with(suffix) {
+            return r;
+        }
+    }
+}
+
 /// The keys this test checks, in the order it checks them.
 const CHECKED: &[&str] = &[
     "rehab/device/<id>/alive",
@@ -166,12 +180,7 @@ fn every_documented_key_round_trips_through_the_device_process() {
     let mut bad = assist;
     bad.stiffness = f64::NAN;
     client.send_assistance(&bad).unwrap();
-    let refusal = loop {
-        let r = streams.rejected.recv_timeout(timeout).expect("a rejection");
-        if r.key.ends_with("/cmd/assistance") {
-            break r;
-        }
-    };
+    let refusal = refusal_on(&streams, "/cmd/assistance", timeout);
     assert!(refusal.reason.contains("stiffness"), "{}", refusal.reason);
     // estop: a controlled stop, latched.
     client.emergency_stop("protocol test", "estop key").unwrap();
@@ -229,12 +238,7 @@ fn every_documented_key_round_trips_through_the_device_process() {
             br#"{"version":1,"patient":"p","exercise":"e","activity":"dancing","done":0,"total":0,"elapsed":0,"idle_alert":false}"#.to_vec(),
         )
         .unwrap();
-    let refusal = loop {
-        let r = streams.rejected.recv_timeout(timeout).expect("a rejection");
-        if r.key.ends_with("/cmd/summary") {
-            break r;
-        }
-    };
+    let refusal = refusal_on(&streams, "/cmd/summary", timeout);
     assert!(refusal.reason.contains("dancing"), "{}", refusal.reason);
     // cmd/session → session: a console's request, handed to the station's app; a bad one refused.
     client
@@ -254,12 +258,7 @@ fn every_documented_key_round_trips_through_the_device_process() {
             br#"{"version":1,"action":"dance","source":"x"}"#.to_vec(),
         )
         .unwrap();
-    let refusal = loop {
-        let r = streams.rejected.recv_timeout(timeout).expect("a rejection");
-        if r.key.ends_with("/cmd/session") {
-            break r;
-        }
-    };
+    let refusal = refusal_on(&streams, "/cmd/session", timeout);
     assert!(refusal.reason.contains("dance"), "{}", refusal.reason);
     // rehab/estop: the global stop, after a reset back to idle.
     client.control(ControlAction::Reset).unwrap();

@@ -6,6 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 #![allow(clippy::disallowed_methods)] // Wall-clock timeouts of a test harness.
 
+use rehab_app::ward::{Attention, WardBoard, WardWatch};
 use rehab_device::client::{DeviceClient, DeviceStreams};
 use rehab_device::control_loop::SafetyState;
 use rehab_device::protocol::ControlAction;
@@ -104,6 +105,33 @@ impl Ward {
                 .spawn()
                 .unwrap(),
         )
+    }
+
+    /// The bedside window (`rehab ARGS`) under Xvfb, run in the ward's folder, its data there, no
+    /// assistant; the whole process group ends with the test.
+    fn window(&self, args: &[&str]) -> KillGroupOnDrop {
+        KillGroupOnDrop(
+            Command::new("xvfb-run")
+                .process_group(0)
+                .current_dir(&self.dir)
+                .args(["-a", "-s", "-screen 0 1280x720x24"])
+                .arg(rehab_binary())
+                .args(args)
+                .args(["--no-assistant", "--data-dir"])
+                .arg(self.path("data"))
+                .env("REHAB_ASSETS", ASSETS)
+                .env("RUST_LOG", "warn")
+                .stdout(Stdio::null())
+                .stderr(Stdio::inherit())
+                .spawn()
+                .expect("xvfb-run is needed (Debian package xvfb; scripts/test installs it)"),
+        )
+    }
+
+    /// The therapist's console on the ward: a `WardWatch` holding its certificate.
+    fn console_watch(&self) -> WardWatch {
+        let config = absolute_config(&self.dir, "zenoh/console-therapist.json5");
+        WardWatch::start(config, "console:therapist").unwrap()
     }
 
     /// A client of device `id` through the router, holding participant `member`'s certificate.
@@ -382,12 +410,12 @@ fn bad_set_ups_are_refused_at_start_with_the_reason() {
 
 /// The console's board, fed by a real `WardWatch` through the router, polled until `f` holds.
 fn board_until(
-    watch: &rehab_app::ward::WardWatch,
-    board: &mut rehab_app::ward::WardBoard,
+    watch: &WardWatch,
+    board: &mut WardBoard,
     clock: &Instant,
     seconds: f64,
     mut keep_alive: impl FnMut(),
-    f: impl Fn(&rehab_app::ward::WardBoard, f64) -> bool,
+    f: impl Fn(&WardBoard, f64) -> bool,
 ) -> Option<f64> {
     let start = clock.elapsed().as_secs_f64();
     while clock.elapsed().as_secs_f64() - start < seconds {
@@ -410,7 +438,6 @@ fn board_until(
 
 #[test]
 fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_station_plays_on() {
-    use rehab_app::ward::{Attention, WardBoard, WardWatch};
     use rehab_device::protocol::{PROTOCOL_VERSION, SessionSummaryMsg};
     let _turn = serial();
     let ward = Ward::new("faults");
@@ -439,8 +466,7 @@ fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_statio
             app.send_session_summary(&summary).unwrap();
         }
     };
-    let console = absolute_config(&ward.dir, "zenoh/console-therapist.json5");
-    let watch = WardWatch::start(console, "console:therapist").unwrap();
+    let watch = ward.console_watch();
     let mut board = WardBoard::default();
     let clock = Instant::now();
     let playing = |b: &WardBoard, now: f64| {
@@ -518,7 +544,6 @@ fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_statio
 
 #[test]
 fn a_console_starts_pauses_and_ends_a_stations_session_and_the_stations_stop_wins() {
-    use rehab_app::ward::{WardBoard, WardWatch};
     use rehab_device::protocol::SessionAction;
     let _turn = serial();
     let ward = Ward::new("sessions");
@@ -527,25 +552,19 @@ fn a_console_starts_pauses_and_ends_a_stations_session_and_the_stations_stop_win
     let local = format!("tcp/127.0.0.1:{port}");
     let _bed1 = ward.station("bed1", &local);
     // The station's app: the real window, under Xvfb, on the station's loopback.
-    let data = ward.path("data");
-    let _window = KillGroupOnDrop(
-        Command::new("xvfb-run")
-            .process_group(0)
-            .args(["-a", "-s", "-screen 0 1280x720x24"])
-            .arg(rehab_binary())
-            .args(["--device-id", "bed1", "--connect", &local])
-            .args(["--exercise", "block_push", "--quit-after", "90"])
-            .args(["--patient-id", "p-017", "--no-assistant", "--data-dir"])
-            .arg(&data)
-            .env("REHAB_ASSETS", ASSETS)
-            .env("RUST_LOG", "warn")
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("xvfb-run is needed (Debian package xvfb; scripts/test installs it)"),
-    );
-    let console = absolute_config(&ward.dir, "zenoh/console-therapist.json5");
-    let watch = WardWatch::start(console, "console:therapist").unwrap();
+    let _window = ward.window(&[
+        "--device-id",
+        "bed1",
+        "--connect",
+        &local,
+        "--exercise",
+        "block_push",
+        "--quit-after",
+        "90",
+        "--patient-id",
+        "p-017",
+    ]);
+    let watch = ward.console_watch();
     let mut board = WardBoard::default();
     let clock = Instant::now();
     let activity_is = |wanted: &'static [&'static str]| {
@@ -642,36 +661,21 @@ fn a_console_starts_pauses_and_ends_a_stations_session_and_the_stations_stop_win
 
 #[test]
 fn the_bedside_app_joins_its_embedded_device_to_the_ward() {
-    use rehab_app::ward::{Attention, WardBoard, WardWatch};
     let _turn = serial();
     let ward = Ward::new("embedded");
     let _router = ward.router("zenoh/router.json5");
     // `rehab --ward`: the window's own simulated device joins the ward as station bed2.
-    let _window = KillGroupOnDrop(
-        Command::new("xvfb-run")
-            .process_group(0)
-            .current_dir(&ward.dir)
-            .args(["-a", "-s", "-screen 0 1280x720x24"])
-            .arg(rehab_binary())
-            .args(["--ward", "zenoh/station-bed2.json5", "--profile", "planar"])
-            .args([
-                "--quit-after",
-                "60",
-                "--patient-id",
-                "p-042",
-                "--no-assistant",
-            ])
-            .arg("--data-dir")
-            .arg(ward.path("data"))
-            .env("REHAB_ASSETS", ASSETS)
-            .env("RUST_LOG", "warn")
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("xvfb-run is needed (Debian package xvfb; scripts/test installs it)"),
-    );
-    let console = absolute_config(&ward.dir, "zenoh/console-therapist.json5");
-    let watch = WardWatch::start(console, "console:therapist").unwrap();
+    let _window = ward.window(&[
+        "--ward",
+        "zenoh/station-bed2.json5",
+        "--profile",
+        "planar",
+        "--quit-after",
+        "60",
+        "--patient-id",
+        "p-042",
+    ]);
+    let watch = ward.console_watch();
     let mut board = WardBoard::default();
     let clock = Instant::now();
     let ready = |b: &WardBoard, now: f64| {

@@ -166,6 +166,14 @@ pub fn main() -> anyhow::Result<()> {
     }
 }
 
+/// Refuses to open a window where there is no display, saying what to do instead (`hint`).
+pub(crate) fn require_display(hint: &str) -> anyhow::Result<()> {
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        anyhow::bail!("no display (neither DISPLAY nor WAYLAND_DISPLAY is set). {hint}");
+    }
+    Ok(())
+}
+
 /// An exercise preset by name (a file stem in `assets/exercises`) or a `.toml` path.
 pub(crate) fn load_exercise(name: &str) -> anyhow::Result<rehab_games::exercise::Exercise> {
     let path = if name.ends_with(".toml") {

@@ -216,11 +216,7 @@ fn run_view(
             configs::check_member(&config, &what, (Role::Display, None))
                 .map(|n| Role::Display.common_name(&n))
         })?;
-    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
-        anyhow::bail!(
-            "no display (DISPLAY or WAYLAND_DISPLAY): try `xvfb-run -a rehab ward view …`"
-        );
-    }
+    super::require_display("give the window a virtual display: `xvfb-run -a rehab ward view …`")?;
     let watch = crate::ward::WardWatch::start(config, &name)
         .map_err(|e| anyhow::anyhow!("starting the ward's session: {e}"))?;
     let view = WardView::new(Some(watch), &name, speak);

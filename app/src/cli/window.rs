@@ -6,13 +6,10 @@ use super::Args;
 pub fn run(args: Args) -> anyhow::Result<()> {
     use crate::live::device_link::DeviceChoice;
     use crate::ui::window::{RehabApp, WindowOptions};
-    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
-        anyhow::bail!(
-            "no display (neither DISPLAY nor WAYLAND_DISPLAY is set). Without a screen use the \
-             headless commands: `rehab check`, `rehab analyze --csv …`, `rehab device --sim …`; \
-             or give the window a virtual display: `xvfb-run -a rehab`"
-        );
-    }
+    super::require_display(
+        "Without a screen use the headless commands: `rehab check`, `rehab analyze --csv …`, \
+         `rehab device --sim …`; or give the window a virtual display: `xvfb-run -a rehab`",
+    )?;
     if let Some(q) = args.quit_after
         && !(q.is_finite() && q > 0.0)
     {

@@ -72,8 +72,6 @@ pub struct StationCard {
     pub summary: Option<StationSummaryMsg>,
     /// When its latest summary came (the caller's clock, s).
     pub heard_at: f64,
-    /// When it was last seen to change between reachable and not, s.
-    pub since: f64,
 }
 
 impl StationCard {
@@ -114,23 +112,14 @@ impl WardBoard {
     /// Applies one event at `now` (the caller's clock, s).
     pub fn apply(&mut self, event: WardEvent, now: f64) {
         match event {
-            WardEvent::Alive(id) => {
-                let c = self.entry(&id, now);
-                if !c.alive {
-                    c.alive = true;
-                    c.since = now;
-                }
-            }
+            WardEvent::Alive(id) => self.entry(&id).alive = true,
             WardEvent::Gone(id) => {
-                if let Some(c) = self.cards.get_mut(&id)
-                    && c.alive
-                {
+                if let Some(c) = self.cards.get_mut(&id) {
                     c.alive = false;
-                    c.since = now;
                 }
             }
             WardEvent::Summary(id, summary) => {
-                let c = self.entry(&id, now);
+                let c = self.entry(&id);
                 c.summary = Some(summary);
                 c.heard_at = now;
             }
@@ -139,14 +128,13 @@ impl WardBoard {
                 if !up {
                     for c in self.cards.values_mut() {
                         c.alive = false;
-                        c.since = now;
                     }
                 }
             }
         }
     }
 
-    fn entry(&mut self, id: &str, now: f64) -> &mut StationCard {
+    fn entry(&mut self, id: &str) -> &mut StationCard {
         self.cards
             .entry(id.to_owned())
             .or_insert_with(|| StationCard {
@@ -154,7 +142,6 @@ impl WardBoard {
                 alive: false,
                 summary: None,
                 heard_at: f64::NEG_INFINITY,
-                since: now,
             })
     }
 

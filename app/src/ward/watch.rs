@@ -5,7 +5,7 @@
 use super::WardEvent;
 use rehab_device::protocol::{
     ControlAction, ControlMsg, DeviceKeys, EmergencyStopMsg, GLOBAL_ESTOP_KEY, PROTOCOL_VERSION,
-    SessionAction, SessionRequestMsg, StationSummaryMsg,
+    SessionAction, SessionRequestMsg, StationSummaryMsg, device_id_of,
 };
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock, mpsc};
@@ -13,17 +13,10 @@ use std::time::Duration;
 use zenoh::Wait as _;
 use zenoh::qos::CongestionControl;
 
+/// The largest station summary read, bytes (one is a few hundred: two 64-character texts).
+const MAX_SUMMARY_BYTES: usize = 4096;
 /// Every station's liveliness token.
 const ALIVE: &str = "rehab/device/*/alive";
-
-/// The station id in a key `rehab/device/<id>/…`.
-fn station_of(key: &str) -> Option<String> {
-    let mut parts = key.split('/');
-    match (parts.next(), parts.next(), parts.next()) {
-        (Some("rehab"), Some("device"), Some(id)) if !id.is_empty() => Some(id.to_owned()),
-        _ => None,
-    }
-}
 
 /// The console's view of the ward. Dropping it closes the session.
 pub struct WardWatch {
@@ -137,21 +130,9 @@ fn watch(
     stop: &AtomicBool,
     who: &str,
 ) {
-    let mut warned = false;
-    let session = loop {
-        if stop.load(Ordering::Relaxed) {
-            return;
-        }
-        match zenoh::open(config.clone()).wait() {
-            Ok(s) => break s,
-            Err(e) => {
-                if !warned {
-                    tracing::warn!(who, "ward: the router does not answer yet ({e}); retrying");
-                    warned = true;
-                }
-                std::thread::park_timeout(Duration::from_secs(1));
-            }
-        }
+    let stopped = || stop.load(Ordering::Relaxed);
+    let Some(session) = rehab_device::ward::open_when_reachable(&config, &stopped, who) else {
+        return;
     };
     // Each station's summary is subscribed by its own key once its token is seen: the ward's
     // access rules let a station hear of subscriptions to its own keys only, not of a wildcard
@@ -163,7 +144,7 @@ fn watch(
         .declare_subscriber(ALIVE)
         .history(true)
         .callback(move |sample| {
-            if let Some(id) = station_of(sample.key_expr().as_str()) {
+            if let Some(id) = device_id_of(sample.key_expr().as_str()).map(str::to_owned) {
                 let event = match sample.kind() {
                     zenoh::sample::SampleKind::Put => {
                         let _ = seen_tx.send(id.clone());
@@ -225,7 +206,7 @@ fn subscribe_summary(
         .declare_subscriber(keys.summary)
         .callback(move |sample| {
             let bytes = sample.payload().to_bytes();
-            if bytes.len() <= 4096
+            if bytes.len() <= MAX_SUMMARY_BYTES
                 && let Ok(m) = serde_json::from_slice::<StationSummaryMsg>(&bytes)
             {
                 let _ = tx.send(WardEvent::Summary(id.clone(), m));
@@ -233,23 +214,4 @@ fn subscribe_summary(
         })
         .wait()
         .map_err(|e| e.to_string())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn station_ids_come_from_their_keys() {
-        assert_eq!(
-            station_of("rehab/device/bed1/alive").as_deref(),
-            Some("bed1")
-        );
-        assert_eq!(
-            station_of("rehab/device/bed1/summary").as_deref(),
-            Some("bed1")
-        );
-        assert_eq!(station_of("rehab/estop"), None);
-        assert_eq!(station_of("other/device/bed1/alive"), None);
-    }
 }

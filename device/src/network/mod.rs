@@ -91,9 +91,10 @@ impl DeviceNode {
     /// Declares everything for device `keys` on `session`. `insecure_listen`: the endpoint off
     /// loopback it listens on without TLS, if any (said in every status message). `ward`: the
     /// session linking the station to its ward's router, if any: on it the device hears its
-    /// control commands and the e-stops, answers its profile, holds its liveliness token and
-    /// publishes its status, statistics and refusals; never its state stream or the haptic
-    /// commands, which stay on the station's own `session` (docs/ward.md). The ward's session is
+    /// control commands, the session requests for its app and the e-stops, answers its profile,
+    /// holds its liveliness token and publishes its summary, status, statistics and refusals;
+    /// never its state stream or the haptic commands, which stay on the station's own `session`
+    /// (docs/ward.md). The ward's session is
     /// opened on a thread of its own, retried until the router answers: the station runs without.
     pub fn start(
         session: &zenoh::Session,
@@ -176,6 +177,7 @@ impl DeviceNode {
             session,
             keys,
             session_out.clone(),
+            channels,
             &rejections,
         )?);
         // Emergency stop: any payload stops, on the device's key and the global one.
@@ -247,7 +249,7 @@ impl DeviceNode {
         })
     }
 
-    /// Waits for the publisher thread after the loop's stop flag was set.
+    /// Waits for the publisher thread (and the ward's, if any) after the loop's stop flag was set.
     pub fn join(mut self) {
         for h in [self.publisher_thread.take(), self.ward_thread.take()]
             .into_iter()
@@ -295,38 +297,24 @@ pub(crate) fn declare_command(
         .map_err(zerr(key))
 }
 
-/// `cmd/session` on `on` (the station's own session or the ward's): each valid request is handed
-/// to the station's app on `session`, a bad one refused.
+/// `cmd/session` on `on` (the station's own session or the ward's): a command subscriber
+/// ([`declare_command`]) whose valid requests are handed to the station's app on `session` instead
+/// of the loop.
 pub(crate) fn declare_session_relay(
     on: &zenoh::Session,
     keys: &DeviceKeys,
     out: Arc<zenoh::pubsub::Publisher<'static>>,
+    channels: &LoopChannels,
     rejections: &Arc<Rejections>,
 ) -> Result<zenoh::pubsub::Subscriber<()>, NetworkError> {
-    let reject = rejections.clone();
-    let key = keys.session_request.clone();
-    on.declare_subscriber(&keys.session_request)
-        .callback(move |sample| {
-            let bytes = sample.payload().to_bytes();
-            let result = if bytes.len() > protocol::MAX_JSON_BYTES {
-                Err(MessageError::TooLarge {
-                    bytes: bytes.len(),
-                    limit: protocol::MAX_JSON_BYTES,
-                }
-                .to_string())
-            } else {
-                protocol::validate_session_request(&bytes).map_err(|e| e.to_string())
-            };
-            match result {
-                Ok(m) => {
-                    tracing::info!(action = ?m.action, source = %m.source, "session request");
-                    let _ = out.put(bytes.to_vec()).wait();
-                }
-                Err(reason) => reject.push(&key, reason),
-            }
+    let relay: CommandDecoder = Box::new(move |bytes| {
+        protocol::validate_session_request(bytes).map(|m| {
+            tracing::info!(action = ?m.action, source = %m.source, "session request");
+            let _ = out.put(bytes.to_vec()).wait();
+            None
         })
-        .wait()
-        .map_err(zerr(&keys.session_request))
+    });
+    declare_command(on, &keys.session_request, relay, channels, rejections)
 }
 
 /// The decoder of `cmd/control` (arm, disarm, reset, gains) for `profile`.
@@ -341,7 +329,6 @@ pub(crate) fn declare_estops(
     keys: &DeviceKeys,
     channels: &LoopChannels,
 ) -> Result<Vec<zenoh::pubsub::Subscriber<()>>, NetworkError> {
-    // Emergency stop: any payload stops, on the device's key and the global one.
     let mut subscribers = Vec::new();
     for key in [keys.estop.as_str(), GLOBAL_ESTOP_KEY] {
         let channels = channels.clone();
@@ -402,6 +389,19 @@ pub(crate) fn declare_presence(
         .wait()
         .map_err(zerr(&keys.alive))?;
     Ok((queryable, token))
+}
+
+/// Puts `json` on the station's own session and, once the ward's session is up, on the ward's
+/// (whose failures are not the station's: only the station's own result is returned).
+fn put_here_and_on_ward(
+    here: &zenoh::pubsub::Publisher<'static>,
+    ward: Option<&zenoh::pubsub::Publisher<'static>>,
+    json: String,
+) -> zenoh::Result<()> {
+    if let Some(w) = ward {
+        let _ = w.put(json.clone()).wait();
+    }
+    here.put(json).wait()
 }
 
 fn spawn_publisher(
@@ -490,17 +490,11 @@ fn spawn_publisher(
                             (station.time, station.state) = (msg.time, msg.state);
                             station.cause.clone_from(&msg.cause);
                             let json = serde_json::to_string(&msg).unwrap_or_default();
-                            if let Some(w) = ward.get() {
-                                let _ = w.status.put(json.clone()).wait();
-                            }
-                            status.put(json).wait()
+                            put_here_and_on_ward(&status, ward.get().map(|w| &w.status), json)
                         }
                         Outbound::Stats(msg) => {
                             let json = serde_json::to_string(&msg).unwrap_or_default();
-                            if let Some(w) = ward.get() {
-                                let _ = w.stats.put(json.clone()).wait();
-                            }
-                            stats.put(json).wait()
+                            put_here_and_on_ward(&stats, ward.get().map(|w| &w.stats), json)
                         }
                         Outbound::Input { time, pressed } => {
                             let msg = protocol::InputMsg {
@@ -524,10 +518,8 @@ fn spawn_publisher(
                         break;
                     };
                     let json = serde_json::to_string(&r).unwrap_or_default();
-                    if let Some(w) = ward.get() {
-                        let _ = w.rejected.put(json.clone()).wait();
-                    }
-                    let _ = rejected.put(json).wait();
+                    let on_ward = ward.get().map(|w| &w.rejected);
+                    let _ = put_here_and_on_ward(&rejected, on_ward, json);
                     last_refusal = Some(r);
                 }
                 let now = clock.now();
@@ -535,10 +527,7 @@ fn spawn_publisher(
                     next_station_summary = now + STATION_SUMMARY_PERIOD;
                     station.session = session_summary.latest(SESSION_SUMMARY_STALE);
                     let json = serde_json::to_string(&station).unwrap_or_default();
-                    if let Some(w) = ward.get() {
-                        let _ = w.summary.put(json.clone()).wait();
-                    }
-                    let _ = summary.put(json).wait();
+                    let _ = put_here_and_on_ward(&summary, ward.get().map(|w| &w.summary), json);
                 }
                 if now >= next_summary {
                     next_summary = now + 1.0;

@@ -2,8 +2,8 @@
 //! (client mode, TLS with the station's certificate), retrying until the router answers, then
 //! declares on it what the ward may see and do of this device — its control commands, the
 //! e-stops, the session requests for its app, its profile, its liveliness token, its summary,
-//! status, statistics and refusals — and holds
-//! them until the device stops. The state stream and the haptic commands never go on it.
+//! status, statistics and refusals — and holds them until the device stops. The state stream
+//! and the haptic commands never go on it.
 //!
 //! zenoh's client mode reconnects to the router by itself when a link drops; this thread only
 //! covers a router that is not there yet when the station starts.
@@ -22,11 +22,6 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 use zenoh::Wait as _;
 use zenoh::qos::CongestionControl;
-
-/// How long between two tries to reach the router.
-const RETRY: Duration = Duration::from_secs(1);
-/// A failure to reach the router is logged at most this often.
-const LOG_EVERY: Duration = Duration::from_secs(30);
 
 /// What the device shows and hears on its ward.
 pub(crate) struct StationSurface {
@@ -56,26 +51,10 @@ fn stopped(surface: &StationSurface) -> bool {
 }
 
 fn run(config: zenoh::Config, surface: &StationSurface) {
-    let clock = crate::timekeeping::MonotonicClock::new();
-    let mut last_log: Option<f64> = None;
-    let session = loop {
-        if stopped(surface) {
-            return;
-        }
-        match zenoh::open(config.clone()).wait() {
-            Ok(session) => break session,
-            Err(e) => {
-                let now = clock.now();
-                if last_log.is_none_or(|t| now - t >= LOG_EVERY.as_secs_f64()) {
-                    tracing::warn!(
-                        "ward: the router does not answer yet ({e}); the station runs on its own \
-                         and tries again every second"
-                    );
-                    last_log = Some(now);
-                }
-                std::thread::park_timeout(RETRY);
-            }
-        }
+    let Some(session) =
+        crate::ward::open_when_reachable(&config, &|| stopped(surface), "the station")
+    else {
+        return;
     };
     match declare(&session, surface) {
         Ok(held) => {
@@ -111,6 +90,7 @@ fn declare(session: &zenoh::Session, s: &StationSurface) -> Result<Declared, Net
         session,
         &s.keys,
         s.session_out.clone(),
+        &s.channels,
         &s.rejections,
     )?);
     let (queryable, token) = declare_presence(session, &s.keys, s.profile_json.clone())?;

@@ -89,6 +89,13 @@ impl DeviceKeys {
     }
 }
 
+/// The device id in a key `rehab/device/<id>/…` (the inverse of [`DeviceKeys::new`]'s layout).
+pub fn device_id_of(key: &str) -> Option<&str> {
+    let rest = key.strip_prefix("rehab/device/")?;
+    let id = rest.split('/').next()?;
+    (!id.is_empty()).then_some(id)
+}
+
 /// Largest JSON command (`cmd/control`, `cmd/patient`, an e-stop's who-and-why), bytes.
 pub const MAX_JSON_BYTES: usize = 1024;
 /// Size of a CDR proxy command, bytes (header + fixed layout, docs/protocol.md).
@@ -109,5 +116,21 @@ pub fn max_payload(key: &str) -> usize {
         HEARTBEAT_BYTES
     } else {
         MAX_JSON_BYTES
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn device_ids_come_back_from_their_keys() {
+        let keys = DeviceKeys::new("bed1").unwrap();
+        for key in [&keys.alive, &keys.summary, &keys.session_request] {
+            assert_eq!(device_id_of(key), Some("bed1"));
+        }
+        assert_eq!(device_id_of(GLOBAL_ESTOP_KEY), None);
+        assert_eq!(device_id_of("other/device/bed1/alive"), None);
+        assert_eq!(device_id_of("rehab/device//alive"), None);
     }
 }

@@ -367,7 +367,7 @@ pub struct SessionSummaryMsg {
 pub struct StationSummaryMsg {
     /// [`PROTOCOL_VERSION`].
     pub version: u32,
-    /// Device time, s.
+    /// Device time of its latest status (on a change of state and once a second), s.
     pub time: f64,
     /// The device's safety state.
     pub state: SafetyState,

@@ -24,6 +24,9 @@ const STATION_PUBLISHES: [&str; 6] = ["summary", "status", "stats", "rejected", 
 /// What a display may watch, under `rehab/device/<id>/`.
 const DISPLAY_WATCHES: [&str; 4] = ["summary", "status", "stats", "alive"];
 
+/// Every device's command keys.
+const DEVICE_COMMANDS: &str = "rehab/device/*/cmd/**";
+
 /// Messages that carry what a participant says (checked as it comes in).
 const SAYS: [&str; 5] = [
     "put",
@@ -64,7 +67,7 @@ fn keys_of(plan: &WardPlan, role: Role, name: &str) -> (Vec<String>, Vec<String>
             (device_keys(name, &STATION_PUBLISHES), hears)
         }
         Role::Console => {
-            let mut says = vec!["rehab/device/*/cmd/**".to_owned()];
+            let mut says = vec![DEVICE_COMMANDS.to_owned()];
             says.extend(estop_keys("*"));
             (says, vec!["rehab/**".to_owned()])
         }
@@ -101,7 +104,7 @@ pub fn access_control(plan: &WardPlan) -> Value {
         // declaration, nothing else), so a command one of them sends anyway reaches the router,
         // is refused there and logged, instead of being dropped unseen by its own session.
         let shown = match role {
-            Role::Display | Role::Station => vec!["rehab/device/*/cmd/**".to_owned()],
+            Role::Display | Role::Station => vec![DEVICE_COMMANDS.to_owned()],
             _ => Vec::new(),
         };
         let mut rule_ids = Vec::new();
@@ -206,13 +209,11 @@ pub fn check(access_control: &Value) -> Result<(), WardError> {
                 let Ok((role, name)) = Role::parse_common_name(cn) else {
                     continue;
                 };
-                let forbidden = match role {
-                    Role::Display => "rehab/device/*/cmd/**".to_owned(),
-                    Role::Station => "rehab/device/*/cmd/**".to_owned(),
-                    _ => continue,
-                };
+                if !matches!(role, Role::Display | Role::Station) {
+                    continue;
+                }
                 for key in &keys {
-                    let hits = intersects(key, &forbidden)
+                    let hits = intersects(key, DEVICE_COMMANDS)
                         && !(role == Role::Station
                             && includes(&format!("rehab/device/{name}/cmd/**"), key));
                     if hits {

@@ -119,6 +119,9 @@ fn identity_files(
     })
 }
 
+/// The endpoints listed under `key` as a plain list. Unlike `zenoh_config`'s lister (which
+/// takes every mode's defaults too, a per-mode object), a key the file leaves unset lists
+/// nothing here: the generated files always set both lists.
 fn endpoints(config: &zenoh::Config, key: &str) -> Vec<String> {
     match get(config, key) {
         Value::Array(a) => a

@@ -113,6 +113,44 @@ impl WardError {
     }
 }
 
+/// How long between two tries to reach the router.
+const RETRY: std::time::Duration = std::time::Duration::from_secs(1);
+/// A failure to reach the router is logged at most this often, s.
+const LOG_EVERY_S: f64 = 30.0;
+
+/// Opens a session with the ward's router, trying every second until it answers (zenoh's client
+/// mode will not open without one) or `stopped` says to give up (`None`); a failure is logged
+/// once every 30 s, as `who`'s. Parks between tries: unpark the thread to make it look at
+/// `stopped` at once.
+pub fn open_when_reachable(
+    config: &zenoh::Config,
+    stopped: &dyn Fn() -> bool,
+    who: &str,
+) -> Option<zenoh::Session> {
+    use zenoh::Wait as _;
+    let clock = crate::timekeeping::MonotonicClock::new();
+    let mut last_log: Option<f64> = None;
+    loop {
+        if stopped() {
+            return None;
+        }
+        match zenoh::open(config.clone()).wait() {
+            Ok(session) => return Some(session),
+            Err(e) => {
+                let now = clock.now();
+                if last_log.is_none_or(|t| now - t >= LOG_EVERY_S) {
+                    tracing::warn!(
+                        "ward: the router does not answer {who} yet ({e}); trying again every \
+                         second"
+                    );
+                    last_log = Some(now);
+                }
+                std::thread::park_timeout(RETRY);
+            }
+        }
+    }
+}
+
 /// A participant's name: what a device id may be (`[A-Za-z0-9_-]+`, at most 64 characters).
 pub fn check_name(name: &str) -> Result<(), WardError> {
     let ok = !name.is_empty()
@@ -282,7 +320,7 @@ impl WardPlan {
                 "list the router's host names or addresses (its certificate names them)",
             ));
         }
-        let connect_host = endpoint_host(&self.router.connect);
+        let connect_host = crate::zenoh_config::endpoint_host(&self.router.connect);
         if !self.router.hosts.iter().any(|h| h == connect_host) {
             return Err(WardError::invalid(
                 format!("router.connect {:?}", self.router.connect),
@@ -305,14 +343,6 @@ impl WardPlan {
         }
         Ok(())
     }
-}
-
-/// The host of an endpoint `PROTO/HOST:PORT` (brackets of an IPv6 address removed).
-pub fn endpoint_host(endpoint: &str) -> &str {
-    let address = endpoint.split_once('/').map_or(endpoint, |(_, a)| a);
-    let address = address.split(['?', '#']).next().unwrap_or(address);
-    let host = address.rsplit_once(':').map_or(address, |(h, _)| h);
-    host.trim_start_matches('[').trim_end_matches(']')
 }
 
 #[cfg(test)]
@@ -380,12 +410,5 @@ station = "bed1"
         assert!(Role::parse_common_name("bed1").is_err());
         assert!(Role::parse_common_name("nurse:bed1").is_err());
         assert!(Role::parse_common_name("station:bed 1").is_err());
-    }
-
-    #[test]
-    fn endpoint_hosts() {
-        assert_eq!(endpoint_host("tls/127.0.0.1:7447"), "127.0.0.1");
-        assert_eq!(endpoint_host("tls/[::1]:7447"), "::1");
-        assert_eq!(endpoint_host("tls/ward:7447#iface=eth0"), "ward");
     }
 }
