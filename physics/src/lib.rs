@@ -28,6 +28,7 @@ pub mod discrete;
 pub mod error;
 pub mod gain_bounds;
 pub mod haptic_world;
+pub mod human_arm;
 pub mod hybrid_impedance;
 pub mod limits;
 pub mod minimum_jerk;
