@@ -82,6 +82,8 @@ pub struct DeviceStreams {
     /// Blocks of surface EMG (a device with a montage), each checked by
     /// [`protocol::validate_emg_block`]; a refused block is logged (its scans then show as a gap).
     pub emg: mpsc::Receiver<protocol::EmgBlockMsg>,
+    /// A simulated patient's true arm joints (`sim/arm_truth`), every tick.
+    pub arm_truth: mpsc::Receiver<protocol::ArmJointsMsg>,
 }
 
 impl DeviceClient {
@@ -105,7 +107,7 @@ impl DeviceClient {
         let state = subscribe(
             &session,
             &keys.state,
-            |b| protocol::decode_cdr::<DeviceStateMsg>(b, "state").ok(),
+            |b| DeviceStateMsg::decode(b).ok(),
             &mut subscribers,
         )?;
         let status = subscribe(
@@ -156,6 +158,12 @@ impl DeviceClient {
             },
             &mut subscribers,
         )?;
+        let arm_truth = subscribe(
+            &session,
+            &keys.arm_truth,
+            |b| protocol::ArmJointsMsg::decode(b).ok(),
+            &mut subscribers,
+        )?;
         Ok((
             Self {
                 session,
@@ -174,6 +182,7 @@ impl DeviceClient {
                 input,
                 session_requests,
                 emg,
+                arm_truth,
             },
         ))
     }

@@ -21,6 +21,18 @@ pub struct SensorReading {
     /// The therapist's button on the device (not a safety input): marks a via point while
     /// teaching. Published on the `input` key when it changes.
     pub user_button: bool,
+    /// The upper arm's radial acceleration from an accelerometer strapped to it (along the arm
+    /// towards the shoulder; +g with the arm hanging still), m/s², where one is fitted.
+    pub upper_arm_acceleration: Option<f64>,
+}
+
+/// A simulated patient's true arm at one tick (a real device has none to give).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArmTruth {
+    /// The joint angles, rad (`rehab_physics::human_arm::JOINT_NAMES`).
+    pub joints: [f64; 7],
+    /// The swivel angle, rad (004 eq. 4.7).
+    pub swivel: f64,
 }
 
 /// What the loop commands.
@@ -84,6 +96,10 @@ pub trait Device: Send {
         _movement_time: Option<f64>,
     ) -> bool {
         false
+    }
+    /// A simulated device's patient's true arm after the last read; real devices have none.
+    fn arm_truth(&self) -> Option<ArmTruth> {
+        None
     }
     /// Injects a fault into a simulated device; real devices return false.
     fn inject_fault(&mut self, _fault: SimFault) -> bool {

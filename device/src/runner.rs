@@ -34,6 +34,8 @@ pub enum DeviceCommand {
 }
 
 /// What the loop hands to the publisher.
+// The state is nearly every entry of the queue, and boxing it would allocate on every tick.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Outbound {
     /// A state sample (every tick).
@@ -287,7 +289,8 @@ fn run_loop(
             // Kept (not logged here: the hot path) until the fault it causes is reported.
             last_driver_error = Some(e.to_string());
         }
-        let (command, sample) = control.tick(reading);
+        let (command, mut sample) = control.tick(reading);
+        sample.arm_truth = device.arm_truth();
         // A failed write shows up as a dropout on the next read; the loop does not stop for it.
         let _ = device.write(&command);
         if channels.outbound.push(Outbound::State(sample)).is_err() {

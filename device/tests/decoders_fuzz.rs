@@ -136,7 +136,7 @@ proptest! {
         mass in any_f64(), damping in any_f64(), stiffness in any_f64()
     ) {
         let json = serde_json::json!({
-            "version": 1, "action": "set_admittance",
+            "version": 2, "action": "set_admittance",
             "mass": mass, "damping": damping, "stiffness": stiffness,
         })
         .to_string();

@@ -11,7 +11,7 @@ import time
 
 import zenoh
 
-STATE = struct.Struct("<IIQd6d6d6d6d6dddQBB")  # after the 4-byte CDR header
+STATE = struct.Struct("<IIQd6d6d6d6d6dddQBBB5xd")  # after the 4-byte CDR header
 STATES = ["idle", "armed", "stopping", "stopped", "fault"]
 
 
@@ -31,7 +31,7 @@ def main() -> int:
         f = STATE.unpack_from(payload, 4)
         version, dof, seq, t = f[0], f[1], f[2], f[3]
         position = f[4:4 + dof]
-        state, cause = f[-2], f[-1]
+        state, cause = f[-4], f[-3]
         samples.append((version, seq, t, position, STATES[state], cause))
 
     with zenoh.open(conf) as session:
@@ -44,7 +44,7 @@ def main() -> int:
         version, seq, t, position, state, cause = samples[-1]
         print(f"{n} state samples in 1 s; last: version {version} seq {seq} t {t:.3f} s "
               f"position {['%.4f' % p for p in position]} state {state}")
-        stop = {"version": 1, "source": "python example", "reason": "demonstration"}
+        stop = {"version": 2, "source": "python example", "reason": "demonstration"}
         session.put(f"rehab/device/{device}/estop", json.dumps(stop))
         time.sleep(0.5)
         print(f"after e-stop: state {samples[-1][4]} cause {samples[-1][5]}")

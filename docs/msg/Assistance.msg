@@ -1,4 +1,4 @@
-# rehab/device/<id>/cmd/assistance, CDR little-endian. Protocol version 1. See docs/protocol.md.
+# rehab/device/<id>/cmd/assistance, CDR little-endian. Protocol version 2. See docs/protocol.md.
 uint32 version
 uint32 enabled
 uint64 sequence

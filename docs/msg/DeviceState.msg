@@ -1,4 +1,4 @@
-# rehab/device/<id>/state, CDR little-endian. Protocol version 1. See docs/protocol.md.
+# rehab/device/<id>/state, CDR little-endian. Protocol version 2. See docs/protocol.md.
 uint32 version
 uint32 dof
 uint64 sequence
@@ -13,3 +13,5 @@ float64 proxy_age
 uint64 proxy_sequence
 uint8 safety_state
 uint8 safety_cause
+uint8 accelerometer
+float64 upper_arm_acceleration

@@ -1,4 +1,4 @@
-# rehab/device/<id>/cmd/proxy, CDR little-endian. Protocol version 1. See docs/protocol.md.
+# rehab/device/<id>/cmd/proxy, CDR little-endian. Protocol version 2. See docs/protocol.md.
 uint32 version
 uint32 plane_count
 uint64 sequence

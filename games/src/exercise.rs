@@ -160,6 +160,16 @@ impl Exercise {
         })
     }
 
+    /// The patient's arm as the exercise gives it (the drinking and wiping tasks' `[arm]`), if it
+    /// does.
+    pub fn arm(&self) -> Option<crate::body::ArmGeometry> {
+        match self.activity()? {
+            Activity::Drinking(c) => Some(c.arm.clone()),
+            Activity::Wiping(c) => Some(c.arm.clone()),
+            _ => None,
+        }
+    }
+
     /// The activity, if this is one (not teaching, not a plan).
     pub fn activity(&self) -> Option<&Activity> {
         match self {

@@ -223,6 +223,12 @@ pub trait Game: Send {
         false
     }
 
+    /// The patient's arm as this game knows it (limb lengths, shoulder, side), for the arm's
+    /// reconstruction; `None`: the game has none of its own (the default arm is used).
+    fn arm(&self) -> Option<&crate::body::ArmGeometry> {
+        None
+    }
+
     /// Where a virtual patient playing this game should aim now (m), given the hand and the
     /// haptic time `time` (s); `None` when nobody but the therapist moves the limb.
     fn patient_aim(&self, hand: &HandState, time: f64) -> Option<[f64; 3]>;

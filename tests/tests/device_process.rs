@@ -164,7 +164,7 @@ fn planar_device_over_zenoh_end_to_end() {
         ),
         (
             keys.control.clone(),
-            br#"{"version":1,"action":"fly"}"#.to_vec(),
+            br#"{"version":2,"action":"fly"}"#.to_vec(),
             "unknown action",
         ),
         (keys.control.clone(), b"{".to_vec(), "cannot decode control"),
@@ -175,7 +175,7 @@ fn planar_device_over_zenoh_end_to_end() {
         ),
         (
             keys.patient.clone(),
-            br#"{"version":1,"target":[9.0,0.0,0.0]}"#.to_vec(),
+            br#"{"version":2,"target":[9.0,0.0,0.0]}"#.to_vec(),
             "outside the travel",
         ),
     ];

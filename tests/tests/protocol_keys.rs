@@ -245,7 +245,7 @@ fn every_documented_key_round_trips_through_the_device_process() {
     client
         .send_raw(
             &client.keys().session_summary,
-            br#"{"version":1,"patient":"p","exercise":"e","activity":"dancing","done":0,"total":0,"elapsed":0,"idle_alert":false}"#.to_vec(),
+            br#"{"version":2,"patient":"p","exercise":"e","activity":"dancing","done":0,"total":0,"elapsed":0,"idle_alert":false}"#.to_vec(),
         )
         .unwrap();
     let refusal = refusal_on(&streams, "/cmd/summary", timeout);
@@ -265,7 +265,7 @@ fn every_documented_key_round_trips_through_the_device_process() {
     client
         .send_raw(
             &client.keys().session_request,
-            br#"{"version":1,"action":"dance","source":"x"}"#.to_vec(),
+            br#"{"version":2,"action":"dance","source":"x"}"#.to_vec(),
         )
         .unwrap();
     let refusal = refusal_on(&streams, "/cmd/session", timeout);

@@ -5,5 +5,6 @@
 //! May use: `recording` (to read a session). Nothing else of the app.
 
 pub mod emg;
+pub mod joints;
 pub mod reach;
 pub mod session;

@@ -342,6 +342,8 @@ mod tests {
             scenes: Vec::new(),
             emg: Vec::new(),
             emg_montage: None,
+            arm_joints: Vec::new(),
+            arm_truth: Vec::new(),
             events: vec![
                 event(
                     0,

@@ -93,10 +93,11 @@ fn analyze_session(file: &Path, options: &HandOptions, json: bool) -> anyhow::Re
     let emg = crate::analysis::emg::analyze_emg(&recording)
         .map(|r| r.map_err(|e| anyhow::anyhow!("{}: EMG: {e}", file.display())))
         .transpose()?;
-    let movement = match (movement, &emg) {
+    let joints = crate::analysis::joints::analyze_joints(&recording);
+    let movement = match (movement, emg.is_some() || joints.is_some()) {
         (Ok(m), _) => Some(m),
-        (Err(e), None) => anyhow::bail!("{}: {e}", file.display()),
-        (Err(e), Some(_)) => {
+        (Err(e), false) => anyhow::bail!("{}: {e}", file.display()),
+        (Err(e), true) => {
             eprintln!("{}: movement indicators: {e}", file.display());
             None
         }
@@ -111,6 +112,9 @@ fn analyze_session(file: &Path, options: &HandOptions, json: bool) -> anyhow::Re
         if let (Some(obj), Some(e)) = (v.as_object_mut(), &emg) {
             obj.insert("emg".into(), serde_json::to_value(e)?);
         }
+        if let (Some(obj), Some(j)) = (v.as_object_mut(), &joints) {
+            obj.insert("joints".into(), serde_json::to_value(j)?);
+        }
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         if let Some(m) = &movement {
@@ -118,6 +122,9 @@ fn analyze_session(file: &Path, options: &HandOptions, json: bool) -> anyhow::Re
         }
         if let Some(e) = &emg {
             print!("\n{e}");
+        }
+        if let Some(j) = &joints {
+            print!("\n{j}");
         }
     }
     Ok(())

@@ -11,11 +11,13 @@
 //! Per tick the thread does not log or lock against the UI. It allocates only when it builds a
 //! snapshot (60 Hz) and rarely inside rapier (buffers growing to their high-water mark).
 
+use crate::live::arm::ArmTracker;
 use crate::live::game::{Game, GameOutput, assistance_command, proxy_command};
 use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceClient;
 use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg};
+use rehab_games::body::ArmGeometry;
 use rehab_games::clock::HandState;
 use rehab_games::event::GameEvent;
 use rehab_games::game::{GameKind, TeachAction};
@@ -120,6 +122,17 @@ pub struct Snapshot {
     pub paused: bool,
     /// Whether the patient is meant to rest or be moved now ([`Game::resting`]).
     pub resting: bool,
+    /// The reconstructed arm (an end-effector robot).
+    pub arm: Option<ArmSnapshot>,
+}
+
+/// The reconstructed arm at a snapshot, for drawing it and for the console.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmSnapshot {
+    /// Shoulder, elbow and hand in device coordinates, m.
+    pub segments: ([f64; 3], [f64; 3], [f64; 3]),
+    /// Whether the swivel angle is measured (an accelerometer) or estimated.
+    pub measured_swivel: bool,
 }
 
 /// One point of the live plots.
@@ -315,6 +328,7 @@ impl HapticCore {
             done,
             paused: self.paused,
             resting,
+            arm: None,
         }
     }
 }
@@ -332,6 +346,29 @@ pub struct HapticStats {
     pub work_mean: f64,
 }
 
+/// The arm's reconstruction on the haptic thread: the device it runs on and the tracker for the
+/// arm of the game being played (none on a device that does not hold the hand at a point).
+#[derive(Debug)]
+pub struct ArmSetup {
+    /// The device's profile.
+    pub profile: rehab_device::profile::DeviceProfile,
+    /// The reconstruction, if the device allows one.
+    pub tracker: Option<ArmTracker>,
+}
+
+impl ArmSetup {
+    /// Follows a newly started game's arm (its limb lengths and shoulder; the default arm when
+    /// it has none). An arm that cannot be reconstructed keeps the last tracker (the games check
+    /// their arms' ranges first, so this is not expected).
+    fn follow(&mut self, game_arm: Option<&ArmGeometry>) {
+        let geometry = game_arm.cloned().unwrap_or_default();
+        match ArmTracker::for_device(&self.profile, &geometry) {
+            Ok(t) => self.tracker = t,
+            Err(e) => tracing::warn!("the arm cannot be reconstructed for this game: {e}"),
+        }
+    }
+}
+
 /// Runs the haptic loop until `shared.stop` is set. `client` sends to the device; `state` is the
 /// client's state stream. While a recorder is given ([`HapticCommand::Record`]) it receives every
 /// state, tick, command, event and snapshot (never blocking).
@@ -340,6 +377,7 @@ pub fn run_haptic_loop(
     client: &DeviceClient,
     state: &mpsc::Receiver<DeviceStateMsg>,
     stats: &ArrayQueue<HapticStats>,
+    mut arm: ArmSetup,
 ) {
     let mut recorder: Option<RecorderHandle> = None;
     let clock = rehab_device::timekeeping::MonotonicClock::new();
@@ -394,13 +432,20 @@ pub fn run_haptic_loop(
             if let (Some(r), Some(record)) = (&recorder, c.as_record()) {
                 r.record(haptic_time, record);
             }
+            if let HapticCommand::Start(game) = &c {
+                arm.follow(game.arm());
+            }
             core.apply(c);
         }
         let recorder = recorder.as_ref();
         let mut fresh = false;
         while let Ok(s) = state.try_recv() {
+            let joints = arm.tracker.as_mut().map(|t| t.step(&s));
             if let Some(r) = recorder {
                 r.record(haptic_time, Record::State(s));
+                if let Some(j) = joints {
+                    r.record(haptic_time, Record::ArmJoints(j));
+                }
             }
             latest = Some(s);
             fresh = true;
@@ -469,7 +514,11 @@ pub fn run_haptic_loop(
         since_snapshot += dt;
         if since_snapshot >= 1.0 / SNAPSHOT_RATE_HZ {
             since_snapshot = 0.0;
-            let snapshot = core.snapshot();
+            let mut snapshot = core.snapshot();
+            snapshot.arm = arm.tracker.as_ref().map(|t| ArmSnapshot {
+                segments: t.segments(),
+                measured_swivel: t.measured_swivel(),
+            });
             if let Some(r) = recorder {
                 r.record(haptic_time, Record::Scene(Arc::clone(&snapshot.scene)));
             }

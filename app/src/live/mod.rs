@@ -8,6 +8,7 @@
 //! May use: `recording` (the haptic thread feeds the recorder). Never `ui`, `clinic`, `replay`
 //! or `render`: the haptic thread knows nothing of screens or records.
 
+pub mod arm;
 pub mod device_link;
 pub mod exercise_limits;
 pub mod game;

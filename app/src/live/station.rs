@@ -3,16 +3,18 @@
 //! the arming that follows the device's heartbeat check. The window and headless sessions both run
 //! one; neither starts, arms or stops the haptic thread itself.
 
+use crate::live::arm::ArmTracker;
 use crate::live::device_link::{DeviceChoice, DeviceLink, LinkError, connect};
-use crate::live::haptic::{HapticCommand, HapticShared, HapticStats, run_haptic_loop};
+use crate::live::haptic::{ArmSetup, HapticCommand, HapticShared, HapticStats, run_haptic_loop};
 use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceStreams;
 use rehab_device::control_loop::SafetyState;
 use rehab_device::protocol::{
-    ControlAction, EmgBlockMsg, InputMsg, PROTOCOL_VERSION, RejectedMsg, SessionRequestMsg,
-    SessionSummaryMsg, StatsMsg, StatusMsg,
+    ArmJointsMsg, ControlAction, EmgBlockMsg, InputMsg, PROTOCOL_VERSION, RejectedMsg,
+    SessionRequestMsg, SessionSummaryMsg, StatsMsg, StatusMsg,
 };
+use rehab_games::body::ArmGeometry;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::sync::mpsc;
@@ -59,6 +61,8 @@ pub struct Station {
     pub session_requests: mpsc::Receiver<SessionRequestMsg>,
     /// The device's EMG blocks, read by `poll_device` into the recording.
     emg: mpsc::Receiver<EmgBlockMsg>,
+    /// A simulated patient's true arm, read by `poll_device` into the recording.
+    arm_truth: mpsc::Receiver<ArmJointsMsg>,
     /// EMG blocks received, and scans the device said it lost (the last block's count).
     pub emg_received: (u64, u64),
     arming: Arming,
@@ -88,10 +92,16 @@ impl Station {
         let client = Arc::clone(&link.client);
         let (thread_shared, thread_stats) = (Arc::clone(&shared), Arc::clone(&stats));
         let state = streams.state;
+        let arm = ArmSetup {
+            profile: link.profile.clone(),
+            tracker: ArmTracker::for_device(&link.profile, &ArmGeometry::default())
+                .ok()
+                .flatten(),
+        };
         #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
         let thread = std::thread::Builder::new()
             .name("haptic".into())
-            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats))
+            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats, arm))
             .map_err(StationError::Thread)?;
         let mut station = Self {
             link,
@@ -104,6 +114,7 @@ impl Station {
             input: streams.input,
             session_requests: streams.session_requests,
             emg: streams.emg,
+            arm_truth: streams.arm_truth,
             emg_received: (0, 0),
             arming: Arming::default(),
             summary_due: f64::NEG_INFINITY,
@@ -163,6 +174,11 @@ impl Station {
             self.emg_received = (self.emg_received.0 + 1, b.lost_scans);
             if let Some(h) = rec {
                 h.record(self.shared.haptic_time(), Record::Emg(b));
+            }
+        }
+        while let Ok(j) = self.arm_truth.try_recv() {
+            if let Some(h) = rec {
+                h.record(self.shared.haptic_time(), Record::ArmTruth(j));
             }
         }
         if let Some(state) = last {

@@ -16,6 +16,8 @@
 //! | `/recorder/stats` | `json` | `jsonschema` | 1 Hz and at the end: records lost to a full queue |
 //! | `/device/emg` | `cdr` | `ros2msg` `rehab_msgs/EmgBlock` (`docs/msg/EmgBlock.msg`) | each block of surface EMG, ≈ 50 Hz (a device with EMG) |
 //! | `/session/emg_montage` | `json` | `jsonschema` | once at the start (a device with EMG) |
+//! | `/arm/joints` | `cdr` | `ros2msg` `rehab_msgs/ArmJoints` (`docs/msg/ArmJoints.msg`) | the arm reconstructed from every state (an end-effector) |
+//! | `/sim/arm_joints_true` | `cdr` | `ros2msg` `rehab_msgs/ArmJoints` | a simulated patient's true arm, every device tick |
 //!
 //! Log times are nanoseconds of haptic time from the session's start (one clock for every
 //! channel); the device's own time is inside its messages.
@@ -37,7 +39,8 @@ use crossbeam_queue::ArrayQueue;
 use rehab_device::patient::PatientPreset;
 use rehab_device::profile::DeviceProfile;
 use rehab_device::protocol::{
-    AssistanceMsg, DeviceStateMsg, EmgBlockMsg, ProxyCommandMsg, StatsMsg, StatusMsg, encode_cdr,
+    ArmJointsMsg, AssistanceMsg, DeviceStateMsg, EmgBlockMsg, ProxyCommandMsg, StatsMsg, StatusMsg,
+    encode_cdr,
 };
 use rehab_games::event::GameEvent;
 use rehab_games::exercise::Exercise;
@@ -128,6 +131,10 @@ pub enum Record {
     Stats(StatsMsg),
     /// A block of surface EMG.
     Emg(EmgBlockMsg),
+    /// The arm's joints reconstructed from a device state (the haptic thread).
+    ArmJoints(ArmJointsMsg),
+    /// A simulated patient's true arm joints (the device's `sim/arm_truth`).
+    ArmTruth(ArmJointsMsg),
 }
 
 /// What the recorder's ends share.
@@ -442,6 +449,10 @@ pub mod topic {
     pub const RECORDER: &str = "/recorder/stats";
     /// Surface EMG blocks.
     pub const EMG: &str = "/device/emg";
+    /// The arm's joints reconstructed by the app.
+    pub const ARM_JOINTS: &str = "/arm/joints";
+    /// A simulated patient's true arm joints.
+    pub const ARM_TRUTH: &str = "/sim/arm_joints_true";
     /// The EMG montage (once at the start, when the device has EMG).
     pub const EMG_MONTAGE: &str = "/session/emg_montage";
 }

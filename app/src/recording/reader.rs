@@ -3,7 +3,7 @@
 
 use super::{SessionHeader, topic};
 use rehab_device::emg::EmgMontage;
-use rehab_device::protocol::{DeviceStateMsg, EmgBlockMsg, decode_cdr};
+use rehab_device::protocol::{ArmJointsMsg, DeviceStateMsg, EmgBlockMsg, decode_cdr};
 use rehab_games::event::GameEvent;
 use rehab_games::exercise::Exercise;
 use std::collections::HashMap;
@@ -97,6 +97,10 @@ pub struct Recording {
     pub emg: Vec<(u64, EmgBlockMsg)>,
     /// The EMG montage (a device with EMG).
     pub emg_montage: Option<EmgMontage>,
+    /// The arm's reconstructed joints, with their log time (ns).
+    pub arm_joints: Vec<(u64, ArmJointsMsg)>,
+    /// A simulated patient's true arm joints, with their log time (ns).
+    pub arm_truth: Vec<(u64, ArmJointsMsg)>,
     /// Messages read.
     pub messages: u64,
     /// Records the recorder reported lost.
@@ -227,7 +231,7 @@ impl Recording {
         self.messages += 1;
         match channel {
             topic::STATE => {
-                if let Ok(s) = decode_cdr::<DeviceStateMsg>(data, "state") {
+                if let Ok(s) = DeviceStateMsg::decode_recorded(data) {
                     self.states.push((t, s));
                 }
             }
@@ -263,6 +267,16 @@ impl Recording {
                 }
             }
             topic::EMG_MONTAGE => self.emg_montage = serde_json::from_slice(data).ok(),
+            topic::ARM_JOINTS => {
+                if let Ok(j) = ArmJointsMsg::decode(data) {
+                    self.arm_joints.push((t, j));
+                }
+            }
+            topic::ARM_TRUTH => {
+                if let Ok(j) = ArmJointsMsg::decode(data) {
+                    self.arm_truth.push((t, j));
+                }
+            }
             topic::HEADER => self.header = serde_json::from_slice(data).ok(),
             topic::EXERCISE => self.exercise = serde_json::from_slice(data).ok(),
             topic::RECORDER => {

@@ -10,6 +10,7 @@ fn ros2_schema(main: &str) -> String {
     match main {
         "DeviceState" => include_str!("../../../docs/msg/DeviceState.msg").to_owned(),
         "EmgBlock" => include_str!("../../../docs/msg/EmgBlock.msg").to_owned(),
+        "ArmJoints" => include_str!("../../../docs/msg/ArmJoints.msg").to_owned(),
         "ProxyCommand" => format!(
             "{}\n{}\nMSG: rehab_msgs/Plane\n{plane}",
             include_str!("../../../docs/msg/ProxyCommand.msg"),
@@ -49,6 +50,8 @@ impl<W: Write + Seek> McapSink<W> {
             (topic::PROXY, "ProxyCommand"),
             (topic::ASSISTANCE, "Assistance"),
             (topic::EMG, "EmgBlock"),
+            (topic::ARM_JOINTS, "ArmJoints"),
+            (topic::ARM_TRUTH, "ArmJoints"),
         ] {
             let schema = writer
                 .add_schema(
@@ -174,6 +177,8 @@ impl<W: Write + Seek> McapSink<W> {
             Record::Status(s) => self.write_json(topic::STATUS, t, s),
             Record::Stats(s) => self.write_json(topic::STATS, t, s),
             Record::Emg(b) => self.write(topic::EMG, t, &encode_cdr(b)),
+            Record::ArmJoints(j) => self.write(topic::ARM_JOINTS, t, &encode_cdr(j)),
+            Record::ArmTruth(j) => self.write(topic::ARM_TRUTH, t, &encode_cdr(j)),
         }
     }
 

@@ -8,7 +8,7 @@ use crate::live::game::{Game, proxy_command};
 use crate::live::haptic::{AssistanceLatch, HapticCommand, HapticCore};
 use crate::recording::reader::{ReadError, Recording};
 use crate::render::{Camera, OffscreenRenderer, RenderError};
-use rehab_device::protocol::{DeviceStateMsg, ProxyCommandMsg, encode_cdr};
+use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg, encode_cdr};
 use rehab_games::scene::{CameraPreset, Scene};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -256,6 +256,12 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
     let mut assistances = recording.assistances.iter().peekable();
     let mut scenes = recording.scenes.iter().peekable();
     let mut latch = AssistanceLatch::default();
+    // The commands are compared as the recording's protocol version wrote them (a file of an
+    // older version verifies under a newer app: only the version field differs).
+    let version = recording
+        .states
+        .first()
+        .map_or(rehab_device::protocol::PROTOCOL_VERSION, |(_, s)| s.version);
     let mut result = Verification {
         ticks: 0,
         proxies: 0,
@@ -291,7 +297,10 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
         result.ticks += 1;
         core.take_events().for_each(drop);
         if let Some(p) = proxy_command(&out.output, tick) {
-            let expected = encode_cdr(&ProxyCommandMsg::from_command(&p));
+            let expected = encode_cdr(&ProxyCommandMsg {
+                version,
+                ..ProxyCommandMsg::from_command(&p)
+            });
             if let Err(d) = compare_next(&mut proxies, "a proxy command", tick, t, &expected) {
                 result.divergence = Some(d);
                 break;
@@ -299,7 +308,7 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
             result.proxies += 1;
         }
         if let Some(a) = latch.message(out.output.assistance.as_ref(), tick) {
-            let expected = encode_cdr(&a);
+            let expected = encode_cdr(&AssistanceMsg { version, ..a });
             if let Err(d) = compare_next(
                 &mut assistances,
                 "an assistance command",

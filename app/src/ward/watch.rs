@@ -235,7 +235,7 @@ fn subscribe_followed(
         .declare_subscriber(&keys.ward_state)
         .callback(move |sample| {
             let bytes = sample.payload().to_bytes();
-            if let Ok(m) = rehab_device::protocol::decode_cdr(&bytes, "state") {
+            if let Ok(m) = rehab_device::protocol::DeviceStateMsg::decode(&bytes) {
                 let _ = stx.send(WardEvent::Sample(sid.clone(), m));
             }
         })

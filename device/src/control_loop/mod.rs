@@ -302,6 +302,11 @@ pub struct StateSample {
     pub proxy_age: f64,
     /// Sequence number of the last proxy command applied.
     pub proxy_sequence: u64,
+    /// The upper arm's radial acceleration this tick's reading carried, m/s² (an accelerometer
+    /// fitted).
+    pub upper_arm_acceleration: Option<f64>,
+    /// A simulated patient's true arm at this tick (set by the runner from the device).
+    pub arm_truth: Option<crate::driver::ArmTruth>,
 }
 
 /// Counters the loop keeps for statistics.

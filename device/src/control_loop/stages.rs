@@ -23,6 +23,11 @@ impl ControlLoop {
         reading: Result<SensorReading, DriverError>,
     ) -> (ActuatorCommand, StateSample) {
         let now = self.time;
+        let upper_arm_acceleration = reading
+            .as_ref()
+            .ok()
+            .and_then(|r| r.upper_arm_acceleration)
+            .filter(|a| a.is_finite());
         // 1. Sensors.
         let measured_force = self.read_sensors(reading, now);
         // 2. References.
@@ -49,6 +54,8 @@ impl ControlLoop {
             coupling_gain: self.coupling_gain,
             proxy_age,
             proxy_sequence,
+            upper_arm_acceleration,
+            arm_truth: None,
         };
         self.sequence += 1;
         self.time += self.dt;

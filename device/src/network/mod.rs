@@ -17,8 +17,8 @@ use ward_link::{SessionSummarySlot, WardPublishers};
 use crate::control_loop::{LoopCommand, StopSource};
 use crate::profile::DeviceProfile;
 use crate::protocol::{
-    self, DeviceKeys, DeviceStateMsg, EmergencyStopMsg, GLOBAL_ESTOP_KEY, MessageError,
-    PROTOCOL_VERSION, RejectedMsg, StationSummaryMsg, StatusMsg,
+    self, ArmJointsMsg, DeviceKeys, DeviceStateMsg, EmergencyStopMsg, GLOBAL_ESTOP_KEY,
+    MessageError, PROTOCOL_VERSION, RejectedMsg, StationSummaryMsg, StatusMsg,
 };
 use crate::runner::{DeviceCommand, LoopChannels, Outbound};
 use crossbeam_queue::ArrayQueue;
@@ -444,6 +444,11 @@ fn spawn_publisher(
         .congestion_control(CongestionControl::Drop)
         .wait()
         .map_err(zerr(&keys.summary))?;
+    let arm_truth = session
+        .declare_publisher(keys.arm_truth.clone())
+        .congestion_control(CongestionControl::Drop)
+        .wait()
+        .map_err(zerr(&keys.arm_truth))?;
     let input = session
         .declare_publisher(keys.input.clone())
         .congestion_control(CongestionControl::Block)
@@ -481,6 +486,17 @@ fn spawn_publisher(
                             let r = state.put(protocol::encode_cdr(&msg)).wait();
                             if r.is_err() {
                                 channels.publish_failed.fetch_add(1, Ordering::Relaxed);
+                            }
+                            if let Some(t) = s.arm_truth {
+                                let truth = ArmJointsMsg {
+                                    version: PROTOCOL_VERSION,
+                                    measured_swivel: 1,
+                                    sequence: s.sequence,
+                                    time: s.time,
+                                    joints: t.joints,
+                                    swivel: t.swivel,
+                                };
+                                let _ = arm_truth.put(protocol::encode_cdr(&truth)).wait();
                             }
                             r
                         }

@@ -53,6 +53,10 @@ pub struct DeviceKeys {
     /// `rehab/device/<id>/ward/state`: [`DeviceStateMsg`] (CDR) at most 50 Hz, on the ward's
     /// session only, and only while a console follows the station (docs/ward.md).
     pub ward_state: String,
+    /// `rehab/device/<id>/sim/arm_truth`: [`ArmJointsMsg`] (CDR) every tick, from a simulated
+    /// device whose virtual patient has an arm: its true joint angles (a real device never
+    /// publishes it).
+    pub arm_truth: String,
 }
 
 /// `rehab/estop`: emergency stop for every device (any payload stops them).
@@ -95,6 +99,7 @@ impl DeviceKeys {
             emg: k("emg"),
             emg_montage: k("emg/montage"),
             ward_state: k("ward/state"),
+            arm_truth: k("sim/arm_truth"),
         })
     }
 }

@@ -52,9 +52,73 @@ pub struct DeviceStateMsg {
     pub safety_state: u8,
     /// [`SafetyCause`] as u8.
     pub safety_cause: u8,
+    /// 1 when an accelerometer on the upper arm is fitted and read this tick, else 0 (version 2).
+    pub accelerometer: u8,
+    /// Its radial acceleration (along the upper arm towards the shoulder; +g with the arm hanging
+    /// still), m/s²; 0 without one (version 2).
+    pub upper_arm_acceleration: f64,
+}
+
+/// [`DeviceStateMsg`] as protocol version 1 wrote it (no accelerometer): read from recordings
+/// made before version 2, never accepted live.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+struct DeviceStateMsgV1 {
+    version: u32,
+    dof: u32,
+    sequence: u64,
+    time: f64,
+    position: [f64; MAX_DOF],
+    velocity: [f64; MAX_DOF],
+    measured_force: [f64; MAX_DOF],
+    rendered_force: [f64; MAX_DOF],
+    motor_force: [f64; MAX_DOF],
+    coupling_gain: f64,
+    proxy_age: f64,
+    proxy_sequence: u64,
+    safety_state: u8,
+    safety_cause: u8,
 }
 
 impl DeviceStateMsg {
+    /// Decodes a state message of this protocol version, refusing another version by name (an
+    /// older or newer device) — what a live reader uses.
+    pub fn decode(bytes: &[u8]) -> Result<Self, super::MessageError> {
+        // The version first: another version's layout may not even decode as this one.
+        if let Some(v) = cdr_version(bytes) {
+            super::check_version("state", v)?;
+        }
+        let m: Self = super::decode_cdr(bytes, "state")?;
+        super::check_version("state", m.version)?;
+        Ok(m)
+    }
+
+    /// Decodes a state message of this version or of version 1 (a recording made before the
+    /// accelerometer: read with none) — what a recording's reader uses.
+    pub fn decode_recorded(bytes: &[u8]) -> Result<Self, super::MessageError> {
+        if cdr_version(bytes) == Some(1) {
+            let v: DeviceStateMsgV1 = super::decode_cdr(bytes, "state")?;
+            return Ok(Self {
+                version: v.version,
+                dof: v.dof,
+                sequence: v.sequence,
+                time: v.time,
+                position: v.position,
+                velocity: v.velocity,
+                measured_force: v.measured_force,
+                rendered_force: v.rendered_force,
+                motor_force: v.motor_force,
+                coupling_gain: v.coupling_gain,
+                proxy_age: v.proxy_age,
+                proxy_sequence: v.proxy_sequence,
+                safety_state: v.safety_state,
+                safety_cause: v.safety_cause,
+                accelerometer: 0,
+                upper_arm_acceleration: 0.0,
+            });
+        }
+        Self::decode(bytes)
+    }
+
     /// From a loop sample.
     pub fn from_sample(s: &StateSample, dof: usize) -> Self {
         Self {
@@ -76,7 +140,51 @@ impl DeviceStateMsg {
             proxy_sequence: s.proxy_sequence,
             safety_state: s.safety as u8,
             safety_cause: s.cause as u8,
+            accelerometer: u8::from(s.upper_arm_acceleration.is_some()),
+            upper_arm_acceleration: s.upper_arm_acceleration.unwrap_or(0.0),
         }
+    }
+
+    /// The accelerometer's reading, if one is fitted, m/s².
+    pub fn upper_arm_acceleration(&self) -> Option<f64> {
+        (self.accelerometer == 1 && self.upper_arm_acceleration.is_finite())
+            .then_some(self.upper_arm_acceleration)
+    }
+}
+
+/// The `version` field of a CDR message (its first, after the 4-byte header).
+fn cdr_version(bytes: &[u8]) -> Option<u32> {
+    bytes
+        .get(4..8)
+        .and_then(|b| <[u8; 4]>::try_from(b).ok())
+        .map(u32::from_le_bytes)
+}
+
+/// The arm's seven joint angles at one device tick (CDR): a simulated patient's truth on
+/// `sim/arm_truth`, and the app's reconstruction in a recording (`/arm/joints`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ArmJointsMsg {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// 1 when the swivel angle was measured (an accelerometer), 0 when estimated; 1 for truth.
+    pub measured_swivel: u32,
+    /// The device tick's sequence number.
+    pub sequence: u64,
+    /// The device's time at that tick, s.
+    pub time: f64,
+    /// Shoulder abduction, flexion, rotation, elbow flexion, forearm pronation, wrist deviation,
+    /// wrist flexion, rad (004 §4.2.1).
+    pub joints: [f64; 7],
+    /// The swivel angle, rad (004 eq. 4.7, V̂ down: 0 with the elbow at its lowest).
+    pub swivel: f64,
+}
+
+impl ArmJointsMsg {
+    /// Decodes and checks the version.
+    pub fn decode(bytes: &[u8]) -> Result<Self, super::MessageError> {
+        let m: Self = super::decode_cdr(bytes, "arm joints")?;
+        super::check_version("arm joints", m.version)?;
+        Ok(m)
     }
 }
 
@@ -199,7 +307,7 @@ pub struct HeartbeatMsg {
     pub sender_time: f64,
 }
 
-/// Control actions (JSON): `{"version": 1, "action": "arm"}`.
+/// Control actions (JSON): `{"version": 2, "action": "arm"}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "action", rename_all = "snake_case")]
 pub enum ControlAction {

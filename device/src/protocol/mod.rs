@@ -23,7 +23,7 @@ pub use messages::*;
 pub use validation::*;
 
 /// Version of every message; a message with another version is rejected.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Errors decoding or validating a message.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

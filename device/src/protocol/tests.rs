@@ -33,10 +33,11 @@ fn state_layout_matches_the_documentation() {
     s.position[0] = 0.25;
     s.safety = SafetyState::Armed;
     s.cause = SafetyCause::Armed;
+    s.upper_arm_acceleration = Some(9.5);
     let bytes = encode_cdr(&DeviceStateMsg::from_sample(&s, 2));
     assert_eq!(&bytes[..4], &[0, 1, 0, 0], "CDR little-endian header");
     let body = &bytes[4..];
-    assert_eq!(body.len(), 290);
+    assert_eq!(body.len(), 304);
     let u32_at = |o: usize| u32::from_le_bytes(body[o..o + 4].try_into().unwrap());
     let u64_at = |o: usize| u64::from_le_bytes(body[o..o + 8].try_into().unwrap());
     let f64_at = |o: usize| f64::from_le_bytes(body[o..o + 8].try_into().unwrap());
@@ -47,8 +48,40 @@ fn state_layout_matches_the_documentation() {
     assert_eq!(f64_at(24), 0.25);
     assert_eq!(body[288], SafetyState::Armed as u8);
     assert_eq!(body[289], SafetyCause::Armed as u8);
-    let back: DeviceStateMsg = decode_cdr(&bytes, "state").unwrap();
+    assert_eq!(body[290], 1, "accelerometer fitted");
+    assert_eq!(f64_at(296), 9.5);
+    let back = DeviceStateMsg::decode(&bytes).unwrap();
     assert_eq!(back.sequence, 42);
+    assert_eq!(back.upper_arm_acceleration(), Some(9.5));
+}
+
+#[test]
+fn a_version_1_state_is_refused_live_and_read_from_a_recording() {
+    // Version 1's layout: the same fields up to the safety cause, nothing after.
+    let mut s = StateSample {
+        sequence: 7,
+        ..Default::default()
+    };
+    s.position[1] = -0.1;
+    let mut bytes = encode_cdr(&DeviceStateMsg::from_sample(&s, 2));
+    bytes.truncate(4 + 290);
+    bytes[4..8].copy_from_slice(&1u32.to_le_bytes());
+    let e = DeviceStateMsg::decode(&bytes).unwrap_err().to_string();
+    assert!(
+        e.contains("protocol version 1") && e.contains("speaks 2"),
+        "{e}"
+    );
+    let old = DeviceStateMsg::decode_recorded(&bytes).unwrap();
+    assert_eq!((old.version, old.sequence, old.position[1]), (1, 7, -0.1));
+    assert_eq!(old.upper_arm_acceleration(), None);
+    // A newer device's state is refused by name too, and so is a truncated one.
+    let mut newer = encode_cdr(&DeviceStateMsg::from_sample(&s, 2));
+    newer[4..8].copy_from_slice(&3u32.to_le_bytes());
+    let e = DeviceStateMsg::decode_recorded(&newer)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("protocol version 3"), "{e}");
+    assert!(DeviceStateMsg::decode_recorded(&bytes[..100]).is_err());
 }
 
 #[test]
@@ -65,10 +98,10 @@ fn malformed_commands_are_rejected_with_the_reason() {
     let cases: Vec<(ProxyCommandMsg, &str)> = vec![
         (
             ProxyCommandMsg {
-                version: 2,
+                version: 1,
                 ..proxy_msg()
             },
-            "protocol version 2",
+            "protocol version 1",
         ),
         (
             {
@@ -161,10 +194,10 @@ fn malformed_commands_are_rejected_with_the_reason() {
 fn control_messages() {
     let p = planar();
     assert_eq!(
-        validate_control(br#"{"version":1,"action":"arm"}"#, &p),
+        validate_control(br#"{"version":2,"action":"arm"}"#, &p),
         Ok(LoopCommand::Arm)
     );
-    let e = validate_control(br#"{"version":1,"action":"dance"}"#, &p)
+    let e = validate_control(br#"{"version":2,"action":"dance"}"#, &p)
         .unwrap_err()
         .to_string();
     assert!(e.contains("unknown action \"dance\""), "{e}");
@@ -173,7 +206,7 @@ fn control_messages() {
         .to_string();
     assert!(e.contains("version 3"), "{e}");
     let e = validate_control(
-        br#"{"version":1,"action":"set_admittance","mass":2,"damping":1,"stiffness":0}"#,
+        br#"{"version":2,"action":"set_admittance","mass":2,"damping":1,"stiffness":0}"#,
         &p,
     )
     .unwrap_err()
@@ -181,7 +214,7 @@ fn control_messages() {
     assert!(e.contains("B_min"), "{e}");
     assert!(
         validate_control(
-            br#"{"version":1,"action":"set_admittance","mass":2,"damping":10,"stiffness":50}"#,
+            br#"{"version":2,"action":"set_admittance","mass":2,"damping":10,"stiffness":50}"#,
             &p
         )
         .is_ok()
@@ -189,7 +222,7 @@ fn control_messages() {
     assert!(validate_control(b"not json", &p).is_err());
     // An immovable handle (mass 1e300) or a gain with a typo is refused, never ignored.
     let e = validate_control(
-        br#"{"version":1,"action":"set_admittance","mass":1e300,"damping":10,"stiffness":0}"#,
+        br#"{"version":2,"action":"set_admittance","mass":1e300,"damping":10,"stiffness":0}"#,
         &p,
     )
     .unwrap_err()
@@ -198,11 +231,11 @@ fn control_messages() {
         e.contains("set_admittance.mass") && e.contains("largest"),
         "{e}"
     );
-    let e = validate_control(br#"{"version":1,"action":"arm","force":true}"#, &p)
+    let e = validate_control(br#"{"version":2,"action":"arm","force":true}"#, &p)
         .unwrap_err()
         .to_string();
     assert!(e.contains("unknown field \"force\""), "{e}");
-    let e = validate_patient_target(br#"{"version":1,"target":[0,0,0],"speed":9}"#, &p)
+    let e = validate_patient_target(br#"{"version":2,"target":[0,0,0],"speed":9}"#, &p)
         .unwrap_err()
         .to_string();
     assert!(e.contains("speed"), "{e}");
@@ -212,7 +245,7 @@ fn control_messages() {
 fn assistance_validation() {
     let p = planar();
     let ok = AssistanceMsg {
-        version: 1,
+        version: PROTOCOL_VERSION,
         enabled: 1,
         sequence: 1,
         reference_position: [0.0; MAX_DOF],

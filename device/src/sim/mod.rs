@@ -6,6 +6,7 @@
 mod admittance_rig;
 pub mod emg;
 mod linear_axis;
+mod patient_arm;
 mod revolute_joint;
 mod robot;
 mod wires;
@@ -13,6 +14,7 @@ mod wires;
 pub use crate::driver::SimFault;
 pub use admittance_rig::{AdmittanceRig, AdmittanceRigSample};
 pub use linear_axis::{LinearAxisParams, LinearAxisPlant, LinearAxisState};
+pub use patient_arm::{PatientArm, PatientArmParams};
 pub use revolute_joint::{
     JointDynamics, RevoluteJointParams, RevoluteJointPlant, RevoluteJointState,
 };

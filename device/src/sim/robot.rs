@@ -8,12 +8,13 @@
 //! the configuration-dependent inertia, noted in its profile.
 
 use super::emg::{AxisEffort, SurfaceEmg};
+use super::patient_arm::{PatientArm, PatientArmParams};
 use super::wires::{MAX_WIRES, WireModel};
 use super::{
     JointDynamics, LinearAxisParams, LinearAxisPlant, LinearAxisState, RevoluteJointPlant,
     RevoluteJointState,
 };
-use crate::driver::{ActuatorCommand, Device, DriverError, SensorReading, SimFault};
+use crate::driver::{ActuatorCommand, ArmTruth, Device, DriverError, SensorReading, SimFault};
 use crate::emg::{EmgError, EmgMontage, EmgSource};
 use crate::patient::{PatientInput, VirtualPatient};
 use crate::profile::{AxisKind, DeviceProfile, KinematicsProfile, MAX_DOF};
@@ -102,6 +103,10 @@ pub struct RobotState {
     pub time: f64,
 }
 
+/// The seed of the arm's accelerometer noise (its own stream: the robot's sensor noise is
+/// unchanged by whether an arm is modelled).
+const ARM_SEED: u64 = 0x4152_4d53;
+
 /// The simulated robot.
 pub struct SimulatedRobot {
     profile: DeviceProfile,
@@ -122,6 +127,8 @@ pub struct SimulatedRobot {
     /// The simulated EMG of the patient's muscles, if a montage was given; its source until
     /// [`Device::start_emg`] hands it out, and whether it started.
     emg: Option<SimulatedEmg>,
+    /// The virtual patient's arm and the accelerometer on it (a patient on an end-effector).
+    arm: Option<PatientArm>,
 }
 
 struct SimulatedEmg {
@@ -186,6 +193,7 @@ impl SimulatedRobot {
             },
             tensions: [0.0; MAX_WIRES],
             emg: None,
+            arm: None,
         })
     }
 
@@ -235,7 +243,28 @@ impl SimulatedRobot {
     /// Puts a virtual patient on the handle.
     pub fn with_patient(mut self, patient: VirtualPatient) -> Self {
         self.patient = Some(patient);
+        // On an end-effector (the hand on a Cartesian handle) the patient's arm is modelled too,
+        // with an accelerometer on the upper arm; the defaults cannot fail their checks.
+        let end_effector = matches!(
+            self.profile.kinematics,
+            KinematicsProfile::Cartesian | KinematicsProfile::WireDriven { .. }
+        ) && self.profile.dof() >= 2;
+        if end_effector {
+            self.arm = PatientArm::new(PatientArmParams::default(), ARM_SEED).ok();
+        }
         self
+    }
+
+    /// The patient's arm with these parameters (an end-effector with a patient), or none.
+    pub fn with_patient_arm(
+        mut self,
+        params: Option<PatientArmParams>,
+    ) -> Result<Self, rehab_physics::ParameterError> {
+        self.arm = match params {
+            Some(p) => Some(PatientArm::new(p, ARM_SEED)?),
+            None => None,
+        };
+        Ok(self)
     }
 
     /// The virtual patient, if any (to give it targets).
@@ -353,7 +382,14 @@ impl Device for SimulatedRobot {
         if self.profile.safety.presence_sensor && breakaway > 0.0 && pull > breakaway {
             self.attached = false;
         }
+        let dt = self.dt;
+        let (time, p) = (self.state.time, self.state.position);
+        let upper_arm_acceleration = self
+            .arm
+            .as_mut()
+            .map(|arm| arm.step([p[0], p[1], p[2]], time, dt));
         let mut reading = SensorReading {
+            upper_arm_acceleration,
             limb_present: !self.profile.safety.presence_sensor || self.attached,
             stop_button: self.faults.stop_button,
             user_button: self.faults.user_button,
@@ -426,6 +462,10 @@ impl Device for SimulatedRobot {
         }
         self.state.time += self.dt;
         Ok(())
+    }
+
+    fn arm_truth(&self) -> Option<ArmTruth> {
+        self.arm.as_ref().map(PatientArm::truth)
     }
 
     fn set_patient_target(&mut self, target: &[f64; MAX_DOF], movement_time: Option<f64>) -> bool {

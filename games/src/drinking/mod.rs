@@ -507,6 +507,10 @@ impl crate::game::Game for DrinkingTask {
     fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {
         Some(self.hand_target())
     }
+
+    fn arm(&self) -> Option<&ArmGeometry> {
+        Some(&self.config().arm)
+    }
 }
 
 #[cfg(test)]

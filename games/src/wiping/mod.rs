@@ -501,6 +501,10 @@ impl crate::game::Game for WipingTask {
         (total - self.dirty_patches().len(), total)
     }
 
+    fn arm(&self) -> Option<&ArmGeometry> {
+        Some(&self.config().arm)
+    }
+
     /// Back and forth across the first dirty patch every 1.5 s, pressing 1.2 cm into the table.
     fn patient_aim(&self, _hand: &HandState, time: f64) -> Option<[f64; 3]> {
         let c = self.config();

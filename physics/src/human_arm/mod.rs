@@ -357,6 +357,11 @@ impl ArmPlacement {
     }
 }
 
+/// The elbow's swivel out from its lowest point, rad, of the posture that defines the neutral
+/// grip at the workspace's centre ([`neutral_grip`]): the app's reconstruction and the simulated
+/// patient hold the handle the same way.
+pub const NEUTRAL_GRIP_SWIVEL: f64 = 0.45;
+
 /// The hand's orientation on a handle held in a neutral power grip with the hand at `wrist` (frame
 /// 0): the forearm's frame of the posture with the elbow `lateral_swivel` out from its lowest point
 /// (negative for a forward reach of the right arm: see [`HumanArm::elbow_at_height`]) and the

@@ -89,6 +89,8 @@ pub struct DeviceView {
     pub state_age: f64,
     /// The endpoint off loopback the device listens on without TLS, if it does.
     pub insecure_listen: Option<String>,
+    /// How the patient's arm is reconstructed (empty: it is not, on this device).
+    pub arm: String,
 }
 
 /// The console's state.
@@ -322,6 +324,9 @@ impl ConsolePanel {
         }
         ui.small(&d.stats);
         ui.small(&d.haptic);
+        if !d.arm.is_empty() {
+            ui.small(&d.arm);
+        }
         ui.horizontal(|ui| {
             let stop = egui::Button::new(
                 RichText::new("Emergency stop")

@@ -53,6 +53,15 @@ impl RehabApp {
             {
                 self.assistant_pending.push(m);
             }
+            self.console.device.arm = match s.arm {
+                Some(a) if a.measured_swivel => {
+                    "Arm: reconstructed from the hand and the upper-arm accelerometer".to_owned()
+                }
+                Some(_) => "Arm: no accelerometer, elbow estimated as low as the hand allows \
+                            (joint angles approximate)"
+                    .to_owned(),
+                None => String::new(),
+            };
             self.snapshot = Some(s);
         }
         while let Some(e) = r.shared.events.pop() {

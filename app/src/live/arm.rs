@@ -1,0 +1,109 @@
+//! The patient's arm reconstructed on the haptic thread from each device state (004 ch. 4): the
+//! hand's position from an end-effector robot, the upper arm's accelerometer from the state
+//! message, the limb lengths and the shoulder from the game's arm (or the default one), and the
+//! hand's orientation held to a neutral grip of the handle (`rehab_physics::human_arm`).
+//!
+//! Only end-effector robots (Cartesian or wire-driven, two axes or more) hold the hand at a point
+//! the arm can be found from; on the others (one joint, a serial arm) there is nothing to do.
+
+use nalgebra::Rotation3;
+use rehab_device::profile::{DeviceProfile, KinematicsProfile};
+use rehab_device::protocol::{ArmJointsMsg, DeviceStateMsg, PROTOCOL_VERSION};
+use rehab_games::body::ArmGeometry;
+use rehab_physics::ParameterError;
+use rehab_physics::human_arm::reconstruction::{
+    ArmReconstruction, HandSample, ReconstructionParams,
+};
+use rehab_physics::human_arm::{ArmPlacement, HumanArm, NEUTRAL_GRIP_SWIVEL, neutral_grip};
+
+/// The reconstruction for one arm on one device.
+#[derive(Debug, Clone)]
+pub struct ArmTracker {
+    reconstruction: ArmReconstruction,
+    placement: ArmPlacement,
+    grip: Rotation3<f64>,
+    last_time: Option<f64>,
+    /// Whether the last state had an accelerometer reading.
+    measured: bool,
+}
+
+impl ArmTracker {
+    /// A tracker for `geometry`'s arm on `profile`'s device, or `None` where the device does not
+    /// hold the hand at a point (see the module).
+    pub fn for_device(
+        profile: &DeviceProfile,
+        geometry: &ArmGeometry,
+    ) -> Result<Option<Self>, ParameterError> {
+        let end_effector = matches!(
+            profile.kinematics,
+            KinematicsProfile::Cartesian | KinematicsProfile::WireDriven { .. }
+        ) && profile.dof() >= 2;
+        if !end_effector {
+            return Ok(None);
+        }
+        Self::new(geometry).map(Some)
+    }
+
+    /// A tracker for `geometry`'s arm.
+    pub fn new(geometry: &ArmGeometry) -> Result<Self, ParameterError> {
+        let arm = HumanArm::new(geometry.upper_arm_length, geometry.forearm_length)?;
+        let placement = ArmPlacement {
+            shoulder: geometry.shoulder_position(),
+            mirror: geometry.mirror(),
+        };
+        let grip = neutral_grip(&arm, placement.to_arm([0.0; 3]), NEUTRAL_GRIP_SWIVEL);
+        Ok(Self {
+            reconstruction: ArmReconstruction::new(arm, ReconstructionParams::default())?,
+            placement,
+            grip,
+            last_time: None,
+            measured: false,
+        })
+    }
+
+    /// Whether the swivel angle is measured (an accelerometer on the upper arm) or estimated by
+    /// the rule `rehab_physics::human_arm::reconstruction` states; what the console says.
+    pub fn measured_swivel(&self) -> bool {
+        self.measured
+    }
+
+    /// The joints for one device state (each state once, in order).
+    pub fn step(&mut self, state: &DeviceStateMsg) -> ArmJointsMsg {
+        let dt = self.last_time.map_or(0.0, |t| state.time - t);
+        self.last_time = Some(state.time);
+        let (p, v) = (&state.position, &state.velocity);
+        let dof = (state.dof as usize).min(3);
+        let axis = |a: &[f64; 6], i: usize| if i < dof { a[i] } else { 0.0 };
+        let hand = [axis(p, 0), axis(p, 1), axis(p, 2)];
+        let velocity = [axis(v, 0), axis(v, 1), axis(v, 2)];
+        let sample = HandSample {
+            wrist: self.placement.to_arm(hand),
+            wrist_velocity: self.placement.velocity_to_arm(velocity),
+            hand: self.grip,
+            radial_acceleration: state.upper_arm_acceleration(),
+        };
+        let estimate = self.reconstruction.step(&sample, dt);
+        self.measured = estimate.measured_swivel;
+        ArmJointsMsg {
+            version: PROTOCOL_VERSION,
+            measured_swivel: u32::from(estimate.measured_swivel),
+            sequence: state.sequence,
+            time: state.time,
+            joints: estimate.joints,
+            swivel: estimate.swivel,
+        }
+    }
+
+    /// Where the reconstructed arm's elbow and hand are, device coordinates, m (for drawing it).
+    pub fn segments(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        let pose = self
+            .reconstruction
+            .arm()
+            .forward(self.reconstruction.joints());
+        (
+            self.placement.shoulder,
+            self.placement.to_device(pose.elbow),
+            self.placement.to_device(pose.wrist),
+        )
+    }
+}
