@@ -50,6 +50,7 @@ const CHECKED: &[&str] = &[
     "rehab/device/<id>/emg/montage",
     "rehab/device/<id>/emg",
     "rehab/device/<id>/state",
+    "rehab/device/<id>/sim/arm_truth",
     "rehab/device/<id>/status",
     "rehab/device/<id>/stats",
     "rehab/device/<id>/cmd/ping",
@@ -117,7 +118,19 @@ fn every_documented_key_round_trips_through_the_device_process() {
     assert_eq!(block.scans(), montage.block_scans());
     // state: at the control rate.
     drain(&streams);
-    assert!(collect(&streams, 0.5).len() > 200, "state stream");
+    let states = collect(&streams, 0.5);
+    assert!(states.len() > 200, "state stream");
+    // The virtual patient wears an upper-arm accelerometer: in the state (protocol version 2)…
+    let last = states.last().expect("a state");
+    assert_eq!(last.version, PROTOCOL_VERSION);
+    let radial = last.upper_arm_acceleration().expect("an accelerometer reading");
+    assert!((3.0..12.0).contains(&radial), "radial acceleration {radial} m/s²");
+    // …and its true arm on sim/arm_truth, tick by tick beside the state.
+    while streams.arm_truth.try_recv().is_ok() {}
+    let a = streams.arm_truth.recv_timeout(timeout).expect("the true arm");
+    let b = streams.arm_truth.recv_timeout(timeout).expect("the true arm");
+    assert_eq!(b.sequence, a.sequence + 1, "every tick");
+    assert!(a.joints.iter().all(|q| q.is_finite()) && a.joints[3] > 0.1, "{a:?}");
     // status and stats: published on their own.
     let status = streams.status.recv_timeout(timeout).expect("status");
     assert_eq!(status.version, PROTOCOL_VERSION);
