@@ -9,8 +9,18 @@
 //! 0.06 H in front of the shoulder. H is estimated from the upper-arm length. Every number is a
 //! field, so a therapist can measure instead.
 
-use crate::clock::{ConfigError, Side};
+use crate::config_error::ConfigError;
 use serde::{Deserialize, Serialize};
+
+/// Which arm plays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// Right arm.
+    Right,
+    /// Left arm (x mirrored).
+    Left,
+}
 
 /// Upper arm length as a fraction of stature (Drillis & Contini).
 const UPPER_ARM_PER_STATURE: f64 = 0.186;

@@ -123,14 +123,28 @@ fn every_documented_key_round_trips_through_the_device_process() {
     // The virtual patient wears an upper-arm accelerometer: in the state (protocol version 2)…
     let last = states.last().expect("a state");
     assert_eq!(last.version, PROTOCOL_VERSION);
-    let radial = last.upper_arm_acceleration().expect("an accelerometer reading");
-    assert!((3.0..12.0).contains(&radial), "radial acceleration {radial} m/s²");
+    let radial = last
+        .upper_arm_acceleration()
+        .expect("an accelerometer reading");
+    assert!(
+        (3.0..12.0).contains(&radial),
+        "radial acceleration {radial} m/s²"
+    );
     // …and its true arm on sim/arm_truth, tick by tick beside the state.
     while streams.arm_truth.try_recv().is_ok() {}
-    let a = streams.arm_truth.recv_timeout(timeout).expect("the true arm");
-    let b = streams.arm_truth.recv_timeout(timeout).expect("the true arm");
+    let a = streams
+        .arm_truth
+        .recv_timeout(timeout)
+        .expect("the true arm");
+    let b = streams
+        .arm_truth
+        .recv_timeout(timeout)
+        .expect("the true arm");
     assert_eq!(b.sequence, a.sequence + 1, "every tick");
-    assert!(a.joints.iter().all(|q| q.is_finite()) && a.joints[3] > 0.1, "{a:?}");
+    assert!(
+        a.joints.iter().all(|q| q.is_finite()) && a.joints[3] > 0.1,
+        "{a:?}"
+    );
     // status and stats: published on their own.
     let status = streams.status.recv_timeout(timeout).expect("status");
     assert_eq!(status.version, PROTOCOL_VERSION);

@@ -22,15 +22,8 @@ pub enum TargetOrder {
     Randomised,
 }
 
-/// Which arm plays.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Side {
-    /// Right arm.
-    Right,
-    /// Left arm (x mirrored).
-    Left,
-}
+/// Which arm plays (with the body, where the arm is).
+pub use crate::body::Side;
 
 /// How assistance adapts after each outward reach.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
