@@ -18,6 +18,10 @@ impl Colour {
     pub const INACTIVE: Self = Self([0.6, 0.6, 0.65, 1.0]);
     /// The hand cursor.
     pub const HAND: Self = Self([0.2, 0.45, 0.9, 1.0]);
+    /// The patient's skin (the avatar's forearm and hand).
+    pub const SKIN: Self = Self([0.80, 0.58, 0.45, 1.0]);
+    /// The sleeve over the avatar's upper arm.
+    pub const SLEEVE: Self = Self([0.22, 0.42, 0.50, 1.0]);
     /// Walls and furniture.
     pub const WALL: Self = Self([0.45, 0.5, 0.6, 1.0]);
     /// A goal or a place to put something.
@@ -123,6 +127,68 @@ impl Scene {
         }
     }
 
+    /// The patient's arm drawn into the scene: the upper arm in a sleeve and the forearm as
+    /// tubes, rounded by a sphere at the shoulder, the elbow and the hand (segment-rigid,
+    /// generated in code). `shoulder`, `elbow`, `hand`: the reconstructed arm's joints in device
+    /// coordinates, m (a left arm's are already mirrored). Seen from above (the planar games),
+    /// the arm is over the workspace and would hide the targets and the hand's marker under it:
+    /// there it is see-through.
+    pub fn with_arm(mut self, shoulder: [f64; 3], elbow: [f64; 3], hand: [f64; 3]) -> Self {
+        let alpha = if self.camera == CameraPreset::Top {
+            0.45
+        } else {
+            1.0
+        };
+        let item = |name: &str, shape, position, colour: Colour| SceneItem {
+            name: name.into(),
+            shape,
+            position,
+            colour: Colour([colour.0[0], colour.0[1], colour.0[2], alpha]),
+        };
+        let arm = [
+            item(
+                "arm_upper",
+                Shape::Segment {
+                    from: shoulder,
+                    to: elbow,
+                    width: 0.085,
+                },
+                shoulder,
+                Colour::SLEEVE,
+            ),
+            item(
+                "arm_shoulder",
+                Shape::Sphere { radius: 0.05 },
+                shoulder,
+                Colour::SLEEVE,
+            ),
+            item(
+                "arm_elbow",
+                Shape::Sphere { radius: 0.036 },
+                elbow,
+                Colour::SKIN,
+            ),
+            item(
+                "arm_forearm",
+                Shape::Segment {
+                    from: elbow,
+                    to: hand,
+                    width: 0.065,
+                },
+                elbow,
+                Colour::SKIN,
+            ),
+            item(
+                "arm_hand",
+                Shape::Sphere { radius: 0.03 },
+                hand,
+                Colour::SKIN,
+            ),
+        ];
+        self.items.splice(0..0, arm);
+        self
+    }
+
     /// The scene mirrored about x = 0 (left-arm play of a layout made for the right arm).
     pub fn mirrored_x(mut self) -> Self {
         let flip = |p: &mut [f64; 3]| p[0] = -p[0];
@@ -150,4 +216,34 @@ pub struct Scene {
     pub text: Vec<String>,
     /// The camera this game suggests now (the patient may choose another).
     pub camera: CameraPreset,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_arm_goes_under_the_games_items_and_is_see_through_from_above() {
+        let game = Scene::idle([0.0, 0.0, 0.0]);
+        let n = game.items.len();
+        let (s, e, h) = ([0.16, -0.33, 0.05], [0.2, -0.15, -0.1], [0.0, 0.0, 0.0]);
+        let with = game.clone().with_arm(s, e, h);
+        assert_eq!(with.items.len(), n + 5);
+        assert!(with.items[..5].iter().all(|i| i.name.starts_with("arm_")));
+        assert_eq!(
+            with.items[5..],
+            game.items[..],
+            "the game's own items follow, unchanged"
+        );
+        let hand = with.items.iter().find(|i| i.name == "arm_hand");
+        assert_eq!(hand.map(|i| i.position), Some(h));
+        // The idle scene is seen in perspective: opaque; a top view: see-through.
+        assert!(with.items[..5].iter().all(|i| i.colour.0[3] == 1.0));
+        let top = Scene {
+            camera: CameraPreset::Top,
+            ..game
+        }
+        .with_arm(s, e, h);
+        assert!(top.items[..5].iter().all(|i| i.colour.0[3] < 1.0));
+    }
 }

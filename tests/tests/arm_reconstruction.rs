@@ -243,6 +243,28 @@ fn a_recorded_session_holds_the_reconstructed_and_the_true_arm() {
             JOINT_NAMES[i]
         );
     }
+    // The avatar is drawn from these joints: its hand is within 1 mm of the device's hand at every
+    // sample (the window's snapshot and the replay both draw the arm from the same joints).
+    let avatar = ArmTracker::new(&ArmGeometry::default()).unwrap();
+    let states: HashMap<u64, [f64; 3]> = r
+        .states
+        .iter()
+        .map(|(_, s)| (s.sequence, [s.position[0], s.position[1], s.position[2]]))
+        .collect();
+    let mut worst: f64 = 0.0;
+    for (_, j) in &r.arm_joints {
+        let (_, _, hand) = avatar.segments_of(&j.joints);
+        if let Some(p) = states.get(&j.sequence) {
+            let d =
+                ((hand[0] - p[0]).powi(2) + (hand[1] - p[1]).powi(2) + (hand[2] - p[2]).powi(2))
+                    .sqrt();
+            worst = worst.max(d);
+        }
+    }
+    assert!(
+        worst < 1e-3,
+        "the avatar's hand {worst} m from the device's"
+    );
     // The state channel carries the accelerometer (protocol version 2).
     let (_, s) = r.states.last().unwrap();
     assert_eq!(s.version, 2);

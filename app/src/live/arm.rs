@@ -14,7 +14,9 @@ use rehab_physics::ParameterError;
 use rehab_physics::human_arm::reconstruction::{
     ArmReconstruction, HandSample, ReconstructionParams,
 };
-use rehab_physics::human_arm::{ArmPlacement, HumanArm, NEUTRAL_GRIP_SWIVEL, neutral_grip};
+use rehab_physics::human_arm::{
+    ArmJoints, ArmPlacement, HumanArm, NEUTRAL_GRIP_SWIVEL, neutral_grip,
+};
 
 /// The reconstruction for one arm on one device.
 #[derive(Debug, Clone)]
@@ -94,12 +96,16 @@ impl ArmTracker {
         }
     }
 
-    /// Where the reconstructed arm's elbow and hand are, device coordinates, m (for drawing it).
+    /// Where the reconstructed arm's shoulder, elbow and hand are, device coordinates, m (for
+    /// drawing it).
     pub fn segments(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
-        let pose = self
-            .reconstruction
-            .arm()
-            .forward(self.reconstruction.joints());
+        self.segments_of(self.reconstruction.joints())
+    }
+
+    /// Where this arm's shoulder, elbow and hand are at `joints` (a recording's `/arm/joints`),
+    /// device coordinates, m.
+    pub fn segments_of(&self, joints: &ArmJoints) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        let pose = self.reconstruction.arm().forward(joints);
         (
             self.placement.shoulder,
             self.placement.to_device(pose.elbow),

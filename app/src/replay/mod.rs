@@ -65,6 +65,18 @@ pub fn render_frames(
     let mut frames = Vec::new();
     let mut cursor = 0;
     let mut current: Option<Scene> = None;
+    // The reconstructed arm, drawn as the window draws it (a recording that has one).
+    let arm = (!recording.arm_joints.is_empty())
+        .then(|| {
+            let geometry = recording
+                .exercise
+                .as_ref()
+                .and_then(rehab_games::exercise::Exercise::arm)
+                .unwrap_or_default();
+            crate::live::arm::ArmTracker::new(&geometry).ok()
+        })
+        .flatten();
+    let mut arm_cursor = 0;
     // PNG encoding runs on a writer thread while the next frame renders (a bounded hand-over of
     // two frames, so memory stays flat).
     let (to_writer, from_renderer) =
@@ -89,7 +101,18 @@ pub fn render_frames(
             current = serde_json::from_slice(&recording.scenes[cursor].1).ok();
             cursor += 1;
         }
-        let scene = current.clone().unwrap_or_default();
+        while arm_cursor + 1 < recording.arm_joints.len()
+            && recording.arm_joints[arm_cursor + 1].0 <= ns
+        {
+            arm_cursor += 1;
+        }
+        let mut scene = current.clone().unwrap_or_default();
+        if let (Some(a), Some((_, j))) = (&arm, recording.arm_joints.get(arm_cursor))
+            && !scene.items.is_empty()
+        {
+            let (s, e, h) = a.segments_of(&j.joints);
+            scene = scene.with_arm(s, e, h);
+        }
         let camera = Camera::for_scene(options.view.unwrap_or(scene.camera), &scene);
         let image = renderer.render(&scene, &camera, options.size)?;
         let path = out.join(format!("frame_{k:05}.png"));

@@ -151,10 +151,14 @@ impl RehabApp {
         let Some(s) = snapshot else {
             return Scene::idle([0.0; 3]);
         };
+        let with_arm = |scene: Scene| match s.arm {
+            Some(a) => scene.with_arm(a.segments.0, a.segments.1, a.segments.2),
+            None => scene,
+        };
         if s.game.is_none() || s.scene.items.is_empty() {
-            return Scene::idle(s.hand.position);
+            return with_arm(Scene::idle(s.hand.position));
         }
-        let mut scene = (*s.scene).clone();
+        let mut scene = with_arm((*s.scene).clone());
         let f = s.rendered_force;
         let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
         if size > 0.3 {
