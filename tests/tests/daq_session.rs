@@ -170,10 +170,33 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
         (hil_far - sim_far).abs() <= 0.1 * sim_far,
         "mean farthest excursion: HIL {hil_far:.4} m, simulated {sim_far:.4} m"
     );
-    let v =
-        rehab_app::replay::verify(&rehab_app::recording::reader::Recording::read(&hil).unwrap())
-            .unwrap();
+    let recording = rehab_app::recording::reader::Recording::read(&hil).unwrap();
+    let v = rehab_app::replay::verify(&recording).unwrap();
     assert_eq!(v.divergence, None);
+    // The map's upper-arm accelerometer on AIN4 reaches the state message through the DAQ
+    // (volts on the emulated T7's input, m/s² in the driver), and the app reconstructs the arm
+    // from it: every sample's swivel measured, the elbow's motion in rehab analyze.
+    let (_, last) = recording.states.last().unwrap();
+    let radial = last
+        .upper_arm_acceleration()
+        .expect("the accelerometer through the DAQ");
+    assert!(
+        (3.0..11.0).contains(&radial),
+        "radial acceleration {radial} m/s²"
+    );
+    assert!(
+        recording.arm_joints.len() > 1000,
+        "{}",
+        recording.arm_joints.len()
+    );
+    assert!(
+        recording
+            .arm_joints
+            .iter()
+            .all(|(_, j)| j.measured_swivel == 1)
+    );
+    let joints = analyze_json(&hil)["joints"].clone();
+    assert_eq!(joints["measured_swivel"], true, "{joints}");
 }
 
 /// The emulated T7 answering each request after 1 ms (a T7 over Ethernet, LabJack's datasheet

@@ -50,7 +50,7 @@ pub enum IoMapError {
     },
 }
 
-fn invalid(field: impl Into<String>, message: impl Into<String>) -> IoMapError {
+pub(super) fn invalid(field: impl Into<String>, message: impl Into<String>) -> IoMapError {
     IoMapError::Invalid {
         field: field.into(),
         message: message.into(),
@@ -86,6 +86,9 @@ pub struct IoMap {
     /// channel names its `ain`), if fitted.
     #[serde(default)]
     pub emg: Option<crate::emg::EmgMontage>,
+    /// An accelerometer on the patient's upper arm (004 §4.3.2), if fitted.
+    #[serde(default)]
+    pub accelerometer: Option<ArmAccelerometer>,
 }
 
 /// The DAQ itself.
@@ -252,20 +255,7 @@ impl DigitalLine {
     }
 }
 
-/// What calibration found and when.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CalibrationRecord {
-    /// When, RFC 3339 UTC.
-    pub date: String,
-    /// The known force used to scale the load cells, N.
-    pub known_force: f64,
-    /// Travel between the limit switches per axis, m or rad.
-    pub travel: Vec<f64>,
-    /// Notes (the amplifier's sign check, …).
-    #[serde(default)]
-    pub notes: Vec<String>,
-}
+pub use super::arm_sensors::{ArmAccelerometer, CalibrationRecord};
 
 impl IoMap {
     /// Reads and validates a map.
@@ -514,6 +504,15 @@ impl IoMap {
     /// The EMG channels: a valid montage whose every channel has an analog input of its own,
     /// one a T7 has, and not a load cell's; at most the T7's 100 kS/s in all.
     fn validate_emg(&self) -> Result<(), IoMapError> {
+        if let Some(a) = &self.accelerometer {
+            let mut taken: Vec<u16> = self.axis.iter().map(|x| x.load_cell.ain).collect();
+            taken.extend(
+                self.emg
+                    .iter()
+                    .flat_map(|m| m.channel.iter().filter_map(|c| c.ain.map(u16::from))),
+            );
+            a.validate(&taken)?;
+        }
         let Some(m) = &self.emg else {
             return Ok(());
         };

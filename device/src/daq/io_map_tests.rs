@@ -31,6 +31,14 @@ fn nonsense_is_refused_with_the_field_named() {
             Box::new(|m| m.axis[0].load_cell.newtons_per_volt = 0.0),
         ),
         (
+            "accelerometer.ain",
+            Box::new(|m| {
+                if let Some(a) = m.accelerometer.as_mut() {
+                    a.ain = 1; // axis y's load cell
+                }
+            }),
+        ),
+        (
             "axis[1].load_cell.max_volts",
             Box::new(|m| m.axis[1].load_cell.max_volts = -1.0),
         ),

@@ -7,6 +7,7 @@
 //!   hardware-in-the-loop tests, with fault injection;
 //! - [`calibration`]: the guided calibration that writes the IO map.
 
+mod arm_sensors;
 pub mod calibration;
 pub mod emulator;
 pub mod io_map;

@@ -443,6 +443,9 @@ impl Plant {
         };
         let position = self.robot.state().position;
         let mut r = lock(&shared.registers);
+        if let (Some(a), Some(acc)) = (&self.map.accelerometer, reading.upper_arm_acceleration) {
+            r.update(t7::ain(a.ain), t7::f32_words(a.volts(acc) as f32));
+        }
         let mut inputs = 0_u32;
         for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
             let lc = &a.load_cell;

@@ -120,7 +120,12 @@ impl ModbusDaq {
     ) -> Result<Self, DaqError> {
         map.validate()?;
         map.check_profile(&profile)?;
-        let ain_block = block(map.axis.iter().map(|a| t7::ain(a.load_cell.ain)));
+        let ain_block = block(
+            map.axis
+                .iter()
+                .map(|a| t7::ain(a.load_cell.ain))
+                .chain(map.accelerometer.iter().map(|a| t7::ain(a.ain))),
+        );
         let ef_block = block(map.axis.iter().map(|a| t7::ef_read_a(a.encoder.dio)));
         let feedback_fits = FeedbackLink::requests_for(&read_frames(ain_block, ef_block)).is_ok();
         if ain_block.1 > t7::MAX_READ_REGISTERS
@@ -372,6 +377,8 @@ pub struct RawReading {
     pub counts: [i32; MAX_DOF],
     /// `DIO_STATE`.
     pub dio_state: u32,
+    /// The upper-arm accelerometer's voltage, V, where one is wired.
+    pub accelerometer_volts: Option<f64>,
 }
 
 impl ModbusDaq {
@@ -414,6 +421,11 @@ impl ModbusDaq {
             })?;
             raw.counts[i] = t7::words_u32(h, l) as i32;
         }
+        if let Some(a) = &self.map.accelerometer {
+            let off = usize::from(t7::ain(a.ain) - self.ain_block.0);
+            raw.accelerometer_volts =
+                word_pair(ain, off).map(|(h, l)| f64::from(t7::words_f32(h, l)));
+        }
         Ok(raw)
     }
 }
@@ -445,6 +457,11 @@ impl Device for ModbusDaq {
             limb_present: self.map.presence.is_none_or(|p| p.is_on(dio)),
             stop_button: self.map.stop_button.is_some_and(|b| b.is_on(dio)),
             user_button: self.map.user_button.is_some_and(|b| b.is_on(dio)),
+            upper_arm_acceleration: self
+                .map
+                .accelerometer
+                .zip(raw.accelerometer_volts)
+                .and_then(|(a, v)| a.acceleration(v)),
             ..SensorReading::default()
         };
         for (i, a) in self.map.axis.iter().enumerate().take(MAX_DOF) {
