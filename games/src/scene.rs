@@ -28,6 +28,12 @@ impl Colour {
     pub const GOAL: Self = Self([0.2, 0.75, 0.3, 1.0]);
     /// A table top.
     pub const TABLE: Self = Self([0.72, 0.62, 0.5, 1.0]);
+    /// The room's wooden floor.
+    pub const FLOOR: Self = Self([0.45, 0.33, 0.24, 1.0]);
+    /// The room's walls.
+    pub const ROOM_WALL: Self = Self([0.86, 0.84, 0.78, 1.0]);
+    /// The window's daylight.
+    pub const WINDOW: Self = Self([0.70, 0.85, 1.0, 1.0]);
     /// A glass (translucent).
     pub const GLASS: Self = Self([0.7, 0.85, 0.95, 0.6]);
     /// Water to steer on (the gates game's river).
@@ -101,6 +107,10 @@ pub enum CameraPreset {
     FirstPerson,
 }
 
+/// The avatar's palm, m: its radius, and how far behind the grip point its centre is.
+const HAND_RADIUS: f64 = 0.022;
+const HAND_BACK: f64 = 0.035;
+
 impl Scene {
     /// What the patient sees before a game starts: the table in front of them and their hand on
     /// it at `hand` (m), so the screen shows where they are, not an empty rectangle.
@@ -128,22 +138,37 @@ impl Scene {
     }
 
     /// The patient's arm drawn into the scene: the upper arm in a sleeve and the forearm as
-    /// tubes, rounded by a sphere at the shoulder, the elbow and the hand (segment-rigid,
+    /// tubes, rounded by spheres at the shoulder and the elbow, and the hand (segment-rigid,
     /// generated in code). `shoulder`, `elbow`, `hand`: the reconstructed arm's joints in device
-    /// coordinates, m (a left arm's are already mirrored). Seen from above (the planar games),
-    /// the arm is over the workspace and would hide the targets and the hand's marker under it:
-    /// there it is see-through.
+    /// coordinates, m, `hand` where it holds the handle (a left arm's are already mirrored).
+    ///
+    /// The arm is between the patient's eyes (and the cameras behind them) and the task: the
+    /// forearm stops and the palm sits just behind the grip point (the game's own hand marker
+    /// stays the hand's point, and a target the hand is on stays seen), and the arm is drawn
+    /// see-through (more so from above, where it lies over the workspace), so it never hides a
+    /// target.
     pub fn with_arm(mut self, shoulder: [f64; 3], elbow: [f64; 3], hand: [f64; 3]) -> Self {
         let alpha = if self.camera == CameraPreset::Top {
             0.45
         } else {
-            1.0
+            0.6
         };
         let item = |name: &str, shape, position, colour: Colour| SceneItem {
             name: name.into(),
             shape,
             position,
             colour: Colour([colour.0[0], colour.0[1], colour.0[2], alpha]),
+        };
+        // Back from the grip point along the forearm by `d` m.
+        let forearm = [hand[0] - elbow[0], hand[1] - elbow[1], hand[2] - elbow[2]];
+        let length = (forearm[0].powi(2) + forearm[1].powi(2) + forearm[2].powi(2)).sqrt();
+        let back = |d: f64| {
+            let k = if length > 1e-9 { d / length } else { 0.0 };
+            [
+                hand[0] - forearm[0] * k,
+                hand[1] - forearm[1] * k,
+                hand[2] - forearm[2] * k,
+            ]
         };
         let arm = [
             item(
@@ -172,21 +197,79 @@ impl Scene {
                 "arm_forearm",
                 Shape::Segment {
                     from: elbow,
-                    to: hand,
-                    width: 0.065,
+                    to: back(HAND_BACK + HAND_RADIUS),
+                    width: 0.06,
                 },
                 elbow,
                 Colour::SKIN,
             ),
             item(
                 "arm_hand",
-                Shape::Sphere { radius: 0.03 },
-                hand,
+                Shape::Sphere {
+                    radius: HAND_RADIUS,
+                },
+                back(HAND_BACK),
                 Colour::SKIN,
             ),
         ];
         self.items.splice(0..0, arm);
         self
+    }
+
+    /// The room around the task, for the views (`view`: the one the scene is seen in) that look
+    /// across it (perspective, first person; seen from above the workspace fills the view): a
+    /// wooden floor a table's height below the workspace, the wall in front of the patient with a
+    /// window's daylight in it, and a side wall. A table only where the task has one (a 3D task
+    /// moves below the workspace's centre). Its items are named `room_…`: the camera frames the
+    /// task, not them ([`Self::framed_items`]). Chosen dimensions: a 3.2 m wide room, the floor
+    /// 0.75 m below the workspace's centre.
+    pub fn with_room(mut self, view: CameraPreset) -> Self {
+        if view == CameraPreset::Top {
+            return self;
+        }
+        let floor = -0.75;
+        let item = |name: &str, half_extents: [f64; 3], position: [f64; 3], colour| SceneItem {
+            name: name.into(),
+            shape: Shape::Cuboid { half_extents },
+            position,
+            colour,
+        };
+        let room = [
+            item(
+                "room_floor",
+                [1.6, 1.6, 0.01],
+                [0.0, 0.5, floor - 0.01],
+                Colour::FLOOR,
+            ),
+            item(
+                "room_front_wall",
+                [1.6, 0.02, 1.2],
+                [0.0, 1.6, floor + 1.2],
+                Colour::ROOM_WALL,
+            ),
+            item(
+                "room_side_wall",
+                [0.02, 1.6, 1.2],
+                [1.6, 0.5, floor + 1.2],
+                Colour::ROOM_WALL,
+            ),
+            item(
+                "room_window",
+                [0.55, 0.01, 0.4],
+                [-0.4, 1.575, 0.35],
+                Colour::WINDOW,
+            ),
+        ];
+        self.items.splice(0..0, room);
+        self
+    }
+
+    /// The items a camera frames: the task's, not the room's (`room_…`) nor the patient's arm
+    /// (`arm_…`: it reaches back to the shoulder, out of the task's space).
+    pub fn framed_items(&self) -> impl Iterator<Item = &SceneItem> {
+        self.items
+            .iter()
+            .filter(|i| !i.name.starts_with("room_") && !i.name.starts_with("arm_"))
     }
 
     /// The scene mirrored about x = 0 (left-arm play of a layout made for the right arm).
@@ -235,15 +318,42 @@ mod tests {
             game.items[..],
             "the game's own items follow, unchanged"
         );
-        let hand = with.items.iter().find(|i| i.name == "arm_hand");
-        assert_eq!(hand.map(|i| i.position), Some(h));
-        // The idle scene is seen in perspective: opaque; a top view: see-through.
-        assert!(with.items[..5].iter().all(|i| i.colour.0[3] == 1.0));
+        // The palm just behind the grip point, towards the elbow; nothing of the arm on it.
+        let palm = with.items.iter().find(|i| i.name == "arm_hand").unwrap();
+        let d = |a: [f64; 3], b: [f64; 3]| {
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        };
+        assert!((d(palm.position, h) - 0.035).abs() < 1e-12);
+        assert!(d(palm.position, e) < d(h, e));
+        // See-through, more so from above; never framed by the camera.
+        assert!(with.items[..5].iter().all(|i| i.colour.0[3] == 0.6));
+        assert_eq!(with.framed_items().count(), n);
         let top = Scene {
             camera: CameraPreset::Top,
             ..game
         }
         .with_arm(s, e, h);
-        assert!(top.items[..5].iter().all(|i| i.colour.0[3] < 1.0));
+        assert!(top.items[..5].iter().all(|i| i.colour.0[3] < 0.6));
+    }
+
+    #[test]
+    fn the_room_surrounds_the_task_without_being_framed_and_not_from_above() {
+        let idle = Scene::idle([0.0, 0.0, 0.0]);
+        let room = idle.clone().with_room(CameraPreset::Perspective);
+        let names: Vec<&str> = room.items.iter().map(|i| i.name.as_str()).collect();
+        for n in [
+            "room_floor",
+            "room_front_wall",
+            "room_side_wall",
+            "room_window",
+        ] {
+            assert!(names.contains(&n), "{names:?}");
+        }
+        assert!(
+            !names.contains(&"room_table"),
+            "a table only where the task has one"
+        );
+        assert_eq!(room.framed_items().count(), idle.items.len());
+        assert_eq!(idle.clone().with_room(CameraPreset::Top), idle);
     }
 }

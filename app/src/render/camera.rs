@@ -88,7 +88,7 @@ fn bounds(scene: &Scene) -> ([f64; 3], [f64; 3]) {
             hi[i] = hi[i].max(p[i] + r);
         }
     };
-    for item in &scene.items {
+    for item in scene.framed_items() {
         match &item.shape {
             Shape::Segment { from, to, width } => {
                 grow(*from, *width);

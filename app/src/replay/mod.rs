@@ -113,7 +113,11 @@ pub fn render_frames(
             let (s, e, h) = a.segments_of(&j.joints);
             scene = scene.with_arm(s, e, h);
         }
-        let camera = Camera::for_scene(options.view.unwrap_or(scene.camera), &scene);
+        let preset = options.view.unwrap_or(scene.camera);
+        if !scene.items.is_empty() {
+            scene = scene.with_room(preset);
+        }
+        let camera = Camera::for_scene(preset, &scene);
         let image = renderer.render(&scene, &camera, options.size)?;
         let path = out.join(format!("frame_{k:05}.png"));
         if to_writer.send((path.clone(), image)).is_err() {

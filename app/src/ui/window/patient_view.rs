@@ -103,6 +103,7 @@ impl RehabApp {
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let scene = self.decorated_scene(snapshot);
         let preset = self.camera.unwrap_or(scene.camera);
+        let scene = scene.with_room(preset);
         let camera = Camera::for_scene(preset, &scene);
         let ppp = ui.ctx().pixels_per_point();
         let size = [
