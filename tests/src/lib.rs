@@ -54,6 +54,11 @@ impl ClosedLoopRig {
         self.robot.set_patient_target(&t, movement_time);
     }
 
+    /// Applies a command to the control loop (assistance, say) before the next tick.
+    pub fn apply(&mut self, command: &LoopCommand) {
+        self.control.apply(command);
+    }
+
     /// The patient moves the hand to `target` with the device armed but no proxy (heartbeats
     /// only) for `seconds`; returns where the hand ended.
     pub fn settle_at(&mut self, target: [f64; 3], seconds: f64) -> HandState {

@@ -11,10 +11,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use rehab_app::live::arm::ArmTracker;
-use rehab_device::control_loop::{ControlLoop, LoopCommand, SafetyState};
+use rehab_device::control_loop::LoopCommand;
 use rehab_device::driver::Device;
-use rehab_device::patient::{PatientPreset, VirtualPatient};
-use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
+use rehab_device::patient::PatientPreset;
+use rehab_device::profile::{DeviceProfile, default_profile_dir};
 use rehab_device::protocol::DeviceStateMsg;
 use rehab_device::sim::SimulatedRobot;
 use rehab_games::body::ArmGeometry;
@@ -73,19 +73,12 @@ impl Errors {
 }
 
 fn clock(preset: PatientPreset) -> Errors {
+    let mut rig = ClosedLoopRig::new("planar", preset.params(), 5);
     let profile = DeviceProfile::find("planar", &default_profile_dir()).unwrap();
-    let dt = 1.0 / profile.rate_hz;
-    let patient = VirtualPatient::new(preset.params(), &profile, 5);
-    let mut robot = SimulatedRobot::new(profile.clone(), dt, 5)
-        .unwrap()
-        .with_patient(patient);
     let mut tracker = ArmTracker::for_device(&profile, &ArmGeometry::default())
         .unwrap()
         .expect("the planar robot holds the hand at a point");
-    let mut control = ControlLoop::new(profile, dt).unwrap();
     let mut game = ClockGame::new(ClockConfig::default()).unwrap();
-    control.apply(&LoopCommand::Heartbeat);
-    control.apply(&LoopCommand::Arm);
     let (mut events, mut hand, mut errors) = (Vec::new(), HandState::default(), Errors::default());
     // A minute of play at most.
     for _ in 0..60_000 {
@@ -94,32 +87,20 @@ fn clock(preset: PatientPreset) -> Errors {
         }
         events.clear();
         game.step(&hand, &mut events);
-        for e in &events {
-            if matches!(e.kind, EventKind::TargetShown { .. })
-                && let Some(spec) = game.assistance_spec()
-            {
-                let mut t = [0.0; MAX_DOF];
-                t[..3].copy_from_slice(&spec.target);
-                robot.set_patient_target(&t, None);
-            }
+        if events
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::TargetShown { .. }))
+            && let Some(spec) = game.assistance_spec()
+        {
+            rig.aim(spec.target, None);
         }
-        match game.assistance_spec() {
-            Some(spec) => control.apply(&LoopCommand::Assistance(
-                rehab_app::live::game::assistance_command(&spec),
-            )),
-            None => control.apply(&LoopCommand::ClearAssistance),
-        }
-        let reading = robot.read();
-        let (command, sample) = control.tick(reading);
-        robot.write(&command).unwrap();
-        assert_eq!(sample.safety, SafetyState::Armed, "{:?}", sample.cause);
-        let msg = DeviceStateMsg::from_sample(&sample, 3);
-        errors.add(&mut tracker, &robot, &msg);
-        hand = HandState {
-            position: [sample.position[0], sample.position[1], sample.position[2]],
-            velocity: [sample.velocity[0], sample.velocity[1], sample.velocity[2]],
-            force: [0.0; 3],
-        };
+        rig.apply(&match game.assistance_spec() {
+            Some(spec) => LoopCommand::Assistance(rehab_app::live::game::assistance_command(&spec)),
+            None => LoopCommand::ClearAssistance,
+        });
+        hand = rig.tick(None);
+        let msg = DeviceStateMsg::from_sample(&rig.sample, 3);
+        errors.add(&mut tracker, rig.robot(), &msg);
     }
     errors
 }
