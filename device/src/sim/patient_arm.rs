@@ -121,7 +121,7 @@ impl PatientArm {
         let elbow = if a.x >= b.x { a } else { b };
         let joints = self.arm.posture(
             elbow,
-            circle_wrist(&self.arm, wrist),
+            self.arm.within_reach(wrist),
             &self.grip,
             self.truth.joints[2],
         );
@@ -144,21 +144,6 @@ impl PatientArm {
         let u1: f64 = 1.0 - self.rng.random::<f64>();
         let u2: f64 = self.rng.random::<f64>();
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-}
-
-/// The wrist moved into the arm's reach (the handle can go where the arm cannot: the arm's hand
-/// then slips to the nearest point it reaches).
-fn circle_wrist(arm: &HumanArm, wrist: Vector3<f64>) -> Vector3<f64> {
-    let (lo, hi) = (
-        (arm.upper_arm() - arm.forearm()).abs() + 1e-3,
-        (arm.upper_arm() + arm.forearm()) * 0.999,
-    );
-    let d = wrist.norm();
-    if d > 1e-9 && !(lo..=hi).contains(&d) {
-        wrist * (d.clamp(lo, hi) / d)
-    } else {
-        wrist
     }
 }
 

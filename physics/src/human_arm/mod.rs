@@ -185,6 +185,22 @@ impl HumanArm {
         d_elbow * elbow + d_wrist * hand.fixed_view::<3, ARM_JOINTS>(0, 0)
     }
 
+    /// `wrist` moved into the arm's reach, m: the nearest point no nearer the shoulder than the
+    /// folded arm allows (|upper − forearm| + 1 mm) and no farther than 99.9 % of the full reach
+    /// (a hand beyond it is a wrong limb length or shoulder, or a handle the arm cannot follow).
+    pub fn within_reach(&self, wrist: Vector3<f64>) -> Vector3<f64> {
+        let (lo, hi) = (
+            (self.upper_arm - self.forearm).abs() + 1e-3,
+            (self.upper_arm + self.forearm) * 0.999,
+        );
+        let d = wrist.norm();
+        if d > 1e-9 && !(lo..=hi).contains(&d) {
+            wrist * (d.clamp(lo, hi) / d)
+        } else {
+            wrist
+        }
+    }
+
     /// The circle the elbow can be on with the shoulder at the origin and the wrist at `wrist`
     /// (004 §4.3.2): its centre `ū`, radius ρ and the basis (b1, b2) in its plane, b1 towards
     /// V̂ (the elbow's lowest point) and b2 = ŵ × b1, so the elbow at swivel α is

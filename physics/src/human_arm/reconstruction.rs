@@ -264,17 +264,13 @@ impl ArmReconstruction {
         self.estimate(measured, damping)
     }
 
-    /// The sample with its wrist moved into the arm's reach (a hand beyond it is a wrong limb
-    /// length or shoulder position; the nearest reachable point keeps the solution bounded).
+    /// The sample with its wrist moved into the arm's reach ([`HumanArm::within_reach`]: keeps
+    /// the solution bounded).
     fn reachable(&self, sample: &HandSample) -> HandSample {
-        let (lu, lf) = (self.arm.upper_arm(), self.arm.forearm());
-        let d = sample.wrist.norm();
-        let (lo, hi) = ((lu - lf).abs() + 1e-3, (lu + lf) * 0.999);
-        let mut s = *sample;
-        if d > 1e-9 && !(lo..=hi).contains(&d) {
-            s.wrist *= d.clamp(lo, hi) / d;
+        HandSample {
+            wrist: self.arm.within_reach(sample.wrist),
+            ..*sample
         }
-        s
     }
 
     fn estimate(&self, measured: bool, damping: f64) -> ArmEstimate {
