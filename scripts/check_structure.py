@@ -34,13 +34,14 @@ CRATE_DIRS = {"rehab-physics": "physics", "rehab-games": "games", "rehab-device"
 ALLOWED = {
     "recording": set(),
     "render": set(),
+    "audio": set(),
     "live": {"recording"},
     "analysis": {"recording"},
     "replay": {"live", "recording", "render"},
     "clinic": {"analysis", "recording"},
     "ward": set(),
-    "ui": {"live", "clinic", "recording", "render", "analysis", "replay", "ward"},
-    "cli": {"live", "clinic", "recording", "render", "analysis", "replay", "ui", "ward"},
+    "ui": {"live", "clinic", "recording", "render", "audio", "analysis", "replay", "ward"},
+    "cli": {"live", "clinic", "recording", "render", "audio", "analysis", "replay", "ui", "ward"},
 }
 
 MAX_FILE_LINES = 600

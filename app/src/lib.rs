@@ -17,6 +17,7 @@
 //! |---|---|---|
 //! | [`recording`] | MCAP writer and reader | — |
 //! | [`render`] | the wgpu scene renderer | — |
+//! | [`audio`] | the patient's sound cues, synthesised and played (or silent) | — |
 //! | [`live`] | device link, game, haptic thread, headless session | `recording` |
 //! | [`analysis`] | movement indicators of a CSV or a recording | `recording` |
 //! | [`replay`] | frames and bit-for-bit verification of a recording | `live`, `recording`, `render` |
@@ -26,6 +27,7 @@
 //! | [`cli`] | one file per `rehab` subcommand | all |
 
 pub mod analysis;
+pub mod audio;
 pub mod cli;
 pub mod clinic;
 pub mod live;

@@ -46,8 +46,17 @@ fn committed_recording_matches_the_golden_frames_and_verifies() {
     assert!(recording.truncated.is_none());
     let v = verify(&recording).unwrap();
     assert_eq!(v.divergence, None);
+    // Recorded before the scene version (materials, palette, effects): its haptics are compared,
+    // its scenes are not, and the verification says so.
     assert!(
-        v.ticks > 2000 && v.assistances > 0 && v.scenes > 100,
+        v.ticks > 2000 && v.assistances > 0 && v.proxies == 0,
+        "{v:?}"
+    );
+    assert_eq!(v.scenes, 0, "{v:?}");
+    assert!(
+        v.scenes_not_compared
+            .as_deref()
+            .is_some_and(|w| w.contains("scene version 1")),
         "{v:?}"
     );
 

@@ -193,7 +193,7 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
 /// A patient's sessions with surface EMG: the period report follows each muscle's indicators
 /// and the co-contraction across them (stored in the records with the movement indicators).
 #[test]
-fn a_period_report_follows_the_muscles_across_sessions() {
+fn a_period_report_follows_the_muscles_and_the_joints_across_sessions() {
     let out = scratch("period_emg");
     let recording = out.join("emg.mcap");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_rehab"))
@@ -256,6 +256,19 @@ fn a_period_report_follows_the_muscles_across_sessions() {
     let emg = stored["emg"].as_object().unwrap();
     assert!(emg["triceps.mean_activation"].as_f64().unwrap() > 0.0);
     assert!(emg.contains_key("co_contraction.posterior_deltoid/pectoralis"));
+    // The arm reconstructed on the planar robot: its joints across the sessions too.
+    assert!(html.contains("The arm's joints across sessions"), "{html}");
+    assert!(html.contains("elbow flexion rom"), "{html}");
+    let joints = stored["joints"].as_object().unwrap();
+    assert!(
+        joints["elbow_flexion.rom"].as_f64().unwrap() > 0.0,
+        "{joints:?}"
+    );
+    assert!(
+        joints["manipulability_w1"].as_f64().unwrap() > 0.0,
+        "{joints:?}"
+    );
     let files = report.write(&out.join("report")).unwrap();
     assert!(files.iter().any(|f| f.ends_with("emg_trends.csv")));
+    assert!(files.iter().any(|f| f.ends_with("joints_trends.csv")));
 }

@@ -61,6 +61,10 @@ fn played_to_the_end(exercise: &str, profile: &str, completed: &str) {
     assert!(out.contains(completed), "{exercise} on {profile}: {out}");
     let (ok, out) = rehab(&["replay", file.to_str().unwrap(), "--verify"]);
     assert!(ok && out.contains("bit for bit"), "{out}");
+    assert!(
+        !out.contains("scenes not compared"),
+        "a new recording's scenes are: {out}"
+    );
 }
 
 #[test]

@@ -13,7 +13,7 @@
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, first_axis_handle, proxy_world, world_error};
 use rehab_physics::haptic_world::{BodyId, HapticWorld, ObjectSpec, ObstacleShape};
 use serde::{Deserialize, Serialize};
@@ -376,6 +376,7 @@ impl Game for BlockGame {
                 },
                 position: [c.block_start() + c.distance / 2.0, 0.0, -h - 0.004],
                 colour: Colour::TABLE,
+                material: Material::WOOD,
             },
             SceneItem {
                 name: "mark".into(),
@@ -384,6 +385,7 @@ impl Game for BlockGame {
                 },
                 position: [c.mark(), 0.0, -h + 0.001],
                 colour: Colour::GOAL,
+                material: Default::default(),
             },
             SceneItem {
                 name: "block".into(),
@@ -392,6 +394,7 @@ impl Game for BlockGame {
                 },
                 position: [self.block_x, 0.0, 0.0],
                 colour: block_colour,
+                material: Default::default(),
             },
             SceneItem {
                 name: "hand".into(),
@@ -400,6 +403,7 @@ impl Game for BlockGame {
                 },
                 position: [hand.position[0], 0.0, 0.0],
                 colour: Colour::HAND,
+                material: Material::PLASTIC,
             },
         ];
         if self.phase == Phase::Return {
@@ -410,6 +414,7 @@ impl Game for BlockGame {
                 },
                 position: [c.start, 0.0, -h + 0.001],
                 colour: Colour::TARGET,
+                material: Material::PLASTIC,
             });
         }
         let text = match self.phase {

@@ -13,7 +13,7 @@
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, first_axis_handle, proxy_world, world_error};
 use rehab_physics::haptic_world::{HapticWorld, ObstacleShape};
 use serde::{Deserialize, Serialize};
@@ -446,6 +446,7 @@ impl Game for BricksGame {
             },
             position: [c.centre, c.field_height / 2.0, -0.01],
             colour: Colour::TABLE,
+            material: Material::WOOD,
         }];
         for side in [-1.0, 1.0] {
             items.push(SceneItem {
@@ -455,6 +456,7 @@ impl Game for BricksGame {
                 },
                 position: [c.centre + side * (half + 0.004), c.field_height / 2.0, 0.0],
                 colour: Colour::WALL,
+                material: Default::default(),
             });
         }
         for (i, (b, standing)) in self.bricks.iter().zip(&self.standing).enumerate() {
@@ -466,6 +468,7 @@ impl Game for BricksGame {
                     },
                     position: [b.x, b.y, 0.0],
                     colour: Colour::TARGET,
+                    material: Material::PLASTIC,
                 });
             }
         }
@@ -476,6 +479,7 @@ impl Game for BricksGame {
             },
             position: [self.paddle, -0.006, 0.0],
             colour: Colour::HAND,
+            material: Material::PLASTIC,
         });
         if let Some((p, _)) = self.ball {
             items.push(SceneItem {
@@ -485,6 +489,7 @@ impl Game for BricksGame {
                 },
                 position: [p[0], p[1], 0.0],
                 colour: Colour::PATH_DONE,
+                material: Default::default(),
             });
         }
         let _ = hand;

@@ -5,7 +5,7 @@
 
 use crate::clock::{ConfigError, HandState, Side};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{Colour, Scene, SceneItem, Shape};
+use crate::scene::{Colour, Material, Scene, SceneItem, Shape};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -218,6 +218,7 @@ impl CircleAssessment {
                     },
                     position: p(a0),
                     colour: Colour::PATH_PENDING,
+                    material: Default::default(),
                 }
             })
             .collect();
@@ -226,12 +227,14 @@ impl CircleAssessment {
             shape: Shape::Sphere { radius: 0.008 },
             position: self.config.start(),
             colour: Colour::TARGET,
+            material: Material::PLASTIC,
         });
         items.push(SceneItem {
             name: "hand".into(),
             shape: Shape::Sphere { radius: 0.008 },
             position: hand.position,
             colour: Colour::HAND,
+            material: Material::PLASTIC,
         });
         let text = vec![format!(
             "Draw the circle — {} of {}",

@@ -12,7 +12,7 @@
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use serde::{Deserialize, Serialize};
 
 const GAME: &str = "gates";
@@ -197,6 +197,7 @@ impl Game for GatesGame {
             },
             position: [0.0, (ahead - behind) / 2.0, -0.01],
             colour: Colour::RIVER,
+            material: Default::default(),
         }];
         // Each gate: a boom from each bank to the gate's post, the opening between the posts.
         for i in self.next..(self.next + GATES_SHOWN).min(c.gates as usize) {
@@ -217,6 +218,7 @@ impl Game for GatesGame {
                     },
                     position: [post, y, 0.005],
                     colour,
+                    material: Default::default(),
                 });
             }
         }
@@ -225,6 +227,7 @@ impl Game for GatesGame {
             shape: Shape::Sphere { radius: 0.02 },
             position: [self.screen_x(self.angle), 0.0, 0.01],
             colour: Colour::HAND,
+            material: Material::PLASTIC,
         });
         let text = if self.done {
             format!("Finished: {} of {} gates", self.passed, c.gates)

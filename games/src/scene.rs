@@ -3,21 +3,33 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The version of what the games draw: raised whenever a game's scene changes for the same play
+/// (a colour, an effect, a field), so a replay knows whether re-running a recorded session must
+/// give the recorded scenes byte for byte. 1: before materials, the colour-blind-safe palette and
+/// the effects (recordings without a version); 2: those.
+pub const SCENE_VERSION: u32 = 2;
+
 /// Linear RGBA, 0–1.
+///
+/// The task's colours (the path, the target, the goal, the hand, what is inactive) are Okabe and
+/// Ito's colour-blind-safe palette (sRGB values converted to linear; the hand a deeper blue than
+/// theirs, to stay apart from the goal's bluish green for tritanopes): the seeds' meaning kept,
+/// the path red (vermillion) until reached and green (bluish green) after, and every pair apart
+/// under protanopia, deuteranopia and tritanopia (a test simulates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Colour(pub [f32; 4]);
 
 impl Colour {
     /// The desired path before the target is reached.
-    pub const PATH_PENDING: Self = Self([0.85, 0.2, 0.2, 1.0]);
+    pub const PATH_PENDING: Self = Self([0.665, 0.112, 0.0, 1.0]);
     /// The desired path once the target is reached.
-    pub const PATH_DONE: Self = Self([0.2, 0.75, 0.3, 1.0]);
+    pub const PATH_DONE: Self = Self([0.0, 0.342, 0.171, 1.0]);
     /// A target waiting to be reached.
-    pub const TARGET: Self = Self([0.95, 0.75, 0.2, 1.0]);
+    pub const TARGET: Self = Self([0.871, 0.776, 0.054, 1.0]);
     /// Inactive targets.
     pub const INACTIVE: Self = Self([0.6, 0.6, 0.65, 1.0]);
     /// The hand cursor.
-    pub const HAND: Self = Self([0.2, 0.45, 0.9, 1.0]);
+    pub const HAND: Self = Self([0.0, 0.045, 0.578, 1.0]);
     /// The patient's skin (the avatar's forearm and hand).
     pub const SKIN: Self = Self([0.80, 0.58, 0.45, 1.0]);
     /// The sleeve over the avatar's upper arm.
@@ -25,7 +37,7 @@ impl Colour {
     /// Walls and furniture.
     pub const WALL: Self = Self([0.45, 0.5, 0.6, 1.0]);
     /// A goal or a place to put something.
-    pub const GOAL: Self = Self([0.2, 0.75, 0.3, 1.0]);
+    pub const GOAL: Self = Self([0.0, 0.342, 0.171, 1.0]);
     /// A table top.
     pub const TABLE: Self = Self([0.72, 0.62, 0.5, 1.0]);
     /// The room's wooden floor.
@@ -40,6 +52,18 @@ impl Colour {
     pub const RIVER: Self = Self([0.62, 0.84, 0.78, 1.0]);
     /// Something still to be done (dirt to wipe).
     pub const DIRT: Self = Self([0.5, 0.38, 0.25, 1.0]);
+    /// A wall where the hand touches it (the maze's walls light up).
+    pub const WALL_LIT: Self = Self([0.95, 0.55, 0.12, 1.0]);
+
+    /// This colour moved towards `other` by `t` (0: this, 1: other), alpha included.
+    pub fn mix(self, other: Self, t: f64) -> Self {
+        let t = t.clamp(0.0, 1.0) as f32;
+        let mut out = self.0;
+        for (o, b) in out.iter_mut().zip(other.0) {
+            *o += (b - *o) * t;
+        }
+        Self(out)
+    }
 }
 
 /// A shape, in metres.
@@ -92,6 +116,35 @@ pub struct SceneItem {
     pub position: [f64; 3],
     /// Colour.
     pub colour: Colour,
+    /// What its surface is like (absent in recordings older than it: the default, matte).
+    #[serde(default)]
+    pub material: Material,
+}
+
+/// How a surface reflects light; its transparency is its colour's alpha.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    /// 0 (a mirror-like highlight) to 1 (no highlight at all).
+    pub roughness: f32,
+}
+
+impl Material {
+    /// Painted walls, cloth, dirt.
+    pub const MATTE: Self = Self { roughness: 0.85 };
+    /// Wood (the table, the floor).
+    pub const WOOD: Self = Self { roughness: 0.6 };
+    /// Skin.
+    pub const SKIN: Self = Self { roughness: 0.5 };
+    /// Targets, the hand's marker, the robot's handle: smooth plastic.
+    pub const PLASTIC: Self = Self { roughness: 0.3 };
+    /// Glass and water.
+    pub const GLASS: Self = Self { roughness: 0.05 };
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self::MATTE
+    }
 }
 
 /// Camera presets a game offers.
@@ -105,6 +158,9 @@ pub enum CameraPreset {
     Perspective,
     /// From the patient's eyes.
     FirstPerson,
+    /// From behind and above the patient, over the playing shoulder: the patient's own arm
+    /// reaching into the task.
+    ThirdPerson,
 }
 
 /// The avatar's palm, m: its radius, and how far behind the grip point its centre is.
@@ -124,12 +180,14 @@ impl Scene {
                     },
                     position: [0.0, 0.0, hand[2].min(0.0) - 0.03],
                     colour: Colour::TABLE,
+                    material: Material::WOOD,
                 },
                 SceneItem {
                     name: "hand".into(),
                     shape: Shape::Sphere { radius: 0.012 },
                     position: hand,
                     colour: Colour::HAND,
+                    material: Material::PLASTIC,
                 },
             ],
             text: Vec::new(),
@@ -158,6 +216,11 @@ impl Scene {
             shape,
             position,
             colour: Colour([colour.0[0], colour.0[1], colour.0[2], alpha]),
+            material: if colour == Colour::SKIN {
+                Material::SKIN
+            } else {
+                Material::MATTE
+            },
         };
         // Back from the grip point along the forearm by `d` m.
         let forearm = [hand[0] - elbow[0], hand[1] - elbow[1], hand[2] - elbow[2]];
@@ -216,6 +279,48 @@ impl Scene {
         self
     }
 
+    /// NeReBot's display (001 §V): at the cuff `hand` (m), an arrow along each wire towards its
+    /// anchor (m), as long as its tension (N) asks (0.15 m at `max_tension`), so the patient sees
+    /// the forces the wires apply to the limb and so the way the motion is meant to go. Named
+    /// `arm_wire_…` (not framed by the camera).
+    pub fn with_wire_tensions(
+        mut self,
+        hand: [f64; 3],
+        anchors: &[[f64; 3]],
+        tensions: &[f64],
+        max_tension: f64,
+    ) -> Self {
+        const LONGEST: f64 = 0.15;
+        for (i, (a, t)) in anchors.iter().zip(tensions).enumerate() {
+            let d = [a[0] - hand[0], a[1] - hand[1], a[2] - hand[2]];
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            if n < 1e-9 || !t.is_finite() || max_tension <= 0.0 {
+                continue;
+            }
+            let k = LONGEST * (t / max_tension).clamp(0.0, 1.0) / n;
+            let to = [hand[0] + d[0] * k, hand[1] + d[1] * k, hand[2] + d[2] * k];
+            self.items.push(SceneItem {
+                name: format!("arm_wire_{i}"),
+                shape: Shape::Segment {
+                    from: hand,
+                    to,
+                    width: 0.006,
+                },
+                position: hand,
+                colour: Colour::WALL_LIT,
+                material: Material::PLASTIC,
+            });
+            self.items.push(SceneItem {
+                name: format!("arm_wire_{i}_head"),
+                shape: Shape::Sphere { radius: 0.007 },
+                position: to,
+                colour: Colour::WALL_LIT,
+                material: Material::PLASTIC,
+            });
+        }
+        self
+    }
+
     /// The room around the task, for the views (`view`: the one the scene is seen in) that look
     /// across it (perspective, first person; seen from above the workspace fills the view): a
     /// wooden floor a table's height below the workspace, the wall in front of the patient with a
@@ -233,6 +338,11 @@ impl Scene {
             shape: Shape::Cuboid { half_extents },
             position,
             colour,
+            material: if colour == Colour::FLOOR {
+                Material::WOOD
+            } else {
+                Material::MATTE
+            },
         };
         let room = [
             item(
@@ -264,12 +374,34 @@ impl Scene {
         self
     }
 
-    /// The items a camera frames: the task's, not the room's (`room_…`) nor the patient's arm
-    /// (`arm_…`: it reaches back to the shoulder, out of the task's space).
+    /// The items a camera frames: the task's, not the room's (`room_…`), the patient's arm
+    /// (`arm_…`: it reaches back to the shoulder, out of the task's space) nor the passing effects
+    /// (`fx_…`: a burst would make the camera jump).
     pub fn framed_items(&self) -> impl Iterator<Item = &SceneItem> {
-        self.items
-            .iter()
-            .filter(|i| !i.name.starts_with("room_") && !i.name.starts_with("arm_"))
+        self.items.iter().filter(|i| {
+            !i.name.starts_with("room_")
+                && !i.name.starts_with("arm_")
+                && !i.name.starts_with("fx_")
+        })
+    }
+
+    /// The target waiting to be reached: the first framed item coloured [`Colour::TARGET`].
+    pub fn waiting_target(&self) -> Option<&SceneItem> {
+        self.framed_items().find(|i| i.colour == Colour::TARGET)
+    }
+
+    /// How far (m, along x: + right, − left on the screen) the target waiting to be reached (the
+    /// first framed item coloured [`Colour::TARGET`]) lies from the middle of the task's items;
+    /// `None` without one. What a neglect cue points at.
+    pub fn target_offset_x(&self) -> Option<f64> {
+        let target = self.waiting_target()?;
+        let (lo, hi) = self
+            .framed_items()
+            .map(|i| i.position[0])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            });
+        Some(target.position[0] - (lo + hi) / 2.0)
     }
 
     /// The scene mirrored about x = 0 (left-arm play of a layout made for the right arm).
@@ -337,6 +469,39 @@ mod tests {
     }
 
     #[test]
+    fn each_wire_gets_an_arrow_as_long_as_its_tension() {
+        let anchors = [[0.6, 0.0, 0.8], [-0.3, 0.52, 0.8], [-0.3, -0.52, 0.8]];
+        let hand = [0.0, 0.0, 0.0];
+        let scene = Scene::default().with_wire_tensions(hand, &anchors, &[100.0, 50.0, 2.0], 100.0);
+        let length = |i: usize| {
+            let item = scene
+                .items
+                .iter()
+                .find(|it| it.name == format!("arm_wire_{i}"))
+                .unwrap();
+            let Shape::Segment { from, to, .. } = item.shape else {
+                panic!("{item:?}")
+            };
+            let d = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
+            // Along the wire, towards its anchor.
+            let a = anchors[i];
+            let cos = (d[0] * a[0] + d[1] * a[1] + d[2] * a[2])
+                / ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+                    * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt());
+            assert!((cos - 1.0).abs() < 1e-9);
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        };
+        assert!((length(0) - 0.15).abs() < 1e-12);
+        assert!((length(1) - 0.075).abs() < 1e-12);
+        assert!(length(2) < 0.01);
+        assert_eq!(
+            scene.framed_items().count(),
+            0,
+            "the arrows are the limb's, not framed"
+        );
+    }
+
+    #[test]
     fn the_room_surrounds_the_task_without_being_framed_and_not_from_above() {
         let idle = Scene::idle([0.0, 0.0, 0.0]);
         let room = idle.clone().with_room(CameraPreset::Perspective);
@@ -355,5 +520,72 @@ mod tests {
         );
         assert_eq!(room.framed_items().count(), idle.items.len());
         assert_eq!(idle.clone().with_room(CameraPreset::Top), idle);
+    }
+
+    /// Machado, Oliveira and Fernandes (2009), severity 1.0, on linear RGB: what a protanope, a
+    /// deuteranope and a tritanope see; every pair of the task's colours stays apart (distance in
+    /// sRGB-encoded simulated colour ≥ 0.2 of full scale), the path's two states most of all.
+    #[test]
+    fn the_task_palette_stays_apart_for_colour_blind_eyes() {
+        let simulations = [
+            (
+                "protanopia",
+                [
+                    [0.152286, 1.052583, -0.204868],
+                    [0.114503, 0.786281, 0.099216],
+                    [-0.003882, -0.048116, 1.051998],
+                ],
+            ),
+            (
+                "deuteranopia",
+                [
+                    [0.367322, 0.860646, -0.227968],
+                    [0.280085, 0.672501, 0.047413],
+                    [-0.011820, 0.042940, 0.968881],
+                ],
+            ),
+            (
+                "tritanopia",
+                [
+                    [1.255528, -0.076749, -0.178779],
+                    [-0.078411, 0.930809, 0.147602],
+                    [0.004733, 0.691367, 0.303900],
+                ],
+            ),
+            (
+                "normal vision",
+                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            ),
+        ];
+        let palette = [
+            ("path pending", Colour::PATH_PENDING),
+            ("path done", Colour::PATH_DONE),
+            ("target", Colour::TARGET),
+            ("inactive", Colour::INACTIVE),
+            ("hand", Colour::HAND),
+        ];
+        let srgb = |c: f32| {
+            let c = c.clamp(0.0, 1.0);
+            if c <= 0.003_130_8 {
+                12.92 * c
+            } else {
+                1.055 * c.powf(1.0 / 2.4) - 0.055
+            }
+        };
+        for (eyes, m) in simulations {
+            let seen = |c: Colour| -> [f32; 3] {
+                std::array::from_fn(|i| srgb((0..3).map(|j| m[i][j] * c.0[j]).sum()))
+            };
+            for (a, (name_a, ca)) in palette.iter().enumerate() {
+                for (name_b, cb) in &palette[a + 1..] {
+                    let (x, y) = (seen(*ca), seen(*cb));
+                    let d = (0..3).map(|i| (x[i] - y[i]).powi(2)).sum::<f32>().sqrt();
+                    assert!(d >= 0.2, "{name_a} and {name_b} under {eyes}: {d}");
+                }
+            }
+            let (p, q) = (seen(Colour::PATH_PENDING), seen(Colour::PATH_DONE));
+            let d = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f32>().sqrt();
+            assert!(d >= 0.4, "the path's states under {eyes}: {d}");
+        }
     }
 }

@@ -62,6 +62,12 @@ impl Slosh {
         }
     }
 
+    /// The free surface's slope from its sloshing (x and y, dz/dx and dz/dy; 0: level), for the
+    /// water drawn moving.
+    pub fn surface_slope(&self) -> [f64; 2] {
+        self.slope
+    }
+
     /// Height of the surface at the rim above the rim, m (positive: spilling).
     pub fn overflow(&self, tilt_slope: [f64; 2]) -> f64 {
         let s = [self.slope[0] + tilt_slope[0], self.slope[1] + tilt_slope[1]];

@@ -274,4 +274,23 @@ fn a_recorded_session_holds_the_reconstructed_and_the_true_arm() {
         joints["manipulability_w1"].as_f64().unwrap() > 0.0,
         "{joints}"
     );
+    // The session report shows them, a table and its CSV.
+    let report = out.with_extension("report");
+    let _ = std::fs::remove_dir_all(&report);
+    let status = std::process::Command::new(rehab_binary())
+        .args([
+            "report",
+            out.to_str().unwrap(),
+            "--out",
+            report.to_str().unwrap(),
+        ])
+        .env("RUST_LOG", "warn")
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let csv = std::fs::read_to_string(report.join("joints.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 8, "a header and the 7 joints: {csv}");
+    assert!(csv.contains("elbow flexion"), "{csv}");
+    let html = std::fs::read_to_string(report.join("report.html")).unwrap();
+    assert!(html.contains("The arm&#39;s joints") || html.contains("The arm's joints"));
 }

@@ -343,6 +343,7 @@ mod tests {
             emg: Vec::new(),
             emg_montage: None,
             arm_joints: Vec::new(),
+            cues: Vec::new(),
             arm_truth: Vec::new(),
             events: vec![
                 event(

@@ -80,6 +80,10 @@ pub struct Args {
     /// Do not draw the 3D scene (text and console only).
     #[arg(long = "no-scene")]
     pub no_scene: bool,
+    /// The patient's neglected side (003 §1.3), `left` or `right`: an arrow at that edge of the
+    /// screen towards a target there, and its cue from that side (the console changes it).
+    #[arg(long, value_parser = session::parse_side)]
+    pub neglect: Option<rehab_games::body::Side>,
     /// Pseudonymous id of the patient playing (written in the recordings).
     #[arg(long = "patient-id", default_value = "anonymous")]
     pub patient_id: String,

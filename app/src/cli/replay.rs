@@ -23,7 +23,7 @@ pub struct ReplayArgs {
     /// End, s.
     #[arg(long)]
     pub to: Option<f64>,
-    /// Camera: game, top, perspective, first_person.
+    /// Camera: game, top, perspective, first_person, third_person.
     #[arg(long, default_value = "game")]
     pub view: String,
     /// Re-run the game from the recorded device state and check it reproduces the recorded
@@ -34,6 +34,41 @@ pub struct ReplayArgs {
     /// only clears and reads back the same frames.
     #[arg(long)]
     pub bench: bool,
+    /// Also write the session's sound cues (from `/audio/cues`, at their gain and side) over the
+    /// same span as a WAV file (with or without `--out`).
+    #[arg(long)]
+    pub audio: Option<PathBuf>,
+}
+
+/// The recording's cues from `from` (s) to `to` (s; the last state's time without it) as a WAV
+/// file; returns how many cues it holds.
+fn write_audio(
+    recording: &crate::recording::reader::Recording,
+    path: &Path,
+    from: f64,
+    to: Option<f64>,
+) -> anyhow::Result<usize> {
+    use crate::audio::track::{TrackCue, mix, write_wav};
+    let seconds = |t: u64| t as f64 * 1e-9;
+    let end = to.unwrap_or_else(|| {
+        recording
+            .states
+            .last()
+            .map_or(0.0, |(t, _)| seconds(*t) + 1.5)
+    });
+    let cues: Vec<TrackCue> = recording
+        .cues
+        .iter()
+        .filter(|(t, _)| (from..end).contains(&seconds(*t)))
+        .map(|(t, c)| TrackCue {
+            time: seconds(*t) - from,
+            cue: c.cue,
+            gain: c.gain,
+            pan: c.pan,
+        })
+        .collect();
+    write_wav(path, mix(&cues, end - from)).map_err(|e| anyhow::anyhow!(e))?;
+    Ok(cues.len())
 }
 
 /// Renders or verifies.
@@ -48,6 +83,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         view,
         verify,
         bench,
+        audio,
     } = args;
     let (file, size, view): (&Path, &str, &str) = (&file, &size, &view);
     use crate::recording::reader::Recording;
@@ -69,11 +105,23 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         if let Some(d) = v.divergence {
             anyhow::bail!("{}: the re-run diverges: {d}", file.display());
         }
-        println!("the game and its haptic world reproduce the recording bit for bit");
+        if let Some(why) = &v.scenes_not_compared {
+            println!("scenes not compared: {why}");
+            println!("the game's haptics reproduce the recording bit for bit");
+        } else {
+            println!("the game and its haptic world reproduce the recording bit for bit");
+        }
         return Ok(());
     }
+    if let Some(path) = &audio {
+        let n = write_audio(&recording, path, from, to)?;
+        println!("{n} sound cues in {}", path.display());
+    }
     let Some(out) = out else {
-        anyhow::bail!("give --out DIR for the frames (or --verify)");
+        if audio.is_some() {
+            return Ok(());
+        }
+        anyhow::bail!("give --out DIR for the frames (or --verify, or --audio FILE.wav)");
     };
     if !(fps.is_finite() && (1.0..=240.0).contains(&fps)) {
         anyhow::bail!("--fps {fps} is out of range: expected 1 to 240");
@@ -87,7 +135,10 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         "top" => Some(CameraPreset::Top),
         "perspective" => Some(CameraPreset::Perspective),
         "first_person" | "patient" => Some(CameraPreset::FirstPerson),
-        other => anyhow::bail!("--view {other:?}: expected game, top, perspective, first_person"),
+        "third_person" => Some(CameraPreset::ThirdPerson),
+        other => anyhow::bail!(
+            "--view {other:?}: expected game, top, perspective, first_person, third_person"
+        ),
     };
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let clock = rehab_device::timekeeping::MonotonicClock::new();

@@ -43,6 +43,19 @@ pub struct SessionArgs {
     /// there (under this machine's name and the date) with its SHA-256 in the records.
     #[arg(long = "ward-recordings")]
     pub ward_recordings: Option<PathBuf>,
+    /// The patient's neglected side (003 §1.3), `left` or `right`: a target on that side is
+    /// cued from that side (recorded on `/audio/cues`).
+    #[arg(long, value_parser = parse_side)]
+    pub neglect: Option<rehab_games::body::Side>,
+}
+
+/// `left` or `right`.
+pub fn parse_side(s: &str) -> Result<rehab_games::body::Side, String> {
+    match s {
+        "left" => Ok(rehab_games::body::Side::Left),
+        "right" => Ok(rehab_games::body::Side::Right),
+        _ => Err(format!("{s:?}: expected left or right")),
+    }
 }
 
 /// Runs the session and prints its summary.
@@ -61,6 +74,7 @@ pub fn run(
         patient_id,
         emg,
         ward_recordings,
+        neglect,
         ..
     } = args;
     // A share that is not there is said before the session, not after it.
@@ -116,6 +130,7 @@ pub fn run(
         out,
         data_dir,
         patient_id: patient_id.clone(),
+        neglect,
     })?;
     println!("{summary}");
     if summary.recording_failure.is_none() {

@@ -32,6 +32,8 @@ pub struct SessionOptions {
     pub data_dir: PathBuf,
     /// Pseudonymous patient id.
     pub patient_id: String,
+    /// The patient's neglected side (003 §1.3): a target there is cued from that side.
+    pub neglect: Option<rehab_games::body::Side>,
 }
 
 /// What a session did.
@@ -59,6 +61,8 @@ pub struct SessionSummary {
     pub file: PathBuf,
     /// The haptic thread's period statistics.
     pub haptic: HapticStats,
+    /// Sound cues sequenced (silent here: a headless session has no audio; they are recorded).
+    pub cues: u64,
 }
 
 impl std::fmt::Display for SessionSummary {
@@ -80,6 +84,11 @@ impl std::fmt::Display for SessionSummary {
         if let Some(s) = self.score {
             writeln!(f, "score: {:.0} %", s * 100.0)?;
         }
+        writeln!(
+            f,
+            "sound cues: {} (silent: a headless session plays no sound; on /audio/cues)",
+            self.cues
+        )?;
         if let Some(failure) = &self.recording_failure {
             writeln!(f, "recording FAILED: {failure}")?;
         }
@@ -131,7 +140,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     };
     let recorder = Recorder::start(&out, info)?;
     // Queued before the thread starts, so the recording and the game start at its first tick.
-    let mut station = Station::spawn(
+    let mut station = Station::spawn_configured(
         link,
         streams,
         vec![
@@ -139,6 +148,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             HapticCommand::AutoPlay(true),
             HapticCommand::Start(game),
         ],
+        |shared| shared.sound.set_neglect(options.neglect),
     )?;
     let shared = Arc::clone(&station.shared);
 
@@ -150,6 +160,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     let rec = recorder.handle();
     let exercise_name = &game_kind;
     let mut last_snapshot = None;
+    let mut cues = 0_u64;
     while clock.now() < limit {
         #[allow(clippy::disallowed_methods)] // The supervisor polls at 50 Hz.
         std::thread::sleep(Duration::from_millis(20));
@@ -201,6 +212,9 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             )
         });
         while shared.plot.pop().is_some() {}
+        while shared.cues.pop().is_some() {
+            cues += 1;
+        }
         if options.duration.is_none()
             && events
                 .iter()
@@ -249,5 +263,6 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         file: out,
         haptic,
         events,
+        cues,
     })
 }

@@ -83,7 +83,24 @@ impl Station {
         streams: DeviceStreams,
         first: Vec<HapticCommand>,
     ) -> Result<Self, StationError> {
+        Self::spawn_configured(link, streams, first, |_| {})
+    }
+
+    /// [`Self::spawn`], with the shared controls set by `configure` before the thread's first
+    /// tick (a headless session's neglected side). NeReBot's rhythm is on on a wire-driven
+    /// robot (001 §V) unless `configure` says otherwise.
+    pub fn spawn_configured(
+        link: DeviceLink,
+        streams: DeviceStreams,
+        first: Vec<HapticCommand>,
+        configure: impl FnOnce(&HapticShared),
+    ) -> Result<Self, StationError> {
         let shared = Arc::new(HapticShared::default());
+        shared.sound.set_rhythm(matches!(
+            link.profile.kinematics,
+            rehab_device::profile::KinematicsProfile::WireDriven { .. }
+        ));
+        configure(&shared);
         for c in first {
             // The queue is empty here and longer than any start-up list.
             let _ = shared.commands.push(c);

@@ -95,6 +95,45 @@ pub struct SessionHeader {
     pub virtual_patient: Option<String>,
     /// Software version.
     pub software_version: String,
+    /// What the games drew ([`rehab_games::scene::SCENE_VERSION`]; 1 in recordings older than
+    /// the field).
+    #[serde(default = "first_scene_version")]
+    pub scene_version: u32,
+}
+
+fn first_scene_version() -> u32 {
+    1
+}
+
+/// A sound cue as the recording holds it (`/audio/cues`, JSON).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct RecordedCue {
+    /// Which cue.
+    pub cue: rehab_games::cue::SoundCue,
+    /// Its level before the volume, 0–1 (the rhythm's quiet beats are lower).
+    pub level: f32,
+    /// −1 left, 0 centre, 1 right.
+    pub pan: f32,
+    /// The patient's volume then, 0–1.
+    pub volume: f32,
+    /// Muted then.
+    pub muted: bool,
+    /// What it played at: level × volume, 0 when muted (the assistant's ducking aside).
+    pub gain: f32,
+}
+
+impl RecordedCue {
+    /// The record of `play` at `volume`, `muted`.
+    pub fn new(play: &rehab_games::cue::CuePlay, volume: f32, muted: bool) -> Self {
+        Self {
+            cue: play.cue,
+            level: play.level,
+            pan: play.pan,
+            volume,
+            muted,
+            gain: if muted { 0.0 } else { play.level * volume },
+        }
+    }
 }
 
 /// One thing to record.
@@ -135,6 +174,8 @@ pub enum Record {
     ArmJoints(ArmJointsMsg),
     /// A simulated patient's true arm joints (the device's `sim/arm_truth`).
     ArmTruth(ArmJointsMsg),
+    /// A sound cue handed to the UI to play, with the patient's volume and mute then.
+    Cue(RecordedCue),
 }
 
 /// What the recorder's ends share.
@@ -263,6 +304,7 @@ impl SessionInfo {
                 profile: profile.name.clone(),
                 virtual_patient: virtual_patient.map(str::to_owned),
                 software_version: env!("CARGO_PKG_VERSION").into(),
+                scene_version: rehab_games::scene::SCENE_VERSION,
             },
             exercise: exercise_json,
             profile: serde_json::to_value(profile).unwrap_or_default(),
@@ -455,6 +497,8 @@ pub mod topic {
     pub const ARM_TRUTH: &str = "/sim/arm_joints_true";
     /// The EMG montage (once at the start, when the device has EMG).
     pub const EMG_MONTAGE: &str = "/session/emg_montage";
+    /// Sound cues played.
+    pub const CUES: &str = "/audio/cues";
 }
 
 #[cfg(test)]
@@ -481,6 +525,7 @@ mod tests {
             profile: "planar".into(),
             virtual_patient: None,
             software_version: "0".into(),
+            scene_version: rehab_games::scene::SCENE_VERSION,
         };
         let first = recording_path(&dir, &header);
         assert_eq!(

@@ -101,6 +101,8 @@ pub struct Recording {
     pub arm_joints: Vec<(u64, ArmJointsMsg)>,
     /// A simulated patient's true arm joints, with their log time (ns).
     pub arm_truth: Vec<(u64, ArmJointsMsg)>,
+    /// Sound cues played, with their log time (ns).
+    pub cues: Vec<(u64, super::RecordedCue)>,
     /// Messages read.
     pub messages: u64,
     /// Records the recorder reported lost.
@@ -275,6 +277,11 @@ impl Recording {
             topic::ARM_TRUTH => {
                 if let Ok(j) = ArmJointsMsg::decode(data) {
                     self.arm_truth.push((t, j));
+                }
+            }
+            topic::CUES => {
+                if let Ok(c) = serde_json::from_slice(data) {
+                    self.cues.push((t, c));
                 }
             }
             topic::HEADER => self.header = serde_json::from_slice(data).ok(),

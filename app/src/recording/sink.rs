@@ -78,6 +78,7 @@ impl<W: Write + Seek> McapSink<W> {
             topic::HEADER,
             topic::RECORDER,
             topic::EMG_MONTAGE,
+            topic::CUES,
         ] {
             // A permissive JSON schema: tools decode the JSON as is; the Rust types are the
             // definition (docs/recording.md lists their fields).
@@ -179,6 +180,7 @@ impl<W: Write + Seek> McapSink<W> {
             Record::Emg(b) => self.write(topic::EMG, t, &encode_cdr(b)),
             Record::ArmJoints(j) => self.write(topic::ARM_JOINTS, t, &encode_cdr(j)),
             Record::ArmTruth(j) => self.write(topic::ARM_TRUTH, t, &encode_cdr(j)),
+            Record::Cue(c) => self.write_json(topic::CUES, t, c),
         }
     }
 

@@ -37,6 +37,22 @@ impl Camera {
                     orthographic_half_height: None,
                 }
             }
+            CameraPreset::ThirdPerson => {
+                // Over the shoulder of the side the task leans to (the playing arm's), from behind
+                // the patient's head: far enough back that the arm and the task are both seen.
+                let d = 3.0 * half[0].max(half[1]).max(half[2]).max(0.08);
+                let side = if centre[0] < 0.0 { -1.0 } else { 1.0 };
+                Self {
+                    eye: [
+                        centre[0] + side * 0.35 * d,
+                        centre[1] - 1.1 * d - 0.3,
+                        centre[2] + 0.8 * d + 0.25,
+                    ],
+                    target: centre,
+                    up: [0.0, 0.0, 1.0],
+                    orthographic_half_height: None,
+                }
+            }
             CameraPreset::FirstPerson => Self {
                 // The patient's eyes: behind the workspace and above it.
                 eye: [0.0, centre[1] - 0.5, centre[2] + 0.35],
@@ -66,16 +82,40 @@ impl Camera {
             )
             .to_homogeneous(),
         };
-        // nalgebra projects z to −1…1 (OpenGL); wgpu clips to 0…1.
-        #[rustfmt::skip]
-        let gl_to_wgpu = Matrix4::new(
-            1.0, 0.0, 0.0, 0.0,
-            0.0, 1.0, 0.0, 0.0,
-            0.0, 0.0, 0.5, 0.5,
-            0.0, 0.0, 0.0, 1.0,
-        );
-        (gl_to_wgpu * projection * view).cast::<f32>()
+        (gl_to_wgpu() * projection * view).cast::<f32>()
     }
+}
+
+/// nalgebra projects z to −1…1 (OpenGL); wgpu clips to 0…1.
+fn gl_to_wgpu() -> Matrix4<f64> {
+    #[rustfmt::skip]
+    let m = Matrix4::new(
+        1.0, 0.0, 0.0, 0.0,
+        0.0, 1.0, 0.0, 0.0,
+        0.0, 0.0, 0.5, 0.5,
+        0.0, 0.0, 0.0, 1.0,
+    );
+    m
+}
+
+/// The shadow map's view-projection: an orthographic view along the light's direction
+/// `light` (unit) that holds a sphere of `radius` (m) about `centre`.
+pub(super) fn light_view_projection(
+    light: Vector3<f64>,
+    centre: Vector3<f64>,
+    radius: f64,
+) -> Matrix4<f32> {
+    let eye = Point3::from(centre - light * (radius + 1.0));
+    // Any up not along the light; the light never travels straight along y.
+    let up = if light.y.abs() > 0.99 {
+        Vector3::z()
+    } else {
+        Vector3::y()
+    };
+    let view = Matrix4::look_at_rh(&eye, &Point3::from(centre), &up);
+    let projection = Orthographic3::new(-radius, radius, -radius, radius, 0.5, 2.0 * radius + 1.5)
+        .to_homogeneous();
+    (gl_to_wgpu() * projection * view).cast::<f32>()
 }
 
 /// Centre and half extents of the scene's items, m.

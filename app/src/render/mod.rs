@@ -9,7 +9,10 @@
 //!
 //! Conventions: the device frame (x right, y forward, z up, metres); colours are linear RGBA
 //! into an sRGB target. Translucent items (alpha < 1) are drawn after the opaque ones, farthest
-//! first, without writing depth.
+//! first, without writing depth. A frame is two passes: the opaque items into a shadow map from
+//! the window's light ([`SHADOW_SIZE`]²), then the scene with 4× MSAA ([`SAMPLES`]) resolved
+//! into the image, lit by that light (shadowed), a sky/ground ambient term and a highlight by
+//! each item's roughness.
 //!
 //! Uses nothing else of the app (only the games' scene description): the window (`ui`) and the
 //! replay (`replay`) draw through it.
@@ -17,10 +20,13 @@
 mod camera;
 mod mesh;
 mod offscreen;
+mod pipelines;
 mod window;
 
 pub use camera::Camera;
 pub use offscreen::OffscreenRenderer;
+use pipelines::Pipelines;
+pub use pipelines::{SAMPLES, SHADOW_SIZE};
 pub use window::{SceneCallback, WindowScene};
 
 use bytemuck::{Pod, Zeroable};
@@ -62,7 +68,12 @@ struct CameraUniform {
     view_proj: [[f32; 4]; 4],
     eye: [f32; 4],
     light_dir: [f32; 4],
+    light_view_proj: [[f32; 4]; 4],
 }
+
+/// The direction the light travels: the window's daylight, from in front (+y), to the left and
+/// above the workspace, down towards the patient (a shadow falls towards them and to the right).
+pub const LIGHT_DIRECTION: [f64; 3] = [0.25, -0.45, -1.0];
 
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
@@ -70,6 +81,8 @@ struct Instance {
     model: [[f32; 4]; 4],
     normal: [[f32; 4]; 3],
     colour: [f32; 4],
+    /// x: roughness.
+    material: [f32; 4],
 }
 
 /// Which mesh an item uses.
@@ -86,6 +99,20 @@ struct Drawable {
     mesh: MeshKind,
     model: Matrix4<f64>,
     colour: [f32; 4],
+    roughness: f32,
+    /// Whether it casts a shadow (the room's walls and floor only receive them: the window's
+    /// light comes in through the front wall, which would otherwise shade the whole room).
+    casts_shadow: bool,
+}
+
+/// A run of instances drawn with one mesh.
+#[derive(Debug, Clone, Copy)]
+struct Batch {
+    mesh: MeshKind,
+    start: u32,
+    end: u32,
+    translucent: bool,
+    casts_shadow: bool,
 }
 
 /// Turns the scene into drawables (items of an unsupported kind are skipped and counted).
@@ -94,18 +121,24 @@ fn drawables(scene: &Scene) -> (Vec<Drawable>, usize) {
     let mut skipped = 0;
     for item in &scene.items {
         let colour = item.colour.0;
+        let roughness = item.material.roughness;
+        let casts_shadow = !item.name.starts_with("room_");
         let at = Vector3::from(item.position);
         let d = match &item.shape {
             Shape::Sphere { radius } => Drawable {
                 mesh: MeshKind::Sphere,
                 model: Matrix4::new_translation(&at) * Matrix4::new_scaling(*radius),
                 colour,
+                roughness,
+                casts_shadow,
             },
             Shape::Cuboid { half_extents } => Drawable {
                 mesh: MeshKind::Cube,
                 model: Matrix4::new_translation(&at)
                     * Matrix4::new_nonuniform_scaling(&Vector3::from(*half_extents)),
                 colour,
+                roughness,
+                casts_shadow,
             },
             Shape::Cylinder {
                 half_height,
@@ -121,6 +154,8 @@ fn drawables(scene: &Scene) -> (Vec<Drawable>, usize) {
                         *half_height,
                     )),
                 colour,
+                roughness,
+                casts_shadow,
             },
             Shape::Segment { from, to, width } => {
                 let a = Vector3::from(*from);
@@ -140,6 +175,8 @@ fn drawables(scene: &Scene) -> (Vec<Drawable>, usize) {
                             length / 2.0,
                         )),
                     colour,
+                    roughness,
+                    casts_shadow,
                 }
             }
             // No game ships meshes yet; an asset loader comes with the first one.
@@ -180,6 +217,7 @@ fn instance(d: &Drawable) -> Instance {
         model: [col4(0), col4(1), col4(2), col4(3)],
         normal: [ncol(0), ncol(1), ncol(2)],
         colour: d.colour,
+        material: [d.roughness, 0.0, 0.0, 0.0],
     }
 }
 
@@ -189,20 +227,22 @@ struct GpuMesh {
     count: u32,
 }
 
+/// The image a scene renders into, for one size: the multisampled colour and depth, and the
+/// single-sampled colour they resolve to (what the window shows and the replay reads back).
+struct Target {
+    msaa_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    resolved: wgpu::Texture,
+    resolved_view: wgpu::TextureView,
+    size: [u32; 2],
+}
+
 /// The scene pipeline and its resources, for one image size.
 pub struct SceneRenderer {
-    opaque: wgpu::RenderPipeline,
-    translucent: wgpu::RenderPipeline,
-    camera_buffer: wgpu::Buffer,
-    camera_group: wgpu::BindGroup,
+    pipelines: Pipelines,
     instances: wgpu::Buffer,
     meshes: [GpuMesh; 3],
-    target: Option<(
-        wgpu::Texture,
-        wgpu::TextureView,
-        wgpu::TextureView,
-        [u32; 2],
-    )>,
+    target: Option<Target>,
     /// Items skipped in the last frame (unsupported shapes, or over [`MAX_INSTANCES`]).
     pub skipped: usize,
 }
@@ -211,97 +251,6 @@ impl SceneRenderer {
     /// Builds the pipelines on `device`.
     pub fn new(device: &wgpu::Device) -> Self {
         use wgpu::util::DeviceExt;
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("scene shader"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
-        });
-        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("camera layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let camera_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("camera"),
-            size: size_of::<CameraUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let camera_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("camera group"),
-            layout: &camera_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: camera_buffer.as_entire_binding(),
-            }],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("scene layout"),
-            bind_group_layouts: &[Some(&camera_layout)],
-            immediate_size: 0,
-        });
-        let vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: size_of::<mesh::Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-        };
-        let instance_layout = wgpu::VertexBufferLayout {
-            array_stride: size_of::<Instance>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &wgpu::vertex_attr_array![
-                2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
-                6 => Float32x4, 7 => Float32x4, 8 => Float32x4, 9 => Float32x4
-            ],
-        };
-        let pipeline = |label, blend, depth_write| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[Some(vertex_layout.clone()), Some(instance_layout.clone())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: Some(wgpu::Face::Back),
-                    ..wgpu::PrimitiveState::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth_write),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
-                }),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some("fs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
-                        blend,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let opaque = pipeline("scene opaque", None, true);
-        let translucent = pipeline(
-            "scene translucent",
-            Some(wgpu::BlendState::ALPHA_BLENDING),
-            false,
-        );
         let instances = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("instances"),
             size: (MAX_INSTANCES * size_of::<Instance>()) as u64,
@@ -322,10 +271,7 @@ impl SceneRenderer {
             count: indices.len() as u32,
         };
         Self {
-            opaque,
-            translucent,
-            camera_buffer,
-            camera_group,
+            pipelines: Pipelines::new(device),
             instances,
             meshes: [
                 upload(mesh::sphere(24, 16)),
@@ -339,48 +285,51 @@ impl SceneRenderer {
 
     /// The offscreen colour texture (after [`Self::render`]).
     pub fn color_texture(&self) -> Option<&wgpu::Texture> {
-        self.target.as_ref().map(|t| &t.0)
+        self.target.as_ref().map(|t| &t.resolved)
     }
 
     /// A view of the offscreen colour texture (after [`Self::render`]).
     pub fn color_view(&self) -> Option<&wgpu::TextureView> {
-        self.target.as_ref().map(|t| &t.1)
+        self.target.as_ref().map(|t| &t.resolved_view)
     }
 
     fn ensure_target(&mut self, device: &wgpu::Device, size: [u32; 2]) {
-        if self.target.as_ref().is_some_and(|t| t.3 == size) {
+        if self.target.as_ref().is_some_and(|t| t.size == size) {
             return;
         }
-        let extent = wgpu::Extent3d {
-            width: size[0],
-            height: size[1],
-            depth_or_array_layers: 1,
+        let texture = |label, sample_count, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: size[0],
+                    height: size[1],
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
         };
-        let color = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("scene colour"),
-            size: extent,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let msaa = texture("scene colour (MSAA)", SAMPLES, COLOR_FORMAT, attachment);
+        let depth = texture("scene depth", SAMPLES, DEPTH_FORMAT, attachment);
+        let resolved = texture(
+            "scene colour",
+            1,
+            COLOR_FORMAT,
+            attachment | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
+        self.target = Some(Target {
+            msaa_view: view(&msaa),
+            depth_view: view(&depth),
+            resolved_view: view(&resolved),
+            resolved,
+            size,
         });
-        let depth = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("scene depth"),
-            size: extent,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
-        let color_view = color.create_view(&wgpu::TextureViewDescriptor::default());
-        let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
-        self.target = Some((color, color_view, depth_view, size));
     }
 
     /// Records the scene into the offscreen texture of `size` pixels.
@@ -395,20 +344,6 @@ impl SceneRenderer {
     ) {
         let size = [size[0].clamp(1, 8192), size[1].clamp(1, 8192)];
         self.ensure_target(device, size);
-        let aspect = f64::from(size[0]) / f64::from(size[1]);
-        let light = Vector3::new(-0.3, 0.4, -1.0).normalize();
-        let uniform = CameraUniform {
-            view_proj: camera.view_projection(aspect).into(),
-            eye: [
-                camera.eye[0] as f32,
-                camera.eye[1] as f32,
-                camera.eye[2] as f32,
-                1.0,
-            ],
-            light_dir: [light.x as f32, light.y as f32, light.z as f32, 0.0],
-        };
-        queue.write_buffer(&self.camera_buffer, 0, bytemuck::bytes_of(&uniform));
-
         let (mut items, skipped) = drawables(scene);
         self.skipped = skipped + items.len().saturating_sub(MAX_INSTANCES);
         items.truncate(MAX_INSTANCES);
@@ -418,41 +353,74 @@ impl SceneRenderer {
             items.into_iter().partition(|d| d.colour[3] >= 0.999);
         let depth_of = |d: &Drawable| (d.model.column(3).xyz() - eye).norm();
         translucent.sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
-        let mut batches: Vec<(MeshKind, u32, u32, bool)> = Vec::new();
+        let mut batches: Vec<Batch> = Vec::new();
         let mut data: Vec<Instance> = Vec::with_capacity(opaque.len() + translucent.len());
-        for kind in [MeshKind::Sphere, MeshKind::Cube, MeshKind::Cylinder] {
-            let start = data.len() as u32;
-            data.extend(opaque.iter().filter(|d| d.mesh == kind).map(instance));
-            let end = data.len() as u32;
-            if end > start {
-                batches.push((kind, start, end, false));
+        for casts_shadow in [true, false] {
+            for mesh in [MeshKind::Sphere, MeshKind::Cube, MeshKind::Cylinder] {
+                let start = data.len() as u32;
+                data.extend(
+                    opaque
+                        .iter()
+                        .filter(|d| d.mesh == mesh && d.casts_shadow == casts_shadow)
+                        .map(instance),
+                );
+                let end = data.len() as u32;
+                if end > start {
+                    batches.push(Batch {
+                        mesh,
+                        start,
+                        end,
+                        translucent: false,
+                        casts_shadow,
+                    });
+                }
             }
         }
         for d in &translucent {
             let i = data.len() as u32;
             data.push(instance(d));
-            batches.push((d.mesh, i, i + 1, true));
+            batches.push(Batch {
+                mesh: d.mesh,
+                start: i,
+                end: i + 1,
+                translucent: true,
+                casts_shadow: false,
+            });
         }
         if !data.is_empty() {
             queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&data));
         }
-        let Some((_, color_view, depth_view, _)) = &self.target else {
-            return;
+        let aspect = f64::from(size[0]) / f64::from(size[1]);
+        let light = Vector3::from(LIGHT_DIRECTION).normalize();
+        let casting: Vec<Drawable> = opaque.iter().copied().filter(|d| d.casts_shadow).collect();
+        let (centre, radius) = opaque_bounds(&casting);
+        let uniform = CameraUniform {
+            view_proj: camera.view_projection(aspect).into(),
+            eye: [
+                camera.eye[0] as f32,
+                camera.eye[1] as f32,
+                camera.eye[2] as f32,
+                1.0,
+            ],
+            light_dir: [light.x as f32, light.y as f32, light.z as f32, 0.0],
+            light_view_proj: camera::light_view_projection(light, centre, radius).into(),
         };
-        let [r, g, b, a] = BACKGROUND;
+        queue.write_buffer(
+            &self.pipelines.camera_buffer,
+            0,
+            bytemuck::bytes_of(&uniform),
+        );
+        self.shadow_pass(encoder, &batches);
+        self.scene_pass(encoder, &batches);
+    }
+
+    /// The opaque batches' depth from the light into the shadow map.
+    fn shadow_pass(&self, encoder: &mut wgpu::CommandEncoder, batches: &[Batch]) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("scene pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
+            label: Some("shadow pass"),
+            color_attachments: &[],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: depth_view,
+                view: &self.pipelines.shadow_view,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(1.0),
                     store: wgpu::StoreOp::Store,
@@ -463,27 +431,89 @@ impl SceneRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, &self.camera_group, &[]);
+        pass.set_pipeline(&self.pipelines.shadow);
+        pass.set_bind_group(0, &self.pipelines.camera_group, &[]);
         pass.set_vertex_buffer(1, self.instances.slice(..));
-        let mut translucent_set = false;
-        pass.set_pipeline(&self.opaque);
-        for (kind, start, end, is_translucent) in batches {
-            if is_translucent && !translucent_set {
-                pass.set_pipeline(&self.translucent);
-                translucent_set = true;
-            }
-            let mesh = &self.meshes[kind as usize];
+        for b in batches.iter().filter(|b| b.casts_shadow) {
+            let mesh = &self.meshes[b.mesh as usize];
             pass.set_vertex_buffer(0, mesh.vertices.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.count, 0, start..end);
+            pass.draw_indexed(0..mesh.count, 0, b.start..b.end);
         }
     }
+
+    /// Every batch, lit and shadowed, multisampled and resolved into the image.
+    fn scene_pass(&self, encoder: &mut wgpu::CommandEncoder, batches: &[Batch]) {
+        let Some(target) = &self.target else {
+            return;
+        };
+        let [r, g, b, a] = BACKGROUND;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &target.msaa_view,
+                depth_slice: None,
+                resolve_target: Some(&target.resolved_view),
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                    // The samples are only needed until they are resolved.
+                    store: wgpu::StoreOp::Discard,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &target.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.pipelines.camera_group, &[]);
+        pass.set_bind_group(1, &self.pipelines.shadow_group, &[]);
+        pass.set_vertex_buffer(1, self.instances.slice(..));
+        let mut translucent_set = false;
+        pass.set_pipeline(&self.pipelines.opaque);
+        for b in batches {
+            if b.translucent && !translucent_set {
+                pass.set_pipeline(&self.pipelines.translucent);
+                translucent_set = true;
+            }
+            let mesh = &self.meshes[b.mesh as usize];
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.count, 0, b.start..b.end);
+        }
+    }
+}
+
+/// The centre and radius (m) of a sphere around the opaque drawables (what casts shadows).
+fn opaque_bounds(opaque: &[Drawable]) -> (Vector3<f64>, f64) {
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for d in opaque {
+        let at = d.model.column(3).xyz();
+        // The largest of the unit mesh's axes once transformed bounds it.
+        let reach = (0..3)
+            .map(|i| d.model.column(i).xyz().norm())
+            .fold(0.0, f64::max)
+            * 3f64.sqrt();
+        lo = lo.inf(&(at - Vector3::repeat(reach)));
+        hi = hi.sup(&(at + Vector3::repeat(reach)));
+    }
+    if !lo.x.is_finite() {
+        return (Vector3::zeros(), 0.5);
+    }
+    ((lo + hi) / 2.0, ((hi - lo).norm() / 2.0).max(0.05))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rehab_games::scene::{Colour, SceneItem};
+    use rehab_games::scene::{Colour, Material, SceneItem};
 
     #[test]
     fn segments_become_cylinders_along_them() {
@@ -497,6 +527,7 @@ mod tests {
                 },
                 position: [0.0; 3],
                 colour: Colour::WALL,
+                material: Default::default(),
             }],
             ..Scene::default()
         };
@@ -515,6 +546,7 @@ mod tests {
                 shape: Shape::Sphere { radius: 0.01 },
                 position: [0.14, 0.0, 0.0],
                 colour: Colour::TARGET,
+                material: Material::PLASTIC,
             }],
             ..Scene::default()
         };

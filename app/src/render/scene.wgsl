@@ -1,13 +1,19 @@
-// Lit, coloured instanced meshes: the 3D scene of a game (see render/mod.rs).
+// Lit, coloured instanced meshes: the 3D scene of a game (see render/mod.rs). One directional
+// light (the window's daylight) with a shadow map (3×3 PCF), a sky/ground ambient term, and a
+// Blinn–Phong highlight whose sharpness and strength follow each item's roughness.
 
 struct Camera {
     view_proj: mat4x4<f32>,
     eye: vec4<f32>,
     // Direction the light travels (world), w unused.
     light_dir: vec4<f32>,
+    // World → the shadow map's clip space.
+    light_view_proj: mat4x4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> camera: Camera;
+@group(1) @binding(0) var shadow_map: texture_depth_2d;
+@group(1) @binding(1) var shadow_sampler: sampler_comparison;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -23,6 +29,8 @@ struct InstanceIn {
     @location(7) n1: vec4<f32>,
     @location(8) n2: vec4<f32>,
     @location(9) colour: vec4<f32>,
+    // x: roughness (0–1).
+    @location(10) material: vec4<f32>,
 };
 
 struct VsOut {
@@ -30,6 +38,7 @@ struct VsOut {
     @location(0) normal: vec3<f32>,
     @location(1) colour: vec4<f32>,
     @location(2) world: vec3<f32>,
+    @location(3) material: vec4<f32>,
 };
 
 @vertex
@@ -42,7 +51,35 @@ fn vs_main(v: VertexIn, i: InstanceIn) -> VsOut {
     out.normal = normalize(normal_matrix * v.normal);
     out.colour = i.colour;
     out.world = world.xyz;
+    out.material = i.material;
     return out;
+}
+
+// The shadow pass: depth only, from the light.
+@vertex
+fn vs_shadow(v: VertexIn, i: InstanceIn) -> @builtin(position) vec4<f32> {
+    let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
+    return camera.light_view_proj * model * vec4<f32>(v.position, 1.0);
+}
+
+// How much of the light reaches `world` (0: in shadow, 1: lit), 3×3 percentage-closer filtered.
+fn lit_fraction(world: vec3<f32>, n: vec3<f32>) -> f32 {
+    // A small offset along the normal keeps a surface from shadowing itself.
+    let p = camera.light_view_proj * vec4<f32>(world + n * 0.003, 1.0);
+    let ndc = p.xyz / p.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
+        return 1.0;
+    }
+    let texel = 1.0 / vec2<f32>(textureDimensions(shadow_map));
+    var sum = 0.0;
+    for (var x = -1; x <= 1; x++) {
+        for (var y = -1; y <= 1; y++) {
+            let offset = vec2<f32>(f32(x), f32(y)) * texel;
+            sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, ndc.z - 0.001);
+        }
+    }
+    return sum / 9.0;
 }
 
 @fragment
@@ -50,10 +87,19 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let n = normalize(in.normal);
     let to_light = normalize(-camera.light_dir.xyz);
     let to_eye = normalize(camera.eye.xyz - in.world);
-    let key = max(dot(n, to_light), 0.0);
+    let roughness = clamp(in.material.x, 0.02, 1.0);
+    let lit = lit_fraction(in.world, n);
+    // Sky above, warm floor light below.
+    let ambient = mix(vec3<f32>(0.30, 0.27, 0.24), vec3<f32>(0.42, 0.45, 0.52), n.z * 0.5 + 0.5);
+    let key = max(dot(n, to_light), 0.0) * lit;
     let fill = max(dot(n, to_eye), 0.0);
-    let shade = 0.35 + 0.5 * key + 0.2 * fill;
-    return vec4<f32>(in.colour.rgb * shade, in.colour.a);
+    let sun = vec3<f32>(1.0, 0.97, 0.90);
+    let half_vector = normalize(to_light + to_eye);
+    let shininess = 2.0 / max(roughness * roughness * roughness * roughness, 1e-4) - 2.0;
+    let highlight = pow(max(dot(n, half_vector), 0.0), min(shininess, 2048.0))
+        * (1.0 - roughness) * 0.6 * lit;
+    let colour = in.colour.rgb * (ambient + 0.55 * key * sun + 0.15 * fill) + highlight * sun;
+    return vec4<f32>(colour, in.colour.a);
 }
 
 // Blit of the offscreen image into egui's pass (a full-screen triangle over the callback rect).

@@ -215,6 +215,9 @@ pub struct Verification {
     pub assistances: usize,
     /// Scenes compared.
     pub scenes: usize,
+    /// Why the scenes were not compared (a recording of an older scene version: the games draw
+    /// differently now, the haptics are still compared), if they were not.
+    pub scenes_not_compared: Option<String>,
     /// The first divergence, if any.
     pub divergence: Option<String>,
 }
@@ -289,11 +292,20 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
         .states
         .first()
         .map_or(rehab_device::protocol::PROTOCOL_VERSION, |(_, s)| s.version);
+    let recorded_scenes = recording.header.as_ref().map_or(1, |h| h.scene_version);
+    let scenes_not_compared = (recorded_scenes != rehab_games::scene::SCENE_VERSION).then(|| {
+        format!(
+            "recorded with scene version {recorded_scenes}, this build draws version {}",
+            rehab_games::scene::SCENE_VERSION
+        )
+    });
+    let compare_scenes = scenes_not_compared.is_none();
     let mut result = Verification {
         ticks: 0,
         proxies: 0,
         assistances: 0,
         scenes: 0,
+        scenes_not_compared,
         divergence: None,
     };
     let dt = 1.0 / crate::live::haptic::HAPTIC_RATE_HZ;
@@ -348,7 +360,7 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
             }
             result.assistances += 1;
         }
-        if scenes.peek().is_some_and(|s| s.0 == t) {
+        if compare_scenes && scenes.peek().is_some_and(|s| s.0 == t) {
             let expected = serde_json::to_vec(core.snapshot().scene.as_ref()).unwrap_or_default();
             if let Err(d) = compare_next(&mut scenes, "a scene", tick, t, &expected) {
                 result.divergence = Some(d);

@@ -253,6 +253,18 @@ impl Speaker {
         &self.program
     }
 
+    /// Whether it is still saying something.
+    pub fn is_speaking(&mut self) -> bool {
+        match self.speaking.as_mut().map(Child::try_wait) {
+            Some(Ok(None)) => true,
+            Some(Ok(Some(_)) | Err(_)) => {
+                self.speaking = None;
+                false
+            }
+            None => false,
+        }
+    }
+
     /// Says `text` (cutting off what it was still saying); never waits for the speech.
     pub fn say(&mut self, text: &str) -> std::io::Result<()> {
         if let Some(mut previous) = self.speaking.take() {

@@ -23,7 +23,7 @@ use crate::metrics::scores::{
     ContinuousAdaptation, duration_for_level, level, normalise_aiming, stiffness_for_level,
 };
 use crate::metrics::trajectory::Trajectory;
-use crate::scene::{Colour, Scene, SceneItem, Shape};
+use crate::scene::{Colour, Material, Scene, SceneItem, Shape};
 pub use config::{AdaptationMode, ClockConfig, ClockLayout, Side, TargetOrder};
 use rehab_physics::{DeadBandAssistance, DeadBandAxisState, DeadBandParams, MinimumJerk};
 use serde::{Deserialize, Serialize};
@@ -106,6 +106,8 @@ pub struct ClockGame {
     scorer: Box<dyn ReachScorer>,
     done: bool,
     path_done: bool,
+    /// Where and when (game time, s) the last target was reached, for its burst.
+    last_reached: Option<([f64; 3], f64)>,
 }
 
 impl ClockGame {
@@ -181,6 +183,7 @@ impl ClockGame {
             scorer,
             done: false,
             path_done: false,
+            last_reached: None,
         })
     }
 
@@ -387,6 +390,7 @@ impl ClockGame {
             self.path_done = true;
             if self.time - since >= self.config.dwell {
                 self.reached += 1;
+                self.last_reached = Some((r.goal, self.time));
                 events.push(GameEvent {
                     time: self.time,
                     kind: EventKind::TargetReached {
@@ -440,12 +444,15 @@ impl ClockGame {
     pub fn scene(&self, hand: &HandState) -> Scene {
         let mut items = Vec::with_capacity(self.targets.len() + 3);
         let active = self.reaches.get(self.current);
+        let radius = self.config.target_tolerance.max(0.01);
+        // The target waiting to be reached pulses from when it is shown.
+        let waiting = crate::effects::pulse(radius, self.time - self.reach_started);
         for (i, (name, p)) in self.targets.iter().enumerate() {
             let is_active = active.is_some_and(|r| r.outward && r.direction == i);
             items.push(SceneItem {
                 name: format!("target_{name}"),
                 shape: Shape::Sphere {
-                    radius: self.config.target_tolerance.max(0.01),
+                    radius: if is_active { waiting } else { radius },
                 },
                 position: *p,
                 colour: if is_active {
@@ -453,19 +460,22 @@ impl ClockGame {
                 } else {
                     Colour::INACTIVE
                 },
+                material: Default::default(),
             });
         }
+        let centre_active = active.is_some_and(|r| !r.outward);
         items.push(SceneItem {
             name: "centre".into(),
             shape: Shape::Sphere {
-                radius: self.config.target_tolerance.max(0.01),
+                radius: if centre_active { waiting } else { radius },
             },
             position: self.config.centre,
-            colour: if active.is_some_and(|r| !r.outward) {
+            colour: if centre_active {
                 Colour::TARGET
             } else {
                 Colour::INACTIVE
             },
+            material: Default::default(),
         });
         if let Some(r) = active {
             items.push(SceneItem {
@@ -481,13 +491,22 @@ impl ClockGame {
                 } else {
                     Colour::PATH_PENDING
                 },
+                material: Default::default(),
             });
+        }
+        if let Some((at, when)) = self.last_reached {
+            let plane = match self.config.layout {
+                ClockLayout::Planar => 0,
+                ClockLayout::Spatial => 1,
+            };
+            items.extend(crate::effects::burst(at, radius, self.time - when, plane));
         }
         items.push(SceneItem {
             name: "hand".into(),
             shape: Shape::Sphere { radius: 0.008 },
             position: hand.position,
             colour: Colour::HAND,
+            material: Material::PLASTIC,
         });
         let text = if self.done {
             vec![format!(

@@ -163,3 +163,63 @@ fn scene_shows_targets_path_and_hand() {
     assert_eq!(path.colour, Colour::PATH_PENDING);
     assert!(scene.text[0].contains("1 of 16"));
 }
+
+#[test]
+fn the_waiting_target_pulses_and_a_reached_one_bursts() {
+    let mut game = ClockGame::new(ClockConfig {
+        initial_movement_time: 2.0,
+        adaptation: AdaptationMode::Off,
+        ..ClockConfig::default()
+    })
+    .unwrap();
+    let (mut events, mut hand) = (Vec::new(), HandState::default());
+    let radius = |scene: &Scene| {
+        scene
+            .items
+            .iter()
+            .find(|i| i.colour == Colour::TARGET)
+            .and_then(|i| match i.shape {
+                Shape::Sphere { radius } => Some(radius),
+                _ => None,
+            })
+            .unwrap()
+    };
+    let mut radii = Vec::new();
+    let mut burst_seen = false;
+    for _ in 0..20_000 {
+        (hand.position, hand.velocity) = game.reference();
+        let before = events.len();
+        game.step(&hand, &mut events);
+        let scene = game.scene(&hand);
+        if game.reached() == 0 {
+            radii.push(radius(&scene));
+        }
+        let sparks = scene
+            .items
+            .iter()
+            .filter(|i| i.name.starts_with("fx_burst_"))
+            .count();
+        if events[before..]
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::TargetReached { .. }))
+        {
+            assert_eq!(
+                sparks,
+                crate::effects::BURST_SPARKS,
+                "a burst where it was reached"
+            );
+            burst_seen = true;
+        }
+        if game.reached() == 0 {
+            assert_eq!(sparks, 0, "no burst before anything is reached");
+        }
+    }
+    assert!(burst_seen);
+    let (lo, hi) = radii
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), r| (lo.min(*r), hi.max(*r)));
+    assert!(
+        hi - lo > 0.25 * lo,
+        "the waiting target pulses: {lo}..{hi} m"
+    );
+}

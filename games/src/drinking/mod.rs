@@ -20,7 +20,7 @@ mod scene;
 use crate::body::ArmGeometry;
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use crate::slosh::Slosh;
 use crate::world::{ProxySetup, add_table, proxy_world, world_error};
 pub use config::{DrinkingConfig, GraspMode};

@@ -3,6 +3,9 @@
 
 use super::*;
 
+/// The water in the glass (translucent).
+const WATER: Colour = Colour([0.3, 0.55, 0.95, 0.7]);
+
 impl DrinkingTask {
     /// What to draw: the table, the glass (tilted as it is, with its liquid level), the place
     /// mark, the mouth target, the hand, and the instruction for this phase.
@@ -18,6 +21,7 @@ impl DrinkingTask {
                 },
                 position: [0.0, 0.0, c.table_height - 0.02],
                 colour: Colour::TABLE,
+                material: Material::WOOD,
             },
             SceneItem {
                 name: "place".into(),
@@ -36,6 +40,7 @@ impl DrinkingTask {
                 } else {
                     Colour::INACTIVE
                 },
+                material: Default::default(),
             },
             SceneItem {
                 name: "glass".into(),
@@ -46,6 +51,7 @@ impl DrinkingTask {
                 },
                 position: glass.position,
                 colour: Colour::GLASS,
+                material: Material::GLASS,
             },
         ];
         let level = c.glass_height * c.fill * self.slosh.remaining();
@@ -61,8 +67,30 @@ impl DrinkingTask {
                 glass.position[1] + axis[1] * (level - c.glass_height) / 2.0,
                 glass.position[2] + axis[2] * (level - c.glass_height) / 2.0,
             ],
-            colour: Colour([0.3, 0.55, 0.95, 0.8]),
+            colour: WATER,
+            material: Material::GLASS,
         });
+        // The free surface, moving with the sloshing model: a thin disc on top of the water,
+        // normal to its slope.
+        let [sx, sy] = self.slosh.surface_slope();
+        let n = (sx * sx + sy * sy + 1.0).sqrt();
+        if level > 0.0 {
+            items.push(SceneItem {
+                name: "liquid_surface".into(),
+                shape: Shape::Cylinder {
+                    half_height: 0.0008,
+                    radius: c.glass_radius * 0.92,
+                    axis: [-sx / n, -sy / n, 1.0 / n],
+                },
+                position: [
+                    glass.position[0] + axis[0] * (level - c.glass_height / 2.0),
+                    glass.position[1] + axis[1] * (level - c.glass_height / 2.0),
+                    glass.position[2] + axis[2] * (level - c.glass_height / 2.0),
+                ],
+                colour: WATER.mix(Colour::WINDOW, 0.4),
+                material: Default::default(),
+            });
+        }
         if matches!(
             self.phase,
             DrinkingPhase::CarryToMouth | DrinkingPhase::Drink
@@ -74,6 +102,7 @@ impl DrinkingTask {
                 },
                 position: c.arm.mouth(),
                 colour: Colour::TARGET,
+                material: Material::PLASTIC,
             });
         }
         if self.phase == DrinkingPhase::ReturnToRest {
@@ -84,6 +113,7 @@ impl DrinkingTask {
                 },
                 position: c.rest_position(),
                 colour: Colour::TARGET,
+                material: Material::PLASTIC,
             });
         }
         items.push(SceneItem {
@@ -93,6 +123,7 @@ impl DrinkingTask {
             },
             position: self.world.proxy_position(),
             colour: Colour::HAND,
+            material: Material::PLASTIC,
         });
         let mut text = vec![self.phase.instruction().to_string()];
         if self.phase == DrinkingPhase::Drink {

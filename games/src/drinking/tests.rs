@@ -5,6 +5,14 @@ use crate::clock::Side;
 
 /// A kinematic hand that moves at a steady 0.1 m/s to each phase's target.
 fn run(config: DrinkingConfig) -> (DrinkingTask, Vec<GameEvent>) {
+    run_with(config, |_| {})
+}
+
+/// [`run`], calling `each` with the task after every step.
+fn run_with(
+    config: DrinkingConfig,
+    mut each: impl FnMut(&DrinkingTask),
+) -> (DrinkingTask, Vec<GameEvent>) {
     let mut task = DrinkingTask::new(config).unwrap();
     let mut hand = HandState {
         position: task.config().rest_position(),
@@ -31,8 +39,32 @@ fn run(config: DrinkingConfig) -> (DrinkingTask, Vec<GameEvent>) {
             hand.velocity[i] = u * step / 0.001;
         }
         task.step(&hand, &mut events);
+        each(&task);
     }
     (task, events)
+}
+
+#[test]
+fn the_water_moves_with_the_sloshing_model() {
+    let mut most_tilt: f64 = 0.0;
+    let mut frames = 0;
+    run_with(DrinkingConfig::default(), |task| {
+        frames += 1;
+        if frames % 50 != 0 {
+            return;
+        }
+        let scene = task.scene();
+        let surface = scene.items.iter().find(|i| i.name == "liquid_surface");
+        if let Some(SceneItem {
+            shape: Shape::Cylinder { axis, .. },
+            ..
+        }) = surface
+        {
+            most_tilt = most_tilt.max(axis[2].acos());
+        }
+    });
+    // The hand starts and stops at 0.1 m/s: the surface tilts off level, and only a little.
+    assert!(most_tilt > 1e-3 && most_tilt < 0.5, "{most_tilt} rad");
 }
 
 #[test]

@@ -6,7 +6,7 @@
 use super::{Maze, MazeConfig, maze_score};
 use crate::clock::{ConfigError, HandState, Side};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, proxy_world, world_error};
 use rehab_physics::haptic_world::{HandleMotion, HapticFrame, HapticWorld, ObstacleShape};
 
@@ -47,6 +47,8 @@ pub struct MazeGame {
     wall_contacts: u32,
     touching: bool,
     last_touch: f64,
+    /// The wall the hand touches (or last touched), lit in the scene.
+    touched_wall: Option<usize>,
     max_penetration: f64,
     /// Fewest steps to the goal reached so far, and when (stall detection).
     best_progress: (u32, f64),
@@ -109,6 +111,7 @@ impl MazeGame {
             wall_contacts: 0,
             touching: false,
             last_touch: f64::NEG_INFINITY,
+            touched_wall: None,
             max_penetration: 0.0,
             best_progress: (u32::MAX, 0.0),
             guiding_to: None,
@@ -253,6 +256,7 @@ impl MazeGame {
                 });
             }
             self.last_touch = self.time;
+            self.touched_wall = self.nearest_wall(p);
             for plane in frame.planes() {
                 self.max_penetration = self.max_penetration.max(-plane.gap);
             }
@@ -365,12 +369,39 @@ impl MazeGame {
         self.outcome = Some(outcome);
     }
 
-    /// What to draw: walls, start, goal, the proxy as the hand, and the way ahead while guiding.
+    /// The wall nearest to `p` (m) in the plane.
+    fn nearest_wall(&self, p: [f64; 3]) -> Option<usize> {
+        let distance = |from: [f64; 2], to: [f64; 2]| {
+            let d = [to[0] - from[0], to[1] - from[1]];
+            let length2 = d[0] * d[0] + d[1] * d[1];
+            let t = if length2 > 0.0 {
+                (((p[0] - from[0]) * d[0] + (p[1] - from[1]) * d[1]) / length2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            distance2(p, [from[0] + t * d[0], from[1] + t * d[1]])
+        };
+        self.maze
+            .walls()
+            .iter()
+            .enumerate()
+            .map(|(i, w)| (i, distance(w.from, w.to)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
+    }
+
+    /// What to draw: walls (the one the hand touches lit), start, goal, the proxy as the hand,
+    /// and the way ahead while guiding.
     pub fn scene(&self) -> Scene {
         let c = self.maze.config();
         let z = c.plane_height;
         let mut items = Vec::new();
         for (i, wall) in self.maze.walls().iter().enumerate() {
+            let colour = if self.touched_wall == Some(i) {
+                crate::effects::wall_glow(Colour::WALL, self.time - self.last_touch)
+            } else {
+                Colour::WALL
+            };
             items.push(SceneItem {
                 name: format!("wall_{i}"),
                 shape: Shape::Segment {
@@ -379,7 +410,8 @@ impl MazeGame {
                     width: c.wall_thickness,
                 },
                 position: [wall.from[0], wall.from[1], z],
-                colour: Colour::WALL,
+                colour,
+                material: Default::default(),
             });
         }
         items.push(SceneItem {
@@ -389,6 +421,7 @@ impl MazeGame {
             },
             position: self.layout_start(),
             colour: Colour::INACTIVE,
+            material: Default::default(),
         });
         items.push(SceneItem {
             name: "goal".into(),
@@ -397,6 +430,7 @@ impl MazeGame {
             },
             position: self.layout_goal(),
             colour: Colour::GOAL,
+            material: Default::default(),
         });
         if let Some((column, row)) = self.guiding_to {
             let p = self.world.proxy_position();
@@ -410,6 +444,7 @@ impl MazeGame {
                 },
                 position: p,
                 colour: Colour::PATH_PENDING,
+                material: Default::default(),
             });
         }
         items.push(SceneItem {
@@ -419,6 +454,7 @@ impl MazeGame {
             },
             position: self.world.proxy_position(),
             colour: Colour::HAND,
+            material: Material::PLASTIC,
         });
         let text = match &self.outcome {
             Some(o) if o.solved => vec![format!(

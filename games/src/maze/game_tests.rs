@@ -99,6 +99,17 @@ fn a_hand_pushing_straight_at_the_goal_is_held_by_the_walls() {
     }
     assert!(!game.is_done(), "the proxy went through walls");
     assert!(game.wall_contacts() >= 1);
+    // The wall it presses on is lit, the rest are not.
+    let scene = game.scene();
+    let lit: Vec<&str> = scene
+        .items
+        .iter()
+        .filter(|i| i.name.starts_with("wall_") && i.colour != Colour::WALL)
+        .map(|i| i.name.as_str())
+        .collect();
+    assert_eq!(lit.len(), 1, "{lit:?}");
+    let touched = scene.items.iter().find(|i| i.name == lit[0]).unwrap();
+    assert_eq!(touched.colour, Colour::WALL_LIT, "lit while touched");
     // The hand feels the wall: the force on it points back toward the proxy, at least K·d.
     let f = game.frame().force_on_hand(&HandleMotion {
         position: goal,

@@ -194,6 +194,7 @@ impl Game for PlanSession {
                         shape: Shape::Sphere { radius: 0.008 },
                         position: hand.position,
                         colour: Colour::INACTIVE,
+                        material: Default::default(),
                     }],
                     text: vec![
                         format!("Rest — {}", clock_text(self.schedule.remaining())),

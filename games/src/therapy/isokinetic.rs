@@ -364,6 +364,7 @@ impl IsokineticExercise {
                 shape: Shape::Sphere { radius: 0.012 },
                 position: ramp,
                 colour: if moving { Colour::GOAL } else { Colour::TARGET },
+                material: Default::default(),
             },
             hand_item(hand),
         ];

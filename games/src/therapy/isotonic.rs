@@ -8,7 +8,7 @@ use super::{
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use rehab_physics::{AxisMode, AxisReference, HapticFrame};
 use serde::{Deserialize, Serialize};
 
@@ -272,6 +272,7 @@ impl IsotonicExercise {
                 shape: Shape::Sphere { radius: 0.012 },
                 position: if self.outward { end } else { self.start },
                 colour: Colour::TARGET,
+                material: Material::PLASTIC,
             },
             hand_item(hand),
         ];

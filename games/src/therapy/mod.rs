@@ -34,7 +34,7 @@ pub use teach::{TeachConfig, TeachError, TeachSession};
 
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{Colour, SceneItem, Shape};
+use crate::scene::{Colour, Material, SceneItem, Shape};
 use rehab_physics::{
     AxisMode, AxisReference, HapticFrame, HybridImpedanceController, HybridImpedanceParams,
     HybridImpedanceState, VirtualCoupling,
@@ -363,6 +363,7 @@ fn hand_item(hand: &HandState) -> SceneItem {
         shape: Shape::Sphere { radius: 0.008 },
         position: hand.position,
         colour: Colour::HAND,
+        material: Material::PLASTIC,
     }
 }
 
@@ -373,6 +374,7 @@ fn segment(name: String, from: [f64; 3], to: [f64; 3], width: f64, colour: Colou
         shape: Shape::Segment { from, to, width },
         position: from,
         colour,
+        material: Default::default(),
     }
 }
 
@@ -393,6 +395,7 @@ fn force_bar(base: [f64; 3], fraction: f64, length: f64, reached: bool) -> [Scen
             },
             position: [base[0], base[1] + 0.75 * length, base[2] - 0.004],
             colour: Colour::INACTIVE,
+            material: Default::default(),
         },
         SceneItem {
             name: "force_bar".into(),
@@ -401,6 +404,7 @@ fn force_bar(base: [f64; 3], fraction: f64, length: f64, reached: bool) -> [Scen
             },
             position: [base[0], base[1] + 0.5 * filled, base[2]],
             colour,
+            material: Default::default(),
         },
         segment(
             "force_target".into(),

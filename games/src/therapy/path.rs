@@ -11,7 +11,7 @@
 use super::{HicRenderer, ImpedanceConfig, LineFrame, V3, hand_item, segment};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use rehab_physics::{AxisMode, CubicSplinePath, HapticFrame};
 
 mod config;
@@ -376,6 +376,7 @@ impl PathExercise {
             shape: Shape::Sphere { radius: 0.011 },
             position: self.reference.0,
             colour: Colour::TARGET,
+            material: Material::PLASTIC,
         });
         items.push(hand_item(hand));
         let total = self.config.repetitions * self.config.series;

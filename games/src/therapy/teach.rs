@@ -190,6 +190,7 @@ impl TeachSession {
                 shape: Shape::Sphere { radius: 0.009 },
                 position: *p,
                 colour: if i == 0 { Colour::GOAL } else { Colour::TARGET },
+                material: Default::default(),
             })
             .collect();
         for (i, w) in self.points.windows(2).enumerate() {

@@ -13,7 +13,7 @@
 use crate::body::ArmGeometry;
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, add_table, proxy_world};
 use rehab_physics::haptic_world::{BodyId, HandleMotion, HapticFrame, HapticWorld};
 use serde::{Deserialize, Serialize};
@@ -412,6 +412,7 @@ impl WipingTask {
             },
             position: [0.0, 0.0, c.table_height - 0.02],
             colour: Colour::TABLE,
+            material: Material::WOOD,
         }];
         let [nx, ny] = c.patches;
         for j in 0..ny {
@@ -437,6 +438,7 @@ impl WipingTask {
                         [p[0], p[1], c.table_height + 0.0005]
                     },
                     colour,
+                    material: Default::default(),
                 });
             }
         }
@@ -447,6 +449,7 @@ impl WipingTask {
             },
             position: self.world.proxy_position(),
             colour: Colour::HAND,
+            material: Material::PLASTIC,
         });
         let [least, most] = c.force_band;
         let cue = if self.pressing_force > most {

@@ -106,8 +106,9 @@ fn fmt(x: f64, decimals: usize) -> String {
 }
 
 /// The indicators of a recording as the records keep them: a clock game's
-/// `{direction: {indicator: mean}}`, and with EMG `"emg": {"<channel>.<indicator>": value,
-/// "co_contraction.<agonist>/<antagonist>": index}`; `None` with neither.
+/// `{direction: {indicator: mean}}`, with EMG `"emg": {"<channel>.<indicator>": value,
+/// "co_contraction.<agonist>/<antagonist>": index}`, with a reconstructed arm `"joints":
+/// {"<joint>.rom": …}` ([`joint_indicators`]); `None` with none of them.
 pub fn session_indicators(recording: &Recording) -> Option<serde_json::Value> {
     let mut map: serde_json::Map<String, serde_json::Value> =
         match analyze_recording(recording, &HandOptions::default()) {
@@ -120,7 +121,32 @@ pub fn session_indicators(recording: &Recording) -> Option<serde_json::Value> {
             serde_json::Value::Object(emg_indicators(&emg)),
         );
     }
+    if let Some(joints) = crate::analysis::joints::analyze_joints(recording) {
+        map.insert(
+            "joints".into(),
+            serde_json::Value::Object(joint_indicators(&joints)),
+        );
+    }
     (!map.is_empty()).then_some(serde_json::Value::Object(map))
+}
+
+/// The joint-space indicators the records keep, flat: `<joint>.rom` (of its anatomical range),
+/// `coordination.<first>/<second>`, `manipulability_w1` (m³) and `manipulability_w2`.
+fn joint_indicators(
+    joints: &crate::analysis::joints::JointAnalysis,
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut m = serde_json::Map::new();
+    for r in &joints.ranges {
+        m.insert(format!("{}.rom", r.joint), r.rom.into());
+    }
+    for p in &joints.coordination {
+        if let Some(c) = p.coordination {
+            m.insert(format!("coordination.{}/{}", p.first, p.second), c.into());
+        }
+    }
+    m.insert("manipulability_w1".into(), joints.manipulability_w1.into());
+    m.insert("manipulability_w2".into(), joints.manipulability_w2.into());
+    m
 }
 
 /// The EMG indicators the records keep, flat: `<channel>.<indicator>` and

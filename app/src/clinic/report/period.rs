@@ -33,6 +33,7 @@ pub fn period_report(
     let after_sessions = blocks.len();
     indicator_trends(&sessions, &mut blocks, &mut csv);
     emg_trends(&sessions, &mut blocks, &mut csv);
+    joint_trends(&sessions, &mut blocks, &mut csv);
     latest_session(&sessions, &mut blocks, &mut problems);
     if !problems.is_empty() {
         problems.dedup();
@@ -192,20 +193,56 @@ fn indicator_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &m
     }
 }
 
-/// The muscles' indicators across the sessions that recorded EMG: each one's first and last value
-/// and the change (no minimal detectable change is known for them).
+/// The muscles' indicators across the sessions that recorded EMG (no minimal detectable change
+/// is known for them).
 fn emg_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &mut Csv) {
-    let emg: Vec<&serde_json::Map<String, serde_json::Value>> = sessions
+    flat_trends(
+        sessions,
+        "emg",
+        "Muscle activity across sessions (EMG)",
+        "Activation: the envelope over the muscle's MVC (or the session's peak); median frequency \
+         in Hz; fatigue index in Hz/s; co-contraction index of opposing muscles. No minimal \
+         detectable change is known for these.",
+        csv,
+        blocks,
+    );
+}
+
+/// The reconstructed arm's joint indicators across the sessions that have them.
+fn joint_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &mut Csv) {
+    flat_trends(
+        sessions,
+        "joints",
+        "The arm's joints across sessions",
+        "Range of motion: the fraction of the joint's anatomical range (AAOS) used; coordination: \
+         Pearson's r of two joints' angles (004); manipulability w1 in m³, w2 from 0 (isotropic) \
+         to 1 (singular). No minimal detectable change is known for these.",
+        csv,
+        blocks,
+    );
+}
+
+/// A section of the records' flat indicators (`section`: "emg", "joints") across the sessions
+/// that have it: each one's first and last value and the change.
+fn flat_trends(
+    sessions: &[SessionRecord],
+    section: &str,
+    heading: &str,
+    note: &str,
+    csv: &mut Csv,
+    blocks: &mut Vec<Block>,
+) {
+    let found: Vec<&serde_json::Map<String, serde_json::Value>> = sessions
         .iter()
-        .filter_map(|s| s.indicators.as_ref()?.get("emg")?.as_object())
+        .filter_map(|s| s.indicators.as_ref()?.get(section)?.as_object())
         .collect();
-    let Some(last) = emg.last() else {
+    let Some(last) = found.last() else {
         return;
     };
     let rows: Vec<Vec<String>> = last
         .keys()
         .filter_map(|key| {
-            let values: Vec<f64> = emg.iter().filter_map(|m| m.get(key)?.as_f64()).collect();
+            let values: Vec<f64> = found.iter().filter_map(|m| m.get(key)?.as_f64()).collect();
             let (first, last) = (values.first()?, values.last()?);
             let change = if *first != 0.0 {
                 format!("{:+.0} %", (last - first) / first * 100.0)
@@ -224,17 +261,10 @@ fn emg_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &mut Csv
     let head: Vec<String> = ["indicator", "sessions", "first", "last", "change"]
         .map(str::to_owned)
         .to_vec();
-    blocks.push(Block::Heading(
-        "Muscle activity across sessions (EMG)".into(),
-    ));
+    blocks.push(Block::Heading(heading.into()));
     blocks.push(Block::Table(head.clone(), rows.clone()));
-    blocks.push(Block::Text(
-        "Activation: the envelope over the muscle's MVC (or the session's peak); median frequency \
-         in Hz; fatigue index in Hz/s; co-contraction index of opposing muscles. No minimal \
-         detectable change is known for these."
-            .into(),
-    ));
-    csv.push(("emg_trends.csv".to_owned(), csv_of(&head, &rows)));
+    blocks.push(Block::Text(note.into()));
+    csv.push((format!("{section}_trends.csv"), csv_of(&head, &rows)));
 }
 
 /// The trend table's rows: per direction and indicator, first, last, change and the MDC verdict.

@@ -52,6 +52,9 @@ pub fn session_report(recording: &Recording, source: &Path) -> Result<Report, Re
         Some(Err(why)) => blocks.push(Block::Text(format!("Muscle activity (EMG): {why}."))),
         None => {}
     }
+    if let Some(joints) = crate::analysis::joints::analyze_joints(recording) {
+        joint_blocks(&joints, &mut blocks, &mut csv);
+    }
     Ok(Report {
         footer: format!("{title}, {date}; rehab {}", env!("CARGO_PKG_VERSION")),
         title,
@@ -400,4 +403,59 @@ fn emg_blocks(
         }
     )));
     csv.push(("emg.csv".to_owned(), csv_of(&head, &rows)));
+}
+
+/// The reconstructed arm's joint-space indicators: each joint's range against its anatomical
+/// range, 004's coordination pairs, the mean manipulability.
+fn joint_blocks(
+    joints: &crate::analysis::joints::JointAnalysis,
+    blocks: &mut Vec<Block>,
+    csv: &mut Vec<(String, String)>,
+) {
+    let head: Vec<String> = ["joint", "from °", "to °", "range of motion"]
+        .map(str::to_owned)
+        .to_vec();
+    let rows: Vec<Vec<String>> = joints
+        .ranges
+        .iter()
+        .map(|r| {
+            vec![
+                r.joint.replace('_', " "),
+                fmt(r.min.to_degrees(), 1),
+                fmt(r.max.to_degrees(), 1),
+                format!("{:.0} % of its anatomical range", r.rom * 100.0),
+            ]
+        })
+        .collect();
+    blocks.push(Block::Heading("The arm's joints".into()));
+    blocks.push(Block::Table(head.clone(), rows.clone()));
+    let pairs: Vec<String> = joints
+        .coordination
+        .iter()
+        .map(|p| {
+            let c = p
+                .coordination
+                .map_or("a joint does not move".to_owned(), |c| fmt(c, 2));
+            format!(
+                "{} / {}: {c}",
+                p.first.replace('_', " "),
+                p.second.replace('_', " ")
+            )
+        })
+        .collect();
+    blocks.push(Block::Text(format!(
+        "The arm reconstructed from the hand{} ({} samples; 004 ch. 4). Inter-joint coordination \
+         (Pearson's r of the angles): {}. Mean manipulability of the hand: w1 {} m³, w2 {} (0 \
+         isotropic, 1 singular). Anatomical ranges: AAOS norms.",
+        if joints.measured_swivel {
+            " and the upper-arm accelerometer"
+        } else {
+            " (no accelerometer: the elbow estimated, angles approximate)"
+        },
+        joints.samples,
+        pairs.join("; "),
+        fmt(joints.manipulability_w1, 5),
+        fmt(joints.manipulability_w2, 2),
+    )));
+    csv.push(("joints.csv".to_owned(), csv_of(&head, &rows)));
 }

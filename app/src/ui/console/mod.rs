@@ -8,8 +8,10 @@
 
 mod plots;
 mod presets;
+mod sound;
 
 pub use presets::save_preset;
+pub use sound::SoundPanel;
 
 use crate::live::haptic::PlotPoint;
 use egui::{Color32, RichText, Ui};
@@ -119,6 +121,8 @@ pub struct ConsolePanel {
     device_profile: Option<DeviceProfile>,
     /// Preset files that do not load: (file, why), listed in the chooser, never dropped.
     broken: Vec<(PathBuf, String)>,
+    /// Sound and the patient's neglected side.
+    pub sound: SoundPanel,
 }
 
 impl ConsolePanel {
@@ -160,6 +164,7 @@ impl ConsolePanel {
             patients: crate::ui::patients_panel::PatientsPanel::default(),
             device_profile: None,
             broken: Vec::new(),
+            sound: SoundPanel::default(),
         };
         console.add_broken(broken);
         console.patients.program.presets = console.presets.clone();
@@ -257,6 +262,10 @@ impl ConsolePanel {
                     });
                 }
             });
+        egui::CollapsingHeader::new(RichText::new("Sound and attention").strong())
+            .id_salt("sound")
+            .default_open(false)
+            .show(ui, |ui| self.sound.ui(ui));
         ui.separator();
         self.exercise_section(ui, &mut actions);
         ui.separator();

@@ -75,6 +75,18 @@ impl RehabApp {
                 self.assistant_pending.push(m);
             }
         }
+        // The console's sound settings to the haptic thread (it records them with each cue), and
+        // the cues it sequenced played, ducked while the assistant speaks.
+        let sound = &self.console.sound;
+        r.shared
+            .sound
+            .set_volume(sound.settings.volume, sound.settings.muted);
+        r.shared.sound.set_rhythm(sound.rhythm);
+        r.shared.sound.set_neglect(sound.neglect);
+        let speaking = self.speaker.as_mut().is_some_and(|s| s.is_speaking());
+        while let Some(c) = r.shared.cues.pop() {
+            self.sound.play(&c, &sound.settings, speaking);
+        }
         while let Some(p) = r.shared.plot.pop() {
             self.console.push_plot(p);
         }

@@ -48,6 +48,8 @@ pub struct WindowOptions {
     pub quit_after: Option<f64>,
     /// Do not draw the 3D scene (text and console only): low-power PCs and benchmarks.
     pub no_scene: bool,
+    /// The patient's neglected side at start (the console changes it).
+    pub neglect: Option<rehab_games::body::Side>,
     /// Pseudonymous id of the patient playing (written in the recordings).
     pub patient_id: String,
     /// The data directory: every session is recorded to its `recordings/`.
@@ -127,6 +129,8 @@ pub struct RehabApp {
     closing: Vec<std::thread::JoinHandle<()>>,
     /// The ward at a glance in the console, and its window (`--ward-console`).
     ward: Option<crate::ui::ward_console::WardConsole>,
+    /// The patient's sound cues.
+    sound: crate::audio::SoundBoard,
 }
 
 impl RehabApp {
@@ -199,7 +203,10 @@ impl RehabApp {
             recording_failure: None,
             closing: Vec::new(),
             ward: None,
+            sound: crate::audio::SoundBoard::new(crate::audio::SoundOutput::open()),
         };
+        app.console.sound.output = app.sound.describe();
+        app.console.sound.neglect = app.options.neglect;
         app.connect(&cc.egui_ctx);
         if app.options.autostart {
             app.act(ConsoleAction::AutoPlay(true));
@@ -227,6 +234,11 @@ impl RehabApp {
                     r.link.profile.name
                 ));
                 self.console.set_device_profile(r.link.profile.clone());
+                // NeReBot's rhythm (001 §V) is on by default on a wire-driven robot.
+                self.console.sound.rhythm = matches!(
+                    r.link.profile.kinematics,
+                    rehab_device::profile::KinematicsProfile::WireDriven { .. }
+                );
                 self.running = Some(r);
                 self.error = None;
                 self.last_state_at = ctx.input(|i| i.time);

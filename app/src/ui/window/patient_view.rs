@@ -20,6 +20,7 @@ impl RehabApp {
                 (Some(CameraPreset::Top), "top"),
                 (Some(CameraPreset::Perspective), "perspective"),
                 (Some(CameraPreset::FirstPerson), "first person"),
+                (Some(CameraPreset::ThirdPerson), "third person"),
             ] {
                 ui.selectable_value(&mut self.camera, p, name);
             }
@@ -135,6 +136,11 @@ impl RehabApp {
             }
             let _ = r.link.client.patient_target(&*target, Some(0.15));
         }
+        let arrow = self
+            .console
+            .sound
+            .neglect
+            .and_then(|side| neglect_arrow(&scene, &camera, rect, side));
         if !self.options.no_scene {
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(
                 rect,
@@ -144,6 +150,9 @@ impl RehabApp {
                     size,
                 },
             ));
+        }
+        if let Some((tip, outward)) = arrow {
+            draw_arrow(ui.painter(), tip, outward);
         }
     }
 
@@ -156,10 +165,11 @@ impl RehabApp {
             Some(a) => scene.with_arm(a.segments.0, a.segments.1, a.segments.2),
             None => scene,
         };
+        let with_wires = |scene: Scene| self.with_wire_tensions(scene, s);
         if s.game.is_none() || s.scene.items.is_empty() {
-            return with_arm(Scene::idle(s.hand.position));
+            return with_wires(with_arm(Scene::idle(s.hand.position)));
         }
-        let mut scene = with_arm((*s.scene).clone());
+        let mut scene = with_wires(with_arm((*s.scene).clone()));
         let f = s.rendered_force;
         let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
         if size > 0.3 {
@@ -178,10 +188,88 @@ impl RehabApp {
                 },
                 position: from,
                 colour: Colour([0.9, 0.45, 0.1, 1.0]),
+                material: Default::default(),
             });
         }
         scene
     }
+}
+
+impl RehabApp {
+    /// On a wire-driven robot, NeReBot's arrows (001 §V): the wires' tensions, shared out of the
+    /// force the actuators apply (the state's motor force) by the device's own wire model.
+    fn with_wire_tensions(&self, scene: Scene, s: &Snapshot) -> Scene {
+        use rehab_device::profile::KinematicsProfile;
+        use rehab_device::sim::{MAX_WIRES, WireModel};
+        let Some(KinematicsProfile::WireDriven {
+            anchors,
+            pretension,
+            max_tension,
+            ..
+        }) = self.running.as_ref().map(|r| &r.link.profile.kinematics)
+        else {
+            return scene;
+        };
+        let wires = WireModel::new(anchors, *pretension, *max_tension);
+        let mut tensions = [0.0; MAX_WIRES];
+        wires.distribute(s.hand.position, s.motor_force, &mut tensions);
+        let n = wires.count();
+        scene.with_wire_tensions(s.hand.position, anchors, &tensions[..n], *max_tension)
+    }
+}
+
+/// The neglect cue (003 §1.3): where a target waiting on the patient's neglected `side` of the
+/// scene lies, an arrow at that edge of `rect`, at the target's height on the screen, pointing
+/// out towards it: its tip and its direction (−1 left, 1 right). `None` when no target waits on
+/// that side.
+pub(crate) fn neglect_arrow(
+    scene: &Scene,
+    camera: &Camera,
+    rect: egui::Rect,
+    side: rehab_games::body::Side,
+) -> Option<(egui::Pos2, f32)> {
+    let offset = scene.target_offset_x()?;
+    if !crate::live::haptic::on_side(offset, side) {
+        return None;
+    }
+    let p = scene.waiting_target()?.position;
+    let aspect = f64::from(rect.width() / rect.height().max(1.0));
+    let clip = camera.view_projection(aspect)
+        * nalgebra::Vector4::new(p[0] as f32, p[1] as f32, p[2] as f32, 1.0);
+    let y = if clip.w.abs() > 1e-6 {
+        rect.center().y - clip.y / clip.w * rect.height() / 2.0
+    } else {
+        rect.center().y
+    };
+    let y = y.clamp(rect.top() + ARROW_SIZE, rect.bottom() - ARROW_SIZE);
+    Some(match side {
+        rehab_games::body::Side::Left => (egui::pos2(rect.left() + 8.0, y), -1.0),
+        rehab_games::body::Side::Right => (egui::pos2(rect.right() - 8.0, y), 1.0),
+    })
+}
+
+/// The neglect arrow's length, points.
+const ARROW_SIZE: f32 = 56.0;
+
+/// A large, high-contrast arrow with its tip at `tip`, pointing along `outward` (±1 in x).
+fn draw_arrow(painter: &egui::Painter, tip: egui::Pos2, outward: f32) {
+    let back = tip.x - outward * ARROW_SIZE;
+    let head = tip.x - outward * ARROW_SIZE * 0.55;
+    let (half, shaft) = (ARROW_SIZE * 0.45, ARROW_SIZE * 0.18);
+    let points = vec![
+        tip,
+        egui::pos2(head, tip.y - half),
+        egui::pos2(head, tip.y - shaft),
+        egui::pos2(back, tip.y - shaft),
+        egui::pos2(back, tip.y + shaft),
+        egui::pos2(head, tip.y + shaft),
+        egui::pos2(head, tip.y + half),
+    ];
+    painter.add(egui::Shape::convex_polygon(
+        points,
+        Color32::from_rgb(242, 140, 30),
+        egui::Stroke::new(3.0, Color32::WHITE),
+    ));
 }
 
 /// The patient view's headline before a game gives one.
@@ -242,6 +330,46 @@ mod tests {
     use super::*;
     use egui_kittest::Harness;
     use egui_kittest::kittest::Queryable;
+
+    #[test]
+    fn a_target_on_the_neglected_side_gets_an_arrow_at_that_edge() {
+        use rehab_games::body::Side;
+        let item = |name: &str, x: f64, colour| SceneItem {
+            name: name.into(),
+            shape: Shape::Sphere { radius: 0.01 },
+            position: [x, 0.1, 0.0],
+            colour,
+            material: Default::default(),
+        };
+        let scene = Scene {
+            items: vec![
+                item("target_W", -0.14, Colour::TARGET),
+                item("target_E", 0.14, Colour::INACTIVE),
+                item("centre", 0.0, Colour::INACTIVE),
+            ],
+            camera: CameraPreset::Top,
+            ..Scene::default()
+        };
+        let mut scene = scene;
+        // The others lie nearer: the target is above the middle of the view.
+        scene.items[1].position[1] = 0.0;
+        scene.items[2].position[1] = 0.0;
+        let camera = Camera::for_scene(CameraPreset::Top, &scene);
+        let rect = egui::Rect::from_min_size(egui::pos2(100.0, 50.0), egui::vec2(800.0, 500.0));
+        let (tip, outward) = neglect_arrow(&scene, &camera, rect, Side::Left).unwrap();
+        assert_eq!(outward, -1.0);
+        assert!(tip.x < rect.left() + 20.0, "{tip:?}");
+        // At the target's height: above the middle (y forward is up on the screen).
+        assert!(tip.y < rect.center().y, "{tip:?}");
+        assert_eq!(neglect_arrow(&scene, &camera, rect, Side::Right), None);
+        // A target in the middle is on neither side.
+        let mut middle = scene.clone();
+        middle.items[0].position[0] = 0.0;
+        middle
+            .items
+            .push(item("target_W2", -0.14, Colour::INACTIVE));
+        assert_eq!(neglect_arrow(&middle, &camera, rect, Side::Left), None);
+    }
 
     #[test]
     fn the_headline_never_runs_under_the_stop_button() {
