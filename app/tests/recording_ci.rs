@@ -221,7 +221,8 @@ fn a_session_killed_mid_way_is_readable_up_to_its_last_chunk() {
     );
     let v = verify(&recording).unwrap();
     assert_eq!(v.divergence, None);
-    assert!(v.scenes > 60 && v.assistances > 0, "{v:?}");
+    // 1000 ticks or more, at 60 scenes a second of haptic time: about 60 scenes up to the cut.
+    assert!(v.scenes >= 50 && v.assistances > 0, "{v:?}");
 
     let out = Command::new(env!("CARGO_BIN_EXE_rehab"))
         .arg("analyze")
