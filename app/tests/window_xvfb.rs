@@ -59,7 +59,8 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     let red = count(&playing, view.clone(), |p| {
         p[0] > 180 && p[1] < 110 && p[2] < 110
     });
-    assert!(yellow > 50, "target: {yellow} yellow pixels");
+    // The waiting target pulses (±15 % of its radius): counted at its smallest too.
+    assert!(yellow > 30, "target: {yellow} yellow pixels");
     assert!(red > 50, "path or stop button: {red} red pixels");
     // The console: plot lines in egui_plot's colours on the dark panel.
     let coloured = count(&playing, console.clone(), |p| {
