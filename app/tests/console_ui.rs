@@ -146,6 +146,7 @@ fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
             .add_patient(&Patient {
                 pseudonym: id.into(),
                 affected_side: "left".into(),
+                neglect_side: (id == "P-002").then(|| "right".into()),
                 upper_arm_m: 0.3,
                 forearm_m: 0.26,
                 hand_m: 0.19,
@@ -180,6 +181,8 @@ fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
         h.query_by_label_contains("Fugl-Meyer 38 (28 + 10)")
             .is_some()
     );
+    assert!(h.query_by_label_contains("neglected side: right").is_some());
+    assert_eq!(h.state().0.sound.neglect, None);
     h.get_by_label("Use for sessions").click();
     h.run();
     assert!(
@@ -190,6 +193,21 @@ fn the_therapist_finds_a_patient_opens_the_page_and_uses_it_for_sessions() {
         "{:?}",
         h.state().1
     );
+    // Their record comes with them: the neglected side into the sound settings, the limb
+    // lengths for the arm.
+    use rehab_games::body::Side;
+    assert_eq!(h.state().0.sound.neglect, Some(Side::Right));
+    let limbs = h.state().0.patient_limbs.expect("the patient's limbs");
+    assert_eq!(
+        (limbs.upper_arm, limbs.forearm, limbs.hand),
+        (0.3, 0.26, 0.19)
+    );
+    // Changing it on their page stores it in the records and in the sessions' settings.
+    h.get_by_label("none").click();
+    h.run();
+    h.run();
+    assert_eq!(h.state().0.sound.neglect, None);
+    assert!(h.query_by_label_contains("no neglect recorded").is_some());
     // A registration with a value out of range is refused with the field named.
     let panel = &mut h.state_mut().0.patients;
     panel.form.pseudonym = "P-003".into();
@@ -233,6 +251,7 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
         .add_patient(&Patient {
             pseudonym: "W-1".into(),
             affected_side: "right".into(),
+            neglect_side: None,
             upper_arm_m: 0.3,
             forearm_m: 0.26,
             hand_m: 0.19,
@@ -542,4 +561,67 @@ fn the_plots_name_the_connected_devices_axes_in_their_units() {
         h.run();
         assert!(h.query_by_label(unit).is_some(), "{profile}: {unit}");
     }
+}
+
+/// The plots people read: each trace named with its current value in its unit, smoothed for
+/// display by default and raw when asked, on a time axis; "Freeze" holds what is shown.
+#[test]
+fn the_plots_show_each_traces_current_value_and_freeze() {
+    use rehab_app::live::haptic::PlotPoint;
+    let mut c = console();
+    for k in 0..200 {
+        c.push_plot(PlotPoint {
+            time: f64::from(k) * 0.005,
+            position: [0.1, -0.05, 0.0],
+            velocity: [0.0; 3],
+            measured_force: [0.0; 3],
+            rendered_force: [2.5, 0.0, 0.0],
+        });
+    }
+    let mut h = harness(c);
+    h.run();
+    assert!(h.query_by_label_contains("x +0.100 m").is_some());
+    assert!(h.query_by_label_contains("y -0.050 m").is_some());
+    assert!(h.query_by_label_contains("x +2.500 N").is_some());
+    assert!(h.state().0.plot_smoothed);
+    h.get_by_label("Freeze").click();
+    h.run();
+    assert!(h.state().0.plot_frozen.is_some());
+    // New samples arrive; the frozen traces stay where they were.
+    h.state_mut().0.push_plot(PlotPoint {
+        time: 1.0,
+        position: [0.3, -0.05, 0.0],
+        velocity: [0.0; 3],
+        measured_force: [0.0; 3],
+        rendered_force: [2.5, 0.0, 0.0],
+    });
+    h.run();
+    assert!(h.query_by_label_contains("x +0.100 m").is_some());
+    h.get_by_label("Frozen: live").click();
+    h.run();
+    assert!(h.state().0.plot_frozen.is_none());
+    assert!(
+        h.query_by_label_contains("x +0.100 m").is_none(),
+        "live again"
+    );
+}
+
+/// Accessibility: the therapist sets the patient's screen to larger text and high contrast.
+#[test]
+fn the_patients_screen_takes_larger_text_and_high_contrast() {
+    let mut h = harness(console());
+    h.run();
+    assert_eq!(h.state().0.view_style.text_scale, 1.0);
+    assert!(!h.state().0.view_style.high_contrast);
+    h.get_by_label("Patient's screen").click();
+    h.run();
+    h.get_by_label("larger").click();
+    h.run();
+    h.get_by_label_contains("High contrast").click();
+    h.run();
+    let style = h.state().0.view_style;
+    assert_eq!(style.text_scale, 1.5);
+    assert!(style.high_contrast);
+    assert_eq!(style.size(34.0), 51.0);
+    assert_eq!(style.background(), egui::Color32::BLACK);
 }

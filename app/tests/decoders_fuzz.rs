@@ -16,6 +16,67 @@ fn golden() -> (PathBuf, Vec<u8>) {
     (path, bytes)
 }
 
+/// Where each chunk record of an MCAP file starts: the records after the magic are an opcode
+/// (1 byte), a length (u64) and the body.
+fn chunk_offsets(bytes: &[u8]) -> Vec<usize> {
+    let mut at = 8;
+    let mut chunks = Vec::new();
+    while at + 9 <= bytes.len() {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if bytes[at] == 0x06 {
+            chunks.push(at);
+        }
+        at += 9 + len;
+    }
+    chunks
+}
+
+/// A file cut exactly between two records (a crash right after a chunk was written: no error
+/// while reading it) is reported as cut, not taken for a whole session.
+#[test]
+fn a_file_cut_between_two_records_is_reported_as_cut() {
+    let (path, bytes) = golden();
+    let chunks = chunk_offsets(&bytes);
+    let cut = &bytes[..chunks[2]];
+    let r = Recording::from_bytes(cut, &path).unwrap();
+    let why = r.truncated.as_deref().expect("the cut is reported");
+    assert!(why.contains("ends early"), "{why}");
+    assert!(r.corrupt.is_none());
+    assert!(!r.states.is_empty());
+}
+
+/// A chunk whose opcode is flipped to another record kind (found by the property below: a
+/// summary-offset record in the data section, which a reader skips) is reported, not dropped
+/// silently: the summary's counts of chunks and messages no longer match what was read.
+#[test]
+fn a_chunk_turned_into_another_record_is_reported() {
+    let (path, bytes) = golden();
+    let whole = Recording::from_bytes(&bytes, &path).unwrap();
+    assert!(whole.incomplete().is_none());
+    let chunks = chunk_offsets(&bytes);
+    assert!(chunks.len() > 2, "{} chunks", chunks.len());
+    for opcode in [0x0E, 0x0C, 0x7F] {
+        let mut mutated = bytes.clone();
+        mutated[chunks[1]] = opcode;
+        let r = Recording::from_bytes(&mutated, &path).unwrap();
+        let why = r
+            .incomplete()
+            .unwrap_or_else(|| panic!("opcode {opcode:#x}: not reported"));
+        // A kind whose body does not parse ends the reading there; an unknown kind, which readers
+        // skip, is caught by the summary's counts.
+        if opcode == 0x7F {
+            assert!(why.contains("summary counts"), "{why}");
+        }
+        assert!(r.states.len() < whole.states.len());
+    }
+    // The case the property found: the chunk at byte 373 222 read as a summary offset.
+    assert!(chunks.contains(&373_222));
+    let mut mutated = bytes.clone();
+    mutated[373_222] = 14;
+    let r = Recording::from_bytes(&mutated, &path).unwrap();
+    assert!(r.incomplete().is_some(), "not reported");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 

@@ -1,7 +1,9 @@
 //! Golden frames of each game as the patient sees it: the shipped preset played for a few seconds
 //! by a kinematic hand that goes where the virtual patient would aim, the arm reconstructed from
 //! that hand (as the haptic thread does) and drawn with the room, rendered offscreen (lavapipe's
-//! Vulkan in CI; shadows, MSAA) and compared with `tests/golden/game_<name>.png`.
+//! Vulkan in CI; at full quality: shadows, MSAA) and compared with `tests/golden/game_<name>.png`;
+//! the 3D clock also at fast quality (what a CPU rasteriser draws by default: still the room, the
+//! arm and their shadows, without MSAA), `game_clock_3d_fast.png`.
 //!
 //! `REHAB_UPDATE_GOLDEN=1 cargo test -p rehab-app --test golden_games` rewrites them (on lavapipe
 //! only); look at them before committing.
@@ -9,18 +11,19 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use rehab_app::live::arm::ArmTracker;
-use rehab_app::render::{Camera, OffscreenRenderer};
+#[path = "support/golden.rs"]
+mod golden;
+
+use golden::assert_matches_golden;
+use rehab_app::render::{Camera, OffscreenRenderer, RenderQuality};
 use rehab_device::protocol::DeviceStateMsg;
 use rehab_games::clock::HandState;
 use rehab_games::exercise::Exercise;
 use std::path::{Path, PathBuf};
 
-/// A channel may differ by this much (of 255) from the golden image…
-const CHANNEL_TOLERANCE: u8 = 12;
-/// …and this fraction of the pixels may differ by more, on lavapipe.
+/// This fraction of the pixels may differ from the golden image by more than the tolerance, on
+/// lavapipe.
 const PIXEL_FRACTION_LAVAPIPE: f64 = 0.003;
-/// On another adapter (a real GPU) the golden images are only a loose check.
-const PIXEL_FRACTION_OTHER: f64 = 0.05;
 /// The frames' size: a bedside screen's 16:9 at a size CI renders quickly.
 const SIZE: [u32; 2] = [480, 270];
 
@@ -71,48 +74,27 @@ fn scene_after(name: &str, seconds: f64, arm: bool) -> rehab_games::scene::Scene
 }
 
 fn check(name: &str, seconds: f64, arm: bool) {
+    check_at(name, seconds, arm, RenderQuality::Full, &golden(name));
+}
+
+fn check_at(name: &str, seconds: f64, arm: bool, quality: RenderQuality, path: &Path) {
     let scene = scene_after(name, seconds, arm);
     let camera = Camera::for_scene(scene.camera, &scene);
-    let mut renderer = OffscreenRenderer::new().unwrap();
+    let mut renderer = OffscreenRenderer::with_quality(quality).unwrap();
+    assert_eq!(renderer.quality(), quality);
     let got = renderer.render(&scene, &camera, SIZE).unwrap();
-    let lavapipe = renderer.adapter_name.contains("llvmpipe");
-    let path = golden(name);
-    if std::env::var_os("REHAB_UPDATE_GOLDEN").is_some() && lavapipe {
-        got.save(&path).unwrap();
-        return;
-    }
-    let expected = image::open(&path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgba8();
-    assert_eq!(got.dimensions(), expected.dimensions(), "{name}");
-    let off = got
-        .pixels()
-        .zip(expected.pixels())
-        .filter(|(a, b)| (0..3).any(|i| a.0[i].abs_diff(b.0[i]) > CHANNEL_TOLERANCE))
-        .count();
-    let fraction = off as f64 / f64::from(SIZE[0] * SIZE[1]);
-    let allowed = if lavapipe {
-        PIXEL_FRACTION_LAVAPIPE
-    } else {
-        PIXEL_FRACTION_OTHER
-    };
-    if fraction > allowed {
-        let seen = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("game_{name}.png"));
-        got.save(&seen).unwrap();
-        panic!(
-            "{name}: {off} pixels ({:.2} %) differ by more than {CHANNEL_TOLERANCE} from {} on {}; \
-             this frame: {}",
-            fraction * 100.0,
-            path.display(),
-            renderer.adapter_name,
-            seen.display()
-        );
-    }
+    assert_matches_golden(&got, path, &renderer.adapter_name, PIXEL_FRACTION_LAVAPIPE);
 }
 
 #[test]
 fn the_3d_clock_with_the_arm_and_the_room() {
     check("clock_3d", 3.0, true);
+}
+
+#[test]
+fn the_3d_clock_at_fast_quality_keeps_the_room_the_arm_and_the_shadows() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/game_clock_3d_fast.png");
+    check_at("clock_3d", 3.0, true, RenderQuality::Fast, &path);
 }
 
 #[test]

@@ -13,18 +13,20 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 #![allow(clippy::disallowed_methods)] // Tests time their waits for a child process.
 
+#[path = "support/golden.rs"]
+mod golden;
+
+use golden::assert_matches_golden;
 use rehab_app::recording::reader::Recording;
+use rehab_app::render::RenderQuality;
 use rehab_app::replay::{RenderOptions, render_frames, verify};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-/// A channel may differ by this much (of 255) from the golden image…
-const CHANNEL_TOLERANCE: u8 = 12;
-/// …and this fraction of the pixels may differ by more (rasterisation at edges), on lavapipe.
+/// This fraction of the pixels may differ from the golden image by more than the tolerance
+/// (rasterisation at edges), on lavapipe.
 const PIXEL_FRACTION_LAVAPIPE: f64 = 0.002;
-/// On another adapter (a real GPU) the golden images are only a loose check.
-const PIXEL_FRACTION_OTHER: f64 = 0.03;
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -70,46 +72,20 @@ fn committed_recording_matches_the_golden_frames_and_verifies() {
             from: 0.0,
             to: None,
             view: None,
+            quality: RenderQuality::Full,
         },
         |_, _| {},
     )
     .unwrap();
     assert!(n >= 3, "{n} frames");
-    let adapter = rehab_app::render::OffscreenRenderer::new()
+    let adapter = rehab_app::render::OffscreenRenderer::with_quality(RenderQuality::Full)
         .unwrap()
         .adapter_name;
-    let lavapipe = adapter.contains("llvmpipe");
-    let update = std::env::var_os("REHAB_UPDATE_GOLDEN").is_some();
-    let allowed = if lavapipe {
-        PIXEL_FRACTION_LAVAPIPE
-    } else {
-        PIXEL_FRACTION_OTHER
-    };
     for k in [0, 1, 2] {
         let name = format!("frame_{k:05}.png");
         let got = image::open(out.join(&name)).unwrap().to_rgba8();
         let golden_path = data("golden").join(format!("clock_{name}"));
-        if update && lavapipe {
-            std::fs::create_dir_all(golden_path.parent().unwrap()).unwrap();
-            got.save(&golden_path).unwrap();
-            continue;
-        }
-        let golden = image::open(&golden_path)
-            .unwrap_or_else(|e| panic!("{}: {e}", golden_path.display()))
-            .to_rgba8();
-        assert_eq!(got.dimensions(), golden.dimensions(), "{name}");
-        let off = got
-            .pixels()
-            .zip(golden.pixels())
-            .filter(|(a, b)| (0..3).any(|i| a.0[i].abs_diff(b.0[i]) > CHANNEL_TOLERANCE))
-            .count();
-        let fraction = off as f64 / f64::from(got.width() * got.height());
-        assert!(
-            fraction <= allowed,
-            "{name}: {off} pixels ({:.2} %) differ by more than {CHANNEL_TOLERANCE} from {} on {adapter}",
-            fraction * 100.0,
-            golden_path.display()
-        );
+        assert_matches_golden(&got, &golden_path, &adapter, PIXEL_FRACTION_LAVAPIPE);
     }
 }
 
@@ -191,11 +167,12 @@ fn a_session_killed_mid_way_is_readable_up_to_its_last_chunk() {
         .env("RUST_LOG", "warn")
         .spawn()
         .unwrap();
-    // Several chunks on disk (a chunk is ~1 s of session), then SIGKILL.
+    // Several chunks on disk (a chunk of 256 KiB is under a second of session with the arm's
+    // channels), then SIGKILL.
     let start = Instant::now();
     loop {
         let len = std::fs::metadata(&file).map_or(0, |m| m.len());
-        if len > 400_000 {
+        if len > 900_000 {
             break;
         }
         assert!(

@@ -83,6 +83,7 @@ fn patient(pseudonym: &str) -> Patient {
     Patient {
         pseudonym: pseudonym.into(),
         affected_side: "left".into(),
+        neglect_side: None,
         upper_arm_m: 0.31,
         forearm_m: 0.27,
         hand_m: 0.19,
@@ -129,9 +130,23 @@ fn schema_from_empty_and_round_trips(store: Store) {
         .unwrap();
     drop(r);
     // Reopening applies nothing twice and finds everything.
-    let r = store.open();
+    let mut r = store.open();
     assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
     assert_eq!(r.patient("P-001").unwrap(), patient("P-001"));
+    // The neglected side is kept per patient, changed, and cleared.
+    let right = Some(rehab_games::body::Side::Right);
+    r.set_neglect_side("P-002", right).unwrap();
+    assert_eq!(r.patient("P-002").unwrap().neglect(), right);
+    assert_eq!(
+        r.patient("P-002").unwrap().neglect_side.as_deref(),
+        Some("right")
+    );
+    r.set_neglect_side("P-002", None).unwrap();
+    assert_eq!(r.patient("P-002").unwrap().neglect(), None);
+    assert!(matches!(
+        r.set_neglect_side("NOBODY", right),
+        Err(RecordError::NotFound { .. })
+    ));
     assert_eq!(r.search_patients("p-00").unwrap(), vec!["P-001", "P-002"]);
     let a = r.assessments("P-001").unwrap();
     assert_eq!(a.len(), 1);
@@ -280,6 +295,10 @@ fn every_refusal_names_its_field(store: Store) {
             "affected_side",
             Box::new(|p| p.affected_side = "both".into()),
         ),
+        (
+            "neglect_side",
+            Box::new(|p| p.neglect_side = Some("centre".into())),
+        ),
         ("upper_arm_m", Box::new(|p| p.upper_arm_m = 1.2)),
         ("forearm_m", Box::new(|p| p.forearm_m = f64::NAN)),
         ("hand_m", Box::new(|p| p.hand_m = 0.0)),
@@ -382,7 +401,15 @@ fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
     }
     let mut r = Records::open(&path).unwrap();
     assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
-    assert_eq!(SCHEMA_VERSION, 6);
+    assert_eq!(SCHEMA_VERSION, 7);
+    // Version 7's neglected side: none for a patient from before, settable.
+    assert_eq!(r.patient("OLD-1").unwrap().neglect(), None);
+    r.set_neglect_side("OLD-1", Some(rehab_games::body::Side::Left))
+        .unwrap();
+    assert_eq!(
+        r.patient("OLD-1").unwrap().neglect(),
+        Some(rehab_games::body::Side::Left)
+    );
     // Version 3's tables are there for the old patient.
     assert!(r.taught_paths("OLD-1").unwrap().is_empty());
     assert!(r.prescriptions("OLD-1").unwrap().is_empty());
@@ -476,6 +503,7 @@ fn csv_export_and_its_blinded_form(store: Store) {
         );
         let patients = std::fs::read_to_string(out.join("patients.csv")).unwrap();
         assert_eq!(patients.contains("study_group"), !blinded, "{patients}");
+        assert!(patients.contains("neglect_side"), "{patients}");
         assert_eq!(patients.contains(",B"), !blinded, "{patients}");
         let mut rows = csv::Reader::from_path(out.join("assessments.csv")).unwrap();
         let headers = rows.headers().unwrap().clone();

@@ -95,6 +95,7 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
     r.add_patient(&Patient {
         pseudonym: "R-7".into(),
         affected_side: "right".into(),
+        neglect_side: None,
         upper_arm_m: 0.3,
         forearm_m: 0.26,
         hand_m: 0.19,
@@ -211,6 +212,7 @@ fn a_period_report_follows_the_muscles_and_the_joints_across_sessions() {
     r.add_patient(&Patient {
         pseudonym: "E-1".into(),
         affected_side: "right".into(),
+        neglect_side: None,
         upper_arm_m: 0.3,
         forearm_m: 0.26,
         hand_m: 0.19,

@@ -74,6 +74,24 @@ fn headless_session_records_replays_and_verifies() {
     assert!(frames.join("contact_sheet.png").exists());
     assert!(frames.join("frame_00000.png").exists());
 
+    // The replayed scene has the force arrow where the robot pushed hardest if it was felt (over
+    // 0.3 N; the healthy patient leads, so the assistance may hardly push), as the window had.
+    let recording = Recording::read(&file).unwrap();
+    let size = |f: &[f64; 6]| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+    let (t_max, hardest) = recording
+        .states
+        .iter()
+        .filter(|(t, _)| *t > 1_000_000_000)
+        .map(|(t, s)| (*t, size(&s.rendered_force)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let scene = rehab_app::replay::ReplayedScenes::new(&recording).at(t_max);
+    assert_eq!(
+        scene.items.iter().any(|i| i.name == "force"),
+        hardest > 0.3,
+        "the force arrow at {t_max} ns ({hardest} N)"
+    );
+
     // Truncated copies: everything before the cut is recovered and the cut is reported.
     let bytes = std::fs::read(&file).unwrap();
     let whole = Recording::from_bytes(&bytes, &file).unwrap();
@@ -149,4 +167,104 @@ fn headless_session_records_replays_and_verifies() {
     let out = rehab(&["replay", foreign.to_str().unwrap(), "--verify"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("not an MCAP file"));
+}
+
+/// The replay draws the world the window drew: on the wire-driven robot (NeReBot's display, 001
+/// §V) the limb with an arrow per wire and the force at the hand, from the recorded profile and
+/// states; frames render at either quality through `rehab replay --quality`.
+#[test]
+fn a_nerebot_session_replays_with_an_arrow_per_wire() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("session_replay_nerebot");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("nerebot.mcap");
+    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_window_test.toml");
+    let out = rehab(&[
+        "session",
+        "--headless",
+        "--device",
+        "sim:nerebot",
+        "--exercise",
+        exercise.to_str().unwrap(),
+        "--duration",
+        "6",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let recording = Recording::read(&file).unwrap();
+    let Some(rehab_device::profile::KinematicsProfile::WireDriven { anchors, .. }) =
+        recording.profile.as_ref().map(|p| &p.kinematics)
+    else {
+        panic!(
+            "the recording's profile is not wire-driven: {:?}",
+            recording.profile
+        );
+    };
+    let mut scenes = rehab_app::replay::ReplayedScenes::new(&recording);
+    let mut with_force = 0;
+    for second in 1..=5u64 {
+        let ns = second * 1_000_000_000;
+        let scene = scenes.at(ns);
+        let names: Vec<&str> = scene.items.iter().map(|i| i.name.as_str()).collect();
+        let wires = names
+            .iter()
+            .filter(|n| n.starts_with("arm_wire_") && !n.ends_with("_head"))
+            .count();
+        assert_eq!(wires, anchors.len(), "at {second} s: {names:?}");
+        assert!(
+            names.iter().any(|n| n.starts_with("arm_upper")),
+            "no arm at {second} s: {names:?}"
+        );
+        // The force arrow where the state then had a force to show (over 0.3 N).
+        let state = recording
+            .states
+            .iter()
+            .take_while(|(t, _)| *t <= ns)
+            .last()
+            .map(|(_, s)| s)
+            .unwrap();
+        let f = &state.rendered_force;
+        let felt = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt() > 0.3;
+        assert_eq!(names.contains(&"force"), felt, "at {second} s: force {f:?}");
+        with_force += usize::from(felt);
+    }
+    eprintln!("the force arrow drawn at {with_force} of 5 instants");
+    for quality in ["full", "fast"] {
+        let frames = dir.join(format!("frames_{quality}"));
+        let out = rehab(&[
+            "replay",
+            file.to_str().unwrap(),
+            "--out",
+            frames.to_str().unwrap(),
+            "--fps",
+            "1",
+            "--size",
+            "320x180",
+            "--quality",
+            quality,
+            "--bench",
+        ]);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success() && stdout.contains(&format!("{quality} quality")),
+            "{stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(frames.join("frame_00003.png").exists());
+    }
+    let out = rehab(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--out",
+        "x",
+        "--quality",
+        "ultra",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("ultra"));
 }

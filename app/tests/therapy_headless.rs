@@ -214,7 +214,8 @@ fn a_registered_patients_headless_session_goes_into_the_records_and_the_report()
         r.add_patient(&Patient {
             pseudonym: "H-1".into(),
             affected_side: "left".into(),
-            upper_arm_m: 0.3,
+            neglect_side: None,
+            upper_arm_m: 0.32,
             forearm_m: 0.26,
             hand_m: 0.19,
             stroke_date: None,
@@ -254,6 +255,14 @@ fn a_registered_patients_headless_session_goes_into_the_records_and_the_report()
     );
     assert!(s.active_seconds > 5.0, "{}", s.active_seconds);
     assert!(Path::new(s.recording.as_deref().unwrap()).exists());
+    // The arm was reconstructed with the patient's own limbs: the upper arm as recorded, the
+    // forearm to the middle of the hand (0.26 + 0.19 / 2 m); the replay and analysis read it.
+    let recording = Recording::read(Path::new(s.recording.as_deref().unwrap())).unwrap();
+    let arm = recording.arm.clone().expect("no /session/arm");
+    assert_eq!(arm.upper_arm_length, 0.32);
+    assert!((arm.forearm_length - 0.355).abs() < 1e-12, "{arm:?}");
+    assert_eq!(recording.arm_geometry(), arm);
+    assert!(!recording.arm_joints.is_empty());
     let report = dir.join("report");
     let (ok, out) = rehab(&[
         "report",

@@ -1,6 +1,7 @@
 //! The window under Xvfb on lavapipe: `rehab` starts its embedded simulated device, the virtual
 //! patient plays a short 3D clock game to the end, and the screenshots of the patient view and
-//! the therapist console show what they should (not blank; the target, the path, the plots).
+//! the therapist console show what they should (not blank; the target, the path, the plots, the
+//! neglect arrow of `--neglect right` towards a target on the right).
 //! Needs `xvfb-run` and Mesa's Vulkan drivers (`scripts/test` installs them).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -35,7 +36,7 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
         .arg(&out)
         .arg("--data-dir")
         .arg(out.join("data"))
-        .args(["--patient-id", "P-window"])
+        .args(["--patient-id", "P-window", "--neglect", "right"])
         .env("RUST_LOG", "warn")
         .status()
         .expect("xvfb-run is needed for the window test (Debian package xvfb; scripts/test installs it)");
@@ -62,6 +63,15 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     // The waiting target pulses (±15 % of its radius): counted at its smallest too.
     assert!(yellow > 30, "target: {yellow} yellow pixels");
     assert!(red > 50, "path or stop button: {red} red pixels");
+    // Neglect on the right (003 §1.3): the first target (north-east) waits on the right 4 s in,
+    // so the orange arrow stands at the patient view's right edge and nowhere at its left.
+    let arrow = |p: [u8; 4]| p[0] >= 230 && (125..=155).contains(&p[1]) && p[2] <= 50;
+    let right_edge = count(&playing, (w * 40 / 100)..(w * 65 / 100), arrow);
+    let left_edge = count(&playing, 0..(w * 15 / 100), arrow);
+    assert!(
+        right_edge > 400 && left_edge == 0,
+        "neglect arrow: {right_edge} orange pixels at the right edge, {left_edge} at the left"
+    );
     // The console: plot lines in egui_plot's colours on the dark panel.
     let coloured = count(&playing, console.clone(), |p| {
         let (mx, mn) = (p[0].max(p[1]).max(p[2]), p[0].min(p[1]).min(p[2]));
@@ -101,5 +111,16 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
             .iter()
             .any(|(_, e)| matches!(e.kind, rehab_games::event::EventKind::Completed { .. })),
         "the recording does not reach the end of the game"
+    );
+    // The targets on the right are heard from the right, the others from the middle.
+    let pans: Vec<f32> = recording
+        .cues
+        .iter()
+        .filter(|(_, c)| c.cue == rehab_games::cue::SoundCue::TargetShown)
+        .map(|(_, c)| c.pan)
+        .collect();
+    assert!(
+        pans.iter().any(|p| *p > 0.5) && pans.iter().all(|p| *p >= 0.0),
+        "target cues' pan: {pans:?}"
     );
 }

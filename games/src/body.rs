@@ -22,6 +22,25 @@ pub enum Side {
     Left,
 }
 
+impl Side {
+    /// "left" or "right", as configs, records and the command line write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Left => "left",
+            Self::Right => "right",
+        }
+    }
+
+    /// The side named `name` ("left" or "right"), if it is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "left" => Some(Self::Left),
+            "right" => Some(Self::Right),
+            _ => None,
+        }
+    }
+}
+
 /// Upper arm length as a fraction of stature (Drillis & Contini).
 const UPPER_ARM_PER_STATURE: f64 = 0.186;
 /// Half the biacromial width as a fraction of stature.
@@ -57,7 +76,33 @@ impl Default for ArmGeometry {
     }
 }
 
+/// A patient's limb lengths as their record keeps them, m (the records check them: upper arm and
+/// forearm 0.15–0.5 m, hand 0.1–0.3 m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LimbLengths {
+    /// Shoulder to elbow, m.
+    pub upper_arm: f64,
+    /// Elbow to wrist, m.
+    pub forearm: f64,
+    /// Wrist to the tip of the middle finger, m.
+    pub hand: f64,
+}
+
 impl ArmGeometry {
+    /// This arm (its side and shoulder) with a patient's own limb lengths: the upper arm as
+    /// measured and the forearm to the middle of the hand, where the handle sits (forearm + half
+    /// the hand: a choice, the seeds do not say where the grip is). Refused, naming the field,
+    /// when that is outside [`Self::validate`]'s ranges.
+    pub fn with_limbs(&self, limbs: &LimbLengths) -> Result<Self, ConfigError> {
+        let arm = Self {
+            upper_arm_length: limbs.upper_arm,
+            forearm_length: limbs.forearm + limbs.hand / 2.0,
+            ..self.clone()
+        };
+        arm.validate("patient record")?;
+        Ok(arm)
+    }
+
     /// Checks every field; `game` names the task in errors.
     pub fn validate(&self, game: &'static str) -> Result<(), ConfigError> {
         let range = |field, value, lo, hi| ConfigError::check_range(game, field, value, lo, hi);
@@ -150,6 +195,30 @@ impl ArmGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_patients_limbs_replace_the_lengths_and_keep_the_side_and_shoulder() {
+        let left = ArmGeometry {
+            side: Side::Left,
+            ..ArmGeometry::default()
+        };
+        let limbs = LimbLengths {
+            upper_arm: 0.28,
+            forearm: 0.24,
+            hand: 0.18,
+        };
+        let arm = left.with_limbs(&limbs).unwrap();
+        assert_eq!(arm.side, Side::Left);
+        assert_eq!(arm.shoulder, left.shoulder);
+        assert_eq!(arm.upper_arm_length, 0.28);
+        assert!((arm.forearm_length - 0.33).abs() < 1e-12);
+        let long = LimbLengths {
+            upper_arm: 0.49,
+            ..limbs
+        };
+        let e = left.with_limbs(&long).unwrap_err().to_string();
+        assert!(e.contains("upper_arm_length"), "{e}");
+    }
 
     #[test]
     fn mouth_is_on_the_midline_above_and_in_front_of_the_shoulder() {

@@ -142,7 +142,7 @@ impl CueSequencer {
 
     /// The rhythm's beat at haptic time `time` (s), if one falls due: `playing` whether the
     /// patient is exercising now (a game runs, not paused, resting or over), `progress` its
-    /// (done, total) repetitions.
+    /// (finished, total) repetitions, timed-out ones too ([`crate::game::Game::repetition`]).
     pub fn tick(&mut self, time: f64, playing: bool, progress: (usize, usize)) -> Option<CuePlay> {
         if !self.rhythm || !playing {
             // A rest or a pause: the beat picks up where the exercise goes on.

@@ -216,6 +216,13 @@ pub trait Game: Send {
     /// Progress as (done, total) for the patient view.
     fn progress(&self) -> (usize, usize);
 
+    /// Where the game is in its repetitions as (finished, total), whether each was achieved or
+    /// not (a reach that timed out is finished too): what NeReBot's rhythm accents the last of.
+    /// The same as [`Self::progress`] unless the game says otherwise.
+    fn repetition(&self) -> (usize, usize) {
+        self.progress()
+    }
+
     /// Whether the patient is meant to rest or be moved now (a rest between cycles or
     /// contractions, a passive repetition, teaching): no effort is expected, so stillness is not
     /// a lack of cooperation.

@@ -201,8 +201,10 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
 
 /// The emulated T7 answering each request after 1 ms (a T7 over Ethernet, LabJack's datasheet
 /// appendix A-1): the device process measures the round trip at start, says it cannot run the
-/// profile's 1 kHz and at what rate it runs instead; one request a tick (pipelined) sustains about
-/// twice the rate of two (reads, then the write).
+/// profile's 1 kHz and at what rate it runs instead — or, where the round trip is slower than the
+/// profile's gains allow (two requests a tick on a loaded 2-core VM: ~130–200 Hz), refuses to run
+/// and says why; one request a tick (pipelined) sustains more than two (reads, then the write):
+/// about twice on an idle machine, 1.2–1.6× measured on CI's VMs.
 #[test]
 fn a_t7_answering_in_a_millisecond_cannot_run_1khz_and_the_device_says_at_what_rate_it_runs() {
     let _turn = serial();
@@ -231,22 +233,31 @@ fn a_t7_answering_in_a_millisecond_cannot_run_1khz_and_the_device_says_at_what_r
             .output()
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-        assert!(out.status.success(), "pipelined {pipelined}: {stderr}");
         let sustains = stderr
             .split("round trip sustains ")
             .nth(1)
+            .map(|rest| rest.trim_start_matches("only "))
             .and_then(|rest| rest.split(" Hz").next())
             .and_then(|n| n.parse::<f64>().ok())
             .unwrap_or_else(|| panic!("pipelined {pipelined}: no rate said: {stderr}"));
-        assert!(
-            stderr.contains("not the configured 1000 Hz: running the control loop at"),
-            "{stderr}"
-        );
+        if out.status.success() {
+            assert!(
+                stderr.contains("not the configured 1000 Hz: running the control loop at"),
+                "{stderr}"
+            );
+        } else {
+            // Too slow for the profile's PD gains: refused at start, with the rate and the bound.
+            assert!(
+                stderr.contains("cannot run slower than it was set for")
+                    && stderr.contains("this profile needs at least"),
+                "pipelined {pipelined}: {stderr}"
+            );
+        }
         assert!(sustains < 1000.0, "pipelined {pipelined}: {sustains} Hz");
         rates.push(sustains);
     }
     assert!(
-        rates[1] > 1.4 * rates[0],
+        rates[1] > 1.1 * rates[0],
         "one request a tick sustains {} Hz, two {} Hz",
         rates[1],
         rates[0]

@@ -26,6 +26,7 @@ fn patient(pseudonym: &str) -> Patient {
     Patient {
         pseudonym: pseudonym.into(),
         affected_side: "right".into(),
+        neglect_side: None,
         upper_arm_m: 0.3,
         forearm_m: 0.26,
         hand_m: 0.18,

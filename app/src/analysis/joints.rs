@@ -98,11 +98,7 @@ pub fn analyze_joints(recording: &Recording) -> Option<JointAnalysis> {
             coordination: coordination(&series[a - 1], &series[b - 1]).ok(),
         })
         .collect();
-    let geometry = recording
-        .exercise
-        .as_ref()
-        .and_then(rehab_games::exercise::Exercise::arm)
-        .unwrap_or_default();
+    let geometry = recording.arm_geometry();
     let arm = HumanArm::new(geometry.upper_arm_length, geometry.forearm_length).ok()?;
     let (mut w1, mut w2, mut n) = (0.0, 0.0, 0.0);
     let mut last = f64::NEG_INFINITY;

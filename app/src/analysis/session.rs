@@ -327,6 +327,8 @@ mod tests {
         let event = |t: u64, kind| (t * ms, GameEvent { time: 0.0, kind });
         let mut recording = Recording {
             header: None,
+            arm: None,
+            profile: None,
             exercise: Some(Exercise::Plan(SessionPlan {
                 exercises: vec![
                     Activity::Clock(clock.clone()),

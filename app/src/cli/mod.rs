@@ -80,6 +80,10 @@ pub struct Args {
     /// Do not draw the 3D scene (text and console only).
     #[arg(long = "no-scene")]
     pub no_scene: bool,
+    /// The 3D scene's rendering quality (auto: full on a GPU, fast on a CPU rasteriser such as
+    /// lavapipe; each value is described below).
+    #[arg(long, value_enum, default_value_t = crate::render::RenderQuality::Auto)]
+    pub quality: crate::render::RenderQuality,
     /// The patient's neglected side (003 §1.3), `left` or `right`: an arrow at that edge of the
     /// screen towards a target there, and its cue from that side (the console changes it).
     #[arg(long, value_parser = session::parse_side)]

@@ -34,6 +34,10 @@ pub struct ReplayArgs {
     /// only clears and reads back the same frames.
     #[arg(long)]
     pub bench: bool,
+    /// Rendering quality (auto: full on a GPU, fast on a CPU rasteriser such as lavapipe; each
+    /// value is described below).
+    #[arg(long, value_enum, default_value_t = crate::render::RenderQuality::Auto)]
+    pub quality: crate::render::RenderQuality,
     /// Also write the session's sound cues (from `/audio/cues`, at their gain and side) over the
     /// same span as a WAV file (with or without `--out`).
     #[arg(long)]
@@ -84,6 +88,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         verify,
         bench,
         audio,
+        quality,
     } = args;
     let (file, size, view): (&Path, &str, &str) = (&file, &size, &view);
     use crate::recording::reader::Recording;
@@ -151,6 +156,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
             from,
             to,
             view,
+            quality,
         },
         |done, total| {
             if tty {
@@ -164,11 +170,12 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     }
     println!("{n} frames and contact_sheet.png in {}", out.display());
     if bench {
-        let baseline = crate::replay::clear_and_read_back(n, [w, h])?;
+        let (baseline, quality) = crate::replay::clear_and_read_back(n, [w, h], quality)?;
         let session = n as f64 / fps;
         println!(
-            "replay: {n} frames ({w}x{h}, {fps} fps, PNG) of {session:.1} s in {rendering:.2} s: \
-             {:.2}x real time ({:.1} ms per frame)",
+            "replay: {n} frames ({w}x{h}, {fps} fps, PNG, {} quality) of {session:.1} s in \
+             {rendering:.2} s: {:.2}x real time ({:.1} ms per frame)",
+            quality.name(),
             session / rendering,
             rendering / n.max(1) as f64 * 1e3
         );

@@ -51,11 +51,7 @@ pub struct SessionArgs {
 
 /// `left` or `right`.
 pub fn parse_side(s: &str) -> Result<rehab_games::body::Side, String> {
-    match s {
-        "left" => Ok(rehab_games::body::Side::Left),
-        "right" => Ok(rehab_games::body::Side::Right),
-        _ => Err(format!("{s:?}: expected left or right")),
-    }
+    rehab_games::body::Side::from_name(s).ok_or_else(|| format!("{s:?}: expected left or right"))
 }
 
 /// Runs the session and prints its summary.
@@ -108,12 +104,15 @@ pub fn run(
     // On a ward's server that cannot be reached (now or later in the session), the session
     // plays and records all the same and its rows wait on disk until the server is back.
     let mut records = None;
+    // A registered patient's own limb lengths and neglected side (`--neglect` overrides it).
+    let mut registered: Option<crate::clinic::records::Patient> = None;
     if choice.exist() {
         use crate::clinic::records::RecordError;
         match choice.open() {
             Ok(mut r) => match r.patient_id(&patient_id) {
                 Ok(None) => {}
                 Ok(Some(_)) | Err(RecordError::Unreachable { .. }) => {
+                    registered = r.patient(&patient_id).ok();
                     let key = r.start_session(&patient_id, None, &exercise, None)?;
                     records = Some((r, key));
                 }
@@ -130,7 +129,10 @@ pub fn run(
         out,
         data_dir,
         patient_id: patient_id.clone(),
-        neglect,
+        neglect: neglect.or_else(|| registered.as_ref().and_then(|p| p.neglect())),
+        limbs: registered
+            .as_ref()
+            .map(crate::clinic::records::Patient::limbs),
     })?;
     println!("{summary}");
     if summary.recording_failure.is_none() {

@@ -36,6 +36,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         screenshot_dir: args.screenshot_dir.clone(),
         quit_after: args.quit_after,
         no_scene: args.no_scene,
+        quality: args.quality,
         neglect: args.neglect,
         patient_id: args.patient_id.clone(),
         records: crate::clinic::records::RecordsLocation::or_default(

@@ -7,9 +7,9 @@
 //! the arm can be found from; on the others (one joint, a serial arm) there is nothing to do.
 
 use nalgebra::Rotation3;
-use rehab_device::profile::{DeviceProfile, KinematicsProfile};
+use rehab_device::profile::DeviceProfile;
 use rehab_device::protocol::{ArmJointsMsg, DeviceStateMsg, PROTOCOL_VERSION};
-use rehab_games::body::ArmGeometry;
+use rehab_games::body::{ArmGeometry, LimbLengths};
 use rehab_physics::ParameterError;
 use rehab_physics::human_arm::reconstruction::{
     ArmReconstruction, HandSample, ReconstructionParams,
@@ -17,6 +17,33 @@ use rehab_physics::human_arm::reconstruction::{
 use rehab_physics::human_arm::{
     ArmJoints, ArmPlacement, HumanArm, NEUTRAL_GRIP_SWIVEL, neutral_grip,
 };
+
+/// The arm a session reconstructs: the game's (its side and shoulder; the default arm where the
+/// game has none) with the patient's own limb lengths where their record gives them. Lengths the
+/// arm cannot take (outside [`ArmGeometry::validate`]'s ranges) leave the game's, with a warning.
+pub fn session_arm(game_arm: Option<&ArmGeometry>, limbs: Option<&LimbLengths>) -> ArmGeometry {
+    let arm = game_arm.cloned().unwrap_or_default();
+    match limbs.map(|l| arm.with_limbs(l)) {
+        Some(Ok(theirs)) => theirs,
+        Some(Err(e)) => {
+            tracing::warn!("the patient's limb lengths are not used for the arm: {e}");
+            arm
+        }
+        None => arm,
+    }
+}
+
+/// The arm a session on `profile`'s device records on `/session/arm`: [`session_arm`] where the
+/// device holds the hand at a point (the arm is reconstructed there), none elsewhere.
+pub fn recorded_arm(
+    profile: &DeviceProfile,
+    game_arm: Option<&ArmGeometry>,
+    limbs: Option<&LimbLengths>,
+) -> Option<ArmGeometry> {
+    profile
+        .holds_hand_at_a_point()
+        .then(|| session_arm(game_arm, limbs))
+}
 
 /// The reconstruction for one arm on one device.
 #[derive(Debug, Clone)]
@@ -36,11 +63,7 @@ impl ArmTracker {
         profile: &DeviceProfile,
         geometry: &ArmGeometry,
     ) -> Result<Option<Self>, ParameterError> {
-        let end_effector = matches!(
-            profile.kinematics,
-            KinematicsProfile::Cartesian | KinematicsProfile::WireDriven { .. }
-        ) && profile.dof() >= 2;
-        if !end_effector {
+        if !profile.holds_hand_at_a_point() {
             return Ok(None);
         }
         Self::new(geometry).map(Some)

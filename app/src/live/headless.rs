@@ -34,6 +34,8 @@ pub struct SessionOptions {
     pub patient_id: String,
     /// The patient's neglected side (003 §1.3): a target there is cued from that side.
     pub neglect: Option<rehab_games::body::Side>,
+    /// The patient's own limb lengths (their record), for the arm's reconstruction.
+    pub limbs: Option<rehab_games::body::LimbLengths>,
 }
 
 /// What a session did.
@@ -133,7 +135,12 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         virtual_patient,
         &options.patient_id,
     )
-    .with_emg(link.emg_montage.as_ref());
+    .with_emg(link.emg_montage.as_ref())
+    .with_arm(crate::live::arm::recorded_arm(
+        &link.profile,
+        game.arm(),
+        options.limbs.as_ref(),
+    ));
     let out = match &options.out {
         Some(p) => p.clone(),
         None => recording_path(&options.data_dir, &info.header),
@@ -146,6 +153,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         vec![
             HapticCommand::Record(Some(recorder.handle())),
             HapticCommand::AutoPlay(true),
+            HapticCommand::PatientLimbs(options.limbs),
             HapticCommand::Start(game),
         ],
         |shared| shared.sound.set_neglect(options.neglect),

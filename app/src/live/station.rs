@@ -96,10 +96,7 @@ impl Station {
         configure: impl FnOnce(&HapticShared),
     ) -> Result<Self, StationError> {
         let shared = Arc::new(HapticShared::default());
-        shared.sound.set_rhythm(matches!(
-            link.profile.kinematics,
-            rehab_device::profile::KinematicsProfile::WireDriven { .. }
-        ));
+        shared.sound.set_rhythm(link.profile.is_wire_driven());
         configure(&shared);
         for c in first {
             // The queue is empty here and longer than any start-up list.
@@ -114,6 +111,7 @@ impl Station {
             tracker: ArmTracker::for_device(&link.profile, &ArmGeometry::default())
                 .ok()
                 .flatten(),
+            limbs: None,
         };
         #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
         let thread = std::thread::Builder::new()

@@ -16,6 +16,7 @@
 //! | `/recorder/stats` | `json` | `jsonschema` | 1 Hz and at the end: records lost to a full queue |
 //! | `/device/emg` | `cdr` | `ros2msg` `rehab_msgs/EmgBlock` (`docs/msg/EmgBlock.msg`) | each block of surface EMG, ≈ 50 Hz (a device with EMG) |
 //! | `/session/emg_montage` | `json` | `jsonschema` | once at the start (a device with EMG) |
+//! | `/session/arm` | `json` | `jsonschema` | once at the start: the arm reconstructed (an end-effector) |
 //! | `/arm/joints` | `cdr` | `ros2msg` `rehab_msgs/ArmJoints` (`docs/msg/ArmJoints.msg`) | the arm reconstructed from every state (an end-effector) |
 //! | `/sim/arm_joints_true` | `cdr` | `ros2msg` `rehab_msgs/ArmJoints` | a simulated patient's true arm, every device tick |
 //!
@@ -273,6 +274,9 @@ pub struct SessionInfo {
     pub patient: serde_json::Value,
     /// The device's EMG montage, if it acquires EMG.
     pub emg_montage: Option<rehab_device::emg::EmgMontage>,
+    /// The arm the session reconstructs (the game's, with the patient's own limb lengths where
+    /// their record gives them), if the device holds the hand at a point.
+    pub arm: Option<rehab_games::body::ArmGeometry>,
 }
 
 impl SessionInfo {
@@ -310,7 +314,14 @@ impl SessionInfo {
             profile: serde_json::to_value(profile).unwrap_or_default(),
             patient,
             emg_montage: None,
+            arm: None,
         }
+    }
+
+    /// The same, with the arm the session reconstructs (recorded on `/session/arm`).
+    pub fn with_arm(mut self, arm: Option<rehab_games::body::ArmGeometry>) -> Self {
+        self.arm = arm;
+        self
     }
 
     /// The same, recording the EMG of a device with this montage.
@@ -497,6 +508,8 @@ pub mod topic {
     pub const ARM_TRUTH: &str = "/sim/arm_joints_true";
     /// The EMG montage (once at the start, when the device has EMG).
     pub const EMG_MONTAGE: &str = "/session/emg_montage";
+    /// The arm the session reconstructs (limb lengths, shoulder, side).
+    pub const ARM: &str = "/session/arm";
     /// Sound cues played.
     pub const CUES: &str = "/audio/cues";
 }

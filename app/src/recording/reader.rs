@@ -79,6 +79,11 @@ pub struct Recording {
     pub header: Option<SessionHeader>,
     /// The exercise.
     pub exercise: Option<Exercise>,
+    /// The arm the session reconstructed (`/session/arm`; older recordings: none, their
+    /// exercise's or the default arm was used).
+    pub arm: Option<rehab_games::body::ArmGeometry>,
+    /// The device's profile (kinematics, limits) as the session used it.
+    pub profile: Option<rehab_device::profile::DeviceProfile>,
     /// State samples in order, with their log time (ns).
     pub states: Vec<(u64, DeviceStateMsg)>,
     /// Haptic ticks: (log time, tick, state sequence used).
@@ -160,8 +165,11 @@ impl Recording {
         )?;
         let mut topics: HashMap<u16, String> = HashMap::new();
         let (mut chunks, mut corrupt) = (0_usize, Vec::new());
+        // The summary's own count of chunks and messages (a finished file has one).
+        let mut statistics: Option<(u32, u64)> = None;
         for record in reader {
             match record {
+                Ok(Record::Statistics(s)) => statistics = Some((s.chunk_count, s.message_count)),
                 Ok(Record::Channel(c)) => {
                     topics.insert(c.id, c.topic);
                 }
@@ -217,6 +225,26 @@ impl Recording {
                     break;
                 }
             }
+        }
+        // A file cut between two records (a crash right after a chunk was written) reads to its
+        // end without an error: without the end magic it is cut all the same.
+        if !complete && self.truncated.is_none() {
+            self.truncated = Some(format!(
+                "the file ends early (cut after {} messages, between two records: no summary)",
+                self.messages
+            ));
+        }
+        // A record changed into another kind (a chunk's opcode flipped: the reader would skip
+        // it without a word) shows as fewer chunks or messages than the summary counted.
+        if let Some((chunk_count, message_count)) = statistics
+            && (chunks != chunk_count as usize || self.messages != message_count)
+            && corrupt.is_empty()
+        {
+            corrupt.push(format!(
+                "the file's summary counts {chunk_count} chunks and {message_count} messages, \
+                 {chunks} and {} were read",
+                self.messages
+            ));
         }
         if !corrupt.is_empty() {
             self.corrupt = Some(format!(
@@ -286,6 +314,8 @@ impl Recording {
             }
             topic::HEADER => self.header = serde_json::from_slice(data).ok(),
             topic::EXERCISE => self.exercise = serde_json::from_slice(data).ok(),
+            topic::PROFILE => self.profile = serde_json::from_slice(data).ok(),
+            topic::ARM => self.arm = serde_json::from_slice(data).ok(),
             topic::RECORDER => {
                 if let Some(lost) = serde_json::from_slice::<serde_json::Value>(data)
                     .ok()
@@ -303,6 +333,15 @@ impl Recording {
     /// apart (a cut file verifies up to the cut, a corrupt one does not verify).
     pub fn incomplete(&self) -> Option<&str> {
         self.corrupt.as_deref().or(self.truncated.as_deref())
+    }
+
+    /// The arm the session reconstructed: its `/session/arm`, else (older recordings) its
+    /// exercise's arm, else the default arm.
+    pub fn arm_geometry(&self) -> rehab_games::body::ArmGeometry {
+        self.arm
+            .clone()
+            .or_else(|| self.exercise.as_ref().and_then(Exercise::arm))
+            .unwrap_or_default()
     }
 
     /// Duration covered by scenes, s: up to the last scene, bounded by the session's own span

@@ -79,6 +79,7 @@ impl<W: Write + Seek> McapSink<W> {
             topic::RECORDER,
             topic::EMG_MONTAGE,
             topic::CUES,
+            topic::ARM,
         ] {
             // A permissive JSON schema: tools decode the JSON as is; the Rust types are the
             // definition (docs/recording.md lists their fields).
@@ -151,6 +152,9 @@ impl<W: Write + Seek> McapSink<W> {
         self.write_json(topic::PATIENT, 0, &info.patient)?;
         if let Some(m) = &info.emg_montage {
             self.write_json(topic::EMG_MONTAGE, 0, m)?;
+        }
+        if let Some(arm) = &info.arm {
+            self.write_json(topic::ARM, 0, arm)?;
         }
         Ok(())
     }

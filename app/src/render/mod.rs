@@ -10,9 +10,10 @@
 //! Conventions: the device frame (x right, y forward, z up, metres); colours are linear RGBA
 //! into an sRGB target. Translucent items (alpha < 1) are drawn after the opaque ones, farthest
 //! first, without writing depth. A frame is two passes: the opaque items into a shadow map from
-//! the window's light ([`SHADOW_SIZE`]²), then the scene with 4× MSAA ([`SAMPLES`]) resolved
-//! into the image, lit by that light (shadowed), a sky/ground ambient term and a highlight by
-//! each item's roughness.
+//! the window's light, then the scene (multisampled and resolved into the image), lit by that
+//! light (shadowed), a sky/ground ambient term and a highlight by each item's roughness. The
+//! [`RenderQuality`] sets the samples, the shadow map's size and its filter: full on a GPU, fast
+//! on a CPU rasteriser.
 //!
 //! Uses nothing else of the app (only the games' scene description): the window (`ui`) and the
 //! replay (`replay`) draw through it.
@@ -21,12 +22,15 @@ mod camera;
 mod mesh;
 mod offscreen;
 mod pipelines;
+mod quality;
+mod renderer;
 mod window;
 
 pub use camera::Camera;
 pub use offscreen::OffscreenRenderer;
 use pipelines::Pipelines;
-pub use pipelines::{SAMPLES, SHADOW_SIZE};
+pub use quality::RenderQuality;
+pub use renderer::SceneRenderer;
 pub use window::{SceneCallback, WindowScene};
 
 use bytemuck::{Pod, Zeroable};
@@ -67,6 +71,7 @@ pub enum RenderError {
 struct CameraUniform {
     view_proj: [[f32; 4]; 4],
     eye: [f32; 4],
+    /// xyz: the direction the light travels; w: the shadow filter's radius, texels.
     light_dir: [f32; 4],
     light_view_proj: [[f32; 4]; 4],
 }
@@ -225,289 +230,6 @@ struct GpuMesh {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     count: u32,
-}
-
-/// The image a scene renders into, for one size: the multisampled colour and depth, and the
-/// single-sampled colour they resolve to (what the window shows and the replay reads back).
-struct Target {
-    msaa_view: wgpu::TextureView,
-    depth_view: wgpu::TextureView,
-    resolved: wgpu::Texture,
-    resolved_view: wgpu::TextureView,
-    size: [u32; 2],
-}
-
-/// The scene pipeline and its resources, for one image size.
-pub struct SceneRenderer {
-    pipelines: Pipelines,
-    instances: wgpu::Buffer,
-    meshes: [GpuMesh; 3],
-    target: Option<Target>,
-    /// Items skipped in the last frame (unsupported shapes, or over [`MAX_INSTANCES`]).
-    pub skipped: usize,
-}
-
-impl SceneRenderer {
-    /// Builds the pipelines on `device`.
-    pub fn new(device: &wgpu::Device) -> Self {
-        use wgpu::util::DeviceExt;
-        let instances = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("instances"),
-            size: (MAX_INSTANCES * size_of::<Instance>()) as u64,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let upload = |(vertices, indices): (Vec<mesh::Vertex>, Vec<u32>)| GpuMesh {
-            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mesh vertices"),
-                contents: bytemuck::cast_slice(&vertices),
-                usage: wgpu::BufferUsages::VERTEX,
-            }),
-            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mesh indices"),
-                contents: bytemuck::cast_slice(&indices),
-                usage: wgpu::BufferUsages::INDEX,
-            }),
-            count: indices.len() as u32,
-        };
-        Self {
-            pipelines: Pipelines::new(device),
-            instances,
-            meshes: [
-                upload(mesh::sphere(24, 16)),
-                upload(mesh::cube()),
-                upload(mesh::cylinder(32)),
-            ],
-            target: None,
-            skipped: 0,
-        }
-    }
-
-    /// The offscreen colour texture (after [`Self::render`]).
-    pub fn color_texture(&self) -> Option<&wgpu::Texture> {
-        self.target.as_ref().map(|t| &t.resolved)
-    }
-
-    /// A view of the offscreen colour texture (after [`Self::render`]).
-    pub fn color_view(&self) -> Option<&wgpu::TextureView> {
-        self.target.as_ref().map(|t| &t.resolved_view)
-    }
-
-    fn ensure_target(&mut self, device: &wgpu::Device, size: [u32; 2]) {
-        if self.target.as_ref().is_some_and(|t| t.size == size) {
-            return;
-        }
-        let texture = |label, sample_count, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width: size[0],
-                    height: size[1],
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
-        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let msaa = texture("scene colour (MSAA)", SAMPLES, COLOR_FORMAT, attachment);
-        let depth = texture("scene depth", SAMPLES, DEPTH_FORMAT, attachment);
-        let resolved = texture(
-            "scene colour",
-            1,
-            COLOR_FORMAT,
-            attachment | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-        );
-        self.target = Some(Target {
-            msaa_view: view(&msaa),
-            depth_view: view(&depth),
-            resolved_view: view(&resolved),
-            resolved,
-            size,
-        });
-    }
-
-    /// Records the scene into the offscreen texture of `size` pixels.
-    pub fn render(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        scene: &Scene,
-        camera: &Camera,
-        size: [u32; 2],
-    ) {
-        let size = [size[0].clamp(1, 8192), size[1].clamp(1, 8192)];
-        self.ensure_target(device, size);
-        let (mut items, skipped) = drawables(scene);
-        self.skipped = skipped + items.len().saturating_sub(MAX_INSTANCES);
-        items.truncate(MAX_INSTANCES);
-        // Opaque first (grouped by mesh), then translucent farthest first.
-        let eye = Vector3::from(camera.eye);
-        let (opaque, mut translucent): (Vec<Drawable>, Vec<Drawable>) =
-            items.into_iter().partition(|d| d.colour[3] >= 0.999);
-        let depth_of = |d: &Drawable| (d.model.column(3).xyz() - eye).norm();
-        translucent.sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
-        let mut batches: Vec<Batch> = Vec::new();
-        let mut data: Vec<Instance> = Vec::with_capacity(opaque.len() + translucent.len());
-        for casts_shadow in [true, false] {
-            for mesh in [MeshKind::Sphere, MeshKind::Cube, MeshKind::Cylinder] {
-                let start = data.len() as u32;
-                data.extend(
-                    opaque
-                        .iter()
-                        .filter(|d| d.mesh == mesh && d.casts_shadow == casts_shadow)
-                        .map(instance),
-                );
-                let end = data.len() as u32;
-                if end > start {
-                    batches.push(Batch {
-                        mesh,
-                        start,
-                        end,
-                        translucent: false,
-                        casts_shadow,
-                    });
-                }
-            }
-        }
-        for d in &translucent {
-            let i = data.len() as u32;
-            data.push(instance(d));
-            batches.push(Batch {
-                mesh: d.mesh,
-                start: i,
-                end: i + 1,
-                translucent: true,
-                casts_shadow: false,
-            });
-        }
-        if !data.is_empty() {
-            queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&data));
-        }
-        let aspect = f64::from(size[0]) / f64::from(size[1]);
-        let light = Vector3::from(LIGHT_DIRECTION).normalize();
-        let casting: Vec<Drawable> = opaque.iter().copied().filter(|d| d.casts_shadow).collect();
-        let (centre, radius) = opaque_bounds(&casting);
-        let uniform = CameraUniform {
-            view_proj: camera.view_projection(aspect).into(),
-            eye: [
-                camera.eye[0] as f32,
-                camera.eye[1] as f32,
-                camera.eye[2] as f32,
-                1.0,
-            ],
-            light_dir: [light.x as f32, light.y as f32, light.z as f32, 0.0],
-            light_view_proj: camera::light_view_projection(light, centre, radius).into(),
-        };
-        queue.write_buffer(
-            &self.pipelines.camera_buffer,
-            0,
-            bytemuck::bytes_of(&uniform),
-        );
-        self.shadow_pass(encoder, &batches);
-        self.scene_pass(encoder, &batches);
-    }
-
-    /// The opaque batches' depth from the light into the shadow map.
-    fn shadow_pass(&self, encoder: &mut wgpu::CommandEncoder, batches: &[Batch]) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("shadow pass"),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &self.pipelines.shadow_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipelines.shadow);
-        pass.set_bind_group(0, &self.pipelines.camera_group, &[]);
-        pass.set_vertex_buffer(1, self.instances.slice(..));
-        for b in batches.iter().filter(|b| b.casts_shadow) {
-            let mesh = &self.meshes[b.mesh as usize];
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.count, 0, b.start..b.end);
-        }
-    }
-
-    /// Every batch, lit and shadowed, multisampled and resolved into the image.
-    fn scene_pass(&self, encoder: &mut wgpu::CommandEncoder, batches: &[Batch]) {
-        let Some(target) = &self.target else {
-            return;
-        };
-        let [r, g, b, a] = BACKGROUND;
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("scene pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &target.msaa_view,
-                depth_slice: None,
-                resolve_target: Some(&target.resolved_view),
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                    // The samples are only needed until they are resolved.
-                    store: wgpu::StoreOp::Discard,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &target.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_bind_group(0, &self.pipelines.camera_group, &[]);
-        pass.set_bind_group(1, &self.pipelines.shadow_group, &[]);
-        pass.set_vertex_buffer(1, self.instances.slice(..));
-        let mut translucent_set = false;
-        pass.set_pipeline(&self.pipelines.opaque);
-        for b in batches {
-            if b.translucent && !translucent_set {
-                pass.set_pipeline(&self.pipelines.translucent);
-                translucent_set = true;
-            }
-            let mesh = &self.meshes[b.mesh as usize];
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.count, 0, b.start..b.end);
-        }
-    }
-}
-
-/// The centre and radius (m) of a sphere around the opaque drawables (what casts shadows).
-fn opaque_bounds(opaque: &[Drawable]) -> (Vector3<f64>, f64) {
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for d in opaque {
-        let at = d.model.column(3).xyz();
-        // The largest of the unit mesh's axes once transformed bounds it.
-        let reach = (0..3)
-            .map(|i| d.model.column(i).xyz().norm())
-            .fold(0.0, f64::max)
-            * 3f64.sqrt();
-        lo = lo.inf(&(at - Vector3::repeat(reach)));
-        hi = hi.sup(&(at + Vector3::repeat(reach)));
-    }
-    if !lo.x.is_finite() {
-        return (Vector3::zeros(), 0.5);
-    }
-    ((lo + hi) / 2.0, ((hi - lo).norm() / 2.0).max(0.05))
 }
 
 #[cfg(test)]

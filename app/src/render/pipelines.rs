@@ -1,18 +1,17 @@
-//! The scene's GPU pipelines: the opaque and translucent passes (4× MSAA) and the shadow pass (a
-//! depth-only render from the light into the shadow map), with their bind groups.
+//! The scene's GPU pipelines: the opaque and translucent passes (multisampled at the
+//! [`RenderQuality`]'s count; lit per pixel at full quality, per vertex at fast) and the shadow
+//! pass (a depth-only render from the light into the shadow map), with their bind groups.
 
 use super::*;
 
-/// Samples per pixel of the scene's colour and depth (MSAA; resolved into the image).
-pub const SAMPLES: u32 = 4;
-/// The shadow map's side, pixels (over the room's ~5 m: ~2.5 mm per texel).
-pub const SHADOW_SIZE: u32 = 2048;
 const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// The pipelines and the resources they share.
 pub(super) struct Pipelines {
     pub opaque: wgpu::RenderPipeline,
     pub translucent: wgpu::RenderPipeline,
+    /// The room alone into the fast quality's background (no shadow).
+    pub room: wgpu::RenderPipeline,
     pub shadow: wgpu::RenderPipeline,
     pub camera_buffer: wgpu::Buffer,
     pub camera_group: wgpu::BindGroup,
@@ -53,7 +52,7 @@ fn layout_entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEnt
 }
 
 impl Pipelines {
-    pub fn new(device: &wgpu::Device) -> Self {
+    pub fn new(device: &wgpu::Device, quality: RenderQuality) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene shader"),
             source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
@@ -103,8 +102,8 @@ impl Pipelines {
         let shadow_map = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow map"),
             size: wgpu::Extent3d {
-                width: SHADOW_SIZE,
-                height: SHADOW_SIZE,
+                width: quality.shadow_size(),
+                height: quality.shadow_size(),
                 depth_or_array_layers: 1,
             },
             mip_level_count: 1,
@@ -148,13 +147,18 @@ impl Pipelines {
                 immediate_size: 0,
             });
         let buffers = vertex_layouts().map(Some);
-        let pipeline = |label, blend, depth_write| {
+        // Lit per pixel at full quality, per vertex at fast (scene.wgsl).
+        let (vertex_entry, fragment_entry) = match quality {
+            RenderQuality::Fast => ("vs_fast", "fs_fast"),
+            RenderQuality::Auto | RenderQuality::Full => ("vs_main", "fs_main"),
+        };
+        let pipeline = |label, blend, depth_write, (vertex_entry, fragment_entry), samples| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&main_layout),
                 vertex: wgpu::VertexState {
                     module: &shader,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(vertex_entry),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     buffers: &buffers,
                 },
@@ -170,12 +174,12 @@ impl Pipelines {
                     bias: wgpu::DepthBiasState::default(),
                 }),
                 multisample: wgpu::MultisampleState {
-                    count: SAMPLES,
+                    count: samples,
                     ..wgpu::MultisampleState::default()
                 },
                 fragment: Some(wgpu::FragmentState {
                     module: &shader,
-                    entry_point: Some("fs_main"),
+                    entry_point: Some(fragment_entry),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: COLOR_FORMAT,
@@ -187,11 +191,22 @@ impl Pipelines {
                 cache: None,
             })
         };
-        let opaque = pipeline("scene opaque", None, true);
+        let entries = (vertex_entry, fragment_entry);
+        let opaque = pipeline("scene opaque", None, true, entries, quality.samples());
         let translucent = pipeline(
             "scene translucent",
             Some(wgpu::BlendState::ALPHA_BLENDING),
             false,
+            entries,
+            quality.samples(),
+        );
+        // The fast quality's room background: lit per vertex, no shadow, single-sampled.
+        let room = pipeline(
+            "room background",
+            None,
+            true,
+            ("vs_fast", "fs_fast_unshadowed"),
+            1,
         );
         let shadow = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("shadow pass"),
@@ -223,6 +238,7 @@ impl Pipelines {
         Self {
             opaque,
             translucent,
+            room,
             shadow,
             camera_buffer,
             camera_group,

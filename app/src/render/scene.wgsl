@@ -1,11 +1,12 @@
 // Lit, coloured instanced meshes: the 3D scene of a game (see render/mod.rs). One directional
-// light (the window's daylight) with a shadow map (3×3 PCF), a sky/ground ambient term, and a
+// light (the window's daylight) with a shadow map ((2r+1)² PCF taps, r = light_dir.w, at full
+// quality; one tap at fast, lit per vertex), a sky/ground ambient term, and a
 // Blinn–Phong highlight whose sharpness and strength follow each item's roughness.
 
 struct Camera {
     view_proj: mat4x4<f32>,
     eye: vec4<f32>,
-    // Direction the light travels (world), w unused.
+    // xyz: the direction the light travels (world); w: the shadow filter's radius r, texels.
     light_dir: vec4<f32>,
     // World → the shadow map's clip space.
     light_view_proj: mat4x4<f32>,
@@ -62,7 +63,8 @@ fn vs_shadow(v: VertexIn, i: InstanceIn) -> @builtin(position) vec4<f32> {
     return camera.light_view_proj * model * vec4<f32>(v.position, 1.0);
 }
 
-// How much of the light reaches `world` (0: in shadow, 1: lit), 3×3 percentage-closer filtered.
+// How much of the light reaches `world` (0: in shadow, 1: lit), percentage-closer filtered over
+// (2r + 1)² taps.
 fn lit_fraction(world: vec3<f32>, n: vec3<f32>) -> f32 {
     // A small offset along the normal keeps a surface from shadowing itself.
     let p = camera.light_view_proj * vec4<f32>(world + n * 0.003, 1.0);
@@ -72,34 +74,98 @@ fn lit_fraction(world: vec3<f32>, n: vec3<f32>) -> f32 {
         return 1.0;
     }
     let texel = 1.0 / vec2<f32>(textureDimensions(shadow_map));
+    let r = i32(camera.light_dir.w);
     var sum = 0.0;
-    for (var x = -1; x <= 1; x++) {
-        for (var y = -1; y <= 1; y++) {
+    for (var x = -r; x <= r; x++) {
+        for (var y = -r; y <= r; y++) {
             let offset = vec2<f32>(f32(x), f32(y)) * texel;
             sum += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, ndc.z - 0.001);
         }
     }
-    return sum / 9.0;
+    let taps = f32((2 * r + 1) * (2 * r + 1));
+    return sum / taps;
 }
 
-@fragment
-fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    let n = normalize(in.normal);
+// The light on a surface of `colour` and `roughness` at `world` with normal `n`, in two parts:
+// what reaches it whatever the shadow (the sky/ground ambient and the fill from the eye) and
+// what the shadow takes away (the window's light and its highlight).
+struct Light {
+    unshadowed: vec3<f32>,
+    shadowed: vec3<f32>,
+};
+
+fn light_at(world: vec3<f32>, n: vec3<f32>, colour: vec3<f32>, roughness_in: f32) -> Light {
     let to_light = normalize(-camera.light_dir.xyz);
-    let to_eye = normalize(camera.eye.xyz - in.world);
-    let roughness = clamp(in.material.x, 0.02, 1.0);
-    let lit = lit_fraction(in.world, n);
+    let to_eye = normalize(camera.eye.xyz - world);
+    let roughness = clamp(roughness_in, 0.02, 1.0);
     // Sky above, warm floor light below.
     let ambient = mix(vec3<f32>(0.30, 0.27, 0.24), vec3<f32>(0.42, 0.45, 0.52), n.z * 0.5 + 0.5);
-    let key = max(dot(n, to_light), 0.0) * lit;
+    let key = max(dot(n, to_light), 0.0);
     let fill = max(dot(n, to_eye), 0.0);
     let sun = vec3<f32>(1.0, 0.97, 0.90);
     let half_vector = normalize(to_light + to_eye);
     let shininess = 2.0 / max(roughness * roughness * roughness * roughness, 1e-4) - 2.0;
     let highlight = pow(max(dot(n, half_vector), 0.0), min(shininess, 2048.0))
-        * (1.0 - roughness) * 0.6 * lit;
-    let colour = in.colour.rgb * (ambient + 0.55 * key * sun + 0.15 * fill) + highlight * sun;
-    return vec4<f32>(colour, in.colour.a);
+        * (1.0 - roughness) * 0.6;
+    var out: Light;
+    out.unshadowed = colour * (ambient + 0.15 * fill);
+    out.shadowed = colour * (0.55 * key * sun) + highlight * sun;
+    return out;
+}
+
+// Full quality: lit per pixel, the shadow filtered over (2r + 1)² taps.
+@fragment
+fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
+    let n = normalize(in.normal);
+    let light = light_at(in.world, n, in.colour.rgb, in.material.x);
+    let lit = lit_fraction(in.world, n);
+    return vec4<f32>(light.unshadowed + light.shadowed * lit, in.colour.a);
+}
+
+// Fast quality (a CPU rasteriser): lit per vertex (Gouraud) and interpolated; per pixel only the
+// shadow map's one tap, at the position in the light's (orthographic, so affine) clip space that
+// the vertices give.
+struct FastOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) unshadowed: vec3<f32>,
+    @location(1) shadowed: vec3<f32>,
+    // The shadow map's uv and depth.
+    @location(2) shadow: vec3<f32>,
+    @location(3) alpha: f32,
+};
+
+@vertex
+fn vs_fast(v: VertexIn, i: InstanceIn) -> FastOut {
+    let model = mat4x4<f32>(i.m0, i.m1, i.m2, i.m3);
+    let normal_matrix = mat3x3<f32>(i.n0.xyz, i.n1.xyz, i.n2.xyz);
+    let world = (model * vec4<f32>(v.position, 1.0)).xyz;
+    let n = normalize(normal_matrix * v.normal);
+    let light = light_at(world, n, i.colour.rgb, i.material.x);
+    let p = camera.light_view_proj * vec4<f32>(world + n * 0.003, 1.0);
+    let ndc = p.xyz / p.w;
+    var out: FastOut;
+    out.clip = camera.view_proj * vec4<f32>(world, 1.0);
+    out.unshadowed = light.unshadowed;
+    out.shadowed = light.shadowed;
+    out.shadow = vec3<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5, ndc.z - 0.001);
+    out.alpha = i.colour.a;
+    return out;
+}
+
+@fragment
+fn fs_fast(in: FastOut) -> @location(0) vec4<f32> {
+    let s = in.shadow;
+    var lit = 1.0;
+    if (s.x >= 0.0 && s.x <= 1.0 && s.y >= 0.0 && s.y <= 1.0 && s.z <= 1.0) {
+        lit = textureSampleCompareLevel(shadow_map, shadow_sampler, s.xy, s.z);
+    }
+    return vec4<f32>(in.unshadowed + in.shadowed * lit, in.alpha);
+}
+
+// The fast quality's room background (drawn once per camera): fully lit.
+@fragment
+fn fs_fast_unshadowed(in: FastOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(in.unshadowed + in.shadowed, in.alpha);
 }
 
 // Blit of the offscreen image into egui's pass (a full-screen triangle over the callback rect).

@@ -13,8 +13,13 @@ pub struct WindowScene {
 }
 
 impl WindowScene {
-    /// Builds the renderer and the blit into egui's target format.
-    pub fn new(device: &wgpu::Device, target_format: wgpu::TextureFormat) -> Self {
+    /// Builds the renderer (at `quality`, resolved for the window's adapter) and the blit into
+    /// egui's target format.
+    pub fn new(
+        device: &wgpu::Device,
+        target_format: wgpu::TextureFormat,
+        quality: RenderQuality,
+    ) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("blit shader"),
             source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
@@ -81,7 +86,7 @@ impl WindowScene {
             ..wgpu::SamplerDescriptor::default()
         });
         Self {
-            renderer: SceneRenderer::new(device),
+            renderer: SceneRenderer::new(device, quality),
             blit,
             blit_layout,
             sampler,

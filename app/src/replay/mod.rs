@@ -4,10 +4,11 @@
 //!
 //! May use: `live` (the same game and haptic core as the session), `recording`, `render`.
 
+use crate::live::decoration::{DecorationState, SceneDecoration};
 use crate::live::game::{Game, proxy_command};
 use crate::live::haptic::{AssistanceLatch, HapticCommand, HapticCore};
 use crate::recording::reader::{ReadError, Recording};
-use crate::render::{Camera, OffscreenRenderer, RenderError};
+use crate::render::{Camera, OffscreenRenderer, RenderError, RenderQuality};
 use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg, encode_cdr};
 use rehab_games::scene::{CameraPreset, Scene};
 use std::collections::HashMap;
@@ -45,6 +46,8 @@ pub struct RenderOptions {
     pub to: Option<f64>,
     /// Camera (`None`: the game's).
     pub view: Option<CameraPreset>,
+    /// Rendering quality (`Auto`: by the adapter).
+    pub quality: RenderQuality,
 }
 
 /// Renders frames to `out/frame_NNNNN.png` and `out/contact_sheet.png`; returns the frame count.
@@ -59,24 +62,11 @@ pub fn render_frames(
         path: out.to_owned(),
         message: e.to_string(),
     })?;
-    let mut renderer = OffscreenRenderer::new()?;
+    let mut renderer = OffscreenRenderer::with_quality(options.quality)?;
     let end = options.to.unwrap_or_else(|| recording.duration());
     let total = (((end - options.from) * options.fps).floor().max(0.0) as usize) + 1;
     let mut frames = Vec::new();
-    let mut cursor = 0;
-    let mut current: Option<Scene> = None;
-    // The reconstructed arm, drawn as the window draws it (a recording that has one).
-    let arm = (!recording.arm_joints.is_empty())
-        .then(|| {
-            let geometry = recording
-                .exercise
-                .as_ref()
-                .and_then(rehab_games::exercise::Exercise::arm)
-                .unwrap_or_default();
-            crate::live::arm::ArmTracker::new(&geometry).ok()
-        })
-        .flatten();
-    let mut arm_cursor = 0;
+    let mut scenes = ReplayedScenes::new(recording);
     // PNG encoding runs on a writer thread while the next frame renders (a bounded hand-over of
     // two frames, so memory stays flat).
     let (to_writer, from_renderer) =
@@ -94,38 +84,34 @@ pub fn render_frames(
             path: out.to_owned(),
             message: format!("starting the PNG writer: {e}"),
         })?;
+    // Hands frame `frames.len()` to the writer; false once the writer stopped (on an error: its
+    // result below says which).
+    let write = |frames: &mut Vec<PathBuf>, image: image::RgbaImage| {
+        let path = out.join(format!("frame_{:05}.png", frames.len()));
+        let sent = to_writer.send((path.clone(), image)).is_ok();
+        if sent {
+            frames.push(path);
+        }
+        sent
+    };
     for k in 0..total {
         let t = options.from + k as f64 / options.fps;
-        let ns = (t * 1e9) as u64;
-        while cursor < recording.scenes.len() && recording.scenes[cursor].0 <= ns {
-            current = serde_json::from_slice(&recording.scenes[cursor].1).ok();
-            cursor += 1;
-        }
-        while arm_cursor + 1 < recording.arm_joints.len()
-            && recording.arm_joints[arm_cursor + 1].0 <= ns
-        {
-            arm_cursor += 1;
-        }
-        let mut scene = current.clone().unwrap_or_default();
-        if let (Some(a), Some((_, j))) = (&arm, recording.arm_joints.get(arm_cursor))
-            && !scene.items.is_empty()
-        {
-            let (s, e, h) = a.segments_of(&j.joints);
-            scene = scene.with_arm(s, e, h);
-        }
+        let mut scene = scenes.at((t * 1e9) as u64);
         let preset = options.view.unwrap_or(scene.camera);
         if !scene.items.is_empty() {
             scene = scene.with_room(preset);
         }
         let camera = Camera::for_scene(preset, &scene);
-        let image = renderer.render(&scene, &camera, options.size)?;
-        let path = out.join(format!("frame_{k:05}.png"));
-        if to_writer.send((path.clone(), image)).is_err() {
-            // The writer stopped on an error: its result below says which.
+        // Frame k renders while frame k − 1 is read back and handed to the writer.
+        if let Some(image) = renderer.submit(&scene, &camera, options.size)?
+            && !write(&mut frames, image)
+        {
             break;
         }
-        frames.push(path);
         progress(k + 1, total);
+    }
+    if let Some(image) = renderer.finish()? {
+        write(&mut frames, image);
     }
     drop(to_writer);
     writer.join().map_err(|_| ReplayError::Output {
@@ -134,6 +120,78 @@ pub fn render_frames(
     })??;
     contact_sheet(&frames, &out.join("contact_sheet.png"))?;
     Ok(frames.len())
+}
+
+/// The scene the window showed at a time of the recording: the recorded game scene decorated
+/// from the device's state then (the arm, the force arrow, a wire-driven robot's wires), read
+/// forward frame by frame (what [`render_frames`] draws, before the room).
+pub struct ReplayedScenes<'a> {
+    recording: &'a Recording,
+    /// The reconstructed arm (a recording that has one).
+    arm: Option<crate::live::arm::ArmTracker>,
+    decoration: SceneDecoration,
+    current: Option<Scene>,
+    /// The next scene, the arm joints and the state in use.
+    cursors: (usize, usize, usize),
+}
+
+impl<'a> ReplayedScenes<'a> {
+    /// Reads `recording`'s scenes from its start.
+    pub fn new(recording: &'a Recording) -> Self {
+        let arm = (!recording.arm_joints.is_empty())
+            .then(|| {
+                let geometry = recording.arm_geometry();
+                crate::live::arm::ArmTracker::new(&geometry).ok()
+            })
+            .flatten();
+        Self {
+            recording,
+            arm,
+            decoration: SceneDecoration::for_profile(recording.profile.as_ref()),
+            current: None,
+            cursors: (0, 0, 0),
+        }
+    }
+
+    /// The scene at log time `ns`, ns (not before the last call's: the reading goes forward).
+    pub fn at(&mut self, ns: u64) -> Scene {
+        let r = self.recording;
+        let (scene_cursor, arm_cursor, state_cursor) = &mut self.cursors;
+        while let Some((t, bytes)) = r.scenes.get(*scene_cursor)
+            && *t <= ns
+        {
+            self.current = serde_json::from_slice(bytes).ok();
+            *scene_cursor += 1;
+        }
+        latest(arm_cursor, &r.arm_joints, ns);
+        latest(state_cursor, &r.states, ns);
+        let scene = self.current.clone().unwrap_or_default();
+        if scene.items.is_empty() {
+            return scene;
+        }
+        let s = r.states.get(*state_cursor).map(|(_, s)| s);
+        let xyz = |v: Option<&[f64; rehab_device::profile::MAX_DOF]>| {
+            v.map_or([0.0; 3], |v| std::array::from_fn(|i| v[i]))
+        };
+        let state = DecorationState {
+            hand: xyz(s.map(|s| &s.position)),
+            rendered_force: xyz(s.map(|s| &s.rendered_force)),
+            motor_force: xyz(s.map(|s| &s.motor_force)),
+            arm: self
+                .arm
+                .as_ref()
+                .zip(r.arm_joints.get(*arm_cursor))
+                .map(|(a, (_, j))| a.segments_of(&j.joints)),
+        };
+        self.decoration.decorate(scene, &state, true)
+    }
+}
+
+/// Moves `cursor` forward to the last of `samples` (in time order) logged at or before `ns`.
+fn latest<T>(cursor: &mut usize, samples: &[(u64, T)], ns: u64) {
+    while samples.get(*cursor + 1).is_some_and(|(t, _)| *t <= ns) {
+        *cursor += 1;
+    }
 }
 
 /// Writes a frame as PNG with fast compression and the Sub filter: replays favour speed; the
@@ -160,9 +218,14 @@ fn write_png(path: &Path, image: &image::RgbaImage) -> Result<(), ReplayError> {
 }
 
 /// The replay benchmark's baseline: clears and reads back `frames` frames of `size` with the same
-/// renderer (an empty scene: no drawing, no PNG); returns the seconds taken.
-pub fn clear_and_read_back(frames: usize, size: [u32; 2]) -> Result<f64, ReplayError> {
-    let mut renderer = OffscreenRenderer::new()?;
+/// renderer at the same quality (an empty scene: no drawing, no PNG); returns the seconds taken
+/// and the quality it resolved to.
+pub fn clear_and_read_back(
+    frames: usize,
+    size: [u32; 2],
+    quality: RenderQuality,
+) -> Result<(f64, RenderQuality), ReplayError> {
+    let mut renderer = OffscreenRenderer::with_quality(quality)?;
     let scene = Scene::default();
     let camera = Camera::for_scene(CameraPreset::Top, &scene);
     let clock = rehab_device::timekeeping::MonotonicClock::new();
@@ -170,7 +233,7 @@ pub fn clear_and_read_back(frames: usize, size: [u32; 2]) -> Result<f64, ReplayE
         let image = renderer.render(&scene, &camera, size)?;
         std::hint::black_box(image);
     }
-    Ok(clock.now())
+    Ok((clock.now(), renderer.quality()))
 }
 
 /// A 4 × 4 grid of evenly spaced frames, each a quarter size.

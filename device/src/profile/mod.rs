@@ -359,6 +359,22 @@ impl DeviceProfile {
         self.axes.len()
     }
 
+    /// Whether wires move the limb (NeReBot: 001): its axes have no actuator each, and the
+    /// patient view draws an arrow per wire.
+    pub fn is_wire_driven(&self) -> bool {
+        matches!(self.kinematics, KinematicsProfile::WireDriven { .. })
+    }
+
+    /// Whether the device holds the patient's hand at a point of its workspace (a Cartesian
+    /// handle or a wire-driven cuff with two or more axes): where the arm can be reconstructed
+    /// from the hand's position.
+    pub fn holds_hand_at_a_point(&self) -> bool {
+        matches!(
+            self.kinematics,
+            KinematicsProfile::Cartesian | KinematicsProfile::WireDriven { .. }
+        ) && self.dof() >= 2
+    }
+
     /// The default admittance parameters.
     pub fn admittance(&self) -> AdmittanceParams {
         AdmittanceParams {

@@ -157,7 +157,7 @@ impl SimulatedRobot {
         let profile_kinematics = profile.kinematics.clone();
         // A wire-driven device's axes are moved by its wires (whose own limits the wire model
         // applies), not by an actuator per axis: their plants do not saturate.
-        let wire_driven = matches!(profile.kinematics, KinematicsProfile::WireDriven { .. });
+        let wire_driven = profile.is_wire_driven();
         for (i, a) in profile.axes.iter().enumerate().take(MAX_DOF) {
             let max_force = if wire_driven {
                 f64::MAX
@@ -245,11 +245,7 @@ impl SimulatedRobot {
         self.patient = Some(patient);
         // On an end-effector (the hand on a Cartesian handle) the patient's arm is modelled too,
         // with an accelerometer on the upper arm; the defaults cannot fail their checks.
-        let end_effector = matches!(
-            self.profile.kinematics,
-            KinematicsProfile::Cartesian | KinematicsProfile::WireDriven { .. }
-        ) && self.profile.dof() >= 2;
-        if end_effector {
+        if self.profile.holds_hand_at_a_point() {
             self.arm = PatientArm::new(PatientArmParams::default(), ARM_SEED).ok();
         }
         self

@@ -108,6 +108,8 @@ pub struct ClockGame {
     path_done: bool,
     /// Where and when (game time, s) the last target was reached, for its burst.
     last_reached: Option<([f64; 3], f64)>,
+    /// The arm that plays: the configured side, the default lengths and shoulder.
+    arm: crate::body::ArmGeometry,
 }
 
 impl ClockGame {
@@ -166,7 +168,12 @@ impl ClockGame {
                 value: config.initial_movement_time.to_string(),
                 message: e.to_string(),
             })?;
+        let arm = crate::body::ArmGeometry {
+            side: config.side,
+            ..crate::body::ArmGeometry::default()
+        };
         Ok(Self {
+            arm,
             config,
             targets,
             reaches,
@@ -537,6 +544,10 @@ impl crate::game::Game for ClockGame {
         crate::game::GameKind::Clock
     }
 
+    fn arm(&self) -> Option<&crate::body::ArmGeometry> {
+        Some(&self.arm)
+    }
+
     fn step(&mut self, hand: &HandState, events: &mut Vec<GameEvent>) -> crate::game::GameOutput {
         ClockGame::step(self, hand, events);
         crate::game::GameOutput {
@@ -555,6 +566,11 @@ impl crate::game::Game for ClockGame {
 
     fn progress(&self) -> (usize, usize) {
         (self.reached(), self.total_reaches())
+    }
+
+    fn repetition(&self) -> (usize, usize) {
+        let total = self.total_reaches();
+        (self.current.min(total), total)
     }
 
     fn patient_aim(&self, _hand: &HandState, _time: f64) -> Option<[f64; 3]> {

@@ -106,15 +106,28 @@ fn a_still_hand_times_out_and_assistance_rises() {
     let mut events = Vec::new();
     let hand = HandState::default();
     let mut pushed = 0.0_f64;
+    let mut last_started = None;
     while !game.is_done() {
         let f = game.step(&hand, &mut events);
         pushed = pushed.max(f[1]);
+        // The rhythm's "last repetition" comes though the reaches before it timed out.
+        use crate::game::Game;
+        let (finished, total) = game.repetition();
+        if last_started.is_none() && finished + 1 >= total {
+            last_started = Some(game.progress());
+        }
     }
     assert_eq!(
         game.reached(),
         8,
         "only the returns (already at the centre) succeed"
     );
+    assert_eq!(
+        last_started,
+        Some((7, 16)),
+        "the last reach began after 7 reached"
+    );
+    assert_eq!(crate::game::Game::repetition(&game), (16, 16));
     assert!(
         pushed > 10.0,
         "the assistance pulled toward the target: {pushed} N"

@@ -32,6 +32,7 @@ impl Records {
             "hand_m",
             "stroke_date",
             "admission_date",
+            "neglect_side",
         ];
         if !blinded {
             header.push("study_group");
@@ -47,6 +48,7 @@ impl Records {
                 p.hand_m.to_string(),
                 p.stroke_date.clone().unwrap_or_default(),
                 p.admission_date.clone().unwrap_or_default(),
+                p.neglect_side.clone().unwrap_or_default(),
             ];
             if !blinded {
                 row.push(p.study_group.clone().unwrap_or_default());

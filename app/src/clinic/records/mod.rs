@@ -33,7 +33,7 @@ use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
 /// The migrations, in order.
-const MIGRATIONS: [(&str, &str); 6] = [
+const MIGRATIONS: [(&str, &str); 7] = [
     (
         "0001_patients_and_assessments",
         include_str!("../../../migrations/0001_patients_and_assessments.sql"),
@@ -57,6 +57,10 @@ const MIGRATIONS: [(&str, &str); 6] = [
     (
         "0006_session_keys",
         include_str!("../../../migrations/0006_session_keys.sql"),
+    ),
+    (
+        "0007_neglect_side",
+        include_str!("../../../migrations/0007_neglect_side.sql"),
     ),
 ];
 
@@ -388,8 +392,8 @@ impl Records {
         let created = rehab_device::timekeeping::rfc3339_now();
         self.db()?.insert(
             "INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, \
-             stroke_date, admission_date, study_group, created) \
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+             stroke_date, admission_date, study_group, neglect_side, created) \
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
             values![
                 &patient.pseudonym,
                 &patient.affected_side,
@@ -399,6 +403,7 @@ impl Records {
                 &patient.stroke_date,
                 &patient.admission_date,
                 &patient.study_group,
+                &patient.neglect_side,
                 created
             ],
         )
@@ -446,7 +451,7 @@ impl Records {
     pub fn patient(&self, pseudonym: &str) -> Result<Patient, RecordError> {
         let rows = self.db()?.query(
             "SELECT pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, stroke_date, \
-             admission_date, study_group FROM patient WHERE pseudonym = ?1",
+             admission_date, study_group, neglect_side FROM patient WHERE pseudonym = ?1",
             values![pseudonym],
         )?;
         let r = rows.first().ok_or_else(|| RecordError::NotFound {
@@ -462,7 +467,23 @@ impl Records {
             stroke_date: r.opt_text(5)?,
             admission_date: r.opt_text(6)?,
             study_group: r.opt_text(7)?,
+            neglect_side: r.opt_text(8)?,
         })
+    }
+
+    /// Sets a registered patient's neglected side (`None`: none).
+    pub fn set_neglect_side(
+        &mut self,
+        pseudonym: &str,
+        side: Option<rehab_games::body::Side>,
+    ) -> Result<(), RecordError> {
+        let side = side.map(rehab_games::body::Side::name);
+        self.update_row(
+            "patient",
+            pseudonym,
+            "UPDATE patient SET neglect_side = ?1 WHERE pseudonym = ?2",
+            values![side, pseudonym],
+        )
     }
 
     /// Pseudonyms containing `search` (case-insensitive), sorted (by their bytes, whatever the

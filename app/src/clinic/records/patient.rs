@@ -1,6 +1,7 @@
 //! A patient as the records keep them: pseudonymous, with the lengths of their arm.
 
 use super::{RecordError, check_date, invalid};
+use rehab_games::body::Side;
 use rehab_physics::OutOfRange;
 use serde::{Deserialize, Serialize};
 
@@ -24,9 +25,34 @@ pub struct Patient {
     pub admission_date: Option<String>,
     /// Study group, if in a study (hidden in blinded exports).
     pub study_group: Option<String>,
+    /// The neglected side (003 §1.3), "left" or "right", if any: the patient view points to
+    /// targets on that side with an arrow at the screen's edge and a cue from that side.
+    #[serde(default)]
+    pub neglect_side: Option<String>,
+}
+
+/// "left" or "right" as a [`Side`]; anything else is refused, naming `field`.
+pub(crate) fn parse_side(field: &'static str, side: &str) -> Result<Side, RecordError> {
+    Side::from_name(side).ok_or_else(|| invalid(field, format!("{side:?}: expected left or right")))
 }
 
 impl Patient {
+    /// The limb lengths as measured (for the arm's reconstruction).
+    pub fn limbs(&self) -> rehab_games::body::LimbLengths {
+        rehab_games::body::LimbLengths {
+            upper_arm: self.upper_arm_m,
+            forearm: self.forearm_m,
+            hand: self.hand_m,
+        }
+    }
+
+    /// The neglected side, if the record has one.
+    pub fn neglect(&self) -> Option<Side> {
+        self.neglect_side
+            .as_deref()
+            .and_then(|s| parse_side("neglect_side", s).ok())
+    }
+
     /// Checks every field; the error names it.
     pub fn validate(&self) -> Result<(), RecordError> {
         let p = &self.pseudonym;
@@ -46,6 +72,9 @@ impl Patient {
                 "affected_side",
                 format!("{:?}: expected left or right", self.affected_side),
             ));
+        }
+        if let Some(side) = &self.neglect_side {
+            parse_side("neglect_side", side)?;
         }
         for (field, v, lo, hi) in [
             ("upper_arm_m", self.upper_arm_m, 0.15, 0.5),

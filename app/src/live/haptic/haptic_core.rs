@@ -52,7 +52,7 @@ impl HapticCore {
                 }
             }
             // The thread's business, not the core's.
-            HapticCommand::Record(_) => {}
+            HapticCommand::Record(_) | HapticCommand::PatientLimbs(_) => {}
         }
     }
 
@@ -123,6 +123,11 @@ impl HapticCore {
     /// The running game's progress as (done, total); (0, 0) without one.
     pub fn progress(&self) -> (usize, usize) {
         self.game.as_ref().map_or((0, 0), |g| g.progress())
+    }
+
+    /// The running game's repetitions as (finished, total), timed-out ones too; (0, 0) without.
+    pub fn repetition(&self) -> (usize, usize) {
+        self.game.as_ref().map_or((0, 0), |g| g.repetition())
     }
 
     /// The running game's waiting target's offset on the screen (m, − left, + right), from its

@@ -56,6 +56,9 @@ pub enum HapticCommand {
     MarkViaPoint,
     /// Teaching: the path is complete.
     FinishTeaching,
+    /// The patient's own limb lengths (their record) for the arm's reconstruction from the next
+    /// game on (`None`: the game's or the default arm's).
+    PatientLimbs(Option<rehab_games::body::LimbLengths>),
 }
 
 impl HapticCommand {
@@ -69,7 +72,7 @@ impl HapticCommand {
             Self::AutoPlay(a) => ("auto_play", *a),
             Self::MarkViaPoint => ("mark_via_point", true),
             Self::FinishTeaching => ("finish_teaching", true),
-            Self::Record(_) => return None,
+            Self::Record(_) | Self::PatientLimbs(_) => return None,
         };
         Some(Record::Control { command, value })
     }
@@ -225,6 +228,8 @@ pub struct ArmSetup {
     pub profile: rehab_device::profile::DeviceProfile,
     /// The reconstruction, if the device allows one.
     pub tracker: Option<ArmTracker>,
+    /// The patient's limb lengths, when their record gives them.
+    pub limbs: Option<rehab_games::body::LimbLengths>,
 }
 
 impl ArmSetup {
@@ -232,7 +237,7 @@ impl ArmSetup {
     /// it has none). An arm that cannot be reconstructed keeps the last tracker (the games check
     /// their arms' ranges first, so this is not expected).
     fn follow(&mut self, game_arm: Option<&ArmGeometry>) {
-        let geometry = game_arm.cloned().unwrap_or_default();
+        let geometry = crate::live::arm::session_arm(game_arm, self.limbs.as_ref());
         match ArmTracker::for_device(&self.profile, &geometry) {
             Ok(t) => self.tracker = t,
             Err(e) => tracing::warn!("the arm cannot be reconstructed for this game: {e}"),
@@ -305,6 +310,10 @@ pub fn run_haptic_loop(
             }
             if let (Some(r), Some(record)) = (&recorder, c.as_record()) {
                 r.record(haptic_time, record);
+            }
+            if let HapticCommand::PatientLimbs(limbs) = c {
+                arm.limbs = limbs;
+                continue;
             }
             if let HapticCommand::Start(game) = &c {
                 arm.follow(game.arm());

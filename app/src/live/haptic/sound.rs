@@ -126,7 +126,7 @@ impl CueStage {
         self.sequencer.set_rhythm(shared.sound.rhythm());
         if let Some(beat) = self
             .sequencer
-            .tick(time, core.exercising(), core.progress())
+            .tick(time, core.exercising(), core.repetition())
         {
             emit(beat, shared, recorder);
         }

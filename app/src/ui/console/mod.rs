@@ -8,9 +8,11 @@
 
 mod plots;
 mod presets;
+mod screen;
 mod sound;
 
 pub use presets::save_preset;
+pub use screen::PatientViewStyle;
 pub use sound::SoundPanel;
 
 use crate::live::haptic::PlotPoint;
@@ -114,6 +116,10 @@ pub struct ConsolePanel {
     pub device: DeviceView,
     /// Plot history (fed by the app).
     pub plot: VecDeque<PlotPoint>,
+    /// The plots are smoothed for reading ([`plots::DISPLAY_FILTER_HZ`]).
+    pub plot_smoothed: bool,
+    /// The traces held by "Freeze" (`None`: live).
+    pub plot_frozen: Option<VecDeque<PlotPoint>>,
     log: VecDeque<String>,
     /// The patient records.
     pub patients: crate::ui::patients_panel::PatientsPanel,
@@ -123,6 +129,10 @@ pub struct ConsolePanel {
     broken: Vec<(PathBuf, String)>,
     /// Sound and the patient's neglected side.
     pub sound: SoundPanel,
+    /// The limb lengths of the patient the sessions are for (their record), for the arm.
+    pub patient_limbs: Option<rehab_games::body::LimbLengths>,
+    /// How the patient's screen shows its words (text size, high contrast).
+    pub view_style: PatientViewStyle,
 }
 
 impl ConsolePanel {
@@ -160,11 +170,15 @@ impl ConsolePanel {
                 .to_string(),
             device: DeviceView::default(),
             plot: VecDeque::new(),
+            plot_smoothed: true,
+            plot_frozen: None,
             log: VecDeque::new(),
             patients: crate::ui::patients_panel::PatientsPanel::default(),
             device_profile: None,
             broken: Vec::new(),
             sound: SoundPanel::default(),
+            patient_limbs: None,
+            view_style: PatientViewStyle::default(),
         };
         console.add_broken(broken);
         console.patients.program.presets = console.presets.clone();
@@ -230,6 +244,11 @@ impl ConsolePanel {
     /// after [`Self::ui`].
     pub fn apply_requests(&mut self) {
         self.patients.apply_requests();
+        // The patient's record carries their neglected side and limb lengths into the sessions.
+        if let Some(p) = self.patients.take_patient_for_sessions() {
+            self.sound.neglect = p.neglect();
+            self.patient_limbs = Some(p.limbs());
+        }
     }
 
     /// Draws the console; returns what the therapist did.
@@ -252,11 +271,14 @@ impl ConsolePanel {
                             exercise,
                             patient,
                             prescription_id,
-                        } => ConsoleAction::StartFor {
-                            exercise,
-                            patient,
-                            prescription_id,
-                        },
+                        } => {
+                            self.patients.sessions_for(&patient);
+                            ConsoleAction::StartFor {
+                                exercise,
+                                patient,
+                                prescription_id,
+                            }
+                        }
                         ProgramAction::MarkViaPoint => ConsoleAction::MarkViaPoint,
                         ProgramAction::FinishTeaching => ConsoleAction::FinishTeaching,
                     });
@@ -266,6 +288,10 @@ impl ConsolePanel {
             .id_salt("sound")
             .default_open(false)
             .show(ui, |ui| self.sound.ui(ui));
+        egui::CollapsingHeader::new(RichText::new("Patient's screen").strong())
+            .id_salt("patient screen")
+            .default_open(false)
+            .show(ui, |ui| self.view_style.ui(ui));
         ui.separator();
         self.exercise_section(ui, &mut actions);
         ui.separator();

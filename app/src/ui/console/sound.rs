@@ -39,9 +39,7 @@ impl SoundPanel {
         );
         ui.horizontal(|ui| {
             ui.label("Neglected side:");
-            ui.radio_value(&mut self.neglect, None, "none");
-            ui.radio_value(&mut self.neglect, Some(Side::Left), "left");
-            ui.radio_value(&mut self.neglect, Some(Side::Right), "right");
+            crate::ui::patients_panel::neglect_choice(ui, &mut self.neglect);
         });
         if !self.output.is_empty() {
             ui.small(self.output.as_str());

@@ -210,7 +210,9 @@ fn prescription_line(p: &Prescription) -> String {
     )
 }
 
-fn outcome_label(ui: &mut Ui, outcome: &Option<(bool, String)>) {
+/// The last action's outcome as a line, green when it succeeded, red when refused (also the
+/// patient page's forms).
+pub(crate) fn outcome_label(ui: &mut Ui, outcome: &Option<(bool, String)>) {
     if let Some((ok, line)) = outcome {
         let colour = if *ok {
             Color32::from_rgb(40, 140, 60)

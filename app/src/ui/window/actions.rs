@@ -111,13 +111,19 @@ impl RehabApp {
             r.request_arm();
         }
         let game_kind = game.kind().as_str();
-        let recording = self.begin_recording(exercise, game_kind);
+        // The arm reconstructed: the game's, with the patient's own limb lengths (their record).
+        let limbs = self.console.patient_limbs;
+        let arm = self.running.as_ref().and_then(|r| {
+            crate::live::arm::recorded_arm(&r.link.profile, game.arm(), limbs.as_ref())
+        });
+        let recording = self.begin_recording(exercise, game_kind, arm);
         let Some(r) = &self.running else {
             return;
         };
         if let Some(line) = recording {
             self.console.log(line);
         }
+        let _ = r.shared.commands.push(HapticCommand::PatientLimbs(limbs));
         if r.shared.commands.push(HapticCommand::Start(game)).is_ok() {
             let started_at = r.shared.haptic_time();
             self.game_started_at = Some(started_at);

@@ -9,6 +9,7 @@ mod frame;
 mod patient_view;
 mod session_records;
 
+use crate::clinic::records::Patient;
 use crate::live::device_link::DeviceChoice;
 use crate::live::haptic::{HapticCommand, HapticStats, Snapshot};
 use crate::live::station::Station;
@@ -21,12 +22,14 @@ use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use rehab_games::game::GameKind;
-use rehab_games::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use rehab_games::scene::{CameraPreset, Scene};
 use std::sync::Arc;
 use std::sync::mpsc;
 
-/// Force arrow scale, m per N.
-const ARROW_M_PER_N: f64 = 0.008;
+/// Frames a second while a game runs.
+const GAME_FRAME_RATE_HZ: f64 = 30.0;
+/// Frames a second otherwise (the room at rest, the console).
+const IDLE_FRAME_RATE_HZ: f64 = 10.0;
 
 /// Options of the window.
 #[derive(Debug, Clone)]
@@ -48,6 +51,8 @@ pub struct WindowOptions {
     pub quit_after: Option<f64>,
     /// Do not draw the 3D scene (text and console only): low-power PCs and benchmarks.
     pub no_scene: bool,
+    /// The scene's rendering quality (`Auto`: by the window's adapter).
+    pub quality: crate::render::RenderQuality,
     /// The patient's neglected side at start (the console changes it).
     pub neglect: Option<rehab_games::body::Side>,
     /// Pseudonymous id of the patient playing (written in the recordings).
@@ -131,6 +136,9 @@ pub struct RehabApp {
     ward: Option<crate::ui::ward_console::WardConsole>,
     /// The patient's sound cues.
     sound: crate::audio::SoundBoard,
+    /// What the patient view draws over the game for the connected device (its wires), built
+    /// once at connect.
+    decoration: crate::live::decoration::SceneDecoration,
 }
 
 impl RehabApp {
@@ -144,10 +152,7 @@ impl RehabApp {
     /// and registers the scene renderer with egui-wgpu.
     pub fn new(cc: &eframe::CreationContext<'_>, options: WindowOptions) -> Self {
         let assistant_config = options.assistant;
-        if let Some(rs) = cc.wgpu_render_state.as_ref() {
-            let scene = WindowScene::new(&rs.device, rs.target_format);
-            rs.renderer.write().callback_resources.insert(scene);
-        }
+        register_scene(cc, options.quality);
         cc.egui_ctx.set_zoom_factor(1.0);
         let (profile, patient) = match &options.device {
             DeviceChoice::Embedded {
@@ -204,9 +209,10 @@ impl RehabApp {
             closing: Vec::new(),
             ward: None,
             sound: crate::audio::SoundBoard::new(crate::audio::SoundOutput::open()),
+            decoration: Default::default(),
         };
         app.console.sound.output = app.sound.describe();
-        app.console.sound.neglect = app.options.neglect;
+        app.adopt_registered_patient();
         app.connect(&cc.egui_ctx);
         if app.options.autostart {
             app.act(ConsoleAction::AutoPlay(true));
@@ -217,9 +223,21 @@ impl RehabApp {
         app
     }
 
+    /// A registered patient (`--patient-id`) brings their record: their limb lengths for the arm,
+    /// their neglected side unless `--neglect` says otherwise.
+    fn adopt_registered_patient(&mut self) {
+        let registered = self.console.patients.registered(&self.options.patient_id);
+        self.console.patient_limbs = registered.as_ref().map(Patient::limbs);
+        self.console.sound.neglect = self
+            .options
+            .neglect
+            .or_else(|| registered.as_ref().and_then(Patient::neglect));
+    }
+
     fn connect(&mut self, ctx: &egui::Context) {
         self.end_recording();
         self.running = None;
+        self.decoration = Default::default();
         match Station::start(&self.options.device).map_err(|e| e.to_string()) {
             Ok(r) => {
                 self.console.device = DeviceView {
@@ -235,10 +253,9 @@ impl RehabApp {
                 ));
                 self.console.set_device_profile(r.link.profile.clone());
                 // NeReBot's rhythm (001 §V) is on by default on a wire-driven robot.
-                self.console.sound.rhythm = matches!(
-                    r.link.profile.kinematics,
-                    rehab_device::profile::KinematicsProfile::WireDriven { .. }
-                );
+                self.console.sound.rhythm = r.link.profile.is_wire_driven();
+                self.decoration =
+                    crate::live::decoration::SceneDecoration::for_profile(Some(&r.link.profile));
                 self.running = Some(r);
                 self.error = None;
                 self.last_state_at = ctx.input(|i| i.time);
@@ -251,6 +268,17 @@ impl RehabApp {
         self.snapshot
             .as_ref()
             .is_some_and(|s| s.game.is_some() && !s.done)
+    }
+}
+
+/// Registers the scene renderer with egui-wgpu at `quality` (resolved for the window's adapter).
+fn register_scene(cc: &eframe::CreationContext<'_>, quality: crate::render::RenderQuality) {
+    if let Some(rs) = cc.wgpu_render_state.as_ref() {
+        let info = rs.adapter.get_info();
+        let quality = quality.resolve(info.device_type);
+        tracing::info!(adapter = %info.name, quality = quality.name(), "the patient view's scene");
+        let scene = WindowScene::new(&rs.device, rs.target_format, quality);
+        rs.renderer.write().callback_resources.insert(scene);
     }
 }
 
@@ -433,7 +461,7 @@ impl eframe::App for RehabApp {
         egui::CentralPanel::default()
             .frame(
                 egui::Frame::default()
-                    .fill(Color32::from_rgb(225, 232, 240))
+                    .fill(self.console.view_style.background())
                     .inner_margin(12.0),
             )
             .show(ui, |ui| self.patient_view(ui));
@@ -441,6 +469,14 @@ impl eframe::App for RehabApp {
             ward.window(&ctx, now);
         }
         self.test_hooks(&ctx, now);
-        ctx.request_repaint();
+        // Frames at the rate the content needs (input repaints at once as well): a game moves at
+        // 30 Hz, the room at rest, the plots and the console's numbers at 10 Hz. The frames are
+        // the UI thread's; the haptic thread never waits for them.
+        let rate = if self.console_running() {
+            GAME_FRAME_RATE_HZ
+        } else {
+            IDLE_FRAME_RATE_HZ
+        };
+        ctx.request_repaint_after(std::time::Duration::from_secs_f64(1.0 / rate));
     }
 }

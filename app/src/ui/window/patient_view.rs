@@ -2,11 +2,16 @@
 //! the assistant's words, the 3D scene (the mouse as the hand) and the view choice.
 
 use super::*;
+use crate::live::decoration::DecorationState;
+use crate::ui::console::PatientViewStyle;
 
 impl RehabApp {
     /// The patient's screen: the headline with the STOP button, what the robot is doing, the
     /// progress and the assistant's words, the scene (the mouse as the hand), the view choice.
     pub(super) fn patient_view(&mut self, ui: &mut egui::Ui) {
+        if self.console.view_style.high_contrast {
+            ui.visuals_mut().override_text_color = Some(self.console.view_style.text());
+        }
         let snapshot = self.snapshot.clone();
         self.headline_ui(ui, snapshot.as_ref());
         if !self.status_ui(ui, snapshot.as_ref()) {
@@ -33,7 +38,7 @@ impl RehabApp {
         let text = snapshot
             .and_then(|s| s.scene.text.first().cloned())
             .unwrap_or_else(|| WELCOME.into());
-        if headline(ui, &text) {
+        if headline(ui, &text, &self.console.view_style) {
             self.act(ConsoleAction::EmergencyStop);
         }
     }
@@ -41,12 +46,16 @@ impl RehabApp {
     /// The connection, the robot's state, the progress and the assistant's line; `false` when
     /// the robot is not connected (nothing else to show).
     pub(super) fn status_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) -> bool {
-        let big = |t: &str| RichText::new(t).size(34.0).strong();
+        let style = self.console.view_style;
+        let big = |t: &str| RichText::new(t).size(style.size(34.0)).strong();
         let stopped = self.status.as_ref().is_some_and(|s| s.state.is_stopped());
         if let Some(e) = &self.error {
-            ui.label(big("The robot is not connected").color(Color32::from_rgb(190, 30, 30)));
-            ui.label(RichText::new(e).size(18.0));
-            if ui.button(RichText::new("Try again").size(24.0)).clicked() {
+            ui.label(big("The robot is not connected").color(style.warning()));
+            ui.label(RichText::new(e).size(style.size(18.0)).color(style.text()));
+            if ui
+                .button(RichText::new("Try again").size(style.size(24.0)))
+                .clicked()
+            {
                 let ctx = ui.ctx().clone();
                 self.connect(&ctx);
             }
@@ -54,29 +63,36 @@ impl RehabApp {
         }
         if stopped {
             ui.label(
-                big("Stopped — rest your arm; your therapist will restart")
-                    .color(Color32::from_rgb(190, 30, 30)),
+                big("Stopped — rest your arm; your therapist will restart").color(style.warning()),
             );
         } else if self.console.device.state_age > 0.5 && self.running.is_some() {
             ui.label(
                 big("The robot does not answer — please wait for your therapist")
-                    .color(Color32::from_rgb(190, 30, 30)),
+                    .color(style.warning()),
             );
         }
         if let Some(s) = snapshot {
             let (done, total) = s.progress;
             if total > 0 {
                 ui.horizontal(|ui| {
-                    ui.label(RichText::new(format!("{done} of {total}")).size(26.0));
+                    ui.label(
+                        RichText::new(format!("{done} of {total}"))
+                            .size(style.size(26.0))
+                            .color(style.text()),
+                    );
                     ui.add(
                         egui::ProgressBar::new(done as f32 / total as f32)
-                            .desired_height(22.0)
+                            .desired_height(style.size(22.0))
                             .fill(Color32::from_rgb(60, 150, 90)),
                     );
                 });
             }
             for line in s.scene.text.iter().skip(1) {
-                ui.label(RichText::new(line).size(24.0));
+                ui.label(
+                    RichText::new(line)
+                        .size(style.size(24.0))
+                        .color(style.text()),
+                );
             }
         }
         let now = ui.input(|i| i.time);
@@ -84,9 +100,9 @@ impl RehabApp {
             if now < *until {
                 ui.label(
                     RichText::new(line)
-                        .size(26.0)
+                        .size(style.size(26.0))
                         .italics()
-                        .color(Color32::from_rgb(30, 90, 160)),
+                        .color(style.assistant()),
                 );
             } else {
                 self.assistant_line = None;
@@ -156,65 +172,25 @@ impl RehabApp {
         }
     }
 
-    /// The game's scene plus the force arrow at the hand.
+    /// The game's scene with the arm, NeReBot's wires (a wire-driven robot) and the force arrow
+    /// at the hand, as the replay draws it (`live::decoration::SceneDecoration`); the room at rest
+    /// without a game.
     pub(super) fn decorated_scene(&self, snapshot: Option<&Snapshot>) -> Scene {
         let Some(s) = snapshot else {
             return Scene::idle([0.0; 3]);
         };
-        let with_arm = |scene: Scene| match s.arm {
-            Some(a) => scene.with_arm(a.segments.0, a.segments.1, a.segments.2),
-            None => scene,
+        let state = DecorationState {
+            hand: s.hand.position,
+            rendered_force: s.rendered_force,
+            motor_force: s.motor_force,
+            arm: s.arm.map(|a| a.segments),
         };
-        let with_wires = |scene: Scene| self.with_wire_tensions(scene, s);
         if s.game.is_none() || s.scene.items.is_empty() {
-            return with_wires(with_arm(Scene::idle(s.hand.position)));
+            return self
+                .decoration
+                .decorate(Scene::idle(s.hand.position), &state, false);
         }
-        let mut scene = with_wires(with_arm((*s.scene).clone()));
-        let f = s.rendered_force;
-        let size = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
-        if size > 0.3 {
-            let from = s.hand.position;
-            let to = [
-                from[0] + f[0] * ARROW_M_PER_N,
-                from[1] + f[1] * ARROW_M_PER_N,
-                from[2] + f[2] * ARROW_M_PER_N,
-            ];
-            scene.items.push(SceneItem {
-                name: "force".into(),
-                shape: Shape::Segment {
-                    from,
-                    to,
-                    width: 0.004,
-                },
-                position: from,
-                colour: Colour([0.9, 0.45, 0.1, 1.0]),
-                material: Default::default(),
-            });
-        }
-        scene
-    }
-}
-
-impl RehabApp {
-    /// On a wire-driven robot, NeReBot's arrows (001 §V): the wires' tensions, shared out of the
-    /// force the actuators apply (the state's motor force) by the device's own wire model.
-    fn with_wire_tensions(&self, scene: Scene, s: &Snapshot) -> Scene {
-        use rehab_device::profile::KinematicsProfile;
-        use rehab_device::sim::{MAX_WIRES, WireModel};
-        let Some(KinematicsProfile::WireDriven {
-            anchors,
-            pretension,
-            max_tension,
-            ..
-        }) = self.running.as_ref().map(|r| &r.link.profile.kinematics)
-        else {
-            return scene;
-        };
-        let wires = WireModel::new(anchors, *pretension, *max_tension);
-        let mut tensions = [0.0; MAX_WIRES];
-        wires.distribute(s.hand.position, s.motor_force, &mut tensions);
-        let n = wires.count();
-        scene.with_wire_tensions(s.hand.position, anchors, &tensions[..n], *max_tension)
+        self.decoration.decorate((*s.scene).clone(), &state, true)
     }
 }
 
@@ -282,16 +258,21 @@ const NARROW_VIEW: f32 = 560.0;
 /// the headline wraps in the width left (never under the button), or, in a narrow view (the
 /// console beside the game on a small screen), on its own rows below the button, smaller. True
 /// when STOP was pressed.
-pub(crate) fn headline(ui: &mut egui::Ui, text: &str) -> bool {
+pub(crate) fn headline(ui: &mut egui::Ui, text: &str, style: &PatientViewStyle) -> bool {
     let stop = |ui: &mut egui::Ui| {
         let button = egui::Button::new(
             RichText::new("  STOP  ")
-                .size(34.0)
+                .size(style.size(34.0))
                 .strong()
                 .color(Color32::WHITE),
         )
         .fill(Color32::from_rgb(190, 30, 30))
-        .min_size(egui::vec2(180.0, 64.0));
+        .stroke(if style.high_contrast {
+            egui::Stroke::new(3.0, Color32::WHITE)
+        } else {
+            egui::Stroke::NONE
+        })
+        .min_size(egui::vec2(180.0, 64.0) * style.text_scale.clamp(1.0, 2.0));
         ui.add(button)
             .on_hover_text("Emergency stop (space bar)")
             .clicked()
@@ -300,15 +281,15 @@ pub(crate) fn headline(ui: &mut egui::Ui, text: &str) -> bool {
         ui.add(
             egui::Label::new(
                 RichText::new(text)
-                    .size(size)
+                    .size(style.size(size))
                     .strong()
-                    .color(Color32::from_rgb(20, 30, 50)),
+                    .color(style.text()),
             )
             .wrap(),
         );
     };
     let mut stop_pressed = false;
-    if ui.available_width() < NARROW_VIEW {
+    if ui.available_width() < NARROW_VIEW * style.text_scale.max(1.0) {
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Min), |ui| {
             stop_pressed = stop(ui);
         });
@@ -330,6 +311,7 @@ mod tests {
     use super::*;
     use egui_kittest::Harness;
     use egui_kittest::kittest::Queryable;
+    use rehab_games::scene::{Colour, SceneItem, Shape};
 
     #[test]
     fn a_target_on_the_neglected_side_gets_an_arrow_at_that_edge() {
@@ -374,29 +356,38 @@ mod tests {
     #[test]
     fn the_headline_never_runs_under_the_stop_button() {
         let long = "Move the ball to the yellow target, then back to the centre, and keep going";
-        // The whole window, and the patient's half of it beside the console at 800×600.
-        for (w, h) in [
-            (340.0, 600.0),
-            (800.0, 600.0),
-            (1280.0, 720.0),
-            (1920.0, 1080.0),
-        ] {
+        // The whole window, and the patient's half of it beside the console at 800×600, at every
+        // text size, in both colour schemes.
+        let styles = PatientViewStyle::TEXT_SCALES.map(|(text_scale, _)| PatientViewStyle {
+            text_scale,
+            high_contrast: text_scale > 1.2,
+        });
+        for (style, (w, h)) in styles.iter().flat_map(|s| {
+            [
+                (340.0, 600.0),
+                (800.0, 600.0),
+                (1280.0, 720.0),
+                (1920.0, 1080.0),
+            ]
+            .map(|size| (s, size))
+        }) {
             for text in [WELCOME, long] {
                 let mut harness = Harness::builder()
                     .with_size(egui::vec2(w, h))
                     .build_ui(|ui| {
-                        headline(ui, text);
+                        headline(ui, text, style);
                     });
                 harness.run();
                 let stop = harness.get_by_label("  STOP  ").rect();
                 let line = harness.get_by_label(text).rect();
                 assert!(
                     !line.intersects(stop) && line.min.x >= 0.0 && line.max.x <= w,
-                    "{w}×{h}: the headline {line:?} overlaps STOP {stop:?} or leaves the view"
+                    "{w}×{h} at {style:?}: the headline {line:?} overlaps STOP {stop:?} or leaves \
+                     the view"
                 );
                 assert!(
                     stop.max.x <= w && stop.min.x >= 0.0,
-                    "{w}×{h}: STOP {stop:?} off screen"
+                    "{w}×{h} at {style:?}: STOP {stop:?} off screen"
                 );
             }
         }

@@ -34,7 +34,12 @@ impl RehabApp {
 
     /// Starts recording a session of `exercise` (unless recording is off); the haptic thread
     /// adopts the recorder before the game's first tick. Returns the line for the console log.
-    pub(super) fn begin_recording(&mut self, exercise: &Exercise, game: &str) -> Option<String> {
+    pub(super) fn begin_recording(
+        &mut self,
+        exercise: &Exercise,
+        game: &str,
+        arm: Option<rehab_games::body::ArmGeometry>,
+    ) -> Option<String> {
         self.end_recording();
         self.recording_failure = None;
         if !self.options.record {
@@ -52,7 +57,8 @@ impl RehabApp {
             virtual_patient.as_deref(),
             &self.options.patient_id,
         )
-        .with_emg(r.link.emg_montage.as_ref());
+        .with_emg(r.link.emg_montage.as_ref())
+        .with_arm(arm);
         let path = recording_path(&self.options.data_dir, &info.header);
         match Recorder::start(&path, info) {
             Ok(recorder) => {

@@ -2,124 +2,14 @@
 //! value checked; a refusal names the field), the patient's page (details and assessments), and
 //! "Use for sessions", which makes the patient's pseudonym the one written in the recordings.
 
+mod forms;
+
+pub use forms::{AssessmentForm, PatientForm};
+
 use crate::clinic::records::{Patient, Records, StoredAssessment};
 use egui::{Color32, RichText, Ui};
+use rehab_games::body::Side;
 use std::path::Path;
-
-/// The registration form, as typed.
-#[derive(Debug, Clone)]
-pub struct PatientForm {
-    /// Pseudonymous id.
-    pub pseudonym: String,
-    /// "left" or "right".
-    pub affected_side: String,
-    /// Upper-arm length, m.
-    pub upper_arm_m: f64,
-    /// Forearm length, m.
-    pub forearm_m: f64,
-    /// Hand length, m.
-    pub hand_m: f64,
-    /// Stroke date, YYYY-MM-DD (empty: unknown).
-    pub stroke_date: String,
-    /// Admission date, YYYY-MM-DD (empty: unknown).
-    pub admission_date: String,
-    /// Study group (empty: none).
-    pub study_group: String,
-}
-
-impl Default for PatientForm {
-    fn default() -> Self {
-        Self {
-            pseudonym: String::new(),
-            affected_side: "right".into(),
-            upper_arm_m: 0.30,
-            forearm_m: 0.26,
-            hand_m: 0.19,
-            stroke_date: String::new(),
-            admission_date: String::new(),
-            study_group: String::new(),
-        }
-    }
-}
-
-impl PatientForm {
-    fn patient(&self) -> Patient {
-        let opt = |s: &str| (!s.trim().is_empty()).then(|| s.trim().to_owned());
-        Patient {
-            pseudonym: self.pseudonym.trim().to_owned(),
-            affected_side: self.affected_side.clone(),
-            upper_arm_m: self.upper_arm_m,
-            forearm_m: self.forearm_m,
-            hand_m: self.hand_m,
-            stroke_date: opt(&self.stroke_date),
-            admission_date: opt(&self.admission_date),
-            study_group: opt(&self.study_group),
-        }
-    }
-}
-
-/// The assessment form, as typed: each scale is entered only when its box is ticked.
-#[derive(Debug, Clone)]
-pub struct AssessmentForm {
-    /// Date, YYYY-MM-DD.
-    pub date: String,
-    /// Fugl-Meyer UE: (entered, shoulder-elbow-coordination, wrist-hand, total).
-    pub fugl_meyer: (bool, u8, u8, u8),
-    /// Motor Power: (entered, value).
-    pub motor_power: (bool, u8),
-    /// FIM: (entered, total, motor).
-    pub fim: (bool, u8, u8),
-    /// VAS pain: (entered, mm).
-    pub vas_pain: (bool, f64),
-    /// MMSE: (entered, value).
-    pub mmse: (bool, u8),
-    /// Nine-Hole Peg: (entered, s).
-    pub nine_hole_peg: (bool, f64),
-    /// Notes.
-    pub notes: String,
-}
-
-impl Default for AssessmentForm {
-    fn default() -> Self {
-        Self {
-            date: rehab_device::timekeeping::rfc3339_now()
-                .chars()
-                .take(10)
-                .collect(),
-            fugl_meyer: (false, 0, 0, 0),
-            motor_power: (false, 0),
-            fim: (false, 18, 13),
-            vas_pain: (false, 0.0),
-            mmse: (false, 30),
-            nine_hole_peg: (false, 60.0),
-            notes: String::new(),
-        }
-    }
-}
-
-impl AssessmentForm {
-    /// The scales entered.
-    pub fn scales(&self) -> crate::clinic::records::assessment::ClinicalScales {
-        use crate::clinic::records::assessment::{ClinicalScales, Fim, FuglMeyer};
-        let (fm, sec, wh, total) = self.fugl_meyer;
-        ClinicalScales {
-            fugl_meyer: fm.then_some(FuglMeyer {
-                total,
-                shoulder_elbow_coordination: sec,
-                wrist_hand: wh,
-            }),
-            motor_power: self.motor_power.0.then_some(self.motor_power.1),
-            fim: self.fim.0.then_some(Fim {
-                total: self.fim.1,
-                motor: self.fim.2,
-            }),
-            vas_pain: self.vas_pain.0.then_some(self.vas_pain.1),
-            mmse: self.mmse.0.then_some(self.mmse.1),
-            nine_hole_peg_s: self.nine_hole_peg.0.then_some(self.nine_hole_peg.1),
-            ..ClinicalScales::default()
-        }
-    }
-}
 
 /// The panel's state.
 #[derive(Debug, Default)]
@@ -147,6 +37,9 @@ pub struct PatientsPanel {
     progress: Vec<String>,
     /// The patient the sessions are recorded for.
     pub in_use: Option<String>,
+    /// The record of the patient the sessions are for, when they were just chosen or their
+    /// record changed (taken by the console: [`Self::take_patient_for_sessions`]).
+    patient_for_sessions: Option<Patient>,
     /// The open patient's program: diagnostics, taught paths, prescriptions, sessions, report.
     pub program: crate::ui::program_panel::ProgramPanel,
     actions: Vec<crate::ui::program_panel::ProgramAction>,
@@ -165,6 +58,8 @@ enum PatientsRequest {
     Register,
     /// Read the patients matching the search text.
     Search,
+    /// Set this patient's neglected side in the records.
+    SetNeglect(String, Option<Side>),
 }
 
 impl PatientsPanel {
@@ -239,6 +134,7 @@ impl PatientsPanel {
                     self.matches.0 = None;
                 }
                 PatientsRequest::Search => self.search_records(),
+                PatientsRequest::SetNeglect(p, side) => self.set_neglect(&p, side),
             }
         }
         if let (Some(records), Some((p, _))) = (self.records.as_mut(), &self.page) {
@@ -259,6 +155,15 @@ impl PatientsPanel {
             ui.separator();
             summary_ui(ui, p, assessments, &self.progress);
             let pseudonym = p.pseudonym.clone();
+            let mut neglect = p.neglect();
+            ui.horizontal(|ui| {
+                ui.label("Neglected side (arrow and cue towards it):");
+                neglect_choice(ui, &mut neglect);
+            });
+            if neglect != p.neglect() {
+                self.requests
+                    .push(PatientsRequest::SetNeglect(pseudonym.clone(), neglect));
+            }
             egui::CollapsingHeader::new("Therapy program")
                 .id_salt("therapy program")
                 .default_open(true)
@@ -277,6 +182,7 @@ impl PatientsPanel {
                 ui.label(RichText::new("Sessions are recorded for this patient").italics());
             } else if ui.button("Use for sessions").clicked() {
                 self.in_use = Some(p.pseudonym.clone());
+                self.patient_for_sessions = Some(p.clone());
                 chosen = Some(p.pseudonym.clone());
             }
         }
@@ -371,14 +277,7 @@ impl PatientsPanel {
             self.requests
                 .push(PatientsRequest::SaveAssessment(pseudonym.to_owned()));
         }
-        if let Some((ok, line)) = &self.assessment_outcome {
-            let colour = if *ok {
-                Color32::from_rgb(40, 140, 60)
-            } else {
-                Color32::from_rgb(200, 40, 40)
-            };
-            ui.colored_label(colour, line);
-        }
+        crate::ui::program_panel::outcome_label(ui, &self.assessment_outcome);
     }
 
     /// Stores the assessment form for `pseudonym` (what Save assessment does); a refusal names
@@ -417,6 +316,9 @@ impl PatientsPanel {
                         }
                     });
                 ui.end_row();
+                ui.label("Neglected side");
+                ui.horizontal(|ui| neglect_choice(ui, &mut f.neglect_side));
+                ui.end_row();
                 for (label, v) in [
                     ("Upper arm, m", &mut f.upper_arm_m),
                     ("Forearm, m", &mut f.forearm_m),
@@ -440,14 +342,7 @@ impl PatientsPanel {
         if ui.button("Register").clicked() {
             self.requests.push(PatientsRequest::Register);
         }
-        if let Some((ok, line)) = &self.outcome {
-            let colour = if *ok {
-                Color32::from_rgb(40, 140, 60)
-            } else {
-                Color32::from_rgb(200, 40, 40)
-            };
-            ui.colored_label(colour, line);
-        }
+        crate::ui::program_panel::outcome_label(ui, &self.outcome);
     }
 
     /// What the program asked for since the last call (starts, teaching marks).
@@ -501,6 +396,46 @@ impl PatientsPanel {
         }
     }
 
+    /// The record of the patient the sessions are for (their neglected side, their limb
+    /// lengths), once after they were chosen ("Use for sessions", a start from their program) or
+    /// their neglected side changed on their page.
+    pub fn take_patient_for_sessions(&mut self) -> Option<Patient> {
+        self.patient_for_sessions.take()
+    }
+
+    /// `pseudonym`'s record, if they are registered (and the records can be read).
+    pub fn registered(&self, pseudonym: &str) -> Option<Patient> {
+        self.records.as_ref()?.patient(pseudonym).ok()
+    }
+
+    /// The sessions are now for `pseudonym` (a start from their program): their record comes
+    /// with them when their page is the one open.
+    pub fn sessions_for(&mut self, pseudonym: &str) {
+        if let Some((p, _)) = &self.page
+            && p.pseudonym == pseudonym
+        {
+            self.patient_for_sessions = Some(p.clone());
+        }
+    }
+
+    /// Stores a patient's neglected side (the page's choice) and reopens their page.
+    fn set_neglect(&mut self, pseudonym: &str, side: Option<Side>) {
+        let Some(r) = self.records.as_mut() else {
+            return;
+        };
+        match r.set_neglect_side(pseudonym, side) {
+            Ok(()) => {
+                self.open_page(pseudonym);
+                if self.in_use.as_deref() == Some(pseudonym)
+                    && let Some((p, _)) = &self.page
+                {
+                    self.patient_for_sessions = Some(p.clone());
+                }
+            }
+            Err(e) => self.error = Some(format!("neglected side not stored: {e}")),
+        }
+    }
+
     /// Registers the form's patient (what the Register button does).
     pub fn register(&mut self) {
         let patient = self.form.patient();
@@ -526,6 +461,10 @@ fn summary_ui(ui: &mut Ui, p: &Patient, assessments: &[StoredAssessment], progre
         "affected side {}; upper arm {:.2} m, forearm {:.2} m, hand {:.2} m",
         p.affected_side, p.upper_arm_m, p.forearm_m, p.hand_m
     ));
+    ui.label(match p.neglect() {
+        Some(side) => format!("neglected side: {}", side.name()),
+        None => "no neglect recorded".to_owned(),
+    });
     ui.label(format!(
         "stroke {}, admitted {}{}",
         p.stroke_date.as_deref().unwrap_or("–"),
@@ -563,4 +502,11 @@ fn summary_ui(ui: &mut Ui, p: &Patient, assessments: &[StoredAssessment], progre
         }
         ui.label(format!("{}: {}", a.date, parts.join(", ")));
     }
+}
+
+/// None / left / right as radio buttons (the neglected side; also the console's sound panel).
+pub(crate) fn neglect_choice(ui: &mut Ui, side: &mut Option<Side>) {
+    ui.radio_value(side, None, "none");
+    ui.radio_value(side, Some(Side::Left), "left");
+    ui.radio_value(side, Some(Side::Right), "right");
 }
