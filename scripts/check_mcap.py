@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Decode every message of a rehab session recording with the standard Python MCAP reader.
 
-Uses only `mcap` and `mcap-ros2-support` (pip), none of this project's code: the CDR channels are
-decoded with the ros2msg schemas embedded in the file, the JSON channels with `json`. Prints one
+Uses only `mcap`, `mcap-ros2-support` and `mcap-protobuf-support` (pip), none of this project's
+code: the CDR channels are decoded with the ros2msg schemas embedded in the file, the Foxglove
+channels with the protobuf FileDescriptorSets embedded in it, the JSON channels with `json`. Prints one
 line per topic (messages, first decoded fields) and exits non-zero if any message fails to decode.
 
     python3 scripts/check_mcap.py SESSION.mcap [--truncated]
@@ -16,6 +17,7 @@ import sys
 from collections import Counter
 
 from mcap.reader import NonSeekingReader, make_reader
+from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
 from mcap_ros2.decoder import DecoderFactory
 
 
@@ -28,6 +30,7 @@ def main() -> int:
     counts: Counter = Counter()
     first = {}
     ros2 = DecoderFactory()
+    protobuf = ProtobufDecoderFactory()
     decoders = {}
     cut = None
     with open(args[0], "rb") as f:
@@ -40,10 +43,11 @@ def main() -> int:
             for schema, channel, message in reader.iter_messages(log_time_order=False):
                 if channel.message_encoding == "json":
                     value = json.loads(message.data)
-                elif channel.message_encoding == "cdr":
+                elif channel.message_encoding in ("cdr", "protobuf"):
                     decoder = decoders.get(channel.id)
                     if decoder is None:
-                        decoder = ros2.decoder_for("cdr", schema)
+                        factory = ros2 if channel.message_encoding == "cdr" else protobuf
+                        decoder = factory.decoder_for(channel.message_encoding, schema)
                         decoders[channel.id] = decoder
                     value = decoder(message.data)
                 else:
@@ -61,9 +65,10 @@ def main() -> int:
         if isinstance(value, dict):
             fields = ", ".join(list(value)[:4])
         else:
-            fields = ", ".join(
-                s for s in getattr(value, "__slots__", [])[:4]
-            ) or type(value).__name__
+            names = getattr(value, "__slots__", None)
+            if names is None and hasattr(value, "DESCRIPTOR"):
+                names = [f.name for f in value.DESCRIPTOR.fields]
+            fields = ", ".join((names or [])[:4]) or type(value).__name__
         print(f"{topic}: {counts[topic]} messages ({fields})")
     print(f"total: {sum(counts.values())} messages decoded")
     if cut is not None:

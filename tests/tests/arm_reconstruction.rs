@@ -152,7 +152,8 @@ fn the_drinking_task_healthy_and_moderate_within_004s_error() {
 
 /// Through the processes: a headless clock session (`rehab session --headless`) on an embedded
 /// simulated planar robot; the file holds the app's reconstruction on `/arm/joints` and the
-/// device's truth on `/sim/arm_joints_true`, tick for tick, and they agree within 004's error.
+/// device's truth on `/sim/arm_joints_true`, at the same device ticks (every tenth: 100 Hz, see
+/// `recording::ARM_JOINTS_EVERY`), and they agree within 004's error.
 #[test]
 fn a_recorded_session_holds_the_reconstructed_and_the_true_arm() {
     use rehab_app::recording::reader::Recording;
@@ -183,12 +184,21 @@ fn a_recorded_session_holds_the_reconstructed_and_the_true_arm() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r = Recording::read(&out).unwrap();
+    // 8 s at 100 Hz.
+    let every = rehab_app::recording::ARM_JOINTS_EVERY;
     assert!(
-        r.arm_joints.len() > 5000,
+        r.arm_joints.len() > 500,
         "{} reconstructed",
         r.arm_joints.len()
     );
-    assert!(r.arm_truth.len() > 5000, "{} true", r.arm_truth.len());
+    assert!(r.arm_truth.len() > 500, "{} true", r.arm_truth.len());
+    assert!(
+        r.arm_joints
+            .iter()
+            .chain(&r.arm_truth)
+            .all(|(_, j)| j.sequence % every == 0),
+        "every {every}th device tick"
+    );
     let truth: HashMap<u64, [f64; 7]> = r
         .arm_truth
         .iter()
@@ -212,10 +222,7 @@ fn a_recorded_session_holds_the_reconstructed_and_the_true_arm() {
         n += 1.0;
     }
     // Nearly every reconstructed tick has its truth in the file (both come from the same ticks).
-    assert!(
-        n > 0.9 * (r.arm_joints.len() as f64 - 1200.0),
-        "{n} matched"
-    );
+    assert!(n > 0.9 * (r.arm_joints.len() as f64 - 120.0), "{n} matched");
     for (i, s) in sum.iter().enumerate() {
         let rmse = (s / n).sqrt();
         assert!(

@@ -184,8 +184,9 @@ fn a_clock_session_through_the_emulated_daq_behaves_like_the_simulated_device() 
         (3.0..11.0).contains(&radial),
         "radial acceleration {radial} m/s²"
     );
+    // Recorded at every tenth device tick (`recording::ARM_JOINTS_EVERY`).
     assert!(
-        recording.arm_joints.len() > 1000,
+        recording.arm_joints.len() > 100,
         "{}",
         recording.arm_joints.len()
     );

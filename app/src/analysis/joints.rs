@@ -103,7 +103,8 @@ pub fn analyze_joints(recording: &Recording) -> Option<JointAnalysis> {
     let (mut w1, mut w2, mut n) = (0.0, 0.0, 0.0);
     let mut last = f64::NEG_INFINITY;
     for (_, j) in samples {
-        if j.time - last < 0.01 {
+        // At most 100 Hz (the recording holds 100 Hz; older ones every tick).
+        if j.time - last < 0.009 {
             continue;
         }
         last = j.time;

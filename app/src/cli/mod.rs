@@ -101,6 +101,12 @@ pub struct Args {
     /// the data directory until it is back (docs/ward.md).
     #[arg(long, global = true, env = "REHAB_RECORDS")]
     pub records: Option<String>,
+    /// Serve each session live over Foxglove's WebSocket protocol while it runs, on ADDR
+    /// (`HOST:PORT` or a port; default 127.0.0.1:8765). Loopback unless an address is given; a
+    /// station or console in a ward keeps it on loopback.
+    #[arg(long = "foxglove-live", value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = crate::recording::live::DEFAULT_LIVE_ADDR)]
+    pub foxglove_live: Option<String>,
     /// Do not record the sessions played in the window.
     #[arg(long = "no-record")]
     pub no_record: bool,

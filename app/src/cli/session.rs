@@ -47,6 +47,26 @@ pub struct SessionArgs {
     /// cued from that side (recorded on `/audio/cues`).
     #[arg(long, value_parser = parse_side)]
     pub neglect: Option<rehab_games::body::Side>,
+    /// Serve the session live over Foxglove's WebSocket protocol while it runs (the channels of
+    /// docs/recording.md's Foxglove section) on ADDR (`HOST:PORT` or a port; default
+    /// 127.0.0.1:8765; port 0: any free port, printed). Loopback unless an address is given; a
+    /// ward's station (`--zenoh-config`) keeps it on loopback.
+    #[arg(long = "foxglove-live", value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = crate::recording::live::DEFAULT_LIVE_ADDR)]
+    pub foxglove_live: Option<String>,
+}
+
+/// Starts the Foxglove live server `--foxglove-live` asks for (and says where it listens).
+pub fn start_live(
+    addr: Option<&str>,
+    in_ward: bool,
+) -> anyhow::Result<Option<crate::recording::live::LiveServer>> {
+    use crate::recording::live::{LiveServer, live_address};
+    let Some(addr) = addr else { return Ok(None) };
+    let addr = live_address(addr, in_ward)?;
+    let server = LiveServer::start(addr)?;
+    println!("foxglove live: ws://{}", server.addr());
+    Ok(Some(server))
 }
 
 /// `left` or `right`.
@@ -71,8 +91,10 @@ pub fn run(
         emg,
         ward_recordings,
         neglect,
+        foxglove_live,
         ..
     } = args;
+    let live = start_live(foxglove_live.as_deref(), zenoh.config_file.is_some())?;
     // A share that is not there is said before the session, not after it.
     let archive = ward_recordings
         .as_deref()
@@ -133,6 +155,9 @@ pub fn run(
         limbs: registered
             .as_ref()
             .map(crate::clinic::records::Patient::limbs),
+        live: live
+            .as_ref()
+            .map(crate::recording::live::LiveServer::channels),
     })?;
     println!("{summary}");
     if summary.recording_failure.is_none() {

@@ -27,7 +27,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             emg: args.emg.clone(),
         },
     };
+    let in_ward =
+        args.ward.is_some() || args.ward_console.is_some() || args.zenoh.config_file.is_some();
+    let live = super::session::start_live(args.foxglove_live.as_deref(), in_ward)?;
     let options = WindowOptions {
+        live: live
+            .as_ref()
+            .map(crate::recording::live::LiveServer::channels),
         device,
         fullscreen: args.fullscreen,
         console: !args.no_console,

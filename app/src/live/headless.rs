@@ -36,6 +36,8 @@ pub struct SessionOptions {
     pub neglect: Option<rehab_games::body::Side>,
     /// The patient's own limb lengths (their record), for the arm's reconstruction.
     pub limbs: Option<rehab_games::body::LimbLengths>,
+    /// A Foxglove live server's channels: the session is also served there as it runs.
+    pub live: Option<crate::recording::live::LiveChannels>,
 }
 
 /// What a session did.
@@ -145,7 +147,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         Some(p) => p.clone(),
         None => recording_path(&options.data_dir, &info.header),
     };
-    let recorder = Recorder::start(&out, info)?;
+    let recorder = Recorder::start_with_live(&out, info, options.live.clone())?;
     // Queued before the thread starts, so the recording and the game start at its first tick.
     let mut station = Station::spawn_configured(
         link,

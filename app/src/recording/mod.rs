@@ -8,7 +8,7 @@
 //! | `/device/state` | `cdr` | `ros2msg` `rehab_msgs/DeviceState` (`docs/msg/DeviceState.msg`) | every state sample the haptic thread used (1 kHz) |
 //! | `/device/proxy` | `cdr` | `ros2msg` `rehab_msgs/ProxyCommand` | every proxy command sent |
 //! | `/device/assistance` | `cdr` | `ros2msg` `rehab_msgs/Assistance` | every assistance command sent |
-//! | `/haptic/tick` | `json` | `jsonschema` | every haptic tick: which state it used |
+//! | `/haptic/tick` | `cdr` | `ros2msg` `rehab_msgs/HapticTick` (`docs/msg/HapticTick.msg`; JSON in older recordings) | every haptic tick: which state it used |
 //! | `/game/events` | `json` | `jsonschema` | game events |
 //! | `/game/scene` | `json` | `jsonschema` | the scene at the snapshot rate (60 Hz) |
 //! | `/device/status`, `/device/stats` | `json` | `jsonschema` | on change / 1 Hz |
@@ -19,18 +19,23 @@
 //! | `/session/arm` | `json` | `jsonschema` | once at the start: the arm reconstructed (an end-effector) |
 //! | `/arm/joints` | `cdr` | `ros2msg` `rehab_msgs/ArmJoints` (`docs/msg/ArmJoints.msg`) | the arm reconstructed from every state (an end-effector) |
 //! | `/sim/arm_joints_true` | `cdr` | `ros2msg` `rehab_msgs/ArmJoints` | a simulated patient's true arm, every device tick |
+//! | `/foxglove/transforms`, `/foxglove/hand`, `/foxglove/reference`, `/foxglove/scene` | `protobuf` | `foxglove.FrameTransforms`, `foxglove.PosesInFrame`, `foxglove.SceneUpdate` | the session for Foxglove and rerun to draw ([`foxglove`]) |
 //!
 //! Log times are nanoseconds of haptic time from the session's start (one clock for every
 //! channel); the device's own time is inside its messages.
 //!
 //! The recorder never blocks the haptic thread: records go through a bounded lock-free queue to a
 //! writer thread; a full queue drops the record and counts it, and the count is written to the
-//! file. Chunks are closed every [`CHUNK_SIZE`] bytes, so a session killed mid-way leaves a file
-//! readable up to its last complete chunk. [`reader`] reads a file back.
+//! file. A chunk is closed once a second of log time (its messages grouped by channel: they
+//! compress far better so), so a session killed mid-way leaves a file readable up to its last
+//! complete chunk. [`reader`] reads a file back.
 //!
-//! Uses nothing else of the app: the haptic thread (`live`), the window and headless sessions write
-//! through it; `replay`, `analysis` and `clinic` read through [`reader`].
+//! Uses nothing else of the app but the scene's decoration and the arm's kinematics (`live`, for
+//! [`foxglove`]): the haptic thread (`live`), the window and headless sessions write through it;
+//! `replay`, `analysis` and `clinic` read through [`reader`].
 
+pub mod foxglove;
+pub mod live;
 pub mod reader;
 mod sink;
 
@@ -53,8 +58,16 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
-/// Uncompressed bytes per chunk (about a second of a 1 kHz session).
-pub const CHUNK_SIZE: u64 = 256 * 1024;
+/// The most uncompressed bytes a chunk holds before the MCAP writer closes it; the recorder
+/// closes one every second of log time before that (a second of a session is about 0.5 MiB).
+pub const CHUNK_SIZE: u64 = 4 * 1024 * 1024;
+/// The arm's joints (reconstructed and true) are recorded for the device states whose sequence is
+/// a multiple of this: 100 Hz on a 1 kHz device, the same states on both channels, so they pair
+/// up by `sequence`. A reach lasts a second or more and the arm moves below 10 Hz; every state's
+/// joints would be 40 % of the file (BENCHMARKS.md). The reconstruction itself runs on every state.
+pub const ARM_JOINTS_EVERY: u64 = 10;
+/// zstd's level for the chunks, chosen by measurement (BENCHMARKS.md).
+pub const ZSTD_LEVEL: u32 = 3;
 /// Records the queue holds (≈ 2 s at the full rate of every channel).
 const QUEUE_CAPACITY: usize = 8192;
 
@@ -135,6 +148,15 @@ impl RecordedCue {
             gain: if muted { 0.0 } else { play.level * volume },
         }
     }
+}
+
+/// A haptic tick as the recording holds it (`/haptic/tick`, CDR, `docs/msg/HapticTick.msg`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct HapticTickMsg {
+    /// Tick number.
+    pub tick: u64,
+    /// Sequence of the state sample used (0: none yet).
+    pub state_sequence: u64,
 }
 
 /// One thing to record.
@@ -375,6 +397,15 @@ use rehab_device::timekeeping::rfc3339_now;
 impl Recorder {
     /// Creates the file and starts the writer thread.
     pub fn start(path: &Path, info: SessionInfo) -> Result<Self, RecordingError> {
+        Self::start_with_live(path, info, None)
+    }
+
+    /// The same, also serving the Foxglove channels on a live server's `channels`.
+    pub fn start_with_live(
+        path: &Path,
+        info: SessionInfo,
+        live: Option<live::LiveChannels>,
+    ) -> Result<Self, RecordingError> {
         let io = |source| RecordingError::Io {
             path: path.to_owned(),
             source,
@@ -403,6 +434,7 @@ impl Recorder {
         let mut writer = McapSink::new(BufWriter::new(file), path)?;
         writer.sync = Some(sync);
         writer.write_session(&info)?;
+        writer.set_live(live);
         let shared = Arc::new(RecorderShared {
             queue: ArrayQueue::new(QUEUE_CAPACITY),
             lost: AtomicU64::new(0),
@@ -512,6 +544,7 @@ pub mod topic {
     pub const ARM: &str = "/session/arm";
     /// Sound cues played.
     pub const CUES: &str = "/audio/cues";
+    pub use super::foxglove::foxglove_topic::*;
 }
 
 #[cfg(test)]

@@ -30,8 +30,8 @@ pub enum ReadError {
     },
 }
 
-/// The largest uncompressed chunk a recording may hold, bytes: our recorder writes 256 KiB chunks
-/// (`recording::CHUNK_SIZE`); a header claiming more than 64 MiB is corrupt.
+/// The largest uncompressed chunk a recording may hold, bytes: our recorder writes chunks of a
+/// second (at most `recording::CHUNK_SIZE`, 4 MiB); a header claiming more than 64 MiB is corrupt.
 const MAX_CHUNK_BYTES: u64 = 64 * 1024 * 1024;
 
 /// A chunk decompressed into a buffer no larger than its header says (and at most
@@ -70,6 +70,22 @@ fn checked_chunk(
         ..header
     };
     Ok((header, plain))
+}
+
+/// A haptic tick's number and the state sequence it used: CDR (`HapticTick`), or the JSON of
+/// recordings written before it (`{"tick", "state_sequence"}`; CDR never starts with `{`).
+fn haptic_tick(data: &[u8]) -> Option<(u64, u64)> {
+    if data.first() == Some(&b'{') {
+        let v = serde_json::from_slice::<serde_json::Value>(data).ok()?;
+        let tick = v.get("tick").and_then(serde_json::Value::as_u64)?;
+        let seq = v
+            .get("state_sequence")
+            .and_then(serde_json::Value::as_u64)?;
+        return Some((tick, seq));
+    }
+    decode_cdr::<super::HapticTickMsg>(data, "haptic tick")
+        .ok()
+        .map(|m| (m.tick, m.state_sequence))
 }
 
 /// A recording in memory.
@@ -278,12 +294,8 @@ impl Recording {
             }
             topic::SCENE => self.scenes.push((t, data.to_vec())),
             topic::TICK => {
-                if let Ok(v) = serde_json::from_slice::<serde_json::Value>(data) {
-                    let tick = v.get("tick").and_then(serde_json::Value::as_u64);
-                    let seq = v.get("state_sequence").and_then(serde_json::Value::as_u64);
-                    if let (Some(tick), Some(seq)) = (tick, seq) {
-                        self.ticks.push((t, tick, seq));
-                    }
+                if let Some((tick, seq)) = haptic_tick(data) {
+                    self.ticks.push((t, tick, seq));
                 }
             }
             topic::EVENTS => {

@@ -2,6 +2,8 @@
 //! definitions for the CDR channels, JSON schemas for the rest), one message per record, chunks
 //! pushed to the disk once a second.
 
+use super::foxglove::{FoxgloveView, channels as foxglove_channels};
+use super::live::LiveChannels;
 use super::*;
 
 /// The ROS 2 message definitions the CDR channels use (from `docs/msg/`).
@@ -11,6 +13,7 @@ fn ros2_schema(main: &str) -> String {
         "DeviceState" => include_str!("../../../docs/msg/DeviceState.msg").to_owned(),
         "EmgBlock" => include_str!("../../../docs/msg/EmgBlock.msg").to_owned(),
         "ArmJoints" => include_str!("../../../docs/msg/ArmJoints.msg").to_owned(),
+        "HapticTick" => include_str!("../../../docs/msg/HapticTick.msg").to_owned(),
         "ProxyCommand" => format!(
             "{}\n{}\nMSG: rehab_msgs/Plane\n{plane}",
             include_str!("../../../docs/msg/ProxyCommand.msg"),
@@ -20,12 +23,32 @@ fn ros2_schema(main: &str) -> String {
     }
 }
 
+/// A message waiting for its chunk: channel, sequence, log time, and where its bytes are in the
+/// pending buffer.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    channel: u16,
+    sequence: u32,
+    log_time: u64,
+    bytes: (usize, usize),
+}
+
 pub(super) struct McapSink<W: Write + Seek> {
     writer: mcap::Writer<W>,
     channels: BTreeMap<&'static str, u16>,
     sequence: u32,
     messages: u64,
     path: PathBuf,
+    /// The messages of the chunk being gathered (about a second), written grouped by channel when
+    /// it closes: zstd compresses a run of one channel's messages far better than the channels
+    /// interleaved (BENCHMARKS.md). Each message keeps its sequence, so the order they were
+    /// recorded in is there for anyone who wants it.
+    pending: Vec<Pending>,
+    pending_bytes: Vec<u8>,
+    /// The session in Foxglove's schemas (built from the records as they are written).
+    foxglove: Option<FoxgloveView>,
+    /// Where the Foxglove messages also go live, if a live server runs.
+    live: Option<LiveChannels>,
     /// The file, to push written chunks to the disk once a second and at the end.
     pub(super) sync: Option<std::fs::File>,
 }
@@ -41,6 +64,11 @@ impl<W: Write + Seek> McapSink<W> {
             .library(concat!("rehab ", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(CHUNK_SIZE))
+            // No message index records: 16 bytes per message, uncompressed, after every chunk,
+            // as much as the compressed messages themselves. The chunk indexes stay (the MCAP
+            // spec's "no message indexing available": readers read a chunk whole).
+            .emit_message_indexes(false)
+            .compression_level(ZSTD_LEVEL)
             .create(w)
             .map_err(mcap_err)?;
         let mut channels = BTreeMap::new();
@@ -52,6 +80,7 @@ impl<W: Write + Seek> McapSink<W> {
             (topic::EMG, "EmgBlock"),
             (topic::ARM_JOINTS, "ArmJoints"),
             (topic::ARM_TRUTH, "ArmJoints"),
+            (topic::TICK, "HapticTick"),
         ] {
             let schema = writer
                 .add_schema(
@@ -66,7 +95,6 @@ impl<W: Write + Seek> McapSink<W> {
             channels.insert(topic, id);
         }
         for t in [
-            topic::TICK,
             topic::CONTROL,
             topic::EVENTS,
             topic::SCENE,
@@ -95,14 +123,63 @@ impl<W: Write + Seek> McapSink<W> {
                 .map_err(mcap_err)?;
             channels.insert(t, id);
         }
+        for c in foxglove_channels() {
+            let schema = writer
+                .add_schema(&c.schema.name, &c.schema.encoding, &c.schema.data)
+                .map_err(mcap_err)?;
+            let id = writer
+                .add_channel(schema, c.topic, "protobuf", &empty)
+                .map_err(mcap_err)?;
+            channels.insert(c.topic, id);
+        }
         Ok(Self {
             writer,
             channels,
             sequence: 0,
             messages: 0,
             path: path.to_owned(),
+            pending: Vec::with_capacity(8192),
+            pending_bytes: Vec::with_capacity(1 << 20),
+            foxglove: None,
+            live: None,
             sync: None,
         })
+    }
+
+    /// Also serves the Foxglove messages on `live`'s channels.
+    pub(super) fn set_live(&mut self, live: Option<LiveChannels>) {
+        self.live = live;
+    }
+
+    /// Writes the gathered messages, grouped by channel (each channel's in the order recorded),
+    /// and closes the chunk.
+    pub(super) fn close_chunk(&mut self) -> Result<(), RecordingError> {
+        let mcap_err = |e: mcap::McapError, path: &Path| RecordingError::Mcap {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
+        // A stable sort: within a channel the recorded order stays.
+        self.pending.sort_by_key(|p| p.channel);
+        for p in &self.pending {
+            let data = self
+                .pending_bytes
+                .get(p.bytes.0..p.bytes.1)
+                .unwrap_or_default();
+            self.writer
+                .write_to_known_channel(
+                    &mcap::records::MessageHeader {
+                        channel_id: p.channel,
+                        sequence: p.sequence,
+                        log_time: p.log_time,
+                        publish_time: p.log_time,
+                    },
+                    data,
+                )
+                .map_err(|e| mcap_err(e, &self.path))?;
+        }
+        self.pending.clear();
+        self.pending_bytes.clear();
+        self.writer.flush().map_err(|e| mcap_err(e, &self.path))
     }
 
     pub(super) fn write(
@@ -111,25 +188,20 @@ impl<W: Write + Seek> McapSink<W> {
         log_time: u64,
         data: &[u8],
     ) -> Result<(), RecordingError> {
-        let Some(&channel_id) = self.channels.get(topic) else {
+        let Some(&channel) = self.channels.get(topic) else {
             return Ok(());
         };
         self.sequence = self.sequence.wrapping_add(1);
         self.messages += 1;
-        self.writer
-            .write_to_known_channel(
-                &mcap::records::MessageHeader {
-                    channel_id,
-                    sequence: self.sequence,
-                    log_time,
-                    publish_time: log_time,
-                },
-                data,
-            )
-            .map_err(|e| RecordingError::Mcap {
-                path: self.path.clone(),
-                message: e.to_string(),
-            })
+        let start = self.pending_bytes.len();
+        self.pending_bytes.extend_from_slice(data);
+        self.pending.push(Pending {
+            channel,
+            sequence: self.sequence,
+            log_time,
+            bytes: (start, self.pending_bytes.len()),
+        });
+        Ok(())
     }
 
     pub(super) fn write_json<T: Serialize>(
@@ -156,10 +228,30 @@ impl<W: Write + Seek> McapSink<W> {
         if let Some(arm) = &info.arm {
             self.write_json(topic::ARM, 0, arm)?;
         }
+        let profile = serde_json::from_value(info.profile.clone()).ok();
+        self.foxglove = Some(FoxgloveView::new(profile.as_ref(), info.arm.as_ref()));
         Ok(())
     }
 
+    /// Writes `record` on its channel and what it makes in Foxglove's schemas (also served live).
     pub(super) fn write_record(&mut self, t: u64, record: &Record) -> Result<(), RecordingError> {
+        self.write_own(t, record)?;
+        let Some(mut view) = self.foxglove.take() else {
+            return Ok(());
+        };
+        let mut live = self.live.take();
+        let result = view.on_record(t, record, &mut |topic, t, data| {
+            if let Some(live) = &mut live {
+                live.log(topic, t, data);
+            }
+            self.write(topic, t, data)
+        });
+        self.foxglove = Some(view);
+        self.live = live;
+        result
+    }
+
+    fn write_own(&mut self, t: u64, record: &Record) -> Result<(), RecordingError> {
         match record {
             Record::State(m) => self.write(topic::STATE, t, &encode_cdr(m)),
             Record::Proxy(m) => self.write(topic::PROXY, t, &encode_cdr(m)),
@@ -167,10 +259,13 @@ impl<W: Write + Seek> McapSink<W> {
             Record::Tick {
                 tick,
                 state_sequence,
-            } => self.write_json(
+            } => self.write(
                 topic::TICK,
                 t,
-                &serde_json::json!({"tick": tick, "state_sequence": state_sequence}),
+                &encode_cdr(&HapticTickMsg {
+                    tick: *tick,
+                    state_sequence: *state_sequence,
+                }),
             ),
             Record::Control { command, value } => self.write_json(
                 topic::CONTROL,
@@ -182,8 +277,13 @@ impl<W: Write + Seek> McapSink<W> {
             Record::Status(s) => self.write_json(topic::STATUS, t, s),
             Record::Stats(s) => self.write_json(topic::STATS, t, s),
             Record::Emg(b) => self.write(topic::EMG, t, &encode_cdr(b)),
-            Record::ArmJoints(j) => self.write(topic::ARM_JOINTS, t, &encode_cdr(j)),
-            Record::ArmTruth(j) => self.write(topic::ARM_TRUTH, t, &encode_cdr(j)),
+            Record::ArmJoints(j) if j.sequence % ARM_JOINTS_EVERY == 0 => {
+                self.write(topic::ARM_JOINTS, t, &encode_cdr(j))
+            }
+            Record::ArmTruth(j) if j.sequence % ARM_JOINTS_EVERY == 0 => {
+                self.write(topic::ARM_TRUTH, t, &encode_cdr(j))
+            }
+            Record::ArmJoints(_) | Record::ArmTruth(_) => Ok(()),
             Record::Cue(c) => self.write_json(topic::CUES, t, c),
         }
     }
@@ -232,12 +332,9 @@ impl<W: Write + Seek> McapSink<W> {
                     last_time,
                     &serde_json::json!({"lost": shared.lost.load(Ordering::Relaxed), "messages": self.messages}),
                 )?;
-                // Once a second: the open chunk out and onto the disk, so a crash or a power cut
+                // Once a second: the chunk out and onto the disk, so a crash or a power cut
                 // loses at most the last second.
-                self.writer.flush().map_err(|e| RecordingError::Mcap {
-                    path: path.to_owned(),
-                    message: e.to_string(),
-                })?;
+                self.close_chunk()?;
                 if let Some(file) = &self.sync {
                     file.sync_data().map_err(|source| RecordingError::Io {
                         path: path.to_owned(),
@@ -267,6 +364,7 @@ impl<W: Write + Seek> McapSink<W> {
             last_time,
             &serde_json::json!({"lost": lost_total, "messages": self.messages, "final": true}),
         )?;
+        self.close_chunk()?;
         self.writer.finish().map_err(|e| RecordingError::Mcap {
             path: path.to_owned(),
             message: e.to_string(),

@@ -68,6 +68,8 @@ pub struct WindowOptions {
     /// The ward's recordings directory: each finished recording is copied there with its
     /// SHA-256 into the records.
     pub archive: Option<crate::clinic::archive::RecordingArchive>,
+    /// A Foxglove live server's channels: each session recorded is also served there.
+    pub live: Option<crate::recording::live::LiveChannels>,
 }
 
 /// A recording closed in the background: the console's line, and its archived copy (the local

@@ -60,7 +60,7 @@ impl RehabApp {
         .with_emg(r.link.emg_montage.as_ref())
         .with_arm(arm);
         let path = recording_path(&self.options.data_dir, &info.header);
-        match Recorder::start(&path, info) {
+        match Recorder::start_with_live(&path, info, self.options.live.clone()) {
             Ok(recorder) => {
                 if r.shared
                     .commands

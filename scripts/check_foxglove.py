@@ -1,0 +1,168 @@
+#!/usr/bin/env python3
+"""Check a rehab session recording's Foxglove channels against the session's own channels.
+
+Uses only the standard readers (pip: mcap, mcap-ros2-support, mcap-protobuf-support,
+foxglove-schemas-protobuf), none of this project's code:
+
+- every message of /foxglove/transforms, /foxglove/hand, /foxglove/reference and /foxglove/scene
+  decodes, both with the FileDescriptorSet embedded in the file and with Foxglove's published
+  classes (foxglove-schemas-protobuf), to the same message;
+- the hand's pose and the handle's transform equal the device state logged at the same time
+  (/device/state, CDR) to 1e-9 m; world -> device_base -> handle is there; the reference equals
+  the assistance command's reference at its time;
+- the scene, applied update by update (entities replaced by id, deletions), holds at each
+  /game/scene time an entity for every item of that scene, spheres where the item is.
+
+    python3 scripts/check_foxglove.py SESSION.mcap
+
+Prints counts per channel and exits non-zero with the first mismatch.
+"""
+
+import json
+import sys
+from collections import defaultdict
+
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.PosesInFrame_pb2 import PosesInFrame
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
+from mcap_ros2.decoder import DecoderFactory as Ros2DecoderFactory
+
+PUBLISHED = {
+    "foxglove.FrameTransforms": FrameTransforms,
+    "foxglove.PosesInFrame": PosesInFrame,
+    "foxglove.SceneUpdate": SceneUpdate,
+}
+TOLERANCE = 1e-9
+
+
+def fail(message: str) -> int:
+    print(f"FAIL: {message}")
+    return 1
+
+
+def read(path: str):
+    """Every message by topic: (log time, decoded) in log-time order."""
+    ros2, protobuf = Ros2DecoderFactory(), ProtobufDecoderFactory()
+    decoders = {}
+    by_topic = defaultdict(list)
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
+            enc = channel.message_encoding
+            if enc == "json":
+                value = json.loads(message.data)
+            elif enc in ("cdr", "protobuf"):
+                if channel.id not in decoders:
+                    factory = ros2 if enc == "cdr" else protobuf
+                    decoders[channel.id] = factory.decoder_for(enc, schema)
+                value = decoders[channel.id](message.data)
+                if enc == "protobuf":
+                    published = PUBLISHED[schema.name].FromString(message.data)
+                    if published.SerializeToString(deterministic=True) != value.SerializeToString(
+                        deterministic=True
+                    ):
+                        raise ValueError(f"{channel.topic}: the embedded and published schemas differ")
+            else:
+                raise ValueError(f"{channel.topic}: unknown encoding {enc}")
+            by_topic[channel.topic].append((message.log_time, value))
+    return by_topic
+
+
+def near(a, b) -> bool:
+    return all(abs(x - y) <= TOLERANCE for x, y in zip(a, b))
+
+
+def xyz(v) -> tuple:
+    return (v.x, v.y, v.z)
+
+
+def check_poses(m) -> int:
+    # Two states can share a log time (the haptic thread took both in one tick): a pose is one
+    # of the states logged at its time.
+    states = defaultdict(list)
+    for t, s in m["/device/state"]:
+        dof = min(s.dof, 3)
+        states[t].append(tuple(s.position[i] if i < dof else 0.0 for i in range(3)))
+    hands = m["/foxglove/hand"]
+    if len(hands) < 10:
+        return fail(f"{len(hands)} hand poses")
+    for t, p in hands:
+        if t not in states:
+            return fail(f"a hand pose at {t} ns with no device state then")
+        if p.frame_id != "device_base" or not any(near(xyz(p.poses[0].position), s) for s in states[t]):
+            return fail(f"hand pose at {t} ns: {xyz(p.poses[0].position)} != state {states[t]}")
+    handles, parents = 0, set()
+    for t, msg in m["/foxglove/transforms"]:
+        for tf in msg.transforms:
+            parents.add((tf.parent_frame_id, tf.child_frame_id))
+            if tf.child_frame_id == "handle":
+                handles += 1
+                if not any(near(xyz(tf.translation), s) for s in states.get(t, [])):
+                    return fail(f"handle transform at {t} ns != state {states.get(t)}")
+    if ("world", "device_base") not in parents or ("device_base", "handle") not in parents:
+        return fail(f"the frames world -> device_base -> handle are not all there: {sorted(parents)}")
+    if m.get("/arm/joints") and ("device_base", "arm/forearm") not in parents:
+        return fail("the arm is reconstructed but its segments have no transforms")
+    references = defaultdict(list)
+    for t, a in m["/device/assistance"]:
+        if a.enabled:
+            references[t].append(tuple(a.reference_position[:3]))
+    for t, p in m["/foxglove/reference"]:
+        # The reference pose is one of the assistance commands (on) logged at its time.
+        if not any(near(xyz(p.poses[0].position), r) for r in references.get(t, [])):
+            return fail(f"reference pose at {t} ns does not match an assistance command then")
+    print(f"/foxglove/hand: {len(hands)} poses equal to the device state (1e-9 m)")
+    if handles != len(hands):
+        return fail(f"{handles} handle transforms for {len(hands)} hand poses")
+    print(f"/foxglove/transforms: {handles} handle transforms, frames {sorted(parents)}")
+    print(f"/foxglove/reference: {len(m['/foxglove/reference'])} poses")
+    return 0
+
+
+def check_scene(m) -> int:
+    updates = m["/foxglove/scene"]
+    scenes = m["/game/scene"]
+    if not updates:
+        return fail("no scene updates")
+    entities, i, checked = {}, 0, 0
+    for t, scene in scenes:
+        while i < len(updates) and updates[i][0] <= t:
+            update = updates[i][1]
+            for d in update.deletions:
+                if d.id not in entities:
+                    return fail(f"deletion of {d.id!r} at {updates[i][0]} ns: no such entity")
+                del entities[d.id]
+            for e in update.entities:
+                entities[e.id] = e
+            i += 1
+        seen = defaultdict(int)
+        for item in scene["items"]:
+            # A repeated name's entity is NAME#2, NAME#3, ...
+            seen[item["name"]] += 1
+            n = seen[item["name"]]
+            e = entities.get(item["name"] if n == 1 else f"{item['name']}#{n}")
+            if e is None:
+                return fail(f"scene at {t} ns: item {item['name']!r} has no entity")
+            if "Sphere" in item["shape"]:
+                if not near(xyz(e.spheres[0].pose.position), item["position"]):
+                    return fail(f"scene at {t} ns: {item['name']!r} is not where the item is")
+        checked += 1
+    deletions = sum(len(u.deletions) for _, u in updates)
+    print(f"/foxglove/scene: {len(updates)} updates, {deletions} deletions, {checked} scenes matched")
+    return 0
+
+
+def main() -> int:
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    m = read(sys.argv[1])
+    for topic in ("/foxglove/transforms", "/foxglove/hand", "/foxglove/scene", "/device/state"):
+        if not m.get(topic):
+            return fail(f"no {topic} messages")
+    return check_poses(m) or check_scene(m)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
