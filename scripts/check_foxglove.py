@@ -10,10 +10,15 @@ foxglove-schemas-protobuf), none of this project's code:
 - the hand's pose and the handle's transform equal the device state logged at the same time
   (/device/state, CDR) to 1e-9 m; world -> device_base -> handle is there; the reference equals
   the assistance command's reference at its time;
+- /foxglove/log holds one line per game event (its JSON) and per safety status;
 - the scene, applied update by update (entities replaced by id, deletions), holds at each
   /game/scene time an entity for every item of that scene, spheres where the item is.
 
-    python3 scripts/check_foxglove.py SESSION.mcap
+    python3 scripts/check_foxglove.py SESSION.mcap [--layout docs/foxglove/session_layout.json]
+
+With --layout, also checks that every panel the layout places is configured and that every topic
+and field its panels name is in the recording (a plot of `/device/state.position[0]` needs the
+topic and its field `position`).
 
 Prints counts per channel and exits non-zero with the first mismatch.
 """
@@ -23,6 +28,7 @@ import sys
 from collections import defaultdict
 
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.PosesInFrame_pb2 import PosesInFrame
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.reader import make_reader
@@ -31,6 +37,7 @@ from mcap_ros2.decoder import DecoderFactory as Ros2DecoderFactory
 
 PUBLISHED = {
     "foxglove.FrameTransforms": FrameTransforms,
+    "foxglove.Log": Log,
     "foxglove.PosesInFrame": PosesInFrame,
     "foxglove.SceneUpdate": SceneUpdate,
 }
@@ -153,15 +160,75 @@ def check_scene(m) -> int:
     return 0
 
 
+def check_log(m) -> int:
+    logs = m["/foxglove/log"]
+    events = m["/game/events"]
+    statuses = m["/device/status"]
+    def key(t, kind):
+        return (t, json.dumps(kind, sort_keys=True))
+
+    game = sorted(key(t, json.loads(line.message)) for t, line in logs if line.name == "game")
+    if sorted(key(t, e["kind"]) for t, e in events) != game:
+        return fail(f"{len(game)} game lines in the log for {len(events)} game events, or not the same")
+    device = [line for _, line in logs if line.name == "device"]
+    if len(device) != len(statuses) or not all(d.message.startswith("safety: ") for d in device):
+        return fail(f"{len(device)} device lines in the log for {len(statuses)} status messages")
+    print(f"/foxglove/log: {len(game)} game events, {len(device)} safety statuses")
+    return 0
+
+
+def panels(node):
+    if isinstance(node, str):
+        yield node
+    else:
+        yield from panels(node["first"])
+        yield from panels(node["second"])
+
+
+def check_layout(m, path: str) -> int:
+    with open(path) as f:
+        layout = json.load(f)
+    configs = layout["configById"]
+    for panel in panels(layout["layout"]):
+        if panel not in configs:
+            return fail(f"{path}: panel {panel} is placed but not configured")
+    named = []
+    for panel, config in configs.items():
+        for p in config.get("paths", []):
+            topic, _, field = p["value"].partition(".")
+            named.append((panel, topic, field.split("[")[0]))
+        for topic in config.get("topics", {}):
+            named.append((panel, topic, ""))
+        if "topicToRender" in config:
+            named.append((panel, config["topicToRender"], ""))
+    for panel, topic, field in named:
+        if not m.get(topic):
+            return fail(f"{path}: {panel} names {topic}, which the recording does not have")
+        if field and not hasattr(m[topic][0][1], field):
+            return fail(f"{path}: {panel} plots {topic}.{field}: no such field")
+    print(f"{path}: {len(named)} topics and fields of {len(configs)} panels are in the recording")
+    return 0
+
+
 def main() -> int:
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    layout = None
+    if len(args) == 3 and args[1] == "--layout":
+        layout = args[2]
+        args = args[:1]
+    if len(args) != 1:
         print(__doc__, file=sys.stderr)
         return 2
-    m = read(sys.argv[1])
+    m = read(args[0])
     for topic in ("/foxglove/transforms", "/foxglove/hand", "/foxglove/scene", "/device/state"):
         if not m.get(topic):
             return fail(f"no {topic} messages")
-    return check_poses(m) or check_scene(m)
+    return (
+        check_poses(m)
+        or check_scene(m)
+        or check_log(m)
+        or (check_layout(m, layout) if layout else 0)
+    )
 
 
 if __name__ == "__main__":

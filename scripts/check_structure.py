@@ -32,16 +32,19 @@ CRATE_DIRS = {"rehab-physics": "physics", "rehab-games": "games", "rehab-device"
 
 # Which app folder may use which (the table in app/src/lib.rs).
 ALLOWED = {
-    "recording": set(),
+    "patient": set(),
+    "recording": {"patient"},
     "render": set(),
     "audio": set(),
-    "live": {"recording"},
+    "live": {"recording", "patient"},
     "analysis": {"recording"},
-    "replay": {"live", "recording", "render"},
+    "replay": {"live", "recording", "render", "patient"},
     "clinic": {"analysis", "recording"},
     "ward": set(),
-    "ui": {"live", "clinic", "recording", "render", "audio", "analysis", "replay", "ward"},
-    "cli": {"live", "clinic", "recording", "render", "audio", "analysis", "replay", "ui", "ward"},
+    "ui": {"live", "clinic", "recording", "render", "audio", "analysis", "replay", "ward",
+           "patient"},
+    "cli": {"live", "clinic", "recording", "render", "audio", "analysis", "replay", "ui", "ward",
+            "patient"},
 }
 
 MAX_FILE_LINES = 600

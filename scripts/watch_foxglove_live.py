@@ -18,11 +18,13 @@ import time
 
 import websockets
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.PosesInFrame_pb2 import PosesInFrame
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
 CLASSES = {
     "foxglove.FrameTransforms": FrameTransforms,
+    "foxglove.Log": Log,
     "foxglove.PosesInFrame": PosesInFrame,
     "foxglove.SceneUpdate": SceneUpdate,
 }

@@ -15,12 +15,13 @@
 //!
 //! | folder | job | may use |
 //! |---|---|---|
-//! | [`recording`] | MCAP writer and reader | — |
+//! | [`patient`] | the patient's arm reconstructed from the device, what is drawn over a game | — |
+//! | [`recording`] | MCAP writer and reader, the Foxglove channels and their live server | `patient` |
 //! | [`render`] | the wgpu scene renderer | — |
 //! | [`audio`] | the patient's sound cues, synthesised and played (or silent) | — |
-//! | [`live`] | device link, game, haptic thread, headless session | `recording` |
+//! | [`live`] | device link, game, haptic thread, headless session | `recording`, `patient` |
 //! | [`analysis`] | movement indicators of a CSV or a recording | `recording` |
-//! | [`replay`] | frames and bit-for-bit verification of a recording | `live`, `recording`, `render` |
+//! | [`replay`] | frames and bit-for-bit verification of a recording | `live`, `recording`, `render`, `patient` |
 //! | [`clinic`] | records (SQLite) and reports | `analysis`, `recording` |
 //! | [`ward`] | the therapist's ward: every station's card, fed through the ward's router | — |
 //! | [`ui`] | window, console, panels, assistant, ward view | all but `cli` |
@@ -31,6 +32,7 @@ pub mod audio;
 pub mod cli;
 pub mod clinic;
 pub mod live;
+pub mod patient;
 pub mod recording;
 pub mod render;
 pub mod replay;

@@ -10,7 +10,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::live::arm::ArmTracker;
+use rehab_app::patient::arm::ArmTracker;
 #[path = "support/golden.rs"]
 mod golden;
 

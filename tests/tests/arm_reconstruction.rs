@@ -2,7 +2,7 @@
 //! measured against the virtual patient's own arm: the clock game on the planar robot and the
 //! drinking task on the 3D end-effector, healthy and moderate patients, sensor noise on (the
 //! encoders' quantisation, the force sensor's noise, the accelerometer's 0.02 m/s²). The app's
-//! tracker (`rehab_app::live::arm::ArmTracker`) reads each tick's state message exactly as the
+//! tracker (`rehab_app::patient::arm::ArmTracker`) reads each tick's state message exactly as the
 //! haptic thread does.
 //!
 //! 004 §4.5: RMSE 8.3·10⁻³ rad on average against an optoelectronic system; asserted here for
@@ -10,7 +10,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::live::arm::ArmTracker;
+use rehab_app::patient::arm::ArmTracker;
 use rehab_device::control_loop::LoopCommand;
 use rehab_device::driver::Device;
 use rehab_device::patient::PatientPreset;

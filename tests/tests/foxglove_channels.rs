@@ -85,7 +85,12 @@ fn every_foxglove_channel_decodes_with_the_standard_readers_and_matches_the_sess
     let _turn = serial();
     let Some(python) = python() else { return };
     let file = recorded("foxglove-readers");
-    let report = run_python(&python, "scripts/check_foxglove.py", &[file.as_os_str()]);
+    let layout = repo("docs/foxglove/session_layout.json");
+    let report = run_python(
+        &python,
+        "scripts/check_foxglove.py",
+        &[file.as_os_str(), "--layout".as_ref(), layout.as_os_str()],
+    );
     // About 6 s of poses at 100 Hz, each equal to its device state.
     let poses: usize = report
         .lines()
@@ -95,6 +100,8 @@ fn every_foxglove_channel_decodes_with_the_standard_readers_and_matches_the_sess
         .unwrap_or(0);
     assert!((500..=700).contains(&poses), "{report}");
     assert!(report.contains("arm/forearm"), "{report}");
+    assert!(report.contains("/foxglove/log: "), "{report}");
+    assert!(report.contains("session_layout.json: "), "{report}");
     // And the whole file, every channel, with the generic check.
     let all = run_python(&python, "scripts/check_mcap.py", &[file.as_os_str()]);
     for topic in [

@@ -138,7 +138,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         &options.patient_id,
     )
     .with_emg(link.emg_montage.as_ref())
-    .with_arm(crate::live::arm::recorded_arm(
+    .with_arm(crate::patient::arm::recorded_arm(
         &link.profile,
         game.arm(),
         options.limbs.as_ref(),

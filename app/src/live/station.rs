@@ -3,9 +3,9 @@
 //! the arming that follows the device's heartbeat check. The window and headless sessions both run
 //! one; neither starts, arms or stops the haptic thread itself.
 
-use crate::live::arm::ArmTracker;
 use crate::live::device_link::{DeviceChoice, DeviceLink, LinkError, connect};
 use crate::live::haptic::{ArmSetup, HapticCommand, HapticShared, HapticStats, run_haptic_loop};
+use crate::patient::arm::ArmTracker;
 use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceStreams;

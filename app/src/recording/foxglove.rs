@@ -20,11 +20,11 @@
 //! reconstructed joints; the scene at the game's snapshot rate.
 
 use super::Record;
-use crate::live::arm::ArmTracker;
-use crate::live::decoration::{DecorationState, SceneDecoration};
+use crate::patient::arm::ArmTracker;
+use crate::patient::decoration::{DecorationState, SceneDecoration};
 use foxglove::Encode;
 use foxglove::schemas::{
-    Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, LinePrimitive,
+    Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, LinePrimitive, Log,
     Point3, Pose, PosesInFrame, Quaternion, SceneEntity, SceneEntityDeletion, SceneUpdate,
     SpherePrimitive, TextPrimitive, Timestamp, Vector3,
 };
@@ -57,6 +57,8 @@ pub mod foxglove_topic {
     pub const REFERENCE: &str = "/foxglove/reference";
     /// `foxglove.SceneUpdate`: the game's scene as the patient saw it.
     pub const SCENE: &str = "/foxglove/scene";
+    /// `foxglove.Log`: the game's events and the device's safety changes (Foxglove's Log panel).
+    pub const LOG: &str = "/foxglove/log";
 }
 
 /// A Foxglove channel: its topic and its schema (`foxglove.*`, protobuf).
@@ -76,6 +78,7 @@ pub fn channels() -> Vec<FoxgloveChannel> {
         (t::HAND, PosesInFrame::get_schema()),
         (t::REFERENCE, PosesInFrame::get_schema()),
         (t::SCENE, SceneUpdate::get_schema()),
+        (t::LOG, Log::get_schema()),
     ]
     .into_iter()
     .filter_map(|(topic, schema)| schema.map(|schema| FoxgloveChannel { topic, schema }))
@@ -183,6 +186,36 @@ impl FoxgloveView {
                     t,
                     foxglove_topic::TRANSFORMS,
                     &FrameTransforms { transforms },
+                    emit,
+                )
+            }
+            Record::Event(e) => {
+                let message = serde_json::to_string(&e.kind).unwrap_or_default();
+                self.send(
+                    t,
+                    foxglove_topic::LOG,
+                    &log(t, LOG_INFO, "game", message),
+                    emit,
+                )
+            }
+            Record::Status(s) => {
+                use rehab_device::control_loop::SafetyState;
+                let level = match s.state {
+                    SafetyState::Idle | SafetyState::Armed => LOG_INFO,
+                    SafetyState::Stopping | SafetyState::Stopped => LOG_WARNING,
+                    SafetyState::Fault => LOG_ERROR,
+                };
+                let state = serde_json::to_value(s.state).unwrap_or_default();
+                let state = state.as_str().unwrap_or("unknown");
+                let message = if s.cause.is_empty() || s.cause == "none" {
+                    format!("safety: {state}")
+                } else {
+                    format!("safety: {state} ({})", s.cause)
+                };
+                self.send(
+                    t,
+                    foxglove_topic::LOG,
+                    &log(t, level, "device", message),
                     emit,
                 )
             }
@@ -333,6 +366,22 @@ fn segment(t: u64, child: &str, from: [f64; 3], to: [f64; 3]) -> FrameTransform 
     let along = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
     let rotation = quaternion(rotation_onto(V3::x(), along));
     transform(t, DEVICE_FRAME, child, from, rotation)
+}
+
+/// `foxglove.Log`'s levels.
+const LOG_INFO: i32 = 2;
+const LOG_WARNING: i32 = 3;
+const LOG_ERROR: i32 = 4;
+
+fn log(t: u64, level: i32, name: &str, message: String) -> Log {
+    Log {
+        timestamp: Some(timestamp(t)),
+        level,
+        message,
+        name: name.into(),
+        file: String::new(),
+        line: 0,
+    }
 }
 
 fn poses(t: u64, p: [f64; 3]) -> PosesInFrame {

@@ -30,9 +30,9 @@
 //! compress far better so), so a session killed mid-way leaves a file readable up to its last
 //! complete chunk. [`reader`] reads a file back.
 //!
-//! Uses nothing else of the app but the scene's decoration and the arm's kinematics (`live`, for
-//! [`foxglove`]): the haptic thread (`live`), the window and headless sessions write through it;
-//! `replay`, `analysis` and `clinic` read through [`reader`].
+//! May use: `patient` (the scene's decoration and the arm, for [`foxglove`]). The haptic thread
+//! (`live`), the window and headless sessions write through it; `replay`, `analysis` and `clinic`
+//! read through [`reader`].
 
 pub mod foxglove;
 pub mod live;

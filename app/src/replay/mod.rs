@@ -2,11 +2,12 @@
 //! and verification that the game and its haptic world reproduce the recorded scenes and proxy
 //! commands bit for bit.
 //!
-//! May use: `live` (the same game and haptic core as the session), `recording`, `render`.
+//! May use: `live` (the same game and haptic core as the session), `recording`, `render`,
+//! `patient` (the arm and the decoration the window drew).
 
-use crate::live::decoration::{DecorationState, SceneDecoration};
 use crate::live::game::{Game, proxy_command};
 use crate::live::haptic::{AssistanceLatch, HapticCommand, HapticCore};
+use crate::patient::decoration::{DecorationState, SceneDecoration};
 use crate::recording::reader::{ReadError, Recording};
 use crate::render::{Camera, OffscreenRenderer, RenderError, RenderQuality};
 use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg, encode_cdr};
@@ -128,7 +129,7 @@ pub fn render_frames(
 pub struct ReplayedScenes<'a> {
     recording: &'a Recording,
     /// The reconstructed arm (a recording that has one).
-    arm: Option<crate::live::arm::ArmTracker>,
+    arm: Option<crate::patient::arm::ArmTracker>,
     decoration: SceneDecoration,
     current: Option<Scene>,
     /// The next scene, the arm joints and the state in use.
@@ -141,7 +142,7 @@ impl<'a> ReplayedScenes<'a> {
         let arm = (!recording.arm_joints.is_empty())
             .then(|| {
                 let geometry = recording.arm_geometry();
-                crate::live::arm::ArmTracker::new(&geometry).ok()
+                crate::patient::arm::ArmTracker::new(&geometry).ok()
             })
             .flatten();
         Self {

@@ -11,8 +11,8 @@
 //! Per tick the thread does not log or lock against the UI. It allocates only when it builds a
 //! snapshot (60 Hz) and rarely inside rapier (buffers growing to their high-water mark).
 
-use crate::live::arm::ArmTracker;
 use crate::live::game::{Game, GameOutput, assistance_command, proxy_command};
+use crate::patient::arm::ArmTracker;
 use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceClient;
@@ -237,7 +237,7 @@ impl ArmSetup {
     /// it has none). An arm that cannot be reconstructed keeps the last tracker (the games check
     /// their arms' ranges first, so this is not expected).
     fn follow(&mut self, game_arm: Option<&ArmGeometry>) {
-        let geometry = crate::live::arm::session_arm(game_arm, self.limbs.as_ref());
+        let geometry = crate::patient::arm::session_arm(game_arm, self.limbs.as_ref());
         match ArmTracker::for_device(&self.profile, &geometry) {
             Ok(t) => self.tracker = t,
             Err(e) => tracing::warn!("the arm cannot be reconstructed for this game: {e}"),

@@ -161,10 +161,46 @@ fn repeated_names_get_their_own_ids_and_shapes_their_primitives() {
 #[test]
 fn every_channel_has_a_protobuf_schema_with_its_descriptor() {
     let channels = channels();
-    assert_eq!(channels.len(), 4);
+    assert_eq!(channels.len(), 5);
     for c in channels {
         assert_eq!(c.schema.encoding, "protobuf");
         assert!(c.schema.name.starts_with("foxglove."), "{}", c.schema.name);
         assert!(!c.schema.data.is_empty());
     }
+}
+
+#[test]
+fn game_events_and_safety_changes_go_to_the_log() {
+    use rehab_device::control_loop::{SafetyCause, SafetyState};
+    use rehab_device::protocol::StatusMsg;
+    let mut view = FoxgloveView::new(None, None);
+    let event = Record::Event(rehab_games::event::GameEvent {
+        time: 1.0,
+        kind: rehab_games::event::EventKind::TargetShown {
+            reach: 0,
+            direction: "N".into(),
+        },
+    });
+    let sent = run(&mut view, 5, &event);
+    let log = Log::decode(sent[0].2.as_slice()).unwrap();
+    assert_eq!(
+        (sent[0].0, log.level, log.name.as_str()),
+        (foxglove_topic::LOG, 2, "game")
+    );
+    assert!(log.message.contains("target_shown"), "{}", log.message);
+    let stop = Record::Status(StatusMsg::new(
+        1.0,
+        SafetyState::Stopped,
+        SafetyCause::Watchdog,
+    ));
+    let log = Log::decode(run(&mut view, 6, &stop)[0].2.as_slice()).unwrap();
+    assert_eq!(log.level, 3);
+    assert!(
+        log.message.starts_with("safety: stopped (watchdog"),
+        "{}",
+        log.message
+    );
+    let armed = Record::Status(StatusMsg::new(2.0, SafetyState::Armed, SafetyCause::None));
+    let log = Log::decode(run(&mut view, 7, &armed)[0].2.as_slice()).unwrap();
+    assert_eq!((log.level, log.message.as_str()), (2, "safety: armed"));
 }

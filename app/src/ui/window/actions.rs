@@ -114,7 +114,7 @@ impl RehabApp {
         // The arm reconstructed: the game's, with the patient's own limb lengths (their record).
         let limbs = self.console.patient_limbs;
         let arm = self.running.as_ref().and_then(|r| {
-            crate::live::arm::recorded_arm(&r.link.profile, game.arm(), limbs.as_ref())
+            crate::patient::arm::recorded_arm(&r.link.profile, game.arm(), limbs.as_ref())
         });
         let recording = self.begin_recording(exercise, game_kind, arm);
         let Some(r) = &self.running else {

@@ -140,7 +140,7 @@ pub struct RehabApp {
     sound: crate::audio::SoundBoard,
     /// What the patient view draws over the game for the connected device (its wires), built
     /// once at connect.
-    decoration: crate::live::decoration::SceneDecoration,
+    decoration: crate::patient::decoration::SceneDecoration,
 }
 
 impl RehabApp {
@@ -257,7 +257,7 @@ impl RehabApp {
                 // NeReBot's rhythm (001 §V) is on by default on a wire-driven robot.
                 self.console.sound.rhythm = r.link.profile.is_wire_driven();
                 self.decoration =
-                    crate::live::decoration::SceneDecoration::for_profile(Some(&r.link.profile));
+                    crate::patient::decoration::SceneDecoration::for_profile(Some(&r.link.profile));
                 self.running = Some(r);
                 self.error = None;
                 self.last_state_at = ctx.input(|i| i.time);

@@ -2,7 +2,7 @@
 //! the assistant's words, the 3D scene (the mouse as the hand) and the view choice.
 
 use super::*;
-use crate::live::decoration::DecorationState;
+use crate::patient::decoration::DecorationState;
 use crate::ui::console::PatientViewStyle;
 
 impl RehabApp {
@@ -173,7 +173,7 @@ impl RehabApp {
     }
 
     /// The game's scene with the arm, NeReBot's wires (a wire-driven robot) and the force arrow
-    /// at the hand, as the replay draws it (`live::decoration::SceneDecoration`); the room at rest
+    /// at the hand, as the replay draws it (`patient::decoration::SceneDecoration`); the room at rest
     /// without a game.
     pub(super) fn decorated_scene(&self, snapshot: Option<&Snapshot>) -> Scene {
         let Some(s) = snapshot else {
