@@ -34,6 +34,7 @@
 //! (`live`), the window and headless sessions write through it; `replay`, `analysis` and `clinic`
 //! read through [`reader`].
 
+mod disk_sync;
 pub mod foxglove;
 pub mod live;
 pub mod reader;
@@ -68,8 +69,8 @@ pub const CHUNK_SIZE: u64 = 4 * 1024 * 1024;
 pub const ARM_JOINTS_EVERY: u64 = 10;
 /// zstd's level for the chunks, chosen by measurement (BENCHMARKS.md).
 pub const ZSTD_LEVEL: u32 = 3;
-/// Records the queue holds (≈ 2 s at the full rate of every channel).
-const QUEUE_CAPACITY: usize = 8192;
+/// Records the queue holds (≈ 3 s at the full rate of every channel, ≈ 5 MB).
+const QUEUE_CAPACITY: usize = 16384;
 
 /// Errors of the recorder.
 #[derive(Debug, thiserror::Error)]
@@ -432,7 +433,7 @@ impl Recorder {
             })?;
         let sync = file.try_clone().map_err(io)?;
         let mut writer = McapSink::new(BufWriter::new(file), path)?;
-        writer.sync = Some(sync);
+        writer.sync = Some(disk_sync::DiskSync::start(sync).map_err(io)?);
         writer.write_session(&info)?;
         writer.set_live(live);
         let shared = Arc::new(RecorderShared {

@@ -50,7 +50,7 @@ pub(super) struct McapSink<W: Write + Seek> {
     /// Where the Foxglove messages also go live, if a live server runs.
     live: Option<LiveChannels>,
     /// The file, to push written chunks to the disk once a second and at the end.
-    pub(super) sync: Option<std::fs::File>,
+    pub(super) sync: Option<disk_sync::DiskSync>,
 }
 
 impl<W: Write + Seek> McapSink<W> {
@@ -335,8 +335,8 @@ impl<W: Write + Seek> McapSink<W> {
                 // Once a second: the chunk out and onto the disk, so a crash or a power cut
                 // loses at most the last second.
                 self.close_chunk()?;
-                if let Some(file) = &self.sync {
-                    file.sync_data().map_err(|source| RecordingError::Io {
+                if let Some(sync) = &mut self.sync {
+                    sync.request().map_err(|source| RecordingError::Io {
                         path: path.to_owned(),
                         source,
                     })?;
@@ -373,8 +373,8 @@ impl<W: Write + Seek> McapSink<W> {
         let sync = self.sync.take();
         // Dropping the writer flushes the file's buffer before its size is read.
         drop(self);
-        if let Some(file) = sync {
-            file.sync_all().map_err(|source| RecordingError::Io {
+        if let Some(sync) = sync {
+            sync.finish().map_err(|source| RecordingError::Io {
                 path: path.to_owned(),
                 source,
             })?;
