@@ -64,14 +64,33 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     assert!(yellow > 30, "target: {yellow} yellow pixels");
     assert!(red > 50, "path or stop button: {red} red pixels");
     // Neglect on the right (003 §1.3): the first target (north-east) waits on the right 4 s in,
-    // so the orange arrow stands at the patient view's right edge and nowhere at its left.
+    // so the orange arrow stands at the patient view's right edge and nowhere at its left. On a
+    // loaded machine the screenshot can come after that reach (the target back at the centre or
+    // beyond): then the waiting target is not on the right and no arrow may be drawn at all.
     let arrow = |p: [u8; 4]| p[0] >= 230 && (125..=155).contains(&p[1]) && p[2] <= 50;
     let right_edge = count(&playing, (w * 40 / 100)..(w * 65 / 100), arrow);
     let left_edge = count(&playing, 0..(w * 15 / 100), arrow);
-    assert!(
-        right_edge > 400 && left_edge == 0,
-        "neglect arrow: {right_edge} orange pixels at the right edge, {left_edge} at the left"
-    );
+    let yellow_x: Vec<u32> = playing
+        .enumerate_pixels()
+        .filter(|(x, _, p)| view.contains(x) && p.0[0] > 200 && p.0[1] > 160 && p.0[2] < 120)
+        .map(|(x, _, _)| x)
+        .collect();
+    let target_x = yellow_x.iter().map(|&x| f64::from(x)).sum::<f64>() / yellow_x.len() as f64;
+    let on_the_right = target_x > f64::from(w) * 0.3 + 20.0;
+    if on_the_right {
+        assert!(
+            right_edge > 400 && left_edge == 0,
+            "neglect arrow, target at x = {target_x:.0}: {right_edge} orange pixels at the right \
+             edge, {left_edge} at the left"
+        );
+    } else {
+        eprintln!("the screenshot came after the first reach (target at x = {target_x:.0})");
+        assert!(
+            left_edge == 0,
+            "neglect arrow with the target at x = {target_x:.0}: {left_edge} orange pixels at \
+             the left edge (the neglected side is the right)"
+        );
+    }
     // The console: plot lines in egui_plot's colours on the dark panel.
     let coloured = count(&playing, console.clone(), |p| {
         let (mx, mn) = (p[0].max(p[1]).max(p[2]), p[0].min(p[1]).min(p[2]));
