@@ -23,6 +23,7 @@ topic and its field `position`).
 Prints counts per channel and exits non-zero with the first mismatch.
 """
 
+import bisect
 import json
 import sys
 from collections import defaultdict
@@ -42,6 +43,8 @@ PUBLISHED = {
     "foxglove.SceneUpdate": SceneUpdate,
 }
 TOLERANCE = 1e-9
+# The hand's pose at most this often (app/src/recording/foxglove.rs POSE_PERIOD_NS).
+POSE_PERIOD_NS = 10_000_000
 
 
 def fail(message: str) -> int:
@@ -99,6 +102,17 @@ def check_poses(m) -> int:
             return fail(f"a hand pose at {t} ns with no device state then")
         if p.frame_id != "device_base" or not any(near(xyz(p.poses[0].position), s) for s in states[t]):
             return fail(f"hand pose at {t} ns: {xyz(p.poses[0].position)} != state {states[t]}")
+    # The rate rule, exact whatever the machine's load: the first pose is at the first state, and
+    # each next one at the first state logged 10 ms or more after it (POSE_PERIOD_NS).
+    times = sorted(states)
+    expected, i = [], 0
+    while i < len(times):
+        expected.append(times[i])
+        i = bisect.bisect_left(times, times[i] + POSE_PERIOD_NS, i + 1)
+    got = [t for t, _ in hands]
+    if got != expected:
+        where = next((k for k, (a, b) in enumerate(zip(got, expected)) if a != b), min(len(got), len(expected)))
+        return fail(f"{len(got)} hand poses where the {POSE_PERIOD_NS / 1e6:g} ms rule gives {len(expected)}: they part at pose {where}")
     handles, parents = 0, set()
     for t, msg in m["/foxglove/transforms"]:
         for tf in msg.transforms:

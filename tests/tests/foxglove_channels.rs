@@ -91,14 +91,16 @@ fn every_foxglove_channel_decodes_with_the_standard_readers_and_matches_the_sess
         "scripts/check_foxglove.py",
         &[file.as_os_str(), "--layout".as_ref(), layout.as_os_str()],
     );
-    // About 6 s of poses at 100 Hz, each equal to its device state.
+    // About 6 s of poses at 100 Hz, each equal to its device state; the script checks the 10 ms
+    // rule exactly against the states' log times, so a loaded machine (states in bursts) gives
+    // fewer, never more.
     let poses: usize = report
         .lines()
         .find_map(|l| l.strip_prefix("/foxglove/hand: "))
         .and_then(|l| l.split_whitespace().next())
         .and_then(|n| n.parse().ok())
         .unwrap_or(0);
-    assert!((500..=700).contains(&poses), "{report}");
+    assert!((300..=700).contains(&poses), "{report}");
     assert!(report.contains("arm/forearm"), "{report}");
     assert!(report.contains("/foxglove/log: "), "{report}");
     assert!(report.contains("session_layout.json: "), "{report}");

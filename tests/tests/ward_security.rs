@@ -9,7 +9,7 @@
 use rehab_app::ward::{Attention, WardBoard, WardWatch};
 use rehab_device::client::{DeviceClient, DeviceStreams};
 use rehab_device::control_loop::SafetyState;
-use rehab_device::protocol::ControlAction;
+use rehab_device::protocol::{ControlAction, SessionSummaryMsg};
 use rehab_device::ward::configs::read_config;
 use rehab_device::zenoh_config::ZenohArgs;
 use rehab_tests::process::{
@@ -19,6 +19,7 @@ use rehab_tests::process::{
 use std::os::unix::process::CommandExt as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use zenoh::Wait as _;
 
@@ -610,16 +611,15 @@ fn board_until(
 
 #[test]
 fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_station_plays_on() {
-    use rehab_device::protocol::{PROTOCOL_VERSION, SessionSummaryMsg};
+    use rehab_device::protocol::PROTOCOL_VERSION;
     let _turn = serial();
     let ward = Ward::new("faults");
-    let mut router = ward.router("zenoh/router.json5");
+    let router = ward.router("zenoh/router.json5");
     let local = format!("tcp/127.0.0.1:{}", free_port());
     let mut bed1 = ward.station("bed1", &local);
     let (app, app_streams) =
         DeviceClient::connect(ZenohArgs::client_of(&local).config().unwrap(), "bed1").unwrap();
     app.wait_alive(Duration::from_secs(20)).unwrap();
-    let mut sequence = 0;
     let summary = SessionSummaryMsg {
         version: PROTOCOL_VERSION,
         patient: "p-17".into(),
@@ -630,12 +630,49 @@ fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_statio
         elapsed: 30.0,
         idle_alert: false,
     };
-    // The station's app: heartbeats and its session summary, as the window sends them.
+    // The station's app: heartbeats from a thread of their own every 2 ms, as the window's haptic
+    // thread sends its commands (the device's watchdog is 20 ms: a test loop that also polls the
+    // ward's events missed it on a loaded 2-core machine), and its session summary.
+    let beating = AtomicBool::new(true);
+    std::thread::scope(|threads| {
+        // Stops the heartbeats however the test's body ends (a failed assertion included), so the
+        // scope can join the thread.
+        let _stop = StopOnDrop(&beating);
+        threads.spawn(|| {
+            let mut sequence = 0;
+            while beating.load(Ordering::Relaxed) {
+                sequence += 1;
+                let _ = app.heartbeat(sequence);
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        });
+        router_and_station_faults(&ward, router, &mut bed1, &app, &app_streams, &summary);
+    });
+}
+
+/// Sets the flag to false when dropped.
+struct StopOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Relaxed);
+    }
+}
+
+/// The body of the test above, with the station's heartbeats going on a thread of their own.
+fn router_and_station_faults(
+    ward: &Ward,
+    mut router: KillOnDrop,
+    bed1: &mut KillOnDrop,
+    app: &DeviceClient,
+    app_streams: &DeviceStreams,
+    summary: &SessionSummaryMsg,
+) {
+    let mut sent = 0;
     let mut station_app = || {
-        sequence += 1;
-        app.heartbeat(sequence).unwrap();
-        if sequence % 5 == 0 {
-            app.send_session_summary(&summary).unwrap();
+        sent += 1;
+        if sent % 5 == 0 {
+            app.send_session_summary(summary).unwrap();
         }
     };
     let watch = ward.console_watch();
@@ -660,7 +697,7 @@ fn the_ward_view_sees_a_lost_router_or_station_within_two_seconds_and_the_statio
     assert_eq!((session.patient.as_str(), session.done), ("p-17", 2));
     // The station armed by its own app (the loop is local).
     app.control(ControlAction::Arm).unwrap();
-    assert!(armed_within(&app_streams, 5.0, &mut station_app));
+    assert!(armed_within(app_streams, 5.0, &mut station_app));
 
     // The router dies: the card says so within 2 s; the station's loop goes on, still armed.
     rehab_tests::process::kill_and_reap(&mut router.0);
