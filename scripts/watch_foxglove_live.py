@@ -4,10 +4,13 @@
 A client of the documented protocol (subprotocol `foxglove.sdk.v1`) written with the
 `websockets` package (pip), none of this project's code: it waits for the server to advertise
 TOPIC, subscribes to it, and counts the messages it receives for SECONDS, decoding each with
-Foxglove's published protobuf classes (foxglove-schemas-protobuf). Prints the rate and exits
-non-zero when no message came or one did not decode.
+Foxglove's published protobuf classes (foxglove-schemas-protobuf), or a CDR channel with the
+ROS 2 message definition the server advertised (mcap-ros2-support's decoder, what Foxglove does
+with a `ros2msg` schema). Prints the rate and exits non-zero when no message came or one did not
+decode.
 
     python3 scripts/watch_foxglove_live.py ws://127.0.0.1:8765 /foxglove/hand 3
+    python3 scripts/watch_foxglove_live.py ws://127.0.0.1:8765 /device/state 3
 """
 
 import asyncio
@@ -17,6 +20,7 @@ import sys
 import time
 
 import websockets
+from mcap_ros2._dynamic import generate_dynamic
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.PosesInFrame_pb2 import PosesInFrame
@@ -46,7 +50,10 @@ async def watch(url: str, topic: str, seconds: float) -> int:
                     for c in msg["channels"]:
                         if c["topic"] == topic:
                             channel = c
-        cls = CLASSES[channel["schemaName"]]
+        if channel["encoding"] == "cdr":
+            decode = generate_dynamic(channel["schemaName"], channel["schema"])[channel["schemaName"]]
+        else:
+            decode = CLASSES[channel["schemaName"]].FromString
         await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": channel["id"]}]}))
         count, first, last_time = 0, None, None
         start = time.monotonic()
@@ -60,7 +67,7 @@ async def watch(url: str, topic: str, seconds: float) -> int:
             subscription, log_time = struct.unpack_from("<IQ", frame, 1)
             if subscription != 1:
                 continue
-            message = cls.FromString(frame[13:])
+            message = decode(frame[13:])
             if first is None:
                 first = message
             if last_time is not None and log_time < last_time:
@@ -74,6 +81,8 @@ async def watch(url: str, topic: str, seconds: float) -> int:
         if first is not None and channel["schemaName"] == "foxglove.PosesInFrame":
             p = first.poses[0].position
             print(f"first: frame {first.frame_id}, position ({p.x:.4f}, {p.y:.4f}, {p.z:.4f}) m")
+        elif first is not None and channel["encoding"] == "cdr":
+            print(f"first: version {first.version}, dof {first.dof}, time {first.time:.3f} s, position {list(first.position)[:first.dof]}")
         return 0 if count > 0 else 1
 
 

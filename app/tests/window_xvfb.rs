@@ -76,8 +76,13 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
         .map(|(x, _, _)| x)
         .collect();
     let target_x = yellow_x.iter().map(|&x| f64::from(x)).sum::<f64>() / yellow_x.len() as f64;
-    let on_the_right = target_x > f64::from(w) * 0.3 + 20.0;
+    // The view's middle is at 0.3 w; the north-east target stands about 100 px right of it. The
+    // centre target (after the first reach) sits a few tens of px right of the middle in this
+    // camera, and the app draws the arrow only beyond its side margin: "on the right" here is
+    // clearly right, where the arrow must be.
+    let on_the_right = target_x > f64::from(w) * 0.3 + 60.0;
     if on_the_right {
+        eprintln!("the north-east target waits at x = {target_x:.0}");
         assert!(
             right_edge > 400 && left_edge == 0,
             "neglect arrow, target at x = {target_x:.0}: {right_edge} orange pixels at the right \

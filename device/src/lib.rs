@@ -6,6 +6,8 @@
 //! - The driver interface every robot implements (the simulator and the DAQ driver), the
 //!   fixed-rate control loop with its statistics, the safety layer, the zenoh protocol and node,
 //!   and the device process's command line.
+//! - The Foxglove live view ([`foxglove_live`]): Foxglove's WebSocket server, fed by the device's
+//!   publisher (`rehab-device --foxglove-live`) or the app's recorder.
 //!
 //! # What does not
 //! Control laws (they are pure functions in `rehab-physics`), games and rendering.
@@ -16,6 +18,7 @@ pub mod control_loop;
 pub mod daq;
 pub mod driver;
 pub mod emg;
+pub mod foxglove_live;
 pub mod network;
 pub mod patient;
 pub mod profile;

@@ -28,6 +28,7 @@ pub mod game;
 pub mod gates;
 pub mod maze;
 pub mod metrics;
+pub mod parameters;
 pub mod plan;
 pub mod scene;
 pub mod slosh;

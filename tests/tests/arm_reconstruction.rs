@@ -10,7 +10,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rehab_app::patient::arm::ArmTracker;
+use rehab_app::patient::arm::{ArmTracker, PlacedArm};
 use rehab_device::control_loop::LoopCommand;
 use rehab_device::driver::Device;
 use rehab_device::patient::PatientPreset;
@@ -233,7 +233,7 @@ fn a_recorded_session_holds_the_reconstructed_and_the_true_arm() {
     }
     // The avatar is drawn from these joints: its hand is within 1 mm of the device's hand at every
     // sample (the window's snapshot and the replay both draw the arm from the same joints).
-    let avatar = ArmTracker::new(&ArmGeometry::default()).unwrap();
+    let avatar = PlacedArm::new(&ArmGeometry::default()).unwrap();
     let states: HashMap<u64, [f64; 3]> = r
         .states
         .iter()

@@ -9,7 +9,8 @@
 //! - `scripts/check_rerun.py` converts the file with rerun's own MCAP loader (`rerun mcap
 //!   convert`) and finds the handle's transform and the hand's pose with one sample per message;
 //! - `scripts/watch_foxglove_live.py`, a client of the documented protocol (`websockets`),
-//!   subscribes to the hand's pose of a running headless session.
+//!   subscribes to the hand's pose of a running headless session, and to the hand's pose and the
+//!   state stream of a device process (`rehab-device --foxglove-live`) running on its own.
 //!
 //! The Python packages are in the venv `scripts/test` makes (`REHAB_PYTHON`); without it the
 //! tests say so and skip, since a clinic's PC need not reach PyPI.
@@ -17,7 +18,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 #![allow(clippy::disallowed_methods)] // Wall-clock timeouts of a test harness.
 
-use rehab_tests::process::{KillOnDrop, rehab_binary, serial};
+use rehab_tests::process::{KillOnDrop, device_binary, rehab_binary, serial};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -139,6 +140,33 @@ fn rerun_loads_the_handles_transform_and_the_hands_pose_with_every_sample() {
     assert!(report.contains("hand pose: "), "{report}");
 }
 
+/// The address a process printed for its live view (`foxglove live: ws://…`).
+fn live_url(stdout: std::process::ChildStdout) -> String {
+    let url = BufReader::new(stdout)
+        .lines()
+        .map_while(Result::ok)
+        .find_map(|line| line.strip_prefix("foxglove live: ").map(str::to_owned))
+        .expect("the process said where its live view listens");
+    assert!(url.starts_with("ws://127.0.0.1:"), "{url}: not on loopback");
+    url
+}
+
+/// `watch_foxglove_live.py`'s report of `topic` for `seconds`, and its rate (messages/s).
+fn watch(python: &Path, url: &str, topic: &str, seconds: &str) -> (String, f64) {
+    let report = run_python(
+        python,
+        "scripts/watch_foxglove_live.py",
+        &[url.as_ref(), topic.as_ref(), seconds.as_ref()],
+    );
+    let rate = report
+        .split('(')
+        .nth(1)
+        .and_then(|r| r.split('/').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(0.0);
+    (report, rate)
+}
+
 #[test]
 fn a_running_session_is_watched_live_over_foxglove_websocket() {
     let _turn = serial();
@@ -151,29 +179,50 @@ fn a_running_session_is_watched_live_over_foxglove_websocket() {
         .unwrap();
     let stdout = child.stdout.take().unwrap();
     let _child = KillOnDrop(child);
-    let mut url = None;
-    for line in BufReader::new(stdout).lines() {
-        let line = line.unwrap();
-        if let Some(u) = line.strip_prefix("foxglove live: ") {
-            url = Some(u.to_owned());
-            break;
-        }
-    }
-    let url = url.expect("the session said where its live view listens");
-    assert!(url.starts_with("ws://127.0.0.1:"), "{url}: not on loopback");
-    let report = run_python(
-        &python,
-        "scripts/watch_foxglove_live.py",
-        &[url.as_ref(), "/foxglove/hand".as_ref(), "3".as_ref()],
-    );
-    let rate: f64 = report
-        .split('(')
-        .nth(1)
-        .and_then(|r| r.split('/').next())
-        .and_then(|r| r.parse().ok())
-        .unwrap_or(0.0);
+    let url = live_url(stdout);
+    let (report, rate) = watch(&python, &url, "/foxglove/hand", "3");
     assert!(rate >= 50.0, "{report}");
     assert!(report.contains("frame device_base"), "{report}");
+}
+
+#[test]
+fn a_running_device_process_is_watched_live_over_foxglove_websocket() {
+    let _turn = serial();
+    let Some(python) = python() else { return };
+    // The device process alone, no app: its state, the hand's pose.
+    let mut child = Command::new(device_binary())
+        .args(["--sim", "planar", "--id", "fox-live", "--duration", "20"])
+        .args(["--listen", "tcp/127.0.0.1:0", "--foxglove-live", "0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let _child = KillOnDrop(child);
+    let url = live_url(stdout);
+    let (report, rate) = watch(&python, &url, "/foxglove/hand", "2");
+    assert!(rate >= 50.0, "{report}");
+    assert!(report.contains("frame device_base"), "{report}");
+    // Every state sample the loop publishes (1 kHz), decoded with the advertised ROS 2 definition.
+    let (report, rate) = watch(&python, &url, "/device/state", "2");
+    assert!(rate >= 500.0, "{report}");
+    assert!(report.contains("version 2, dof 3"), "{report}");
+}
+
+#[test]
+fn a_ward_station_device_keeps_the_live_view_on_loopback() {
+    let d = dir("foxglove-ward-device");
+    let config = d.join("ward.json5");
+    std::fs::write(&config, "{}").unwrap();
+    let out = Command::new(device_binary())
+        .args(["--sim", "planar", "--duration", "2", "--zenoh-config"])
+        .arg(&config)
+        .args(["--foxglove-live", "0.0.0.0:0"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(stderr.contains("loopback only"), "{stderr}");
 }
 
 #[test]

@@ -61,10 +61,10 @@ pub fn start_live(
     addr: Option<&str>,
     in_ward: bool,
 ) -> anyhow::Result<Option<crate::recording::live::LiveServer>> {
-    use crate::recording::live::{LiveServer, live_address};
+    use crate::recording::live::{self, live_address};
     let Some(addr) = addr else { return Ok(None) };
     let addr = live_address(addr, in_ward)?;
-    let server = LiveServer::start(addr)?;
+    let server = live::start(addr)?;
     println!("foxglove live: ws://{}", server.addr());
     Ok(Some(server))
 }

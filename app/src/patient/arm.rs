@@ -45,6 +45,45 @@ pub fn recorded_arm(
         .then(|| session_arm(game_arm, limbs))
 }
 
+/// An arm placed at the device: where its shoulder, elbow and hand are for given joints (what a
+/// replay and a recording's Foxglove view draw from `/arm/joints`, without reconstructing).
+#[derive(Debug, Clone)]
+pub struct PlacedArm {
+    arm: HumanArm,
+    placement: ArmPlacement,
+}
+
+impl PlacedArm {
+    /// `geometry`'s arm at its shoulder.
+    pub fn new(geometry: &ArmGeometry) -> Result<Self, ParameterError> {
+        Ok(Self {
+            arm: HumanArm::new(geometry.upper_arm_length, geometry.forearm_length)?,
+            placement: ArmPlacement {
+                shoulder: geometry.shoulder_position(),
+                mirror: geometry.mirror(),
+            },
+        })
+    }
+
+    /// Where the shoulder, elbow and hand are at `joints`, device coordinates, m.
+    pub fn segments_of(&self, joints: &ArmJoints) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        segments(&self.arm, &self.placement, joints)
+    }
+}
+
+fn segments(
+    arm: &HumanArm,
+    placement: &ArmPlacement,
+    joints: &ArmJoints,
+) -> ([f64; 3], [f64; 3], [f64; 3]) {
+    let pose = arm.forward(joints);
+    (
+        placement.shoulder,
+        placement.to_device(pose.elbow),
+        placement.to_device(pose.wrist),
+    )
+}
+
 /// The reconstruction for one arm on one device.
 #[derive(Debug, Clone)]
 pub struct ArmTracker {
@@ -71,11 +110,7 @@ impl ArmTracker {
 
     /// A tracker for `geometry`'s arm.
     pub fn new(geometry: &ArmGeometry) -> Result<Self, ParameterError> {
-        let arm = HumanArm::new(geometry.upper_arm_length, geometry.forearm_length)?;
-        let placement = ArmPlacement {
-            shoulder: geometry.shoulder_position(),
-            mirror: geometry.mirror(),
-        };
+        let PlacedArm { arm, placement } = PlacedArm::new(geometry)?;
         let grip = neutral_grip(&arm, placement.to_arm([0.0; 3]), NEUTRAL_GRIP_SWIVEL);
         Ok(Self {
             reconstruction: ArmReconstruction::new(arm, ReconstructionParams::default())?,
@@ -96,11 +131,8 @@ impl ArmTracker {
     pub fn step(&mut self, state: &DeviceStateMsg) -> ArmJointsMsg {
         let dt = self.last_time.map_or(0.0, |t| state.time - t);
         self.last_time = Some(state.time);
-        let (p, v) = (&state.position, &state.velocity);
-        let dof = (state.dof as usize).min(3);
-        let axis = |a: &[f64; 6], i: usize| if i < dof { a[i] } else { 0.0 };
-        let hand = [axis(p, 0), axis(p, 1), axis(p, 2)];
-        let velocity = [axis(v, 0), axis(v, 1), axis(v, 2)];
+        let hand = state.xyz(&state.position);
+        let velocity = state.xyz(&state.velocity);
         let sample = HandSample {
             wrist: self.placement.to_arm(hand),
             wrist_velocity: self.placement.velocity_to_arm(velocity),
@@ -122,17 +154,10 @@ impl ArmTracker {
     /// Where the reconstructed arm's shoulder, elbow and hand are, device coordinates, m (for
     /// drawing it).
     pub fn segments(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
-        self.segments_of(self.reconstruction.joints())
-    }
-
-    /// Where this arm's shoulder, elbow and hand are at `joints` (a recording's `/arm/joints`),
-    /// device coordinates, m.
-    pub fn segments_of(&self, joints: &ArmJoints) -> ([f64; 3], [f64; 3], [f64; 3]) {
-        let pose = self.reconstruction.arm().forward(joints);
-        (
-            self.placement.shoulder,
-            self.placement.to_device(pose.elbow),
-            self.placement.to_device(pose.wrist),
+        segments(
+            self.reconstruction.arm(),
+            &self.placement,
+            self.reconstruction.joints(),
         )
     }
 }

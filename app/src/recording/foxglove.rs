@@ -20,45 +20,42 @@
 //! reconstructed joints; the scene at the game's snapshot rate.
 
 use super::Record;
-use crate::patient::arm::ArmTracker;
+use crate::patient::arm::PlacedArm;
 use crate::patient::decoration::{DecorationState, SceneDecoration};
 use foxglove::Encode;
 use foxglove::schemas::{
     Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, LinePrimitive, Log,
-    Point3, Pose, PosesInFrame, Quaternion, SceneEntity, SceneEntityDeletion, SceneUpdate,
-    SpherePrimitive, TextPrimitive, Timestamp, Vector3,
+    Point3, PosesInFrame, Quaternion, SceneEntity, SceneEntityDeletion, SceneUpdate,
+    SpherePrimitive, TextPrimitive,
 };
 use nalgebra::{UnitQuaternion, Vector3 as V3};
+pub use rehab_device::foxglove_live::messages::{
+    DEVICE_FRAME, HANDLE_FRAME, POSE_PERIOD_NS, WORLD_FRAME,
+};
+use rehab_device::foxglove_live::messages::{
+    LOG_INFO, device_base, handle, identity, log, pose_at, poses, safety_log, timestamp, transform,
+    vector,
+};
 use rehab_device::profile::DeviceProfile;
 use rehab_games::body::ArmGeometry;
 use rehab_games::scene::{Scene, SceneItem, Shape};
 use std::collections::BTreeMap;
 
-/// The longest gap between two poses (and handle transforms) of the hand, ns of haptic time:
-/// 100 Hz, a tenth of the device's rate.
-pub const POSE_PERIOD_NS: u64 = 10_000_000;
 /// How often every scene entity (and the fixed transforms) is sent again, ns.
 pub const KEYFRAME_PERIOD_NS: u64 = 1_000_000_000;
-
-/// The frame the device's coordinates are in.
-pub const DEVICE_FRAME: &str = "device_base";
-/// The root frame.
-pub const WORLD_FRAME: &str = "world";
-/// The hand on the handle.
-pub const HANDLE_FRAME: &str = "handle";
 
 /// The Foxglove channels (topics).
 pub mod foxglove_topic {
     /// `foxglove.FrameTransforms`: world → device_base → handle, the arm's segments.
-    pub const TRANSFORMS: &str = "/foxglove/transforms";
+    pub const TRANSFORMS: &str = rehab_device::foxglove_live::messages::TRANSFORMS_TOPIC;
     /// `foxglove.PosesInFrame`: the hand (the device's handle position).
-    pub const HAND: &str = "/foxglove/hand";
+    pub const HAND: &str = rehab_device::foxglove_live::messages::HAND_TOPIC;
     /// `foxglove.PosesInFrame`: the assistance's reference, while assistance is on.
     pub const REFERENCE: &str = "/foxglove/reference";
     /// `foxglove.SceneUpdate`: the game's scene as the patient saw it.
     pub const SCENE: &str = "/foxglove/scene";
     /// `foxglove.Log`: the game's events and the device's safety changes (Foxglove's Log panel).
-    pub const LOG: &str = "/foxglove/log";
+    pub const LOG: &str = rehab_device::foxglove_live::messages::LOG_TOPIC;
 }
 
 /// A Foxglove channel: its topic and its schema (`foxglove.*`, protobuf).
@@ -89,7 +86,7 @@ pub fn channels() -> Vec<FoxgloveChannel> {
 #[derive(Debug)]
 pub struct FoxgloveView {
     decoration: SceneDecoration,
-    arm: Option<ArmTracker>,
+    arm: Option<PlacedArm>,
     state: DecorationState,
     next_pose: u64,
     next_reference: u64,
@@ -109,7 +106,7 @@ impl FoxgloveView {
     pub fn new(profile: Option<&DeviceProfile>, arm: Option<&ArmGeometry>) -> Self {
         Self {
             decoration: SceneDecoration::for_profile(profile),
-            arm: arm.and_then(|a| ArmTracker::new(a).ok()),
+            arm: arm.and_then(|a| PlacedArm::new(a).ok()),
             state: DecorationState::default(),
             next_pose: 0,
             next_reference: 0,
@@ -125,15 +122,12 @@ impl FoxgloveView {
     pub fn on_record<E>(&mut self, t: u64, record: &Record, emit: Emit<'_, E>) -> Result<(), E> {
         match record {
             Record::State(s) => {
-                let xyz = |v: &[f64; 6]| -> [f64; 3] {
-                    std::array::from_fn(|i| if i < s.dof as usize { v[i] } else { 0.0 })
-                };
-                self.state.hand = xyz(&s.position);
-                self.state.rendered_force = xyz(&s.rendered_force);
-                self.state.motor_force = xyz(&s.motor_force);
+                self.state.hand = s.xyz(&s.position);
+                self.state.rendered_force = s.xyz(&s.rendered_force);
+                self.state.motor_force = s.xyz(&s.motor_force);
                 if t >= self.next_fixed {
                     self.next_fixed = t.saturating_add(KEYFRAME_PERIOD_NS);
-                    let base = transform(t, WORLD_FRAME, DEVICE_FRAME, [0.0; 3], identity());
+                    let base = device_base(t);
                     self.send(
                         t,
                         foxglove_topic::TRANSFORMS,
@@ -198,27 +192,12 @@ impl FoxgloveView {
                     emit,
                 )
             }
-            Record::Status(s) => {
-                use rehab_device::control_loop::SafetyState;
-                let level = match s.state {
-                    SafetyState::Idle | SafetyState::Armed => LOG_INFO,
-                    SafetyState::Stopping | SafetyState::Stopped => LOG_WARNING,
-                    SafetyState::Fault => LOG_ERROR,
-                };
-                let state = serde_json::to_value(s.state).unwrap_or_default();
-                let state = state.as_str().unwrap_or("unknown");
-                let message = if s.cause.is_empty() || s.cause == "none" {
-                    format!("safety: {state}")
-                } else {
-                    format!("safety: {state} ({})", s.cause)
-                };
-                self.send(
-                    t,
-                    foxglove_topic::LOG,
-                    &log(t, level, "device", message),
-                    emit,
-                )
-            }
+            Record::Status(s) => self.send(
+                t,
+                foxglove_topic::LOG,
+                &safety_log(t, s.state, &s.cause),
+                emit,
+            ),
             Record::Scene(scene) => {
                 let decorated = if scene.items.is_empty() {
                     scene.as_ref().clone()
@@ -234,7 +213,7 @@ impl FoxgloveView {
 
     fn send_hand<E>(&mut self, t: u64, emit: Emit<'_, E>) -> Result<(), E> {
         let hand = self.state.hand;
-        let handle = transform(t, DEVICE_FRAME, HANDLE_FRAME, hand, identity());
+        let handle = handle(t, hand);
         self.send(
             t,
             foxglove_topic::TRANSFORMS,
@@ -300,28 +279,6 @@ impl FoxgloveView {
     }
 }
 
-fn timestamp(ns: u64) -> Timestamp {
-    let sec = u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX);
-    Timestamp::new(sec, (ns % 1_000_000_000) as u32)
-}
-
-fn identity() -> Quaternion {
-    Quaternion {
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-        w: 1.0,
-    }
-}
-
-fn vector(p: [f64; 3]) -> Vector3 {
-    Vector3 {
-        x: p[0],
-        y: p[1],
-        z: p[2],
-    }
-}
-
 fn quaternion(q: UnitQuaternion<f64>) -> Quaternion {
     Quaternion {
         x: q.i,
@@ -345,58 +302,11 @@ fn rotation_onto(from: V3<f64>, to: [f64; 3]) -> UnitQuaternion<f64> {
     })
 }
 
-fn transform(
-    t: u64,
-    parent: &str,
-    child: &str,
-    translation: [f64; 3],
-    rotation: Quaternion,
-) -> FrameTransform {
-    FrameTransform {
-        timestamp: Some(timestamp(t)),
-        parent_frame_id: parent.into(),
-        child_frame_id: child.into(),
-        translation: Some(vector(translation)),
-        rotation: Some(rotation),
-    }
-}
-
 /// A segment's frame: at `from`, its x axis towards `to`.
 fn segment(t: u64, child: &str, from: [f64; 3], to: [f64; 3]) -> FrameTransform {
     let along = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
     let rotation = quaternion(rotation_onto(V3::x(), along));
     transform(t, DEVICE_FRAME, child, from, rotation)
-}
-
-/// `foxglove.Log`'s levels.
-const LOG_INFO: i32 = 2;
-const LOG_WARNING: i32 = 3;
-const LOG_ERROR: i32 = 4;
-
-fn log(t: u64, level: i32, name: &str, message: String) -> Log {
-    Log {
-        timestamp: Some(timestamp(t)),
-        level,
-        message,
-        name: name.into(),
-        file: String::new(),
-        line: 0,
-    }
-}
-
-fn poses(t: u64, p: [f64; 3]) -> PosesInFrame {
-    PosesInFrame {
-        timestamp: Some(timestamp(t)),
-        frame_id: DEVICE_FRAME.into(),
-        poses: vec![pose_at(p, identity())],
-    }
-}
-
-fn pose_at(p: [f64; 3], orientation: Quaternion) -> Pose {
-    Pose {
-        position: Some(vector(p)),
-        orientation: Some(orientation),
-    }
 }
 
 fn color(c: rehab_games::scene::Colour) -> Color {

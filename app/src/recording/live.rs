@@ -1,181 +1,27 @@
-//! A running station watched live: the same Foxglove channels the recording holds
-//! ([`super::foxglove`]), served over Foxglove's WebSocket protocol by Foxglove's own server (the
-//! `foxglove` crate), so Foxglove (or any client of the protocol) can open
-//! `ws://127.0.0.1:8765` while a session runs. The recorder's writer thread logs each message to
-//! the server's channels as it writes it to the file: the haptic thread does no more work.
-//!
-//! The server listens on loopback unless an address is given; a station in a ward
-//! (`--zenoh-config`) refuses any other address, because the ward's access rules (its TLS
-//! certificates, the router's access control) do not cover a WebSocket.
+//! A running session watched live: the same Foxglove channels the recording holds
+//! ([`super::foxglove`]), served over Foxglove's WebSocket protocol by the server the device
+//! process uses too ([`rehab_device::foxglove_live`]: loopback unless asked, refused beyond it for
+//! a ward's station). The recorder's writer thread logs each message to the server's channels as
+//! it writes it to the file: the haptic thread does no more work.
 
-use foxglove::{PartialMetadata, RawChannel};
+pub use rehab_device::foxglove_live::{
+    DEFAULT_LIVE_ADDR, LiveChannelSpec, LiveChannels, LiveError, LiveServer, live_address,
+};
 use std::net::SocketAddr;
-use std::sync::Arc;
 
-/// Where the live server listens unless told: loopback, Foxglove's usual port.
-pub const DEFAULT_LIVE_ADDR: &str = "127.0.0.1:8765";
-
-/// Errors starting the live server.
-#[derive(Debug, thiserror::Error)]
-pub enum LiveError {
-    /// The address cannot be used.
-    #[error("--foxglove-live {addr}: {message}")]
-    Address {
-        /// The address asked for.
-        addr: String,
-        /// Why not.
-        message: String,
-    },
-    /// The server did not start.
-    #[error("--foxglove-live {addr}: the Foxglove WebSocket server did not start: {message}")]
-    Start {
-        /// The address.
-        addr: SocketAddr,
-        /// Why.
-        message: String,
-    },
-}
-
-/// Parses `--foxglove-live`'s address (`HOST:PORT`, or a port alone on loopback); a station in
-/// a ward (`in_ward`) is refused any address beyond loopback (see the module).
-pub fn live_address(text: &str, in_ward: bool) -> Result<SocketAddr, LiveError> {
-    let bad = |message: String| LiveError::Address {
-        addr: text.to_owned(),
-        message,
-    };
-    let addr: SocketAddr = match text.parse::<u16>() {
-        Ok(port) => SocketAddr::from(([127, 0, 0, 1], port)),
-        Err(_) => text
-            .parse()
-            .map_err(|e| bad(format!("not HOST:PORT or a port ({e})")))?,
-    };
-    if in_ward && !addr.ip().is_loopback() {
-        return Err(bad(
-            "a station in a ward serves Foxglove on loopback only: the ward's access rules \
-             (TLS certificates, the router's access control) do not cover a WebSocket"
-                .into(),
-        ));
-    }
-    if !addr.ip().is_loopback() {
-        tracing::warn!(%addr, "the Foxglove live view listens beyond loopback, without access control");
-    }
-    Ok(addr)
-}
-
-/// The live server's channels, one per Foxglove topic; cheap to clone (the recorder of each
-/// session gets one).
-#[derive(Debug, Clone, Default)]
-pub struct LiveChannels {
-    channels: Vec<(&'static str, Arc<RawChannel>)>,
-}
-
-impl LiveChannels {
-    /// Sends a message logged at `t` (ns of the session) on `topic` to the clients subscribed to
-    /// it; nothing when none are.
-    pub fn log(&self, topic: &str, t: u64, data: &[u8]) {
-        if let Some((_, channel)) = self.channels.iter().find(|(name, _)| *name == topic)
-            && channel.has_sinks()
-        {
-            channel.log_with_meta(data, PartialMetadata { log_time: Some(t) });
-        }
-    }
-}
-
-/// A running live server; stopped when dropped.
-pub struct LiveServer {
-    handle: Option<foxglove::WebSocketServerHandle>,
-    channels: LiveChannels,
-    addr: SocketAddr,
-    /// The server's own runtime (one worker thread), kept alive with it.
-    runtime: Option<tokio::runtime::Runtime>,
-    /// The channels' context: the server holds it weakly, each client joins it as a sink.
-    _context: Arc<foxglove::Context>,
-}
-
-impl std::fmt::Debug for LiveServer {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("LiveServer")
-            .field("addr", &self.addr)
-            .finish_non_exhaustive()
-    }
-}
-
-impl LiveServer {
-    /// Starts the server on `addr` (port 0: any free port) with the Foxglove channels.
-    pub fn start(addr: SocketAddr) -> Result<Self, LiveError> {
-        let fail = |message: String| LiveError::Start { addr, message };
-        let runtime = tokio::runtime::Builder::new_multi_thread()
-            .worker_threads(1)
-            .thread_name("foxglove-live")
-            .enable_all()
-            .build()
-            .map_err(|e| fail(e.to_string()))?;
-        let context = foxglove::Context::new();
-        let mut channels = Vec::new();
-        for c in super::foxglove::channels() {
-            let channel = foxglove::ChannelBuilder::new(c.topic)
-                .schema(c.schema)
-                .message_encoding("protobuf")
-                .context(&context)
-                .build_raw()
-                .map_err(|e| fail(e.to_string()))?;
-            channels.push((c.topic, channel));
-        }
-        let handle = foxglove::WebSocketServer::new()
-            .name(concat!("rehab ", env!("CARGO_PKG_VERSION")))
-            .bind(addr.ip().to_string(), addr.port())
-            .context(&context)
-            .tokio_runtime(runtime.handle())
-            .start_blocking()
-            .map_err(|e| fail(e.to_string()))?;
-        let addr = SocketAddr::new(addr.ip(), handle.port());
-        tracing::info!(%addr, "Foxglove live view: ws://{addr}");
-        Ok(Self {
-            handle: Some(handle),
-            channels: LiveChannels { channels },
-            addr,
-            runtime: Some(runtime),
-            _context: context,
+/// Starts the session's live server on `addr` (port 0: any free port) with the Foxglove channels.
+pub fn start(addr: SocketAddr) -> Result<LiveServer, LiveError> {
+    let channels: Vec<LiveChannelSpec> = super::foxglove::channels()
+        .into_iter()
+        .map(|c| LiveChannelSpec {
+            topic: c.topic,
+            schema: c.schema,
+            encoding: "protobuf",
         })
-    }
-
-    /// The channels, for a session's recorder.
-    pub fn channels(&self) -> LiveChannels {
-        self.channels.clone()
-    }
-
-    /// Where it listens (the port it got, when asked for port 0).
-    pub fn addr(&self) -> SocketAddr {
-        self.addr
-    }
-}
-
-impl Drop for LiveServer {
-    fn drop(&mut self) {
-        if let (Some(handle), Some(runtime)) = (self.handle.take(), self.runtime.take()) {
-            let shutdown = handle.stop();
-            runtime.block_on(shutdown.wait());
-            runtime.shutdown_background();
-        }
-    }
-}
-
-#[cfg(test)]
-#[allow(clippy::unwrap_used)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_port_alone_is_on_loopback_and_a_ward_refuses_any_other_address() {
-        assert_eq!(
-            live_address("8765", false).unwrap(),
-            SocketAddr::from(([127, 0, 0, 1], 8765))
-        );
-        assert_eq!(live_address(DEFAULT_LIVE_ADDR, true).unwrap().port(), 8765);
-        assert!(live_address("0.0.0.0:9000", false).is_ok());
-        let refused = live_address("0.0.0.0:9000", true).unwrap_err().to_string();
-        assert!(refused.contains("loopback only"), "{refused}");
-        let bad = live_address("bedside", false).unwrap_err().to_string();
-        assert!(bad.contains("--foxglove-live bedside"), "{bad}");
-    }
+        .collect();
+    LiveServer::start(
+        addr,
+        concat!("rehab ", env!("CARGO_PKG_VERSION")),
+        &channels,
+    )
 }

@@ -6,21 +6,9 @@ use super::foxglove::{FoxgloveView, channels as foxglove_channels};
 use super::live::LiveChannels;
 use super::*;
 
-/// The ROS 2 message definitions the CDR channels use (from `docs/msg/`).
-fn ros2_schema(main: &str) -> String {
-    let plane = include_str!("../../../docs/msg/Plane.msg");
-    match main {
-        "DeviceState" => include_str!("../../../docs/msg/DeviceState.msg").to_owned(),
-        "EmgBlock" => include_str!("../../../docs/msg/EmgBlock.msg").to_owned(),
-        "ArmJoints" => include_str!("../../../docs/msg/ArmJoints.msg").to_owned(),
-        "HapticTick" => include_str!("../../../docs/msg/HapticTick.msg").to_owned(),
-        "ProxyCommand" => format!(
-            "{}\n{}\nMSG: rehab_msgs/Plane\n{plane}",
-            include_str!("../../../docs/msg/ProxyCommand.msg"),
-            "=".repeat(80)
-        ),
-        _ => include_str!("../../../docs/msg/Assistance.msg").to_owned(),
-    }
+/// The ROS 2 message definition of `rehab_msgs/msg/{name}` (from `docs/msg/`).
+fn ros2_schema(name: &str) -> String {
+    rehab_device::protocol::ros2_message_definition(name).unwrap_or_default()
 }
 
 /// A message waiting for its chunk: channel, sequence, log time, and where its bytes are in the

@@ -129,7 +129,7 @@ pub fn render_frames(
 pub struct ReplayedScenes<'a> {
     recording: &'a Recording,
     /// The reconstructed arm (a recording that has one).
-    arm: Option<crate::patient::arm::ArmTracker>,
+    arm: Option<crate::patient::arm::PlacedArm>,
     decoration: SceneDecoration,
     current: Option<Scene>,
     /// The next scene, the arm joints and the state in use.
@@ -142,7 +142,7 @@ impl<'a> ReplayedScenes<'a> {
         let arm = (!recording.arm_joints.is_empty())
             .then(|| {
                 let geometry = recording.arm_geometry();
-                crate::patient::arm::ArmTracker::new(&geometry).ok()
+                crate::patient::arm::PlacedArm::new(&geometry).ok()
             })
             .flatten();
         Self {
@@ -171,13 +171,10 @@ impl<'a> ReplayedScenes<'a> {
             return scene;
         }
         let s = r.states.get(*state_cursor).map(|(_, s)| s);
-        let xyz = |v: Option<&[f64; rehab_device::profile::MAX_DOF]>| {
-            v.map_or([0.0; 3], |v| std::array::from_fn(|i| v[i]))
-        };
         let state = DecorationState {
-            hand: xyz(s.map(|s| &s.position)),
-            rendered_force: xyz(s.map(|s| &s.rendered_force)),
-            motor_force: xyz(s.map(|s| &s.motor_force)),
+            hand: s.map_or([0.0; 3], |s| s.xyz(&s.position)),
+            rendered_force: s.map_or([0.0; 3], |s| s.xyz(&s.rendered_force)),
+            motor_force: s.map_or([0.0; 3], |s| s.xyz(&s.motor_force)),
             arm: self
                 .arm
                 .as_ref()

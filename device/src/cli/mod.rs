@@ -82,9 +82,30 @@ pub struct DeviceArgs {
     /// commands stay on this machine's own session (docs/ward.md).
     #[arg(long)]
     pub ward: Option<std::path::PathBuf>,
+    /// Serve the device live over Foxglove's WebSocket protocol while it runs (its state, the
+    /// hand's pose and transforms, its safety changes: docs/recording.md) on ADDR (`HOST:PORT`
+    /// or a port; default 127.0.0.1:8765; port 0: any free port, printed). Loopback unless an
+    /// address is given; a ward's station (`--ward`, `--zenoh-config`) keeps it on loopback.
+    #[arg(long = "foxglove-live", value_name = "ADDR", num_args = 0..=1,
+          default_missing_value = crate::foxglove_live::DEFAULT_LIVE_ADDR)]
+    pub foxglove_live: Option<String>,
     /// zenoh transport options.
     #[command(flatten)]
     pub zenoh: ZenohArgs,
+}
+
+/// Starts the Foxglove live server `--foxglove-live` asks for, and says where it listens.
+fn start_live(args: &DeviceArgs) -> anyhow::Result<Option<crate::foxglove_live::LiveServer>> {
+    use crate::foxglove_live::{LiveServer, device_channels, live_address};
+    let Some(addr) = args.foxglove_live.as_deref() else {
+        return Ok(None);
+    };
+    let in_ward = args.ward.is_some() || args.zenoh.config_file.is_some();
+    let addr = live_address(addr, in_ward)?;
+    let name = concat!("rehab-device ", env!("CARGO_PKG_VERSION"));
+    let server = LiveServer::start(addr, name, &device_channels())?;
+    println!("foxglove live: ws://{}", server.addr());
+    Ok(Some(server))
 }
 
 /// Tools of the device process.
@@ -169,6 +190,8 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     faults.sort_by(|a, b| a.0.total_cmp(&b.0));
     let id = args.id.clone().unwrap_or_else(|| profile.name.clone());
     let keys = DeviceKeys::new(&id).map_err(anyhow::Error::msg)?;
+    // Kept until the loop and its publisher have ended.
+    let live = start_live(args)?;
     let dt = 1.0 / rate;
 
     let device: Box<dyn crate::driver::Device> = match &args.driver {
@@ -249,7 +272,16 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         .transpose()?;
     // The montage is answered before the liveliness token says the device is there.
     let mut emg = EmgNode::start(&session, &keys, device.emg_montage())?;
-    let node = DeviceNode::start(&session, &keys, &profile, &channels, insecure_listen, ward)?;
+    let node = DeviceNode::start(
+        &session,
+        &keys,
+        &profile,
+        &channels,
+        insecure_listen,
+        ward,
+        live.as_ref()
+            .map(crate::foxglove_live::LiveServer::channels),
+    )?;
     let mut device = device;
     if let Some(source) = device
         .start_emg()
@@ -278,6 +310,7 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     stop.store(true, Ordering::Relaxed);
     node.join();
     emg.join();
+    drop(live);
     let report = joined.map_err(|_| {
         anyhow::anyhow!(
             "the control-loop thread panicked (the actuators were switched off; see the log)"

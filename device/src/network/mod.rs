@@ -15,6 +15,7 @@ pub use emg_link::EmgNode;
 use ward_link::{SessionSummarySlot, WardPublishers};
 
 use crate::control_loop::{LoopCommand, StopSource};
+use crate::foxglove_live::{DeviceLiveView, LiveChannels};
 use crate::profile::DeviceProfile;
 use crate::protocol::{
     self, ArmJointsMsg, DeviceKeys, DeviceStateMsg, EmergencyStopMsg, GLOBAL_ESTOP_KEY,
@@ -38,10 +39,12 @@ const STATION_SUMMARY_PERIOD: f64 = 0.1;
 const SESSION_SUMMARY_STALE: f64 = 2.0;
 
 /// What the publisher thread needs beyond the station's own session: the ward's publishers (set
-/// once the ward session is up) and the app's latest session summary.
-struct StationSummarySources {
+/// once the ward session is up), the app's latest session summary, and the Foxglove live view
+/// (`--foxglove-live`) it feeds, if any.
+struct PublisherSources {
     ward: Arc<OnceLock<WardPublishers>>,
     session_summary: Arc<SessionSummarySlot>,
+    live: Option<DeviceLiveView>,
 }
 
 /// Refused commands waiting to be published: at most this many; more are only counted.
@@ -99,6 +102,8 @@ impl DeviceNode {
     /// never its state stream or the haptic commands, which stay on the station's own `session`
     /// (docs/ward.md). The ward's session is
     /// opened on a thread of its own, retried until the router answers: the station runs without.
+    /// `live`: the channels of a Foxglove live server ([`crate::foxglove_live::device_channels`])
+    /// the publisher thread feeds with each state and status it publishes.
     pub fn start(
         session: &zenoh::Session,
         keys: &DeviceKeys,
@@ -106,6 +111,7 @@ impl DeviceNode {
         channels: &LoopChannels,
         insecure_listen: Option<String>,
         ward: Option<zenoh::Config>,
+        live: Option<LiveChannels>,
     ) -> Result<Self, NetworkError> {
         let rejections = Arc::new(Rejections {
             queue: ArrayQueue::new(REJECTION_QUEUE),
@@ -238,9 +244,10 @@ impl DeviceNode {
             channels.clone(),
             rejections,
             insecure_listen,
-            StationSummarySources {
+            PublisherSources {
                 ward: ward_publishers,
                 session_summary: summary,
+                live: live.map(DeviceLiveView::new),
             },
         )?);
         Ok(Self {
@@ -414,10 +421,11 @@ fn spawn_publisher(
     channels: LoopChannels,
     rejections: Arc<Rejections>,
     insecure_listen: Option<String>,
-    StationSummarySources {
+    PublisherSources {
         ward,
         session_summary,
-    }: StationSummarySources,
+        mut live,
+    }: PublisherSources,
 ) -> Result<JoinHandle<()>, NetworkError> {
     // Block, not Drop: this thread may wait on a congested link (the loop never does; its
     // one-second queue absorbs it and counts what it cannot), so no sample is lost silently.
@@ -483,7 +491,11 @@ fn spawn_publisher(
                                 next_ward_state = s.time + 1.0 / ward_link::WARD_STATE_HZ;
                                 let _ = w.state.put(protocol::encode_cdr(&msg)).wait();
                             }
-                            let r = state.put(protocol::encode_cdr(&msg)).wait();
+                            let cdr = protocol::encode_cdr(&msg);
+                            if let Some(view) = &mut live {
+                                view.on_state(&msg, &cdr);
+                            }
+                            let r = state.put(cdr).wait();
                             if r.is_err() {
                                 channels.publish_failed.fetch_add(1, Ordering::Relaxed);
                             }
@@ -509,6 +521,9 @@ fn spawn_publisher(
                                 insecure_listen: insecure_listen.clone(),
                                 ..StatusMsg::new(time, st, cause)
                             };
+                            if let Some(view) = &mut live {
+                                view.on_status(msg.time, msg.state, &msg.cause);
+                            }
                             // A change of state goes into the station's summary at once
                             // (a ward's card shows a fault without waiting for the next tenth).
                             if station.state != msg.state {

@@ -119,6 +119,13 @@ impl DeviceStateMsg {
         Self::decode(bytes)
     }
 
+    /// The first three axes of `v` (one of this message's arrays), zero beyond the device's
+    /// axes: a point or a vector in the device's x, y, z (m, m/s or N; a rotary axis's rad
+    /// as it is).
+    pub fn xyz(&self, v: &[f64; MAX_DOF]) -> [f64; 3] {
+        std::array::from_fn(|i| if i < self.dof as usize { v[i] } else { 0.0 })
+    }
+
     /// From a loop sample.
     pub fn from_sample(s: &StateSample, dof: usize) -> Self {
         Self {

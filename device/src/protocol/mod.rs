@@ -15,11 +15,13 @@
 mod codec;
 mod keys;
 mod messages;
+mod ros2;
 mod validation;
 
 pub use codec::*;
 pub use keys::*;
 pub use messages::*;
+pub use ros2::ros2_message_definition;
 pub use validation::*;
 
 /// Version of every message; a message with another version is rejected.

@@ -273,7 +273,7 @@ fn zenoh_rtt(samples: usize, interval: f64, low_latency: bool) -> anyhow::Result
     let keys = DeviceKeys::new("bench").map_err(anyhow::Error::msg)?;
     let (session, endpoint) = device_session(low_latency)?;
     let channels = LoopChannels::new(1000.0);
-    let node = DeviceNode::start(&session, &keys, &profile, &channels, None, None)?;
+    let node = DeviceNode::start(&session, &keys, &profile, &channels, None, None, None)?;
     let mut client_args = ZenohArgs::client_of(&endpoint);
     client_args.low_latency = low_latency;
     let (client, streams) = DeviceClient::connect(client_args.config()?, "bench")?;
