@@ -44,13 +44,13 @@ fn a_value_out_of_bounds_blocks_start_and_shows_its_bound() {
     let mut h = harness(c);
     h.run();
     assert!(
-        h.query_by_label_contains("Cannot start: reach = -0.1")
+        h.query_by_label_contains("Cannot start: Reach must be between 2 cm and 40 cm")
             .is_some(),
-        "the error with the field is shown"
+        "the error with the field and its bound is shown"
     );
     assert!(
-        h.query_by_label_contains("expected").is_some(),
-        "and its bound"
+        h.query_by_label_contains("(-10 cm was set)").is_some(),
+        "and the value"
     );
     h.get_by_label("Start").click();
     h.run();

@@ -41,7 +41,12 @@ pub(crate) fn edit_object(
     changed
 }
 
-fn edit_value(ui: &mut Ui, value: &mut serde_json::Value, id: &str, label: egui::Id) -> bool {
+pub(crate) fn edit_value(
+    ui: &mut Ui,
+    value: &mut serde_json::Value,
+    id: &str,
+    label: egui::Id,
+) -> bool {
     use serde_json::Value;
     match value {
         Value::Bool(b) => ui.checkbox(b, "").labelled_by(label).changed(),

@@ -215,6 +215,34 @@ pub fn parameter(kind: GameKind, path: &str) -> Option<&'static Parameter> {
     parameters(kind).iter().find(|p| p.path == path)
 }
 
+/// Every leaf field of `table` (an exercise's table as JSON; nested tables walked, as `a.b`
+/// paths) that `kind`'s catalogue lacks: none, for the exercises this crate defines.
+pub fn undescribed(kind: GameKind, table: &serde_json::Value) -> Vec<String> {
+    fn walk(kind: GameKind, table: &serde_json::Value, prefix: &str, out: &mut Vec<String>) {
+        let serde_json::Value::Object(map) = table else {
+            return;
+        };
+        for (key, value) in map {
+            if key == "game" {
+                continue;
+            }
+            let path = if prefix.is_empty() {
+                key.clone()
+            } else {
+                format!("{prefix}.{key}")
+            };
+            if value.is_object() {
+                walk(kind, value, &path, out);
+            } else if parameter(kind, &path).is_none() {
+                out.push(path);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(kind, table, "", &mut out);
+    out
+}
+
 /// How hard a difficulty preset makes a game.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -284,6 +312,25 @@ pub fn apply_difficulty(
     Ok(set)
 }
 
+/// What `level` sets of `kind`, as a therapist reads it ("Reach 10 cm, Rounds 1").
+pub fn difficulty_text(kind: GameKind, level: Difficulty) -> String {
+    difficulty(kind, level)
+        .iter()
+        .map(|(path, v)| {
+            let p = parameter(kind, path);
+            let shown = match (v, p) {
+                (PresetValue::Number(x), Some(p)) => p.unit.show(*x),
+                (PresetValue::Choice(c), Some(p)) => p.choice_label(c),
+                (PresetValue::Count(n), _) => n.to_string(),
+                (PresetValue::Number(x), None) => x.to_string(),
+                (PresetValue::Choice(c), None) => (*c).to_owned(),
+            };
+            format!("{} {shown}", p.map_or(*path, |p| p.label))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Every exercise type's parameters and difficulty presets as Markdown tables (what
 /// `docs/exercise_parameters.md` holds).
 pub fn markdown() -> String {
@@ -333,21 +380,12 @@ pub fn markdown() -> String {
             if set.is_empty() {
                 continue;
             }
-            let what: Vec<String> = set
-                .iter()
-                .map(|(path, v)| {
-                    let p = parameter(kind, path);
-                    let shown = match (v, p) {
-                        (PresetValue::Number(x), Some(p)) => p.unit.show(*x),
-                        (PresetValue::Count(n), _) => n.to_string(),
-                        (PresetValue::Choice(c), Some(p)) => p.choice_label(c),
-                        (PresetValue::Number(x), None) => x.to_string(),
-                        (PresetValue::Choice(c), None) => (*c).to_owned(),
-                    };
-                    format!("{} {shown}", p.map_or(*path, |p| p.label))
-                })
-                .collect();
-            let _ = writeln!(out, "\n*{}*: {}.", level.label(), what.join(", "));
+            let _ = writeln!(
+                out,
+                "\n*{}*: {}.",
+                level.label(),
+                difficulty_text(kind, level)
+            );
         }
     }
     out

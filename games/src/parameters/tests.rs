@@ -11,27 +11,6 @@ fn default_table(kind: GameKind) -> Value {
     serde_json::to_value(&exercise).unwrap()
 }
 
-/// Every leaf field of `table` (nested tables walked), as `a.b` paths.
-fn leaves(table: &Value, prefix: &str, out: &mut Vec<String>) {
-    if let Value::Object(map) = table {
-        for (key, value) in map {
-            if key == "game" {
-                continue;
-            }
-            let path = if prefix.is_empty() {
-                key.clone()
-            } else {
-                format!("{prefix}.{key}")
-            };
-            if value.is_object() {
-                leaves(value, &path, out);
-            } else {
-                out.push(path);
-            }
-        }
-    }
-}
-
 fn slot<'a>(table: &'a mut Value, path: &str) -> &'a mut Value {
     path.split('.')
         .try_fold(table, |v, key| v.get_mut(key))
@@ -75,22 +54,23 @@ fn every_field_of_every_exercise_has_a_label_and_every_label_a_field() {
         if kind == GameKind::Plan {
             continue;
         }
-        let table = default_table(kind);
-        let mut fields = Vec::new();
-        leaves(&table, "", &mut fields);
-        let described: Vec<&str> = parameters(kind).iter().map(|p| p.path).collect();
-        for f in &fields {
+        let mut table = default_table(kind);
+        let missing = undescribed(kind, &table);
+        assert!(
+            missing.is_empty(),
+            "{}: {missing:?} have no entry in the parameter catalogue",
+            kind.as_str()
+        );
+        for p in parameters(kind) {
+            let leaf = p
+                .path
+                .split('.')
+                .try_fold(&mut table, |v, key| v.get_mut(key));
             assert!(
-                described.contains(&f.as_str()),
-                "{}: `{f}` has no entry in the parameter catalogue",
-                kind.as_str()
-            );
-        }
-        for d in &described {
-            assert!(
-                fields.iter().any(|f| f == d),
-                "{}: the catalogue's `{d}` is not a field",
-                kind.as_str()
+                leaf.is_some_and(|v| !v.is_object()),
+                "{}: the catalogue's `{}` is not a field",
+                kind.as_str(),
+                p.path
             );
         }
         for p in parameters(kind) {

@@ -6,6 +6,7 @@
 //! The panel is pure UI: [`ConsolePanel::ui`] returns [`ConsoleAction`]s and the app carries them
 //! out, so the console is tested without a window or a device (`tests/console_ui.rs`).
 
+mod parameter_form;
 mod plots;
 mod presets;
 mod screen;
@@ -22,6 +23,7 @@ use rehab_device::patient::PatientPreset;
 use rehab_device::profile::{DeviceProfile, default_profile_dir};
 use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
+use rehab_games::game::GameKind;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
@@ -133,6 +135,8 @@ pub struct ConsolePanel {
     pub patient_limbs: Option<rehab_games::body::LimbLengths>,
     /// How the patient's screen shows its words (text size, high contrast).
     pub view_style: PatientViewStyle,
+    /// What the last difficulty preset set.
+    difficulty_note: Option<String>,
 }
 
 impl ConsolePanel {
@@ -179,6 +183,7 @@ impl ConsolePanel {
             sound: SoundPanel::default(),
             patient_limbs: None,
             view_style: PatientViewStyle::default(),
+            difficulty_note: None,
         };
         console.add_broken(broken);
         console.patients.program.presets = console.presets.clone();
@@ -228,16 +233,99 @@ impl ConsolePanel {
         self.log.push_back(line);
     }
 
+    /// The parameters of the exercise being edited (a form by group, or a plan's table as it
+    /// is); whether one changed.
+    fn parameters_area(&mut self, ui: &mut Ui, kind: Option<GameKind>) -> bool {
+        let invalid_field = self.invalid.as_ref().map(|(f, _)| f.clone());
+        let running = self.running;
+        let mut changed = false;
+
+        egui::ScrollArea::vertical()
+            .id_salt("parameters")
+            .max_height(320.0)
+            .show(ui, |ui| match kind {
+                Some(kind) if kind != GameKind::Plan => {
+                    changed |= parameter_form::parameter_form(
+                        ui,
+                        kind,
+                        &mut self.working,
+                        invalid_field.as_deref(),
+                        running,
+                    );
+                }
+                // A plan holds other exercises: its table as it is.
+                _ => {
+                    egui::Grid::new("parameters grid")
+                        .num_columns(2)
+                        .striped(true)
+                        .show(ui, |ui| {
+                            if let Some(map) = self.working.as_object_mut() {
+                                changed |= crate::ui::json_editor::edit_object(
+                                    ui,
+                                    map,
+                                    invalid_field.as_deref(),
+                                    "",
+                                );
+                            }
+                        });
+                }
+            });
+        changed
+    }
+
+    /// The game of the exercise being edited.
+    fn working_kind(&self) -> Option<GameKind> {
+        self.working
+            .get("game")
+            .and_then(serde_json::Value::as_str)
+            .and_then(GameKind::from_name)
+    }
+
     fn revalidate(&mut self) {
+        let kind = self.working_kind();
         self.invalid = match serde_json::from_value::<Exercise>(self.working.clone()) {
             Err(e) => Some(("exercise".into(), e.to_string())),
             Ok(ex) => ex.validate().err().map(|e| {
-                (
-                    e.field.to_owned(),
-                    format!("{} = {}: {}", e.field, e.value, e.message),
-                )
+                let message = kind
+                    .and_then(|k| clinical_refusal(k, e.field, &e.value))
+                    .unwrap_or_else(|| format!("{} = {}: {}", e.field, e.value, e.message));
+                (e.field.to_owned(), message)
             }),
         };
+    }
+
+    /// Easy / medium / hard for `kind` (when it has them): each sets several parameters at once,
+    /// and the console says which. Returns whether it changed the exercise.
+    fn difficulty_row(&mut self, ui: &mut Ui, kind: GameKind) -> bool {
+        use rehab_games::parameters::{Difficulty, apply_difficulty, difficulty, difficulty_text};
+        if difficulty(kind, Difficulty::Medium).is_empty() {
+            return false;
+        }
+        let mut changed = false;
+        ui.horizontal(|ui| {
+            ui.label("Difficulty");
+            for level in Difficulty::ALL {
+                if ui
+                    .add_enabled(!self.running, egui::Button::new(level.label()))
+                    .on_hover_text(difficulty_text(kind, level))
+                    .clicked()
+                {
+                    self.difficulty_note = match apply_difficulty(&mut self.working, kind, level) {
+                        Ok(_) => Some(format!(
+                            "{} sets {}",
+                            level.label(),
+                            difficulty_text(kind, level)
+                        )),
+                        Err(e) => Some(e),
+                    };
+                    changed = true;
+                }
+            }
+        });
+        if let Some(note) = &self.difficulty_note {
+            ui.label(RichText::new(note).weak());
+        }
+        changed
     }
 
     /// Does what the last frame asked of the records (the patient page and its program): call it
@@ -426,27 +514,9 @@ impl ConsolePanel {
 
     fn exercise_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
         self.preset_chooser(ui);
-        let invalid_field = self.invalid.as_ref().map(|(f, _)| f.clone());
-        let mut changed = false;
-        egui::ScrollArea::vertical()
-            .id_salt("parameters")
-            .max_height(260.0)
-            .show(ui, |ui| {
-                egui::Grid::new("parameters grid")
-                    .num_columns(2)
-                    .striped(true)
-                    .show(ui, |ui| {
-                        if let Some(map) = self.working.as_object_mut() {
-                            changed |= crate::ui::json_editor::edit_object(
-                                ui,
-                                map,
-                                invalid_field.as_deref(),
-                                "",
-                            );
-                        }
-                    });
-            });
-        if changed {
+        let kind = self.working_kind();
+        let changed = kind.is_some_and(|k| self.difficulty_row(ui, k));
+        if self.parameters_area(ui, kind) || changed {
             self.revalidate();
         }
         if let Some((_, message)) = &self.invalid {
@@ -495,4 +565,13 @@ impl ConsolePanel {
             }
         });
     }
+}
+
+/// A refusal of `kind`'s `field` (its value as written) in the catalogue's words, where it is a
+/// value out of the field's range.
+fn clinical_refusal(kind: GameKind, field: &str, value: &str) -> Option<String> {
+    let p = rehab_games::parameters::parameters(kind)
+        .iter()
+        .find(|p| p.path == field || p.path.rsplit('.').next() == Some(field))?;
+    p.out_of_range(value.parse().ok()?)
 }
