@@ -14,20 +14,9 @@ use std::path::Path;
 use std::time::Duration;
 use zenoh::Wait;
 
-type State = (ConsolePanel, Vec<ConsoleAction>);
-
-fn harness(console: ConsolePanel) -> Harness<'static, State> {
-    Harness::builder()
-        .with_size(egui::vec2(700.0, 2400.0))
-        .build_ui_state(
-            |ui, state: &mut State| {
-                let actions = state.0.ui(ui);
-                state.0.apply_requests();
-                state.1.extend(actions);
-            },
-            (console, Vec::new()),
-        )
-}
+#[path = "support/console_harness.rs"]
+mod console_harness;
+use console_harness::{State, harness};
 
 fn console() -> ConsolePanel {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
@@ -540,13 +529,9 @@ fn the_therapists_presets_come_from_the_data_directory_and_a_broken_one_is_liste
         h.query_by_label("typo.toml (does not load)").is_some(),
         "listed, not dropped"
     );
-    let save = h
-        .query_all(egui_kittest::kittest::by().role(egui::accesskit::Role::TextInput))
-        .filter_map(|n| n.value())
-        .find(|v| v.ends_with("my_exercise.toml"));
-    assert_eq!(
-        save.as_deref(),
-        Some(data.join("presets/my_exercise.toml").to_str().unwrap()),
+    assert!(
+        h.query_by_label(&format!("Presets go to {}", data.join("presets").display()))
+            .is_some(),
         "the save path respects the data directory"
     );
 }

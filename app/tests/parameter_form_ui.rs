@@ -15,19 +15,9 @@ use rehab_games::game::GameKind;
 use rehab_games::parameters::{ParameterGroup, Unit, parameters};
 use std::path::{Path, PathBuf};
 
-type State = (ConsolePanel, Vec<ConsoleAction>);
-
-fn harness(console: ConsolePanel) -> Harness<'static, State> {
-    Harness::builder()
-        .with_size(egui::vec2(700.0, 2400.0))
-        .build_ui_state(
-            |ui, state: &mut State| {
-                let actions = state.0.ui(ui);
-                state.1.extend(actions);
-            },
-            (console, Vec::new()),
-        )
-}
+#[path = "support/console_harness.rs"]
+mod console_harness;
+use console_harness::{State, harness};
 
 /// Whether a node named `label` is there (a label, or a widget it names).
 fn shown(h: &Harness<'static, State>, label: &str) -> bool {

@@ -70,6 +70,10 @@ pub struct Args {
     /// Hide the therapist console at start (F2 toggles).
     #[arg(long = "no-console")]
     pub no_console: bool,
+    /// The therapist console in a window of its own (a second screen: the patient's shows only
+    /// the game; F4 toggles). The app remembers where each window went.
+    #[arg(long = "console-window")]
+    pub console_window: bool,
     /// Window tests and docs: save `playing.png` (4 s in) and `done.png` (at the end) of the
     /// window into this folder, then quit.
     #[arg(long = "screenshot-dir")]

@@ -37,6 +37,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         device,
         fullscreen: args.fullscreen,
         console: !args.no_console,
+        console_window: args.console_window,
         exercise: args.exercise.clone(),
         autostart: args.autostart,
         screenshot_dir: args.screenshot_dir.clone(),
@@ -82,11 +83,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )),
         None => None,
     };
+    // The patient's window where it was last time (its screen), unless full screen.
+    let mut viewport = egui::ViewportBuilder::default()
+        .with_title("rehab")
+        .with_inner_size([1280.0, 720.0])
+        .with_fullscreen(args.fullscreen);
+    if let Some(p) = crate::ui::window::WindowLayout::load(&options.data_dir).patient_position
+        && !args.fullscreen
+    {
+        viewport = viewport.with_position(p);
+    }
     let native = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_title("rehab")
-            .with_inner_size([1280.0, 720.0])
-            .with_fullscreen(args.fullscreen),
+        viewport,
         renderer: eframe::Renderer::Wgpu,
         ..eframe::NativeOptions::default()
     };

@@ -8,6 +8,7 @@
 
 mod parameter_form;
 mod plots;
+pub mod preset_library;
 mod presets;
 mod screen;
 mod sound;
@@ -113,7 +114,8 @@ pub struct ConsolePanel {
     auto_play: bool,
     paused: bool,
     running: bool,
-    save_path: String,
+    /// The therapist's presets in the data directory.
+    library: presets::PresetLibrary,
     /// The device's state (set by the app every frame).
     pub device: DeviceView,
     /// Plot history (fed by the app).
@@ -168,10 +170,11 @@ impl ConsolePanel {
             auto_play: true,
             paused: false,
             running: false,
-            save_path: data_dir
-                .join("presets/my_exercise.toml")
-                .display()
-                .to_string(),
+            library: presets::PresetLibrary {
+                shipped: dir.to_owned(),
+                data_dir,
+                ..presets::PresetLibrary::default()
+            },
             device: DeviceView::default(),
             plot: VecDeque::new(),
             plot_smoothed: true,
@@ -336,6 +339,7 @@ impl ConsolePanel {
         if let Some(p) = self.patients.take_patient_for_sessions() {
             self.sound.neglect = p.neglect();
             self.patient_limbs = Some(p.limbs());
+            self.set_session_patient(Some(p.pseudonym.clone()));
         }
     }
 
@@ -549,21 +553,7 @@ impl ConsolePanel {
                 actions.push(ConsoleAction::Stop);
             }
         });
-        ui.horizontal(|ui| {
-            let label = ui.label("Save as").id;
-            ui.text_edit_singleline(&mut self.save_path)
-                .labelled_by(label);
-            if ui
-                .add_enabled(self.invalid.is_none(), egui::Button::new("Save preset"))
-                .clicked()
-                && let Ok(e) = self.exercise()
-            {
-                actions.push(ConsoleAction::SavePreset(
-                    PathBuf::from(&self.save_path),
-                    Box::new(e),
-                ));
-            }
-        });
+        self.preset_library_ui(ui, actions);
     }
 }
 

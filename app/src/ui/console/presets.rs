@@ -1,6 +1,7 @@
 //! The console's presets: choosing one (offering only what the connected device can play),
 //! loading one from a file, and saving the edited exercise as one.
 
+use super::preset_library::{self, preset_folder};
 use super::*;
 
 /// Presets by name.
@@ -36,17 +37,73 @@ pub(super) fn load_presets(dir: &Path) -> (Presets, BrokenPresets) {
 
 impl ConsolePanel {
     /// The data directory in use (`--data-dir`): the therapist's presets in its `presets/` join
-    /// the list (one of a shipped preset's name replaces it), and Save preset writes there.
+    /// the list (one of a shipped preset's name replaces it), those of the patient the sessions
+    /// are for too (named "PATIENT: name"), and the console's presets are saved, renamed,
+    /// duplicated and deleted there ([`super::preset_library`]).
     pub fn use_data_dir(&mut self, data_dir: &Path) {
-        let dir = data_dir.join("presets");
-        self.save_path = dir.join("my_exercise.toml").display().to_string();
-        let (own, broken) = load_presets(&dir);
-        for (name, e) in own {
-            self.presets.retain(|(n, _)| *n != name);
-            self.presets.push((name, e));
+        data_dir.clone_into(&mut self.library.data_dir);
+        self.reload_presets();
+    }
+
+    /// Reads the presets again: the shipped ones, the data directory's shared ones, the session
+    /// patient's; the selection kept by name where it is still there.
+    pub(super) fn reload_presets(&mut self) {
+        let selected = self.selected_preset_name().map(str::to_owned);
+        let (mut presets, mut broken) = load_presets(&self.library.shipped);
+        self.library.own.clear();
+        let patient = self.library.patient.clone();
+        let folders = [
+            (preset_folder(&self.library.data_dir, None), None),
+            (
+                preset_folder(&self.library.data_dir, patient.as_deref()),
+                patient.as_deref(),
+            ),
+        ];
+        for (i, (folder, who)) in folders.iter().enumerate() {
+            if i == 1 && who.is_none() {
+                break;
+            }
+            let (own, own_broken) = load_presets(folder);
+            for (stem, e) in own {
+                let name = who.map_or_else(|| stem.clone(), |p| format!("{p}: {stem}"));
+                presets.retain(|(n, _)| *n != name);
+                presets.push((name.clone(), e));
+                self.library
+                    .own
+                    .push((name, folder.join(format!("{stem}.toml"))));
+            }
+            broken.extend(own_broken);
         }
+        for (name, e) in &self.library.loaded {
+            if !presets.iter().any(|(n, _)| n == name) {
+                presets.push((name.clone(), e.clone()));
+            }
+        }
+        if presets.is_empty() {
+            presets.push((
+                "clock".into(),
+                Exercise::Activity(Activity::Clock(rehab_games::clock::ClockConfig::default())),
+            ));
+        }
+        self.presets = presets;
         self.add_broken(broken);
         self.patients.program.presets = self.presets.clone();
+        let keep = selected.and_then(|n| self.presets.iter().position(|(p, _)| *p == n));
+        self.selected = keep.unwrap_or(0).min(self.presets.len().saturating_sub(1));
+    }
+
+    /// The app saved the preset at `path` (a [`ConsoleAction::SavePreset`]): list it, selected.
+    pub fn preset_saved(&mut self, path: &Path) {
+        self.reload_presets();
+        if let Some(name) = self
+            .library
+            .own
+            .iter()
+            .find(|(_, f)| f == path)
+            .map(|(n, _)| n.clone())
+        {
+            self.select(&name);
+        }
     }
 
     /// Preset files that do not load: logged once and listed in the chooser with the reason.
@@ -69,7 +126,9 @@ impl ConsolePanel {
                         .map(|s| s.to_string_lossy().into_owned())
                         .unwrap_or_else(|| name.to_owned());
                     self.presets.retain(|(n, _)| *n != stem);
-                    self.presets.push((stem.clone(), e));
+                    self.presets.push((stem.clone(), e.clone()));
+                    self.library.loaded.retain(|(n, _)| *n != stem);
+                    self.library.loaded.push((stem.clone(), e));
                     return self.select(&stem);
                 }
                 Err(e) => {
@@ -163,6 +222,174 @@ impl ConsolePanel {
                 self.select(&name);
             }
         });
+    }
+}
+
+/// Where the console's presets come from and go to.
+#[derive(Debug, Default)]
+pub(super) struct PresetLibrary {
+    /// The shipped presets' folder (read only).
+    pub shipped: PathBuf,
+    /// The data directory.
+    pub data_dir: PathBuf,
+    /// The therapist's own presets listed: (name in the list, file).
+    pub own: Vec<(String, PathBuf)>,
+    /// Exercises loaded from a file given by path (`--exercise FILE`), kept in the list.
+    pub loaded: Vec<(String, Exercise)>,
+    /// The patient the sessions are for (their presets are listed).
+    pub patient: Option<String>,
+    /// The name typed for saving, renaming, duplicating.
+    pub name: String,
+    /// Save and duplicate into the patient's folder rather than the shared one.
+    pub for_patient: bool,
+    /// The preset whose deletion waits for a second click.
+    pub confirm_delete: Option<String>,
+    /// The last refusal, shown under the buttons.
+    pub error: Option<String>,
+}
+
+impl ConsolePanel {
+    /// The patient the sessions are now for (a registered one; `None`: nobody's): their own
+    /// presets join the list, and can be saved for them.
+    pub fn set_session_patient(&mut self, pseudonym: Option<String>) {
+        if self.library.patient != pseudonym {
+            self.library.patient = pseudonym;
+            self.library.for_patient = false;
+            self.reload_presets();
+        }
+    }
+
+    /// Save, Rename, Duplicate, Delete for the selected preset (`own_file`: its file when it is
+    /// the therapist's own); what a button did: the file to select, or a refusal.
+    fn preset_buttons(
+        &mut self,
+        ui: &mut Ui,
+        actions: &mut Vec<ConsoleAction>,
+        selected: Option<&str>,
+        own_file: Option<&Path>,
+    ) -> Option<Result<Option<PathBuf>, String>> {
+        let name = self.library.name.trim().to_owned();
+        let mut result: Option<Result<Option<PathBuf>, String>> = None;
+        let selected = selected.map(str::to_owned);
+        ui.horizontal(|ui| {
+            let named = !name.is_empty();
+            if ui
+                .add_enabled(
+                    named && self.invalid.is_none(),
+                    egui::Button::new("Save preset"),
+                )
+                .clicked()
+            {
+                match (
+                    preset_library::save_path(&self.target_folder(), &name),
+                    self.exercise(),
+                ) {
+                    (Ok(path), Ok(e)) => actions.push(ConsoleAction::SavePreset(path, Box::new(e))),
+                    (Err(e), _) => result = Some(Err(e)),
+                    (_, Err((_, e))) => result = Some(Err(e)),
+                }
+            }
+            if ui
+                .add_enabled(named && own_file.is_some(), egui::Button::new("Rename"))
+                .clicked()
+                && let Some(file) = own_file
+            {
+                result = Some(preset_library::rename(file, &name).map(Some));
+            }
+            if ui
+                .add_enabled(named && selected.is_some(), egui::Button::new("Duplicate"))
+                .clicked()
+                && let Some((_, e)) = self.presets.get(self.selected)
+            {
+                let folder = self.target_folder();
+                result = Some(preset_library::duplicate(e, &folder, &name).map(Some));
+            }
+            let confirming =
+                self.library.confirm_delete.is_some() && self.library.confirm_delete == selected;
+            let delete_label = if confirming {
+                "Really delete?"
+            } else {
+                "Delete"
+            };
+            if ui
+                .add_enabled(
+                    own_file.is_some() && !self.running,
+                    egui::Button::new(delete_label),
+                )
+                .clicked()
+                && let Some(file) = own_file
+            {
+                if confirming {
+                    self.library.confirm_delete = None;
+                    result = Some(
+                        preset_library::delete(file, &self.library.data_dir).map(|to| {
+                            self.log(format!(
+                                "preset {} moved to {}",
+                                file.display(),
+                                to.display()
+                            ));
+                            None
+                        }),
+                    );
+                } else {
+                    self.library.confirm_delete.clone_from(&selected);
+                }
+            }
+        });
+        result
+    }
+
+    /// The folder new presets go to.
+    fn target_folder(&self) -> PathBuf {
+        let patient = self
+            .library
+            .patient
+            .as_deref()
+            .filter(|_| self.library.for_patient);
+        preset_folder(&self.library.data_dir, patient)
+    }
+
+    /// Name, save, rename, duplicate, delete (see [`super::preset_library`]).
+    pub(super) fn preset_library_ui(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
+        ui.horizontal(|ui| {
+            let label = ui.label("Preset name").id;
+            ui.add(egui::TextEdit::singleline(&mut self.library.name).desired_width(180.0))
+                .labelled_by(label);
+            if let Some(p) = self.library.patient.clone() {
+                ui.checkbox(&mut self.library.for_patient, format!("only for {p}"));
+            }
+        });
+        let selected = self.selected_preset_name().map(str::to_owned);
+        let own_file = selected.as_ref().and_then(|n| {
+            self.library
+                .own
+                .iter()
+                .find(|(o, _)| o == n)
+                .map(|(_, f)| f.clone())
+        });
+        let result = self.preset_buttons(ui, actions, selected.as_deref(), own_file.as_deref());
+        match result {
+            Some(Ok(path)) => {
+                self.library.error = None;
+                match path {
+                    Some(path) => self.preset_saved(&path),
+                    None => self.reload_presets(),
+                }
+                let first = self.selected_preset_name().map(str::to_owned);
+                if let Some(n) = first {
+                    self.select(&n);
+                }
+            }
+            Some(Err(e)) => {
+                self.log(format!("preset: {e}"));
+                self.library.error = Some(e);
+            }
+            None => {}
+        }
+        if let Some(e) = &self.library.error {
+            ui.label(RichText::new(e).color(Color32::from_rgb(200, 40, 40)));
+        }
+        ui.label(RichText::new(format!("Presets go to {}", self.target_folder().display())).weak());
     }
 }
 

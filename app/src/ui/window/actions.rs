@@ -55,7 +55,10 @@ impl RehabApp {
             }
             ConsoleAction::SavePreset(path, exercise) => {
                 let line = match save_preset(&path, &exercise) {
-                    Ok(()) => format!("preset saved to {}", path.display()),
+                    Ok(()) => {
+                        self.console.preset_saved(&path);
+                        format!("preset saved to {}", path.display())
+                    }
                     Err(e) => format!("preset not saved: {e}"),
                 };
                 self.console.log(line);

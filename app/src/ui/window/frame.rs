@@ -5,18 +5,22 @@ use super::*;
 
 impl RehabApp {
     /// The keyboard: space is the emergency stop, F2 the console, F3 the ward (with
-    /// `--ward-console`), F11 full screen, M a via point while teaching (unless typing into a
-    /// field).
+    /// `--ward-console`), F4 the console in its own window or beside the game, F11 full screen,
+    /// M a via point while teaching (unless typing into a field).
     pub(super) fn keys(&mut self, ctx: &egui::Context) {
-        let (space, f2, f3, f11, mark) = ctx.input(|i| {
+        let (space, f2, f3, f4, f11, mark) = ctx.input(|i| {
             (
                 i.key_pressed(egui::Key::Space),
                 i.key_pressed(egui::Key::F2),
                 i.key_pressed(egui::Key::F3),
+                i.key_pressed(egui::Key::F4),
                 i.key_pressed(egui::Key::F11),
                 i.key_pressed(egui::Key::M),
             )
         });
+        if f4 {
+            self.layout.console_window = !self.layout.console_window;
+        }
         if f3 && let Some(ward) = self.ward.as_mut() {
             ward.toggle();
         }
@@ -42,53 +46,70 @@ impl RehabApp {
         }
     }
 
-    /// The therapist's console at the side (with the assistant's alert above it).
+    /// The therapist's console at the side (with the assistant's alert above it), or in a
+    /// window of its own ([`super::console_window`]).
     pub(super) fn console_panel(&mut self, ui: &mut egui::Ui) {
         if !self.show_console {
             return;
         }
-        {
-            let side = if self.left_handed_view {
-                egui::Panel::left("console")
-            } else {
-                egui::Panel::right("console")
-            };
-            let actions = side
-                .resizable(true)
-                .default_size(460.0)
-                .show(ui, |ui| {
-                    if let Some(alert) = self.assistant_alert.clone() {
-                        egui::Frame::default()
-                            .fill(Color32::from_rgb(250, 225, 200))
-                            .inner_margin(6.0)
-                            .show(ui, |ui| {
-                                ui.label(
-                                    RichText::new(format!("Assistant: {alert}"))
-                                        .strong()
-                                        .color(Color32::from_rgb(150, 40, 0)),
-                                );
-                                if ui.button("Acknowledge").clicked() {
-                                    self.assistant_alert = None;
-                                }
-                            });
-                    }
-                    if let Some(ward) = self.ward.as_mut() {
-                        let now = ui.ctx().input(|i| i.time);
-                        ward.console_line(ui, now);
-                        ui.separator();
-                    }
-                    egui::ScrollArea::vertical()
-                        .id_salt("console scroll")
-                        .show(ui, |ui| self.console.ui(ui))
-                        .inner
-                })
-                .inner;
-            // What the console's panels asked of the records, after the drawing.
-            self.console.apply_requests();
-            for a in actions {
-                self.act(a);
-            }
+        if self.layout.console_window {
+            let ctx = ui.ctx().clone();
+            self.console_in_its_window(&ctx);
+            return;
         }
+        let side = if self.left_handed_view {
+            egui::Panel::left("console")
+        } else {
+            egui::Panel::right("console")
+        };
+        let actions = side
+            .resizable(true)
+            .default_size(460.0)
+            .show(ui, |ui| self.console_contents(ui))
+            .inner;
+        // What the console's panels asked of the records, after the drawing.
+        self.console.apply_requests();
+        for a in actions {
+            self.act(a);
+        }
+    }
+
+    /// What the console shows, beside the game or in its own window: the assistant's alert, the
+    /// ward's line, the console itself.
+    pub(super) fn console_contents(&mut self, ui: &mut egui::Ui) -> Vec<ConsoleAction> {
+        if let Some(alert) = self.assistant_alert.clone() {
+            egui::Frame::default()
+                .fill(Color32::from_rgb(250, 225, 200))
+                .inner_margin(6.0)
+                .show(ui, |ui| {
+                    ui.label(
+                        RichText::new(format!("Assistant: {alert}"))
+                            .strong()
+                            .color(Color32::from_rgb(150, 40, 0)),
+                    );
+                    if ui.button("Acknowledge").clicked() {
+                        self.assistant_alert = None;
+                    }
+                });
+        }
+        if let Some(ward) = self.ward.as_mut() {
+            let now = ui.ctx().input(|i| i.time);
+            ward.console_line(ui, now);
+            ui.separator();
+        }
+        let own = self.layout.console_window;
+        let label = if own {
+            "Back beside the game (F4)"
+        } else {
+            "Console in its own window (F4)"
+        };
+        if ui.button(label).clicked() {
+            self.layout.console_window = !own;
+        }
+        egui::ScrollArea::vertical()
+            .id_salt("console scroll")
+            .show(ui, |ui| self.console.ui(ui))
+            .inner
     }
 
     /// Window tests: a screenshot while playing, one once the game is over, then quit

@@ -4,6 +4,8 @@
 
 // The window's jobs, one file each (methods of `RehabApp`).
 mod actions;
+mod console_window;
+pub use console_window::{CONSOLE_WINDOW_TITLE, WindowLayout};
 mod drain;
 mod frame;
 mod patient_view;
@@ -40,6 +42,8 @@ pub struct WindowOptions {
     pub fullscreen: bool,
     /// Show the console at start.
     pub console: bool,
+    /// The console in a window of its own at start (a second screen).
+    pub console_window: bool,
     /// Exercise preset to select at start (by name).
     pub exercise: Option<String>,
     /// Start it at once with the virtual patient playing (demos and window tests).
@@ -93,6 +97,8 @@ pub struct RehabApp {
     error: Option<String>,
     console: ConsolePanel,
     show_console: bool,
+    /// Where the windows are (the console's own window or not), kept in the data directory.
+    layout: WindowLayout,
     snapshot: Option<Snapshot>,
     status: Option<StatusMsg>,
     last_state_at: f64,
@@ -176,8 +182,11 @@ impl RehabApp {
         {
             console.log(format!("no exercise preset named {e:?}"));
         }
+        let mut layout = WindowLayout::load(&options.data_dir);
+        layout.console_window |= options.console_window;
         let mut app = Self {
             show_console: options.console,
+            layout,
             options,
             running: None,
             error: None,
@@ -230,6 +239,8 @@ impl RehabApp {
     fn adopt_registered_patient(&mut self) {
         let registered = self.console.patients.registered(&self.options.patient_id);
         self.console.patient_limbs = registered.as_ref().map(Patient::limbs);
+        self.console
+            .set_session_patient(registered.as_ref().map(|p| p.pseudonym.clone()));
         self.console.sound.neglect = self
             .options
             .neglect
@@ -390,6 +401,7 @@ fn closed_line(
 
 impl Drop for RehabApp {
     fn drop(&mut self) {
+        self.save_layout();
         // Stop the haptic thread (it lets go of the recorder), then close the file here: the
         // process is ending and must not lose the session's end.
         self.running = None;
@@ -459,6 +471,7 @@ impl eframe::App for RehabApp {
         if let Some(ward) = self.ward.as_mut() {
             ward.poll(now);
         }
+        self.note_patient_window(&ctx);
         self.console_panel(ui);
         egui::CentralPanel::default()
             .frame(
