@@ -194,6 +194,9 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
+/// The longest backlog the plant thread integrates at once after a late wake-up, s.
+const MAX_CATCH_UP: f64 = 0.003;
+
 /// The running emulator: the Modbus server thread and the plant thread.
 #[derive(Debug)]
 pub struct DaqEmulator {
@@ -403,7 +406,10 @@ impl Plant {
         while !shared.stop.load(Ordering::Acquire) {
             next += dt;
             let woke = clock.wait_until(next, 100e-6);
-            if woke - next > 0.1 {
+            // Starved of the CPU (a loaded test machine), the plant goes on from where it is (its
+            // time runs slow) rather than integrating the backlog in one burst: a real robot
+            // never jumps, and the driver's spike check would rightly take the burst for one.
+            if woke - next > MAX_CATCH_UP {
                 next = woke;
             }
             shared.check_watchdog();
