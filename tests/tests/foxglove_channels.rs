@@ -140,6 +140,19 @@ fn rerun_loads_the_handles_transform_and_the_hands_pose_with_every_sample() {
     assert!(report.contains("hand pose: "), "{report}");
 }
 
+/// Starts `cmd` with `--foxglove-live` among its arguments; the process (killed when dropped)
+/// and the address it printed for its live view (`foxglove live: ws://…`).
+fn spawn_live(cmd: &mut Command) -> (KillOnDrop, String) {
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let child = KillOnDrop(child);
+    (child, live_url(stdout))
+}
+
 /// The address a process printed for its live view (`foxglove live: ws://…`).
 fn live_url(stdout: std::process::ChildStdout) -> String {
     let url = BufReader::new(stdout)
@@ -172,14 +185,7 @@ fn a_running_session_is_watched_live_over_foxglove_websocket() {
     let _turn = serial();
     let Some(python) = python() else { return };
     let d = dir("foxglove-live");
-    let mut child = session(&d, "12", &["--foxglove-live", "0"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let _child = KillOnDrop(child);
-    let url = live_url(stdout);
+    let (_child, url) = spawn_live(&mut session(&d, "12", &["--foxglove-live", "0"]));
     let (report, rate) = watch(&python, &url, "/foxglove/hand", "3");
     assert!(rate >= 50.0, "{report}");
     assert!(report.contains("frame device_base"), "{report}");
@@ -190,16 +196,11 @@ fn a_running_device_process_is_watched_live_over_foxglove_websocket() {
     let _turn = serial();
     let Some(python) = python() else { return };
     // The device process alone, no app: its state, the hand's pose.
-    let mut child = Command::new(device_binary())
-        .args(["--sim", "planar", "--id", "fox-live", "--duration", "20"])
-        .args(["--listen", "tcp/127.0.0.1:0", "--foxglove-live", "0"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let _child = KillOnDrop(child);
-    let url = live_url(stdout);
+    let (_child, url) = spawn_live(
+        Command::new(device_binary())
+            .args(["--sim", "planar", "--id", "fox-live", "--duration", "20"])
+            .args(["--listen", "tcp/127.0.0.1:0", "--foxglove-live", "0"]),
+    );
     let (report, rate) = watch(&python, &url, "/foxglove/hand", "2");
     assert!(rate >= 50.0, "{report}");
     assert!(report.contains("frame device_base"), "{report}");

@@ -33,8 +33,8 @@ pub use rehab_device::foxglove_live::messages::{
     DEVICE_FRAME, HANDLE_FRAME, POSE_PERIOD_NS, WORLD_FRAME,
 };
 use rehab_device::foxglove_live::messages::{
-    LOG_INFO, device_base, handle, identity, log, pose_at, poses, safety_log, timestamp, transform,
-    vector,
+    LOG_INFO, device_base, hand_transforms, identity, log, pose_at, poses, safety_log, timestamp,
+    transform, vector,
 };
 use rehab_device::profile::DeviceProfile;
 use rehab_games::body::ArmGeometry;
@@ -213,13 +213,10 @@ impl FoxgloveView {
 
     fn send_hand<E>(&mut self, t: u64, emit: Emit<'_, E>) -> Result<(), E> {
         let hand = self.state.hand;
-        let handle = handle(t, hand);
         self.send(
             t,
             foxglove_topic::TRANSFORMS,
-            &FrameTransforms {
-                transforms: vec![handle],
-            },
+            &hand_transforms(t, hand, false),
             emit,
         )?;
         self.send(t, foxglove_topic::HAND, &poses(t, hand), emit)

@@ -201,6 +201,12 @@ impl Parameter {
         ))
     }
 
+    /// Whether a validation error's `field` is this parameter (a nested table's errors name
+    /// the field without its table: `upper_arm_length` for `arm.upper_arm_length`).
+    pub fn names_field(&self, field: &str) -> bool {
+        self.path == field || self.path.rsplit('.').next() == Some(field)
+    }
+
     /// The label of a choice's value, or the value itself.
     pub fn choice_label(&self, value: &str) -> String {
         self.choices

@@ -103,9 +103,8 @@ fn every_range_is_the_one_validate_enforces() {
                     assert!(is_integer && outside < 0.0, "{}: {message}", p.path);
                     continue;
                 }
-                let last = p.path.rsplit('.').next().unwrap_or(p.path);
                 assert!(
-                    field == p.path || field == last,
+                    p.names_field(&field),
                     "{}: {} = {outside} refused for `{field}`: {message}",
                     kind.as_str(),
                     p.path

@@ -562,6 +562,6 @@ impl ConsolePanel {
 fn clinical_refusal(kind: GameKind, field: &str, value: &str) -> Option<String> {
     let p = rehab_games::parameters::parameters(kind)
         .iter()
-        .find(|p| p.path == field || p.path.rsplit('.').next() == Some(field))?;
+        .find(|p| p.names_field(field))?;
     p.out_of_range(value.parse().ok()?)
 }

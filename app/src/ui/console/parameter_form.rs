@@ -49,10 +49,7 @@ pub(super) fn parameter_form(
     }
     // Open by itself when the field that failed is in it, so the therapist sees why.
     let failed_inside = invalid.is_some_and(|f| {
-        others.iter().any(|o| o.as_str() == f)
-            || advanced
-                .iter()
-                .any(|p| p.path == f || p.path.rsplit('.').next() == Some(f))
+        others.iter().any(|o| o.as_str() == f) || advanced.iter().any(|p| p.names_field(f))
     });
     let title = if running {
         "Advanced (locked while the session runs)"
@@ -145,16 +142,9 @@ fn widget(ui: &mut Ui, p: &Parameter, value: &mut Value, label: egui::Id) -> boo
             false
         }
         Value::Bool(b) => ui.checkbox(b, "").labelled_by(label).changed(),
+        // A count: the editor's stepper.
         Value::Number(n) if n.is_u64() => {
-            let mut v = n.as_u64().unwrap_or(0);
-            let r = ui
-                .add(egui::DragValue::new(&mut v).speed(0.1))
-                .labelled_by(label);
-            if r.changed() {
-                *value = Value::from(v);
-                return true;
-            }
-            false
+            crate::ui::json_editor::edit_value(ui, value, p.path, label)
         }
         Value::Number(n) => {
             let mut shown = n.as_f64().unwrap_or(0.0) * per_si;

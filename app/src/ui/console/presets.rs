@@ -52,17 +52,11 @@ impl ConsolePanel {
         let (mut presets, mut broken) = load_presets(&self.library.shipped);
         self.library.own.clear();
         let patient = self.library.patient.clone();
-        let folders = [
-            (preset_folder(&self.library.data_dir, None), None),
-            (
-                preset_folder(&self.library.data_dir, patient.as_deref()),
-                patient.as_deref(),
-            ),
-        ];
-        for (i, (folder, who)) in folders.iter().enumerate() {
-            if i == 1 && who.is_none() {
-                break;
-            }
+        let mut folders = vec![(preset_folder(&self.library.data_dir, None), None)];
+        if let Some(p) = patient.as_deref() {
+            folders.push((preset_folder(&self.library.data_dir, Some(p)), Some(p)));
+        }
+        for (folder, who) in &folders {
             let (own, own_broken) = load_presets(folder);
             for (stem, e) in own {
                 let name = who.map_or_else(|| stem.clone(), |p| format!("{p}: {stem}"));
