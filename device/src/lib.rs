@@ -26,6 +26,7 @@ pub mod protocol;
 pub mod runner;
 pub mod sim;
 pub mod stats;
+pub mod thread_priority;
 pub mod timekeeping;
 pub mod ward;
 pub mod zenoh_config;

@@ -50,6 +50,19 @@ impl MonotonicClock {
     }
 }
 
+/// The spin before a deadline that a periodic thread uses by default, s: 200 µs where the machine
+/// has a core to spare for it (4 or more), none on a smaller one, where a spinning thread takes
+/// the time the other real-time thread and the window need and is then late itself (issue 22:
+/// on 2 cores the app's haptic thread waited 1.2 s of every 5 s on the run queue while spinning).
+pub fn default_spin() -> f64 {
+    spin_for_cores(std::thread::available_parallelism().map_or(1, usize::from))
+}
+
+/// [`default_spin`] for a machine with `cores` cores, s.
+pub fn spin_for_cores(cores: usize) -> f64 {
+    if cores >= 4 { 200e-6 } else { 0.0 }
+}
+
 /// Sets this thread's timer slack (Linux), so a sleep wakes within `nanoseconds` of its time
 /// instead of the default 50 µs. Returns false where unsupported.
 pub fn set_timer_slack(nanoseconds: u64) -> bool {
@@ -82,4 +95,25 @@ pub fn rfc3339(secs: u64) -> String {
     let mo = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = if mo <= 2 { y + 1 } else { y };
     format!("{y:04}-{mo:02}-{d:02}T{h:02}:{m:02}:{s:02}Z")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_spin_is_spent_only_where_a_core_is_spare() {
+        assert_eq!(spin_for_cores(1), 0.0);
+        assert_eq!(spin_for_cores(2), 0.0);
+        assert_eq!(spin_for_cores(3), 0.0);
+        assert_eq!(spin_for_cores(4), 200e-6);
+        assert_eq!(spin_for_cores(16), 200e-6);
+    }
+
+    #[test]
+    fn a_wait_without_spin_still_ends_at_or_after_its_deadline() {
+        let clock = MonotonicClock::new();
+        let deadline = clock.now() + 2e-3;
+        assert!(clock.wait_until(deadline, 0.0) >= deadline);
+    }
 }

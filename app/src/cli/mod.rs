@@ -81,6 +81,16 @@ pub struct Args {
     /// Quit after this many seconds.
     #[arg(long = "quit-after")]
     pub quit_after: Option<f64>,
+    /// The priority of a CPU rasteriser's threads (Mesa's llvmpipe, where the window has no GPU),
+    /// so the frames never take the CPU from the haptic thread and the device's loop: idle
+    /// (`SCHED_IDLE`: they draw with what the ticks leave), low (nice 10) or normal (as they are).
+    #[arg(long = "rasteriser-priority", value_enum, default_value_t = RasteriserPriority::Idle)]
+    pub rasteriser_priority: RasteriserPriority,
+    /// Benchmarks: time the window thread's work by phase and log the tree of mean milliseconds
+    /// per frame when the window closes (egui's and wgpu's own phases too in a build with the
+    /// `frame-profile` feature).
+    #[arg(long = "frame-profile")]
+    pub frame_profile: bool,
     /// Do not draw the 3D scene (text and console only).
     #[arg(long = "no-scene")]
     pub no_scene: bool,
@@ -125,6 +135,29 @@ pub struct Args {
     /// installed).
     #[arg(long = "no-speech")]
     pub no_speech: bool,
+}
+
+/// `--rasteriser-priority`: how far a CPU rasteriser's threads yield to the real-time ones.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RasteriserPriority {
+    /// `SCHED_IDLE`: they run only when no other thread wants the core.
+    Idle,
+    /// Nice 10.
+    Low,
+    /// Left as they are.
+    Normal,
+}
+
+impl RasteriserPriority {
+    /// The lower priority to give them (none: leave them).
+    pub fn lower(self) -> Option<rehab_device::thread_priority::LowerPriority> {
+        use rehab_device::thread_priority::{LowerPriority, RASTERISER_NICE};
+        match self {
+            Self::Idle => Some(LowerPriority::Idle),
+            Self::Low => Some(LowerPriority::Nice(RASTERISER_NICE)),
+            Self::Normal => None,
+        }
+    }
 }
 
 /// The subcommands.
@@ -179,8 +212,9 @@ pub fn main() -> anyhow::Result<()> {
     let log = tracing_subscriber::fmt::layer()
         .with_writer(std::io::stderr)
         .with_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| "info,zenoh=warn,wgpu=warn,naga=warn,eframe=warn".into()),
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| {
+                "info,zenoh=warn,wgpu=warn,naga=warn,eframe=warn,egui=warn,epaint=warn".into()
+            }),
         );
     // The router also logs what its access control denies (zenoh says it at TRACE only).
     let denials = matches!(args.command, Some(Command::Router(_))).then(|| {
@@ -188,14 +222,22 @@ pub fn main() -> anyhow::Result<()> {
             |m| access_log::is_access_control(m.target()),
         ))
     });
+    let frame_profile = (args.command.is_none() && args.frame_profile)
+        .then(crate::ui::frame_profile::FrameProfile::default);
+    let profile_layer = frame_profile.clone().map(|p| {
+        crate::ui::frame_profile::FrameProfileLayer::new(p).with_filter(
+            tracing_subscriber::filter::filter_fn(crate::ui::frame_profile::is_timed),
+        )
+    });
     tracing_subscriber::registry()
         .with(log)
         .with(denials)
+        .with(profile_layer)
         .init();
     let data_dir = args.data_dir.clone().unwrap_or_else(default_data_dir);
     let records = RecordsChoice::new(args.records.as_deref(), &data_dir);
     match args.command {
-        None => window::run(args),
+        None => window::run(args, frame_profile),
         Some(Command::Check(a)) => check::run(&a),
         Some(Command::Device(device)) => rehab_device::cli::run(&device),
         Some(Command::Export(a)) => export::run(&a, &records),

@@ -3,7 +3,10 @@
 use super::Args;
 
 /// Opens the window.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(
+    args: Args,
+    frame_profile: Option<crate::ui::frame_profile::FrameProfile>,
+) -> anyhow::Result<()> {
     use crate::live::device_link::DeviceChoice;
     use crate::ui::window::{RehabApp, WindowOptions};
     super::require_display(
@@ -42,6 +45,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         autostart: args.autostart,
         screenshot_dir: args.screenshot_dir.clone(),
         quit_after: args.quit_after,
+        rasteriser: args.rasteriser_priority.lower(),
+        frame_profile,
         no_scene: args.no_scene,
         quality: args.quality,
         neglect: args.neglect,

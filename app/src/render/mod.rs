@@ -40,6 +40,9 @@ use std::sync::Arc;
 
 /// Colour format of the offscreen image (linear in, sRGB stored).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// [`COLOR_FORMAT`] without its sRGB decoding: the same bytes, read as they are (the window's
+/// blit into egui's non-sRGB target).
+pub const ENCODED_COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Most items one frame draws (a 40 × 40 maze has ~3 300 walls).
 pub const MAX_INSTANCES: usize = 8192;

@@ -15,6 +15,8 @@ struct Target {
     depth_view: wgpu::TextureView,
     resolved: wgpu::Texture,
     resolved_view: wgpu::TextureView,
+    /// `resolved` as [`ENCODED_COLOR_FORMAT`].
+    encoded_view: wgpu::TextureView,
     size: [u32; 2],
     /// Fast quality: the room alone, as the frames start from it.
     background: Option<Background>,
@@ -99,11 +101,16 @@ impl SceneRenderer {
         self.target.as_ref().map(|t| &t.resolved_view)
     }
 
+    /// The same texture viewed as [`ENCODED_COLOR_FORMAT`]: its sRGB-encoded bytes, not decoded.
+    pub fn encoded_color_view(&self) -> Option<&wgpu::TextureView> {
+        self.target.as_ref().map(|t| &t.encoded_view)
+    }
+
     fn ensure_target(&mut self, device: &wgpu::Device, size: [u32; 2]) {
         if self.target.as_ref().is_some_and(|t| t.size == size) {
             return;
         }
-        let texture = |label, sample_count, format, usage| {
+        let texture = |label, sample_count, format, usage, view_formats: &[wgpu::TextureFormat]| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: wgpu::Extent3d {
@@ -116,25 +123,39 @@ impl SceneRenderer {
                 dimension: wgpu::TextureDimension::D2,
                 format,
                 usage,
-                view_formats: &[],
+                view_formats,
             })
         };
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let copies = wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST;
         let samples = self.quality.samples();
-        let msaa = (samples > 1)
-            .then(|| texture("scene colour (MSAA)", samples, COLOR_FORMAT, attachment));
-        let depth = texture("scene depth", samples, DEPTH_FORMAT, attachment | copies);
+        let msaa = (samples > 1).then(|| {
+            texture(
+                "scene colour (MSAA)",
+                samples,
+                COLOR_FORMAT,
+                attachment,
+                &[],
+            )
+        });
+        let depth = texture(
+            "scene depth",
+            samples,
+            DEPTH_FORMAT,
+            attachment | copies,
+            &[],
+        );
         let resolved = texture(
             "scene colour",
             1,
             COLOR_FORMAT,
             attachment | wgpu::TextureUsages::TEXTURE_BINDING | copies,
+            &[ENCODED_COLOR_FORMAT],
         );
         let background = (self.quality == RenderQuality::Fast).then(|| {
-            let colour = texture("room colour", 1, COLOR_FORMAT, attachment | copies);
-            let depth = texture("room depth", 1, DEPTH_FORMAT, attachment | copies);
+            let colour = texture("room colour", 1, COLOR_FORMAT, attachment | copies, &[]);
+            let depth = texture("room depth", 1, DEPTH_FORMAT, attachment | copies, &[]);
             Background {
                 colour_view: view(&colour),
                 depth_view: view(&depth),
@@ -148,6 +169,10 @@ impl SceneRenderer {
             depth_view: view(&depth),
             depth,
             resolved_view: view(&resolved),
+            encoded_view: resolved.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(ENCODED_COLOR_FORMAT),
+                ..wgpu::TextureViewDescriptor::default()
+            }),
             resolved,
             size,
             background,

@@ -169,9 +169,13 @@ fn fs_fast_unshadowed(in: FastOut) -> @location(0) vec4<f32> {
 }
 
 // Blit of the offscreen image into egui's pass (a full-screen triangle over the callback rect).
+// The image is rendered at the rect's size in pixels, so each pixel of the rect is one texel:
+// loaded, not filtered (a CPU rasteriser pays dearly for filtering and for `pow`). Into egui's
+// usual non-sRGB target the image is bound through a non-sRGB view: the bytes the scene pass
+// encoded are copied as they are; into an sRGB target through its sRGB view (decoded, and the
+// target encodes).
 
 @group(0) @binding(0) var image: texture_2d<f32>;
-@group(0) @binding(1) var image_sampler: sampler;
 
 struct BlitOut {
     @builtin(position) clip: vec4<f32>,
@@ -187,21 +191,9 @@ fn blit_vs(@builtin(vertex_index) index: u32) -> BlitOut {
     return out;
 }
 
-fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
-    let low = c * 12.92;
-    let high = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
-    return select(high, low, c <= vec3<f32>(0.0031308));
-}
-
-// egui draws into a non-sRGB target with gamma-space colours: encode.
 @fragment
-fn blit_fs_encode(in: BlitOut) -> @location(0) vec4<f32> {
-    let c = textureSample(image, image_sampler, in.uv);
-    return vec4<f32>(linear_to_srgb(c.rgb), c.a);
-}
-
-// An sRGB target encodes by itself.
-@fragment
-fn blit_fs_linear(in: BlitOut) -> @location(0) vec4<f32> {
-    return textureSample(image, image_sampler, in.uv);
+fn blit_fs(in: BlitOut) -> @location(0) vec4<f32> {
+    let size = vec2<i32>(textureDimensions(image));
+    let texel = clamp(vec2<i32>(in.uv * vec2<f32>(size)), vec2<i32>(0), size - vec2<i32>(1));
+    return textureLoad(image, texel, 0);
 }

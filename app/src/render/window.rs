@@ -8,7 +8,8 @@ pub struct WindowScene {
     renderer: SceneRenderer,
     blit: wgpu::RenderPipeline,
     blit_layout: wgpu::BindGroupLayout,
-    sampler: wgpu::Sampler,
+    /// The target is not sRGB: blit the image's encoded bytes (its non-sRGB view).
+    encoded_copy: bool,
     blit_group: Option<wgpu::BindGroup>,
 }
 
@@ -26,24 +27,16 @@ impl WindowScene {
         });
         let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("blit layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
                 },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
+                count: None,
+            }],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("blit pipeline layout"),
@@ -64,11 +57,7 @@ impl WindowScene {
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &shader,
-                entry_point: Some(if target_format.is_srgb() {
-                    "blit_fs_linear"
-                } else {
-                    "blit_fs_encode"
-                }),
+                entry_point: Some("blit_fs"),
                 compilation_options: wgpu::PipelineCompilationOptions::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format: target_format,
@@ -79,17 +68,11 @@ impl WindowScene {
             multiview_mask: None,
             cache: None,
         });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("blit sampler"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..wgpu::SamplerDescriptor::default()
-        });
         Self {
             renderer: SceneRenderer::new(device, quality),
             blit,
             blit_layout,
-            sampler,
+            encoded_copy: !target_format.is_srgb(),
             blit_group: None,
         }
     }
@@ -114,26 +97,27 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         encoder: &mut wgpu::CommandEncoder,
         resources: &mut egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
+        let _span =
+            tracing::trace_span!(target: "rehab_app::frame", "frame.scene_render").entered();
         let Some(window) = resources.get_mut::<WindowScene>() else {
             return Vec::new();
         };
         window
             .renderer
             .render(device, queue, encoder, &self.scene, &self.camera, self.size);
-        if let Some(view) = window.renderer.color_view() {
+        let view = if window.encoded_copy {
+            window.renderer.encoded_color_view()
+        } else {
+            window.renderer.color_view()
+        };
+        if let Some(view) = view {
             window.blit_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("blit group"),
                 layout: &window.blit_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::Sampler(&window.sampler),
-                    },
-                ],
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(view),
+                }],
             }));
         }
         Vec::new()

@@ -7,6 +7,7 @@
 
 pub mod assistant;
 pub mod console;
+pub mod frame_profile;
 mod json_editor;
 pub mod patients_panel;
 pub mod program_panel;

@@ -61,9 +61,10 @@ pub struct DeviceArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Sleep until this many µs before each deadline, then spin (0: sleep only). Spinning costs
-    /// that fraction of a core per period and buys a timely wake-up.
-    #[arg(long = "spin-us", default_value_t = 200.0)]
-    pub spin_us: f64,
+    /// that fraction of a core per period and buys a timely wake-up. Default: 200 on a machine
+    /// with 4 or more cores, 0 on a smaller one (where the spin takes what the app's threads need).
+    #[arg(long = "spin-us")]
+    pub spin_us: Option<f64>,
     /// Stop after this many seconds.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -170,10 +171,12 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
     profile
         .check_rate(rate)
         .map_err(|e| anyhow::anyhow!("--rate {rate} Hz with profile {}: {e}", profile.name))?;
-    if !(args.spin_us.is_finite() && (0.0..=1e6 / rate).contains(&args.spin_us)) {
+    let spin_us = args
+        .spin_us
+        .unwrap_or(crate::timekeeping::default_spin() * 1e6);
+    if !(spin_us.is_finite() && (0.0..=1e6 / rate).contains(&spin_us)) {
         anyhow::bail!(
-            "--spin-us {} is out of range: expected 0 to one period ({} µs)",
-            args.spin_us,
+            "--spin-us {spin_us} is out of range: expected 0 to one period ({} µs)",
             1e6 / rate
         );
     }
@@ -294,7 +297,7 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
         control,
         RunnerConfig {
             rate_hz: rate,
-            spin: args.spin_us * 1e-6,
+            spin: spin_us * 1e-6,
             duration: args.duration,
             faults,
         },

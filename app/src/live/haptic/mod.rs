@@ -258,6 +258,8 @@ pub fn run_haptic_loop(
     let mut recorder: Option<RecorderHandle> = None;
     let clock = rehab_device::timekeeping::MonotonicClock::new();
     rehab_device::timekeeping::set_timer_slack(1_000);
+    // Sleep, then spin to the deadline only where a core is spare (`default_spin`).
+    let spin = rehab_device::timekeeping::default_spin();
     let dt = 1.0 / HAPTIC_RATE_HZ;
     let mut core = HapticCore::default();
     let mut sequence = 0_u64;
@@ -273,7 +275,7 @@ pub fn run_haptic_loop(
     let mut tick_events: Vec<GameEvent> = Vec::with_capacity(64);
     while !shared.stop.load(Ordering::Relaxed) {
         next += dt;
-        let woke = clock.wait_until(next, 200e-6);
+        let woke = clock.wait_until(next, spin);
         let lateness = woke - next;
         period.ticks += 1;
         period.lateness_max = period.lateness_max.max(lateness);

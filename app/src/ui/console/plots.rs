@@ -77,6 +77,7 @@ impl ConsolePanel {
     }
 
     pub(super) fn plots(&mut self, ui: &mut Ui) {
+        let _span = tracing::trace_span!(target: "rehab_app::frame", "frame.plots").entered();
         use egui_plot::{Legend, Line, Plot, PlotPoints};
         ui.horizontal(|ui| {
             ui.checkbox(

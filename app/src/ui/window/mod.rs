@@ -53,6 +53,10 @@ pub struct WindowOptions {
     pub screenshot_dir: Option<std::path::PathBuf>,
     /// Quit after this many seconds whatever happens (window tests).
     pub quit_after: Option<f64>,
+    /// Benchmarks: the frame profile to report when the window closes (`--frame-profile`).
+    pub frame_profile: Option<crate::ui::frame_profile::FrameProfile>,
+    /// The priority given to a CPU rasteriser's threads (none: left as they are).
+    pub rasteriser: Option<rehab_device::thread_priority::LowerPriority>,
     /// Do not draw the 3D scene (text and console only): low-power PCs and benchmarks.
     pub no_scene: bool,
     /// The scene's rendering quality (`Auto`: by the window's adapter).
@@ -160,7 +164,7 @@ impl RehabApp {
     /// and registers the scene renderer with egui-wgpu.
     pub fn new(cc: &eframe::CreationContext<'_>, options: WindowOptions) -> Self {
         let assistant_config = options.assistant;
-        register_scene(cc, options.quality);
+        register_scene(cc, options.quality, options.rasteriser);
         cc.egui_ctx.set_zoom_factor(1.0);
         let (profile, patient) = match &options.device {
             DeviceChoice::Embedded {
@@ -285,13 +289,37 @@ impl RehabApp {
 }
 
 /// Registers the scene renderer with egui-wgpu at `quality` (resolved for the window's adapter).
-fn register_scene(cc: &eframe::CreationContext<'_>, quality: crate::render::RenderQuality) {
+fn register_scene(
+    cc: &eframe::CreationContext<'_>,
+    quality: crate::render::RenderQuality,
+    rasteriser: Option<rehab_device::thread_priority::LowerPriority>,
+) {
     if let Some(rs) = cc.wgpu_render_state.as_ref() {
         let info = rs.adapter.get_info();
         let quality = quality.resolve(info.device_type);
         tracing::info!(adapter = %info.name, quality = quality.name(), "the patient view's scene");
         let scene = WindowScene::new(&rs.device, rs.target_format, quality);
         rs.renderer.write().callback_resources.insert(scene);
+        if info.device_type == wgpu::DeviceType::Cpu
+            && let Some(lower) = rasteriser
+        {
+            yield_rasteriser(lower);
+        }
+    }
+}
+
+/// On a CPU rasteriser (llvmpipe) the frames are drawn by its worker threads, which would take
+/// both cores of a small PC from the haptic thread and the device's loop: they get a lower
+/// priority (`--rasteriser-priority`), so they draw with what the ticks leave.
+fn yield_rasteriser(lower: rehab_device::thread_priority::LowerPriority) {
+    use rehab_device::thread_priority::{LLVMPIPE_THREADS, lower_threads};
+    match lower_threads(LLVMPIPE_THREADS, lower) {
+        Ok(n) => tracing::info!(
+            threads = n,
+            priority = %lower,
+            "the CPU rasteriser's threads yield to the haptics"
+        ),
+        Err(e) => tracing::warn!("the CPU rasteriser's threads keep their priority: {e}"),
     }
 }
 
@@ -440,11 +468,25 @@ impl Drop for RehabApp {
                 haptic_work_us = h.work_mean * 1e6,
                 "session summary"
             );
+            if let Some(profile) = &self.options.frame_profile {
+                let interval_ms = t.iter().sum::<f64>() * 1e3 / t.len() as f64;
+                tracing::info!("{}", profile.report(t.len(), interval_ms, 0.2));
+            }
         }
     }
 }
 
 impl eframe::App for RehabApp {
+    /// The patient view's background, as the clear colour of the window's pass (in gamma space, as
+    /// egui's non-sRGB targets take it): one full-window layer fewer than a filled central panel,
+    /// about 28 ms a frame on one llvmpipe thread at 1280×720 (BENCHMARKS.md, issue 22).
+    fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
+        self.console
+            .view_style
+            .background()
+            .to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         let now = ctx.input(|i| i.time);
@@ -459,7 +501,10 @@ impl eframe::App for RehabApp {
             self.restart_pending = false;
             self.connect(&ctx);
         }
-        self.drain(now);
+        {
+            let _span = tracing::trace_span!(target: "rehab_app::frame", "frame.drain").entered();
+            self.drain(now);
+        }
         let mut said = Vec::new();
         for m in std::mem::take(&mut self.assistant_pending) {
             self.assistant_says(m, now, &mut said);
@@ -472,14 +517,18 @@ impl eframe::App for RehabApp {
             ward.poll(now);
         }
         self.note_patient_window(&ctx);
-        self.console_panel(ui);
+        {
+            let _span = tracing::trace_span!(target: "rehab_app::frame", "frame.console").entered();
+            self.console_panel(ui);
+        }
+        let _span =
+            tracing::trace_span!(target: "rehab_app::frame", "frame.patient_view").entered();
+        // No fill: the window's clear colour is the view's background (see `clear_color`), so a
+        // CPU rasteriser does not shade the whole window a second time under the scene.
         egui::CentralPanel::default()
-            .frame(
-                egui::Frame::default()
-                    .fill(self.console.view_style.background())
-                    .inner_margin(12.0),
-            )
+            .frame(egui::Frame::default().inner_margin(12.0))
             .show(ui, |ui| self.patient_view(ui));
+        drop(_span);
         if let Some(ward) = self.ward.as_mut() {
             ward.window(&ctx, now);
         }

@@ -118,9 +118,11 @@ impl RehabApp {
         let row = ui.spacing().interact_size.y + 2.0 * ui.spacing().item_spacing.y;
         rect.max.y = (rect.max.y - row).max(rect.min.y + 16.0);
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let span = tracing::trace_span!(target: "rehab_app::frame", "frame.scene_build").entered();
         let scene = self.decorated_scene(snapshot);
         let preset = self.camera.unwrap_or(scene.camera);
         let scene = scene.with_room(preset);
+        drop(span);
         let camera = Camera::for_scene(preset, &scene);
         let ppp = ui.ctx().pixels_per_point();
         let size = [
