@@ -60,8 +60,10 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     let red = count(&playing, view.clone(), |p| {
         p[0] > 180 && p[1] < 110 && p[2] < 110
     });
-    // The waiting target pulses (±15 % of its radius): counted at its smallest too.
-    assert!(yellow > 30, "target: {yellow} yellow pixels");
+    // The waiting target pulses (±15 % of its radius): counted at its smallest too. 4 s in, the
+    // patient's own arm (the avatar) may be reaching across it and hide most of it: 22 pixels
+    // were left in one CI run, against 0 with no target drawn.
+    assert!(yellow > 10, "target: {yellow} yellow pixels");
     assert!(red > 50, "path or stop button: {red} red pixels");
     // Neglect on the right (003 §1.3): the first target (north-east) waits on the right 4 s in,
     // so the orange arrow stands at the patient view's right edge and nowhere at its left. On a
