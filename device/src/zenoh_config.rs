@@ -7,9 +7,10 @@
 //! off loopback is refused unless `--insecure-network` is given, and then a warning is logged at
 //! every start. A TLS endpoint (`tls/HOST:PORT`) off loopback is accepted only with mutual
 //! authentication on (`transport/link/tls/enable_mtls`), the way a ward's router listens
-//! (docs/ward.md). A setting this build cannot honour — a transport other than TCP and TLS,
-//! user/password authentication (zenoh's `auth_usrpwd` feature is not compiled in) — is an
-//! error, never silently ignored.
+//! (docs/ward.md). A Unix-domain socket (`unixsock-stream//PATH`, the embedded device's link) is
+//! on this machine only. A setting this build cannot honour — a transport other than TCP, TLS and
+//! Unix sockets, user/password authentication (zenoh's `auth_usrpwd` feature is not compiled
+//! in) — is an error, never silently ignored.
 
 use clap::Args;
 use std::path::PathBuf;
@@ -45,8 +46,14 @@ pub struct ZenohArgs {
     pub insecure_network: bool,
 }
 
-/// Transports this build of zenoh has (`transport_tcp`, `transport_tls`).
-const SUPPORTED_TRANSPORTS: &[&str] = &["tcp", "tls"];
+/// Transports this build of zenoh has (`transport_tcp`, `transport_tls`,
+/// `transport_unixsock-stream`).
+const SUPPORTED_TRANSPORTS: &[&str] = &["tcp", "tls", UNIXSOCK];
+
+/// The protocol of a Unix-domain socket endpoint, `unixsock-stream//PATH/TO/SOCKET`: on this
+/// machine only, reachable by whoever may write the socket file (the embedded device's lies in a
+/// directory only its user can enter).
+pub const UNIXSOCK: &str = "unixsock-stream";
 
 /// The host of an endpoint `PROTO/HOST:PORT` (zenoh's `?metadata` and `#config` parts and the
 /// port dropped, the brackets of an IPv6 address removed).
@@ -57,8 +64,12 @@ pub fn endpoint_host(endpoint: &str) -> &str {
     host.trim_start_matches('[').trim_end_matches(']')
 }
 
-/// Whether an endpoint's host is a loopback address (`127.0.0.0/8`, `::1`, `localhost`).
+/// Whether an endpoint is on this machine only: a loopback address (`127.0.0.0/8`, `::1`,
+/// `localhost`) or a Unix-domain socket.
 fn is_loopback_endpoint(endpoint: &str) -> bool {
+    if endpoint.split_once('/').is_some_and(|(p, _)| p == UNIXSOCK) {
+        return true;
+    }
     let host = endpoint_host(endpoint);
     host == "localhost"
         || host
@@ -153,8 +164,9 @@ impl ZenohArgs {
             let protocol = endpoint.split_once('/').map_or("", |(p, _)| p);
             if !SUPPORTED_TRANSPORTS.contains(&protocol) {
                 return Err(ConfigError(format!(
-                    "endpoint {endpoint:?}: this build of zenoh has only the TCP and TLS \
-                     transports (tcp/HOST:PORT, tls/HOST:PORT); {protocol:?} cannot be honoured"
+                    "endpoint {endpoint:?}: this build of zenoh has only the TCP, TLS and \
+                     Unix-socket transports (tcp/HOST:PORT, tls/HOST:PORT, \
+                     unixsock-stream//PATH); {protocol:?} cannot be honoured"
                 )));
             }
         }
@@ -235,6 +247,53 @@ pub fn free_loopback_port() -> std::io::Result<u16> {
         .port())
 }
 
+/// A Unix-domain socket endpoint in a directory of its own that only this user may enter (mode
+/// 0700, under `$XDG_RUNTIME_DIR` where set, else the temporary directory): the link between a
+/// station's app and the device it embeds. The directory, and the socket in it, go when this is
+/// dropped.
+#[derive(Debug)]
+pub struct LocalSocket {
+    dir: PathBuf,
+    /// The endpoint, `unixsock-stream//DIR/device.sock`.
+    pub endpoint: String,
+}
+
+impl LocalSocket {
+    /// Creates the directory for a socket named after `name` (and this process and a counter).
+    #[cfg(unix)]
+    pub fn new(name: &str) -> std::io::Result<Self> {
+        use std::os::unix::fs::DirBuilderExt as _;
+        use std::sync::atomic::{AtomicU32, Ordering};
+        static COUNTER: AtomicU32 = AtomicU32::new(0);
+        let base = std::env::var_os("XDG_RUNTIME_DIR")
+            .map(PathBuf::from)
+            .filter(|p| p.is_dir())
+            .unwrap_or_else(std::env::temp_dir);
+        let dir = base.join(format!(
+            "rehab-{name}-{}-{}",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::DirBuilder::new().mode(0o700).create(&dir)?;
+        let endpoint = format!("{UNIXSOCK}/{}", dir.join("device.sock").display());
+        Ok(Self { dir, endpoint })
+    }
+
+    /// Unix-domain sockets are not available here.
+    #[cfg(not(unix))]
+    pub fn new(_name: &str) -> std::io::Result<Self> {
+        Err(std::io::Error::other(
+            "no Unix-domain sockets on this system",
+        ))
+    }
+}
+
+impl Drop for LocalSocket {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -251,7 +310,12 @@ mod tests {
 
     #[test]
     fn nothing_listens_beyond_loopback_unless_asked() {
-        for ok in ["tcp/127.0.0.1:7450", "tcp/[::1]:7450", "tcp/localhost:7450"] {
+        for ok in [
+            "tcp/127.0.0.1:7450",
+            "tcp/[::1]:7450",
+            "tcp/localhost:7450",
+            "unixsock-stream//run/user/1000/rehab/device.sock",
+        ] {
             listen(&[ok], false).unwrap();
         }
         for open in ["tcp/0.0.0.0:7450", "tcp/[::]:7450", "tcp/192.168.1.20:7450"] {
@@ -277,6 +341,20 @@ mod tests {
             "[]"
         );
         assert_eq!(client.get_json("scouting/gossip/enabled").unwrap(), "false");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_local_socket_lies_in_a_private_directory_that_goes_with_it() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let socket = LocalSocket::new("test").unwrap();
+        let path = socket.endpoint.strip_prefix("unixsock-stream/").unwrap();
+        let dir = std::path::Path::new(path).parent().unwrap().to_owned();
+        let mode = std::fs::metadata(&dir).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o700, "{}", dir.display());
+        listen(&[&socket.endpoint], false).unwrap();
+        drop(socket);
+        assert!(!dir.exists());
     }
 
     #[test]
@@ -305,7 +383,10 @@ mod tests {
         let e = listen(&["quic/127.0.0.1:7450"], false)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("only the TCP and TLS transports"), "{e}");
+        assert!(
+            e.contains("only the TCP, TLS and Unix-socket transports"),
+            "{e}"
+        );
         let e = ZenohArgs {
             cfg: vec![r#"transport/auth/usrpwd/user:"nurse""#.into()],
             mode: "peer".into(),

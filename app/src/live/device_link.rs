@@ -23,8 +23,8 @@ pub enum LinkError {
         /// Cause.
         source: std::io::Error,
     },
-    /// No free port.
-    #[error("finding a free loopback port for the embedded device: {0}")]
+    /// No free port, or no directory for the socket.
+    #[error("finding a free loopback port or a socket directory for the embedded device: {0}")]
     Port(std::io::Error),
     /// zenoh or the device did not answer.
     #[error("device {id:?}: {message}")]
@@ -40,6 +40,9 @@ pub enum LinkError {
 #[derive(Debug)]
 pub struct EmbeddedDevice {
     child: Child,
+    /// The Unix-domain socket it listens on, in a private directory removed after the child
+    /// (fields drop after `Drop::drop` has killed it); None where it listens on loopback TCP.
+    _socket: Option<rehab_device::zenoh_config::LocalSocket>,
     /// Its id.
     pub id: String,
     /// Where it listens.
@@ -57,8 +60,17 @@ impl EmbeddedDevice {
         ward: Option<&std::path::Path>,
         emg: Option<&std::path::Path>,
     ) -> Result<Self, LinkError> {
-        let port = rehab_device::zenoh_config::free_loopback_port().map_err(LinkError::Port)?;
-        let endpoint = format!("tcp/127.0.0.1:{port}");
+        // A Unix-domain socket where there are any: the lower round trip of the two on one
+        // machine (BENCHMARKS.md, issue 22), and reachable only by this user.
+        let (socket, endpoint) = if cfg!(unix) {
+            let socket =
+                rehab_device::zenoh_config::LocalSocket::new("device").map_err(LinkError::Port)?;
+            let endpoint = socket.endpoint.clone();
+            (Some(socket), endpoint)
+        } else {
+            let port = rehab_device::zenoh_config::free_loopback_port().map_err(LinkError::Port)?;
+            (None, format!("tcp/127.0.0.1:{port}"))
+        };
         let exe = std::env::current_exe().map_err(|source| LinkError::Spawn {
             command: "rehab device".into(),
             source,
@@ -86,6 +98,7 @@ impl EmbeddedDevice {
         })?;
         Ok(Self {
             child,
+            _socket: socket,
             id: id.to_owned(),
             endpoint,
         })

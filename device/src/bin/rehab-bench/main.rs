@@ -255,7 +255,14 @@ fn udp_rtt(samples: usize, interval: f64) -> anyhow::Result<Vec<f64>> {
 /// endpoint.
 fn device_session(low_latency: bool) -> anyhow::Result<(zenoh::Session, String)> {
     let port = rehab_device::zenoh_config::free_loopback_port()?;
-    let endpoint = format!("tcp/127.0.0.1:{port}");
+    device_session_at(low_latency, format!("tcp/127.0.0.1:{port}"))
+}
+
+/// A device-side zenoh session in peer mode listening on `endpoint`.
+fn device_session_at(
+    low_latency: bool,
+    endpoint: String,
+) -> anyhow::Result<(zenoh::Session, String)> {
     let device_args = ZenohArgs {
         listen: vec![endpoint.clone()],
         mode: "peer".into(),
@@ -268,10 +275,20 @@ fn device_session(low_latency: bool) -> anyhow::Result<(zenoh::Session, String)>
     Ok((session, endpoint))
 }
 
-fn zenoh_rtt(samples: usize, interval: f64, low_latency: bool) -> anyhow::Result<Vec<f64>> {
+/// The device's ping → pong echo over zenoh, the device listening on `endpoint` (None: a free
+/// loopback TCP port).
+fn zenoh_rtt(
+    samples: usize,
+    interval: f64,
+    low_latency: bool,
+    endpoint: Option<&str>,
+) -> anyhow::Result<Vec<f64>> {
     let profile = DeviceProfile::find("planar", &default_profile_dir())?;
     let keys = DeviceKeys::new("bench").map_err(anyhow::Error::msg)?;
-    let (session, endpoint) = device_session(low_latency)?;
+    let (session, endpoint) = match endpoint {
+        Some(e) => device_session_at(low_latency, e.to_owned())?,
+        None => device_session(low_latency)?,
+    };
     let channels = LoopChannels::new(1000.0);
     let node = DeviceNode::start(&session, &keys, &profile, &channels, None, None, None)?;
     let mut client_args = ZenohArgs::client_of(&endpoint);
@@ -533,10 +550,25 @@ fn main() -> anyhow::Result<()> {
             interval,
             low_latency,
         } => {
-            println!("raw UDP   {}", percentiles(udp_rtt(samples, interval)?));
+            // The same run: the raw baseline, then zenoh over TCP on loopback and over a
+            // Unix-domain socket (the embedded device's link).
             println!(
-                "zenoh     {} (low-latency: {low_latency})",
-                percentiles(zenoh_rtt(samples, interval, low_latency)?)
+                "raw UDP          {}",
+                percentiles(udp_rtt(samples, interval)?)
+            );
+            println!(
+                "zenoh TCP        {} (low-latency: {low_latency})",
+                percentiles(zenoh_rtt(samples, interval, low_latency, None)?)
+            );
+            let socket = rehab_device::zenoh_config::LocalSocket::new("bench")?;
+            println!(
+                "zenoh unixsock   {} (low-latency: {low_latency})",
+                percentiles(zenoh_rtt(
+                    samples,
+                    interval,
+                    low_latency,
+                    Some(&socket.endpoint)
+                )?)
             );
         }
         Bench::Daq {
