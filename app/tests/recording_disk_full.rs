@@ -23,6 +23,7 @@ fn a_full_disk_fails_the_recording_at_once_and_the_session_row_says_so() {
             pseudonym: "DF-1".into(),
             affected_side: "left".into(),
             neglect_side: None,
+            language: None,
             upper_arm_m: 0.31,
             forearm_m: 0.27,
             hand_m: 0.19,

@@ -84,6 +84,7 @@ fn patient(pseudonym: &str) -> Patient {
         pseudonym: pseudonym.into(),
         affected_side: "left".into(),
         neglect_side: None,
+        language: None,
         upper_arm_m: 0.31,
         forearm_m: 0.27,
         hand_m: 0.19,
@@ -401,7 +402,7 @@ fn a_version_1_file_is_migrated_and_diagnostics_show_progress() {
     }
     let mut r = Records::open(&path).unwrap();
     assert_eq!(r.schema_version().unwrap(), SCHEMA_VERSION);
-    assert_eq!(SCHEMA_VERSION, 7);
+    assert_eq!(SCHEMA_VERSION, 8);
     // Version 7's neglected side: none for a patient from before, settable.
     assert_eq!(r.patient("OLD-1").unwrap().neglect(), None);
     r.set_neglect_side("OLD-1", Some(rehab_games::body::Side::Left))

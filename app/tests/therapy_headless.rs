@@ -215,6 +215,7 @@ fn a_registered_patients_headless_session_goes_into_the_records_and_the_report()
             pseudonym: "H-1".into(),
             affected_side: "left".into(),
             neglect_side: None,
+            language: None,
             upper_arm_m: 0.32,
             forearm_m: 0.26,
             hand_m: 0.19,

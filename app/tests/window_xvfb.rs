@@ -60,12 +60,12 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     let red = count(&playing, view.clone(), |p| {
         p[0] > 180 && p[1] < 110 && p[2] < 110
     });
-    // The waiting target pulses (±15 % of its radius): counted at its smallest too. 4 s in, the
-    // patient's own arm (the avatar) may be reaching across it and hide most of it: 22 pixels
-    // were left in one CI run, against 0 with no target drawn.
-    assert!(yellow > 10, "target: {yellow} yellow pixels");
+    // The waiting target pulses (±15 % of its radius): counted at its smallest too. The shot is
+    // taken 0.5 s into the first reach, so the hand and the patient's arm (the avatar), still near
+    // the centre, do not hide it (at 4 s they had covered all but 1 pixel of it in one CI run).
+    assert!(yellow > 100, "target: {yellow} yellow pixels");
     assert!(red > 50, "path or stop button: {red} red pixels");
-    // Neglect on the right (003 §1.3): the first target (north-east) waits on the right 4 s in,
+    // Neglect on the right (003 §1.3): the first target (north-east) waits on the right 0.5 s in,
     // so the orange arrow stands at the patient view's right edge and nowhere at its left. On a
     // loaded machine the screenshot can come after that reach (the target back at the centre or
     // beyond): then the waiting target is not on the right and no arrow may be drawn at all.

@@ -13,7 +13,7 @@
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
-use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Phrase, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, first_axis_handle, proxy_world, world_error};
 use rehab_physics::haptic_world::{BodyId, HapticWorld, ObjectSpec, ObstacleShape};
 use serde::{Deserialize, Serialize};
@@ -418,12 +418,11 @@ impl Game for BlockGame {
             });
         }
         let text = match self.phase {
-            Phase::Push => "Push the block to the green line".to_owned(),
-            Phase::Return => "Well done. Now bring your leg back".to_owned(),
-            Phase::Done => format!(
-                "Finished: {} of {} pushes on the line",
-                self.reached, c.repetitions
-            ),
+            Phase::Push => Phrase::new("block-push"),
+            Phase::Return => Phrase::new("block-return"),
+            Phase::Done => Phrase::new("block-done")
+                .count("reached", self.reached)
+                .count("total", c.repetitions),
         };
         Scene {
             items,

@@ -13,7 +13,7 @@
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
-use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Phrase, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, first_axis_handle, proxy_world, world_error};
 use rehab_physics::haptic_world::{HapticWorld, ObstacleShape};
 use serde::{Deserialize, Serialize};
@@ -494,16 +494,11 @@ impl Game for BricksGame {
         }
         let _ = hand;
         let text = if self.done {
-            format!(
-                "Finished: {} of {} bricks",
-                self.bricks.len() - self.bricks_left(),
-                self.bricks.len()
-            )
+            Phrase::new("bricks-done")
+                .count("broken", self.bricks.len() - self.bricks_left())
+                .count("total", self.bricks.len())
         } else {
-            format!(
-                "Catch the ball with your foot. Bricks left: {}",
-                self.bricks_left()
-            )
+            Phrase::new("bricks-catch").count("left", self.bricks_left())
         };
         Scene {
             items,

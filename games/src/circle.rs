@@ -5,7 +5,7 @@
 
 use crate::clock::{ConfigError, HandState, Side};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{Colour, Material, Phrase, Scene, SceneItem, Shape};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -236,11 +236,14 @@ impl CircleAssessment {
             colour: Colour::HAND,
             material: Material::PLASTIC,
         });
-        let text = vec![format!(
-            "Draw the circle — {} of {}",
-            (self.completed() + 1).min(self.config.repetitions as usize),
-            self.config.repetitions
-        )];
+        let text = vec![
+            Phrase::new("circle-draw")
+                .count(
+                    "current",
+                    (self.completed() + 1).min(self.config.repetitions as usize),
+                )
+                .count("total", self.config.repetitions),
+        ];
         Scene {
             items,
             text,

@@ -142,45 +142,10 @@ impl GameKind {
         Self::ALL.into_iter().find(|k| k.as_str() == name)
     }
 
-    /// What the patient is told the game asks of them, in one sentence (the assistant's rules).
-    pub fn rules(self) -> &'static str {
-        match self {
-            Self::Clock => {
-                "Move the ball to the yellow target, then back to the centre. The robot helps if you need it."
-            }
-            Self::Circle => "Draw the circle with your hand, going round the way the arrow shows.",
-            Self::Maze => "Find the way out of the maze. You will feel the walls.",
-            Self::Drinking => {
-                "Take the glass, bring it to your mouth and put it back on the table, gently so nothing spills."
-            }
-            Self::Wiping => {
-                "Wipe the table clean: press down a little and move over the dirty patches."
-            }
-            Self::Isometric => {
-                "Push against the handle until the bar reaches the line, and hold it there."
-            }
-            Self::Isokinetic => {
-                "Push, and the handle moves at a steady speed. Keep pushing to keep it moving."
-            }
-            Self::Isotonic => {
-                "Push the handle to the end against the load, then bring it back slowly."
-            }
-            Self::Path => {
-                "Relax and let the robot guide your arm along the path. Move with it when you can."
-            }
-            Self::Teach => "Your therapist will move your arm. Just relax.",
-            Self::Diagnostics => {
-                "First move as far as you can in every direction, then push as hard as you can where the screen says."
-            }
-            Self::Plan => {
-                "Today's session has several parts with rests in between. The screen shows what comes next."
-            }
-            Self::Block => "Push the block with your foot until it stops on the green line.",
-            Self::Bricks => {
-                "Move your foot to catch the ball with the paddle and break all the bricks."
-            }
-            Self::Gates => "Bend your wrist to steer the boat through each yellow gate.",
-        }
+    /// What the patient is told the game asks of them, in one sentence or two (the assistant's
+    /// rules): the message `rules-<game>` of the translation files.
+    pub fn rules(self) -> crate::language::Phrase {
+        crate::language::Phrase::new(&format!("rules-{}", self.as_str()))
     }
 }
 
@@ -248,5 +213,25 @@ pub trait Game: Send {
 impl std::fmt::Debug for dyn Game {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.kind().as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::language::{Language, Translations};
+
+    #[test]
+    fn every_game_has_its_rules_and_its_name_in_every_language() {
+        for l in Language::ALL {
+            for k in GameKind::ALL {
+                for id in [format!("rules-{k}"), format!("game-{k}")] {
+                    assert!(
+                        Translations::get().ids(l).contains(&id),
+                        "{l}: no message {id}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -12,7 +12,7 @@
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput};
-use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Phrase, Scene, SceneItem, Shape};
 use serde::{Deserialize, Serialize};
 
 const GAME: &str = "gates";
@@ -230,9 +230,11 @@ impl Game for GatesGame {
             material: Material::PLASTIC,
         });
         let text = if self.done {
-            format!("Finished: {} of {} gates", self.passed, c.gates)
+            Phrase::new("gates-done")
+                .count("passed", self.passed)
+                .count("total", c.gates)
         } else {
-            "Steer the boat through the yellow gate with your wrist".to_owned()
+            Phrase::new("gates-steer")
         };
         Scene {
             items,

@@ -26,6 +26,7 @@ pub mod event;
 pub mod exercise;
 pub mod game;
 pub mod gates;
+pub mod language;
 pub mod maze;
 pub mod metrics;
 pub mod parameters;

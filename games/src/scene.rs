@@ -1,13 +1,15 @@
 //! What a game asks to be drawn, independent of any renderer: shapes or meshes by asset name,
 //! colours, text and a camera preset. The app's renderer turns it into pixels; tests read it.
 
+pub use crate::language::Phrase;
 use serde::{Deserialize, Serialize};
 
 /// The version of what the games draw: raised whenever a game's scene changes for the same play
 /// (a colour, an effect, a field), so a replay knows whether re-running a recorded session must
 /// give the recorded scenes byte for byte. 1: before materials, the colour-blind-safe palette and
-/// the effects (recordings without a version); 2: those.
-pub const SCENE_VERSION: u32 = 2;
+/// the effects (recordings without a version); 2: those; 3: the text lines as messages and their
+/// values ([`Phrase`]), put into the viewer's language where they are shown.
+pub const SCENE_VERSION: u32 = 3;
 
 /// Linear RGBA, 0–1.
 ///
@@ -427,8 +429,9 @@ impl Scene {
 pub struct Scene {
     /// Items.
     pub items: Vec<SceneItem>,
-    /// Lines of text for the HUD (large, one thing at a time).
-    pub text: Vec<String>,
+    /// Lines of text for the HUD (large, one thing at a time), as messages the screen puts into
+    /// the patient's language.
+    pub text: Vec<Phrase>,
     /// The camera this game suggests now (the patient may choose another).
     pub camera: CameraPreset,
 }

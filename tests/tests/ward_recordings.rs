@@ -60,6 +60,7 @@ fn recordings_are_archived_with_their_hash_and_a_changed_or_missing_copy_is_name
             pseudonym: "W-1".into(),
             affected_side: "left".into(),
             neglect_side: None,
+            language: None,
             upper_arm_m: 0.3,
             forearm_m: 0.25,
             hand_m: 0.18,

@@ -27,6 +27,7 @@ fn patient(pseudonym: &str) -> Patient {
         pseudonym: pseudonym.into(),
         affected_side: "right".into(),
         neglect_side: None,
+        language: None,
         upper_arm_m: 0.3,
         forearm_m: 0.26,
         hand_m: 0.18,

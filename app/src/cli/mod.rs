@@ -74,7 +74,7 @@ pub struct Args {
     /// the game; F4 toggles). The app remembers where each window went.
     #[arg(long = "console-window")]
     pub console_window: bool,
-    /// Window tests and docs: save `playing.png` (4 s in) and `done.png` (at the end) of the
+    /// Window tests and docs: save `playing.png` (0.5 s in) and `done.png` (at the end) of the
     /// window into this folder, then quit.
     #[arg(long = "screenshot-dir")]
     pub screenshot_dir: Option<PathBuf>,
@@ -102,6 +102,13 @@ pub struct Args {
     /// screen towards a target there, and its cue from that side (the console changes it).
     #[arg(long, value_parser = session::parse_side)]
     pub neglect: Option<rehab_games::body::Side>,
+    /// The console's language (`en`, `it`); the console changes it.
+    #[arg(long, default_value_t = rehab_games::language::Language::English)]
+    pub language: rehab_games::language::Language,
+    /// The patient's screen and the assistant's voice in this language (`en`, `it`; default: the
+    /// patient's record, else `--language`); the console changes it.
+    #[arg(long = "patient-language")]
+    pub patient_language: Option<rehab_games::language::Language>,
     /// Pseudonymous id of the patient playing (written in the recordings).
     #[arg(long = "patient-id", default_value = "anonymous")]
     pub patient_id: String,

@@ -50,6 +50,8 @@ pub fn run(
         no_scene: args.no_scene,
         quality: args.quality,
         neglect: args.neglect,
+        language: args.language,
+        patient_language: args.patient_language,
         patient_id: args.patient_id.clone(),
         records: crate::clinic::records::RecordsLocation::or_default(
             args.records.as_deref(),

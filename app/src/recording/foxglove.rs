@@ -342,7 +342,14 @@ pub fn scene_entities(scene: &Scene) -> BTreeMap<String, SceneEntity> {
             font_size: 24.0,
             scale_invariant: true,
             color: Some(color(rehab_games::scene::Colour([1.0, 1.0, 1.0, 1.0]))),
-            text: scene.text.join("\n"),
+            // In English: the channel is for the engineer and the researcher who open the file
+            // (the JSON scene keeps the messages themselves, for any language).
+            text: scene
+                .text
+                .iter()
+                .map(rehab_games::language::Phrase::english)
+                .collect::<Vec<_>>()
+                .join("\n"),
         };
         entities.insert(
             TEXT_ENTITY.into(),

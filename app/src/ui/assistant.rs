@@ -11,6 +11,7 @@
 use rehab_games::clock::HandState;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::game::GameKind;
+use rehab_games::language::Phrase;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
@@ -77,12 +78,10 @@ pub enum MessageKind {
 pub struct AssistantMessage {
     /// What it is for.
     pub kind: MessageKind,
-    /// The words.
-    pub text: String,
+    /// The words, before they are put into a language: the patient's for what they are told,
+    /// the therapist's for an alert.
+    pub text: Phrase,
 }
-
-const ONBOARDING: &str = "Welcome! This robot helps you exercise your arm. Hold the handle and follow the screen. \
-     You can stop at any time: the robot stops when you let go or when the red button is pressed.";
 
 /// The assistant's state over a session.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,12 +126,12 @@ impl VirtualAssistant {
         if first_time {
             out.push(AssistantMessage {
                 kind: MessageKind::Onboarding,
-                text: ONBOARDING.into(),
+                text: Phrase::new("assistant-onboarding"),
             });
         }
         out.push(AssistantMessage {
             kind: MessageKind::Rules,
-            text: game.rules().into(),
+            text: game.rules(),
         });
         out
     }
@@ -153,15 +152,13 @@ impl VirtualAssistant {
             self.alerted = true;
             return Some(AssistantMessage {
                 kind: MessageKind::Alert,
-                text: format!(
-                    "The patient has not moved or pushed for {idle:.0} s: please check on them"
-                ),
+                text: Phrase::new("assistant-idle-alert").number("seconds", idle, 0),
             });
         }
         None
     }
 
-    fn encourage(&mut self, time: f64, text: String) -> Option<AssistantMessage> {
+    fn encourage(&mut self, time: f64, text: Phrase) -> Option<AssistantMessage> {
         if time - self.last_encouragement < self.config.encouragement_gap {
             return None;
         }
@@ -184,7 +181,7 @@ impl VirtualAssistant {
                     if *duration < 0.9 * mean {
                         return self.encourage(
                             time,
-                            format!("That was quicker than before: {duration:.1} s. Well done!"),
+                            Phrase::new("assistant-quicker").number("seconds", *duration, 1),
                         );
                     }
                 }
@@ -194,13 +191,15 @@ impl VirtualAssistant {
                 let better = self.best_score.is_some_and(|b| *score > b + 0.05);
                 self.best_score = Some(self.best_score.map_or(*score, |b| b.max(*score)));
                 if better {
-                    return self
-                        .encourage(time, format!("Your best today: {:.0} %!", score * 100.0));
+                    return self.encourage(
+                        time,
+                        Phrase::new("assistant-best").number("score", score * 100.0, 0),
+                    );
                 }
                 None
             }
             EventKind::CycleEnded { finished: true, .. } => {
-                self.encourage(time, "That part is done. Rest a moment.".into())
+                self.encourage(time, Phrase::new("assistant-part-done"))
             }
             EventKind::Completed { reached, total } if *total > 0 => {
                 // The end is always acknowledged, with what was done.
@@ -208,9 +207,11 @@ impl VirtualAssistant {
                 Some(AssistantMessage {
                     kind: MessageKind::Encouragement,
                     text: if reached == total {
-                        format!("Finished: all {total} done. Well done!")
+                        Phrase::new("assistant-all-done").count("total", *total)
                     } else {
-                        format!("Finished: {reached} of {total} done. Thank you!")
+                        Phrase::new("assistant-some-done")
+                            .count("reached", *reached)
+                            .count("total", *total)
                     },
                 })
             }
@@ -265,8 +266,11 @@ impl Speaker {
         }
     }
 
-    /// Says `text` (cutting off what it was still saying); never waits for the speech.
-    pub fn say(&mut self, text: &str) -> std::io::Result<()> {
+    /// Says `text` in espeak-ng's `voice` (the language's: [`Language::voice`]), cutting off what
+    /// it was still saying; never waits for the speech.
+    ///
+    /// [`Language::voice`]: rehab_games::language::Language::voice
+    pub fn say(&mut self, text: &str, voice: &str) -> std::io::Result<()> {
         if let Some(mut previous) = self.speaking.take() {
             if previous.try_wait()?.is_none() {
                 let _ = previous.kill();
@@ -274,7 +278,7 @@ impl Speaker {
             let _ = previous.wait();
         }
         let child = Command::new(&self.program)
-            .args(["-s", "150", "--", text])
+            .args(["-v", voice, "-s", "150", "--", text])
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::null())
@@ -301,6 +305,7 @@ fn is_executable(path: &Path) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rehab_games::language::Language;
 
     fn still() -> HandState {
         HandState::default()
@@ -355,7 +360,9 @@ mod tests {
             .collect();
         // Only the 2.0 s reach beats the earlier mean (≈ 3.04 s) by 10 %.
         assert_eq!(said.len(), 1, "{said:?}");
-        assert!(said[0].text.contains("2.0 s"));
+        assert!(said[0].text.english().contains("2.0 s"), "{said:?}");
+        let italian = rehab_games::language::phrase(Language::Italian, &said[0].text);
+        assert!(italian.contains("2,0 s"), "{italian}");
         // A score is praised only when it beats the best so far.
         let score = |s| GameEvent {
             time: 0.0,
@@ -377,7 +384,13 @@ mod tests {
         assert_eq!(m[1].text, GameKind::Isometric.rules());
         assert_eq!(a.session_started(GameKind::Clock, false, 0.0).len(), 1);
         for game in GameKind::ALL {
-            assert!(game.rules().len() > 20, "{game} has no rules");
+            for l in Language::ALL {
+                let rules = rehab_games::language::phrase(l, &game.rules());
+                assert!(
+                    rules.len() > 20 && !rules.starts_with('['),
+                    "{game}, {l}: {rules}"
+                );
+            }
         }
     }
 
@@ -399,12 +412,17 @@ mod tests {
         use std::os::unix::fs::PermissionsExt as _;
         std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
         let mut s = Speaker::find_in(dir.as_os_str()).unwrap();
-        s.say("Well done").unwrap();
+        s.say("Bravo, ben fatto", "it").unwrap();
         // Wait for the child (what Drop does after a kill; here it finishes on its own).
         let mut child = s.speaking.take().unwrap();
         child.wait().unwrap();
         let said = std::fs::read_to_string(&out).unwrap();
-        assert!(said.contains("Well done") && said.contains("-s"), "{said}");
+        // The words, the speed and the patient's language's voice, one argument a line.
+        assert!(
+            said.contains("Bravo, ben fatto") && said.contains("-s"),
+            "{said}"
+        );
+        assert!(said.contains("-v\nit\n"), "{said}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

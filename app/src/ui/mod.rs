@@ -14,3 +14,25 @@ pub mod program_panel;
 pub mod ward_console;
 pub mod ward_view;
 pub mod window;
+
+/// The message `id` of the translation files in `language` (`rehab_games::language`): every word
+/// the patient's screen and the console show goes through it.
+pub(crate) fn tr(language: rehab_games::language::Language, id: &str) -> String {
+    rehab_games::language::text(language, id)
+}
+
+/// A choice of language, each shown in its own name.
+pub(crate) fn language_choice(
+    ui: &mut egui::Ui,
+    id_salt: &str,
+    language: &mut rehab_games::language::Language,
+) -> egui::Response {
+    egui::ComboBox::from_id_salt(id_salt)
+        .selected_text(language.native_name())
+        .show_ui(ui, |ui| {
+            for l in rehab_games::language::Language::ALL {
+                ui.selectable_value(language, l, l.native_name());
+            }
+        })
+        .response
+}

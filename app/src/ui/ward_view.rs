@@ -309,7 +309,9 @@ impl WardView {
                 .map_or("needs you", |c| c.attention(now).describe());
             tracing::warn!(station = %id, what, "ward alarm");
             if let Some(s) = self.speaker.as_mut() {
-                let _ = s.say(&format!("Station {id}: {what}"));
+                // The ward's words are English for now (not yet in the translation files).
+                let voice = rehab_games::language::Language::English.voice();
+                let _ = s.say(&format!("Station {id}: {what}"), voice);
             }
         }
         self.alarmed = alarming;

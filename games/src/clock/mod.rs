@@ -23,7 +23,7 @@ use crate::metrics::scores::{
     ContinuousAdaptation, duration_for_level, level, normalise_aiming, stiffness_for_level,
 };
 use crate::metrics::trajectory::Trajectory;
-use crate::scene::{Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{Colour, Material, Phrase, Scene, SceneItem, Shape};
 pub use config::{AdaptationMode, ClockConfig, ClockLayout, Side, TargetOrder};
 use rehab_physics::{DeadBandAssistance, DeadBandAxisState, DeadBandParams, MinimumJerk};
 use serde::{Deserialize, Serialize};
@@ -516,17 +516,17 @@ impl ClockGame {
             material: Material::PLASTIC,
         });
         let text = if self.done {
-            vec![format!(
-                "Well done: {} of {} reached",
-                self.reached,
-                self.reaches.len()
-            )]
+            vec![
+                Phrase::new("clock-done")
+                    .count("reached", self.reached)
+                    .count("total", self.reaches.len()),
+            ]
         } else {
-            vec![format!(
-                "Reach for the yellow target — {} of {}",
-                self.current + 1,
-                self.reaches.len()
-            )]
+            vec![
+                Phrase::new("clock-reach")
+                    .count("current", self.current + 1)
+                    .count("total", self.reaches.len()),
+            ]
         };
         Scene {
             items,

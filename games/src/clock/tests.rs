@@ -174,7 +174,7 @@ fn scene_shows_targets_path_and_hand() {
     );
     let path = scene.items.iter().find(|i| i.name == "path").unwrap();
     assert_eq!(path.colour, Colour::PATH_PENDING);
-    assert!(scene.text[0].contains("1 of 16"));
+    assert!(scene.text[0].english().contains("1 of 16"));
 }
 
 #[test]

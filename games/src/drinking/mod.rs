@@ -72,15 +72,16 @@ impl DrinkingPhase {
         }
     }
 
+    /// The patient's instruction: its message id.
     fn instruction(self) -> &'static str {
         match self {
-            Self::ReachGlass => "Reach for the glass and hold it",
-            Self::CarryToMouth => "Bring the glass to your mouth — gently",
-            Self::Drink => "Hold it there and drink",
-            Self::ReturnGlass => "Put the glass back on the green mark",
-            Self::ReturnToRest => "Bring your hand back to rest",
-            Self::Done => "Well done!",
-            Self::Failed => "Good effort — let us try again",
+            Self::ReachGlass => "drinking-reach-glass",
+            Self::CarryToMouth => "drinking-carry",
+            Self::Drink => "drinking-drink",
+            Self::ReturnGlass => "drinking-return-glass",
+            Self::ReturnToRest => "drinking-return-rest",
+            Self::Done => "drinking-done",
+            Self::Failed => "drinking-failed",
         }
     }
 }

@@ -2,6 +2,7 @@
 //! the mouth and the rest position, the hand, and the phase's instruction with its timers.
 
 use super::*;
+use crate::language::Phrase;
 
 /// The water in the glass (translucent).
 const WATER: Colour = Colour([0.3, 0.55, 0.95, 0.7]);
@@ -125,19 +126,23 @@ impl DrinkingTask {
             colour: Colour::HAND,
             material: Material::PLASTIC,
         });
-        let mut text = vec![self.phase.instruction().to_string()];
+        let mut text = vec![Phrase::new(self.phase.instruction())];
         if self.phase == DrinkingPhase::Drink {
             let held = self.dwell_since.map_or(0.0, |t| self.time - t);
-            text.push(format!("{:.0} s", (c.drink_time - held).max(0.0).ceil()));
+            text.push(Phrase::new("seconds-left").number(
+                "seconds",
+                (c.drink_time - held).max(0.0).ceil(),
+                0,
+            ));
         }
         if let Some(o) = &self.outcome
             && o.completed
         {
-            text.push(format!(
-                "Score {:.0} % — {:.0} % of the water kept",
-                o.score * 100.0,
-                o.remaining * 100.0
-            ));
+            text.push(
+                Phrase::new("drinking-score")
+                    .number("score", o.score * 100.0, 0)
+                    .number("kept", o.remaining * 100.0, 0),
+            );
         }
         Scene {
             items,

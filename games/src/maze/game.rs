@@ -6,7 +6,7 @@
 use super::{Maze, MazeConfig, maze_score};
 use crate::clock::{ConfigError, HandState, Side};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Phrase, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, proxy_world, world_error};
 use rehab_physics::haptic_world::{HandleMotion, HapticFrame, HapticWorld, ObstacleShape};
 
@@ -457,13 +457,13 @@ impl MazeGame {
             material: Material::PLASTIC,
         });
         let text = match &self.outcome {
-            Some(o) if o.solved => vec![format!(
-                "Well done! Score {:.0} %, {} wall touches",
-                o.score * 100.0,
-                o.wall_contacts
-            )],
-            Some(_) => vec!["Time is up — good effort".into()],
-            None => vec!["Find the way to the green goal".into()],
+            Some(o) if o.solved => vec![
+                Phrase::new("maze-solved")
+                    .number("score", o.score * 100.0, 0)
+                    .count("touches", o.wall_contacts),
+            ],
+            Some(_) => vec![Phrase::new("maze-time-up")],
+            None => vec![Phrase::new("maze-find")],
         };
         let scene = Scene {
             items,

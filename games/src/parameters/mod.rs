@@ -18,6 +18,7 @@ mod catalogue;
 pub use catalogue::{difficulty, parameters};
 
 use crate::game::GameKind;
+use crate::language::{Language, Phrase, catalogue_text, phrase};
 use serde::Serialize;
 
 /// Where a parameter is shown, in the order the console shows the groups.
@@ -47,7 +48,18 @@ impl ParameterGroup {
         Self::Advanced,
     ];
 
-    /// The group's heading.
+    /// The group's heading in the translation files (`group-task`, …).
+    pub fn message_id(self) -> &'static str {
+        match self {
+            Self::Task => "group-task",
+            Self::Help => "group-help",
+            Self::Feel => "group-feel",
+            Self::Safety => "group-safety",
+            Self::Advanced => "group-advanced",
+        }
+    }
+
+    /// The group's heading (English: the docs).
     pub fn title(self) -> &'static str {
         match self {
             Self::Task => "Task",
@@ -129,8 +141,17 @@ impl Unit {
 
     /// `si` as shown, with its unit ("14 cm").
     pub fn show(self, si: f64) -> String {
+        self.show_in(Language::English, si)
+    }
+
+    /// `si` as [`Self::show`] writes it, in `language`'s way (a decimal comma in Italian).
+    pub fn show_in(self, language: Language, si: f64) -> String {
         let shown = si * self.per_si();
         let number = format_number(shown);
+        let number = match language.decimal_separator() {
+            '.' => number,
+            sep => number.replace('.', &sep.to_string()),
+        };
         match self {
             Self::None => number,
             Self::Times => format!("{number}×"),
@@ -182,23 +203,46 @@ pub struct Parameter {
 impl Parameter {
     /// The range in clinical words: "between 2 cm and 40 cm".
     pub fn range_text(&self) -> Option<String> {
-        self.range
-            .map(|(lo, hi)| format!("between {} and {}", self.unit.show(lo), self.unit.show(hi)))
+        self.range_text_in(Language::English)
+    }
+
+    /// The range in clinical words in `language` ("tra 2 cm e 40 cm").
+    pub fn range_text_in(&self, language: Language) -> Option<String> {
+        self.range.map(|(lo, hi)| {
+            let range = Phrase::new("parameter-range")
+                .words("low", self.unit.show_in(language, lo))
+                .words("high", self.unit.show_in(language, hi));
+            phrase(language, &range)
+        })
     }
 
     /// Why `si` is refused, in clinical words ("Reach must be between 2 cm and 40 cm (50 cm
     /// was set)"); `None` when it is within the range.
     pub fn out_of_range(&self, si: f64) -> Option<String> {
+        self.out_of_range_in(Language::English, si)
+    }
+
+    /// Why `si` is refused, in clinical words in `language`.
+    pub fn out_of_range_in(&self, language: Language, si: f64) -> Option<String> {
         let (lo, hi) = self.range?;
         if si.is_finite() && (lo..=hi).contains(&si) {
             return None;
         }
-        Some(format!(
-            "{} must be {} ({} was set)",
-            self.label,
-            self.range_text().unwrap_or_default(),
-            self.unit.show(si)
-        ))
+        let refused = Phrase::new("parameter-refused")
+            .words("label", self.label_in(language))
+            .words("range", self.range_text_in(language).unwrap_or_default())
+            .words("value", self.unit.show_in(language, si));
+        Some(phrase(language, &refused))
+    }
+
+    /// The label in `language` (the catalogue's English, or its translation).
+    pub fn label_in(&self, language: Language) -> String {
+        catalogue_text(language, self.label)
+    }
+
+    /// The help line in `language`.
+    pub fn help_in(&self, language: Language) -> String {
+        catalogue_text(language, self.help)
     }
 
     /// Whether a validation error's `field` is this parameter (a nested table's errors name
@@ -209,10 +253,15 @@ impl Parameter {
 
     /// The label of a choice's value, or the value itself.
     pub fn choice_label(&self, value: &str) -> String {
+        self.choice_label_in(Language::English, value)
+    }
+
+    /// The label of a choice's value in `language`, or the value itself.
+    pub fn choice_label_in(&self, language: Language, value: &str) -> String {
         self.choices
             .iter()
             .find(|(v, _)| *v == value)
-            .map_or_else(|| value.to_owned(), |(_, l)| (*l).to_owned())
+            .map_or_else(|| value.to_owned(), |(_, l)| catalogue_text(language, l))
     }
 }
 
@@ -273,6 +322,15 @@ impl Difficulty {
             Self::Hard => "Hard",
         }
     }
+
+    /// The level's name in the translation files (`difficulty-easy`, …).
+    pub fn message_id(self) -> &'static str {
+        match self {
+            Self::Easy => "difficulty-easy",
+            Self::Medium => "difficulty-medium",
+            Self::Hard => "difficulty-hard",
+        }
+    }
 }
 
 /// A value a difficulty preset sets.
@@ -320,18 +378,24 @@ pub fn apply_difficulty(
 
 /// What `level` sets of `kind`, as a therapist reads it ("Reach 10 cm, Rounds 1").
 pub fn difficulty_text(kind: GameKind, level: Difficulty) -> String {
+    difficulty_text_in(Language::English, kind, level)
+}
+
+/// What `level` sets of `kind`, in `language` ("Ampiezza 10 cm, Giri 1").
+pub fn difficulty_text_in(language: Language, kind: GameKind, level: Difficulty) -> String {
     difficulty(kind, level)
         .iter()
         .map(|(path, v)| {
             let p = parameter(kind, path);
             let shown = match (v, p) {
-                (PresetValue::Number(x), Some(p)) => p.unit.show(*x),
-                (PresetValue::Choice(c), Some(p)) => p.choice_label(c),
+                (PresetValue::Number(x), Some(p)) => p.unit.show_in(language, *x),
+                (PresetValue::Choice(c), Some(p)) => p.choice_label_in(language, c),
                 (PresetValue::Count(n), _) => n.to_string(),
                 (PresetValue::Number(x), None) => x.to_string(),
                 (PresetValue::Choice(c), None) => (*c).to_owned(),
             };
-            format!("{} {shown}", p.map_or(*path, |p| p.label))
+            let label = p.map_or_else(|| (*path).to_owned(), |p| p.label_in(language));
+            format!("{label} {shown}")
         })
         .collect::<Vec<_>>()
         .join(", ")

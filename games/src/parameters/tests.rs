@@ -187,3 +187,61 @@ fn the_parameter_docs_are_written_from_the_catalogue() {
         path.display()
     );
 }
+
+/// Every label, help line and choice of the catalogue (each once), in catalogue order.
+fn catalogue_texts() -> Vec<&'static str> {
+    let mut texts = Vec::new();
+    let mut push = |t: &'static str| {
+        if !texts.contains(&t) {
+            texts.push(t);
+        }
+    };
+    for kind in GameKind::ALL {
+        for p in parameters(kind) {
+            push(p.label);
+            push(p.help);
+            for (_, label) in p.choices {
+                push(label);
+            }
+        }
+    }
+    texts
+}
+
+/// The console's forms in every language: each text of the catalogue has its translation, and
+/// none is left for a text the catalogue no longer has (its English changed).
+#[test]
+fn every_parameter_text_is_translated_and_no_translation_is_stale() {
+    use crate::language::{Language, Translations, catalogue_id};
+    let texts = catalogue_texts();
+    assert!(texts.len() > 250, "{} texts", texts.len());
+    let wanted: std::collections::BTreeSet<String> =
+        texts.iter().map(|t| catalogue_id(t)).collect();
+    for l in Language::ALL
+        .into_iter()
+        .filter(|l| *l != Language::English)
+    {
+        let have: std::collections::BTreeSet<String> = Translations::get()
+            .ids(l)
+            .iter()
+            .filter(|id| id.starts_with("cat-"))
+            .cloned()
+            .collect();
+        let missing: Vec<String> = texts
+            .iter()
+            .filter(|t| !have.contains(&catalogue_id(t)))
+            .map(|t| format!("{} = {t}", catalogue_id(t)))
+            .collect();
+        let stale: Vec<&String> = have.difference(&wanted).collect();
+        assert!(
+            missing.is_empty(),
+            "{l}: {} catalogue texts untranslated:\n{}",
+            missing.len(),
+            missing.join("\n")
+        );
+        assert!(
+            stale.is_empty(),
+            "{l}: translations of no catalogue text: {stale:?}"
+        );
+    }
+}

@@ -7,7 +7,7 @@ use super::{PlanPhase, PlanSchedule, PlanTransition, SessionPlan};
 use crate::clock::ConfigError;
 use crate::event::{EventKind, GameEvent};
 use crate::game::{Game, GameKind, GameOutput, HandState};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Phrase, Scene, SceneItem, Shape};
 
 /// A plan in play.
 pub struct PlanSession {
@@ -167,27 +167,35 @@ impl Game for PlanSession {
         match (self.schedule.phase(), self.current.as_ref()) {
             (PlanPhase::Exercise(k), Some(game)) => {
                 let mut scene = game.scene(hand);
-                scene.text.push(format!(
-                    "Cycle {} of {} — {} left",
-                    k + 1,
-                    plan.cycles,
-                    clock_text(self.schedule.remaining())
-                ));
+                scene.text.push(
+                    Phrase::new("plan-cycle")
+                        .count("current", k + 1)
+                        .count("total", plan.cycles)
+                        .words("left", clock_text(self.schedule.remaining())),
+                );
                 scene
             }
             (PlanPhase::Done, _) => Scene {
                 items: Vec::new(),
                 text: vec![
-                    "Session complete — well done".into(),
-                    format!("{} of {} cycles", self.cycles_finished, plan.cycles),
+                    Phrase::new("plan-complete"),
+                    Phrase::new("plan-cycles")
+                        .count("done", self.cycles_finished)
+                        .count("total", plan.cycles),
                 ],
                 camera: CameraPreset::Top,
             },
             (phase, _) => {
                 let next = match phase {
-                    PlanPhase::Rest(k) => plan.exercise(k as usize + 1).kind().as_str(),
-                    _ => "",
+                    PlanPhase::Rest(k) => Some(plan.exercise(k as usize + 1).kind()),
+                    _ => None,
                 };
+                let mut text = vec![
+                    Phrase::new("plan-rest").words("left", clock_text(self.schedule.remaining())),
+                ];
+                if let Some(next) = next {
+                    text.push(Phrase::new("plan-next").message("game", &format!("game-{next}")));
+                }
                 Scene {
                     items: vec![SceneItem {
                         name: "hand".into(),
@@ -196,10 +204,7 @@ impl Game for PlanSession {
                         colour: Colour::INACTIVE,
                         material: Default::default(),
                     }],
-                    text: vec![
-                        format!("Rest — {}", clock_text(self.schedule.remaining())),
-                        format!("Next: {next}"),
-                    ],
+                    text,
                     camera: CameraPreset::Top,
                 }
             }

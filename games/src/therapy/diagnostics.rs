@@ -7,7 +7,7 @@
 use super::{HicRenderer, ImpedanceConfig, LineFrame, V3, force_bar, hand_item, unit_direction};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Scene};
+use crate::scene::{CameraPreset, Phrase, Scene};
 use rehab_physics::{AxisMode, AxisReference, HapticFrame};
 use serde::{Deserialize, Serialize};
 
@@ -268,27 +268,30 @@ impl DiagnosticsSession {
     pub fn scene(&self, hand: &HandState) -> Scene {
         let mut items = Vec::new();
         let text = match self.phase {
-            Phase::Range => vec![format!(
-                "Move as far as you can in every direction — {:.0} s",
-                (self.config.range_time - (self.time - self.phase_start))
-                    .max(0.0)
-                    .ceil()
-            )],
-            Phase::Rest(k) => vec![format!(
-                "Rest — next: push {}",
-                direction_words(self.direction(k))
-            )],
+            Phase::Range => vec![
+                Phrase::new("diagnostics-range").number(
+                    "seconds",
+                    (self.config.range_time - (self.time - self.phase_start))
+                        .max(0.0)
+                        .ceil(),
+                    0,
+                ),
+            ],
+            Phase::Rest(k) => vec![
+                Phrase::new("diagnostics-rest")
+                    .message("direction", direction_words(self.direction(k))),
+            ],
             Phase::Push(k) => {
                 let base = [self.anchor[0] + 0.08, self.anchor[1] - 0.05, self.anchor[2]];
                 // The bar fills toward a nominal 10 N.
                 items.extend(force_bar(base, self.force / 10.0, 0.1, false));
-                vec![format!(
-                    "Push {} as hard as you can — {:.1} N",
-                    direction_words(self.direction(k)),
-                    self.force.max(0.0)
-                )]
+                vec![
+                    Phrase::new("diagnostics-push")
+                        .message("direction", direction_words(self.direction(k)))
+                        .number("force", self.force.max(0.0), 1),
+                ]
             }
-            Phase::Done => vec!["Measured — thank you".into()],
+            Phase::Done => vec![Phrase::new("diagnostics-done")],
         };
         items.push(hand_item(hand));
         Scene {
@@ -307,15 +310,15 @@ fn direction_name(d: [f64; 3]) -> String {
     }
 }
 
-/// Words for the patient.
+/// Words for the patient: their message id.
 fn direction_words(d: [f64; 3]) -> &'static str {
     match axis_of(d) {
-        Some((0, s)) if s > 0.0 => "to the right",
-        Some((0, _)) => "to the left",
-        Some((1, s)) if s > 0.0 => "forward",
-        Some((1, _)) => "back toward you",
-        Some((_, s)) if s > 0.0 => "up",
-        _ => "down",
+        Some((0, s)) if s > 0.0 => "direction-right",
+        Some((0, _)) => "direction-left",
+        Some((1, s)) if s > 0.0 => "direction-forward",
+        Some((1, _)) => "direction-back",
+        Some((_, s)) if s > 0.0 => "direction-up",
+        _ => "direction-down",
     }
 }
 

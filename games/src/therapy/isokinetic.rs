@@ -8,7 +8,7 @@ use super::{
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Phrase, Scene, SceneItem, Shape};
 use rehab_physics::{AxisMode, AxisReference, HapticFrame};
 use serde::{Deserialize, Serialize};
 
@@ -370,34 +370,30 @@ impl IsokineticExercise {
         ];
         let n = self.config.repetitions;
         let rep = (self.repetition + 1).min(n);
+        let progress = Phrase::new("isokinetic-progress")
+            .number("force", self.force.max(0.0), 1)
+            .number("threshold", self.config.force_threshold, 0)
+            .count("current", rep)
+            .count("total", n);
         let text = match self.phase {
-            IsokineticPhase::Ready => vec!["Get ready".into()],
-            IsokineticPhase::Out => vec![
-                "Push out".into(),
-                format!(
-                    "Force {:.1} N — it moves above {:.0} N ({rep} of {n})",
-                    self.force.max(0.0),
-                    self.config.force_threshold
-                ),
-            ],
+            IsokineticPhase::Ready => vec![Phrase::new("get-ready")],
+            IsokineticPhase::Out => vec![Phrase::new("isokinetic-push-out"), progress],
             IsokineticPhase::Back if self.config.both_directions && !self.passive_return => {
-                vec![
-                    "Pull back".into(),
-                    format!(
-                        "Force {:.1} N — it moves above {:.0} N ({rep} of {n})",
-                        self.force.max(0.0),
-                        self.config.force_threshold
-                    ),
-                ]
+                vec![Phrase::new("isokinetic-pull-back"), progress]
             }
-            IsokineticPhase::Back => vec![format!("Relax, coming back ({rep} of {n})")],
-            IsokineticPhase::Rest => vec![format!(
-                "Rest — {:.0} s",
-                (self.config.rest_time - (self.time - self.phase_start))
-                    .max(0.0)
-                    .ceil()
+            IsokineticPhase::Back => vec![
+                Phrase::new("isokinetic-relax")
+                    .count("current", rep)
+                    .count("total", n),
+            ],
+            IsokineticPhase::Rest => vec![super::rest_seconds(
+                self.config.rest_time - (self.time - self.phase_start),
             )],
-            IsokineticPhase::Done => vec![format!("Done — {} of {n}", self.completed)],
+            IsokineticPhase::Done => vec![
+                Phrase::new("done-of")
+                    .count("done", self.completed)
+                    .count("total", n),
+            ],
         };
         Scene {
             items,

@@ -7,7 +7,7 @@ use super::{
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Scene};
+use crate::scene::{CameraPreset, Phrase, Scene};
 use rehab_physics::{AxisMode, AxisReference, HapticFrame};
 use serde::{Deserialize, Serialize};
 
@@ -337,24 +337,23 @@ impl IsometricExercise {
         items.push(hand_item(hand));
         let n = self.config.repetitions;
         let text = match self.phase {
-            IsometricPhase::Ready => vec!["Get ready to push".into()],
+            IsometricPhase::Ready => vec![Phrase::new("isometric-ready")],
             IsometricPhase::Contract => vec![
-                "Push and hold".into(),
-                format!(
-                    "Force {:.1} of {:.0} N — held {:.1} of {:.0} s",
-                    self.force.max(0.0),
-                    self.config.target_force,
-                    self.held,
-                    self.config.hold_time,
-                ),
+                Phrase::new("isometric-push"),
+                Phrase::new("isometric-progress")
+                    .number("force", self.force.max(0.0), 1)
+                    .number("target", self.config.target_force, 0)
+                    .number("held", self.held, 1)
+                    .number("hold", self.config.hold_time, 0),
             ],
-            IsometricPhase::Rest => vec![format!(
-                "Rest — {:.0} s",
-                (self.config.rest_time - (self.time - self.phase_start))
-                    .max(0.0)
-                    .ceil()
+            IsometricPhase::Rest => vec![super::rest_seconds(
+                self.config.rest_time - (self.time - self.phase_start),
             )],
-            IsometricPhase::Done => vec![format!("Done — held {} of {n}", self.held_reps)],
+            IsometricPhase::Done => vec![
+                Phrase::new("isometric-done")
+                    .count("held", self.held_reps)
+                    .count("total", n),
+            ],
         };
         Scene {
             items,

@@ -8,7 +8,7 @@ use super::{
 };
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Phrase, Scene, SceneItem, Shape};
 use rehab_physics::{AxisMode, AxisReference, HapticFrame};
 use serde::{Deserialize, Serialize};
 
@@ -278,20 +278,24 @@ impl IsotonicExercise {
         ];
         let n = self.config.repetitions;
         let text = if self.done {
-            vec![format!("Done — {} of {n}", self.completed)]
+            vec![
+                Phrase::new("done-of")
+                    .count("done", self.completed)
+                    .count("total", n),
+            ]
         } else if !self.started {
-            vec!["Get ready".into()]
+            vec![Phrase::new("get-ready")]
         } else {
-            vec![format!(
-                "{} against {:.0} N — {} of {n}",
-                if self.outward {
-                    "Push out"
+            vec![
+                Phrase::new(if self.outward {
+                    "isotonic-push-out"
                 } else {
-                    "Come back"
-                },
-                self.config.load,
-                self.repetition + 1
-            )]
+                    "isotonic-come-back"
+                })
+                .number("load", self.config.load, 0)
+                .count("current", self.repetition + 1)
+                .count("total", n),
+            ]
         };
         Scene {
             items,

@@ -34,7 +34,7 @@ pub use teach::{TeachConfig, TeachError, TeachSession};
 
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{Colour, Material, SceneItem, Shape};
+use crate::scene::{Colour, Material, Phrase, SceneItem, Shape};
 use rehab_physics::{
     AxisMode, AxisReference, HapticFrame, HybridImpedanceController, HybridImpedanceParams,
     HybridImpedanceState, VirtualCoupling,
@@ -357,6 +357,11 @@ impl HicRenderer {
 const READY_TIME: f64 = 2.0;
 
 /// The hand cursor, drawn by every exercise.
+/// "Rest — N s": the seconds of the rest that are left, rounded up.
+fn rest_seconds(left: f64) -> Phrase {
+    Phrase::new("rest-seconds").number("seconds", left.max(0.0).ceil(), 0)
+}
+
 fn hand_item(hand: &HandState) -> SceneItem {
     SceneItem {
         name: "hand".into(),

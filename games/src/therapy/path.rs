@@ -11,7 +11,7 @@
 use super::{HicRenderer, ImpedanceConfig, LineFrame, V3, hand_item, segment};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Phrase, Scene, SceneItem, Shape};
 use rehab_physics::{AxisMode, CubicSplinePath, HapticFrame};
 
 mod config;
@@ -381,28 +381,33 @@ impl PathExercise {
         items.push(hand_item(hand));
         let total = self.config.repetitions * self.config.series;
         let text = match self.phase {
-            PathPhase::Approach => vec!["Moving to the start".into()],
+            PathPhase::Approach => vec![Phrase::new("path-approach")],
             PathPhase::Out | PathPhase::Back => vec![
-                match self.mode() {
-                    PathMode::Passive => "Relax, the robot moves your arm",
-                    PathMode::ActiveAssisted => "Move with the robot",
-                    PathMode::Active => "Follow the ball",
-                }
-                .into(),
-                format!(
-                    "{} of {total} — resistance {:.1} N",
-                    self.repetitions_done + 1,
-                    self.resistance.max(0.0)
+                Phrase::new(match self.mode() {
+                    PathMode::Passive => "path-passive",
+                    PathMode::ActiveAssisted => "path-assisted",
+                    PathMode::Active => "path-active",
+                }),
+                Phrase::new("path-progress")
+                    .count("current", self.repetitions_done + 1)
+                    .count("total", total)
+                    .number("force", self.resistance.max(0.0), 1),
+            ],
+            PathPhase::Rest => vec![Phrase::new("path-rest")],
+            PathPhase::Break => vec![
+                Phrase::new("path-break").number(
+                    "seconds",
+                    (self.config.break_time - (self.time - self.phase_start))
+                        .max(0.0)
+                        .ceil(),
+                    0,
                 ),
             ],
-            PathPhase::Rest => vec!["Rest".into()],
-            PathPhase::Break => vec![format!(
-                "Break — {:.0} s",
-                (self.config.break_time - (self.time - self.phase_start))
-                    .max(0.0)
-                    .ceil()
-            )],
-            PathPhase::Done => vec![format!("Done — {} of {total}", self.repetitions_done)],
+            PathPhase::Done => vec![
+                Phrase::new("done-of")
+                    .count("done", self.repetitions_done)
+                    .count("total", total),
+            ],
         };
         Scene {
             items,

@@ -7,7 +7,7 @@
 use super::{V3, segment};
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Phrase, Scene, SceneItem, Shape};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of a teaching session.
@@ -204,14 +204,11 @@ impl TeachSession {
         }
         items.push(super::hand_item(hand));
         let text = if self.finished {
-            vec![format!("Path taught: {} points", self.points.len())]
+            vec![Phrase::new("teach-done").count("points", self.points.len())]
         } else if self.points.is_empty() {
-            vec!["Teaching: move the arm to the rest position and mark it".into()]
+            vec![Phrase::new("teach-rest")]
         } else {
-            vec![format!(
-                "Teaching: move the arm and mark each via point ({} marked)",
-                self.points.len()
-            )]
+            vec![Phrase::new("teach-via").count("marked", self.points.len())]
         };
         Scene {
             items,

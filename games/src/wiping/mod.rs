@@ -13,7 +13,7 @@
 use crate::body::ArmGeometry;
 use crate::clock::{ConfigError, HandState};
 use crate::event::{EventKind, GameEvent};
-use crate::scene::{CameraPreset, Colour, Material, Scene, SceneItem, Shape};
+use crate::scene::{CameraPreset, Colour, Material, Phrase, Scene, SceneItem, Shape};
 use crate::world::{ProxySetup, add_table, proxy_world};
 use rehab_physics::haptic_world::{BodyId, HandleMotion, HapticFrame, HapticWorld};
 use serde::{Deserialize, Serialize};
@@ -453,25 +453,25 @@ impl WipingTask {
         });
         let [least, most] = c.force_band;
         let cue = if self.pressing_force > most {
-            "press more gently"
+            "wiping-press-gently"
         } else if self.pressing_force < least {
-            "press a little harder"
+            "wiping-press-harder"
         } else {
-            "good pressure"
+            "wiping-good-pressure"
         };
         let mut text = vec![
-            "Wipe the table clean".to_string(),
-            format!("Pressure {:.1} N — {cue}", self.pressing_force),
+            Phrase::new("wiping-wipe"),
+            Phrase::new("wiping-pressure")
+                .number("force", self.pressing_force, 1)
+                .message("cue", cue),
         ];
         if let Some(o) = &self.outcome {
             text = vec![if o.completed {
-                format!("Spotless! Score {:.0} %", o.score * 100.0)
+                Phrase::new("wiping-spotless").number("score", o.score * 100.0, 0)
             } else {
-                format!(
-                    "{} of {} patches clean — good effort",
-                    o.cleaned,
-                    self.dirt.len()
-                )
+                Phrase::new("wiping-partly")
+                    .count("cleaned", o.cleaned)
+                    .count("total", self.dirt.len())
             }];
         }
         Scene {

@@ -33,7 +33,7 @@ use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
 /// The migrations, in order.
-const MIGRATIONS: [(&str, &str); 7] = [
+const MIGRATIONS: [(&str, &str); 8] = [
     (
         "0001_patients_and_assessments",
         include_str!("../../../migrations/0001_patients_and_assessments.sql"),
@@ -61,6 +61,10 @@ const MIGRATIONS: [(&str, &str); 7] = [
     (
         "0007_neglect_side",
         include_str!("../../../migrations/0007_neglect_side.sql"),
+    ),
+    (
+        "0008_patient_language",
+        include_str!("../../../migrations/0008_patient_language.sql"),
     ),
 ];
 
@@ -392,8 +396,8 @@ impl Records {
         let created = rehab_device::timekeeping::rfc3339_now();
         self.db()?.insert(
             "INSERT INTO patient (pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, \
-             stroke_date, admission_date, study_group, neglect_side, created) \
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+             stroke_date, admission_date, study_group, neglect_side, language, created) \
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
             values![
                 &patient.pseudonym,
                 &patient.affected_side,
@@ -404,6 +408,7 @@ impl Records {
                 &patient.admission_date,
                 &patient.study_group,
                 &patient.neglect_side,
+                &patient.language,
                 created
             ],
         )
@@ -451,7 +456,7 @@ impl Records {
     pub fn patient(&self, pseudonym: &str) -> Result<Patient, RecordError> {
         let rows = self.db()?.query(
             "SELECT pseudonym, affected_side, upper_arm_m, forearm_m, hand_m, stroke_date, \
-             admission_date, study_group, neglect_side FROM patient WHERE pseudonym = ?1",
+             admission_date, study_group, neglect_side, language FROM patient WHERE pseudonym = ?1",
             values![pseudonym],
         )?;
         let r = rows.first().ok_or_else(|| RecordError::NotFound {
@@ -468,7 +473,23 @@ impl Records {
             admission_date: r.opt_text(6)?,
             study_group: r.opt_text(7)?,
             neglect_side: r.opt_text(8)?,
+            language: r.opt_text(9)?,
         })
+    }
+
+    /// Sets a registered patient's language (`None`: the console's).
+    pub fn set_language(
+        &mut self,
+        pseudonym: &str,
+        language: Option<rehab_games::language::Language>,
+    ) -> Result<(), RecordError> {
+        let code = language.map(rehab_games::language::Language::code);
+        self.update_row(
+            "patient",
+            pseudonym,
+            "UPDATE patient SET language = ?1 WHERE pseudonym = ?2",
+            values![code, pseudonym],
+        )
     }
 
     /// Sets a registered patient's neglected side (`None`: none).

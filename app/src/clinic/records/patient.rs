@@ -29,6 +29,10 @@ pub struct Patient {
     /// targets on that side with an arrow at the screen's edge and a cue from that side.
     #[serde(default)]
     pub neglect_side: Option<String>,
+    /// The patient's language (`en`, `it`), if not the console's: their screen and the
+    /// assistant's voice speak it.
+    #[serde(default)]
+    pub language: Option<String>,
 }
 
 /// "left" or "right" as a [`Side`]; anything else is refused, naming `field`.
@@ -44,6 +48,13 @@ impl Patient {
             forearm: self.forearm_m,
             hand: self.hand_m,
         }
+    }
+
+    /// The patient's language, if the record has one.
+    pub fn language(&self) -> Option<rehab_games::language::Language> {
+        self.language
+            .as_deref()
+            .and_then(rehab_games::language::Language::from_code)
     }
 
     /// The neglected side, if the record has one.
@@ -75,6 +86,10 @@ impl Patient {
         }
         if let Some(side) = &self.neglect_side {
             parse_side("neglect_side", side)?;
+        }
+        if let Some(code) = &self.language {
+            code.parse::<rehab_games::language::Language>()
+                .map_err(|e| invalid("language", e))?;
         }
         for (field, v, lo, hi) in [
             ("upper_arm_m", self.upper_arm_m, 0.15, 0.5),

@@ -37,7 +37,9 @@ fn ball(name: &str, x: f64) -> SceneItem {
 fn scene(items: Vec<SceneItem>) -> Record {
     Record::Scene(Arc::new(Scene {
         items,
-        text: vec!["Reach the yellow target".into()],
+        text: vec![rehab_games::language::Phrase::Words(
+            "Reach the yellow target".into(),
+        )],
         camera: Default::default(),
     }))
 }

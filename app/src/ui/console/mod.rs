@@ -6,6 +6,7 @@
 //! The panel is pure UI: [`ConsolePanel::ui`] returns [`ConsoleAction`]s and the app carries them
 //! out, so the console is tested without a window or a device (`tests/console_ui.rs`).
 
+mod device;
 mod parameter_form;
 mod plots;
 pub mod preset_library;
@@ -18,6 +19,7 @@ pub use screen::PatientViewStyle;
 pub use sound::SoundPanel;
 
 use crate::live::haptic::PlotPoint;
+use crate::ui::tr;
 use egui::{Color32, RichText, Ui};
 use rehab_device::control_loop::SafetyState;
 use rehab_device::patient::PatientPreset;
@@ -25,6 +27,7 @@ use rehab_device::profile::{DeviceProfile, default_profile_dir};
 use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
 use rehab_games::game::GameKind;
+use rehab_games::language::{Language, Phrase, phrase};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
@@ -139,6 +142,8 @@ pub struct ConsolePanel {
     pub view_style: PatientViewStyle,
     /// What the last difficulty preset set.
     difficulty_note: Option<String>,
+    /// The console's own language (the therapist's; the patient's is in [`Self::view_style`]).
+    pub language: Language,
 }
 
 impl ConsolePanel {
@@ -187,6 +192,7 @@ impl ConsolePanel {
             patient_limbs: None,
             view_style: PatientViewStyle::default(),
             difficulty_note: None,
+            language: Language::English,
         };
         console.add_broken(broken);
         console.patients.program.presets = console.presets.clone();
@@ -241,6 +247,7 @@ impl ConsolePanel {
     fn parameters_area(&mut self, ui: &mut Ui, kind: Option<GameKind>) -> bool {
         let invalid_field = self.invalid.as_ref().map(|(f, _)| f.clone());
         let running = self.running;
+        let language = self.language;
         let mut changed = false;
 
         egui::ScrollArea::vertical()
@@ -254,6 +261,7 @@ impl ConsolePanel {
                         &mut self.working,
                         invalid_field.as_deref(),
                         running,
+                        language,
                     );
                 }
                 // A plan holds other exercises: its table as it is.
@@ -290,7 +298,7 @@ impl ConsolePanel {
             Err(e) => Some(("exercise".into(), e.to_string())),
             Ok(ex) => ex.validate().err().map(|e| {
                 let message = kind
-                    .and_then(|k| clinical_refusal(k, e.field, &e.value))
+                    .and_then(|k| clinical_refusal(k, e.field, &e.value, self.language))
                     .unwrap_or_else(|| format!("{} = {}: {}", e.field, e.value, e.message));
                 (e.field.to_owned(), message)
             }),
@@ -300,24 +308,31 @@ impl ConsolePanel {
     /// Easy / medium / hard for `kind` (when it has them): each sets several parameters at once,
     /// and the console says which. Returns whether it changed the exercise.
     fn difficulty_row(&mut self, ui: &mut Ui, kind: GameKind) -> bool {
-        use rehab_games::parameters::{Difficulty, apply_difficulty, difficulty, difficulty_text};
+        use rehab_games::parameters::{
+            Difficulty, apply_difficulty, difficulty, difficulty_text_in,
+        };
         if difficulty(kind, Difficulty::Medium).is_empty() {
             return false;
         }
         let mut changed = false;
+        let language = self.language;
         ui.horizontal(|ui| {
-            ui.label("Difficulty");
+            ui.label(tr(language, "exercise-difficulty"));
             for level in Difficulty::ALL {
                 if ui
-                    .add_enabled(!self.running, egui::Button::new(level.label()))
-                    .on_hover_text(difficulty_text(kind, level))
+                    .add_enabled(
+                        !self.running,
+                        egui::Button::new(tr(language, level.message_id())),
+                    )
+                    .on_hover_text(difficulty_text_in(language, kind, level))
                     .clicked()
                 {
                     self.difficulty_note = match apply_difficulty(&mut self.working, kind, level) {
-                        Ok(_) => Some(format!(
-                            "{} sets {}",
-                            level.label(),
-                            difficulty_text(kind, level)
+                        Ok(_) => Some(phrase(
+                            language,
+                            &Phrase::new("difficulty-sets")
+                                .message("level", level.message_id())
+                                .words("what", difficulty_text_in(language, kind, level)),
                         )),
                         Err(e) => Some(e),
                     };
@@ -335,10 +350,14 @@ impl ConsolePanel {
     /// after [`Self::ui`].
     pub fn apply_requests(&mut self) {
         self.patients.apply_requests();
-        // The patient's record carries their neglected side and limb lengths into the sessions.
+        // The patient's record carries their neglected side, limb lengths and language into the
+        // sessions.
         if let Some(p) = self.patients.take_patient_for_sessions() {
             self.sound.neglect = p.neglect();
             self.patient_limbs = Some(p.limbs());
+            // Their screen and the assistant's voice in their language (the console's if the
+            // record names none).
+            self.view_style.language = p.language().unwrap_or(self.language);
             self.set_session_patient(Some(p.pseudonym.clone()));
         }
     }
@@ -346,10 +365,21 @@ impl ConsolePanel {
     /// Draws the console; returns what the therapist did.
     pub fn ui(&mut self, ui: &mut Ui) -> Vec<ConsoleAction> {
         let mut actions = Vec::new();
-        ui.heading("Therapist console");
+        let language = self.language;
+        ui.horizontal(|ui| {
+            ui.heading(tr(language, "console-title"));
+            let label = ui.label(tr(language, "console-language")).id;
+            let before = self.language;
+            crate::ui::language_choice(ui, "console language", &mut self.language)
+                .labelled_by(label);
+            if self.language != before {
+                // The refusal shown is in the console's language too.
+                self.revalidate();
+            }
+        });
         self.device_section(ui, &mut actions);
         ui.separator();
-        egui::CollapsingHeader::new(RichText::new("Patients").strong())
+        egui::CollapsingHeader::new(RichText::new(tr(language, "console-patients")).strong())
             .id_salt("patients")
             .default_open(false)
             .show(ui, |ui| {
@@ -376,20 +406,20 @@ impl ConsolePanel {
                     });
                 }
             });
-        egui::CollapsingHeader::new(RichText::new("Sound and attention").strong())
+        egui::CollapsingHeader::new(RichText::new(tr(language, "console-sound")).strong())
             .id_salt("sound")
             .default_open(false)
-            .show(ui, |ui| self.sound.ui(ui));
-        egui::CollapsingHeader::new(RichText::new("Patient's screen").strong())
+            .show(ui, |ui| self.sound.ui(ui, language));
+        egui::CollapsingHeader::new(RichText::new(tr(language, "console-patient-screen")).strong())
             .id_salt("patient screen")
             .default_open(false)
-            .show(ui, |ui| self.view_style.ui(ui));
+            .show(ui, |ui| self.view_style.ui(ui, language));
         ui.separator();
         self.exercise_section(ui, &mut actions);
         ui.separator();
         self.plots(ui);
         ui.separator();
-        ui.label(RichText::new("Events").strong());
+        ui.label(RichText::new(tr(language, "console-events")).strong());
         egui::ScrollArea::vertical()
             .id_salt("event log")
             .max_height(140.0)
@@ -402,120 +432,6 @@ impl ConsolePanel {
         actions
     }
 
-    fn device_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
-        let d = &self.device;
-        let gone = d.state_age > 0.5;
-        let (colour, what) = match (gone, d.state) {
-            (true, _) => (
-                Color32::from_rgb(200, 40, 40),
-                "No data from the device: check that it is on and connected, then Reset".to_owned(),
-            ),
-            (false, Some(SafetyState::Armed)) => {
-                (Color32::from_rgb(40, 140, 60), "Running".to_owned())
-            }
-            (false, Some(SafetyState::Idle)) => {
-                (Color32::GRAY, "Idle: press Reset to arm".to_owned())
-            }
-            (false, Some(_stopped)) => (
-                Color32::from_rgb(200, 40, 40),
-                format!(
-                    "Stopped ({}): make the patient safe, then Reset to continue",
-                    d.cause
-                ),
-            ),
-            (false, None) => (Color32::GRAY, "Waiting for the device".to_owned()),
-        };
-        ui.label(format!(
-            "Device {} ({}{})",
-            d.id,
-            d.profile,
-            if d.embedded { ", simulated" } else { "" }
-        ));
-        ui.label(
-            RichText::new(format!(
-                "Safety: {} — {what}",
-                d.state.map_or("unknown", SafetyState::name)
-            ))
-            .color(colour)
-            .strong(),
-        );
-        if let Some(endpoint) = &d.insecure_listen {
-            ui.label(
-                RichText::new(format!(
-                    "Not secured: the device listens on {endpoint} without TLS \
-                     (--insecure-network); anyone on that network can command it"
-                ))
-                .color(Color32::from_rgb(200, 40, 40))
-                .strong(),
-            );
-        }
-        ui.small(&d.stats);
-        ui.small(&d.haptic);
-        if !d.arm.is_empty() {
-            ui.small(&d.arm);
-        }
-        ui.horizontal(|ui| {
-            let stop = egui::Button::new(
-                RichText::new("Emergency stop")
-                    .color(Color32::WHITE)
-                    .strong(),
-            )
-            .fill(Color32::from_rgb(190, 30, 30));
-            if ui.add(stop).clicked() {
-                actions.push(ConsoleAction::EmergencyStop);
-            }
-            if ui.button("Reset").clicked() {
-                actions.push(ConsoleAction::Reset);
-            }
-        });
-        if self.device.embedded {
-            self.simulator_section(ui, actions);
-        }
-    }
-
-    /// The embedded simulator's profile and virtual patient, and whether the patient plays.
-    fn simulator_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
-        ui.horizontal(|ui| {
-            let label = ui.label("Profile").id;
-            egui::ComboBox::from_id_salt("profile")
-                .selected_text(&self.profile)
-                .show_ui(ui, |ui| {
-                    for p in DeviceProfile::available(&default_profile_dir()) {
-                        ui.selectable_value(&mut self.profile, p.clone(), p);
-                    }
-                })
-                .response
-                .labelled_by(label);
-            let label = ui.label("Virtual patient").id;
-            egui::ComboBox::from_id_salt("patient")
-                .selected_text(&self.patient)
-                .show_ui(ui, |ui| {
-                    for p in PatientPreset::ALL.map(PatientPreset::name) {
-                        ui.selectable_value(&mut self.patient, p.to_owned(), p);
-                    }
-                })
-                .response
-                .labelled_by(label);
-            if ui.button("Apply").clicked() {
-                actions.push(ConsoleAction::RestartDevice {
-                    profile: self.profile.clone(),
-                    patient: self.patient.clone(),
-                });
-            }
-        });
-        let mut auto = self.auto_play;
-        if ui
-            .checkbox(
-                &mut auto,
-                "Virtual patient plays (off: drag with the mouse)",
-            )
-            .changed()
-        {
-            self.auto_play = auto;
-            actions.push(ConsoleAction::AutoPlay(auto));
-        }
-    }
-
     fn exercise_section(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
         self.preset_chooser(ui);
         let kind = self.working_kind();
@@ -523,31 +439,42 @@ impl ConsolePanel {
         if self.parameters_area(ui, kind) || changed {
             self.revalidate();
         }
+        let language = self.language;
         if let Some((_, message)) = &self.invalid {
             ui.label(
-                RichText::new(format!("Cannot start: {message}"))
-                    .color(Color32::from_rgb(200, 40, 40)),
+                RichText::new(phrase(
+                    language,
+                    &Phrase::new("exercise-cannot-start").words("why", message.clone()),
+                ))
+                .color(Color32::from_rgb(200, 40, 40)),
             );
         }
         ui.horizontal(|ui| {
             let can_start = self.invalid.is_none();
             if ui
-                .add_enabled(can_start, egui::Button::new("Start"))
+                .add_enabled(can_start, egui::Button::new(tr(language, "exercise-start")))
                 .clicked()
                 && let Ok(e) = self.exercise()
             {
                 actions.push(ConsoleAction::Start(Box::new(e)));
             }
-            let pause_label = if self.paused { "Resume" } else { "Pause" };
+            let pause_label = if self.paused {
+                "exercise-resume"
+            } else {
+                "exercise-pause"
+            };
             if ui
-                .add_enabled(self.running, egui::Button::new(pause_label))
+                .add_enabled(self.running, egui::Button::new(tr(language, pause_label)))
                 .clicked()
             {
                 self.paused = !self.paused;
                 actions.push(ConsoleAction::Pause(self.paused));
             }
             if ui
-                .add_enabled(self.running, egui::Button::new("Stop"))
+                .add_enabled(
+                    self.running,
+                    egui::Button::new(tr(language, "exercise-stop")),
+                )
                 .clicked()
             {
                 actions.push(ConsoleAction::Stop);
@@ -559,9 +486,14 @@ impl ConsolePanel {
 
 /// A refusal of `kind`'s `field` (its value as written) in the catalogue's words, where it is a
 /// value out of the field's range.
-fn clinical_refusal(kind: GameKind, field: &str, value: &str) -> Option<String> {
+fn clinical_refusal(
+    kind: GameKind,
+    field: &str,
+    value: &str,
+    language: Language,
+) -> Option<String> {
     let p = rehab_games::parameters::parameters(kind)
         .iter()
         .find(|p| p.names_field(field))?;
-    p.out_of_range(value.parse().ok()?)
+    p.out_of_range_in(language, value.parse().ok()?)
 }

@@ -18,14 +18,17 @@ fn slot<'a>(table: &'a mut Value, path: &str) -> Option<&'a mut Value> {
 }
 
 /// Draws the form of `kind`'s exercise `table`; `invalid`: the field that failed validation
-/// (marked); `running`: a session runs (Advanced is locked). Returns whether a value changed.
+/// (marked); `running`: a session runs (Advanced is locked); the groups' headings in `language`.
+/// Returns whether a value changed.
 pub(super) fn parameter_form(
     ui: &mut Ui,
     kind: GameKind,
     table: &mut Value,
     invalid: Option<&str>,
     running: bool,
+    language: rehab_games::language::Language,
 ) -> bool {
+    use crate::ui::tr;
     let mut changed = false;
     let list = parameters(kind);
     for group in ParameterGroup::ALL {
@@ -36,8 +39,8 @@ pub(super) fn parameter_form(
         if members.is_empty() {
             continue;
         }
-        ui.label(RichText::new(group.title()).strong());
-        changed |= grid(ui, group.title(), &members, table, invalid);
+        ui.label(RichText::new(tr(language, group.message_id())).strong());
+        changed |= grid(ui, group.title(), &members, table, invalid, language);
     }
     let advanced: Vec<&Parameter> = list
         .iter()
@@ -51,18 +54,21 @@ pub(super) fn parameter_form(
     let failed_inside = invalid.is_some_and(|f| {
         others.iter().any(|o| o.as_str() == f) || advanced.iter().any(|p| p.names_field(f))
     });
-    let title = if running {
-        "Advanced (locked while the session runs)"
-    } else {
-        "Advanced"
-    };
+    let title = tr(
+        language,
+        if running {
+            "group-advanced-locked"
+        } else {
+            "group-advanced"
+        },
+    );
     egui::CollapsingHeader::new(RichText::new(title).strong())
         .id_salt("advanced parameters")
         .default_open(false)
         .open(failed_inside.then_some(true))
         .show(ui, |ui| {
             ui.add_enabled_ui(!running, |ui| {
-                changed |= grid(ui, "Advanced", &advanced, table, invalid);
+                changed |= grid(ui, "Advanced", &advanced, table, invalid, language);
                 if !others.is_empty()
                     && let Some(map) = table.as_object_mut()
                 {
@@ -89,6 +95,7 @@ fn grid(
     members: &[&Parameter],
     table: &mut Value,
     invalid: Option<&str>,
+    language: rehab_games::language::Language,
 ) -> bool {
     let mut changed = false;
     egui::Grid::new(("parameter group", id))
@@ -101,18 +108,18 @@ fn grid(
                 };
                 let bad =
                     invalid.is_some_and(|f| f == p.path || p.path.rsplit('.').next() == Some(f));
-                let text = RichText::new(p.label);
+                let text = RichText::new(p.label_in(language));
                 let text = if bad {
                     text.color(Color32::from_rgb(200, 40, 40)).strong()
                 } else {
                     text
                 };
-                let help = match p.range_text() {
-                    Some(r) => format!("{} ({r})", p.help),
-                    None => p.help.to_owned(),
+                let help = match p.range_text_in(language) {
+                    Some(r) => format!("{} ({r})", p.help_in(language)),
+                    None => p.help_in(language),
                 };
                 let label = ui.label(text).on_hover_text(help).id;
-                changed |= widget(ui, p, value, label);
+                changed |= widget(ui, p, value, label, language);
                 ui.label(RichText::new(p.unit.symbol()).weak());
                 ui.end_row();
             }
@@ -121,16 +128,23 @@ fn grid(
 }
 
 /// The widget of one parameter, in its shown unit.
-fn widget(ui: &mut Ui, p: &Parameter, value: &mut Value, label: egui::Id) -> bool {
+fn widget(
+    ui: &mut Ui,
+    p: &Parameter,
+    value: &mut Value,
+    label: egui::Id,
+    language: rehab_games::language::Language,
+) -> bool {
     let per_si = p.unit.per_si();
     match value {
         Value::String(s) if !p.choices.is_empty() => {
             let mut chosen = s.clone();
             egui::ComboBox::from_id_salt(("choice", p.path))
-                .selected_text(p.choice_label(s))
+                .selected_text(p.choice_label_in(language, s))
                 .show_ui(ui, |ui| {
                     for (v, l) in p.choices {
-                        ui.selectable_value(&mut chosen, (*v).to_owned(), *l);
+                        let shown = rehab_games::language::catalogue_text(language, l);
+                        ui.selectable_value(&mut chosen, (*v).to_owned(), shown);
                     }
                 })
                 .response

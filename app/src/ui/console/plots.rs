@@ -76,18 +76,26 @@ impl ConsolePanel {
         }
     }
 
-    pub(super) fn plots(&mut self, ui: &mut Ui) {
-        let _span = tracing::trace_span!(target: "rehab_app::frame", "frame.plots").entered();
-        use egui_plot::{Legend, Line, Plot, PlotPoints};
+    /// The row above the plots: smoothed for reading, and Freeze.
+    fn plot_controls(&mut self, ui: &mut Ui) {
+        use crate::ui::tr;
+        use rehab_games::language::{Phrase, phrase};
+        let language = self.language;
         ui.horizontal(|ui| {
             ui.checkbox(
                 &mut self.plot_smoothed,
-                format!("Smoothed for reading ({DISPLAY_FILTER_HZ:.0} Hz low-pass; recorded raw)"),
+                phrase(
+                    language,
+                    &Phrase::new("plot-smoothed").number("hz", DISPLAY_FILTER_HZ, 0),
+                ),
             );
             let frozen = self.plot_frozen.is_some();
             if ui
-                .selectable_label(frozen, if frozen { "Frozen: live" } else { "Freeze" })
-                .on_hover_text("Hold the traces to zoom and drag back through them")
+                .selectable_label(
+                    frozen,
+                    tr(language, if frozen { "plot-frozen" } else { "plot-freeze" }),
+                )
+                .on_hover_text(tr(language, "plot-freeze-hint"))
                 .clicked()
             {
                 self.plot_frozen = if frozen {
@@ -97,6 +105,14 @@ impl ConsolePanel {
                 };
             }
         });
+    }
+
+    pub(super) fn plots(&mut self, ui: &mut Ui) {
+        let _span = tracing::trace_span!(target: "rehab_app::frame", "frame.plots").entered();
+        use crate::ui::tr;
+        use egui_plot::{Legend, Line, Plot, PlotPoints};
+        let language = self.language;
+        self.plot_controls(ui);
         let points = self.plot_frozen.as_ref().unwrap_or(&self.plot);
         let t0 = points.back().map_or(0.0, |p| p.time);
         let (names, rotary) = self.plot_axes();
@@ -109,14 +125,16 @@ impl ConsolePanel {
         let smoothed = self.plot_smoothed;
         let frozen = self.plot_frozen.is_some();
         type Pick = fn(&PlotPoint) -> [f64; 3];
+        // By message id: the id is also the plot's (the same whatever the language).
         let rows: [(&str, &str, Pick); 4] = [
-            ("Position", length, |p| p.position),
-            ("Velocity", speed, |p| p.velocity),
-            ("Measured force", force, |p| p.measured_force),
-            ("Coupling force", force, |p| p.rendered_force),
+            ("plot-position", length, |p| p.position),
+            ("plot-velocity", speed, |p| p.velocity),
+            ("plot-measured-force", force, |p| p.measured_force),
+            ("plot-coupling-force", force, |p| p.rendered_force),
         ];
-        for (title, unit, pick) in rows {
-            ui.label(format!("{title} [{unit}]"));
+        let time_axis = tr(language, "plot-time");
+        for (id, unit, pick) in rows {
+            ui.label(format!("{} [{unit}]", tr(language, id)));
             let traces: Vec<(String, Vec<(f64, f64)>)> = names
                 .iter()
                 .enumerate()
@@ -128,16 +146,17 @@ impl ConsolePanel {
                     } else {
                         raw
                     };
-                    let now = shown
-                        .last()
-                        .map_or(String::new(), |(_, v)| format!(" {v:+.3} {unit}"));
+                    let now = shown.last().map_or(String::new(), |(_, v)| {
+                        let sign = if *v < 0.0 { '-' } else { '+' };
+                        format!(" {sign}{} {unit}", language.number(v.abs(), 3))
+                    });
                     (format!("{axis}{now}"), thin(shown, most))
                 })
                 .collect();
-            Plot::new(title)
+            Plot::new(id)
                 .height(110.0)
                 .legend(Legend::default())
-                .x_axis_label("time [s]")
+                .x_axis_label(time_axis.as_str())
                 .y_axis_label(unit)
                 .allow_scroll(frozen)
                 .allow_drag(frozen)

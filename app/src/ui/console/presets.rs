@@ -180,7 +180,7 @@ impl ConsolePanel {
     /// The preset chooser.
     pub(super) fn preset_chooser(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
-            let label = ui.label("Exercise").id;
+            let label = ui.label(tr(self.language, "exercise-choice")).id;
             let current = self
                 .presets
                 .get(self.selected)
@@ -265,12 +265,14 @@ impl ConsolePanel {
         let name = self.library.name.trim().to_owned();
         let mut result: Option<Result<Option<PathBuf>, String>> = None;
         let selected = selected.map(str::to_owned);
+        let language = self.language;
+        let word = |id: &str| tr(language, id);
         ui.horizontal(|ui| {
             let named = !name.is_empty();
             if ui
                 .add_enabled(
                     named && self.invalid.is_none(),
-                    egui::Button::new("Save preset"),
+                    egui::Button::new(word("preset-save")),
                 )
                 .clicked()
             {
@@ -284,53 +286,72 @@ impl ConsolePanel {
                 }
             }
             if ui
-                .add_enabled(named && own_file.is_some(), egui::Button::new("Rename"))
+                .add_enabled(
+                    named && own_file.is_some(),
+                    egui::Button::new(word("preset-rename")),
+                )
                 .clicked()
                 && let Some(file) = own_file
             {
                 result = Some(preset_library::rename(file, &name).map(Some));
             }
             if ui
-                .add_enabled(named && selected.is_some(), egui::Button::new("Duplicate"))
+                .add_enabled(
+                    named && selected.is_some(),
+                    egui::Button::new(word("preset-duplicate")),
+                )
                 .clicked()
                 && let Some((_, e)) = self.presets.get(self.selected)
             {
                 let folder = self.target_folder();
                 result = Some(preset_library::duplicate(e, &folder, &name).map(Some));
             }
-            let confirming =
-                self.library.confirm_delete.is_some() && self.library.confirm_delete == selected;
-            let delete_label = if confirming {
-                "Really delete?"
-            } else {
-                "Delete"
-            };
-            if ui
-                .add_enabled(
-                    own_file.is_some() && !self.running,
-                    egui::Button::new(delete_label),
-                )
-                .clicked()
-                && let Some(file) = own_file
-            {
-                if confirming {
-                    self.library.confirm_delete = None;
-                    result = Some(
-                        preset_library::delete(file, &self.library.data_dir).map(|to| {
-                            self.log(format!(
-                                "preset {} moved to {}",
-                                file.display(),
-                                to.display()
-                            ));
-                            None
-                        }),
-                    );
-                } else {
-                    self.library.confirm_delete.clone_from(&selected);
-                }
+            if let Some(deleted) = self.delete_button(ui, selected.as_deref(), own_file) {
+                result = Some(deleted);
             }
         });
         result
+    }
+
+    /// Delete, in two clicks ("Really delete?"); what it did, once it deleted or failed.
+    fn delete_button(
+        &mut self,
+        ui: &mut Ui,
+        selected: Option<&str>,
+        own_file: Option<&Path>,
+    ) -> Option<Result<Option<PathBuf>, String>> {
+        let confirming = self.library.confirm_delete.is_some()
+            && self.library.confirm_delete.as_deref() == selected;
+        let delete_label = tr(
+            self.language,
+            if confirming {
+                "preset-really-delete"
+            } else {
+                "preset-delete"
+            },
+        );
+        let clicked = ui
+            .add_enabled(
+                own_file.is_some() && !self.running,
+                egui::Button::new(delete_label),
+            )
+            .clicked();
+        let file = own_file.filter(|_| clicked)?;
+        if !confirming {
+            self.library.confirm_delete = selected.map(str::to_owned);
+            return None;
+        }
+        self.library.confirm_delete = None;
+        Some(
+            preset_library::delete(file, &self.library.data_dir).map(|to| {
+                self.log(format!(
+                    "preset {} moved to {}",
+                    file.display(),
+                    to.display()
+                ));
+                None
+            }),
+        )
     }
 
     /// The folder new presets go to.
@@ -345,12 +366,14 @@ impl ConsolePanel {
 
     /// Name, save, rename, duplicate, delete (see [`super::preset_library`]).
     pub(super) fn preset_library_ui(&mut self, ui: &mut Ui, actions: &mut Vec<ConsoleAction>) {
+        let language = self.language;
         ui.horizontal(|ui| {
-            let label = ui.label("Preset name").id;
+            let label = ui.label(tr(language, "preset-name")).id;
             ui.add(egui::TextEdit::singleline(&mut self.library.name).desired_width(180.0))
                 .labelled_by(label);
             if let Some(p) = self.library.patient.clone() {
-                ui.checkbox(&mut self.library.for_patient, format!("only for {p}"));
+                let only = Phrase::new("preset-only-for").words("patient", p);
+                ui.checkbox(&mut self.library.for_patient, phrase(language, &only));
             }
         });
         let selected = self.selected_preset_name().map(str::to_owned);
@@ -383,7 +406,9 @@ impl ConsolePanel {
         if let Some(e) = &self.library.error {
             ui.label(RichText::new(e).color(Color32::from_rgb(200, 40, 40)));
         }
-        ui.label(RichText::new(format!("Presets go to {}", self.target_folder().display())).weak());
+        let folder = Phrase::new("preset-folder")
+            .words("folder", self.target_folder().display().to_string());
+        ui.label(RichText::new(phrase(language, &folder)).weak());
     }
 }
 

@@ -1,12 +1,18 @@
-//! The console's settings of the patient's screen (issue 21's accessibility): the text size and a
-//! high-contrast scheme, for patients with low vision. The patient view reads them every frame.
+//! The console's settings of the patient's screen (issue 21's accessibility and languages): the
+//! language of the screen and the assistant's voice, the text size and a high-contrast scheme,
+//! for patients with low vision. The patient view reads them every frame.
 
+use crate::ui::tr;
 use egui::{Color32, Ui};
+use rehab_games::language::Language;
 
-/// How the patient's screen shows its words: the text size and a high-contrast scheme (set in
-/// the console's "Patient's screen" section, for patients with low vision).
+/// How the patient's screen shows its words: their language (also the assistant's voice), the
+/// text size and a high-contrast scheme (set in the console's "Patient's screen" section; the
+/// language also from the patient's record).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PatientViewStyle {
+    /// The language of the patient's screen and of the assistant's voice.
+    pub language: Language,
     /// Text size as a multiple of the normal (1, 1.25 or 1.5; the console offers those).
     pub text_scale: f32,
     /// White and yellow on black instead of dark blue on light grey.
@@ -16,6 +22,7 @@ pub struct PatientViewStyle {
 impl Default for PatientViewStyle {
     fn default() -> Self {
         Self {
+            language: Language::English,
             text_scale: 1.0,
             high_contrast: false,
         }
@@ -23,26 +30,35 @@ impl Default for PatientViewStyle {
 }
 
 impl PatientViewStyle {
-    /// The text sizes the console offers, with their names.
-    pub const TEXT_SCALES: [(f32, &'static str); 3] =
-        [(1.0, "normal"), (1.25, "large"), (1.5, "larger")];
+    /// The text sizes the console offers, with their names' message ids.
+    pub const TEXT_SCALES: [(f32, &'static str); 3] = [
+        (1.0, "screen-text-normal"),
+        (1.25, "screen-text-large"),
+        (1.5, "screen-text-larger"),
+    ];
 
     /// A text size of the normal scheme, points, at this style's scale.
     pub fn size(&self, normal: f32) -> f32 {
         normal * self.text_scale.clamp(0.5, 2.0)
     }
 
-    /// The console's "Patient's screen" section: the text size and the scheme.
-    pub fn ui(&mut self, ui: &mut Ui) {
+    /// The console's "Patient's screen" section, in the console's `language`: the patient's
+    /// language, the text size and the scheme.
+    pub fn ui(&mut self, ui: &mut Ui, language: Language) {
         ui.horizontal(|ui| {
-            ui.label("Text size:");
+            let label = ui.label(tr(language, "screen-language")).id;
+            crate::ui::language_choice(ui, "patient language", &mut self.language)
+                .labelled_by(label);
+        });
+        ui.horizontal(|ui| {
+            ui.label(tr(language, "screen-text-size"));
             for (scale, name) in Self::TEXT_SCALES {
-                ui.radio_value(&mut self.text_scale, scale, name);
+                ui.radio_value(&mut self.text_scale, scale, tr(language, name));
             }
         });
         ui.checkbox(
             &mut self.high_contrast,
-            "High contrast (white and yellow on black)",
+            tr(language, "screen-high-contrast"),
         );
     }
 

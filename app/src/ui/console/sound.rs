@@ -21,24 +21,22 @@ pub struct SoundPanel {
 
 impl SoundPanel {
     /// Draws the settings.
-    pub fn ui(&mut self, ui: &mut Ui) {
+    pub fn ui(&mut self, ui: &mut Ui, language: rehab_games::language::Language) {
+        use crate::ui::tr;
         ui.horizontal(|ui| {
-            ui.checkbox(&mut self.settings.muted, "Mute");
+            ui.checkbox(&mut self.settings.muted, tr(language, "sound-mute"));
             let mut percent = (self.settings.volume * 100.0).round();
             ui.add_enabled(
                 !self.settings.muted,
                 egui::Slider::new(&mut percent, 0.0..=100.0)
                     .suffix(" %")
-                    .text("Volume"),
+                    .text(tr(language, "sound-volume")),
             );
             self.settings.volume = percent / 100.0;
         });
-        ui.checkbox(
-            &mut self.rhythm,
-            "Rhythm: a steady beat, louder at the start and the end of each exercise",
-        );
+        ui.checkbox(&mut self.rhythm, tr(language, "sound-rhythm"));
         ui.horizontal(|ui| {
-            ui.label("Neglected side:");
+            ui.label(tr(language, "sound-neglected-side"));
             crate::ui::patients_panel::neglect_choice(ui, &mut self.neglect);
         });
         if !self.output.is_empty() {

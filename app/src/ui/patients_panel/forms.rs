@@ -24,6 +24,8 @@ pub struct PatientForm {
     pub study_group: String,
     /// The neglected side, if any.
     pub neglect_side: Option<Side>,
+    /// The patient's language (`None`: the console's).
+    pub language: Option<rehab_games::language::Language>,
 }
 
 impl Default for PatientForm {
@@ -38,6 +40,7 @@ impl Default for PatientForm {
             admission_date: String::new(),
             study_group: String::new(),
             neglect_side: None,
+            language: None,
         }
     }
 }
@@ -55,6 +58,7 @@ impl PatientForm {
             admission_date: opt(&self.admission_date),
             study_group: opt(&self.study_group),
             neglect_side: self.neglect_side.map(|s| s.name().to_owned()),
+            language: self.language.map(|l| l.code().to_owned()),
         }
     }
 }

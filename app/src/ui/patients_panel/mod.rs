@@ -9,6 +9,7 @@ pub use forms::{AssessmentForm, PatientForm};
 use crate::clinic::records::{Patient, Records, StoredAssessment};
 use egui::{Color32, RichText, Ui};
 use rehab_games::body::Side;
+use rehab_games::language::Language;
 use std::path::Path;
 
 /// The panel's state.
@@ -60,6 +61,8 @@ enum PatientsRequest {
     Search,
     /// Set this patient's neglected side in the records.
     SetNeglect(String, Option<Side>),
+    /// Set this patient's language in the records (`None`: the console's).
+    SetLanguage(String, Option<Language>),
 }
 
 impl PatientsPanel {
@@ -135,6 +138,7 @@ impl PatientsPanel {
                 }
                 PatientsRequest::Search => self.search_records(),
                 PatientsRequest::SetNeglect(p, side) => self.set_neglect(&p, side),
+                PatientsRequest::SetLanguage(p, language) => self.set_language(&p, language),
             }
         }
         if let (Some(records), Some((p, _))) = (self.records.as_mut(), &self.page) {
@@ -163,6 +167,15 @@ impl PatientsPanel {
             if neglect != p.neglect() {
                 self.requests
                     .push(PatientsRequest::SetNeglect(pseudonym.clone(), neglect));
+            }
+            let mut language = p.language();
+            ui.horizontal(|ui| {
+                let label = ui.label("Language (screen and voice):").id;
+                patient_language_choice(ui, "record language", &mut language).labelled_by(label);
+            });
+            if language != p.language() {
+                self.requests
+                    .push(PatientsRequest::SetLanguage(pseudonym.clone(), language));
             }
             egui::CollapsingHeader::new("Therapy program")
                 .id_salt("therapy program")
@@ -319,6 +332,10 @@ impl PatientsPanel {
                 ui.label("Neglected side");
                 ui.horizontal(|ui| neglect_choice(ui, &mut f.neglect_side));
                 ui.end_row();
+                let label = ui.label("Language");
+                patient_language_choice(ui, "register language", &mut f.language)
+                    .labelled_by(label.id);
+                ui.end_row();
                 for (label, v) in [
                     ("Upper arm, m", &mut f.upper_arm_m),
                     ("Forearm, m", &mut f.forearm_m),
@@ -423,7 +440,27 @@ impl PatientsPanel {
         let Some(r) = self.records.as_mut() else {
             return;
         };
-        match r.set_neglect_side(pseudonym, side) {
+        let stored = r.set_neglect_side(pseudonym, side);
+        self.record_changed(pseudonym, stored, "neglected side");
+    }
+
+    fn set_language(&mut self, pseudonym: &str, language: Option<Language>) {
+        let Some(r) = self.records.as_mut() else {
+            return;
+        };
+        let stored = r.set_language(pseudonym, language);
+        self.record_changed(pseudonym, stored, "language");
+    }
+
+    /// After a field of `pseudonym`'s record was written: the page again, and the sessions'
+    /// patient with it when it is the one in use; or why `what` was not stored.
+    fn record_changed(
+        &mut self,
+        pseudonym: &str,
+        stored: Result<(), crate::clinic::records::RecordError>,
+        what: &str,
+    ) {
+        match stored {
             Ok(()) => {
                 self.open_page(pseudonym);
                 if self.in_use.as_deref() == Some(pseudonym)
@@ -432,7 +469,7 @@ impl PatientsPanel {
                     self.patient_for_sessions = Some(p.clone());
                 }
             }
-            Err(e) => self.error = Some(format!("neglected side not stored: {e}")),
+            Err(e) => self.error = Some(format!("{what} not stored: {e}")),
         }
     }
 
@@ -502,6 +539,23 @@ fn summary_ui(ui: &mut Ui, p: &Patient, assessments: &[StoredAssessment], progre
         }
         ui.label(format!("{}: {}", a.date, parts.join(", ")));
     }
+}
+
+/// The patient's language: the console's (none in the record) or one of the app's.
+pub(crate) fn patient_language_choice(
+    ui: &mut Ui,
+    id_salt: &str,
+    language: &mut Option<Language>,
+) -> egui::Response {
+    egui::ComboBox::from_id_salt(id_salt)
+        .selected_text(language.map_or("the console's", Language::native_name))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(language, None, "the console's");
+            for l in Language::ALL {
+                ui.selectable_value(language, Some(l), l.native_name());
+            }
+        })
+        .response
 }
 
 /// None / left / right as radio buttons (the neglected side; also the console's sound panel).

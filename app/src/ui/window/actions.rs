@@ -169,18 +169,24 @@ impl RehabApp {
         lines: &mut Vec<String>,
     ) {
         use crate::ui::assistant::MessageKind;
+        use rehab_games::language::phrase;
+        // The therapist reads the log and the alert in the console's language; the patient
+        // reads and hears the rest in theirs.
+        let console = phrase(self.console.language, &m.text);
         if m.kind == MessageKind::Alert {
-            lines.push(format!("ASSISTANT ALERT: {}", m.text));
+            lines.push(format!("ASSISTANT ALERT: {console}"));
             self.assistant_alert = Some(m.text);
             return;
         }
-        lines.push(format!("assistant: {}", m.text));
+        lines.push(format!("assistant: {console}"));
+        let patient = self.console.view_style.language;
+        let words = phrase(patient, &m.text);
         if let Some(s) = self.speaker.as_mut()
-            && let Err(e) = s.say(&m.text)
+            && let Err(e) = s.say(&words, patient.voice())
         {
             lines.push(format!("speech ({}): {e}", s.program().display()));
             self.speaker = None;
         }
-        self.assistant_line = Some((m.text, now + 8.0));
+        self.assistant_line = Some((words, now + 8.0));
     }
 }

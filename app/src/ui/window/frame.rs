@@ -77,17 +77,21 @@ impl RehabApp {
     /// What the console shows, beside the game or in its own window: the assistant's alert, the
     /// ward's line, the console itself.
     pub(super) fn console_contents(&mut self, ui: &mut egui::Ui) -> Vec<ConsoleAction> {
+        let language = self.console.language;
+        let tr = |id: &str| crate::ui::tr(language, id);
         if let Some(alert) = self.assistant_alert.clone() {
+            let alert = rehab_games::language::Phrase::new("console-assistant-alert")
+                .words("alert", rehab_games::language::phrase(language, &alert));
             egui::Frame::default()
                 .fill(Color32::from_rgb(250, 225, 200))
                 .inner_margin(6.0)
                 .show(ui, |ui| {
                     ui.label(
-                        RichText::new(format!("Assistant: {alert}"))
+                        RichText::new(rehab_games::language::phrase(language, &alert))
                             .strong()
                             .color(Color32::from_rgb(150, 40, 0)),
                     );
-                    if ui.button("Acknowledge").clicked() {
+                    if ui.button(tr("console-acknowledge")).clicked() {
                         self.assistant_alert = None;
                     }
                 });
@@ -98,11 +102,11 @@ impl RehabApp {
             ui.separator();
         }
         let own = self.layout.console_window;
-        let label = if own {
-            "Back beside the game (F4)"
+        let label = tr(if own {
+            "console-beside-game"
         } else {
-            "Console in its own window (F4)"
-        };
+            "console-own-window"
+        });
         if ui.button(label).clicked() {
             self.layout.console_window = !own;
         }
@@ -117,8 +121,11 @@ impl RehabApp {
     pub(super) fn test_hooks(&mut self, ctx: &egui::Context, now: f64) {
         // Window tests: a screenshot while playing, one once the game is over, then quit.
         if let Some(dir) = self.options.screenshot_dir.clone() {
+            // Early in the first reach: the hand is still near the centre, so neither it nor the
+            // patient's arm hides the first target (4 s in, they covered all but a pixel of it in
+            // CI; 1.5 s in, the healthy virtual patient's hand already covers half of it).
             let playing_for = self.snapshot.as_ref().map_or(0.0, |s| s.time);
-            if self.screenshot_dir_shots == 0 && self.console_running() && playing_for > 4.0 {
+            if self.screenshot_dir_shots == 0 && self.console_running() && playing_for > 0.5 {
                 self.screenshot_dir_shots = 1;
                 request_screenshot(ctx, dir.join("playing.png"), false);
             }

@@ -48,7 +48,7 @@ pub struct WindowOptions {
     pub exercise: Option<String>,
     /// Start it at once with the virtual patient playing (demos and window tests).
     pub autostart: bool,
-    /// Window tests: save `playing.png` here 4 s into the exercise and `done.png` once it is
+    /// Window tests: save `playing.png` here 0.5 s into the exercise and `done.png` once it is
     /// over, then quit.
     pub screenshot_dir: Option<std::path::PathBuf>,
     /// Quit after this many seconds whatever happens (window tests).
@@ -63,6 +63,11 @@ pub struct WindowOptions {
     pub quality: crate::render::RenderQuality,
     /// The patient's neglected side at start (the console changes it).
     pub neglect: Option<rehab_games::body::Side>,
+    /// The console's language at start (the console changes it).
+    pub language: rehab_games::language::Language,
+    /// The patient's screen's and voice's language at start (`None`: the patient's record, else
+    /// the console's).
+    pub patient_language: Option<rehab_games::language::Language>,
     /// Pseudonymous id of the patient playing (written in the recordings).
     pub patient_id: String,
     /// The data directory: every session is recorded to its `recordings/`.
@@ -120,7 +125,7 @@ pub struct RehabApp {
     /// The assistant's latest words for the patient, until (UI time, s).
     assistant_line: Option<(String, f64)>,
     /// The assistant's alert for the therapist, until acknowledged.
-    assistant_alert: Option<String>,
+    assistant_alert: Option<rehab_games::language::Phrase>,
     /// Assistant messages waiting for the next frame's clock.
     assistant_pending: Vec<crate::ui::assistant::AssistantMessage>,
     restart_pending: bool,
@@ -239,7 +244,8 @@ impl RehabApp {
     }
 
     /// A registered patient (`--patient-id`) brings their record: their limb lengths for the arm,
-    /// their neglected side unless `--neglect` says otherwise.
+    /// their neglected side unless `--neglect` says otherwise, their language unless
+    /// `--patient-language` does.
     fn adopt_registered_patient(&mut self) {
         let registered = self.console.patients.registered(&self.options.patient_id);
         self.console.patient_limbs = registered.as_ref().map(Patient::limbs);
@@ -249,6 +255,12 @@ impl RehabApp {
             .options
             .neglect
             .or_else(|| registered.as_ref().and_then(Patient::neglect));
+        self.console.language = self.options.language;
+        self.console.view_style.language = self
+            .options
+            .patient_language
+            .or_else(|| registered.as_ref().and_then(Patient::language))
+            .unwrap_or(self.options.language);
     }
 
     fn connect(&mut self, ctx: &egui::Context) {

@@ -4,6 +4,7 @@
 use super::*;
 use crate::patient::decoration::DecorationState;
 use crate::ui::console::PatientViewStyle;
+use crate::ui::tr;
 
 impl RehabApp {
     /// The patient's screen: the headline with the STOP button, what the robot is doing, the
@@ -18,26 +19,41 @@ impl RehabApp {
             return;
         }
         self.scene_ui(ui, snapshot.as_ref());
+        let language = self.console.view_style.language;
         ui.horizontal(|ui| {
-            ui.label("View");
+            ui.label(tr(language, "view-choice"));
             for (p, name) in [
-                (None, "game's"),
-                (Some(CameraPreset::Top), "top"),
-                (Some(CameraPreset::Perspective), "perspective"),
-                (Some(CameraPreset::FirstPerson), "first person"),
-                (Some(CameraPreset::ThirdPerson), "third person"),
+                (None, tr(language, "view-game")),
+                (Some(CameraPreset::Top), tr(language, "view-top")),
+                (
+                    Some(CameraPreset::Perspective),
+                    tr(language, "view-perspective"),
+                ),
+                (
+                    Some(CameraPreset::FirstPerson),
+                    tr(language, "view-first-person"),
+                ),
+                (
+                    Some(CameraPreset::ThirdPerson),
+                    tr(language, "view-third-person"),
+                ),
             ] {
                 ui.selectable_value(&mut self.camera, p, name);
             }
-            ui.checkbox(&mut self.left_handed_view, "console on the left");
+            ui.checkbox(
+                &mut self.left_handed_view,
+                tr(language, "view-console-left"),
+            );
         });
     }
 
     /// The game's first line of text (or the welcome) and the STOP button.
     pub(super) fn headline_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
-        let text = snapshot
-            .and_then(|s| s.scene.text.first().cloned())
-            .unwrap_or_else(|| WELCOME.into());
+        let language = self.console.view_style.language;
+        let text = snapshot.and_then(|s| s.scene.text.first()).map_or_else(
+            || tr(language, "patient-welcome"),
+            |p| rehab_games::language::phrase(language, p),
+        );
         if headline(ui, &text, &self.console.view_style) {
             self.act(ConsoleAction::EmergencyStop);
         }
@@ -47,13 +63,18 @@ impl RehabApp {
     /// the robot is not connected (nothing else to show).
     pub(super) fn status_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) -> bool {
         let style = self.console.view_style;
-        let big = |t: &str| RichText::new(t).size(style.size(34.0)).strong();
+        let language = style.language;
+        let big = |id: &str| {
+            RichText::new(tr(language, id))
+                .size(style.size(34.0))
+                .strong()
+        };
         let stopped = self.status.as_ref().is_some_and(|s| s.state.is_stopped());
         if let Some(e) = &self.error {
-            ui.label(big("The robot is not connected").color(style.warning()));
+            ui.label(big("robot-not-connected").color(style.warning()));
             ui.label(RichText::new(e).size(style.size(18.0)).color(style.text()));
             if ui
-                .button(RichText::new("Try again").size(style.size(24.0)))
+                .button(RichText::new(tr(language, "try-again")).size(style.size(24.0)))
                 .clicked()
             {
                 let ctx = ui.ctx().clone();
@@ -62,23 +83,23 @@ impl RehabApp {
             return false;
         }
         if stopped {
-            ui.label(
-                big("Stopped — rest your arm; your therapist will restart").color(style.warning()),
-            );
+            ui.label(big("stopped-rest").color(style.warning()));
         } else if self.console.device.state_age > 0.5 && self.running.is_some() {
-            ui.label(
-                big("The robot does not answer — please wait for your therapist")
-                    .color(style.warning()),
-            );
+            ui.label(big("robot-not-answering").color(style.warning()));
         }
         if let Some(s) = snapshot {
             let (done, total) = s.progress;
             if total > 0 {
                 ui.horizontal(|ui| {
                     ui.label(
-                        RichText::new(format!("{done} of {total}"))
-                            .size(style.size(26.0))
-                            .color(style.text()),
+                        RichText::new(rehab_games::language::phrase(
+                            language,
+                            &rehab_games::language::Phrase::new("progress-of")
+                                .count("done", done)
+                                .count("total", total),
+                        ))
+                        .size(style.size(26.0))
+                        .color(style.text()),
                     );
                     ui.add(
                         egui::ProgressBar::new(done as f32 / total as f32)
@@ -89,7 +110,7 @@ impl RehabApp {
             }
             for line in s.scene.text.iter().skip(1) {
                 ui.label(
-                    RichText::new(line)
+                    RichText::new(rehab_games::language::phrase(language, line))
                         .size(style.size(24.0))
                         .color(style.text()),
                 );
@@ -250,9 +271,6 @@ fn draw_arrow(painter: &egui::Painter, tip: egui::Pos2, outward: f32) {
     ));
 }
 
-/// The patient view's headline before a game gives one.
-const WELCOME: &str = "Welcome — your therapist will start the exercise";
-
 /// Below this width (points) the STOP button takes a row of its own above the headline.
 const NARROW_VIEW: f32 = 560.0;
 
@@ -263,7 +281,7 @@ const NARROW_VIEW: f32 = 560.0;
 pub(crate) fn headline(ui: &mut egui::Ui, text: &str, style: &PatientViewStyle) -> bool {
     let stop = |ui: &mut egui::Ui| {
         let button = egui::Button::new(
-            RichText::new("  STOP  ")
+            RichText::new(format!("  {}  ", tr(style.language, "emergency-stop")))
                 .size(style.size(34.0))
                 .strong()
                 .color(Color32::WHITE),
@@ -276,7 +294,7 @@ pub(crate) fn headline(ui: &mut egui::Ui, text: &str, style: &PatientViewStyle) 
         })
         .min_size(egui::vec2(180.0, 64.0) * style.text_scale.clamp(1.0, 2.0));
         ui.add(button)
-            .on_hover_text("Emergency stop (space bar)")
+            .on_hover_text(tr(style.language, "emergency-stop-hint"))
             .clicked()
     };
     let line = |ui: &mut egui::Ui, size: f32| {
@@ -363,6 +381,7 @@ mod tests {
         let styles = PatientViewStyle::TEXT_SCALES.map(|(text_scale, _)| PatientViewStyle {
             text_scale,
             high_contrast: text_scale > 1.2,
+            ..PatientViewStyle::default()
         });
         for (style, (w, h)) in styles.iter().flat_map(|s| {
             [
@@ -373,7 +392,8 @@ mod tests {
             ]
             .map(|size| (s, size))
         }) {
-            for text in [WELCOME, long] {
+            let welcome = tr(style.language, "patient-welcome");
+            for text in [welcome.as_str(), long] {
                 let mut harness = Harness::builder()
                     .with_size(egui::vec2(w, h))
                     .build_ui(|ui| {

@@ -1,0 +1,93 @@
+# The therapist's console. Every message here has its twin in the other languages (a test fails
+# otherwise). Engineering names that a therapist types or reads in files (a profile's name, a
+# preset's file) are shown as they are.
+
+## The console's sections
+
+console-title = Therapist console
+console-language = Console language
+console-patients = Patients
+console-sound = Sound and attention
+console-patient-screen = Patient's screen
+console-events = Events
+console-own-window = Console in its own window (F4)
+console-beside-game = Back beside the game (F4)
+console-assistant-alert = Assistant: { $alert }
+console-acknowledge = Acknowledge
+
+## The device
+
+device-line = Device { $id } ({ $profile })
+device-line-simulated = Device { $id } ({ $profile }, simulated)
+device-safety = Safety: { $state } — { $what }
+device-no-data = No data from the device: check that it is on and connected, then Reset
+device-running = Running
+device-idle = Idle: press Reset to arm
+device-stopped = Stopped ({ $cause }): make the patient safe, then Reset to continue
+device-waiting = Waiting for the device
+device-not-secured = Not secured: the device listens on { $endpoint } without TLS (--insecure-network); anyone on that network can command it
+device-emergency-stop = Emergency stop
+device-reset = Reset
+safety-unknown = unknown
+simulator-profile = Profile
+simulator-virtual-patient = Virtual patient
+simulator-apply = Apply
+simulator-plays = Virtual patient plays (off: drag with the mouse)
+
+## The exercise
+
+exercise-choice = Exercise
+exercise-difficulty = Difficulty
+difficulty-easy = Easy
+difficulty-medium = Medium
+difficulty-hard = Hard
+difficulty-sets = { $level } sets { $what }
+exercise-cannot-start = Cannot start: { $why }
+exercise-start = Start
+exercise-pause = Pause
+exercise-resume = Resume
+exercise-stop = Stop
+group-task = Task
+group-help = Help from the robot
+group-feel = Feel
+group-safety = Safety
+group-advanced = Advanced
+parameter-range = between { $low } and { $high }
+parameter-refused = { $label } must be { $range } ({ $value } was set)
+group-advanced-locked = Advanced (locked while the session runs)
+
+## Presets
+
+preset-save = Save preset
+preset-rename = Rename
+preset-duplicate = Duplicate
+preset-delete = Delete
+preset-really-delete = Really delete?
+preset-name = Preset name
+preset-only-for = only for { $patient }
+preset-folder = Presets go to { $folder }
+
+## Sound and the patient's screen
+
+sound-mute = Mute
+sound-volume = Volume
+sound-rhythm = Rhythm: a steady beat, louder at the start and the end of each exercise
+sound-neglected-side = Neglected side:
+screen-language = Language (screen and voice)
+screen-text-size = Text size:
+screen-text-normal = normal
+screen-text-large = large
+screen-text-larger = larger
+screen-high-contrast = High contrast (white and yellow on black)
+
+## The plots
+
+plot-smoothed = Smoothed for reading ({ $hz } Hz low-pass; recorded raw)
+plot-freeze = Freeze
+plot-frozen = Frozen: live
+plot-freeze-hint = Hold the traces to zoom and drag back through them
+plot-position = Position
+plot-velocity = Velocity
+plot-measured-force = Measured force
+plot-coupling-force = Coupling force
+plot-time = time, s

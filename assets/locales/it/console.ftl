@@ -1,0 +1,93 @@
+# La console del terapista. Ogni messaggio ha il suo gemello nelle altre lingue (altrimenti un
+# test fallisce). I nomi tecnici che il terapista scrive o legge nei file (il nome di un profilo,
+# il file di un preset) si mostrano come sono.
+
+## Le sezioni della console
+
+console-title = Console del terapista
+console-language = Lingua della console
+console-patients = Pazienti
+console-sound = Suoni e attenzione
+console-patient-screen = Schermo del paziente
+console-events = Eventi
+console-own-window = Console in una finestra a parte (F4)
+console-beside-game = Di nuovo accanto al gioco (F4)
+console-assistant-alert = Assistente: { $alert }
+console-acknowledge = Preso atto
+
+## Il dispositivo
+
+device-line = Dispositivo { $id } ({ $profile })
+device-line-simulated = Dispositivo { $id } ({ $profile }, simulato)
+device-safety = Sicurezza: { $state } — { $what }
+device-no-data = Nessun dato dal dispositivo: controlla che sia acceso e collegato, poi Ripristina
+device-running = In funzione
+device-idle = Inattivo: premi Ripristina per armarlo
+device-stopped = Fermo ({ $cause }): metti il paziente in sicurezza, poi Ripristina per continuare
+device-waiting = In attesa del dispositivo
+device-not-secured = Non protetto: il dispositivo ascolta su { $endpoint } senza TLS (--insecure-network); chiunque su quella rete può comandarlo
+device-emergency-stop = Arresto di emergenza
+device-reset = Ripristina
+safety-unknown = sconosciuto
+simulator-profile = Profilo
+simulator-virtual-patient = Paziente virtuale
+simulator-apply = Applica
+simulator-plays = Gioca il paziente virtuale (spento: trascina con il mouse)
+
+## L'esercizio
+
+exercise-choice = Esercizio
+exercise-difficulty = Difficoltà
+difficulty-easy = Facile
+difficulty-medium = Media
+difficulty-hard = Difficile
+difficulty-sets = { $level } imposta { $what }
+exercise-cannot-start = Impossibile avviare: { $why }
+exercise-start = Avvia
+exercise-pause = Pausa
+exercise-resume = Riprendi
+exercise-stop = Ferma
+group-task = Compito
+group-help = Aiuto dal robot
+group-feel = Sensazione
+group-safety = Sicurezza
+group-advanced = Avanzate
+parameter-range = tra { $low } e { $high }
+parameter-refused = { $label } deve essere { $range } (impostato { $value })
+group-advanced-locked = Avanzate (bloccate durante la seduta)
+
+## I preset
+
+preset-save = Salva preset
+preset-rename = Rinomina
+preset-duplicate = Duplica
+preset-delete = Elimina
+preset-really-delete = Eliminare davvero?
+preset-name = Nome del preset
+preset-only-for = solo per { $patient }
+preset-folder = I preset vanno in { $folder }
+
+## Suoni e schermo del paziente
+
+sound-mute = Muto
+sound-volume = Volume
+sound-rhythm = Ritmo: un battito regolare, più forte all'inizio e alla fine di ogni esercizio
+sound-neglected-side = Lato trascurato:
+screen-language = Lingua (schermo e voce)
+screen-text-size = Dimensione del testo:
+screen-text-normal = normale
+screen-text-large = grande
+screen-text-larger = più grande
+screen-high-contrast = Contrasto elevato (bianco e giallo su nero)
+
+## I grafici
+
+plot-smoothed = Filtrato per la lettura (passa-basso { $hz } Hz; registrato grezzo)
+plot-freeze = Blocca
+plot-frozen = Bloccato: dal vivo
+plot-freeze-hint = Ferma le tracce per ingrandire e scorrere indietro
+plot-position = Posizione
+plot-velocity = Velocità
+plot-measured-force = Forza misurata
+plot-coupling-force = Forza di accoppiamento
+plot-time = tempo, s
