@@ -32,6 +32,7 @@ fn the_therapist_switches_the_console_to_italian() {
             velocity: [0.0; 3],
             measured_force: [0.0; 3],
             rendered_force: [2.5, 0.0, 0.0],
+            reference: Some([0.12, -0.05, 0.0]),
         });
     }
     c.set_parameter("reach", serde_json::json!(-0.1));
@@ -67,6 +68,7 @@ fn the_therapist_switches_the_console_to_italian() {
     // Values in the Italian way: a decimal comma.
     assert!(h.query_by_label_contains("x +0,100 m").is_some());
     assert!(h.query_by_label_contains("x +2,500 N").is_some());
+    assert!(h.query_by_label("x riferimento").is_some());
     // The parameters in clinical Italian, and the refusal with its bound in Italian words.
     assert!(
         h.query_all_by_label("Ampiezza").next().is_some(),

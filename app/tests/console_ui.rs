@@ -563,11 +563,15 @@ fn the_plots_show_each_traces_current_value_and_freeze() {
             velocity: [0.0; 3],
             measured_force: [0.0; 3],
             rendered_force: [2.5, 0.0, 0.0],
+            reference: (k >= 100).then_some([0.12, -0.05, 0.0]),
         });
     }
     let mut h = harness(c);
     h.run();
     assert!(h.query_by_label_contains("x +0.100 m").is_some());
+    // The assistance's reference on the same axes as the hand, named in the legend.
+    assert!(h.query_by_label("x reference").is_some());
+    assert!(h.query_by_label("y reference").is_some());
     assert!(h.query_by_label_contains("y -0.050 m").is_some());
     assert!(h.query_by_label_contains("x +2.500 N").is_some());
     assert!(h.state().0.plot_smoothed);
@@ -581,6 +585,7 @@ fn the_plots_show_each_traces_current_value_and_freeze() {
         velocity: [0.0; 3],
         measured_force: [0.0; 3],
         rendered_force: [2.5, 0.0, 0.0],
+        reference: None,
     });
     h.run();
     assert!(h.query_by_label_contains("x +0.100 m").is_some());

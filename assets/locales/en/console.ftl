@@ -90,4 +90,5 @@ plot-position = Position
 plot-velocity = Velocity
 plot-measured-force = Measured force
 plot-coupling-force = Coupling force
+plot-reference = reference
 plot-time = time, s

@@ -90,4 +90,5 @@ plot-position = Posizione
 plot-velocity = Velocità
 plot-measured-force = Forza misurata
 plot-coupling-force = Forza di accoppiamento
+plot-reference = riferimento
 plot-time = tempo, s

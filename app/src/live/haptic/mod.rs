@@ -159,6 +159,9 @@ pub struct PlotPoint {
     pub measured_force: [f64; 3],
     /// Rendered coupling/environment force, N.
     pub rendered_force: [f64; 3],
+    /// The assistance's reference position (its minimum-jerk path) while assistance is on, m:
+    /// drawn on the position plot beside the hand.
+    pub reference: Option<[f64; 3]>,
 }
 
 /// Queues between the haptic thread and the UI.
@@ -394,6 +397,11 @@ pub fn run_haptic_loop(
                 velocity: three(&s.velocity),
                 measured_force: three(&s.measured_force),
                 rendered_force: three(&s.rendered_force),
+                reference: tick
+                    .output
+                    .assistance
+                    .as_ref()
+                    .map(|a| a.reference_position),
             };
             if shared.plot.force_push(point).is_some() {
                 shared.dropped.fetch_add(1, Ordering::Relaxed);

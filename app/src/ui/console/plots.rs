@@ -133,8 +133,25 @@ impl ConsolePanel {
             ("plot-coupling-force", force, |p| p.rendered_force),
         ];
         let time_axis = tr(language, "plot-time");
+        let reference_name = tr(language, "plot-reference");
         for (id, unit, pick) in rows {
             ui.label(format!("{} [{unit}]", tr(language, id)));
+            // The assistance's reference beside the hand on the position plot, dashed in the
+            // axis's colour (shape and legend say it as well as the colour).
+            let references: Vec<(usize, String, Vec<(f64, f64)>)> = if id == "plot-position" {
+                (0..names.len())
+                    .filter_map(|i| {
+                        let r: Vec<(f64, f64)> = points
+                            .iter()
+                            .filter_map(|p| Some((p.time - t0, p.reference?.get(i).copied()?)))
+                            .collect();
+                        let name = format!("{} {reference_name}", names.get(i)?);
+                        (!r.is_empty()).then(|| (i, name, thin(r, most)))
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
             let traces: Vec<(String, Vec<(f64, f64)>)> = names
                 .iter()
                 .enumerate()
@@ -162,13 +179,31 @@ impl ConsolePanel {
                 .allow_drag(frozen)
                 .allow_zoom(frozen)
                 .show(ui, |plot| {
-                    for (name, trace) in traces {
-                        let line: PlotPoints<'static> =
-                            trace.into_iter().map(|(t, v)| [t, v]).collect();
-                        plot.line(Line::new(name, line));
+                    let points = |trace: Vec<(f64, f64)>| -> PlotPoints<'static> {
+                        trace.into_iter().map(|(t, v)| [t, v]).collect()
+                    };
+                    for (i, (name, trace)) in traces.into_iter().enumerate() {
+                        plot.line(Line::new(name, points(trace)).color(axis_colour(i)));
+                    }
+                    for (i, name, trace) in references {
+                        plot.line(
+                            Line::new(name, points(trace))
+                                .color(axis_colour(i))
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
                     }
                 });
         }
+    }
+}
+
+/// The colour of axis `i`'s traces: Okabe and Ito's vermillion, bluish green and blue (apart
+/// under the common colour blindnesses; the legend names each axis too).
+fn axis_colour(i: usize) -> Color32 {
+    match i % 3 {
+        0 => Color32::from_rgb(213, 94, 0),
+        1 => Color32::from_rgb(0, 158, 115),
+        _ => Color32::from_rgb(0, 114, 178),
     }
 }
 
