@@ -108,7 +108,7 @@ fn the_patients_record_gives_their_screen_its_language() {
         upper_arm_m: 0.3,
         forearm_m: 0.26,
         hand_m: 0.19,
-        stroke_date: None,
+        stroke_date: Some("2026-10-01".into()),
         admission_date: None,
         study_group: None,
     };
@@ -146,4 +146,19 @@ fn the_patients_record_gives_their_screen_its_language() {
     assert_eq!(h.state().0.view_style.language, Language::English);
     let stored = Records::open(&path).unwrap().patient("IT-01").unwrap();
     assert_eq!(stored.language, None);
+    // The patient's page in the console's Italian: its words, the side, the date's format.
+    h.get_by_label("Console language").click();
+    h.run();
+    h.get_by_label("Italiano").click();
+    h.run();
+    h.run();
+    assert!(
+        h.query_by_label("Le sedute sono registrate per questo paziente")
+            .is_some()
+    );
+    assert!(
+        h.query_by_label_contains("lato colpito destro; braccio 0,30 m")
+            .is_some()
+    );
+    assert!(h.query_by_label_contains("ictus 01/10/2026").is_some());
 }

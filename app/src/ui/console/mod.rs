@@ -383,6 +383,7 @@ impl ConsolePanel {
             .id_salt("patients")
             .default_open(false)
             .show(ui, |ui| {
+                self.patients.language = language;
                 if let Some(p) = self.patients.ui(ui) {
                     actions.push(ConsoleAction::SelectPatient(p));
                 }

@@ -138,17 +138,8 @@ impl ConsolePanel {
             ui.label(format!("{} [{unit}]", tr(language, id)));
             // The assistance's reference beside the hand on the position plot, dashed in the
             // axis's colour (shape and legend say it as well as the colour).
-            let references: Vec<(usize, String, Vec<(f64, f64)>)> = if id == "plot-position" {
-                (0..names.len())
-                    .filter_map(|i| {
-                        let r: Vec<(f64, f64)> = points
-                            .iter()
-                            .filter_map(|p| Some((p.time - t0, p.reference?.get(i).copied()?)))
-                            .collect();
-                        let name = format!("{} {reference_name}", names.get(i)?);
-                        (!r.is_empty()).then(|| (i, name, thin(r, most)))
-                    })
-                    .collect()
+            let references = if id == "plot-position" {
+                reference_traces(points, t0, &names, &reference_name, most)
             } else {
                 Vec::new()
             };
@@ -195,6 +186,27 @@ impl ConsolePanel {
                 });
         }
     }
+}
+
+/// The assistance's reference per axis (index, legend name, points thinned to `most`), for the
+/// axes that have samples of it.
+fn reference_traces(
+    points: &VecDeque<PlotPoint>,
+    t0: f64,
+    names: &[String],
+    reference_name: &str,
+    most: usize,
+) -> Vec<(usize, String, Vec<(f64, f64)>)> {
+    (0..names.len())
+        .filter_map(|i| {
+            let r: Vec<(f64, f64)> = points
+                .iter()
+                .filter_map(|p| Some((p.time - t0, p.reference?.get(i).copied()?)))
+                .collect();
+            let name = format!("{} {reference_name}", names.get(i)?);
+            (!r.is_empty()).then(|| (i, name, thin(r, most)))
+        })
+        .collect()
 }
 
 /// The colour of axis `i`'s traces: Okabe and Ito's vermillion, bluish green and blue (apart

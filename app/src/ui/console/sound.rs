@@ -37,7 +37,7 @@ impl SoundPanel {
         ui.checkbox(&mut self.rhythm, tr(language, "sound-rhythm"));
         ui.horizontal(|ui| {
             ui.label(tr(language, "sound-neglected-side"));
-            crate::ui::patients_panel::neglect_choice(ui, &mut self.neglect);
+            crate::ui::patients_panel::neglect_choice(ui, &mut self.neglect, language);
         });
         if !self.output.is_empty() {
             ui.small(self.output.as_str());

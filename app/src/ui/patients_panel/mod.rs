@@ -3,14 +3,17 @@
 //! "Use for sessions", which makes the patient's pseudonym the one written in the recordings.
 
 mod forms;
+mod summary;
 
 pub use forms::{AssessmentForm, PatientForm};
 
 use crate::clinic::records::{Patient, Records, StoredAssessment};
+use crate::ui::tr;
 use egui::{Color32, RichText, Ui};
 use rehab_games::body::Side;
-use rehab_games::language::Language;
+use rehab_games::language::{Language, Phrase, phrase};
 use std::path::Path;
+use summary::summary_ui;
 
 /// The panel's state.
 #[derive(Debug, Default)]
@@ -45,6 +48,8 @@ pub struct PatientsPanel {
     pub program: crate::ui::program_panel::ProgramPanel,
     actions: Vec<crate::ui::program_panel::ProgramAction>,
     requests: Vec<PatientsRequest>,
+    /// The console's language, which the panel speaks (set by the console each frame).
+    pub language: Language,
 }
 
 /// What a click on the patient page asked of the records, done after the frame's drawing
@@ -153,16 +158,17 @@ impl PatientsPanel {
             ui.colored_label(Color32::from_rgb(200, 40, 40), e);
         }
         self.records.as_ref()?;
+        let language = self.language;
         let mut chosen = None;
         self.list_ui(ui);
         if let Some((p, assessments)) = &self.page {
             ui.separator();
-            summary_ui(ui, p, assessments, &self.progress);
+            summary_ui(ui, p, assessments, &self.progress, language);
             let pseudonym = p.pseudonym.clone();
             let mut neglect = p.neglect();
             ui.horizontal(|ui| {
-                ui.label("Neglected side (arrow and cue towards it):");
-                neglect_choice(ui, &mut neglect);
+                ui.label(tr(language, "patients-neglect"));
+                neglect_choice(ui, &mut neglect, language);
             });
             if neglect != p.neglect() {
                 self.requests
@@ -170,21 +176,22 @@ impl PatientsPanel {
             }
             let mut language = p.language();
             ui.horizontal(|ui| {
-                let label = ui.label("Language (screen and voice):").id;
-                patient_language_choice(ui, "record language", &mut language).labelled_by(label);
+                let label = ui.label(tr(self.language, "patients-language")).id;
+                patient_language_choice(ui, "record language", &mut language, self.language)
+                    .labelled_by(label);
             });
             if language != p.language() {
                 self.requests
                     .push(PatientsRequest::SetLanguage(pseudonym.clone(), language));
             }
-            egui::CollapsingHeader::new("Therapy program")
+            egui::CollapsingHeader::new(tr(self.language, "patients-program"))
                 .id_salt("therapy program")
                 .default_open(true)
                 .show(ui, |ui| {
                     let actions = self.program.ui(ui, &pseudonym);
                     self.actions.extend(actions);
                 });
-            egui::CollapsingHeader::new("New assessment")
+            egui::CollapsingHeader::new(tr(self.language, "patients-new-assessment"))
                 .id_salt("new assessment")
                 .show(ui, |ui| self.assessment_ui(ui, &pseudonym));
             let Some((p, _)) = &self.page else {
@@ -192,15 +199,15 @@ impl PatientsPanel {
             };
             let in_use = self.in_use.as_deref() == Some(p.pseudonym.as_str());
             if in_use {
-                ui.label(RichText::new("Sessions are recorded for this patient").italics());
-            } else if ui.button("Use for sessions").clicked() {
+                ui.label(RichText::new(tr(self.language, "patients-in-use")).italics());
+            } else if ui.button(tr(self.language, "patients-use")).clicked() {
                 self.in_use = Some(p.pseudonym.clone());
                 self.patient_for_sessions = Some(p.clone());
                 chosen = Some(p.pseudonym.clone());
             }
         }
         ui.separator();
-        egui::CollapsingHeader::new("Register a patient")
+        egui::CollapsingHeader::new(tr(self.language, "patients-register-heading"))
             .id_salt("register patient")
             .show(ui, |ui| self.form_ui(ui));
         chosen
@@ -209,7 +216,7 @@ impl PatientsPanel {
     /// The search field and the matching patients (a click opens the page).
     fn list_ui(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
-            let label = ui.label("Search");
+            let label = ui.label(tr(self.language, "patients-search"));
             ui.text_edit_singleline(&mut self.search)
                 .labelled_by(label.id);
         });
@@ -222,12 +229,13 @@ impl PatientsPanel {
         }
         if let (Some(_), list) = &self.matches {
             let list = list.clone();
+            let none_match = tr(self.language, "patients-none-match");
             egui::ScrollArea::vertical()
                 .id_salt("patient list")
                 .max_height(120.0)
                 .show(ui, |ui| {
                     if list.is_empty() {
-                        ui.weak("no patients match");
+                        ui.weak(none_match.as_str());
                     }
                     for p in &list {
                         let open = self.open.as_deref() == Some(p.as_str());
@@ -250,11 +258,12 @@ impl PatientsPanel {
     }
 
     fn assessment_ui(&mut self, ui: &mut Ui, pseudonym: &str) {
+        let language = self.language;
         let f = &mut self.assessment;
         egui::Grid::new("assessment form")
             .num_columns(2)
             .show(ui, |ui| {
-                let l = ui.label("Date (YYYY-MM-DD)");
+                let l = ui.label(tr(language, "patients-date"));
                 ui.text_edit_singleline(&mut f.date).labelled_by(l.id);
                 ui.end_row();
                 ui.checkbox(&mut f.fugl_meyer.0, "Fugl-Meyer UE");
@@ -282,11 +291,14 @@ impl PatientsPanel {
                 ui.checkbox(&mut f.nine_hole_peg.0, "Nine-Hole Peg, s");
                 ui.add(egui::DragValue::new(&mut f.nine_hole_peg.1));
                 ui.end_row();
-                let l = ui.label("Notes");
+                let l = ui.label(tr(language, "patients-notes"));
                 ui.text_edit_singleline(&mut f.notes).labelled_by(l.id);
                 ui.end_row();
             });
-        if ui.button("Save assessment").clicked() {
+        if ui
+            .button(tr(language, "patients-save-assessment"))
+            .clicked()
+        {
             self.requests
                 .push(PatientsRequest::SaveAssessment(pseudonym.to_owned()));
         }
@@ -305,58 +317,66 @@ impl PatientsPanel {
                 Ok(_) => {
                     self.assessment = AssessmentForm::default();
                     self.open_page(pseudonym);
-                    (true, "assessment saved".to_owned())
+                    (true, tr(self.language, "patients-assessment-saved"))
                 }
-                Err(e) => (false, format!("not saved: {e}")),
+                Err(e) => (
+                    false,
+                    phrase(
+                        self.language,
+                        &Phrase::new("patients-not-saved").words("why", e.to_string()),
+                    ),
+                ),
             },
         );
     }
 
     fn form_ui(&mut self, ui: &mut Ui) {
+        let language = self.language;
         let f = &mut self.form;
         egui::Grid::new("patient form")
             .num_columns(2)
             .show(ui, |ui| {
-                let l = ui.label("Pseudonymous id");
+                let l = ui.label(tr(language, "patients-pseudonym"));
                 ui.text_edit_singleline(&mut f.pseudonym).labelled_by(l.id);
                 ui.end_row();
-                ui.label("Affected side");
+                ui.label(tr(language, "patients-affected-side"));
                 egui::ComboBox::from_id_salt("side")
-                    .selected_text(f.affected_side.clone())
+                    .selected_text(tr(language, &format!("side-{}", f.affected_side)))
                     .show_ui(ui, |ui| {
                         for s in ["left", "right"] {
-                            ui.selectable_value(&mut f.affected_side, s.to_owned(), s);
+                            let shown = tr(language, &format!("side-{s}"));
+                            ui.selectable_value(&mut f.affected_side, s.to_owned(), shown);
                         }
                     });
                 ui.end_row();
-                ui.label("Neglected side");
-                ui.horizontal(|ui| neglect_choice(ui, &mut f.neglect_side));
+                ui.label(tr(language, "patients-neglected-side"));
+                ui.horizontal(|ui| neglect_choice(ui, &mut f.neglect_side, language));
                 ui.end_row();
-                let label = ui.label("Language");
-                patient_language_choice(ui, "register language", &mut f.language)
+                let label = ui.label(tr(language, "patients-language-short"));
+                patient_language_choice(ui, "register language", &mut f.language, language)
                     .labelled_by(label.id);
                 ui.end_row();
                 for (label, v) in [
-                    ("Upper arm, m", &mut f.upper_arm_m),
-                    ("Forearm, m", &mut f.forearm_m),
-                    ("Hand, m", &mut f.hand_m),
+                    ("patients-upper-arm", &mut f.upper_arm_m),
+                    ("patients-forearm", &mut f.forearm_m),
+                    ("patients-hand", &mut f.hand_m),
                 ] {
-                    let l = ui.label(label);
+                    let l = ui.label(tr(language, label));
                     ui.add(egui::DragValue::new(v).speed(0.005).max_decimals(3))
                         .labelled_by(l.id);
                     ui.end_row();
                 }
                 for (label, text) in [
-                    ("Stroke date (YYYY-MM-DD)", &mut f.stroke_date),
-                    ("Admission date", &mut f.admission_date),
-                    ("Study group", &mut f.study_group),
+                    ("patients-stroke-date", &mut f.stroke_date),
+                    ("patients-admission-date", &mut f.admission_date),
+                    ("patients-study-group", &mut f.study_group),
                 ] {
-                    let l = ui.label(label);
+                    let l = ui.label(tr(language, label));
                     ui.text_edit_singleline(text).labelled_by(l.id);
                     ui.end_row();
                 }
             });
-        if ui.button("Register").clicked() {
+        if ui.button(tr(language, "patients-register")).clicked() {
             self.requests.push(PatientsRequest::Register);
         }
         crate::ui::program_panel::outcome_label(ui, &self.outcome);
@@ -481,63 +501,21 @@ impl PatientsPanel {
         };
         self.outcome = Some(match r.add_patient(&patient) {
             Ok(_) => {
-                let line = format!("registered {}", patient.pseudonym);
+                let registered =
+                    Phrase::new("patients-registered").words("patient", &patient.pseudonym);
+                let line = phrase(self.language, &registered);
                 self.form = PatientForm::default();
                 self.open_page(&patient.pseudonym);
                 (true, line)
             }
-            Err(e) => (false, format!("not registered: {e}")),
+            Err(e) => (
+                false,
+                phrase(
+                    self.language,
+                    &Phrase::new("patients-not-registered").words("why", e.to_string()),
+                ),
+            ),
         });
-    }
-}
-
-/// The patient's record: side, limb lengths, dates, the diagnostics' progress, the assessments.
-fn summary_ui(ui: &mut Ui, p: &Patient, assessments: &[StoredAssessment], progress: &[String]) {
-    ui.label(RichText::new(format!("Patient {}", p.pseudonym)).strong());
-    ui.label(format!(
-        "affected side {}; upper arm {:.2} m, forearm {:.2} m, hand {:.2} m",
-        p.affected_side, p.upper_arm_m, p.forearm_m, p.hand_m
-    ));
-    ui.label(match p.neglect() {
-        Some(side) => format!("neglected side: {}", side.name()),
-        None => "no neglect recorded".to_owned(),
-    });
-    ui.label(format!(
-        "stroke {}, admitted {}{}",
-        p.stroke_date.as_deref().unwrap_or("–"),
-        p.admission_date.as_deref().unwrap_or("–"),
-        p.study_group
-            .as_deref()
-            .map_or(String::new(), |g| format!("; study group {g}"))
-    ));
-    if !progress.is_empty() {
-        ui.label("Diagnostics, latest (change since the first):");
-        for line in progress {
-            ui.label(line);
-        }
-    }
-    if assessments.is_empty() {
-        ui.weak("no assessments yet");
-    }
-    for a in assessments {
-        let s = &a.scales;
-        let mut parts = Vec::new();
-        if let Some(f) = s.fugl_meyer {
-            parts.push(format!(
-                "Fugl-Meyer {} ({} + {})",
-                f.total, f.shoulder_elbow_coordination, f.wrist_hand
-            ));
-        }
-        if let Some(m) = s.motor_power {
-            parts.push(format!("Motor Power {m}"));
-        }
-        if let Some(f) = s.fim {
-            parts.push(format!("FIM {} (motor {})", f.total, f.motor));
-        }
-        if let Some(m) = s.mmse {
-            parts.push(format!("MMSE {m}"));
-        }
-        ui.label(format!("{}: {}", a.date, parts.join(", ")));
     }
 }
 
@@ -546,11 +524,13 @@ pub(crate) fn patient_language_choice(
     ui: &mut Ui,
     id_salt: &str,
     language: &mut Option<Language>,
+    console: Language,
 ) -> egui::Response {
+    let consoles = tr(console, "patients-the-consoles");
     egui::ComboBox::from_id_salt(id_salt)
-        .selected_text(language.map_or("the console's", Language::native_name))
+        .selected_text(language.map_or(consoles.clone(), |l| l.native_name().to_owned()))
         .show_ui(ui, |ui| {
-            ui.selectable_value(language, None, "the console's");
+            ui.selectable_value(language, None, consoles);
             for l in Language::ALL {
                 ui.selectable_value(language, Some(l), l.native_name());
             }
@@ -559,8 +539,8 @@ pub(crate) fn patient_language_choice(
 }
 
 /// None / left / right as radio buttons (the neglected side; also the console's sound panel).
-pub(crate) fn neglect_choice(ui: &mut Ui, side: &mut Option<Side>) {
-    ui.radio_value(side, None, "none");
-    ui.radio_value(side, Some(Side::Left), "left");
-    ui.radio_value(side, Some(Side::Right), "right");
+pub(crate) fn neglect_choice(ui: &mut Ui, side: &mut Option<Side>, language: Language) {
+    ui.radio_value(side, None, tr(language, "side-none"));
+    ui.radio_value(side, Some(Side::Left), tr(language, "side-left"));
+    ui.radio_value(side, Some(Side::Right), tr(language, "side-right"));
 }
