@@ -161,4 +161,16 @@ fn the_patients_record_gives_their_screen_its_language() {
             .is_some()
     );
     assert!(h.query_by_label_contains("ictus 01/10/2026").is_some());
+    // Its therapy program too.
+    for italian in [
+        "Misura escursione e forza",
+        "Insegna un nuovo percorso",
+        "ancora nessuna prescrizione",
+        "Scrivi la relazione",
+    ] {
+        assert!(
+            h.query_all_by_label(italian).next().is_some(),
+            "no {italian:?} on the Italian program"
+        );
+    }
 }

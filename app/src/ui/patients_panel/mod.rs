@@ -188,6 +188,7 @@ impl PatientsPanel {
                 .id_salt("therapy program")
                 .default_open(true)
                 .show(ui, |ui| {
+                    self.program.language = self.language;
                     let actions = self.program.ui(ui, &pseudonym);
                     self.actions.extend(actions);
                 });

@@ -10,11 +10,13 @@ mod records_io;
 use crate::clinic::records::therapy::{Prescription, SessionRecord, SessionStatus, TaughtPath};
 use crate::clinic::records::{Diagnostic, Records};
 use crate::clinic::session_log::SessionLog;
+use crate::ui::tr;
 use egui::{Color32, RichText, Ui};
 use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use rehab_games::game::GameKind;
+use rehab_games::language::{Language, Phrase, phrase};
 use rehab_games::plan::SessionPlan;
 use rehab_games::therapy::{DiagnosticsConfig, PathExerciseConfig, PathMode, TeachConfig};
 use std::path::{Path, PathBuf};
@@ -129,7 +131,9 @@ pub struct ProgramPanel {
     paths: Vec<TaughtPath>,
     prescriptions: Vec<Prescription>,
     sessions: Vec<SessionRecord>,
-    adherence: Option<String>,
+    adherence: Option<Phrase>,
+    /// The console's language, which the panel speaks (set by the patient page each frame).
+    pub language: Language,
     /// The path being taught, if any.
     pub teaching: Option<Teaching>,
     /// The new-prescription form.
@@ -155,6 +159,7 @@ impl Default for ProgramPanel {
             prescriptions: Vec::new(),
             sessions: Vec::new(),
             adherence: None,
+            language: Language::English,
             teaching: None,
             form: PrescriptionForm::default(),
             report: ReportForm {
@@ -188,26 +193,32 @@ enum ProgramRequest {
 }
 
 /// One prescription as the program lists it.
-fn prescription_line(p: &Prescription) -> String {
+fn prescription_line(p: &Prescription, language: Language) -> String {
     let plan = &p.plan;
-    format!(
-        "{}{}: {} × ({:.0} s + {:.0} s rest) of {}; {} a week from {}{}",
-        p.name,
-        if p.active { "" } else { " (ended)" },
-        plan.cycles,
-        plan.exercise_time,
-        plan.rest_time,
+    let name = if p.active {
+        p.name.clone()
+    } else {
+        format!("{} ({})", p.name, tr(language, "program-ended"))
+    };
+    let line = match &p.end_date {
+        Some(to) => Phrase::new("program-prescription-until").words("to", language.date(to)),
+        None => Phrase::new("program-prescription"),
+    }
+    .words("name", name)
+    .count("cycles", plan.cycles)
+    .number("exercise", plan.exercise_time, 0)
+    .number("rest", plan.rest_time, 0)
+    .words(
+        "exercises",
         plan.exercises
             .iter()
             .map(Activity::name)
             .collect::<Vec<_>>()
             .join(", "),
-        p.sessions_per_week,
-        p.start_date,
-        p.end_date
-            .as_ref()
-            .map_or(String::new(), |e| format!(" to {e}"))
     )
+    .count("per-week", p.sessions_per_week)
+    .words("from", language.date(&p.start_date));
+    phrase(language, &line)
 }
 
 /// The last action's outcome as a line, green when it succeeded, red when refused (also the
@@ -234,14 +245,16 @@ impl ProgramPanel {
             let to = rehab_device::timekeeping::rfc3339_now()[..10].to_owned();
             let from = records.days_before(&to, 27)?;
             let a = records.adherence(pseudonym, &from, &to)?;
-            self.adherence = Some(format!(
-                "last 4 weeks: {} of {:.0} planned sessions completed{}, {:.0} active minutes",
-                a.completed,
-                a.planned,
-                a.ratio()
-                    .map_or(String::new(), |r| format!(" ({:.0} %)", r * 100.0)),
-                a.active_minutes
-            ));
+            let adherence = match a.ratio() {
+                Some(r) => Phrase::new("program-adherence-ratio").number("percent", r * 100.0, 0),
+                None => Phrase::new("program-adherence"),
+            };
+            self.adherence = Some(
+                adherence
+                    .count("completed", a.completed)
+                    .number("planned", a.planned, 0)
+                    .number("minutes", a.active_minutes, 0),
+            );
             Ok::<_, crate::clinic::records::RecordError>(())
         })();
         if let Err(e) = result {
@@ -291,8 +304,10 @@ impl ProgramPanel {
         let mut actions = Vec::new();
         let start =
             |exercise, prescription_id| ProgramAction::start(exercise, pseudonym, prescription_id);
-        ui.label(RichText::new("Diagnostics").strong());
-        if ui.button("Measure range and strength").clicked() {
+        let language = self.language;
+        let say = |p: Phrase| phrase(language, &p);
+        ui.label(RichText::new(tr(language, "program-diagnostics")).strong());
+        if ui.button(tr(language, "program-measure")).clicked() {
             let exercise = self
                 .presets
                 .iter()
@@ -304,11 +319,14 @@ impl ProgramPanel {
                 });
             actions.push(start(exercise, None));
         }
-        ui.label(RichText::new("Taught paths").strong());
+        ui.label(RichText::new(tr(language, "program-taught-paths")).strong());
         for p in &self.paths {
             ui.horizontal(|ui| {
-                ui.label(format!("{} ({} via points)", p.name, p.points.len()));
-                if ui.button(format!("Replay {} passively", p.name)).clicked() {
+                ui.label(say(Phrase::new("program-path-line")
+                    .words("name", &p.name)
+                    .count("points", p.points.len())));
+                let replay = Phrase::new("program-replay-passively").words("name", &p.name);
+                if ui.button(say(replay)).clicked() {
                     actions.push(start(path_exercise(p, PathMode::Passive), None));
                 }
             });
@@ -341,9 +359,11 @@ impl ProgramPanel {
 
     /// Teaching a path: start it, mark via points, finish, name and save it.
     fn teaching_ui(&mut self, ui: &mut Ui, pseudonym: &str, actions: &mut Vec<ProgramAction>) {
+        let language = self.language;
+        let word = |id: &str| tr(language, id);
         match &mut self.teaching {
             None => {
-                if ui.button("Teach a new path").clicked() {
+                if ui.button(word("program-teach-new")).clicked() {
                     self.teaching = Some(Teaching::default());
                     actions.push(ProgramAction::start(
                         Exercise::Teach(TeachConfig::default()),
@@ -353,18 +373,16 @@ impl ProgramPanel {
                 }
             }
             Some(t) if !t.finished => {
-                ui.label(format!(
-                    "Teaching: move the limb and mark each via point (M key); {} marked",
-                    t.points.len()
-                ));
+                let teaching = Phrase::new("program-teaching").count("marked", t.points.len());
+                ui.label(phrase(language, &teaching));
                 ui.horizontal(|ui| {
-                    if ui.button("Mark via point").clicked() {
+                    if ui.button(word("program-mark-via-point")).clicked() {
                         actions.push(ProgramAction::MarkViaPoint);
                     }
-                    if ui.button("Finish teaching").clicked() {
+                    if ui.button(word("program-finish-teaching")).clicked() {
                         actions.push(ProgramAction::FinishTeaching);
                     }
-                    if ui.button("Cancel teaching").clicked() {
+                    if ui.button(word("program-cancel-teaching")).clicked() {
                         self.teaching = None;
                     }
                 });
@@ -375,12 +393,13 @@ impl ProgramPanel {
                 }
             }
             Some(t) => {
-                ui.label(format!("Path taught: {} via points", t.points.len()));
+                let taught = Phrase::new("program-path-taught").count("points", t.points.len());
+                ui.label(phrase(language, &taught));
                 ui.horizontal(|ui| {
-                    let l = ui.label("Path name");
+                    let l = ui.label(word("program-path-name"));
                     ui.text_edit_singleline(&mut t.name).labelled_by(l.id);
                 });
-                if ui.button("Save path").clicked() {
+                if ui.button(word("program-save-path")).clicked() {
                     self.requests.push(ProgramRequest::SaveTaughtPath);
                 }
             }
@@ -389,79 +408,87 @@ impl ProgramPanel {
 
     /// The prescriptions, each startable and endable, and the new-prescription form.
     fn prescriptions_ui(&mut self, ui: &mut Ui, pseudonym: &str, actions: &mut Vec<ProgramAction>) {
-        ui.label(RichText::new("Prescriptions").strong());
+        let language = self.language;
+        ui.label(RichText::new(tr(language, "program-prescriptions")).strong());
         if self.prescriptions.is_empty() {
-            ui.weak("no prescriptions yet");
+            ui.weak(tr(language, "program-no-prescriptions"));
         }
         for p in &self.prescriptions {
             ui.horizontal(|ui| {
-                ui.label(prescription_line(p));
+                ui.label(prescription_line(p, language));
                 if p.active {
-                    if ui.button(format!("Start {}", p.name)).clicked() {
+                    let start = Phrase::new("program-start").words("name", &p.name);
+                    if ui.button(phrase(language, &start)).clicked() {
                         actions.push(ProgramAction::start(
                             Exercise::Plan(p.plan.clone()),
                             pseudonym,
                             Some(p.id),
                         ));
                     }
-                    if ui.button("End").clicked() {
+                    if ui.button(tr(language, "program-end")).clicked() {
                         self.requests.push(ProgramRequest::EndPrescription(p.id));
                     }
                 }
             });
         }
-        egui::CollapsingHeader::new("New prescription")
+        egui::CollapsingHeader::new(tr(language, "program-new-prescription"))
             .id_salt("new prescription")
             .show(ui, |ui| self.prescription_ui(ui));
     }
 
     /// The last ten sessions and the adherence.
     fn sessions_ui(&self, ui: &mut Ui) {
-        ui.label(RichText::new("Sessions").strong());
+        let language = self.language;
+        ui.label(RichText::new(tr(language, "program-sessions")).strong());
         if let Some(a) = &self.adherence {
-            ui.label(a);
+            ui.label(phrase(language, a));
         }
         for s in self.sessions.iter().rev().take(10) {
             let status = match s.status {
-                SessionStatus::Running => "running".to_owned(),
-                SessionStatus::Completed => "completed".to_owned(),
-                SessionStatus::Stopped => "stopped early".to_owned(),
-                SessionStatus::Failed => format!(
-                    "FAILED ({})",
-                    s.failure.as_deref().unwrap_or("no reason recorded")
-                ),
+                SessionStatus::Running => tr(language, "program-running"),
+                SessionStatus::Completed => tr(language, "program-completed"),
+                SessionStatus::Stopped => tr(language, "program-stopped-early"),
+                SessionStatus::Failed => {
+                    let why = s
+                        .failure
+                        .clone()
+                        .unwrap_or_else(|| tr(language, "program-no-reason"));
+                    phrase(language, &Phrase::new("program-failed").words("why", why))
+                }
             };
-            ui.label(format!(
-                "{} {}: {status}, {:.1} active min, {} of {} cycles",
-                s.started.get(..16).unwrap_or(&s.started).replace('T', " "),
-                s.game,
-                s.active_seconds / 60.0,
-                s.cycles_done,
-                s.cycles_planned
-            ));
+            let started = s.started.get(..16).unwrap_or(&s.started).replace('T', " ");
+            let line = Phrase::new("program-session-line")
+                .words("started", language.date(&started))
+                .words("game", &s.game)
+                .words("status", status)
+                .number("minutes", s.active_seconds / 60.0, 1)
+                .count("done", s.cycles_done)
+                .count("planned", s.cycles_planned);
+            ui.label(phrase(language, &line));
         }
     }
 
     /// The period report's form: write it, open the last one.
     fn report_ui(&mut self, ui: &mut Ui) {
-        ui.label(RichText::new("Report").strong());
+        let language = self.language;
+        ui.label(RichText::new(tr(language, "program-report")).strong());
         ui.horizontal(|ui| {
-            let l = ui.label("From");
+            let l = ui.label(tr(language, "program-from"));
             ui.text_edit_singleline(&mut self.report.from)
                 .labelled_by(l.id);
         });
         ui.horizontal(|ui| {
-            let l = ui.label("To");
+            let l = ui.label(tr(language, "program-to"));
             ui.text_edit_singleline(&mut self.report.to)
                 .labelled_by(l.id);
         });
-        ui.checkbox(&mut self.report.blinded, "Blinded (hide the study group)");
+        ui.checkbox(&mut self.report.blinded, tr(language, "program-blinded"));
         ui.horizontal(|ui| {
-            if ui.button("Write report").clicked() {
+            if ui.button(tr(language, "program-write-report")).clicked() {
                 self.requests.push(ProgramRequest::WriteReport);
             }
             if let Some(pdf) = self.last_report.clone()
-                && ui.button("Open report").clicked()
+                && ui.button(tr(language, "program-open-report")).clicked()
             {
                 self.requests.push(ProgramRequest::OpenReport(pdf));
             }
@@ -470,41 +497,43 @@ impl ProgramPanel {
 
     fn prescription_ui(&mut self, ui: &mut Ui) {
         let choices = self.choices();
+        let language = self.language;
+        let word = |id: &str| tr(language, id);
         let f = &mut self.form;
         egui::Grid::new("prescription form")
             .num_columns(2)
             .show(ui, |ui| {
-                let l = ui.label("Name");
+                let l = ui.label(word("program-name"));
                 ui.text_edit_singleline(&mut f.name).labelled_by(l.id);
                 ui.end_row();
-                let l = ui.label("Sessions per week");
+                let l = ui.label(word("program-sessions-per-week"));
                 ui.add(egui::DragValue::new(&mut f.sessions_per_week))
                     .labelled_by(l.id);
                 ui.end_row();
-                let l = ui.label("First day");
+                let l = ui.label(word("program-first-day"));
                 ui.text_edit_singleline(&mut f.start_date).labelled_by(l.id);
                 ui.end_row();
-                let l = ui.label("Last day (empty: open)");
+                let l = ui.label(word("program-last-day"));
                 ui.text_edit_singleline(&mut f.end_date).labelled_by(l.id);
                 ui.end_row();
-                let l = ui.label("Cycles");
+                let l = ui.label(word("program-cycles"));
                 ui.add(egui::DragValue::new(&mut f.cycles))
                     .labelled_by(l.id);
                 ui.end_row();
-                let l = ui.label("Exercise time per cycle, s");
+                let l = ui.label(word("program-exercise-time"));
                 ui.add(egui::DragValue::new(&mut f.exercise_time))
                     .labelled_by(l.id);
                 ui.end_row();
-                let l = ui.label("Rest per cycle, s");
+                let l = ui.label(word("program-rest-time"));
                 ui.add(egui::DragValue::new(&mut f.rest_time))
                     .labelled_by(l.id);
                 ui.end_row();
-                let l = ui.label("Repetitions per cycle (0: the exercise's own)");
+                let l = ui.label(word("program-repetitions"));
                 ui.add(egui::DragValue::new(&mut f.repetitions_per_cycle))
                     .labelled_by(l.id);
                 ui.end_row();
             });
-        ui.label("Exercises, in the order ticked:");
+        ui.label(word("program-exercises-ticked"));
         for (name, _) in &choices {
             let mut on = f.chosen.contains(name);
             let position = f.chosen.iter().position(|c| c == name);
@@ -520,7 +549,7 @@ impl ProgramPanel {
                 }
             }
         }
-        if ui.button("Prescribe").clicked() {
+        if ui.button(word("program-prescribe")).clicked() {
             self.requests.push(ProgramRequest::Prescribe);
         }
     }
