@@ -188,6 +188,9 @@ impl ConsolePanel {
     }
 }
 
+/// A plot's line: (time before now, s; value) pairs.
+type Trace = Vec<(f64, f64)>;
+
 /// The assistance's reference per axis (index, legend name, points thinned to `most`), for the
 /// axes that have samples of it.
 fn reference_traces(
@@ -196,7 +199,7 @@ fn reference_traces(
     names: &[String],
     reference_name: &str,
     most: usize,
-) -> Vec<(usize, String, Vec<(f64, f64)>)> {
+) -> Vec<(usize, String, Trace)> {
     (0..names.len())
         .filter_map(|i| {
             let r: Vec<(f64, f64)> = points
