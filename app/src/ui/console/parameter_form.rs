@@ -168,9 +168,16 @@ fn widget(
                 Some((lo, hi)) => ui.add(
                     egui::Slider::new(&mut shown, lo * per_si..=hi * per_si)
                         .clamping(egui::SliderClamping::Never)
-                        .max_decimals(4),
+                        .max_decimals(4)
+                        .custom_formatter(decimal_in(language))
+                        .custom_parser(parse_decimal),
                 ),
-                None => ui.add(egui::DragValue::new(&mut shown).max_decimals(4)),
+                None => ui.add(
+                    egui::DragValue::new(&mut shown)
+                        .max_decimals(4)
+                        .custom_formatter(decimal_in(language))
+                        .custom_parser(parse_decimal),
+                ),
             }
             .labelled_by(label);
             if r.changed() {
@@ -190,7 +197,13 @@ fn widget(
                     }
                     let mut shown = item.as_f64().unwrap_or(0.0) * per_si;
                     let r = ui
-                        .add(egui::DragValue::new(&mut shown).speed(0.1).max_decimals(3))
+                        .add(
+                            egui::DragValue::new(&mut shown)
+                                .speed(0.1)
+                                .max_decimals(3)
+                                .custom_formatter(decimal_in(language))
+                                .custom_parser(parse_decimal),
+                        )
                         .labelled_by(label);
                     if r.changed() {
                         *item = serde_json::Number::from_f64(shown / per_si)
@@ -203,4 +216,23 @@ fn widget(
         }
         other => crate::ui::json_editor::edit_value(ui, other, p.path, label),
     }
+}
+
+/// A value field's number as `language` writes it (egui's own formatting, then its decimal
+/// mark: `14,0` in Italian).
+fn decimal_in(
+    language: rehab_games::language::Language,
+) -> impl Fn(f64, std::ops::RangeInclusive<usize>) -> String {
+    move |value, decimals| {
+        let text = egui::emath::format_with_decimals_in_range(value, decimals);
+        match language.decimal_separator() {
+            '.' => text,
+            mark => text.replace('.', &mark.to_string()),
+        }
+    }
+}
+
+/// A number typed with either decimal mark (`12.5` or `12,5`).
+fn parse_decimal(text: &str) -> Option<f64> {
+    text.trim().replace(',', ".").parse().ok()
 }
