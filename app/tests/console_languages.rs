@@ -7,18 +7,13 @@
 use egui_kittest::kittest::Queryable;
 use rehab_app::ui::console::ConsolePanel;
 use rehab_games::language::Language;
-use std::path::Path;
 
 #[path = "support/console_harness.rs"]
 mod console_harness;
 use console_harness::harness;
 
 fn console() -> ConsolePanel {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
-    let mut c = ConsolePanel::new(&dir, "planar", "healthy");
-    assert!(c.select("clock_planar"));
-    c.device.embedded = true;
-    c
+    console_harness::clock_console()
 }
 
 #[test]

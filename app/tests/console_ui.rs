@@ -19,11 +19,7 @@ mod console_harness;
 use console_harness::{State, harness};
 
 fn console() -> ConsolePanel {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
-    let mut c = ConsolePanel::new(&dir, "planar", "healthy");
-    assert!(c.select("clock_planar"));
-    c.device.embedded = true;
-    c
+    console_harness::clock_console()
 }
 
 #[test]

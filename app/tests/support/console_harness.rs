@@ -1,5 +1,5 @@
 //! The therapist console in an egui_kittest harness, for the console's UI tests
-//! (`console_ui`, `parameter_form_ui`): its state is the console and the actions it returned.
+//! (`console_ui`, `console_languages`, `parameter_form_ui`): its state is the console and the actions it returned.
 
 use egui_kittest::Harness;
 use rehab_app::ui::console::{ConsoleAction, ConsolePanel};
@@ -20,4 +20,18 @@ pub fn harness(console: ConsolePanel) -> Harness<'static, State> {
             },
             (console, Vec::new()),
         )
+}
+
+/// The console over the shipped presets with the planar clock selected, as the embedded
+/// simulator's (what most console tests start from).
+#[allow(
+    dead_code,
+    reason = "not every test file that includes the harness uses it"
+)]
+pub fn clock_console() -> ConsolePanel {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/exercises");
+    let mut c = ConsolePanel::new(&dir, "planar", "healthy");
+    assert!(c.select("clock_planar"));
+    c.device.embedded = true;
+    c
 }

@@ -160,33 +160,7 @@ fn widget(
         Value::Number(n) if n.is_u64() => {
             crate::ui::json_editor::edit_value(ui, value, p.path, label)
         }
-        Value::Number(n) => {
-            let mut shown = n.as_f64().unwrap_or(0.0) * per_si;
-            let r = match p.range {
-                // A slider over the range; a value typed beyond it is kept (and refused with
-                // the bound), never silently clamped.
-                Some((lo, hi)) => ui.add(
-                    egui::Slider::new(&mut shown, lo * per_si..=hi * per_si)
-                        .clamping(egui::SliderClamping::Never)
-                        .max_decimals(4)
-                        .custom_formatter(decimal_in(language))
-                        .custom_parser(parse_decimal),
-                ),
-                None => ui.add(
-                    egui::DragValue::new(&mut shown)
-                        .max_decimals(4)
-                        .custom_formatter(decimal_in(language))
-                        .custom_parser(parse_decimal),
-                ),
-            }
-            .labelled_by(label);
-            if r.changed() {
-                *value =
-                    serde_json::Number::from_f64(shown / per_si).map_or(Value::Null, Value::Number);
-                return true;
-            }
-            false
-        }
+        Value::Number(_) => number_field(ui, p, value, label, language),
         Value::Array(items) if items.iter().all(Value::is_number) => {
             let mut changed = false;
             ui.horizontal(|ui| {
@@ -216,6 +190,42 @@ fn widget(
         }
         other => crate::ui::json_editor::edit_value(ui, other, p.path, label),
     }
+}
+
+/// A measured value's field: a slider over its range (a value typed beyond it is kept, and
+/// refused with the bound), or a drag field where it has none; in `p`'s shown unit.
+fn number_field(
+    ui: &mut Ui,
+    p: &Parameter,
+    value: &mut Value,
+    label: egui::Id,
+    language: rehab_games::language::Language,
+) -> bool {
+    let per_si = p.unit.per_si();
+    let mut shown = value.as_f64().unwrap_or(0.0) * per_si;
+    let r = match p.range {
+        // A slider over the range; a value typed beyond it is kept (and refused with
+        // the bound), never silently clamped.
+        Some((lo, hi)) => ui.add(
+            egui::Slider::new(&mut shown, lo * per_si..=hi * per_si)
+                .clamping(egui::SliderClamping::Never)
+                .max_decimals(4)
+                .custom_formatter(decimal_in(language))
+                .custom_parser(parse_decimal),
+        ),
+        None => ui.add(
+            egui::DragValue::new(&mut shown)
+                .max_decimals(4)
+                .custom_formatter(decimal_in(language))
+                .custom_parser(parse_decimal),
+        ),
+    }
+    .labelled_by(label);
+    if r.changed() {
+        *value = serde_json::Number::from_f64(shown / per_si).map_or(Value::Null, Value::Number);
+        return true;
+    }
+    false
 }
 
 /// A value field's number as `language` writes it (egui's own formatting, then its decimal
