@@ -209,7 +209,11 @@ fn the_bedside_console_shows_the_ward_at_a_glance_and_opens_it_in_a_window() {
         .build_ui_state(
             |ui, state: &mut ConsoleState| {
                 state.0.poll(0.5);
-                egui::Panel::right("console").show(ui, |ui| state.0.console_line(ui, 0.5));
+                egui::Panel::right("console").show(ui, |ui| {
+                    state
+                        .0
+                        .console_line(ui, 0.5, rehab_games::language::Language::English)
+                });
                 let actions = state.0.window(&ui.ctx().clone(), 0.5);
                 state.1.extend(actions);
             },
@@ -237,4 +241,38 @@ fn the_bedside_console_shows_the_ward_at_a_glance_and_opens_it_in_a_window() {
     h.run();
     assert!(!h.state().0.open);
     assert!(h.query_by_label_contains("Ward — 3 stations").is_none());
+}
+
+/// The ward view in Italian (`rehab ward view --language it`, or the bedside console's language).
+#[test]
+fn the_ward_view_speaks_italian() {
+    let mut view = ward();
+    view.language = rehab_games::language::Language::Italian;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .build_ui_state(
+            |ui, state: &mut State| {
+                let actions = state.0.ui(ui, 0.5);
+                state.1.extend(actions);
+            },
+            (view, Vec::new()),
+        );
+    h.run();
+    for text in [
+        "Reparto — 3 postazioni",
+        "collegato al router del reparto",
+        "FERMA TUTTI I ROBOT",
+        "GUASTO",
+        "paziente inattivo",
+        "clock_planar — playing — 1 min 35 s",
+        "3 di 8",
+        "STOP bed2",
+        "Termina bed1",
+    ] {
+        assert!(
+            h.query_all_by_label_contains(text).next().is_some(),
+            "{text:?} is not shown"
+        );
+    }
+    assert!(h.query_all_by_label_contains("FAULT").next().is_none());
 }

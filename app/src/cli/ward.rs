@@ -111,6 +111,9 @@ pub enum WardAction {
         /// Open these stations' live views at start (repeatable; a screen watching one bed).
         #[arg(long)]
         follow: Vec<String>,
+        /// The view's language, written and spoken (`en`, `it`).
+        #[arg(long, default_value_t = rehab_games::language::Language::English)]
+        language: rehab_games::language::Language,
     },
 }
 
@@ -199,7 +202,11 @@ pub fn run_ward(args: &WardArgs) -> anyhow::Result<()> {
             screenshot,
             no_speech,
             follow,
-        } => run_view(config, *quit_after, screenshot.clone(), !*no_speech, follow)?,
+            language,
+        } => {
+            let speech = (!*no_speech, *language);
+            run_view(config, *quit_after, screenshot.clone(), speech, follow)?;
+        }
     }
     Ok(())
 }
@@ -233,7 +240,7 @@ fn run_view(
     path: &std::path::Path,
     quit_after: Option<f64>,
     screenshot: Option<PathBuf>,
-    speak: bool,
+    (speak, language): (bool, rehab_games::language::Language),
     follow: &[String],
 ) -> anyhow::Result<()> {
     use crate::ui::ward_console::WardApp;
@@ -243,6 +250,7 @@ fn run_view(
     }
     super::require_display("give the window a virtual display: `xvfb-run -a rehab ward view …`")?;
     let mut view = ward_view_of(path, speak, true)?;
+    view.language = language;
     for id in follow {
         view.follow(id);
     }

@@ -12,6 +12,7 @@ mod json_editor;
 pub mod patients_panel;
 pub mod program_panel;
 pub mod ward_console;
+mod ward_live;
 pub mod ward_view;
 pub mod window;
 

@@ -41,8 +41,17 @@ impl WardConsole {
         self.view.poll(now);
     }
 
-    /// The line in the console's panel: the ward at a glance and the button that opens it.
-    pub fn console_line(&mut self, ui: &mut egui::Ui, now: f64) {
+    /// The line in the console's panel, in the console's `language` (the ward's window speaks it
+    /// too): the ward at a glance and the button that opens it.
+    pub fn console_line(
+        &mut self,
+        ui: &mut egui::Ui,
+        now: f64,
+        language: rehab_games::language::Language,
+    ) {
+        use crate::ui::tr;
+        use rehab_games::language::{Phrase, phrase};
+        self.view.language = language;
         let board = self.view.board();
         let cards = board.cards(now);
         let needing = cards
@@ -52,10 +61,17 @@ impl WardConsole {
         let alarming = !board.alarming(now).is_empty();
         let flash_on = (now * 2.0).floor() as i64 % 2 == 0;
         let text = match (board.linked(), needing) {
-            (false, _) => "Ward: NOT linked to the router".to_owned(),
-            (true, 0) => format!("Ward: {} stations, all well", cards.len()),
-            (true, 1) => format!("Ward: {} stations, 1 needs attention", cards.len()),
-            (true, n) => format!("Ward: {} stations, {n} need attention", cards.len()),
+            (false, _) => tr(language, "ward-line-not-linked"),
+            (true, 0) => phrase(
+                language,
+                &Phrase::new("ward-line-all-well").count("stations", cards.len()),
+            ),
+            (true, n) => phrase(
+                language,
+                &Phrase::new("ward-line-attention")
+                    .count("stations", cards.len())
+                    .count("needing", n),
+            ),
         };
         let colour = if !board.linked() || (alarming && flash_on) {
             Color32::from_rgb(200, 20, 20)
@@ -67,11 +83,11 @@ impl WardConsole {
         ui.horizontal(|ui| {
             ui.label(RichText::new(text).strong().color(colour));
             let label = if self.open {
-                "Close the ward (F3)"
+                "ward-close-window"
             } else {
-                "Ward view (F3)"
+                "ward-open-window"
             };
-            if ui.button(label).clicked() {
+            if ui.button(tr(language, label)).clicked() {
                 self.toggle();
             }
         });
@@ -84,7 +100,7 @@ impl WardConsole {
         let mut open = self.open;
         let mut actions = Vec::new();
         egui::Window::new("Ward")
-            .id(egui::Id::unique("ward-console-window"))
+            .id(egui::Id::unique("ward console window"))
             .open(&mut open)
             // Below the patient view's headline and its STOP button, which stay in sight.
             .default_pos([12.0, 110.0])

@@ -2,9 +2,12 @@
 //! that flashes (and a spoken alarm) on a fault, a station that cannot be reached or a patient
 //! the assistant finds idle, an e-stop per station and one for the whole ward.
 
+use crate::ui::tr;
+use crate::ui::ward_live::{live_ui, session_lines};
 use crate::ward::{Attention, StationCard, WardBoard, WardEvent, WardWatch};
 use egui::{Color32, RichText};
 use rehab_device::protocol::SessionAction;
+use rehab_games::language::{Language, Phrase, phrase};
 use std::collections::BTreeSet;
 
 /// Narrowest card, points: wide enough for a playing station's buttons on one line (STOP,
@@ -39,6 +42,8 @@ pub struct WardView {
     confirm: Option<(String, SessionAction)>,
     /// The stations whose live plots and event log are open.
     followed: BTreeSet<String>,
+    /// The language the view speaks (and says the alarms in).
+    pub language: Language,
 }
 
 impl WardView {
@@ -53,6 +58,7 @@ impl WardView {
             alarmed: BTreeSet::new(),
             confirm: None,
             followed: BTreeSet::new(),
+            language: Language::English,
             speaker: speak.then(crate::ui::assistant::Speaker::find).flatten(),
         }
     }
@@ -95,24 +101,20 @@ impl WardView {
     /// (already sent when linked).
     pub fn draw(&mut self, ui: &mut egui::Ui, now: f64) -> Vec<WardAction> {
         let mut actions = Vec::new();
+        let language = self.language;
         ui.horizontal(|ui| {
             let stations = self.board.cards(now).len();
-            ui.heading(RichText::new(format!("Ward — {stations} stations")).size(28.0));
+            let heading = Phrase::new("ward-heading").count("stations", stations);
+            ui.heading(RichText::new(phrase(language, &heading)).size(28.0));
             let (text, colour) = if self.board.linked() {
-                (
-                    "linked to the ward's router",
-                    Color32::from_rgb(40, 120, 60),
-                )
+                ("ward-linked", Color32::from_rgb(40, 120, 60))
             } else {
-                (
-                    "NOT linked to the ward's router",
-                    Color32::from_rgb(190, 30, 30),
-                )
+                ("ward-not-linked", Color32::from_rgb(190, 30, 30))
             };
-            ui.label(RichText::new(text).size(18.0).color(colour));
+            ui.label(RichText::new(tr(language, text)).size(18.0).color(colour));
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 let stop_all = egui::Button::new(
-                    RichText::new("STOP ALL ROBOTS")
+                    RichText::new(tr(language, "ward-stop-all"))
                         .size(24.0)
                         .strong()
                         .color(Color32::WHITE),
@@ -165,6 +167,7 @@ impl WardView {
     /// The cards, as many to a row as fit, sharing the width.
     fn cards_ui(&mut self, ui: &mut egui::Ui, now: f64, actions: &mut Vec<WardAction>) {
         let flash_on = (now * 2.0).floor() as i64 % 2 == 0;
+        let language = self.language;
         let gap = ui.spacing().item_spacing.x;
         let available = ui.available_width();
         let per_row = ((available + gap) / (CARD_MIN_WIDTH + 2.0 * CARD_MARGIN + gap))
@@ -172,7 +175,7 @@ impl WardView {
             .max(1.0);
         let width = (available + gap) / per_row - gap - 2.0 * CARD_MARGIN;
         egui::ScrollArea::vertical()
-            .id_salt("ward-cards")
+            .id_salt("ward cards")
             .show(ui, |ui| {
                 // Rows of `per_row` cards (laid out here: a wrapping row does not wrap inside
                 // a column narrower than the window).
@@ -181,7 +184,7 @@ impl WardView {
                     ui.horizontal_top(|ui| {
                         for card in row {
                             let followed = self.followed.contains(&card.id);
-                            match card_ui(ui, card, now, flash_on, width, followed) {
+                            match card_ui(ui, card, now, flash_on, width, followed, language) {
                                 Some(CardClick::Stop) => {
                                     actions.push(WardAction::Stop(card.id.clone()));
                                 }
@@ -202,17 +205,20 @@ impl WardView {
     /// The followed stations' live plots and event logs (each with its Close).
     fn live_column(&self, ui: &mut egui::Ui, actions: &mut Vec<WardAction>) {
         egui::ScrollArea::vertical()
-            .id_salt("ward-live")
+            .id_salt("ward live")
             .show(ui, |ui| {
+                let language = self.language;
                 for id in &self.followed {
                     ui.horizontal(|ui| {
-                        ui.label(RichText::new(format!("{id} — live")).size(22.0).strong());
-                        if ui.button(RichText::new("Close").size(16.0)).clicked() {
+                        let live = Phrase::new("ward-live").words("station", id);
+                        ui.label(RichText::new(phrase(language, &live)).size(22.0).strong());
+                        let close = RichText::new(tr(language, "ward-close")).size(16.0);
+                        if ui.button(close).clicked() {
                             actions.push(WardAction::Follow(id.clone(), false));
                         }
                     });
                     if let Some(card) = self.board.card(id) {
-                        live_ui(ui, card);
+                        live_ui(ui, card, language);
                     }
                     ui.separator();
                 }
@@ -222,19 +228,27 @@ impl WardView {
     /// The confirmation of a pending session request; the request once confirmed.
     fn confirm_ui(&mut self, ui: &mut egui::Ui) -> Option<WardAction> {
         let (id, action) = self.confirm.clone()?;
-        let verb = session_verb(action);
+        let language = self.language;
+        let (verb, lower) = session_verb(action);
         let mut answer = None;
-        let modal = egui::Modal::new(egui::Id::unique("ward-confirm")).show(ui.ctx(), |ui| {
-            ui.label(RichText::new(format!("{verb} the session at {id}?")).size(22.0));
-            ui.label("The station's own STOP always wins.");
+        let modal = egui::Modal::new(egui::Id::unique("ward confirm")).show(ui.ctx(), |ui| {
+            let question = Phrase::new("ward-confirm")
+                .message("verb", verb)
+                .words("station", &id);
+            ui.label(RichText::new(phrase(language, &question)).size(22.0));
+            ui.label(tr(language, "ward-station-stop-wins"));
             ui.horizontal(|ui| {
+                let yes = Phrase::new("ward-yes").message("verb", lower);
                 if ui
-                    .button(RichText::new(format!("Yes, {}", verb.to_lowercase())).size(20.0))
+                    .button(RichText::new(phrase(language, &yes)).size(20.0))
                     .clicked()
                 {
                     answer = Some(true);
                 }
-                if ui.button(RichText::new("Cancel").size(20.0)).clicked() {
+                if ui
+                    .button(RichText::new(tr(language, "ward-cancel")).size(20.0))
+                    .clicked()
+                {
                     answer = Some(false);
                 }
             });
@@ -266,28 +280,37 @@ impl WardView {
             }
             return;
         }
+        let language = self.language;
         let Some(w) = &self.watch else {
-            self.note = "not linked to a ward: nothing sent".into();
+            self.note = tr(language, "ward-nothing-sent");
             return;
         };
         let (what, result) = match action {
             WardAction::Stop(id) => (
-                format!("STOP sent to {id}"),
+                Phrase::new("ward-stop-sent").words("station", id),
                 w.estop(id, &self.who, "ward view stop button"),
             ),
             WardAction::StopAll => (
-                "STOP sent to every robot of the ward".to_owned(),
+                Phrase::new("ward-stop-all-sent"),
                 w.estop_all(&self.who, "ward view stop-all button"),
             ),
             WardAction::Session(id, a) => (
-                format!("{} asked of {id}", session_verb(*a)),
+                Phrase::new("ward-asked")
+                    .message("verb", session_verb(*a).0)
+                    .words("station", id),
                 w.session(id, *a, &self.who),
             ),
             WardAction::Follow(..) => return,
         };
+        let what = phrase(language, &what);
         self.note = match result {
             Ok(()) => what,
-            Err(e) => format!("{what} FAILED: {e}"),
+            Err(e) => phrase(
+                language,
+                &Phrase::new("ward-failed")
+                    .words("what", what)
+                    .words("why", e.to_string()),
+            ),
         };
         tracing::warn!(note = %self.note, "ward view");
     }
@@ -301,17 +324,23 @@ impl WardView {
             .map(str::to_owned)
             .collect();
         for id in alarming.difference(&self.alarmed) {
-            let what = self
+            let attention = self
                 .board
                 .cards(now)
                 .into_iter()
                 .find(|c| &c.id == id)
-                .map_or("needs you", |c| c.attention(now).describe());
+                .map(|c| c.attention(now));
+            let what = attention.map_or("needs you", Attention::describe);
             tracing::warn!(station = %id, what, "ward alarm");
             if let Some(s) = self.speaker.as_mut() {
-                // The ward's words are English for now (not yet in the translation files).
-                let voice = rehab_games::language::Language::English.voice();
-                let _ = s.say(&format!("Station {id}: {what}"), voice);
+                let language = self.language;
+                let said = Phrase::new("ward-alarm-spoken")
+                    .words("station", id)
+                    .message(
+                        "what",
+                        attention.map_or("ward-needs-you", Attention::message_id),
+                    );
+                let _ = s.say(&phrase(language, &said), language.voice());
             }
         }
         self.alarmed = alarming;
@@ -325,13 +354,13 @@ enum CardClick {
     Follow(bool),
 }
 
-/// The word for a session request.
-fn session_verb(action: SessionAction) -> &'static str {
+/// The words for a session request (message ids): as a button, and inside a sentence.
+fn session_verb(action: SessionAction) -> (&'static str, &'static str) {
     match action {
-        SessionAction::Start => "Start",
-        SessionAction::Pause => "Pause",
-        SessionAction::Resume => "Resume",
-        SessionAction::Stop => "End",
+        SessionAction::Start => ("ward-start", "ward-start-lower"),
+        SessionAction::Pause => ("ward-pause", "ward-pause-lower"),
+        SessionAction::Resume => ("ward-resume", "ward-resume-lower"),
+        SessionAction::Stop => ("ward-end", "ward-end-lower"),
     }
 }
 
@@ -346,6 +375,7 @@ fn card_ui(
     flash_on: bool,
     width: f32,
     followed: bool,
+    language: Language,
 ) -> Option<CardClick> {
     let attention = card.attention(now);
     let colour = match attention {
@@ -368,13 +398,16 @@ fn card_ui(
         .show(ui, |ui| {
             ui.set_width(width);
             ui.vertical(|ui| {
-                card_lines(ui, card, now, attention, colour, &mut click);
+                card_lines(ui, card, now, (attention, colour), &mut click, language);
                 let label = if followed {
-                    "Close live view"
+                    "ward-close-live"
                 } else {
-                    "Live plots and events"
+                    "ward-open-live"
                 };
-                if ui.button(RichText::new(label).size(16.0)).clicked() {
+                if ui
+                    .button(RichText::new(tr(language, label)).size(16.0))
+                    .clicked()
+                {
                     click = Some(CardClick::Follow(!followed));
                 }
             });
@@ -386,14 +419,15 @@ fn card_lines(
     ui: &mut egui::Ui,
     card: &StationCard,
     now: f64,
-    attention: Attention,
-    colour: Color32,
+    (attention, colour): (Attention, Color32),
     click: &mut Option<CardClick>,
+    language: Language,
 ) {
+    let say = |p: Phrase| phrase(language, &p);
     ui.horizontal(|ui| {
         ui.label(RichText::new(&card.id).size(26.0).strong());
         ui.label(
-            RichText::new(attention.describe())
+            RichText::new(tr(language, attention.message_id()))
                 .size(20.0)
                 .strong()
                 .color(colour),
@@ -401,36 +435,49 @@ fn card_lines(
     });
     match &card.summary {
         Some(s) => {
+            // The state and cause are the protocol's words (armed, e_stop, …).
             let state = s.state.to_string();
-            let cause = if s.cause.is_empty() || s.cause == state || s.cause == "none" {
-                String::new()
+            let robot = if s.cause.is_empty() || s.cause == state || s.cause == "none" {
+                Phrase::new("ward-robot")
             } else {
-                format!(" — {}", s.cause)
+                Phrase::new("ward-robot-cause").words("cause", &s.cause)
             };
-            ui.label(RichText::new(format!("robot: {}{cause}", s.state)).size(16.0));
+            ui.label(RichText::new(say(robot.words("state", state))).size(16.0));
             match &s.session {
-                Some(p) => session_lines(ui, p),
+                Some(p) => session_lines(ui, p, language),
                 None => {
-                    ui.label(RichText::new("no app connected").size(16.0));
+                    ui.label(RichText::new(tr(language, "ward-no-app")).size(16.0));
                 }
             }
         }
         None => {
-            ui.label(RichText::new("not heard from yet").size(16.0));
+            ui.label(RichText::new(tr(language, "ward-not-heard")).size(16.0));
         }
     }
     if !card.reachable(now) && card.heard_at.is_finite() {
-        ui.label(
-            RichText::new(format!("last heard {:.0} s ago", now - card.heard_at))
-                .size(16.0)
-                .color(colour),
-        );
+        let heard = Phrase::new("ward-last-heard").number("seconds", now - card.heard_at, 0);
+        ui.label(RichText::new(say(heard)).size(16.0).color(colour));
     }
+    card_buttons(ui, card, now, attention, click, language);
+}
+
+/// A card's STOP and the session requests its station's state offers.
+fn card_buttons(
+    ui: &mut egui::Ui,
+    card: &StationCard,
+    now: f64,
+    attention: Attention,
+    click: &mut Option<CardClick>,
+    language: Language,
+) {
+    let say = |p: Phrase| phrase(language, &p);
     let button = egui::Button::new(
-        RichText::new(format!("STOP {}", card.id))
-            .size(20.0)
-            .strong()
-            .color(Color32::WHITE),
+        RichText::new(say(
+            Phrase::new("ward-stop-station").words("station", &card.id)
+        ))
+        .size(20.0)
+        .strong()
+        .color(Color32::WHITE),
     )
     .fill(Color32::from_rgb(200, 20, 20));
     ui.horizontal(|ui| {
@@ -453,115 +500,13 @@ fn card_lines(
             _ => &[],
         };
         for a in offered {
-            let label = RichText::new(format!("{} {}", session_verb(*a), card.id)).size(18.0);
+            let label = Phrase::new("ward-action-station")
+                .message("verb", session_verb(*a).0)
+                .words("station", &card.id);
+            let label = RichText::new(say(label)).size(18.0);
             if ui.button(label).clicked() {
                 *click = Some(CardClick::Session(*a));
             }
         }
     });
-}
-
-/// A followed station's live view: its position and the person's force over the last seconds
-/// (downsampled at the station), and its event log.
-fn live_ui(ui: &mut egui::Ui, card: &StationCard) {
-    use egui_plot::{Legend, Line, Plot, PlotPoints};
-    let Some(last) = card.trace.back() else {
-        ui.label(RichText::new("waiting for the station's state…").size(16.0));
-        return;
-    };
-    let t0 = last.time;
-    let dof = last.dof.min(3);
-    // The station's axes by name and in their units, once its profile came.
-    let name = |i: usize| {
-        card.axes
-            .get(i)
-            .map_or_else(|| format!("axis {i}"), |(n, _)| n.clone())
-    };
-    let rotary: Vec<bool> = (0..dof)
-        .map(|i| card.axes.get(i).is_some_and(|(_, r)| *r))
-        .collect();
-    let unit = |linear: &'static str, angular: &'static str| {
-        if card.axes.is_empty() {
-            format!("{linear} or {angular}")
-        } else if rotary.iter().all(|r| *r) {
-            angular.to_owned()
-        } else if rotary.iter().any(|r| *r) {
-            format!("{linear} or {angular}")
-        } else {
-            linear.to_owned()
-        }
-    };
-    for (title, pick) in [
-        (
-            format!("Position [{}]", unit("m", "rad")),
-            &(|p: &crate::ward::TracePoint, i: usize| p.position[i])
-                as &dyn Fn(&crate::ward::TracePoint, usize) -> f64,
-        ),
-        (
-            format!("Person's force [{}]", unit("N", "N·m")),
-            &|p, i| p.force[i],
-        ),
-    ] {
-        ui.label(RichText::new(&title).size(16.0));
-        Plot::new((card.id.as_str(), title.as_str()))
-            .height(120.0)
-            .legend(Legend::default())
-            .allow_scroll(false)
-            .x_axis_label("s")
-            .show(ui, |plot| {
-                for i in 0..dof {
-                    let points: PlotPoints<'static> = card
-                        .trace
-                        .iter()
-                        .map(|p| [p.time - t0, pick(p, i)])
-                        .collect();
-                    plot.line(Line::new(name(i), points));
-                }
-            });
-    }
-    ui.label(RichText::new("Events").size(16.0).strong());
-    egui::ScrollArea::vertical()
-        .max_height(140.0)
-        .stick_to_bottom(true)
-        .show(ui, |ui| {
-            if card.log.is_empty() {
-                ui.label("none since the view opened");
-            }
-            for line in &card.log {
-                ui.label(line);
-            }
-        });
-}
-
-fn session_lines(ui: &mut egui::Ui, p: &rehab_device::protocol::SessionSummaryMsg) {
-    ui.label(RichText::new(format!("patient {}", p.patient)).size(18.0));
-    if p.activity == "idle" {
-        ui.label(RichText::new("no exercise running").size(16.0));
-        return;
-    }
-    ui.label(
-        RichText::new(format!(
-            "{} — {} — {:.0} min {:02.0} s",
-            p.exercise,
-            p.activity,
-            (p.elapsed / 60.0).floor(),
-            p.elapsed % 60.0
-        ))
-        .size(16.0),
-    );
-    if p.total > 0 {
-        ui.add(
-            egui::ProgressBar::new(p.done as f32 / p.total as f32)
-                .desired_width(ui.available_width())
-                .desired_height(18.0)
-                .text(format!("{} of {}", p.done, p.total)),
-        );
-    }
-    if p.idle_alert {
-        ui.label(
-            RichText::new("the patient has not moved for a while")
-                .size(16.0)
-                .color(Color32::from_rgb(200, 120, 0)),
-        );
-    }
 }

@@ -58,6 +58,18 @@ impl Attention {
         }
     }
 
+    /// Its words in the translation files (`attention-fault`, …).
+    pub fn message_id(self) -> &'static str {
+        match self {
+            Attention::Fault => "attention-fault",
+            Attention::Stopped => "attention-stopped",
+            Attention::Unreachable => "attention-unreachable",
+            Attention::IdleAlert => "attention-idle",
+            Attention::Playing => "attention-playing",
+            Attention::Quiet => "attention-ready",
+        }
+    }
+
     /// Whether it sounds the alarm and flashes the card.
     pub fn alarms(self) -> bool {
         matches!(

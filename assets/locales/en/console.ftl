@@ -183,3 +183,63 @@ program-prescribe = Prescribe
 program-prescription = { $name }: { $cycles } × ({ $exercise } s + { $rest } s rest) of { $exercises }; { $per-week } a week from { $from }
 program-prescription-until = { $name }: { $cycles } × ({ $exercise } s + { $rest } s rest) of { $exercises }; { $per-week } a week from { $from } to { $to }
 program-ended = ended
+
+## The ward view and the bedside console's ward line
+
+ward-heading = Ward — { $stations } stations
+ward-linked = linked to the ward's router
+ward-not-linked = NOT linked to the ward's router
+ward-stop-all = STOP ALL ROBOTS
+ward-live = { $station } — live
+ward-close = Close
+ward-confirm = { $verb } the session at { $station }?
+ward-station-stop-wins = The station's own STOP always wins.
+ward-yes = Yes, { $verb }
+ward-cancel = Cancel
+ward-nothing-sent = not linked to a ward: nothing sent
+ward-stop-sent = STOP sent to { $station }
+ward-stop-all-sent = STOP sent to every robot of the ward
+ward-asked = { $verb } asked of { $station }
+ward-failed = { $what } FAILED: { $why }
+ward-alarm-spoken = Station { $station }: { $what }
+ward-needs-you = needs you
+ward-start = Start
+ward-pause = Pause
+ward-resume = Resume
+ward-end = End
+ward-start-lower = start
+ward-pause-lower = pause
+ward-resume-lower = resume
+ward-end-lower = end
+ward-close-live = Close live view
+ward-open-live = Live plots and events
+ward-robot = robot: { $state }
+ward-robot-cause = robot: { $state } — { $cause }
+ward-no-app = no app connected
+ward-not-heard = not heard from yet
+ward-last-heard = last heard { $seconds } s ago
+ward-stop-station = STOP { $station }
+ward-action-station = { $verb } { $station }
+ward-waiting-state = waiting for the station's state…
+ward-position = Position [{ $unit }]
+ward-force = Person's force [{ $unit }]
+ward-events = Events
+ward-no-events = none since the view opened
+ward-patient = patient { $patient }
+ward-no-exercise = no exercise running
+ward-exercise-line = { $exercise } — { $activity } — { $minutes } min { $seconds } s
+ward-patient-idle = the patient has not moved for a while
+ward-line-not-linked = Ward: NOT linked to the router
+ward-line-all-well = Ward: { $stations } stations, all well
+ward-line-attention = Ward: { $stations } stations, { $needing ->
+    [one] 1 needs attention
+   *[other] { $needing } need attention
+}
+ward-close-window = Close the ward (F3)
+ward-open-window = Ward view (F3)
+attention-fault = FAULT
+attention-stopped = stopped
+attention-unreachable = not reachable
+attention-idle = patient idle
+attention-playing = playing
+attention-ready = ready

@@ -183,3 +183,63 @@ program-prescribe = Prescrivi
 program-prescription = { $name }: { $cycles } × ({ $exercise } s + { $rest } s di riposo) di { $exercises }; { $per-week } a settimana dal { $from }
 program-prescription-until = { $name }: { $cycles } × ({ $exercise } s + { $rest } s di riposo) di { $exercises }; { $per-week } a settimana dal { $from } al { $to }
 program-ended = terminata
+
+## La vista del reparto e la riga del reparto nella console
+
+ward-heading = Reparto — { $stations } postazioni
+ward-linked = collegato al router del reparto
+ward-not-linked = NON collegato al router del reparto
+ward-stop-all = FERMA TUTTI I ROBOT
+ward-live = { $station } — dal vivo
+ward-close = Chiudi
+ward-confirm = { $verb } la seduta a { $station }?
+ward-station-stop-wins = Lo STOP della postazione vince sempre.
+ward-yes = Sì, { $verb }
+ward-cancel = Annulla
+ward-nothing-sent = non collegato a un reparto: nulla inviato
+ward-stop-sent = STOP inviato a { $station }
+ward-stop-all-sent = STOP inviato a tutti i robot del reparto
+ward-asked = { $verb } chiesto a { $station }
+ward-failed = { $what } FALLITO: { $why }
+ward-alarm-spoken = Postazione { $station }: { $what }
+ward-needs-you = ha bisogno di te
+ward-start = Avvia
+ward-pause = Pausa
+ward-resume = Riprendi
+ward-end = Termina
+ward-start-lower = avvia
+ward-pause-lower = metti in pausa
+ward-resume-lower = riprendi
+ward-end-lower = termina
+ward-close-live = Chiudi la vista dal vivo
+ward-open-live = Grafici ed eventi dal vivo
+ward-robot = robot: { $state }
+ward-robot-cause = robot: { $state } — { $cause }
+ward-no-app = nessuna app collegata
+ward-not-heard = non ancora sentito
+ward-last-heard = sentito l'ultima volta { $seconds } s fa
+ward-stop-station = STOP { $station }
+ward-action-station = { $verb } { $station }
+ward-waiting-state = in attesa dello stato della postazione…
+ward-position = Posizione [{ $unit }]
+ward-force = Forza della persona [{ $unit }]
+ward-events = Eventi
+ward-no-events = nessuno da quando la vista è aperta
+ward-patient = paziente { $patient }
+ward-no-exercise = nessun esercizio in corso
+ward-exercise-line = { $exercise } — { $activity } — { $minutes } min { $seconds } s
+ward-patient-idle = il paziente non si muove da un po'
+ward-line-not-linked = Reparto: NON collegato al router
+ward-line-all-well = Reparto: { $stations } postazioni, tutto bene
+ward-line-attention = Reparto: { $stations } postazioni, { $needing ->
+    [one] 1 richiede attenzione
+   *[other] { $needing } richiedono attenzione
+}
+ward-close-window = Chiudi il reparto (F3)
+ward-open-window = Vista del reparto (F3)
+attention-fault = GUASTO
+attention-stopped = fermo
+attention-unreachable = non raggiungibile
+attention-idle = paziente inattivo
+attention-playing = in gioco
+attention-ready = pronto

@@ -129,9 +129,10 @@ fn languages_by_code() {
 
 /// The message ids a source names: every string literal shaped like an id (`clock-reach`:
 /// lower-case words joined by dashes) whose first word is one the translation files use
-/// (`clock`, `device`, `plot`, …), in a file that speaks through the layer (`Phrase` or `tr(`).
+/// (`clock`, `device`, `plot`, …), in a file that speaks through the layer (it names `Phrase` or
+/// the app's `ui::tr`).
 fn used_ids(source: &str, prefixes: &BTreeSet<&str>) -> Vec<String> {
-    if !source.contains("Phrase") && !source.contains("tr(") {
+    if !source.contains("Phrase") && !source.contains("ui::tr") {
         return Vec::new();
     }
     // Between quotes, odd pieces are literals (escaped quotes do not occur in ids' files'

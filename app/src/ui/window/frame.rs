@@ -98,7 +98,7 @@ impl RehabApp {
         }
         if let Some(ward) = self.ward.as_mut() {
             let now = ui.ctx().input(|i| i.time);
-            ward.console_line(ui, now);
+            ward.console_line(ui, now, self.console.language);
             ui.separator();
         }
         let own = self.layout.console_window;
