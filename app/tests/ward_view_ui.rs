@@ -57,7 +57,11 @@ fn ward() -> WardView {
 }
 
 fn harness() -> Harness<'static, State> {
-    let view = ward();
+    harness_of(ward())
+}
+
+/// `view` drawn in a 1280×720 harness, its clicks collected.
+fn harness_of(view: WardView) -> Harness<'static, State> {
     Harness::builder()
         .with_size(egui::vec2(1280.0, 720.0))
         .build_ui_state(
@@ -248,15 +252,7 @@ fn the_bedside_console_shows_the_ward_at_a_glance_and_opens_it_in_a_window() {
 fn the_ward_view_speaks_italian() {
     let mut view = ward();
     view.language = rehab_games::language::Language::Italian;
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 720.0))
-        .build_ui_state(
-            |ui, state: &mut State| {
-                let actions = state.0.ui(ui, 0.5);
-                state.1.extend(actions);
-            },
-            (view, Vec::new()),
-        );
+    let mut h = harness_of(view);
     h.run();
     for text in [
         "Reparto — 3 postazioni",
