@@ -92,10 +92,15 @@ impl Language {
         if !value.is_finite() {
             return "–".into();
         }
-        let text = format!("{value:.*}", usize::from(decimals));
+        self.with_decimal_mark(format!("{value:.*}", usize::from(decimals)))
+    }
+
+    /// A number written the Rust way (`12.5`, by `format!` or egui) with this language's decimal
+    /// mark instead of the point.
+    pub fn with_decimal_mark(self, number: String) -> String {
         match self.decimal_separator() {
-            '.' => text,
-            sep => text.replace('.', &sep.to_string()),
+            '.' => number,
+            mark => number.replace('.', &mark.to_string()),
         }
     }
 

@@ -147,11 +147,7 @@ impl Unit {
     /// `si` as [`Self::show`] writes it, in `language`'s way (a decimal comma in Italian).
     pub fn show_in(self, language: Language, si: f64) -> String {
         let shown = si * self.per_si();
-        let number = format_number(shown);
-        let number = match language.decimal_separator() {
-            '.' => number,
-            sep => number.replace('.', &sep.to_string()),
-        };
+        let number = language.with_decimal_mark(format_number(shown));
         match self {
             Self::None => number,
             Self::Times => format!("{number}×"),

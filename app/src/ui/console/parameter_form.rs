@@ -234,11 +234,7 @@ fn decimal_in(
     language: rehab_games::language::Language,
 ) -> impl Fn(f64, std::ops::RangeInclusive<usize>) -> String {
     move |value, decimals| {
-        let text = egui::emath::format_with_decimals_in_range(value, decimals);
-        match language.decimal_separator() {
-            '.' => text,
-            mark => text.replace('.', &mark.to_string()),
-        }
+        language.with_decimal_mark(egui::emath::format_with_decimals_in_range(value, decimals))
     }
 }
 
