@@ -12,6 +12,9 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+#[path = "support/procfs.rs"]
+mod procfs;
+
 /// `SCHED_IDLE` in Linux's `sched.h`.
 const SCHED_IDLE: u32 = 5;
 
@@ -45,27 +48,11 @@ fn thread_policies(pid: u32) -> Vec<(String, u32)> {
 /// The `rehab` process whose command line names `data_dir` (xvfb-run's child).
 fn rehab_pid(data_dir: &Path) -> Option<u32> {
     let want = data_dir.to_string_lossy().into_owned();
-    for entry in std::fs::read_dir("/proc").ok()?.flatten() {
-        let Some(pid) = entry
-            .file_name()
-            .to_str()
-            .and_then(|s| s.parse::<u32>().ok())
-        else {
-            continue;
-        };
-        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else {
-            continue;
-        };
-        let args: Vec<String> = cmdline
-            .split(|&b| b == 0)
-            .map(|a| String::from_utf8_lossy(a).into_owned())
-            .collect();
+    procfs::pids().into_iter().find(|&pid| {
+        let args = procfs::cmdline(pid);
         let is_rehab = args.first().is_some_and(|a| a.ends_with("/rehab"));
-        if is_rehab && args.contains(&want) && !args.iter().any(|a| a == "device") {
-            return Some(pid);
-        }
-    }
-    None
+        is_rehab && args.contains(&want) && !args.iter().any(|a| a == "device")
+    })
 }
 
 /// Runs the window for `seconds` with `extra` arguments; returns the policies of its llvmpipe and
