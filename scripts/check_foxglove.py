@@ -7,8 +7,11 @@ foxglove-schemas-protobuf), none of this project's code:
 - every message of /foxglove/transforms, /foxglove/hand, /foxglove/reference and /foxglove/scene
   decodes, both with the FileDescriptorSet embedded in the file and with Foxglove's published
   classes (foxglove-schemas-protobuf), to the same message;
+- the column blocks of every state and assistance command (/blocks/..., rehab.ColumnBlock) decode
+  with the FileDescriptorSet embedded in the file, and each /device/state preview is the state
+  they hold at its time;
 - the hand's pose and the handle's transform equal the device state logged at the same time
-  (/device/state, CDR) to 1e-9 m; world -> device_base -> handle is there; the reference equals
+  (the blocks' states, or /device/state in older files) to 1e-9 m; world -> device_base -> handle is there; the reference equals
   the assistance command's reference at its time;
 - /foxglove/log holds one line per game event (its JSON) and per safety status;
 - the scene, applied update by update (entities replaced by id, deletions), holds at each
@@ -25,7 +28,10 @@ Prints counts per channel and exits non-zero with the first mismatch.
 
 import bisect
 import json
+import math
+import struct
 import sys
+from types import SimpleNamespace
 from collections import defaultdict
 
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
@@ -67,6 +73,10 @@ def read(path: str):
                     factory = ros2 if enc == "cdr" else protobuf
                     decoders[channel.id] = factory.decoder_for(enc, schema)
                 value = decoders[channel.id](message.data)
+                if channel.topic.startswith("/blocks/"):
+                    names = channel.metadata["columns"].split(",")
+                    by_topic[channel.topic].extend(block_rows(value, names))
+                    continue
                 if enc == "protobuf":
                     published = PUBLISHED[schema.name].FromString(message.data)
                     if published.SerializeToString(deterministic=True) != value.SerializeToString(
@@ -77,6 +87,35 @@ def read(path: str):
                 raise ValueError(f"{channel.topic}: unknown encoding {enc}")
             by_topic[channel.topic].append((message.log_time, value))
     return by_topic
+
+
+def block_rows(block, names):
+    """The rows of a rehab.ColumnBlock (docs/recording.md): (log time, row), each row a
+    SimpleNamespace whose `position` is a list for columns `position[0]`, `position[1]`, ..."""
+    columns = []
+    for col in block.columns:
+        if len(col.bits):
+            columns.append([struct.unpack("<d", struct.pack("<Q", b))[0] for b in col.bits])
+            continue
+        v = list(col.numbers) + [0] * (block.count - len(col.numbers))
+        for _ in range(col.order):
+            acc, out = 0, []
+            for x in v:
+                acc = (acc + x + 2**63) % 2**64 - 2**63
+                out.append(acc)
+            v = out
+        columns.append([math.ldexp(k, -col.places) for k in v] if col.places else v)
+    rows = []
+    for i in range(block.count):
+        fields = {}
+        for name, values in zip(names, columns):
+            base, _, index = name.partition("[")
+            if index:
+                fields.setdefault(base, []).append(values[i])
+            else:
+                fields[base] = values[i]
+        rows.append((fields.pop("log_time"), SimpleNamespace(**fields)))
+    return rows
 
 
 def near(a, b) -> bool:
@@ -90,8 +129,16 @@ def xyz(v) -> tuple:
 def check_poses(m) -> int:
     # Two states can share a log time (the haptic thread took both in one tick): a pose is one
     # of the states logged at its time.
-    states = defaultdict(list)
+    # Every state is in the blocks (a file of format 2); /device/state previews them.
+    all_states = m.get("/blocks/device/state") or m["/device/state"]
+    by_time = defaultdict(list)
+    for t, s in all_states:
+        by_time[t].append(s)
     for t, s in m["/device/state"]:
+        if not any(list(s.position) == list(b.position) and s.sequence == b.sequence for b in by_time[t]):
+            return fail(f"the /device/state preview at {t} ns is not the state the blocks hold then")
+    states = defaultdict(list)
+    for t, s in all_states:
         dof = min(s.dof, 3)
         states[t].append(tuple(s.position[i] if i < dof else 0.0 for i in range(3)))
     hands = m["/foxglove/hand"]
@@ -126,7 +173,7 @@ def check_poses(m) -> int:
     if m.get("/arm/joints") and ("device_base", "arm/forearm") not in parents:
         return fail("the arm is reconstructed but its segments have no transforms")
     references = defaultdict(list)
-    for t, a in m["/device/assistance"]:
+    for t, a in m.get("/blocks/device/assistance") or m["/device/assistance"]:
         if a.enabled:
             references[t].append(tuple(a.reference_position[:3]))
     for t, p in m["/foxglove/reference"]:

@@ -32,6 +32,7 @@ pub mod metrics;
 pub mod parameters;
 pub mod plan;
 pub mod scene;
+mod scene_grid;
 pub mod slosh;
 pub mod therapy;
 pub mod wiping;

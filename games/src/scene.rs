@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 /// (a colour, an effect, a field), so a replay knows whether re-running a recorded session must
 /// give the recorded scenes byte for byte. 1: before materials, the colour-blind-safe palette and
 /// the effects (recordings without a version); 2: those; 3: the text lines as messages and their
-/// values ([`Phrase`]), put into the viewer's language where they are shown.
-pub const SCENE_VERSION: u32 = 3;
+/// values ([`Phrase`]), put into the viewer's language where they are shown; 4: positions and
+/// lengths on a binary grid of 2⁻²⁰ m ([`Scene::on_grid`]).
+pub const SCENE_VERSION: u32 = 4;
 
 /// Linear RGBA, 0–1.
 ///

@@ -27,6 +27,7 @@ pub mod coupling;
 pub mod discrete;
 pub mod error;
 pub mod gain_bounds;
+pub mod grid;
 pub mod haptic_world;
 pub mod human_arm;
 pub mod hybrid_impedance;

@@ -8,6 +8,8 @@
 //!   the game's scenes;
 //! - `scripts/check_rerun.py` converts the file with rerun's own MCAP loader (`rerun mcap
 //!   convert`) and finds the handle's transform and the hand's pose with one sample per message;
+//! - a clock session's file is at most 3.5 MB a minute and verifies (the high-rate streams in
+//!   column blocks, the protocol's grids);
 //! - `scripts/watch_foxglove_live.py`, a client of the documented protocol (`websockets`),
 //!   subscribes to the hand's pose of a running headless session, and to the hand's pose and the
 //!   state stream of a device process (`rehab-device --foxglove-live`) running on its own.
@@ -260,4 +262,47 @@ fn the_live_address_is_checked_before_the_session() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(stderr.contains("--foxglove-live here:there"), "{stderr}");
+}
+
+/// The goal of issue 20: a clock session's recording, with every channel `--verify` needs (every
+/// state, tick and command, in column blocks) and the Foxglove channels, takes at most 3.5 MB a
+/// minute (11–12 MB before the blocks and the grids), and still verifies bit for bit.
+#[test]
+fn a_clock_sessions_recording_is_at_most_3_5_mb_a_minute_and_verifies() {
+    let _turn = serial();
+    let d = dir("recording-size");
+    let seconds = 20.0;
+    let out = session(&d, "20", &[]).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = d.join("session.mcap");
+    let bytes = std::fs::metadata(&file).unwrap().len() as f64;
+    let per_minute = bytes / seconds * 60.0 / 1e6;
+    assert!(
+        per_minute <= 3.5,
+        "{per_minute:.2} MB a minute ({bytes} bytes in {seconds} s)"
+    );
+    let verify = Command::new(rehab_binary())
+        .args(["replay", "--verify"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&verify.stdout).into_owned();
+    assert!(
+        verify.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&verify.stderr)
+    );
+    // Every tick of the 20 s came back from the blocks (the per-message previews hold a tenth).
+    let ticks: u64 = said
+        .split_whitespace()
+        .skip_while(|w| *w != "verified")
+        .nth(1)
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0);
+    assert!(ticks >= 15_000, "{said}");
+    assert!(said.contains("bit for bit"), "{said}");
 }

@@ -149,6 +149,7 @@ impl ArmTracker {
             joints: estimate.joints,
             swivel: estimate.swivel,
         }
+        .on_grid()
     }
 
     /// Where the reconstructed arm's shoulder, elbow and hand are, device coordinates, m (for

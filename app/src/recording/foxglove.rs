@@ -37,6 +37,7 @@ use rehab_device::foxglove_live::messages::{
     transform, vector,
 };
 use rehab_device::profile::DeviceProfile;
+use rehab_device::protocol::grid::drawn;
 use rehab_games::body::ArmGeometry;
 use rehab_games::scene::{Scene, SceneItem, Shape};
 use std::collections::BTreeMap;
@@ -202,8 +203,11 @@ impl FoxgloveView {
                 let decorated = if scene.items.is_empty() {
                     scene.as_ref().clone()
                 } else {
+                    // The decoration (the arm, the force arrows) on the grid like the game's
+                    // items (`Scene::on_grid`): a drawing needs no finer, and compresses.
                     self.decoration
                         .decorate(scene.as_ref().clone(), &self.state, true)
+                        .on_grid()
                 };
                 self.send_scene(t, &decorated, emit)
             }
@@ -276,12 +280,16 @@ impl FoxgloveView {
     }
 }
 
+/// A rotation as drawn: its components on the angle grid (2⁻²⁰, a millionth of a radian; the
+/// viewers normalise it).
 fn quaternion(q: UnitQuaternion<f64>) -> Quaternion {
+    use rehab_device::protocol::grid::{ANGLE_PLACES, on_grid};
+    let c = |x: f64| on_grid(x, ANGLE_PLACES);
     Quaternion {
-        x: q.i,
-        y: q.j,
-        z: q.k,
-        w: q.w,
+        x: c(q.i),
+        y: c(q.j),
+        z: c(q.k),
+        w: c(q.w),
     }
 }
 
@@ -303,7 +311,7 @@ fn rotation_onto(from: V3<f64>, to: [f64; 3]) -> UnitQuaternion<f64> {
 fn segment(t: u64, child: &str, from: [f64; 3], to: [f64; 3]) -> FrameTransform {
     let along = [to[0] - from[0], to[1] - from[1], to[2] - from[2]];
     let rotation = quaternion(rotation_onto(V3::x(), along));
-    transform(t, DEVICE_FRAME, child, from, rotation)
+    transform(t, DEVICE_FRAME, child, drawn(from), rotation)
 }
 
 fn color(c: rehab_games::scene::Colour) -> Color {

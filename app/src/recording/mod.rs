@@ -34,11 +34,13 @@
 //! (`live`), the window and headless sessions write through it; `replay`, `analysis` and `clinic`
 //! read through [`reader`].
 
+pub mod columns;
 mod disk_sync;
 pub mod foxglove;
 pub mod live;
 pub mod reader;
 mod sink;
+pub mod topic;
 
 use sink::McapSink;
 
@@ -112,13 +114,22 @@ pub struct SessionHeader {
     pub software_version: String,
     /// What the games drew ([`rehab_games::scene::SCENE_VERSION`]; 1 in recordings older than
     /// the field).
-    #[serde(default = "first_scene_version")]
+    #[serde(default = "first_version")]
     pub scene_version: u32,
+    /// How the file records its streams ([`FORMAT_VERSION`]; 1 in recordings older than the
+    /// field). The recorder writes its own.
+    #[serde(default = "first_version")]
+    pub format_version: u32,
 }
 
-fn first_scene_version() -> u32 {
+fn first_version() -> u32 {
     1
 }
+
+/// How this build records: 2 = the high-rate streams in column blocks ([`columns`]) and the
+/// assistance commands on the protocol's grids ([`rehab_device::protocol::grid`]); 1 = every
+/// message on its own channel, the commands as computed (verified so).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A sound cue as the recording holds it (`/audio/cues`, JSON).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -332,6 +343,7 @@ impl SessionInfo {
                 virtual_patient: virtual_patient.map(str::to_owned),
                 software_version: env!("CARGO_PKG_VERSION").into(),
                 scene_version: rehab_games::scene::SCENE_VERSION,
+                format_version: FORMAT_VERSION,
             },
             exercise: exercise_json,
             profile: serde_json::to_value(profile).unwrap_or_default(),
@@ -503,51 +515,6 @@ impl Drop for Recorder {
     }
 }
 
-/// Topics.
-pub mod topic {
-    /// Device state.
-    pub const STATE: &str = "/device/state";
-    /// Proxy commands.
-    pub const PROXY: &str = "/device/proxy";
-    /// Assistance commands.
-    pub const ASSISTANCE: &str = "/device/assistance";
-    /// Haptic ticks.
-    pub const TICK: &str = "/haptic/tick";
-    /// Commands the haptic thread applied.
-    pub const CONTROL: &str = "/haptic/command";
-    /// Game events.
-    pub const EVENTS: &str = "/game/events";
-    /// Scenes.
-    pub const SCENE: &str = "/game/scene";
-    /// Safety status.
-    pub const STATUS: &str = "/device/status";
-    /// Loop statistics.
-    pub const STATS: &str = "/device/stats";
-    /// Exercise configuration.
-    pub const EXERCISE: &str = "/session/exercise";
-    /// Device profile.
-    pub const PROFILE: &str = "/session/profile";
-    /// Virtual patient.
-    pub const PATIENT: &str = "/session/patient";
-    /// Session header.
-    pub const HEADER: &str = "/session/header";
-    /// Recorder statistics.
-    pub const RECORDER: &str = "/recorder/stats";
-    /// Surface EMG blocks.
-    pub const EMG: &str = "/device/emg";
-    /// The arm's joints reconstructed by the app.
-    pub const ARM_JOINTS: &str = "/arm/joints";
-    /// A simulated patient's true arm joints.
-    pub const ARM_TRUTH: &str = "/sim/arm_joints_true";
-    /// The EMG montage (once at the start, when the device has EMG).
-    pub const EMG_MONTAGE: &str = "/session/emg_montage";
-    /// The arm the session reconstructs (limb lengths, shoulder, side).
-    pub const ARM: &str = "/session/arm";
-    /// Sound cues played.
-    pub const CUES: &str = "/audio/cues";
-    pub use super::foxglove::foxglove_topic::*;
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -573,6 +540,7 @@ mod tests {
             virtual_patient: None,
             software_version: "0".into(),
             scene_version: rehab_games::scene::SCENE_VERSION,
+            format_version: FORMAT_VERSION,
         };
         let first = recording_path(&dir, &header);
         assert_eq!(

@@ -3,7 +3,9 @@
 
 use super::{SessionHeader, topic};
 use rehab_device::emg::EmgMontage;
-use rehab_device::protocol::{ArmJointsMsg, DeviceStateMsg, EmgBlockMsg, decode_cdr};
+use rehab_device::protocol::{
+    ArmJointsMsg, AssistanceMsg, DeviceStateMsg, EmgBlockMsg, decode_cdr, encode_cdr,
+};
 use rehab_games::event::GameEvent;
 use rehab_games::exercise::Exercise;
 use std::collections::HashMap;
@@ -136,6 +138,61 @@ pub struct Recording {
     pub corrupt: Option<String>,
 }
 
+/// The rows of a file's column blocks ([`super::columns`]) as they are read: used instead of
+/// their streams' per-message previews once the file is read.
+#[derive(Debug, Clone, Default)]
+struct BlockRows {
+    states: Vec<(u64, DeviceStateMsg)>,
+    assistances: Vec<(u64, Vec<u8>)>,
+    ticks: Vec<(u64, u64, u64)>,
+    arm_joints: Vec<(u64, ArmJointsMsg)>,
+    arm_truth: Vec<(u64, ArmJointsMsg)>,
+    /// Blocks that could not be read: which, and why.
+    bad: Vec<String>,
+}
+
+impl BlockRows {
+    /// Takes a block message; false for another channel's.
+    fn take(&mut self, channel: &str, t: u64, data: &[u8]) -> bool {
+        use super::columns::read_block;
+        let result = match channel {
+            topic::STATE_BLOCKS => read_block(data).map(|rows| self.states.extend(rows)),
+            topic::ASSISTANCE_BLOCKS => read_block::<AssistanceMsg>(data).map(|rows| {
+                let cdr = rows.into_iter().map(|(t, a)| (t, encode_cdr(&a)));
+                self.assistances.extend(cdr);
+            }),
+            topic::TICK_BLOCKS => read_block::<super::HapticTickMsg>(data).map(|rows| {
+                let ticks = rows.into_iter().map(|(t, k)| (t, k.tick, k.state_sequence));
+                self.ticks.extend(ticks);
+            }),
+            topic::ARM_JOINTS_BLOCKS => read_block(data).map(|rows| self.arm_joints.extend(rows)),
+            topic::ARM_TRUTH_BLOCKS => read_block(data).map(|rows| self.arm_truth.extend(rows)),
+            _ => return false,
+        };
+        if let Err(e) = result {
+            let at = t as f64 * 1e-9;
+            self.bad
+                .push(format!("the block on {channel} at {at:.3} s ({e})"));
+        }
+        true
+    }
+
+    /// Puts each stream the blocks hold in place of its previews.
+    fn replace(self, r: &mut Recording) -> Vec<String> {
+        fn over<T>(blocks: Vec<T>, messages: &mut Vec<T>) {
+            if !blocks.is_empty() {
+                *messages = blocks;
+            }
+        }
+        over(self.states, &mut r.states);
+        over(self.assistances, &mut r.assistances);
+        over(self.ticks, &mut r.ticks);
+        over(self.arm_joints, &mut r.arm_joints);
+        over(self.arm_truth, &mut r.arm_truth);
+        self.bad
+    }
+}
+
 impl Recording {
     /// Reads a recording; a truncated file yields everything before the cut.
     pub fn read(path: &Path) -> Result<Self, ReadError> {
@@ -180,6 +237,7 @@ impl Recording {
             mcap::read::Options::IgnoreEndMagic.into(),
         )?;
         let mut topics: HashMap<u16, String> = HashMap::new();
+        let mut blocks = BlockRows::default();
         let (mut chunks, mut corrupt) = (0_usize, Vec::new());
         // The summary's own count of chunks and messages (a finished file has one).
         let mut statistics: Option<(u32, u64)> = None;
@@ -191,7 +249,7 @@ impl Recording {
                 }
                 Ok(Record::Message { header, data }) => {
                     if let Some(topic) = topics.get(&header.channel_id) {
-                        self.take(topic, header.log_time, &data);
+                        self.take(&mut blocks, topic, header.log_time, &data);
                     }
                 }
                 Ok(Record::Chunk { header, data }) => {
@@ -219,7 +277,7 @@ impl Recording {
                             }
                             for (h, data) in messages {
                                 if let Some(topic) = topics.get(&h.channel_id).cloned() {
-                                    self.take(&topic, h.log_time, &data);
+                                    self.take(&mut blocks, &topic, h.log_time, &data);
                                 }
                             }
                         }
@@ -242,6 +300,7 @@ impl Recording {
                 }
             }
         }
+        corrupt.extend(blocks.replace(self));
         // A file cut between two records (a crash right after a chunk was written) reads to its
         // end without an error: without the end magic it is cut all the same.
         if !complete && self.truncated.is_none() {
@@ -273,8 +332,11 @@ impl Recording {
     }
 
     /// One message on `channel` (its topic) at log time `t`, ns.
-    fn take(&mut self, channel: &str, t: u64, data: &[u8]) {
+    fn take(&mut self, blocks: &mut BlockRows, channel: &str, t: u64, data: &[u8]) {
         self.messages += 1;
+        if blocks.take(channel, t, data) {
+            return;
+        }
         match channel {
             topic::STATE => {
                 if let Ok(s) = DeviceStateMsg::decode_recorded(data) {

@@ -21,8 +21,16 @@ struct Pending {
     bytes: (usize, usize),
 }
 
+/// The high-rate streams' blocks being gathered, and when each is next written on its own.
+#[derive(Debug, Default)]
+struct Streams {
+    /// By per-message topic: the block, the block's topic, the next preview's log time.
+    blocks: BTreeMap<&'static str, (columns::BlockBuilder, &'static str, u64)>,
+}
+
 pub(super) struct McapSink<W: Write + Seek> {
     writer: mcap::Writer<W>,
+    streams: Streams,
     channels: BTreeMap<&'static str, u16>,
     sequence: u32,
     messages: u64,
@@ -111,6 +119,28 @@ impl<W: Write + Seek> McapSink<W> {
                 .map_err(mcap_err)?;
             channels.insert(t, id);
         }
+        let mut streams = Streams::default();
+        let block_schema = writer
+            .add_schema(
+                columns::SCHEMA_NAME,
+                "protobuf",
+                &columns::schema_descriptor(),
+            )
+            .map_err(mcap_err)?;
+        for (of, topic, names) in columns::streams() {
+            let metadata = BTreeMap::from([
+                (
+                    "columns".to_owned(),
+                    format!("log_time,{}", names.join(",")),
+                ),
+                ("rows_of".to_owned(), of.to_owned()),
+            ]);
+            let id = writer
+                .add_channel(block_schema, topic, "protobuf", &metadata)
+                .map_err(mcap_err)?;
+            channels.insert(topic, id);
+            streams.blocks.insert(of, (Default::default(), topic, 0));
+        }
         for c in foxglove_channels() {
             let schema = writer
                 .add_schema(&c.schema.name, &c.schema.encoding, &c.schema.data)
@@ -122,6 +152,7 @@ impl<W: Write + Seek> McapSink<W> {
         }
         Ok(Self {
             writer,
+            streams,
             channels,
             sequence: 0,
             messages: 0,
@@ -146,6 +177,20 @@ impl<W: Write + Seek> McapSink<W> {
             path: path.to_owned(),
             message: e.to_string(),
         };
+        for (block, topic, _) in self.streams.blocks.values_mut() {
+            if let Some((t, bytes)) = block.take() {
+                Self::gather(
+                    &self.channels,
+                    &mut self.pending,
+                    &mut self.pending_bytes,
+                    &mut self.sequence,
+                    topic,
+                    t,
+                    &bytes,
+                );
+                self.messages += 1;
+            }
+        }
         // A stable sort: within a channel the recorded order stays.
         self.pending.sort_by_key(|p| p.channel);
         for p in &self.pending {
@@ -176,20 +221,67 @@ impl<W: Write + Seek> McapSink<W> {
         log_time: u64,
         data: &[u8],
     ) -> Result<(), RecordingError> {
-        let Some(&channel) = self.channels.get(topic) else {
+        if Self::gather(
+            &self.channels,
+            &mut self.pending,
+            &mut self.pending_bytes,
+            &mut self.sequence,
+            topic,
+            log_time,
+            data,
+        ) {
+            self.messages += 1;
+        }
+        Ok(())
+    }
+
+    /// Adds a message to the chunk being gathered; false for a topic this file has no channel of.
+    fn gather(
+        channels: &BTreeMap<&'static str, u16>,
+        pending: &mut Vec<Pending>,
+        pending_bytes: &mut Vec<u8>,
+        sequence: &mut u32,
+        topic: &str,
+        log_time: u64,
+        data: &[u8],
+    ) -> bool {
+        let Some(&channel) = channels.get(topic) else {
+            return false;
+        };
+        *sequence = sequence.wrapping_add(1);
+        let start = pending_bytes.len();
+        pending_bytes.extend_from_slice(data);
+        pending.push(Pending {
+            channel,
+            sequence: *sequence,
+            log_time,
+            bytes: (start, pending_bytes.len()),
+        });
+        true
+    }
+
+    /// Adds `message` to its stream's block, and writes it on its own channel too when a preview
+    /// is due ([`columns::preview_period_ns`]) — or always, for a message that is not `timed`
+    /// (an "assistance off"). The previews follow the Foxglove poses' rule, so a hand pose (or a
+    /// reference) has its device state (or its assistance command) at its time on both channels.
+    fn write_stream<T: columns::Columnar + Serialize>(
+        &mut self,
+        topic: &'static str,
+        t: u64,
+        message: &T,
+        timed: bool,
+    ) -> Result<(), RecordingError> {
+        let Some((block, _, next_preview)) = self.streams.blocks.get_mut(topic) else {
             return Ok(());
         };
-        self.sequence = self.sequence.wrapping_add(1);
-        self.messages += 1;
-        let start = self.pending_bytes.len();
-        self.pending_bytes.extend_from_slice(data);
-        self.pending.push(Pending {
-            channel,
-            sequence: self.sequence,
-            log_time,
-            bytes: (start, self.pending_bytes.len()),
-        });
-        Ok(())
+        block.push(t, message);
+        if timed {
+            if t < *next_preview {
+                return Ok(());
+            }
+            *next_preview = t + columns::preview_period_ns(topic);
+        }
+        self.write(topic, t, &encode_cdr(message))
     }
 
     pub(super) fn write_json<T: Serialize>(
@@ -206,7 +298,11 @@ impl<W: Write + Seek> McapSink<W> {
     }
 
     pub(super) fn write_session(&mut self, info: &SessionInfo) -> Result<(), RecordingError> {
-        self.write_json(topic::HEADER, 0, &info.header)?;
+        let header = SessionHeader {
+            format_version: FORMAT_VERSION,
+            ..info.header.clone()
+        };
+        self.write_json(topic::HEADER, 0, &header)?;
         self.write_json(topic::EXERCISE, 0, &info.exercise)?;
         self.write_json(topic::PROFILE, 0, &info.profile)?;
         self.write_json(topic::PATIENT, 0, &info.patient)?;
@@ -241,19 +337,20 @@ impl<W: Write + Seek> McapSink<W> {
 
     fn write_own(&mut self, t: u64, record: &Record) -> Result<(), RecordingError> {
         match record {
-            Record::State(m) => self.write(topic::STATE, t, &encode_cdr(m)),
+            Record::State(m) => self.write_stream(topic::STATE, t, m, true),
             Record::Proxy(m) => self.write(topic::PROXY, t, &encode_cdr(m)),
-            Record::Assistance(m) => self.write(topic::ASSISTANCE, t, &encode_cdr(m)),
+            Record::Assistance(m) => self.write_stream(topic::ASSISTANCE, t, m, m.enabled != 0),
             Record::Tick {
                 tick,
                 state_sequence,
-            } => self.write(
+            } => self.write_stream(
                 topic::TICK,
                 t,
-                &encode_cdr(&HapticTickMsg {
+                &HapticTickMsg {
                     tick: *tick,
                     state_sequence: *state_sequence,
-                }),
+                },
+                true,
             ),
             Record::Control { command, value } => self.write_json(
                 topic::CONTROL,
@@ -266,10 +363,10 @@ impl<W: Write + Seek> McapSink<W> {
             Record::Stats(s) => self.write_json(topic::STATS, t, s),
             Record::Emg(b) => self.write(topic::EMG, t, &encode_cdr(b)),
             Record::ArmJoints(j) if j.sequence % ARM_JOINTS_EVERY == 0 => {
-                self.write(topic::ARM_JOINTS, t, &encode_cdr(j))
+                self.write_stream(topic::ARM_JOINTS, t, j, true)
             }
             Record::ArmTruth(j) if j.sequence % ARM_JOINTS_EVERY == 0 => {
-                self.write(topic::ARM_TRUTH, t, &encode_cdr(j))
+                self.write_stream(topic::ARM_TRUTH, t, j, true)
             }
             Record::ArmJoints(_) | Record::ArmTruth(_) => Ok(()),
             Record::Cue(c) => self.write_json(topic::CUES, t, c),

@@ -346,7 +346,13 @@ pub fn verify(recording: &Recording) -> Result<Verification, String> {
     let mut proxies = recording.proxies.iter().peekable();
     let mut assistances = recording.assistances.iter().peekable();
     let mut scenes = recording.scenes.iter().peekable();
-    let mut latch = AssistanceLatch::default();
+    // Files of format 2 on sent the commands on the protocol's grids; older ones as computed.
+    let format = recording.header.as_ref().map_or(1, |h| h.format_version);
+    let mut latch = if format >= 2 {
+        AssistanceLatch::default()
+    } else {
+        AssistanceLatch::unrounded()
+    };
     // The commands are compared as the recording's protocol version wrote them (a file of an
     // older version verifies under a newer app: only the version field differs).
     let version = recording

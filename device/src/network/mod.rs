@@ -482,7 +482,7 @@ fn spawn_publisher(
                 while let Some(out) = channels.outbound.pop() {
                     let result = match out {
                         Outbound::State(s) => {
-                            let msg = DeviceStateMsg::from_sample(&s, dof);
+                            let msg = DeviceStateMsg::from_sample(&s, dof).on_grid();
                             // Downsampled for a console that follows the station, only then.
                             if let Some(w) = ward.get()
                                 && w.followed.load(Ordering::Relaxed)
@@ -507,7 +507,8 @@ fn spawn_publisher(
                                     time: s.time,
                                     joints: t.joints,
                                     swivel: t.swivel,
-                                };
+                                }
+                                .on_grid();
                                 let _ = arm_truth.put(protocol::encode_cdr(&truth)).wait();
                             }
                             r

@@ -13,6 +13,7 @@
 //! path: `rehab_device::protocol::DeviceStateMsg`.
 
 mod codec;
+pub mod grid;
 mod keys;
 mod messages;
 mod ros2;

@@ -150,7 +150,8 @@ impl HapticCore {
     pub fn snapshot(&self) -> Snapshot {
         let (scene, game, progress, done, resting) = match &self.game {
             Some(g) => (
-                g.scene(&self.hand),
+                // On the grid: what is drawn, recorded and verified (SCENE_VERSION 4).
+                g.scene(&self.hand).on_grid(),
                 Some(g.kind()),
                 g.progress(),
                 g.is_done(),

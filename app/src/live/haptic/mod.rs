@@ -79,33 +79,56 @@ impl HapticCommand {
 }
 
 /// Whether the device has assistance from us, so a game that stops asking for it sends one
-/// "assistance off" message (the same logic live and in replay verification).
-#[derive(Debug, Clone, Copy, Default)]
+/// "assistance off" message (the same logic live and in replay verification). The messages'
+/// positions and velocities are on the protocol's grids ([`rehab_device::protocol::grid`]) unless
+/// made with [`AssistanceLatch::unrounded`], as recordings made before the grids verify.
+#[derive(Debug, Clone, Copy)]
 pub struct AssistanceLatch {
     active: bool,
+    on_grid: bool,
+}
+
+impl Default for AssistanceLatch {
+    fn default() -> Self {
+        Self {
+            active: false,
+            on_grid: true,
+        }
+    }
 }
 
 impl AssistanceLatch {
+    /// A latch whose messages are not rounded to the grids (a recording's commands from before
+    /// them, [`crate::recording::FORMAT_VERSION`] 1).
+    pub fn unrounded() -> Self {
+        Self {
+            active: false,
+            on_grid: false,
+        }
+    }
+
     /// The assistance message this tick sends, if any.
     pub fn message(
         &mut self,
         spec: Option<&rehab_games::game::AssistanceSpec>,
         sequence: u64,
     ) -> Option<AssistanceMsg> {
-        match spec {
+        let message = match spec {
             Some(a) => {
                 self.active = true;
-                Some(AssistanceMsg::from_command(
-                    Some(&assistance_command(a)),
-                    sequence,
-                ))
+                AssistanceMsg::from_command(Some(&assistance_command(a)), sequence)
             }
             None if self.active => {
                 self.active = false;
-                Some(AssistanceMsg::from_command(None, sequence))
+                AssistanceMsg::from_command(None, sequence)
             }
-            None => None,
-        }
+            None => return None,
+        };
+        Some(if self.on_grid {
+            message.on_grid()
+        } else {
+            message
+        })
     }
 }
 

@@ -95,7 +95,10 @@ fn scene_entities_are_sent_when_they_change_and_deleted_when_they_go() {
     ));
     let ids: Vec<&str> = first.entities.iter().map(|e| e.id.as_str()).collect();
     assert_eq!(ids, ["a", "b", TEXT_ENTITY]);
-    assert_eq!(first.entities[0].spheres[0].size.unwrap().x, 0.04);
+    // As drawn: on the position grid (the games' scenes are; this test's is not).
+    let radius =
+        rehab_device::protocol::grid::on_grid(0.02, rehab_device::protocol::grid::POSITION_PLACES);
+    assert_eq!(first.entities[0].spheres[0].size.unwrap().x, 2.0 * radius);
     // Only b moved; a is not sent again; then a goes.
     let second = update(&run(
         &mut view,
@@ -155,7 +158,8 @@ fn repeated_names_get_their_own_ids_and_shapes_their_primitives() {
     // z turned onto x: a quarter turn about y.
     let q = c.pose.unwrap().orientation.unwrap();
     assert!(
-        (q.y - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12,
+        // A drawn rotation's components are on the 2⁻²⁰ grid.
+        (q.y - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6,
         "{q:?}"
     );
 }
