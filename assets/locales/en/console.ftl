@@ -243,3 +243,26 @@ attention-unreachable = not reachable
 attention-idle = patient idle
 attention-playing = playing
 attention-ready = ready
+
+## The console's event log (each line in the console's language when it was logged; the
+## device's and the files' own messages inside them stay as they are)
+
+log-recorded-for = Sessions are now recorded for patient { $patient }
+log-reset-arming = Reset; arming
+log-preset-saved = Preset saved to { $file }
+log-preset-not-saved = Preset not saved: { $error }
+log-cannot-start = Cannot start: { $error }
+log-exercise-started = Exercise started
+log-assistant-alert = ASSISTANT ALERT: { $alert }
+log-assistant = Assistant: { $words }
+log-speech-failed = Speech ({ $program }): { $error }
+log-safety = Safety: { $state } ({ $cause })
+log-device-refused = The device refused { $key }: { $reason }
+log-via-point-button = Via point marked from the device's button
+log-no-preset = No exercise preset named { $name }
+log-recording-to = Recording to { $file }
+log-not-recorded = NOT RECORDED: { $error }
+log-not-recorded-queue = NOT RECORDED: the haptic thread's command queue is full
+device-arm-measured = Arm: reconstructed from the hand and the upper-arm accelerometer
+device-arm-estimated = Arm: no accelerometer, elbow estimated as low as the hand allows (joint angles approximate)
+device-loop-stats = Device loop { $rate } Hz: p99 late { $p99 } µs, max { $max } µs, overruns { $overruns }, drops { $drops }

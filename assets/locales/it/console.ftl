@@ -243,3 +243,25 @@ attention-unreachable = non raggiungibile
 attention-idle = paziente inattivo
 attention-playing = in gioco
 attention-ready = pronto
+
+## Il registro degli eventi della console
+
+log-recorded-for = Le sessioni ora sono registrate per il paziente { $patient }
+log-reset-arming = Reset; attivazione in corso
+log-preset-saved = Preset salvato in { $file }
+log-preset-not-saved = Preset non salvato: { $error }
+log-cannot-start = Impossibile avviare: { $error }
+log-exercise-started = Esercizio avviato
+log-assistant-alert = AVVISO DELL'ASSISTENTE: { $alert }
+log-assistant = Assistente: { $words }
+log-speech-failed = Voce ({ $program }): { $error }
+log-safety = Sicurezza: { $state } ({ $cause })
+log-device-refused = Il dispositivo ha rifiutato { $key }: { $reason }
+log-via-point-button = Punto di passaggio segnato dal pulsante del dispositivo
+log-no-preset = Nessun preset di esercizio chiamato { $name }
+log-recording-to = Registrazione in { $file }
+log-not-recorded = NON REGISTRATA: { $error }
+log-not-recorded-queue = NON REGISTRATA: la coda dei comandi del thread aptico è piena
+device-arm-measured = Braccio: ricostruito dalla mano e dall'accelerometro sul braccio
+device-arm-estimated = Braccio: nessun accelerometro, gomito stimato il più in basso che la mano consente (angoli articolari approssimati)
+device-loop-stats = Ciclo del dispositivo { $rate } Hz: p99 ritardo { $p99 } µs, max { $max } µs, superamenti { $overruns }, scarti { $drops }

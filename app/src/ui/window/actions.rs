@@ -5,6 +5,11 @@
 use super::*;
 
 impl RehabApp {
+    /// An event-log line in the console's language ([`crate::ui::tr_with`]).
+    pub(super) fn say(&self, id: &str, values: &[(&str, String)]) -> String {
+        crate::ui::tr_with(self.console.language, id, values)
+    }
+
     pub(super) fn act(&mut self, action: ConsoleAction) {
         let Some(r) = &self.running else {
             return;
@@ -17,8 +22,8 @@ impl RehabApp {
                 prescription_id,
             } => {
                 if self.options.patient_id != patient {
-                    self.console
-                        .log(format!("sessions are now recorded for patient {patient}"));
+                    let line = self.say("log-recorded-for", &[("patient", patient.clone())]);
+                    self.console.log(line);
                     self.options.patient_id = patient.clone();
                     self.console.patients.in_use = Some(patient);
                 }
@@ -48,7 +53,7 @@ impl RehabApp {
                 if let Some(r) = &mut self.running {
                     r.request_arm();
                 }
-                self.console.log("reset; arming".into());
+                self.console.log(self.say("log-reset-arming", &[]));
             }
             ConsoleAction::AutoPlay(a) => {
                 let _ = r.shared.commands.push(HapticCommand::AutoPlay(a));
@@ -57,15 +62,15 @@ impl RehabApp {
                 let line = match save_preset(&path, &exercise) {
                     Ok(()) => {
                         self.console.preset_saved(&path);
-                        format!("preset saved to {}", path.display())
+                        self.say("log-preset-saved", &[("file", path.display().to_string())])
                     }
-                    Err(e) => format!("preset not saved: {e}"),
+                    Err(e) => self.say("log-preset-not-saved", &[("error", e.to_string())]),
                 };
                 self.console.log(line);
             }
             ConsoleAction::SelectPatient(p) => {
-                self.console
-                    .log(format!("sessions are now recorded for patient {p}"));
+                let line = self.say("log-recorded-for", &[("patient", p.clone())]);
+                self.console.log(line);
                 self.options.patient_id = p;
             }
             ConsoleAction::RestartDevice { profile, patient } => {
@@ -97,7 +102,8 @@ impl RehabApp {
         let game = match exercise.start() {
             Ok(game) => game,
             Err(e) => {
-                self.console.log(format!("cannot start: {e}"));
+                self.console
+                    .log(self.say("log-cannot-start", &[("error", e.to_string())]));
                 return;
             }
         };
@@ -105,7 +111,8 @@ impl RehabApp {
         if let Some(r) = &self.running
             && let Err(e) = crate::live::exercise_limits::check_exercise(exercise, &r.link.profile)
         {
-            self.console.log(format!("cannot start: {e}"));
+            self.console
+                .log(self.say("log-cannot-start", &[("error", e.to_string())]));
             return;
         }
         // A session still open in the records ends here.
@@ -157,7 +164,7 @@ impl RehabApp {
             );
             self.console.set_running(true);
             self.done_seen_at = None;
-            self.console.log("exercise started".into());
+            self.console.log(self.say("log-exercise-started", &[]));
         }
     }
 
@@ -174,17 +181,23 @@ impl RehabApp {
         // reads and hears the rest in theirs.
         let console = phrase(self.console.language, &m.text);
         if m.kind == MessageKind::Alert {
-            lines.push(format!("ASSISTANT ALERT: {console}"));
+            lines.push(self.say("log-assistant-alert", &[("alert", console)]));
             self.assistant_alert = Some(m.text);
             return;
         }
-        lines.push(format!("assistant: {console}"));
+        lines.push(self.say("log-assistant", &[("words", console)]));
         let patient = self.console.view_style.language;
         let words = phrase(patient, &m.text);
         if let Some(s) = self.speaker.as_mut()
             && let Err(e) = s.say(&words, patient.voice())
         {
-            lines.push(format!("speech ({}): {e}", s.program().display()));
+            let program = s.program().display().to_string();
+            let error = e.to_string();
+            lines.push(crate::ui::tr_with(
+                self.console.language,
+                "log-speech-failed",
+                &[("program", program), ("error", error)],
+            ));
             self.speaker = None;
         }
         self.assistant_line = Some((words, now + 8.0));

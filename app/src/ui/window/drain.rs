@@ -2,6 +2,7 @@
 //! console, the assistant and the recording.
 
 use super::*;
+use crate::ui::{tr, tr_with};
 
 impl RehabApp {
     /// Everything the haptic thread and the device sent since the last frame, into the patient
@@ -54,12 +55,8 @@ impl RehabApp {
                 self.assistant_pending.push(m);
             }
             self.console.device.arm = match s.arm {
-                Some(a) if a.measured_swivel => {
-                    "Arm: reconstructed from the hand and the upper-arm accelerometer".to_owned()
-                }
-                Some(_) => "Arm: no accelerometer, elbow estimated as low as the hand allows \
-                            (joint angles approximate)"
-                    .to_owned(),
+                Some(a) if a.measured_swivel => tr(self.console.language, "device-arm-measured"),
+                Some(_) => tr(self.console.language, "device-arm-estimated"),
                 None => String::new(),
             };
             self.snapshot = Some(s);
@@ -101,29 +98,33 @@ impl RehabApp {
             return;
         };
         let rec = self.recording.as_ref().map(|a| &a.handle);
+        let language = self.console.language;
         let (status, device) = (&mut self.status, &mut self.console.device);
         r.poll_device(
             now,
             rec,
             |s| {
                 if status.as_ref().is_none_or(|o| o.state != s.state) {
-                    lines.push(format!("safety: {} ({})", s.state, s.cause));
+                    let values = [("state", s.state.to_string()), ("cause", s.cause.clone())];
+                    lines.push(tr_with(language, "log-safety", &values));
                 }
                 *status = Some(s.clone());
             },
             |s| {
-                device.stats = format!(
-                    "device loop {:.0} Hz: p99 late {:.0} µs, max {:.0} µs, overruns {}, drops {}",
-                    s.rate_hz,
-                    s.lateness_p99 * 1e6,
-                    s.lateness_max * 1e6,
-                    s.overruns,
-                    s.samples_dropped
-                );
+                let n = |x: f64| language.number(x, 0);
+                let values = [
+                    ("rate", n(s.rate_hz)),
+                    ("p99", n(s.lateness_p99 * 1e6)),
+                    ("max", n(s.lateness_max * 1e6)),
+                    ("overruns", s.overruns.to_string()),
+                    ("drops", s.samples_dropped.to_string()),
+                ];
+                device.stats = tr_with(language, "device-loop-stats", &values);
             },
         );
         while let Ok(m) = r.rejected.try_recv() {
-            lines.push(format!("device refused {}: {}", m.key, m.reason));
+            let values = [("key", m.key.clone()), ("reason", m.reason.clone())];
+            lines.push(tr_with(language, "log-device-refused", &values));
         }
         // The therapist's button on the device marks a via point while teaching.
         let teaching = self
@@ -133,7 +134,7 @@ impl RehabApp {
         while let Ok(m) = r.input.try_recv() {
             if m.pressed && teaching {
                 let _ = r.shared.commands.push(HapticCommand::MarkViaPoint);
-                lines.push("via point marked from the device's button".into());
+                lines.push(tr(language, "log-via-point-button"));
             }
         }
         let requests: Vec<SessionRequestMsg> = r.session_requests.try_iter().collect();

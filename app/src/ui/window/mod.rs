@@ -189,7 +189,9 @@ impl RehabApp {
         if let Some(e) = &options.exercise
             && !console.select(e)
         {
-            console.log(format!("no exercise preset named {e:?}"));
+            let line =
+                crate::ui::tr_with(console.language, "log-no-preset", &[("name", e.clone())]);
+            console.log(line);
         }
         let mut layout = WindowLayout::load(&options.data_dir);
         layout.console_window |= options.console_window;

@@ -67,16 +67,16 @@ impl RehabApp {
                     .push(HapticCommand::Record(Some(recorder.handle())))
                     .is_err()
                 {
-                    return Some("NOT RECORDED: the haptic thread's command queue is full".into());
+                    return Some(self.say("log-not-recorded-queue", &[]));
                 }
                 let handle = recorder.handle();
                 self.recording = Some(ActiveRecording { recorder, handle });
                 self.recording_ends_at = None;
-                Some(format!("recording to {}", path.display()))
+                Some(self.say("log-recording-to", &[("file", path.display().to_string())]))
             }
             Err(e) => {
                 tracing::error!(error = %e, "the session is not recorded");
-                Some(format!("NOT RECORDED: {e}"))
+                Some(self.say("log-not-recorded", &[("error", e.to_string())]))
             }
         }
     }
