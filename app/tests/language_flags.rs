@@ -1,5 +1,6 @@
 //! The language flags through the real `rehab` binary: a language the app has no texts in is
-//! refused before anything starts, naming the flag and the languages there are.
+//! refused before anything starts, naming the flag and the languages there are; so is a window
+//! size that is not one.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -47,4 +48,15 @@ fn a_language_without_texts_is_refused_with_the_ones_there_are() {
         "{}",
         String::from_utf8_lossy(&ok.stderr)
     );
+}
+
+#[test]
+fn a_window_size_that_is_not_one_is_refused_before_the_window_opens() {
+    for size in ["800", "0x600", "800x600x2", "wide"] {
+        let err = refused(&["--window-size", size]);
+        assert!(
+            err.contains("--window-size") && err.contains(size),
+            "{size}: {err}"
+        );
+    }
 }

@@ -67,6 +67,10 @@ pub struct Args {
     /// Start full screen (F11 toggles).
     #[arg(long)]
     pub fullscreen: bool,
+    /// The patient's window's size at start, WIDTHxHEIGHT in screen points (a bedside screen's:
+    /// 800x600 up; the patient view and the console fit from there).
+    #[arg(long = "window-size", default_value = "1280x720")]
+    pub window_size: String,
     /// Hide the therapist console at start (F2 toggles).
     #[arg(long = "no-console")]
     pub no_console: bool,
@@ -313,4 +317,16 @@ pub(crate) fn load_exercise(name: &str) -> anyhow::Result<rehab_games::exercise:
             .join(format!("{name}.toml"))
     };
     Ok(rehab_games::exercise::Exercise::from_file(&path)?)
+}
+
+/// A size given as `WIDTHxHEIGHT` for `flag`, each side within 16 to 8192.
+pub(crate) fn parse_size(flag: &str, size: &str) -> anyhow::Result<[u32; 2]> {
+    let parsed = size
+        .split_once('x')
+        .and_then(|(w, h)| Some([w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?]))
+        .ok_or_else(|| anyhow::anyhow!("{flag} {size:?}: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+    if parsed.iter().any(|&n| !(16..=8192).contains(&n)) {
+        anyhow::bail!("{flag} {size:?}: each side must be 16 to 8192");
+    }
+    Ok(parsed)
 }

@@ -131,10 +131,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     if !(fps.is_finite() && (1.0..=240.0).contains(&fps)) {
         anyhow::bail!("--fps {fps} is out of range: expected 1 to 240");
     }
-    let (w, h) = size
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
-        .ok_or_else(|| anyhow::anyhow!("--size {size:?}: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let [w, h] = super::parse_size("--size", size)?;
     let view = match view {
         "game" => None,
         "top" => Some(CameraPreset::Top),

@@ -9,6 +9,8 @@ pub fn run(
 ) -> anyhow::Result<()> {
     use crate::live::device_link::DeviceChoice;
     use crate::ui::window::{RehabApp, WindowOptions};
+    // The flags first: a wrong one is named whether or not there is a screen.
+    let window_size = super::parse_size("--window-size", &args.window_size)?.map(|n| n as f32);
     super::require_display(
         "Without a screen use the headless commands: `rehab check`, `rehab analyze --csv …`, \
          `rehab device --sim …`; or give the window a virtual display: `xvfb-run -a rehab`",
@@ -93,7 +95,7 @@ pub fn run(
     // The patient's window where it was last time (its screen), unless full screen.
     let mut viewport = egui::ViewportBuilder::default()
         .with_title("rehab")
-        .with_inner_size([1280.0, 720.0])
+        .with_inner_size(window_size)
         .with_fullscreen(args.fullscreen);
     if let Some(p) = crate::ui::window::WindowLayout::load(&options.data_dir).patient_position
         && !args.fullscreen

@@ -266,3 +266,4 @@ log-not-recorded-queue = NOT RECORDED: the haptic thread's command queue is full
 device-arm-measured = Arm: reconstructed from the hand and the upper-arm accelerometer
 device-arm-estimated = Arm: no accelerometer, elbow estimated as low as the hand allows (joint angles approximate)
 device-loop-stats = Device loop { $rate } Hz: p99 late { $p99 } µs, max { $max } µs, overruns { $overruns }, drops { $drops }
+haptic-thread-stats = Haptic thread { $ticks } ticks: overruns { $overruns }, max late { $late } µs, work { $work } µs

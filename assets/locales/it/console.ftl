@@ -265,3 +265,4 @@ log-not-recorded-queue = NON REGISTRATA: la coda dei comandi del thread aptico �
 device-arm-measured = Braccio: ricostruito dalla mano e dall'accelerometro sul braccio
 device-arm-estimated = Braccio: nessun accelerometro, gomito stimato il più in basso che la mano consente (angoli articolari approssimati)
 device-loop-stats = Ciclo del dispositivo { $rate } Hz: p99 ritardo { $p99 } µs, max { $max } µs, superamenti { $overruns }, scarti { $drops }
+haptic-thread-stats = Thread aptico { $ticks } cicli: superamenti { $overruns }, ritardo max { $late } µs, lavoro { $work } µs

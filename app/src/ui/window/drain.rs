@@ -204,13 +204,14 @@ impl RehabApp {
             return;
         }
         let h = self.haptic_stats;
-        self.console.device.haptic = format!(
-            "haptic thread {} ticks: overruns {}, max late {:.0} µs, work {:.1} µs",
-            h.ticks,
-            h.overruns,
-            h.lateness_max * 1e6,
-            h.work_mean * 1e6
-        );
+        let language = self.console.language;
+        let values = [
+            ("ticks", h.ticks.to_string()),
+            ("overruns", h.overruns.to_string()),
+            ("late", language.number(h.lateness_max * 1e6, 0)),
+            ("work", language.number(h.work_mean * 1e6, 1)),
+        ];
+        self.console.device.haptic = tr_with(language, "haptic-thread-stats", &values);
         if let Some(s) = &self.status {
             self.console.device.state = Some(s.state);
             self.console.device.cause = s.cause.clone();

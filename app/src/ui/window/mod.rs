@@ -114,6 +114,9 @@ pub struct RehabApp {
     haptic_stats: HapticStats,
     camera: Option<CameraPreset>,
     left_handed_view: bool,
+    /// The view choice's row as tall as it was drawn last frame (it wraps in a narrow view), so
+    /// the scene leaves it room.
+    view_row_height: f32,
     started_at: f64,
     done_seen_at: Option<f64>,
     /// Haptic time the running game started at, s (for the records' active time).
@@ -208,6 +211,7 @@ impl RehabApp {
             haptic_stats: HapticStats::default(),
             camera: None,
             left_handed_view: false,
+            view_row_height: 0.0,
             started_at: 0.0,
             done_seen_at: None,
             game_started_at: None,

@@ -20,7 +20,9 @@ impl RehabApp {
         }
         self.scene_ui(ui, snapshot.as_ref());
         let language = self.console.view_style.language;
-        ui.horizontal(|ui| {
+        // Wrapped where the view is narrow (the patient's half of an 800×600 window, Italian's
+        // longer names); its height tells the scene next frame how much room to leave.
+        let row = ui.horizontal_wrapped(|ui| {
             ui.label(tr(language, "view-choice"));
             for (p, name) in [
                 (None, tr(language, "view-game")),
@@ -45,6 +47,7 @@ impl RehabApp {
                 tr(language, "view-console-left"),
             );
         });
+        self.view_row_height = row.response.rect.height();
     }
 
     /// The game's first line of text (or the welcome) and the STOP button.
@@ -136,7 +139,8 @@ impl RehabApp {
     pub(super) fn scene_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
         // The view choice's row stays on screen below the scene.
         let mut rect = ui.available_rect_before_wrap();
-        let row = ui.spacing().interact_size.y + 2.0 * ui.spacing().item_spacing.y;
+        let one_row = ui.spacing().interact_size.y;
+        let row = self.view_row_height.max(one_row) + 2.0 * ui.spacing().item_spacing.y;
         rect.max.y = (rect.max.y - row).max(rect.min.y + 16.0);
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let span = tracing::trace_span!(target: "rehab_app::frame", "frame.scene_build").entered();
