@@ -267,3 +267,17 @@ device-arm-measured = Arm: reconstructed from the hand and the upper-arm acceler
 device-arm-estimated = Arm: no accelerometer, elbow estimated as low as the hand allows (joint angles approximate)
 device-loop-stats = Device loop { $rate } Hz: p99 late { $p99 } µs, max { $max } µs, overruns { $overruns }, drops { $drops }
 haptic-thread-stats = Haptic thread { $ticks } ticks: overruns { $overruns }, max late { $late } µs, work { $work } µs
+
+## The outcome of the program's actions (what they quote, the records' errors, stays as it came)
+
+outcome-prescribed = Prescribed { $name }
+outcome-not-prescribed = Not prescribed: { $error }
+outcome-path-saved = Path { $name } saved
+outcome-path-not-saved = Path not saved: { $error }
+outcome-report-written = Report written to { $file }
+outcome-no-report = No report: { $error }
+outcome-cannot-open = Cannot open { $file }: { $error }
+outcome-session-not-recorded = Session not in the records: { $error }
+outcome-diagnostics-stored = Diagnostics stored
+outcome-session-not-written = Session not written: { $error }
+outcome-records-unavailable = Records unavailable: { $error }

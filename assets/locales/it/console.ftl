@@ -266,3 +266,17 @@ device-arm-measured = Braccio: ricostruito dalla mano e dall'accelerometro sul b
 device-arm-estimated = Braccio: nessun accelerometro, gomito stimato il più in basso che la mano consente (angoli articolari approssimati)
 device-loop-stats = Ciclo del dispositivo { $rate } Hz: p99 ritardo { $p99 } µs, max { $max } µs, superamenti { $overruns }, scarti { $drops }
 haptic-thread-stats = Thread aptico { $ticks } cicli: superamenti { $overruns }, ritardo max { $late } µs, lavoro { $work } µs
+
+## L'esito delle azioni del programma
+
+outcome-prescribed = Prescritto { $name }
+outcome-not-prescribed = Non prescritto: { $error }
+outcome-path-saved = Percorso { $name } salvato
+outcome-path-not-saved = Percorso non salvato: { $error }
+outcome-report-written = Referto scritto in { $file }
+outcome-no-report = Nessun referto: { $error }
+outcome-cannot-open = Impossibile aprire { $file }: { $error }
+outcome-session-not-recorded = Sessione non nelle cartelle: { $error }
+outcome-diagnostics-stored = Diagnostica salvata
+outcome-session-not-written = Sessione non scritta: { $error }
+outcome-records-unavailable = Cartelle non disponibili: { $error }

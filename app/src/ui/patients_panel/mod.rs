@@ -86,7 +86,14 @@ impl PatientsPanel {
                 self.error = None;
                 self.program.reports_dir = data_dir.join("reports");
             }
-            Err(e) => self.error = Some(format!("records unavailable: {e}")),
+            Err(e) => {
+                let values = [("error", e.to_string())];
+                self.error = Some(crate::ui::tr_with(
+                    self.language,
+                    "outcome-records-unavailable",
+                    &values,
+                ));
+            }
         }
     }
 

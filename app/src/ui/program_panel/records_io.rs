@@ -5,6 +5,11 @@
 use super::*;
 
 impl ProgramPanel {
+    /// An outcome line in the panel's language, with its values as they came.
+    fn say(&self, id: &str, values: &[(&str, String)]) -> String {
+        crate::ui::tr_with(self.language, id, values)
+    }
+
     /// Stores the form's prescription (what Prescribe does); a refusal names the field.
     pub fn prescribe(&mut self, records: &mut Records, pseudonym: &str) {
         let choices = self.choices();
@@ -33,8 +38,14 @@ impl ProgramPanel {
             active: true,
         };
         self.outcome = Some(match records.add_prescription(pseudonym, &prescription) {
-            Ok(_) => (true, format!("prescribed {}", prescription.name)),
-            Err(e) => (false, format!("not prescribed: {e}")),
+            Ok(_) => (
+                true,
+                self.say("outcome-prescribed", &[("name", prescription.name.clone())]),
+            ),
+            Err(e) => (
+                false,
+                self.say("outcome-not-prescribed", &[("error", e.to_string())]),
+            ),
         });
         self.reload(records, pseudonym);
     }
@@ -46,9 +57,15 @@ impl ProgramPanel {
         self.outcome = Some(match records.add_taught_path(pseudonym, &name, &t.points) {
             Ok(_) => {
                 self.teaching = None;
-                (true, format!("path {name} saved"))
+                (
+                    true,
+                    self.say("outcome-path-saved", &[("name", name.clone())]),
+                )
             }
-            Err(e) => (false, format!("path not saved: {e}")),
+            Err(e) => (
+                false,
+                self.say("outcome-path-not-saved", &[("error", e.to_string())]),
+            ),
         });
         self.reload(records, pseudonym);
     }
@@ -72,11 +89,14 @@ impl ProgramPanel {
         )
         .and_then(|r| r.write(&dir));
         self.outcome = Some(match result {
-            Ok(_) => (
-                true,
-                format!("report written to {}", dir.join("report.pdf").display()),
+            Ok(_) => {
+                let file = dir.join("report.pdf").display().to_string();
+                (true, self.say("outcome-report-written", &[("file", file)]))
+            }
+            Err(e) => (
+                false,
+                self.say("outcome-no-report", &[("error", e.to_string())]),
             ),
-            Err(e) => (false, format!("no report: {e}")),
         });
         self.reload(records, pseudonym);
     }
@@ -96,7 +116,11 @@ impl ProgramPanel {
                     .spawn(move || child.wait());
             }
             Err(e) => {
-                self.outcome = Some((false, format!("cannot open {}: {e}", pdf.display())));
+                let values = [
+                    ("file", pdf.display().to_string()),
+                    ("error", e.to_string()),
+                ];
+                self.outcome = Some((false, self.say("outcome-cannot-open", &values)));
             }
         }
     }
@@ -127,7 +151,10 @@ impl ProgramPanel {
                     log: SessionLog::new(exercise),
                 });
             }
-            Err(e) => self.outcome = Some((false, format!("session not in the records: {e}"))),
+            Err(e) => {
+                let line = self.say("outcome-session-not-recorded", &[("error", e.to_string())]);
+                self.outcome = Some((false, line));
+            }
         }
     }
 
@@ -174,11 +201,12 @@ impl ProgramPanel {
         if result.is_ok() && s.log.kind() == GameKind::Diagnostics && s.log.completed() {
             result = records.add_diagnostics(&s.pseudonym, &diagnostics_of(s.log.measurements()));
             if result.is_ok() {
-                self.outcome = Some((true, "diagnostics stored".into()));
+                self.outcome = Some((true, self.say("outcome-diagnostics-stored", &[])));
             }
         }
         if let Err(e) = result {
-            self.outcome = Some((false, format!("session not written: {e}")));
+            let line = self.say("outcome-session-not-written", &[("error", e.to_string())]);
+            self.outcome = Some((false, line));
         } else if let Some(queue) = records.pending().filter(|q| !q.is_empty()) {
             self.outcome = Some((
                 false,
