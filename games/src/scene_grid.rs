@@ -4,12 +4,10 @@
 //! (BENCHMARKS.md, issue 20).
 
 use crate::scene::{Scene, Shape};
-use rehab_physics::grid::{POSITION_PLACES, on_grid};
+use rehab_physics::grid::{POSITION_PLACES, all_on_grid, on_grid};
 
 fn point(p: &mut [f64; 3]) {
-    for x in p {
-        *x = on_grid(*x, POSITION_PLACES);
-    }
+    all_on_grid(p, POSITION_PLACES);
 }
 
 fn length(x: &mut f64) {

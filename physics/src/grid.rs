@@ -16,6 +16,13 @@ pub fn on_grid(x: f64, places: i32) -> f64 {
     (x * scale).round() / scale + 0.0
 }
 
+/// Every value of `xs` on the grid of 2⁻`places` ([`on_grid`]).
+pub fn all_on_grid(xs: &mut [f64], places: i32) {
+    for x in xs {
+        *x = on_grid(*x, places);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

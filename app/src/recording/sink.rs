@@ -21,16 +21,20 @@ struct Pending {
     bytes: (usize, usize),
 }
 
-/// The high-rate streams' blocks being gathered, and when each is next written on its own.
-#[derive(Debug, Default)]
-struct Streams {
-    /// By per-message topic: the block, the block's topic, the next preview's log time.
-    blocks: BTreeMap<&'static str, (columns::BlockBuilder, &'static str, u64)>,
+/// A high-rate stream's block being gathered, and when it is next written on its own.
+#[derive(Debug)]
+struct Stream {
+    block: columns::BlockBuilder,
+    /// The block's topic.
+    topic: &'static str,
+    /// The next preview's log time, ns.
+    next_preview: u64,
 }
 
 pub(super) struct McapSink<W: Write + Seek> {
     writer: mcap::Writer<W>,
-    streams: Streams,
+    /// The streams recorded in blocks, by their per-message topic.
+    streams: BTreeMap<&'static str, Stream>,
     channels: BTreeMap<&'static str, u16>,
     sequence: u32,
     messages: u64,
@@ -119,7 +123,7 @@ impl<W: Write + Seek> McapSink<W> {
                 .map_err(mcap_err)?;
             channels.insert(t, id);
         }
-        let mut streams = Streams::default();
+        let mut streams = BTreeMap::new();
         let block_schema = writer
             .add_schema(
                 columns::SCHEMA_NAME,
@@ -139,7 +143,12 @@ impl<W: Write + Seek> McapSink<W> {
                 .add_channel(block_schema, topic, "protobuf", &metadata)
                 .map_err(mcap_err)?;
             channels.insert(topic, id);
-            streams.blocks.insert(of, (Default::default(), topic, 0));
+            let stream = Stream {
+                block: columns::BlockBuilder::default(),
+                topic,
+                next_preview: 0,
+            };
+            streams.insert(of, stream);
         }
         for c in foxglove_channels() {
             let schema = writer
@@ -177,19 +186,13 @@ impl<W: Write + Seek> McapSink<W> {
             path: path.to_owned(),
             message: e.to_string(),
         };
-        for (block, topic, _) in self.streams.blocks.values_mut() {
-            if let Some((t, bytes)) = block.take() {
-                Self::gather(
-                    &self.channels,
-                    &mut self.pending,
-                    &mut self.pending_bytes,
-                    &mut self.sequence,
-                    topic,
-                    t,
-                    &bytes,
-                );
-                self.messages += 1;
-            }
+        let blocks: Vec<(&'static str, u64, Vec<u8>)> = self
+            .streams
+            .values_mut()
+            .filter_map(|s| s.block.take().map(|(t, bytes)| (s.topic, t, bytes)))
+            .collect();
+        for (topic, t, bytes) in blocks {
+            self.write(topic, t, &bytes)?;
         }
         // A stable sort: within a channel the recorded order stays.
         self.pending.sort_by_key(|p| p.channel);
@@ -221,43 +224,20 @@ impl<W: Write + Seek> McapSink<W> {
         log_time: u64,
         data: &[u8],
     ) -> Result<(), RecordingError> {
-        if Self::gather(
-            &self.channels,
-            &mut self.pending,
-            &mut self.pending_bytes,
-            &mut self.sequence,
-            topic,
-            log_time,
-            data,
-        ) {
-            self.messages += 1;
-        }
-        Ok(())
-    }
-
-    /// Adds a message to the chunk being gathered; false for a topic this file has no channel of.
-    fn gather(
-        channels: &BTreeMap<&'static str, u16>,
-        pending: &mut Vec<Pending>,
-        pending_bytes: &mut Vec<u8>,
-        sequence: &mut u32,
-        topic: &str,
-        log_time: u64,
-        data: &[u8],
-    ) -> bool {
-        let Some(&channel) = channels.get(topic) else {
-            return false;
+        let Some(&channel) = self.channels.get(topic) else {
+            return Ok(());
         };
-        *sequence = sequence.wrapping_add(1);
-        let start = pending_bytes.len();
-        pending_bytes.extend_from_slice(data);
-        pending.push(Pending {
+        self.sequence = self.sequence.wrapping_add(1);
+        self.messages += 1;
+        let start = self.pending_bytes.len();
+        self.pending_bytes.extend_from_slice(data);
+        self.pending.push(Pending {
             channel,
-            sequence: *sequence,
+            sequence: self.sequence,
             log_time,
-            bytes: (start, pending_bytes.len()),
+            bytes: (start, self.pending_bytes.len()),
         });
-        true
+        Ok(())
     }
 
     /// Adds `message` to its stream's block, and writes it on its own channel too when a preview
@@ -271,15 +251,15 @@ impl<W: Write + Seek> McapSink<W> {
         message: &T,
         timed: bool,
     ) -> Result<(), RecordingError> {
-        let Some((block, _, next_preview)) = self.streams.blocks.get_mut(topic) else {
+        let Some(stream) = self.streams.get_mut(topic) else {
             return Ok(());
         };
-        block.push(t, message);
+        stream.block.push(t, message);
         if timed {
-            if t < *next_preview {
+            if t < stream.next_preview {
                 return Ok(());
             }
-            *next_preview = t + columns::preview_period_ns(topic);
+            stream.next_preview = t + columns::preview_period_ns(topic);
         }
         self.write(topic, t, &encode_cdr(message))
     }

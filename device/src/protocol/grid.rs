@@ -14,7 +14,7 @@ use super::{ArmJointsMsg, AssistanceMsg, DeviceStateMsg};
 
 /// Positions (device state, assistance references, starts and targets): 2⁻²⁰ m ≈ 0.95 µm
 /// (2⁻²⁰ rad ≈ 0.95 µrad on a rotary axis).
-pub use rehab_physics::grid::{POSITION_PLACES, on_grid};
+pub use rehab_physics::grid::{POSITION_PLACES, all_on_grid, on_grid};
 /// Velocities: 2⁻¹⁶ m/s ≈ 15 µm/s (rad/s).
 pub const VELOCITY_PLACES: i32 = 16;
 /// Forces (measured, rendered, motor): 2⁻¹² N ≈ 0.24 mN (N·m).
@@ -25,12 +25,6 @@ pub const ACCELERATION_PLACES: i32 = 12;
 /// Joint angles (the arm's, reconstructed or true): 2⁻²⁰ rad ≈ 0.95 µrad (004's accuracy is
 /// 8.3·10⁻³ rad).
 pub const ANGLE_PLACES: i32 = 20;
-
-fn all_on_grid<const N: usize>(v: &mut [f64; N], places: i32) {
-    for x in v {
-        *x = on_grid(*x, places);
-    }
-}
 
 impl DeviceStateMsg {
     /// This state with its readings on the protocol's grids (what a device publishes).

@@ -171,14 +171,11 @@ impl Column {
             });
         }
         let step = pow2(-self.places);
-        Ok(Self {
-            places: 0,
-            ..self.clone()
-        }
-        .integers(count, index)?
-        .into_iter()
-        .map(|k| k as f64 * step)
-        .collect())
+        Ok(self
+            .integers(count, index)?
+            .into_iter()
+            .map(|k| k as f64 * step)
+            .collect())
     }
 }
 

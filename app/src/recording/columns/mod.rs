@@ -105,13 +105,13 @@ pub fn preview_period_ns(topic: &str) -> u64 {
 }
 
 /// One row's values, pushed in its stream's column order.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct RowSink<'a> {
-    columns: Option<&'a mut Vec<Values>>,
+    columns: &'a mut Vec<Values>,
     index: usize,
 }
 
-/// A column's values as they are gathered.
+/// A column's values, as they are gathered and as a block gives them back.
 #[derive(Debug, Clone)]
 enum Values {
     Integers(Vec<i64>),
@@ -120,11 +120,10 @@ enum Values {
 
 impl RowSink<'_> {
     fn column(&mut self, make: impl FnOnce() -> Values) -> Option<&mut Values> {
-        let columns = self.columns.as_mut()?;
-        if columns.len() == self.index {
-            columns.push(make());
+        if self.columns.len() == self.index {
+            self.columns.push(make());
         }
-        let c = columns.get_mut(self.index);
+        let c = self.columns.get_mut(self.index);
         self.index += 1;
         c
     }
@@ -154,19 +153,13 @@ impl RowSink<'_> {
 /// One row's values, read back in its stream's column order.
 #[derive(Debug)]
 pub struct RowSource<'a> {
-    columns: &'a [Decoded],
+    columns: &'a [Values],
     row: usize,
     index: usize,
 }
 
-#[derive(Debug)]
-enum Decoded {
-    Integers(Vec<i64>),
-    Floats(Vec<f64>),
-}
-
 impl RowSource<'_> {
-    fn next(&mut self) -> Result<&Decoded, ColumnError> {
+    fn next(&mut self) -> Result<&Values, ColumnError> {
         let c = self
             .columns
             .get(self.index)
@@ -182,11 +175,11 @@ impl RowSource<'_> {
     pub fn int(&mut self) -> Result<i64, ColumnError> {
         let (index, row) = (self.index, self.row);
         match self.next()? {
-            Decoded::Integers(v) => v.get(row).copied().ok_or(ColumnError::MissingColumns {
+            Values::Integers(v) => v.get(row).copied().ok_or(ColumnError::MissingColumns {
                 got: index,
                 needed: index + 1,
             }),
-            Decoded::Floats(_) => Err(ColumnError::Malformed {
+            Values::Floats(_) => Err(ColumnError::Malformed {
                 column: index,
                 what: "a float column where an integer one belongs".into(),
             }),
@@ -204,12 +197,12 @@ impl RowSource<'_> {
     pub fn float(&mut self) -> Result<f64, ColumnError> {
         let (index, row) = (self.index, self.row);
         match self.next()? {
-            Decoded::Floats(v) => v.get(row).copied().ok_or(ColumnError::MissingColumns {
+            Values::Floats(v) => v.get(row).copied().ok_or(ColumnError::MissingColumns {
                 got: index,
                 needed: index + 1,
             }),
             // A float column whose values are all integers has a step of 1 (see `read_block`).
-            Decoded::Integers(v) => {
+            Values::Integers(v) => {
                 v.get(row)
                     .map(|&k| k as f64)
                     .ok_or(ColumnError::MissingColumns {
@@ -255,7 +248,7 @@ impl BlockBuilder {
             self.first_log_time = log_time;
         }
         let mut row = RowSink {
-            columns: Some(&mut self.columns),
+            columns: &mut self.columns,
             index: 0,
         };
         row.int(log_time as i64);
@@ -316,9 +309,9 @@ pub fn read_block<T: Columnar>(bytes: &[u8]) -> Result<Vec<(u64, T)>, BlockError
         // A float column with a step of 1 reads the same as an integer one (k × 2⁰ = k), so a
         // column is read as floats only where it has another step or bits.
         columns.push(if c.places != 0 || !c.bits.is_empty() {
-            Decoded::Floats(c.floats(count, i)?)
+            Values::Floats(c.floats(count, i)?)
         } else {
-            Decoded::Integers(c.integers(count, i)?)
+            Values::Integers(c.integers(count, i)?)
         });
     }
     (0..count)
@@ -395,7 +388,7 @@ mod tests {
         fn pushed<T: Columnar>(m: &T) -> usize {
             let mut columns = Vec::new();
             m.push(&mut RowSink {
-                columns: Some(&mut columns),
+                columns: &mut columns,
                 index: 0,
             });
             columns.len()
