@@ -313,6 +313,17 @@ fn the_therapist_measures_teaches_prescribes_starts_and_reports() {
         h.query_by_label_contains("x: range 0.240").is_some(),
         "the diagnostics are on the page"
     );
+    // In the console's language, with its decimal mark.
+    h.state_mut().0.language = rehab_games::language::Language::Italian;
+    h.run();
+    h.run();
+    assert!(
+        h.query_by_label_contains("x: escursione 0,240").is_some(),
+        "the diagnostics' line is not in Italian"
+    );
+    h.state_mut().0.language = rehab_games::language::Language::English;
+    h.run();
+    h.run();
 
     // Teach a path of three via points and save it.
     h.get_by_label("Teach a new path").click();

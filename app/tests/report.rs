@@ -15,6 +15,7 @@ use rehab_app::clinic::report::{period_report, session_report};
 use rehab_app::recording::reader::Recording;
 use rehab_games::activity::Activity;
 use rehab_games::exercise::Exercise;
+use rehab_games::language::Language;
 use rehab_games::plan::SessionPlan;
 use std::path::{Path, PathBuf};
 
@@ -37,7 +38,7 @@ fn scratch(name: &str) -> PathBuf {
 fn a_session_report_has_its_plots_and_table_and_its_page_matches_the_golden_image() {
     let file = data("data/clock_golden.mcap");
     let recording = Recording::read(&file).unwrap();
-    let report = session_report(&recording, &file).unwrap();
+    let report = session_report(&recording, &file, Language::English).unwrap();
     let out = scratch("session");
     let written = report.write(&out).unwrap();
     assert_eq!(written.len(), 3, "{written:?}");
@@ -158,7 +159,7 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
         }],
     )
     .unwrap();
-    let report = period_report(&mut r, "R-7", &today, &today, false).unwrap();
+    let report = period_report(&mut r, "R-7", (&today, &today), false, Language::English).unwrap();
     let html = report.html().unwrap();
     for section in [
         "Adherence",
@@ -180,7 +181,30 @@ fn a_period_report_from_the_records_and_its_blinded_form() {
             .indicators
             .is_some()
     );
-    let blinded = period_report(&mut r, "R-7", &today, &today, true).unwrap();
+    // The same report in Italian: its words, its dates day first.
+    let italian = period_report(&mut r, "R-7", (&today, &today), false, Language::Italian)
+        .unwrap()
+        .html()
+        .unwrap();
+    let day_first = format!("{}/{}/{}", &today[8..10], &today[5..7], &today[..4]);
+    for section in [
+        "Aderenza",
+        "sedute completate: 1 su 1 previste (100 %)",
+        "Sedute",
+        "Ultima seduta",
+        "oltre la MDC",
+        "Diagnostica: escursione e forza massima",
+        "Scale cliniche",
+        "gruppo di studio robot-arm",
+        "<td>0,210</td>",
+        &format!("Periodo dal {day_first} al {day_first}"),
+    ] {
+        assert!(
+            italian.contains(section),
+            "no {section:?} in the Italian report"
+        );
+    }
+    let blinded = period_report(&mut r, "R-7", (&today, &today), true, Language::English).unwrap();
     let html = blinded.html().unwrap();
     assert!(
         !html.contains("robot-arm"),
@@ -246,13 +270,13 @@ fn a_period_report_follows_the_muscles_and_the_joints_across_sessions() {
         )
         .unwrap();
     }
-    let report = period_report(&mut r, "E-1", &today, &today, false).unwrap();
+    let report = period_report(&mut r, "E-1", (&today, &today), false, Language::English).unwrap();
     let html = report.html().unwrap();
     assert!(
         html.contains("Muscle activity across sessions (EMG)"),
         "{html}"
     );
-    assert!(html.contains("co contraction triceps/biceps"));
+    assert!(html.contains("co-contraction, triceps / biceps"), "{html}");
     let stored = r.sessions("E-1", None, None).unwrap()[0]
         .indicators
         .clone()
@@ -262,7 +286,7 @@ fn a_period_report_follows_the_muscles_and_the_joints_across_sessions() {
     assert!(emg.contains_key("co_contraction.posterior_deltoid/pectoralis"));
     // The arm reconstructed on the planar robot: its joints across the sessions too.
     assert!(html.contains("The arm's joints across sessions"), "{html}");
-    assert!(html.contains("elbow flexion rom"), "{html}");
+    assert!(html.contains("elbow flexion, range of motion"), "{html}");
     let joints = stored["joints"].as_object().unwrap();
     assert!(
         joints["elbow_flexion.rom"].as_f64().unwrap() > 0.0,
@@ -275,4 +299,78 @@ fn a_period_report_follows_the_muscles_and_the_joints_across_sessions() {
     let files = report.write(&out.join("report")).unwrap();
     assert!(files.iter().any(|f| f.ends_with("emg_trends.csv")));
     assert!(files.iter().any(|f| f.ends_with("joints_trends.csv")));
+    // The CSV keeps the records' keys, for a script to look up.
+    let csv = std::fs::read_to_string(out.join("report/joints_trends.csv")).unwrap();
+    assert!(csv.contains("\nelbow_flexion.rom,2,"), "{csv}");
+}
+
+/// `rehab report --language it`: the PDF's and the HTML's words, decimal marks and dates in
+/// Italian; the CSV files the same as the English report's (data for scripts).
+#[test]
+fn a_report_in_italian_through_the_binary_and_its_csv_unchanged() {
+    let file = data("data/clock_golden.mcap");
+    let run = |language: &str| {
+        let out = scratch(&format!("language_{language}"));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_rehab"))
+            .arg("report")
+            .arg(&file)
+            .args(["--language", language, "--png"])
+            .arg("--out")
+            .arg(&out)
+            .env("RUST_LOG", "warn")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (en, it) = (run("en"), run("it"));
+    let html = std::fs::read_to_string(it.join("report.html")).unwrap();
+    for words in [
+        "<html lang=\"it\">",
+        "Referto della seduta",
+        "Traiettorie della mano sulle traiettorie desiderate",
+        "Profili di velocità, medi per direzione",
+        "<th>verso</th>",
+        "Indicatori per direzione",
+        "su 1</td>",
+    ] {
+        assert!(html.contains(words), "no {words:?} in the Italian report");
+    }
+    assert!(
+        !html.contains("Hand paths"),
+        "English left in the Italian report"
+    );
+    // A decimal comma in the table's cells (the indicators have three decimals).
+    let cells: Vec<&str> = html.split("<td>").skip(1).collect();
+    assert!(
+        cells.iter().any(|c| c.starts_with("0,")) && !cells.iter().any(|c| c.starts_with("0.")),
+        "the table's numbers are not written the Italian way"
+    );
+    // The date of the recording, day first.
+    let start = Recording::read(&file).unwrap().header.unwrap().start_time;
+    let (y, m, d) = (&start[..4], &start[5..7], &start[8..10]);
+    assert!(html.contains(&format!("{d}/{m}/{y}")), "no Italian date");
+    assert_eq!(
+        std::fs::read(en.join("indicators.csv")).unwrap(),
+        std::fs::read(it.join("indicators.csv")).unwrap(),
+        "the CSV differs with the report's language"
+    );
+    // The printed page differs from the English one (its words do).
+    assert_ne!(
+        std::fs::read(en.join("page_1.png")).unwrap(),
+        std::fs::read(it.join("page_1.png")).unwrap()
+    );
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_rehab"))
+        .arg("report")
+        .arg(&file)
+        .args(["--language", "xx", "--out"])
+        .arg(scratch("language_xx"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("en, it"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
 }

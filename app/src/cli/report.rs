@@ -27,6 +27,10 @@ pub struct ReportArgs {
     /// Also write each printed page as PNG (page_1.png, …).
     #[arg(long)]
     pub png: bool,
+    /// The language of the PDF and the HTML (`en`, `it`): their words, decimal marks and dates.
+    /// The CSV files are in English whatever it is.
+    #[arg(long, default_value_t = rehab_games::language::Language::English)]
+    pub language: rehab_games::language::Language,
 }
 
 /// Writes the report and prints the files.
@@ -43,7 +47,7 @@ pub fn run(args: &ReportArgs, choice: &super::RecordsChoice) -> anyhow::Result<(
     let report = match (recording, patient) {
         (Some(file), _) => {
             let recording = crate::recording::reader::Recording::read(file)?;
-            crate::clinic::report::session_report(&recording, file)?
+            crate::clinic::report::session_report(&recording, file, args.language)?
         }
         (None, Some(pseudonym)) => {
             let mut records = choice.open()?;
@@ -55,7 +59,13 @@ pub fn run(args: &ReportArgs, choice: &super::RecordsChoice) -> anyhow::Result<(
                 Some(f) => f.to_owned(),
                 None => records.days_before(&to, 27)?,
             };
-            crate::clinic::report::period_report(&mut records, pseudonym, &from, &to, blinded)?
+            crate::clinic::report::period_report(
+                &mut records,
+                pseudonym,
+                (&from, &to),
+                blinded,
+                args.language,
+            )?
         }
         (None, None) => anyhow::bail!("give a recording (FILE.mcap) or --patient ID"),
     };

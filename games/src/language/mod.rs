@@ -129,6 +129,10 @@ impl Language {
                     "en/console.ftl",
                     include_str!("../../../assets/locales/en/console.ftl"),
                 ),
+                (
+                    "en/report.ftl",
+                    include_str!("../../../assets/locales/en/report.ftl"),
+                ),
             ],
             Self::Italian => &[
                 (
@@ -138,6 +142,10 @@ impl Language {
                 (
                     "it/console.ftl",
                     include_str!("../../../assets/locales/it/console.ftl"),
+                ),
+                (
+                    "it/report.ftl",
+                    include_str!("../../../assets/locales/it/report.ftl"),
                 ),
                 (
                     "it/parameters.ftl",
@@ -336,6 +344,16 @@ pub fn catalogue_text(language: Language, english: &str) -> String {
 /// The message `id` in `language` (see [`Translations::text`]).
 pub fn text(language: Language, id: &str) -> String {
     Translations::get().text(language, id)
+}
+
+/// The message `id` in `language` (English where that language lacks it), or `None` where no
+/// language has it: for names made at run time (an indicator's parts), which have words of their
+/// own to fall back on.
+pub fn text_if_known(language: Language, id: &str) -> Option<String> {
+    let t = Translations::get();
+    [language, Language::English]
+        .into_iter()
+        .find_map(|l| t.bundle(l)?.format(id, None))
 }
 
 /// A phrase in `language` (see [`Translations::phrase`]).

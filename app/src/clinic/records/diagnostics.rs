@@ -3,6 +3,38 @@
 
 use super::*;
 
+/// Progress of one diagnostic quantity: the first and the latest measurement and the change in
+/// % of the first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// First measured value.
+    pub first: f64,
+    /// Latest measured value.
+    pub latest: f64,
+    /// (latest − first) / first × 100 (`None` when the first is 0).
+    pub change_percent: Option<f64>,
+}
+
+impl Progress {
+    fn of(first: f64, latest: f64) -> Self {
+        Self {
+            first,
+            latest,
+            change_percent: (first != 0.0).then(|| (latest - first) / first * 100.0),
+        }
+    }
+
+    /// The change as a reader sees it: `+12 %`, or `–` when the first was 0.
+    pub fn change_text(&self) -> String {
+        self.change_percent
+            .map_or("–".to_owned(), |c| format!("{c:+.0} %"))
+    }
+}
+
+/// One axis's diagnostics, latest against the first: (axis, range of motion, maximum force in the
+/// positive direction, in the negative).
+pub type AxisProgress = (String, Progress, Progress, Progress);
+
 impl Records {
     /// Stores diagnostics of a patient (all in one transaction).
     pub fn add_diagnostics(
@@ -63,10 +95,7 @@ impl Records {
 
     /// Progress per axis since the first diagnostic: (axis, range of motion, max force +,
     /// max force −), each as % change from the first measurement.
-    pub fn diagnostic_progress(
-        &self,
-        pseudonym: &str,
-    ) -> Result<Vec<(String, Progress, Progress, Progress)>, RecordError> {
+    pub fn diagnostic_progress(&self, pseudonym: &str) -> Result<Vec<AxisProgress>, RecordError> {
         let all = self.diagnostics(pseudonym)?;
         let mut axes: Vec<String> = Vec::new();
         for d in &all {

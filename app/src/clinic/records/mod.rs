@@ -20,6 +20,7 @@ mod export;
 mod patient;
 mod session_rows;
 
+pub use diagnostics::{AxisProgress, Progress};
 pub use patient::Patient;
 pub use session_rows::SessionKey;
 
@@ -251,28 +252,6 @@ impl Diagnostic {
             }
         }
         Ok(())
-    }
-}
-
-/// Progress of one diagnostic quantity: the first and the latest measurement and the change in
-/// % of the first.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Progress {
-    /// First measured value.
-    pub first: f64,
-    /// Latest measured value.
-    pub latest: f64,
-    /// (latest − first) / first × 100 (`None` when the first is 0).
-    pub change_percent: Option<f64>,
-}
-
-impl Progress {
-    fn of(first: f64, latest: f64) -> Self {
-        Self {
-            first,
-            latest,
-            change_percent: (first != 0.0).then(|| (latest - first) / first * 100.0),
-        }
     }
 }
 

@@ -8,6 +8,10 @@
 //! 150 dpi, [`page::render`]), one self-contained HTML file (the same tables as text, the plots as
 //! inline PNG images) and CSV. A blinded report hides the study group (ids are pseudonymous
 //! everywhere).
+//!
+//! The PDF and the HTML are in the therapist's language (`report.ftl`: its words, its decimal
+//! mark, its dates); the CSV files stay in English with decimal points, whatever the language:
+//! they are data, read by scripts and spreadsheets that must not depend on who wrote them.
 
 pub mod page;
 mod period;
@@ -23,6 +27,7 @@ use crate::recording::reader::Recording;
 use base64::Engine as _;
 use page::{Block, Plot, Series};
 use rehab_games::event::EventKind;
+use rehab_games::language::{Language, Phrase, phrase};
 use rehab_games::metrics::hand::HandOptions;
 use rehab_games::metrics::mdc::default_mdc;
 use std::collections::BTreeMap;
@@ -62,6 +67,8 @@ pub struct Report {
     pub blocks: Vec<Block>,
     /// CSV files: (file name, content).
     pub csv: Vec<(String, String)>,
+    /// The language of the printed and HTML report.
+    pub language: Language,
 }
 
 /// The eight directions in the clock's order.
@@ -97,12 +104,69 @@ fn csv_of(header: &[String], rows: &[Vec<String>]) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
-fn fmt(x: f64, decimals: usize) -> String {
-    if x.is_finite() {
-        format!("{x:.decimals$}")
+/// `x` with `decimals` decimals in the language's way; "–" when it is not finite.
+fn fmt(language: Language, x: f64, decimals: u8) -> String {
+    language.number(x, decimals)
+}
+
+/// The report's message `id` in `language`.
+fn word(language: Language, id: &str) -> String {
+    rehab_games::language::text(language, id)
+}
+
+/// A phrase of the report in `language`.
+fn say(language: Language, p: Phrase) -> String {
+    phrase(language, &p)
+}
+
+/// `p` with its placeable `side` the word for the side (`left`, `right`) in the report's
+/// language, or the record's word as it is.
+fn with_side(p: Phrase, side: &str) -> Phrase {
+    match side {
+        "left" | "right" => p.message("side", &format!("side-{side}")),
+        other => p.words("side", other),
+    }
+}
+
+/// A table's heading row: the report's messages `ids` in `language`.
+fn heads(language: Language, ids: &[&str]) -> Vec<String> {
+    ids.iter().map(|id| word(language, id)).collect()
+}
+
+/// A change from `first` to `last` in per cent (`+12 %`), "–" from 0.
+fn change(first: f64, last: f64) -> String {
+    if first != 0.0 {
+        format!("{:+.0} %", (last - first) / first * 100.0)
     } else {
         "–".into()
     }
+}
+
+/// One of the clock's directions (`NE`) in `language` (`NE`, Italian's `NE`; `SW`: `SO`).
+fn direction_name(language: Language, direction: &str) -> String {
+    rehab_games::language::text_if_known(
+        language,
+        &format!("report-compass-{}", direction.to_lowercase()),
+    )
+    .unwrap_or_else(|| direction.to_owned())
+}
+
+/// An indicator's name as the records keep it (`elbow_flexion.rom`,
+/// `co_contraction.triceps/biceps`) in words of `language`: each part its `report-term-*`
+/// message where there is one (a muscle's channel name has none and stays), the first part's
+/// qualifier after a comma ("elbow flexion, range of motion").
+fn indicator_name(language: Language, key: &str) -> String {
+    let term = |part: &str| {
+        rehab_games::language::text_if_known(
+            language,
+            &format!("report-term-{}", part.replace('_', "-")),
+        )
+        .unwrap_or_else(|| part.replace('_', " "))
+    };
+    key.split('.')
+        .map(|part| part.split('/').map(term).collect::<Vec<_>>().join(" / "))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The indicators of a recording as the records keep them: a clock game's
@@ -196,18 +260,30 @@ fn direction_means(
         .collect()
 }
 
-/// The indicators a period report follows across sessions: (key, heading with unit, scale).
+/// The indicators a period report follows across sessions: (key, message of its heading with
+/// unit, scale).
 const TREND_INDICATORS: [(&str, &str, f64); 4] = [
-    ("duration_s", "time to target (s)", 1.0),
-    ("path_length_ratio", "path length ratio", 1.0),
-    ("speed_metric", "speed metric", 1.0),
-    ("peak_speed_m_s", "peak speed (m/s)", 1.0),
+    ("duration_s", "report-trend-time", 1.0),
+    ("path_length_ratio", "report-trend-path-ratio", 1.0),
+    ("speed_metric", "report-trend-speed-metric", 1.0),
+    ("peak_speed_m_s", "report-trend-peak-speed", 1.0),
+];
+
+/// The headings of [`COLUMNS`] (the session analysis's indicators), as the report's messages.
+const COLUMN_HEADS: [&str; 7] = [
+    "report-column-time",
+    "report-column-aim",
+    "report-column-nmd",
+    "report-column-speed-metric",
+    "report-column-peaks",
+    "report-column-sparc",
+    "report-column-path-ratio",
 ];
 
 impl Report {
     /// The printed pages (RGB, [`page::PAGE_WIDTH`] × [`page::PAGE_HEIGHT`]).
     pub fn pages(&self) -> Result<Vec<image::RgbImage>, ReportError> {
-        page::render(&self.blocks, &self.footer)?
+        page::render(&self.blocks, &self.footer, self.language)?
             .into_iter()
             .map(|raw| {
                 image::RgbImage::from_raw(page::PAGE_WIDTH, page::PAGE_HEIGHT, raw)
@@ -249,13 +325,14 @@ impl Report {
         };
         let mut out = String::new();
         out.push_str(&format!(
-            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n\
+            "<!DOCTYPE html>\n<html lang=\"{}\"><head><meta charset=\"utf-8\"><title>{}</title>\n\
              <style>body{{font-family:Ubuntu,Arial,sans-serif;max-width:60em;margin:2em auto;color:#111}}\
              table{{border-collapse:collapse;margin:0.5em 0}}th,td{{border-bottom:1px solid #ccc;\
              padding:0.25em 0.8em;text-align:left}}th{{background:#eef0f3}}img{{max-width:100%}}\
              h2{{border-bottom:1px solid #aaa;margin-top:1.5em}}\
              @media print{{body{{margin:0}}h2{{break-after:avoid}}img,table{{break-inside:avoid}}}}\
              </style></head><body>\n",
+            self.language.code(),
             esc(&self.title)
         ));
         for b in &self.blocks {
@@ -280,7 +357,7 @@ impl Report {
                 }
                 Block::Plot(p) => {
                     let width = 1060;
-                    let raw = page::render_plot(p, width)?;
+                    let raw = page::render_plot(p, width, self.language)?;
                     let mut png = Vec::new();
                     let image =
                         image::RgbImage::from_raw(width, p.height, raw).ok_or_else(|| {

@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
+use rehab_games::language::{Language, Phrase, phrase};
 use std::sync::Once;
 
 /// Page size at 150 dpi: A4 (210 × 297 mm).
@@ -126,8 +127,13 @@ fn block_height(block: &Block) -> u32 {
     }
 }
 
-/// Lays the blocks out on pages and draws them; returns the pages as RGB bitmaps.
-pub fn render(blocks: &[Block], footer: &str) -> Result<Vec<Vec<u8>>, DrawError> {
+/// Lays the blocks out on pages and draws them (the footer's page numbers and the plots' ticks
+/// in `language`); returns the pages as RGB bitmaps.
+pub fn render(
+    blocks: &[Block],
+    footer: &str,
+    language: Language,
+) -> Result<Vec<Vec<u8>>, DrawError> {
     register_fonts();
     // Split into pages.
     let usable = PAGE_HEIGHT as i32 - 2 * MARGIN - 40;
@@ -154,11 +160,17 @@ pub fn render(blocks: &[Block], footer: &str) -> Result<Vec<Vec<u8>>, DrawError>
     pages
         .iter()
         .enumerate()
-        .map(|(i, page)| draw_page(page, &format!("{footer} — page {} of {count}", i + 1)))
+        .map(|(i, page)| {
+            let footer = Phrase::new("report-page")
+                .words("footer", footer)
+                .count("page", i + 1)
+                .count("pages", count);
+            draw_page(page, &phrase(language, &footer), language)
+        })
         .collect()
 }
 
-fn draw_page(blocks: &[&Block], footer: &str) -> Result<Vec<u8>, DrawError> {
+fn draw_page(blocks: &[&Block], footer: &str, language: Language) -> Result<Vec<u8>, DrawError> {
     let mut buffer = vec![255u8; (PAGE_WIDTH * PAGE_HEIGHT * 3) as usize];
     {
         let backend = BitMapBackend::with_buffer_and_format(&mut buffer, (PAGE_WIDTH, PAGE_HEIGHT))
@@ -166,7 +178,7 @@ fn draw_page(blocks: &[&Block], footer: &str) -> Result<Vec<u8>, DrawError> {
         let root = backend.into_drawing_area();
         let mut y = MARGIN;
         for b in blocks {
-            draw_block(&root, b, y)?;
+            draw_block(&root, b, y, language)?;
             y += block_height(b) as i32;
         }
         root.draw(&Text::new(
@@ -184,6 +196,7 @@ fn draw_block(
     root: &DrawingArea<BitMapBackend<'_>, Shift>,
     block: &Block,
     y: i32,
+    language: Language,
 ) -> Result<(), DrawError> {
     let width = PAGE_WIDTH as i32 - 2 * MARGIN;
     match block {
@@ -221,7 +234,7 @@ fn draw_block(
         Block::Table(header, rows) => draw_table(root, header, rows, y, width),
         Block::Plot(p) => {
             let area = root.clone().shrink((MARGIN, y), (width as u32, p.height));
-            draw_plot(&area, p)
+            draw_plot(&area, p, language)
         }
     }
 }
@@ -372,7 +385,11 @@ fn draw_series(
     Ok(())
 }
 
-fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Result<(), DrawError> {
+fn draw_plot(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    plot: &Plot,
+    language: Language,
+) -> Result<(), DrawError> {
     let ((x0, x1), (y0, y1), x_labels) = plot_ranges(area, plot);
     let mut chart = ChartBuilder::on(area)
         .caption(
@@ -402,10 +419,10 @@ fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Resul
                     String::new()
                 }
             } else {
-                tick_label(*v)
+                tick_label(*v, language)
             }
         })
-        .y_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v, language))
         .draw()
         .map_err(draw_error)?;
     draw_series(&mut chart, plot)?;
@@ -431,22 +448,22 @@ fn draw_plot(area: &DrawingArea<BitMapBackend<'_>, Shift>, plot: &Plot) -> Resul
     Ok(())
 }
 
-/// An axis tick's text: up to three decimals, no "-0".
-fn tick_label(v: f64) -> String {
+/// An axis tick's text: up to three decimals, no "-0", the language's decimal mark.
+fn tick_label(v: f64, language: Language) -> String {
     let s = format!("{v:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_owned() }
+    language.with_decimal_mark(if s == "-0" { "0".into() } else { s.to_owned() })
 }
 
 /// A plot alone as an RGB bitmap (for the HTML report).
-pub fn render_plot(plot: &Plot, width: u32) -> Result<Vec<u8>, DrawError> {
+pub fn render_plot(plot: &Plot, width: u32, language: Language) -> Result<Vec<u8>, DrawError> {
     register_fonts();
     let mut buffer = vec![255u8; (width * plot.height * 3) as usize];
     {
         let backend = BitMapBackend::with_buffer_and_format(&mut buffer, (width, plot.height))
             .map_err(draw_error)?;
         let root = backend.into_drawing_area();
-        draw_plot(&root, plot)?;
+        draw_plot(&root, plot, language)?;
         root.present().map_err(draw_error)?;
     }
     Ok(buffer)

@@ -11,49 +11,57 @@ use crate::clinic::records::therapy::{Adherence, SessionRecord};
 /// CSV files: (file name, content).
 type Csv = Vec<(String, String)>;
 
-/// The report over a period from the records. Sessions whose indicators were not stored yet are
-/// analysed from their recordings (and stored).
+/// The report over a period from the records, in `language`. Sessions whose indicators were not
+/// stored yet are analysed from their recordings (and stored).
 pub fn period_report(
     records: &mut Records,
     pseudonym: &str,
-    from: &str,
-    to: &str,
+    (from, to): (&str, &str),
     blinded: bool,
+    language: Language,
 ) -> Result<Report, ReportError> {
+    let l = language;
     let patient = records.patient(pseudonym)?;
     let mut problems = Vec::new();
     analyse_pending(records, pseudonym, from, to, &mut problems)?;
     let sessions = records.sessions(pseudonym, Some(from), Some(to))?;
     check_present(&sessions, &mut problems);
     let adherence = records.adherence(pseudonym, from, to)?;
-    let title = format!("Progress report — patient {pseudonym}");
-    let mut blocks = header(&title, &patient, &adherence, from, to, blinded);
+    let title = say(
+        l,
+        Phrase::new("report-period-title").words("patient", pseudonym),
+    );
+    let period = (l.date(from), l.date(to));
+    let mut blocks = header(&title, &patient, &adherence, &period, blinded, l);
     let mut csv = Vec::new();
-    sessions_section(&sessions, &mut blocks, &mut csv);
+    sessions_section(&sessions, l, &mut blocks, &mut csv);
     let after_sessions = blocks.len();
-    indicator_trends(&sessions, &mut blocks, &mut csv);
-    emg_trends(&sessions, &mut blocks, &mut csv);
-    joint_trends(&sessions, &mut blocks, &mut csv);
-    latest_session(&sessions, &mut blocks, &mut problems);
+    indicator_trends(&sessions, l, &mut blocks, &mut csv);
+    emg_trends(&sessions, l, &mut blocks, &mut csv);
+    joint_trends(&sessions, l, &mut blocks, &mut csv);
+    latest_session(&sessions, l, &mut blocks, &mut problems);
     if !problems.is_empty() {
         problems.dedup();
-        let text = Block::Text(format!(
-            "Recordings that could not be used: {}.",
-            problems.join("; ")
-        ));
-        blocks.insert(after_sessions, text);
+        let text = Phrase::new("report-unusable").words("list", problems.join("; "));
+        blocks.insert(after_sessions, Block::Text(say(l, text)));
     }
-    diagnostics_section(records, pseudonym, from, to, &mut blocks, &mut csv)?;
-    scales_section(records, pseudonym, from, to, &mut blocks, &mut csv)?;
+    diagnostics_section(records, pseudonym, (from, to), l, &mut blocks, &mut csv)?;
+    scales_section(records, pseudonym, (from, to), l, &mut blocks, &mut csv)?;
+    let footer = Phrase::new(if blinded {
+        "report-period-footer-blinded"
+    } else {
+        "report-period-footer"
+    })
+    .words("title", &title)
+    .words("from", &period.0)
+    .words("to", &period.1)
+    .words("version", env!("CARGO_PKG_VERSION"));
     Ok(Report {
-        footer: format!(
-            "{title}, {from} to {to}{}; rehab {}",
-            if blinded { " (blinded)" } else { "" },
-            env!("CARGO_PKG_VERSION")
-        ),
+        footer: say(l, footer),
         title,
         blocks,
         csv,
+        language,
     })
 }
 
@@ -76,74 +84,106 @@ fn analyse_pending(
     Ok(())
 }
 
-/// The title, the period, the patient and the adherence.
+/// The title, the period (`(from, to)` in the language's dates), the patient and the adherence.
 fn header(
     title: &str,
     patient: &Patient,
     adherence: &Adherence,
-    from: &str,
-    to: &str,
+    (from, to): &(String, String),
     blinded: bool,
+    l: Language,
 ) -> Vec<Block> {
+    let date = |d: &Option<String>| d.as_deref().map_or("–".to_owned(), |d| l.date(d));
+    let who = match (&patient.study_group, blinded) {
+        (Some(g), false) => Phrase::new("report-patient-group").words("group", g),
+        _ => Phrase::new("report-patient"),
+    };
+    let who = with_side(who, &patient.affected_side);
+    let ratio = adherence.ratio().map_or_else(
+        || word(l, "report-no-prescription"),
+        |r| format!("{} %", fmt(l, r * 100.0, 0)),
+    );
+    let adherence = Phrase::new("report-adherence")
+        .count("completed", adherence.completed)
+        .number("planned", adherence.planned, 0)
+        .words("ratio", ratio)
+        .count("started", adherence.started)
+        .number("minutes", adherence.active_minutes, 0);
     vec![
         Block::Title(title.to_owned()),
-        Block::Text(format!("Period {from} to {to}")),
-        Block::Text(format!(
-            "Affected side {}; stroke {}; admitted {}{}",
-            patient.affected_side,
-            patient.stroke_date.as_deref().unwrap_or("–"),
-            patient.admission_date.as_deref().unwrap_or("–"),
-            match (&patient.study_group, blinded) {
-                (Some(g), false) => format!("; study group {g}"),
-                _ => String::new(),
-            }
+        Block::Text(say(
+            l,
+            Phrase::new("report-period")
+                .words("from", from)
+                .words("to", to),
         )),
-        Block::Heading("Adherence".into()),
-        Block::Text(format!(
-            "sessions completed: {} of {:.0} planned ({}); started: {}; {:.0} active minutes",
-            adherence.completed,
-            adherence.planned,
-            adherence
-                .ratio()
-                .map_or("no prescription in the period".into(), |r| format!(
-                    "{:.0} %",
-                    r * 100.0
-                )),
-            adherence.started,
-            adherence.active_minutes
+        Block::Text(say(
+            l,
+            who.words("stroke", date(&patient.stroke_date))
+                .words("admitted", date(&patient.admission_date)),
         )),
+        Block::Heading(word(l, "report-adherence-heading")),
+        Block::Text(say(l, adherence)),
     ]
 }
 
 /// The sessions of the period, one row each.
-fn sessions_section(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &mut Csv) {
-    let head: Vec<String> = ["date", "game", "status", "active min", "cycles"]
-        .map(str::to_owned)
-        .to_vec();
-    let rows: Vec<Vec<String>> = sessions
-        .iter()
-        .map(|s| {
-            vec![
-                s.started.get(..16).unwrap_or(&s.started).replace('T', " "),
-                s.game.clone(),
-                format!("{:?}", s.status).to_lowercase(),
-                fmt(s.active_seconds / 60.0, 1),
-                format!("{} of {}", s.cycles_done, s.cycles_planned),
-            ]
-        })
-        .collect();
-    blocks.push(Block::Heading("Sessions".into()));
-    if rows.is_empty() {
-        blocks.push(Block::Text("No sessions in the period.".into()));
+fn sessions_section(
+    sessions: &[SessionRecord],
+    language: Language,
+    blocks: &mut Vec<Block>,
+    csv: &mut Csv,
+) {
+    let table = |l: Language| {
+        let head = heads(
+            l,
+            &[
+                "report-date",
+                "report-game",
+                "report-status",
+                "report-active-minutes",
+                "report-cycles",
+            ],
+        );
+        let rows: Vec<Vec<String>> = sessions
+            .iter()
+            .map(|s| {
+                let status = format!("{:?}", s.status).to_lowercase();
+                vec![
+                    l.date(&s.started.get(..16).unwrap_or(&s.started).replace('T', " ")),
+                    s.game.clone(),
+                    word(l, &format!("report-status-{status}")),
+                    fmt(l, s.active_seconds / 60.0, 1),
+                    say(
+                        l,
+                        Phrase::new("report-of")
+                            .count("done", s.cycles_done)
+                            .count("total", s.cycles_planned),
+                    ),
+                ]
+            })
+            .collect();
+        (head, rows)
+    };
+    blocks.push(Block::Heading(word(language, "report-sessions-heading")));
+    if sessions.is_empty() {
+        blocks.push(Block::Text(word(language, "report-no-sessions")));
     } else {
-        blocks.push(Block::Table(head.clone(), rows.clone()));
+        let (head, rows) = table(language);
+        blocks.push(Block::Table(head, rows));
+        let (head, rows) = table(Language::English);
         csv.push(("sessions.csv".to_owned(), csv_of(&head, &rows)));
     }
 }
 
 /// Each direction's indicators across the analysed sessions: a plot of the first, a table of all
 /// with the change and whether it exceeds the MDC.
-fn indicator_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &mut Csv) {
+fn indicator_trends(
+    sessions: &[SessionRecord],
+    l: Language,
+    blocks: &mut Vec<Block>,
+    csv: &mut Csv,
+) {
     let analysed: Vec<(usize, &serde_json::Value)> = sessions
         .iter()
         .enumerate()
@@ -152,8 +192,9 @@ fn indicator_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &m
         .filter(|(_, v)| DIRECTIONS.iter().any(|d| v.get(*d).is_some()))
         .collect();
     if !analysed.is_empty() {
-        blocks.push(Block::Heading("Movement indicators across sessions".into()));
+        blocks.push(Block::Heading(word(l, "report-trends-heading")));
         let (key, heading, _) = TREND_INDICATORS[0];
+        let heading = word(l, heading);
         let series: Vec<Series> = DIRECTIONS
             .iter()
             .enumerate()
@@ -163,7 +204,7 @@ fn indicator_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &m
                     .filter_map(|(n, v)| Some((*n as f64, v.get(*name)?.get(key)?.as_f64()?)))
                     .collect();
                 (!points.is_empty()).then(|| Series {
-                    label: (*name).to_owned(),
+                    label: direction_name(l, name),
                     points,
                     colour: Some(d),
                     markers: true,
@@ -171,64 +212,61 @@ fn indicator_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &m
             })
             .collect();
         blocks.push(Block::Plot(Plot {
-            title: format!("{heading} per direction"),
-            x_label: "session (in the period)".into(),
-            y_label: heading.into(),
+            title: say(
+                l,
+                Phrase::new("report-per-direction").words("indicator", &heading),
+            ),
+            x_label: word(l, "report-session-axis"),
+            y_label: heading,
             series,
             labels: Vec::new(),
             equal_axes: false,
             x_integer: true,
             height: 520,
         }));
-        let mut head = vec!["toward".to_owned(), "indicator".to_owned()];
-        head.extend(["first", "last", "change", "beyond MDC"].map(str::to_owned));
-        let rows = trend_rows(&analysed);
-        blocks.push(Block::Table(head.clone(), rows.clone()));
-        blocks.push(Block::Text(
-            "MDC: the minimal detectable change (Armeo study, 42.6 % for time, path and speed; \
-             configurable per lab)."
-                .into(),
-        ));
+        let table = |l: Language| {
+            let head = heads(
+                l,
+                &[
+                    "report-toward",
+                    "report-indicator",
+                    "report-first",
+                    "report-last",
+                    "report-change",
+                    "report-beyond-mdc",
+                ],
+            );
+            (head, trend_rows(&analysed, l))
+        };
+        let (head, rows) = table(l);
+        blocks.push(Block::Table(head, rows));
+        blocks.push(Block::Text(word(l, "report-mdc-note")));
+        let (head, rows) = table(Language::English);
         csv.push(("indicator_trends.csv".to_owned(), csv_of(&head, &rows)));
     }
 }
 
 /// The muscles' indicators across the sessions that recorded EMG (no minimal detectable change
 /// is known for them).
-fn emg_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &mut Csv) {
-    flat_trends(
-        sessions,
-        "emg",
-        "Muscle activity across sessions (EMG)",
-        "Activation: the envelope over the muscle's MVC (or the session's peak); median frequency \
-         in Hz; fatigue index in Hz/s; co-contraction index of opposing muscles. No minimal \
-         detectable change is known for these.",
-        csv,
-        blocks,
-    );
+fn emg_trends(sessions: &[SessionRecord], l: Language, blocks: &mut Vec<Block>, csv: &mut Csv) {
+    let words = ("report-emg-trends-heading", "report-emg-trends-note");
+    flat_trends(sessions, "emg", words, l, csv, blocks);
 }
 
 /// The reconstructed arm's joint indicators across the sessions that have them.
-fn joint_trends(sessions: &[SessionRecord], blocks: &mut Vec<Block>, csv: &mut Csv) {
-    flat_trends(
-        sessions,
-        "joints",
-        "The arm's joints across sessions",
-        "Range of motion: the fraction of the joint's anatomical range (AAOS) used; coordination: \
-         Pearson's r of two joints' angles (004); manipulability w1 in m³, w2 from 0 (isotropic) \
-         to 1 (singular). No minimal detectable change is known for these.",
-        csv,
-        blocks,
-    );
+fn joint_trends(sessions: &[SessionRecord], l: Language, blocks: &mut Vec<Block>, csv: &mut Csv) {
+    let words = ("report-joint-trends-heading", "report-joint-trends-note");
+    flat_trends(sessions, "joints", words, l, csv, blocks);
 }
 
 /// A section of the records' flat indicators (`section`: "emg", "joints") across the sessions
-/// that have it: each one's first and last value and the change.
+/// that have it: each one's first and last value and the change; `(heading, note)` are the
+/// section's messages.
 fn flat_trends(
     sessions: &[SessionRecord],
     section: &str,
-    heading: &str,
-    note: &str,
+    (heading, note): (&str, &str),
+    language: Language,
     csv: &mut Csv,
     blocks: &mut Vec<Block>,
 ) {
@@ -239,36 +277,48 @@ fn flat_trends(
     let Some(last) = found.last() else {
         return;
     };
-    let rows: Vec<Vec<String>> = last
-        .keys()
-        .filter_map(|key| {
-            let values: Vec<f64> = found.iter().filter_map(|m| m.get(key)?.as_f64()).collect();
-            let (first, last) = (values.first()?, values.last()?);
-            let change = if *first != 0.0 {
-                format!("{:+.0} %", (last - first) / first * 100.0)
-            } else {
-                "–".into()
-            };
-            Some(vec![
-                key.replace(['.', '_'], " "),
-                values.len().to_string(),
-                fmt(*first, 3),
-                fmt(*last, 3),
-                change,
-            ])
-        })
-        .collect();
-    let head: Vec<String> = ["indicator", "sessions", "first", "last", "change"]
-        .map(str::to_owned)
-        .to_vec();
-    blocks.push(Block::Heading(heading.into()));
-    blocks.push(Block::Table(head.clone(), rows.clone()));
-    blocks.push(Block::Text(note.into()));
+    // The CSV (`for_csv`) keeps the records' keys, which a script can look up.
+    let table = |l: Language, for_csv: bool| {
+        let rows: Vec<Vec<String>> = last
+            .keys()
+            .filter_map(|key| {
+                let values: Vec<f64> = found.iter().filter_map(|m| m.get(key)?.as_f64()).collect();
+                let (first, last) = (values.first()?, values.last()?);
+                Some(vec![
+                    if for_csv {
+                        key.clone()
+                    } else {
+                        indicator_name(l, key)
+                    },
+                    values.len().to_string(),
+                    fmt(l, *first, 3),
+                    fmt(l, *last, 3),
+                    change(*first, *last),
+                ])
+            })
+            .collect();
+        let head = heads(
+            l,
+            &[
+                "report-indicator",
+                "report-sessions",
+                "report-first",
+                "report-last",
+                "report-change",
+            ],
+        );
+        (head, rows)
+    };
+    let (head, rows) = table(language, false);
+    blocks.push(Block::Heading(word(language, heading)));
+    blocks.push(Block::Table(head, rows));
+    blocks.push(Block::Text(word(language, note)));
+    let (head, rows) = table(Language::English, true);
     csv.push((format!("{section}_trends.csv"), csv_of(&head, &rows)));
 }
 
 /// The trend table's rows: per direction and indicator, first, last, change and the MDC verdict.
-fn trend_rows(analysed: &[(usize, &serde_json::Value)]) -> Vec<Vec<String>> {
+fn trend_rows(analysed: &[(usize, &serde_json::Value)], l: Language) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     for name in DIRECTIONS {
         for (key, heading, scale) in TREND_INDICATORS {
@@ -279,11 +329,6 @@ fn trend_rows(analysed: &[(usize, &serde_json::Value)]) -> Vec<Vec<String>> {
             let (Some(first), Some(last)) = (values.first(), values.last()) else {
                 continue;
             };
-            let change = if *first != 0.0 {
-                format!("{:+.0} %", (last - first) / first * 100.0)
-            } else {
-                "–".into()
-            };
             // Time to the target is a time metric like the movement duration.
             let mdc_key = if key == "duration_s" {
                 "movement_duration_s"
@@ -291,22 +336,23 @@ fn trend_rows(analysed: &[(usize, &serde_json::Value)]) -> Vec<Vec<String>> {
                 key
             };
             let beyond = match default_mdc(mdc_key) {
-                Some(mdc) if values.len() >= 2 => if mdc.exceeded(*first, *last) {
-                    "yes"
-                } else {
-                    "no"
+                Some(mdc) if values.len() >= 2 => {
+                    if mdc.exceeded(*first, *last) {
+                        "report-yes"
+                    } else {
+                        "report-no"
+                    }
                 }
-                .to_owned(),
-                Some(_) => "one session".to_owned(),
-                None => "no MDC known".to_owned(),
+                Some(_) => "report-one-session",
+                None => "report-no-mdc",
             };
             rows.push(vec![
-                name.to_owned(),
-                heading.to_owned(),
-                fmt(first * scale, 3),
-                fmt(last * scale, 3),
-                change,
-                beyond,
+                direction_name(l, name),
+                word(l, heading),
+                fmt(l, first * scale, 3),
+                fmt(l, last * scale, 3),
+                change(*first, *last),
+                word(l, beyond),
             ]);
         }
     }
@@ -314,16 +360,22 @@ fn trend_rows(analysed: &[(usize, &serde_json::Value)]) -> Vec<Vec<String>> {
 }
 
 /// The latest recorded session of the period: its hand paths and velocity profiles.
-fn latest_session(sessions: &[SessionRecord], blocks: &mut Vec<Block>, problems: &mut Vec<String>) {
+fn latest_session(
+    sessions: &[SessionRecord],
+    l: Language,
+    blocks: &mut Vec<Block>,
+    problems: &mut Vec<String>,
+) {
     if let Some((s, file, recording)) = sessions
         .iter()
         .rev()
         .find_map(|s| read_session_recording(s, problems).map(|(file, r)| (s, file, r)))
-        && let Ok(latest) = session_report(&recording, &file)
+        && let Ok(latest) = session_report(&recording, &file, l)
     {
-        blocks.push(Block::Heading(format!(
-            "Latest session ({})",
-            s.started.get(..10).unwrap_or(&s.started)
+        let date = l.date(s.started.get(..10).unwrap_or(&s.started));
+        blocks.push(Block::Heading(say(
+            l,
+            Phrase::new("report-latest-session").words("date", date),
         )));
         blocks.extend(
             latest
@@ -343,8 +395,8 @@ fn latest_session(sessions: &[SessionRecord], blocks: &mut Vec<Block>, problems:
 fn diagnostics_section(
     records: &Records,
     pseudonym: &str,
-    from: &str,
-    to: &str,
+    (from, to): (&str, &str),
+    l: Language,
     blocks: &mut Vec<Block>,
     csv: &mut Csv,
 ) -> Result<(), ReportError> {
@@ -353,48 +405,54 @@ fn diagnostics_section(
         .into_iter()
         .filter(|d| d.date.as_str() >= from && d.date.as_str() <= to)
         .collect();
-    blocks.push(Block::Heading(
-        "Diagnostics: range of motion and maximum force".into(),
-    ));
+    blocks.push(Block::Heading(word(l, "report-diagnostics-heading")));
     if diagnostics.is_empty() {
-        blocks.push(Block::Text("No diagnostics in the period.".into()));
-    } else {
-        let head: Vec<String> = ["date", "axis", "range (m)", "force + (N)", "force − (N)"]
-            .map(str::to_owned)
-            .to_vec();
+        blocks.push(Block::Text(word(l, "report-no-diagnostics")));
+        return Ok(());
+    }
+    let table = |l: Language| {
+        let head = heads(
+            l,
+            &[
+                "report-date",
+                "report-axis",
+                "report-range-m",
+                "report-force-positive",
+                "report-force-negative",
+            ],
+        );
         let rows: Vec<Vec<String>> = diagnostics
             .iter()
             .map(|d| {
                 vec![
-                    d.date.clone(),
+                    l.date(&d.date),
                     d.axis.clone(),
-                    fmt(d.range_of_motion, 3),
-                    fmt(d.max_force_positive, 1),
-                    fmt(d.max_force_negative, 1),
+                    fmt(l, d.range_of_motion, 3),
+                    fmt(l, d.max_force_positive, 1),
+                    fmt(l, d.max_force_negative, 1),
                 ]
             })
             .collect();
-        blocks.push(Block::Table(head.clone(), rows.clone()));
-        csv.push(("diagnostics.csv".to_owned(), csv_of(&head, &rows)));
-        blocks.push(range_of_motion_plot(&diagnostics));
-        for (axis, rom, push, pull) in records.diagnostic_progress(pseudonym)? {
-            let pct = |p: &crate::clinic::records::Progress| {
-                p.change_percent
-                    .map_or("–".into(), |c| format!("{c:+.0} %"))
-            };
-            blocks.push(Block::Text(format!(
-                "{axis}: range {} , force + {}, force − {} since the first measurement",
-                pct(&rom),
-                pct(&push),
-                pct(&pull)
-            )));
-        }
+        (head, rows)
+    };
+    let (head, rows) = table(l);
+    blocks.push(Block::Table(head, rows));
+    let (head, rows) = table(Language::English);
+    csv.push(("diagnostics.csv".to_owned(), csv_of(&head, &rows)));
+    blocks.push(range_of_motion_plot(&diagnostics, l));
+    for (axis, rom, push, pull) in records.diagnostic_progress(pseudonym)? {
+        let line = Phrase::new("report-diagnostic-change")
+            .words("axis", axis)
+            .words("range", rom.change_text())
+            .words("push", push.change_text())
+            .words("pull", pull.change_text());
+        blocks.push(Block::Text(say(l, line)));
     }
     Ok(())
 }
 
 /// Range of motion per axis over the measurements.
-fn range_of_motion_plot(diagnostics: &[Diagnostic]) -> Block {
+fn range_of_motion_plot(diagnostics: &[Diagnostic], l: Language) -> Block {
     let mut axes: Vec<&str> = Vec::new();
     for d in diagnostics {
         if !axes.contains(&d.axis.as_str()) {
@@ -405,7 +463,7 @@ fn range_of_motion_plot(diagnostics: &[Diagnostic]) -> Block {
         .iter()
         .enumerate()
         .map(|(i, axis)| Series {
-            label: format!("axis {axis}"),
+            label: say(l, Phrase::new("report-axis-named").words("axis", *axis)),
             points: diagnostics
                 .iter()
                 .filter(|d| d.axis == *axis)
@@ -417,9 +475,9 @@ fn range_of_motion_plot(diagnostics: &[Diagnostic]) -> Block {
         })
         .collect();
     Block::Plot(Plot {
-        title: "Active range of motion per measurement".into(),
-        x_label: "measurement (in the period)".into(),
-        y_label: "range of motion (m)".into(),
+        title: word(l, "report-rom-title"),
+        x_label: word(l, "report-measurement-axis"),
+        y_label: word(l, "report-rom-axis"),
         series,
         labels: Vec::new(),
         equal_axes: false,
@@ -432,8 +490,8 @@ fn range_of_motion_plot(diagnostics: &[Diagnostic]) -> Block {
 fn scales_section(
     records: &Records,
     pseudonym: &str,
-    from: &str,
-    to: &str,
+    (from, to): (&str, &str),
+    l: Language,
     blocks: &mut Vec<Block>,
     csv: &mut Csv,
 ) -> Result<(), ReportError> {
@@ -442,39 +500,43 @@ fn scales_section(
         .into_iter()
         .filter(|a| a.date.as_str() >= from && a.date.as_str() <= to)
         .collect();
-    blocks.push(Block::Heading("Clinical scales".into()));
+    blocks.push(Block::Heading(word(l, "report-scales-heading")));
     if assessments.is_empty() {
-        blocks.push(Block::Text("No assessments in the period.".into()));
-    } else {
-        let head: Vec<String> = [
-            "date",
-            "Fugl-Meyer UE",
-            "Motor Power",
-            "MSS",
-            "FIM",
-            "VAS pain",
-            "MMSE",
-        ]
-        .map(str::to_owned)
-        .to_vec();
+        blocks.push(Block::Text(word(l, "report-no-assessments")));
+        return Ok(());
+    }
+    // The scales' names as they are published, in every language.
+    let table = |l: Language| {
+        let head: Vec<String> = vec![
+            word(l, "report-date"),
+            "Fugl-Meyer UE".into(),
+            "Motor Power".into(),
+            "MSS".into(),
+            "FIM".into(),
+            word(l, "report-vas-pain"),
+            "MMSE".into(),
+        ];
         let opt = |v: Option<String>| v.unwrap_or_else(|| "–".into());
         let rows: Vec<Vec<String>> = assessments
             .iter()
             .map(|a| {
                 let s = &a.scales;
                 vec![
-                    a.date.clone(),
+                    l.date(&a.date),
                     opt(s.fugl_meyer.map(|f| f.total.to_string())),
                     opt(s.motor_power.map(|m| m.to_string())),
-                    opt(s.mss.map(|m| fmt(m.shoulder_elbow + m.wrist_hand, 1))),
+                    opt(s.mss.map(|m| fmt(l, m.shoulder_elbow + m.wrist_hand, 1))),
                     opt(s.fim.map(|f| f.total.to_string())),
-                    opt(s.vas_pain.map(|v| fmt(v, 0))),
+                    opt(s.vas_pain.map(|v| fmt(l, v, 0))),
                     opt(s.mmse.map(|m| m.to_string())),
                 ]
             })
             .collect();
-        blocks.push(Block::Table(head.clone(), rows.clone()));
-        csv.push(("scales.csv".to_owned(), csv_of(&head, &rows)));
-    }
+        (head, rows)
+    };
+    let (head, rows) = table(l);
+    blocks.push(Block::Table(head, rows));
+    let (head, rows) = table(Language::English);
+    csv.push(("scales.csv".to_owned(), csv_of(&head, &rows)));
     Ok(())
 }

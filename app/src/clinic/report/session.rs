@@ -5,8 +5,13 @@
 use super::*;
 use crate::analysis::session::{ReachAnalysis, SessionAnalysis};
 
-/// The per-session report of a recording.
-pub fn session_report(recording: &Recording, source: &Path) -> Result<Report, ReportError> {
+/// The per-session report of a recording, in `language`.
+pub fn session_report(
+    recording: &Recording,
+    source: &Path,
+    language: Language,
+) -> Result<Report, ReportError> {
+    let l = language;
     let header = recording.header.clone().unwrap_or_default();
     let first = recording.states.first().map_or(0, |s| s.0);
     let last = recording.states.last().map_or(0, |s| s.0);
@@ -20,46 +25,59 @@ pub fn session_report(recording: &Recording, source: &Path) -> Result<Report, Re
     let date = header
         .start_time
         .get(..10)
-        .unwrap_or("unknown date")
-        .to_owned();
-    let title = format!("Session report — patient {}", header.patient_id);
-    let mut blocks = vec![
-        Block::Title(title.clone()),
-        Block::Text(format!(
-            "{date}, {} game on the {} device, {:.0} s ({:.1} min); {} arm",
-            header.game,
-            header.profile,
-            duration,
-            duration / 60.0,
-            header.side
-        )),
-    ];
+        .map_or_else(|| word(l, "report-unknown-date"), |d| l.date(d));
+    let title = say(
+        l,
+        Phrase::new("report-session-title").words("patient", &header.patient_id),
+    );
+    let summary = with_side(Phrase::new("report-session-summary"), &header.side)
+        .words("date", &date)
+        .words("game", &header.game)
+        .words("profile", &header.profile)
+        .number("seconds", duration, 0)
+        .number("minutes", duration / 60.0, 1);
+    let mut blocks = vec![Block::Title(title.clone()), Block::Text(say(l, summary))];
     if let Some(cut) = recording.incomplete() {
-        blocks.push(Block::Text(format!("The recording was cut: {cut}")));
+        blocks.push(Block::Text(say(
+            l,
+            Phrase::new("report-cut").words("why", cut),
+        )));
     }
     let mut csv = Vec::new();
     match analyze_recording(recording, &HandOptions::default()) {
         Ok(analysis) => {
-            reach_blocks(recording, &analysis, &mut blocks, &mut csv);
+            reach_blocks(recording, &analysis, l, &mut blocks, &mut csv);
         }
         Err(why) => {
-            blocks.push(Block::Text(format!("Per-reach indicators: {why}.")));
-            exercise_blocks(recording, &mut blocks, &mut csv);
+            let why = why.to_string();
+            blocks.push(Block::Text(say(
+                l,
+                Phrase::new("report-no-reaches").words("why", why),
+            )));
+            exercise_blocks(recording, l, &mut blocks, &mut csv);
         }
     }
     match crate::analysis::emg::analyze_emg(recording) {
-        Some(Ok(emg)) => emg_blocks(&emg, &mut blocks, &mut csv),
-        Some(Err(why)) => blocks.push(Block::Text(format!("Muscle activity (EMG): {why}."))),
+        Some(Ok(emg)) => emg_blocks(&emg, l, &mut blocks, &mut csv),
+        Some(Err(why)) => blocks.push(Block::Text(say(
+            l,
+            Phrase::new("report-emg-failed").words("why", why.to_string()),
+        ))),
         None => {}
     }
     if let Some(joints) = crate::analysis::joints::analyze_joints(recording) {
-        joint_blocks(&joints, &mut blocks, &mut csv);
+        joint_blocks(&joints, l, &mut blocks, &mut csv);
     }
+    let footer = Phrase::new("report-session-footer")
+        .words("title", &title)
+        .words("date", &date)
+        .words("version", env!("CARGO_PKG_VERSION"));
     Ok(Report {
-        footer: format!("{title}, {date}; rehab {}", env!("CARGO_PKG_VERSION")),
+        footer: say(l, footer),
         title,
         blocks,
         csv,
+        language,
     })
 }
 
@@ -68,6 +86,7 @@ pub fn session_report(recording: &Recording, source: &Path) -> Result<Report, Re
 fn reach_blocks(
     recording: &Recording,
     analysis: &SessionAnalysis,
+    l: Language,
     blocks: &mut Vec<Block>,
     csv: &mut Vec<(String, String)>,
 ) {
@@ -76,20 +95,21 @@ fn reach_blocks(
         .iter()
         .filter(|r| r.direction != "centre")
         .collect();
-    blocks.push(Block::Text(format!(
-        "{} outward reaches, {} reached the target",
-        outward.len(),
-        outward.iter().filter(|r| r.reached).count()
+    blocks.push(Block::Text(say(
+        l,
+        Phrase::new("report-reaches")
+            .count("outward", outward.len())
+            .count("reached", outward.iter().filter(|r| r.reached).count()),
     )));
-    let (mut series, labels, profiles) = paths_and_profiles(recording, &outward);
+    let (mut series, labels, profiles) = paths_and_profiles(recording, &outward, l);
     if let Some(first) = series.iter_mut().find(|s| s.colour.is_none()) {
-        first.label = "desired path".into();
+        first.label = word(l, "report-desired-path");
     }
-    blocks.push(Block::Heading("Hand paths (top view)".into()));
+    blocks.push(Block::Heading(word(l, "report-hand-paths")));
     blocks.push(Block::Plot(Plot {
-        title: "Hand paths over the desired paths".into(),
-        x_label: "x (m), + to the patient's right".into(),
-        y_label: "y (m), + forward".into(),
+        title: word(l, "report-hand-paths-title"),
+        x_label: word(l, "report-x-right"),
+        y_label: word(l, "report-y-forward"),
         series,
         labels,
         equal_axes: true,
@@ -99,7 +119,12 @@ fn reach_blocks(
     let velocity: Vec<Series> = profiles
         .iter()
         .map(|(d, ps)| Series {
-            label: format!("{} (n = {})", DIRECTIONS[*d % 8], ps.len()),
+            label: say(
+                l,
+                Phrase::new("report-direction-count")
+                    .words("direction", direction_name(l, DIRECTIONS[*d % 8]))
+                    .count("n", ps.len()),
+            ),
             points: (0..PROFILE_SAMPLES)
                 .map(|k| {
                     let mean = ps.iter().map(|p| p[k]).sum::<f64>() / ps.len() as f64;
@@ -110,20 +135,22 @@ fn reach_blocks(
             markers: false,
         })
         .collect();
-    blocks.push(Block::Heading(
-        "Velocity profiles, averaged per direction".into(),
-    ));
+    blocks.push(Block::Heading(word(l, "report-velocity-heading")));
     blocks.push(Block::Plot(Plot {
-        title: "Hand speed over the reach (from target shown to reached)".into(),
-        x_label: "normalised time (0 = target shown, 1 = reached)".into(),
-        y_label: "speed (m/s)".into(),
+        title: word(l, "report-velocity-title"),
+        x_label: word(l, "report-normalised-time"),
+        y_label: word(l, "report-speed-axis"),
         series: velocity,
         labels: Vec::new(),
         equal_axes: false,
         x_integer: false,
         height: 520,
     }));
-    let (head, rows) = indicator_table(analysis, blocks);
+    blocks.push(Block::Heading(word(l, "report-indicators-heading")));
+    let (head, rows) = indicator_table(analysis, l);
+    blocks.push(Block::Table(head, rows));
+    blocks.push(Block::Text(word(l, "report-indicators-legend")));
+    let (head, rows) = indicator_table(analysis, Language::English);
     csv.push(("indicators.csv".to_owned(), csv_of(&head, &rows)));
 }
 
@@ -133,6 +160,7 @@ fn reach_blocks(
 fn paths_and_profiles(
     recording: &Recording,
     outward: &[&ReachAnalysis],
+    l: Language,
 ) -> (
     Vec<Series>,
     Vec<(String, (f64, f64))>,
@@ -155,7 +183,7 @@ fn paths_and_profiles(
             label: if seen[d] {
                 String::new()
             } else {
-                r.direction.clone()
+                direction_name(l, &r.direction)
             },
             points: decimate(&path, PATH_POINTS),
             colour: Some(d),
@@ -172,7 +200,7 @@ fn paths_and_profiles(
             // The label beyond the target, away from the centre.
             let (dx, dy) = (r.target[0] - r.start[0], r.target[1] - r.start[1]);
             labels.push((
-                r.direction.clone(),
+                direction_name(l, &r.direction),
                 (
                     r.target[0] + 0.18 * dx - 0.006,
                     r.target[1] + 0.18 * dy + 0.006,
@@ -200,37 +228,31 @@ fn paths_and_profiles(
     (series, labels, profiles)
 }
 
-/// The indicator table (its heading pushed into `blocks`): per direction, the reaches and the
-/// means of the outward reaches.
-fn indicator_table(
-    analysis: &SessionAnalysis,
-    blocks: &mut Vec<Block>,
-) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut head = vec!["toward".to_owned(), "reached".to_owned()];
-    head.extend(COLUMNS.iter().map(|c| c.1.to_owned()));
+/// The indicator table in `l`: per direction, the reaches and the means of the outward reaches.
+fn indicator_table(analysis: &SessionAnalysis, l: Language) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut head = heads(l, &["report-toward", "report-reached"]);
+    head.extend(heads(l, &COLUMN_HEADS));
     let rows: Vec<Vec<String>> = analysis
         .directions
         .iter()
         .map(|d| {
             let mut row = vec![
-                d.direction.clone(),
-                format!("{} of {}", d.reached, d.reaches),
+                direction_name(l, &d.direction),
+                say(
+                    l,
+                    Phrase::new("report-of")
+                        .count("done", d.reached)
+                        .count("total", d.reaches),
+                ),
             ];
             row.extend(COLUMNS.iter().map(|(key, _, scale)| {
-                d.means.get(*key).map_or("–".into(), |v| fmt(v * scale, 3))
+                d.means
+                    .get(*key)
+                    .map_or("–".into(), |v| fmt(l, v * scale, 3))
             }));
             row
         })
         .collect();
-    blocks.push(Block::Heading(
-        "Indicators per direction (means of the outward reaches)".into(),
-    ));
-    blocks.push(Block::Table(head.clone(), rows.clone()));
-    blocks.push(Block::Text(
-        "time: target shown to reached, s; aim: aiming angle, °; NMD: normalised mean deviation; \
-         speed m.: mean/peak speed; peaks: speed peaks; path ratio: actual/straight length"
-            .into(),
-    ));
     (head, rows)
 }
 
@@ -238,6 +260,7 @@ fn indicator_table(
 /// over time, and the measurements the exercise made.
 fn exercise_blocks(
     recording: &Recording,
+    l: Language,
     blocks: &mut Vec<Block>,
     csv: &mut Vec<(String, String)>,
 ) {
@@ -247,13 +270,13 @@ fn exercise_blocks(
         .iter()
         .map(|(_, s)| (s.position[0], s.position[1]))
         .collect();
-    blocks.push(Block::Heading("Hand path (top view)".into()));
+    blocks.push(Block::Heading(word(l, "report-hand-path")));
     blocks.push(Block::Plot(Plot {
-        title: "Hand path over the session".into(),
-        x_label: "x (m), + to the patient's right".into(),
-        y_label: "y (m), + forward".into(),
+        title: word(l, "report-hand-path-title"),
+        x_label: word(l, "report-x-right"),
+        y_label: word(l, "report-y-forward"),
         series: vec![Series {
-            label: "hand".into(),
+            label: word(l, "report-hand"),
             points: decimate(&path, 2 * PATH_POINTS),
             colour: Some(0),
             markers: false,
@@ -274,11 +297,11 @@ fn exercise_blocks(
             )
         })
         .collect();
-    blocks.push(Block::Heading("Interaction force".into()));
+    blocks.push(Block::Heading(word(l, "report-force-heading")));
     blocks.push(Block::Plot(Plot {
-        title: "Force the patient applied to the handle".into(),
-        x_label: "time (s)".into(),
-        y_label: "force (N)".into(),
+        title: word(l, "report-force-title"),
+        x_label: word(l, "report-time-axis"),
+        y_label: word(l, "report-force-axis"),
         series: vec![Series {
             label: "|force|".into(),
             points: decimate(&force, 2 * PATH_POINTS),
@@ -290,12 +313,13 @@ fn exercise_blocks(
         x_integer: false,
         height: 440,
     }));
-    measurement_table(recording, blocks, csv);
+    measurement_table(recording, l, blocks, csv);
 }
 
 /// The exercise's measurements (its `Measurement` events): count, mean, range, first and last.
 fn measurement_table(
     recording: &Recording,
+    language: Language,
     blocks: &mut Vec<Block>,
     csv: &mut Vec<(String, String)>,
 ) {
@@ -311,31 +335,47 @@ fn measurement_table(
     if measured.is_empty() {
         return;
     }
-    let head: Vec<String> = [
-        "measure", "unit", "count", "mean", "min", "max", "first", "last",
-    ]
-    .map(str::to_owned)
-    .to_vec();
-    let rows: Vec<Vec<String>> = measured
-        .iter()
-        .map(|((what, unit), v)| {
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
-            let min = v.iter().copied().fold(f64::INFINITY, f64::min);
-            let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            vec![
-                what.replace('_', " "),
-                unit.clone(),
-                v.len().to_string(),
-                fmt(mean, 3),
-                fmt(min, 3),
-                fmt(max, 3),
-                fmt(v.first().copied().unwrap_or(f64::NAN), 3),
-                fmt(v.last().copied().unwrap_or(f64::NAN), 3),
-            ]
-        })
-        .collect();
-    blocks.push(Block::Heading("Measurements of the exercise".into()));
-    blocks.push(Block::Table(head.clone(), rows.clone()));
+    let table = |l: Language| {
+        let head = heads(
+            l,
+            &[
+                "report-measure",
+                "report-unit",
+                "report-count",
+                "report-mean",
+                "report-min",
+                "report-max",
+                "report-first",
+                "report-last",
+            ],
+        );
+        let rows: Vec<Vec<String>> = measured
+            .iter()
+            .map(|((what, unit), v)| {
+                let mean = v.iter().sum::<f64>() / v.len() as f64;
+                let min = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                vec![
+                    what.replace('_', " "),
+                    unit.clone(),
+                    v.len().to_string(),
+                    fmt(l, mean, 3),
+                    fmt(l, min, 3),
+                    fmt(l, max, 3),
+                    fmt(l, v.first().copied().unwrap_or(f64::NAN), 3),
+                    fmt(l, v.last().copied().unwrap_or(f64::NAN), 3),
+                ]
+            })
+            .collect();
+        (head, rows)
+    };
+    let (head, rows) = table(language);
+    blocks.push(Block::Heading(word(
+        language,
+        "report-measurements-heading",
+    )));
+    blocks.push(Block::Table(head, rows));
+    let (head, rows) = table(Language::English);
     csv.push(("measurements.csv".to_owned(), csv_of(&head, &rows)));
 }
 
@@ -343,65 +383,79 @@ fn measurement_table(
 /// index, and the co-contraction of each opposing pair (004 ch. 6).
 fn emg_blocks(
     emg: &crate::analysis::emg::EmgAnalysis,
+    language: Language,
     blocks: &mut Vec<Block>,
     csv: &mut Vec<(String, String)>,
 ) {
-    let head: Vec<String> = [
-        "muscle",
-        "RMS µV",
-        "normalised to",
-        "mean activation",
-        "peak activation",
-        "active s",
-        "median frequency Hz",
-        "fatigue index Hz/s",
-    ]
-    .iter()
-    .map(|s| (*s).to_owned())
-    .collect();
-    let opt = |v: Option<f64>, d: usize| v.map_or("–".to_owned(), |v| fmt(v, d));
-    let rows: Vec<Vec<String>> = emg
-        .channels
-        .iter()
-        .map(|c| {
-            vec![
-                format!("{} ({})", c.name, c.muscle),
-                fmt(c.rms_volts * 1e6, 1),
-                if c.normalisation == "mvc" {
-                    format!("MVC {} µV", fmt(c.normalised_to_volts * 1e6, 0))
-                } else {
-                    "session peak".to_owned()
-                },
-                fmt(c.mean_activation, 3),
-                fmt(c.peak_activation, 3),
-                c.active_windows.to_string(),
-                opt(c.median_frequency_hz, 1),
-                opt(c.fatigue_index_hz_per_s, 3),
-            ]
-        })
-        .collect();
-    blocks.push(Block::Heading("Muscle activity (surface EMG)".into()));
-    blocks.push(Block::Table(head.clone(), rows.clone()));
+    let table = |l: Language| {
+        let head = heads(
+            l,
+            &[
+                "report-muscle",
+                "report-rms",
+                "report-normalised-to",
+                "report-mean-activation",
+                "report-peak-activation",
+                "report-active-seconds",
+                "report-median-frequency",
+                "report-fatigue-index",
+            ],
+        );
+        let opt = |v: Option<f64>, d: u8| v.map_or("–".to_owned(), |v| fmt(l, v, d));
+        let rows: Vec<Vec<String>> = emg
+            .channels
+            .iter()
+            .map(|c| {
+                vec![
+                    format!("{} ({})", c.name, c.muscle),
+                    fmt(l, c.rms_volts * 1e6, 1),
+                    if c.normalisation == "mvc" {
+                        let mvc = Phrase::new("report-mvc").number(
+                            "microvolts",
+                            c.normalised_to_volts * 1e6,
+                            0,
+                        );
+                        say(l, mvc)
+                    } else {
+                        word(l, "report-session-peak")
+                    },
+                    fmt(l, c.mean_activation, 3),
+                    fmt(l, c.peak_activation, 3),
+                    c.active_windows.to_string(),
+                    opt(c.median_frequency_hz, 1),
+                    opt(c.fatigue_index_hz_per_s, 3),
+                ]
+            })
+            .collect();
+        (head, rows)
+    };
+    let l = language;
+    let (head, rows) = table(l);
+    blocks.push(Block::Heading(word(l, "report-emg-heading")));
+    blocks.push(Block::Table(head, rows));
     let pairs: Vec<String> = emg
         .co_contraction
         .iter()
-        .map(|p| format!("{} / {}: {}", p.agonist, p.antagonist, fmt(p.index, 3)))
+        .map(|p| format!("{} / {}: {}", p.agonist, p.antagonist, fmt(l, p.index, 3)))
         .collect();
-    blocks.push(Block::Text(format!(
-        "{:.0} s at {} Hz; {} scans missing. Activation: the envelope (rectified, 10 Hz \
-         low-pass) over the muscle's MVC where it was measured, else over the session's peak. \
-         Median frequency and fatigue index over the 1 s windows with a mean activation of at \
-         least {}. Co-contraction index: {}.",
-        emg.duration_s,
-        emg.rate_hz,
-        emg.missing_scans + emg.device_lost_scans,
-        crate::analysis::emg::ACTIVE_FRACTION,
-        if pairs.is_empty() {
-            "no opposing pair".to_owned()
-        } else {
-            pairs.join("; ")
-        }
-    )));
+    let note = Phrase::new("report-emg-note")
+        .number("seconds", emg.duration_s, 0)
+        .words("rate", l.with_decimal_mark(emg.rate_hz.to_string()))
+        .count("missing", emg.missing_scans + emg.device_lost_scans)
+        .words(
+            "active",
+            l.with_decimal_mark(crate::analysis::emg::ACTIVE_FRACTION.to_string()),
+        )
+        .words(
+            "pairs",
+            if pairs.is_empty() {
+                word(l, "report-no-pair")
+            } else {
+                pairs.join("; ")
+            },
+        );
+    blocks.push(Block::Text(say(l, note)));
+    let (head, rows) = table(Language::English);
     csv.push(("emg.csv".to_owned(), csv_of(&head, &rows)));
 }
 
@@ -409,53 +463,65 @@ fn emg_blocks(
 /// range, 004's coordination pairs, the mean manipulability.
 fn joint_blocks(
     joints: &crate::analysis::joints::JointAnalysis,
+    language: Language,
     blocks: &mut Vec<Block>,
     csv: &mut Vec<(String, String)>,
 ) {
-    let head: Vec<String> = ["joint", "from °", "to °", "range of motion"]
-        .map(str::to_owned)
-        .to_vec();
-    let rows: Vec<Vec<String>> = joints
-        .ranges
-        .iter()
-        .map(|r| {
-            vec![
-                r.joint.replace('_', " "),
-                fmt(r.min.to_degrees(), 1),
-                fmt(r.max.to_degrees(), 1),
-                format!("{:.0} % of its anatomical range", r.rom * 100.0),
-            ]
-        })
-        .collect();
-    blocks.push(Block::Heading("The arm's joints".into()));
-    blocks.push(Block::Table(head.clone(), rows.clone()));
+    let table = |l: Language| {
+        let head = heads(
+            l,
+            &[
+                "report-joint",
+                "report-from-degrees",
+                "report-to-degrees",
+                "report-range-of-motion",
+            ],
+        );
+        let rows: Vec<Vec<String>> = joints
+            .ranges
+            .iter()
+            .map(|r| {
+                vec![
+                    indicator_name(l, r.joint),
+                    fmt(l, r.min.to_degrees(), 1),
+                    fmt(l, r.max.to_degrees(), 1),
+                    say(
+                        l,
+                        Phrase::new("report-of-anatomical").number("percent", r.rom * 100.0, 0),
+                    ),
+                ]
+            })
+            .collect();
+        (head, rows)
+    };
+    let l = language;
+    let (head, rows) = table(l);
+    blocks.push(Block::Heading(word(l, "report-joints-heading")));
+    blocks.push(Block::Table(head, rows));
     let pairs: Vec<String> = joints
         .coordination
         .iter()
         .map(|p| {
             let c = p
                 .coordination
-                .map_or("a joint does not move".to_owned(), |c| fmt(c, 2));
+                .map_or_else(|| word(l, "report-joint-still"), |c| fmt(l, c, 2));
             format!(
                 "{} / {}: {c}",
-                p.first.replace('_', " "),
-                p.second.replace('_', " ")
+                indicator_name(l, p.first),
+                indicator_name(l, p.second)
             )
         })
         .collect();
-    blocks.push(Block::Text(format!(
-        "The arm reconstructed from the hand{} ({} samples; 004 ch. 4). Inter-joint coordination \
-         (Pearson's r of the angles): {}. Mean manipulability of the hand: w1 {} m³, w2 {} (0 \
-         isotropic, 1 singular). Anatomical ranges: AAOS norms.",
-        if joints.measured_swivel {
-            " and the upper-arm accelerometer"
-        } else {
-            " (no accelerometer: the elbow estimated, angles approximate)"
-        },
-        joints.samples,
-        pairs.join("; "),
-        fmt(joints.manipulability_w1, 5),
-        fmt(joints.manipulability_w2, 2),
-    )));
+    let note = Phrase::new(if joints.measured_swivel {
+        "report-joints-note-measured"
+    } else {
+        "report-joints-note-estimated"
+    })
+    .count("samples", joints.samples)
+    .words("pairs", pairs.join("; "))
+    .number("w1", joints.manipulability_w1, 5)
+    .number("w2", joints.manipulability_w2, 2);
+    blocks.push(Block::Text(say(l, note)));
+    let (head, rows) = table(Language::English);
     csv.push(("joints.csv".to_owned(), csv_of(&head, &rows)));
 }

@@ -7,7 +7,7 @@ mod summary;
 
 pub use forms::{AssessmentForm, PatientForm};
 
-use crate::clinic::records::{Patient, Records, StoredAssessment};
+use crate::clinic::records::{AxisProgress, Patient, Records, StoredAssessment};
 use crate::ui::tr;
 use egui::{Color32, RichText, Ui};
 use rehab_games::body::Side;
@@ -37,8 +37,8 @@ pub struct PatientsPanel {
     /// The patient whose page is open.
     pub open: Option<String>,
     page: Option<(Patient, Vec<StoredAssessment>)>,
-    /// The open patient's diagnostic progress lines.
-    progress: Vec<String>,
+    /// The open patient's diagnostics per axis, latest against the first.
+    progress: Vec<AxisProgress>,
     /// The patient the sessions are recorded for.
     pub in_use: Option<String>,
     /// The record of the patient the sessions are for, when they were just chosen or their
@@ -112,26 +112,7 @@ impl PatientsPanel {
                 self.page = Some((p, a));
                 self.open = Some(pseudonym.to_owned());
                 self.program.reload(r, pseudonym);
-                let pct = |p: &crate::clinic::records::Progress| {
-                    p.change_percent
-                        .map_or("–".to_owned(), |c| format!("{c:+.0} %"))
-                };
-                self.progress = r
-                    .diagnostic_progress(pseudonym)
-                    .unwrap_or_default()
-                    .iter()
-                    .map(|(axis, rom, push, pull)| {
-                        format!(
-                            "{axis}: range {:.3} ({}), force + {:.1} N ({}), − {:.1} N ({})",
-                            rom.latest,
-                            pct(rom),
-                            push.latest,
-                            pct(push),
-                            pull.latest,
-                            pct(pull)
-                        )
-                    })
-                    .collect();
+                self.progress = r.diagnostic_progress(pseudonym).unwrap_or_default();
             }
             (Err(e), _) | (_, Err(e)) => self.error = Some(e.to_string()),
         }

@@ -7,7 +7,7 @@ pub(super) fn summary_ui(
     ui: &mut Ui,
     p: &Patient,
     assessments: &[StoredAssessment],
-    progress: &[String],
+    progress: &[AxisProgress],
     language: Language,
 ) {
     let say = |p: Phrase| phrase(language, &p);
@@ -33,8 +33,15 @@ pub(super) fn summary_ui(
         .words("admitted", date(&p.admission_date))));
     if !progress.is_empty() {
         ui.label(tr(language, "patients-progress"));
-        for line in progress {
-            ui.label(line);
+        for (axis, range, push, pull) in progress {
+            ui.label(say(Phrase::new("patients-progress-line")
+                .words("axis", axis)
+                .number("range", range.latest, 3)
+                .words("range_change", range.change_text())
+                .number("push", push.latest, 1)
+                .words("push_change", push.change_text())
+                .number("pull", pull.latest, 1)
+                .words("pull_change", pull.change_text())));
         }
     }
     if assessments.is_empty() {
@@ -53,7 +60,9 @@ pub(super) fn summary_ui(
             parts.push(format!("Motor Power {m}"));
         }
         if let Some(f) = s.fim {
-            parts.push(format!("FIM {} (motor {})", f.total, f.motor));
+            parts.push(say(Phrase::new("patients-fim")
+                .count("total", f.total)
+                .count("motor", f.motor)));
         }
         if let Some(m) = s.mmse {
             parts.push(format!("MMSE {m}"));

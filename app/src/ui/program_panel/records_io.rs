@@ -80,12 +80,13 @@ impl ProgramPanel {
             "{pseudonym}_{from}_{to}{}",
             if self.report.blinded { "_blinded" } else { "" }
         ));
+        // In the console's language: the therapist who asked reads it.
         let result = crate::clinic::report::period_report(
             records,
             pseudonym,
-            &from,
-            &to,
+            (&from, &to),
             self.report.blinded,
+            self.language,
         )
         .and_then(|r| r.write(&dir));
         self.outcome = Some(match result {
