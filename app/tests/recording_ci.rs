@@ -73,6 +73,7 @@ fn committed_recording_matches_the_golden_frames_and_verifies() {
             to: None,
             view: None,
             quality: RenderQuality::Full,
+            renderers: None,
         },
         |_, _| {},
     )

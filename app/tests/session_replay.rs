@@ -73,6 +73,54 @@ fn headless_session_records_replays_and_verifies() {
     );
     assert!(frames.join("contact_sheet.png").exists());
     assert!(frames.join("frame_00000.png").exists());
+    // Several renderers at once (frame k by renderer k mod n) write the same frames, bit for
+    // bit, as one; a count out of range is refused.
+    for n in ["1", "3"] {
+        let other = dir.join(format!("frames_{n}"));
+        let out = rehab(&[
+            "replay",
+            file.to_str().unwrap(),
+            "--out",
+            other.to_str().unwrap(),
+            "--fps",
+            "2",
+            "--size",
+            "320x180",
+            "--renderers",
+            n,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let names = |d: &Path| {
+            let mut v: Vec<_> = std::fs::read_dir(d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name())
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(names(&frames), names(&other), "--renderers {n}");
+        for name in names(&frames) {
+            assert!(
+                std::fs::read(frames.join(&name)).unwrap()
+                    == std::fs::read(other.join(&name)).unwrap(),
+                "--renderers {n}: {name:?} differs"
+            );
+        }
+    }
+    let out = rehab(&[
+        "replay",
+        file.to_str().unwrap(),
+        "--out",
+        "x",
+        "--renderers",
+        "9",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--renderers"));
 
     // The replayed scene has the force arrow where the robot pushed hardest if it was felt (over
     // 0.3 N; the healthy patient leads, so the assistance may hardly push), as the window had.

@@ -38,6 +38,10 @@ pub struct ReplayArgs {
     /// value is described below).
     #[arg(long, value_enum, default_value_t = crate::render::RenderQuality::Auto)]
     pub quality: crate::render::RenderQuality,
+    /// How many renderers draw frames at once, each with its own device (1 to 8; default: two
+    /// on a CPU rasteriser, which leaves a core idle with one, and one on a GPU).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=8))]
+    pub renderers: Option<u8>,
     /// Also write the session's sound cues (from `/audio/cues`, at their gain and side) over the
     /// same span as a WAV file (with or without `--out`).
     #[arg(long)]
@@ -89,6 +93,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         bench,
         audio,
         quality,
+        renderers,
     } = args;
     let (file, size, view): (&Path, &str, &str) = (&file, &size, &view);
     use crate::recording::reader::Recording;
@@ -154,6 +159,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
             to,
             view,
             quality,
+            renderers: renderers.map(usize::from),
         },
         |done, total| {
             if tty {

@@ -27,6 +27,8 @@ pub struct OffscreenRenderer {
     in_flight: Option<InFlight>,
     /// The adapter's name (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)").
     pub adapter_name: String,
+    /// Whether the adapter is a CPU rasteriser (lavapipe, llvmpipe, WARP).
+    pub on_cpu: bool,
 }
 
 impl OffscreenRenderer {
@@ -51,6 +53,7 @@ impl OffscreenRenderer {
         .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         let adapter_name = info.name;
+        let on_cpu = info.device_type == wgpu::DeviceType::Cpu;
         let quality = quality.resolve(info.device_type);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("offscreen"),
@@ -66,6 +69,7 @@ impl OffscreenRenderer {
             readback: [None, None],
             in_flight: None,
             adapter_name,
+            on_cpu,
         })
     }
 

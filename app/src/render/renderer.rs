@@ -11,7 +11,7 @@ use super::*;
 /// and the replay reads back).
 struct Target {
     msaa_view: Option<wgpu::TextureView>,
-    depth: wgpu::Texture,
+    /// The depth's view (which keeps its texture).
     depth_view: wgpu::TextureView,
     resolved: wgpu::Texture,
     resolved_view: wgpu::TextureView,
@@ -22,12 +22,11 @@ struct Target {
     background: Option<Background>,
 }
 
-/// The room drawn alone (colour and depth, single-sampled) and what it was drawn for: the
-/// camera, the size and the room's instances, as bytes (empty: not drawn yet).
+/// The room drawn alone (colour, single-sampled; the depth its own pass needs) and what it was
+/// drawn for: the camera, the size and the room's instances, as bytes (empty: not drawn yet).
 struct Background {
     colour: wgpu::Texture,
     colour_view: wgpu::TextureView,
-    depth: wgpu::Texture,
     depth_view: wgpu::TextureView,
     key: Vec<u8>,
 }
@@ -139,13 +138,7 @@ impl SceneRenderer {
                 &[],
             )
         });
-        let depth = texture(
-            "scene depth",
-            samples,
-            DEPTH_FORMAT,
-            attachment | copies,
-            &[],
-        );
+        let depth = texture("scene depth", samples, DEPTH_FORMAT, attachment, &[]);
         let resolved = texture(
             "scene colour",
             1,
@@ -155,19 +148,17 @@ impl SceneRenderer {
         );
         let background = (self.quality == RenderQuality::Fast).then(|| {
             let colour = texture("room colour", 1, COLOR_FORMAT, attachment | copies, &[]);
-            let depth = texture("room depth", 1, DEPTH_FORMAT, attachment | copies, &[]);
+            let depth = texture("room depth", 1, DEPTH_FORMAT, attachment, &[]);
             Background {
                 colour_view: view(&colour),
                 depth_view: view(&depth),
                 colour,
-                depth,
                 key: Vec::new(),
             }
         });
         self.target = Some(Target {
             msaa_view: msaa.as_ref().map(view),
             depth_view: view(&depth),
-            depth,
             resolved_view: view(&resolved),
             encoded_view: resolved.create_view(&wgpu::TextureViewDescriptor {
                 format: Some(ENCODED_COLOR_FORMAT),
@@ -267,8 +258,8 @@ impl SceneRenderer {
     }
 
     /// Fast quality: brings the room's background up to date (drawn again only when the camera,
-    /// the size or the room changed) and copies it into the image to start the frame from; true
-    /// when it did (the scene pass then draws the rest over it).
+    /// the size or the room changed) and copies its colour into the image to start the frame
+    /// from; true when it did (the scene pass then draws the rest over it, its depth cleared).
     fn room_background(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
@@ -318,11 +309,9 @@ impl SceneRenderer {
             target.resolved.as_image_copy(),
             extent,
         );
-        encoder.copy_texture_to_texture(
-            background.depth.as_image_copy(),
-            target.depth.as_image_copy(),
-            extent,
-        );
+        // Only the colour: the room (floor, walls, window) is behind everything else drawn, so
+        // the scene pass starts from a cleared depth instead of the room's (a full-image copy
+        // fewer a frame on a CPU rasteriser; the golden frames hold it to the same pixels).
         true
     }
 
@@ -356,7 +345,7 @@ impl SceneRenderer {
         };
         let [r, g, b, a] = BACKGROUND;
         let (colour_load, depth_load) = if room_drawn {
-            (wgpu::LoadOp::Load, wgpu::LoadOp::Load)
+            (wgpu::LoadOp::Load, wgpu::LoadOp::Clear(1.0))
         } else {
             (
                 wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),

@@ -49,10 +49,19 @@ pub struct RenderOptions {
     pub view: Option<CameraPreset>,
     /// Rendering quality (`Auto`: by the adapter).
     pub quality: RenderQuality,
+    /// How many renderers draw frames at once, each with its own device (`None`: two on a CPU
+    /// rasteriser, one on a GPU; at most [`MAX_RENDERERS`]).
+    pub renderers: Option<usize>,
 }
 
 /// Renders frames to `out/frame_NNNNN.png` and `out/contact_sheet.png`; returns the frame count.
 /// `progress` is called with (done, total).
+///
+/// The frames are drawn by [`RenderOptions::renderers`] renderers at once, each with its own
+/// device on its own thread (frame k by renderer k mod n), and encoded as PNG on a writer thread.
+/// On a CPU rasteriser two devices fill the cores that one leaves idle: lavapipe runs a device's
+/// copies and its draws' setup on that device's one queue thread while its rasteriser threads
+/// wait, and the other device's frame is rasterised meanwhile (BENCHMARKS.md, issue 22).
 pub fn render_frames(
     recording: &Recording,
     out: &Path,
@@ -63,64 +72,117 @@ pub fn render_frames(
         path: out.to_owned(),
         message: e.to_string(),
     })?;
-    let mut renderer = OffscreenRenderer::with_quality(options.quality)?;
+    let first = OffscreenRenderer::with_quality(options.quality)?;
+    let count = options
+        .renderers
+        .unwrap_or(if first.on_cpu { 2 } else { 1 })
+        .clamp(1, MAX_RENDERERS);
+    let mut renderers = vec![first];
+    for _ in 1..count {
+        renderers.push(OffscreenRenderer::with_quality(options.quality)?);
+    }
     let end = options.to.unwrap_or_else(|| recording.duration());
     let total = (((end - options.from) * options.fps).floor().max(0.0) as usize) + 1;
-    let mut frames = Vec::new();
     let mut scenes = ReplayedScenes::new(recording);
-    // PNG encoding runs on a writer thread while the next frame renders (a bounded hand-over of
-    // two frames, so memory stays flat).
-    let (to_writer, from_renderer) =
-        std::sync::mpsc::sync_channel::<(PathBuf, image::RgbaImage)>(2);
-    #[allow(clippy::disallowed_methods)] // The frame writer of an offline replay.
-    let writer = std::thread::Builder::new()
-        .name("png writer".into())
-        .spawn(move || -> Result<(), ReplayError> {
-            for (path, image) in from_renderer {
-                write_png(&path, &image)?;
-            }
-            Ok(())
-        })
-        .map_err(|e| ReplayError::Output {
-            path: out.to_owned(),
-            message: format!("starting the PNG writer: {e}"),
-        })?;
-    // Hands frame `frames.len()` to the writer; false once the writer stopped (on an error: its
-    // result below says which).
-    let write = |frames: &mut Vec<PathBuf>, image: image::RgbaImage| {
-        let path = out.join(format!("frame_{:05}.png", frames.len()));
-        let sent = to_writer.send((path.clone(), image)).is_ok();
-        if sent {
-            frames.push(path);
-        }
-        sent
-    };
-    for k in 0..total {
-        let t = options.from + k as f64 / options.fps;
-        let mut scene = scenes.at((t * 1e9) as u64);
-        let preset = options.view.unwrap_or(scene.camera);
-        if !scene.items.is_empty() {
-            scene = scene.with_room(preset);
-        }
-        let camera = Camera::for_scene(preset, &scene);
-        // Frame k renders while frame k − 1 is read back and handed to the writer.
-        if let Some(image) = renderer.submit(&scene, &camera, options.size)?
-            && !write(&mut frames, image)
-        {
-            break;
-        }
-        progress(k + 1, total);
-    }
-    if let Some(image) = renderer.finish()? {
-        write(&mut frames, image);
-    }
-    drop(to_writer);
-    writer.join().map_err(|_| ReplayError::Output {
+    let frame_path = |k: usize| out.join(format!("frame_{k:05}.png"));
+    let stopped = |what: &str, e: std::io::Error| ReplayError::Output {
         path: out.to_owned(),
-        message: "the PNG writer panicked".into(),
-    })??;
+        message: format!("starting the {what}: {e}"),
+    };
+    std::thread::scope(|s| -> Result<(), ReplayError> {
+        // PNG encoding on a writer thread while the next frames render (a bounded hand-over of
+        // two frames, so memory stays flat).
+        let (to_writer, from_renderers) = std::sync::mpsc::sync_channel::<Frame>(2);
+        let writer = std::thread::Builder::new()
+            .name("png writer".into())
+            .spawn_scoped(s, move || -> Result<(), ReplayError> {
+                for (k, image) in from_renderers {
+                    write_png(&frame_path(k), &image)?;
+                }
+                Ok(())
+            })
+            .map_err(|e| stopped("PNG writer", e))?;
+        let mut feeds = Vec::new();
+        let mut workers = Vec::new();
+        for (i, renderer) in renderers.into_iter().enumerate() {
+            let (feed, frames) = std::sync::mpsc::sync_channel(1);
+            let to_writer = to_writer.clone();
+            let size = options.size;
+            let worker = std::thread::Builder::new()
+                .name(format!("replay renderer {i}"))
+                .spawn_scoped(s, move || {
+                    render_worker(renderer, size, &frames, &to_writer)
+                })
+                .map_err(|e| stopped("renderer", e))?;
+            feeds.push(feed);
+            workers.push(worker);
+        }
+        drop(to_writer);
+        for k in 0..total {
+            let t = options.from + k as f64 / options.fps;
+            let mut scene = scenes.at((t * 1e9) as u64);
+            let preset = options.view.unwrap_or(scene.camera);
+            if !scene.items.is_empty() {
+                scene = scene.with_room(preset);
+            }
+            let camera = Camera::for_scene(preset, &scene);
+            // A renderer stops only on an error (its own, or the writer's): said below.
+            let Some(feed) = feeds.get(k % feeds.len()) else {
+                break;
+            };
+            if feed.send((k, scene, camera)).is_err() {
+                break;
+            }
+            progress(k + 1, total);
+        }
+        drop(feeds);
+        let panicked = |what: &str| ReplayError::Output {
+            path: out.to_owned(),
+            message: format!("the {what} panicked"),
+        };
+        let rendered: Vec<Result<(), ReplayError>> = workers
+            .into_iter()
+            .map(|w| w.join().unwrap_or_else(|_| Err(panicked("renderer"))))
+            .collect();
+        // The writer's error first: a renderer stops when the writer has.
+        writer
+            .join()
+            .unwrap_or_else(|_| Err(panicked("PNG writer")))?;
+        rendered.into_iter().collect()
+    })?;
+    let frames: Vec<PathBuf> = (0..total).map(frame_path).collect();
     contact_sheet(&frames, &out.join("contact_sheet.png"))?;
     Ok(frames.len())
+}
+
+/// The most renderers a replay runs at once (`--renderers`).
+pub const MAX_RENDERERS: usize = 8;
+
+/// A frame's number and its pixels, on their way to the PNG writer.
+type Frame = (usize, image::RgbaImage);
+
+/// One renderer's frames: each submitted while the one before it is read back and handed to the
+/// writer. Ends when the frames do, or the writer stopped.
+fn render_worker(
+    mut renderer: OffscreenRenderer,
+    size: [u32; 2],
+    frames: &std::sync::mpsc::Receiver<(usize, Scene, Camera)>,
+    to_writer: &std::sync::mpsc::SyncSender<Frame>,
+) -> Result<(), ReplayError> {
+    let mut in_flight = None;
+    for (k, scene, camera) in frames {
+        let previous = in_flight.replace(k);
+        if let (Some(image), Some(previous)) = (renderer.submit(&scene, &camera, size)?, previous)
+            && to_writer.send((previous, image)).is_err()
+        {
+            return Ok(());
+        }
+    }
+    if let (Some(image), Some(last)) = (renderer.finish()?, in_flight) {
+        // The writer gone: its own error says why.
+        let _ = to_writer.send((last, image));
+    }
+    Ok(())
 }
 
 /// The scene the window showed at a time of the recording: the recorded game scene decorated
