@@ -107,6 +107,16 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
         coloured > 300,
         "plots: {coloured} coloured pixels in the console"
     );
+    // The console's background is the theme's panel colour (drawn by the app's own opaque fill,
+    // not egui's: the window's clear colour is the patient view's light background).
+    let panel = egui::Visuals::dark().panel_fill.to_array();
+    let (_, h) = playing.dimensions();
+    let background = count(&playing, console.clone(), |p| p == panel);
+    let area = ((console.end - console.start) * h) as usize;
+    assert!(
+        background * 2 > area,
+        "console background: {background} of {area} pixels are the panel's colour {panel:?}"
+    );
     // At the end every reach is done: the green progress bar is full-ish.
     let green = count(&done, view, |p| p[1] > 120 && p[0] < 110 && p[2] < 130);
     assert!(green > 2000, "progress bar: {green} green pixels");

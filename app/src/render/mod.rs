@@ -31,7 +31,7 @@ pub use offscreen::OffscreenRenderer;
 use pipelines::Pipelines;
 pub use quality::RenderQuality;
 pub use renderer::SceneRenderer;
-pub use window::{SceneCallback, WindowScene};
+pub use window::{FillCallback, SceneCallback, WindowScene};
 
 use bytemuck::{Pod, Zeroable};
 use nalgebra::{Matrix3, Matrix4, Orthographic3, Perspective3, Point3, Vector3};

@@ -197,3 +197,12 @@ fn blit_fs(in: BlitOut) -> @location(0) vec4<f32> {
     let texel = clamp(vec2<i32>(in.uv * vec2<f32>(size)), vec2<i32>(0), size - vec2<i32>(1));
     return textureLoad(image, texel, 0);
 }
+
+// An opaque fill of the window's target (egui's panels' background without egui's blended fill:
+// a CPU rasteriser draws it several times faster). The colour as the target takes it.
+@group(0) @binding(0) var<uniform> fill_colour: vec4<f32>;
+
+@fragment
+fn fill_fs(in: BlitOut) -> @location(0) vec4<f32> {
+    return fill_colour;
+}

@@ -62,10 +62,30 @@ impl RehabApp {
         } else {
             egui::Panel::right("console")
         };
+        // With the scene renderer registered, the panel's background is an opaque fill of its
+        // own (`FillCallback`) instead of egui's blended one: on a CPU rasteriser that is most of
+        // what the console costs a frame (BENCHMARKS.md, issue 22).
+        let opaque = self.opaque_fills.then(|| ui.visuals().panel_fill);
+        let side = match opaque {
+            Some(_) => {
+                side.frame(egui::Frame::side_top_panel(ui.style()).fill(Color32::TRANSPARENT))
+            }
+            None => side,
+        };
         let actions = side
             .resizable(true)
             .default_size(460.0)
-            .show(ui, |ui| self.console_contents(ui))
+            .show(ui, |ui| {
+                if let Some(colour) = opaque {
+                    let margin = egui::Frame::side_top_panel(ui.style()).inner_margin;
+                    let rect = ui.max_rect() + margin;
+                    ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                        rect,
+                        crate::render::FillCallback { colour },
+                    ));
+                }
+                self.console_contents(ui)
+            })
             .inner;
         // What the console's panels asked of the records, after the drawing.
         self.console.apply_requests();

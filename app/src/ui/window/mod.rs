@@ -114,6 +114,9 @@ pub struct RehabApp {
     haptic_stats: HapticStats,
     camera: Option<CameraPreset>,
     left_handed_view: bool,
+    /// Whether the scene renderer is registered with egui-wgpu, so the console's panel can be
+    /// filled by its opaque fill ([`crate::render::FillCallback`]).
+    opaque_fills: bool,
     /// The view choice's row as tall as it was drawn last frame (it wraps in a narrow view), so
     /// the scene leaves it room.
     view_row_height: f32,
@@ -172,7 +175,7 @@ impl RehabApp {
     /// and registers the scene renderer with egui-wgpu.
     pub fn new(cc: &eframe::CreationContext<'_>, options: WindowOptions) -> Self {
         let assistant_config = options.assistant;
-        register_scene(cc, options.quality, options.rasteriser);
+        let opaque_fills = register_scene(cc, options.quality, options.rasteriser);
         cc.egui_ctx.set_zoom_factor(1.0);
         let (profile, patient) = match &options.device {
             DeviceChoice::Embedded {
@@ -211,6 +214,7 @@ impl RehabApp {
             haptic_stats: HapticStats::default(),
             camera: None,
             left_handed_view: false,
+            opaque_fills,
             view_row_height: 0.0,
             started_at: 0.0,
             done_seen_at: None,
@@ -306,12 +310,13 @@ impl RehabApp {
     }
 }
 
-/// Registers the scene renderer with egui-wgpu at `quality` (resolved for the window's adapter).
+/// Registers the scene renderer with egui-wgpu at `quality` (resolved for the window's adapter);
+/// false where the window has no wgpu renderer.
 fn register_scene(
     cc: &eframe::CreationContext<'_>,
     quality: crate::render::RenderQuality,
     rasteriser: Option<rehab_device::thread_priority::LowerPriority>,
-) {
+) -> bool {
     if let Some(rs) = cc.wgpu_render_state.as_ref() {
         let info = rs.adapter.get_info();
         let quality = quality.resolve(info.device_type);
@@ -323,7 +328,9 @@ fn register_scene(
         {
             yield_rasteriser(lower);
         }
+        return true;
     }
+    false
 }
 
 /// On a CPU rasteriser (llvmpipe) the frames are drawn by its worker threads, which would take
