@@ -5,6 +5,7 @@
 //! it went to) is kept in the data directory's `window_layout.json` when the app ends, and
 //! given back at the next start; a missing or unreadable file is a first start (said in the log).
 
+use super::frame::paint_panel_fill;
 use super::*;
 use serde::{Deserialize, Serialize};
 
@@ -93,8 +94,13 @@ impl RehabApp {
             if closed || f4 {
                 self.layout.console_window = false;
             }
+            let (frame, fill) = self.opaque_panel(egui::Frame::central_panel(ui.style()), ui);
             let drawn = egui::CentralPanel::default()
-                .show(ui, |ui| self.console_contents(ui))
+                .frame(frame)
+                .show(ui, |ui| {
+                    paint_panel_fill(ui, fill);
+                    self.console_contents(ui)
+                })
                 .inner;
             actions.extend(drawn);
             actions

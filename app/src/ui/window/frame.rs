@@ -62,28 +62,13 @@ impl RehabApp {
         } else {
             egui::Panel::right("console")
         };
-        // With the scene renderer registered, the panel's background is an opaque fill of its
-        // own (`FillCallback`) instead of egui's blended one: on a CPU rasteriser that is most of
-        // what the console costs a frame (BENCHMARKS.md, issue 22).
-        let opaque = self.opaque_fills.then(|| ui.visuals().panel_fill);
-        let side = match opaque {
-            Some(_) => {
-                side.frame(egui::Frame::side_top_panel(ui.style()).fill(Color32::TRANSPARENT))
-            }
-            None => side,
-        };
+        let (frame, fill) = self.opaque_panel(egui::Frame::side_top_panel(ui.style()), ui);
         let actions = side
+            .frame(frame)
             .resizable(true)
             .default_size(460.0)
             .show(ui, |ui| {
-                if let Some(colour) = opaque {
-                    let margin = egui::Frame::side_top_panel(ui.style()).inner_margin;
-                    let rect = ui.max_rect() + margin;
-                    ui.painter().add(egui_wgpu::Callback::new_paint_callback(
-                        rect,
-                        crate::render::FillCallback { colour },
-                    ));
-                }
+                paint_panel_fill(ui, fill);
                 self.console_contents(ui)
             })
             .inner;
@@ -91,6 +76,23 @@ impl RehabApp {
         self.console.apply_requests();
         for a in actions {
             self.act(a);
+        }
+    }
+
+    /// The console's panel `frame` and its fill: with the scene renderer registered, egui's
+    /// fill is left transparent and [`paint_panel_fill`] draws it opaque with the renderer's
+    /// `FillCallback` — on a CPU rasteriser egui's blended fill of the panel was most of what the
+    /// console cost a frame (BENCHMARKS.md, issue 22).
+    pub(super) fn opaque_panel(
+        &self,
+        frame: egui::Frame,
+        ui: &egui::Ui,
+    ) -> (egui::Frame, Option<(Color32, egui::Margin)>) {
+        if self.opaque_fills {
+            let fill = (ui.visuals().panel_fill, frame.inner_margin);
+            (frame.fill(Color32::TRANSPARENT), Some(fill))
+        } else {
+            (frame, None)
         }
     }
 
@@ -163,5 +165,16 @@ impl RehabApp {
             tracing::warn!(seconds = q, "quitting after --quit-after");
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
+    }
+}
+
+/// Fills the panel `ui` is the inside of (its inner margin around it) with an opaque colour,
+/// before anything else in it is drawn ([`RehabApp::opaque_panel`]).
+pub(super) fn paint_panel_fill(ui: &egui::Ui, fill: Option<(Color32, egui::Margin)>) {
+    if let Some((colour, margin)) = fill {
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            ui.max_rect() + margin,
+            crate::render::FillCallback { colour },
+        ));
     }
 }
