@@ -1,7 +1,8 @@
 //! The link between the app and the device it embeds (issue 22), through the real processes: a
 //! headless session on `sim:planar` starts `rehab device`, which listens on a Unix-domain socket in
 //! a directory of mode 0700, owns no listening TCP socket at all, and the directory is gone once
-//! the session has ended. Linux only (it reads /proc).
+//! the session has ended; the app's haptic thread and the device's control loop run under
+//! `SCHED_FIFO` where the system grants it. Linux only (it reads /proc).
 #![cfg(target_os = "linux")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 // The test waits for the child process by the wall clock.
@@ -142,4 +143,113 @@ fn the_embedded_device_listens_on_a_private_unix_socket_only() {
     assert!(out.status.success(), "{log}");
     let dir = checked.unwrap_or_else(|| panic!("never saw the embedded device listening:\n{log}"));
     assert!(!dir.exists(), "{} left behind", dir.display());
+}
+
+/// A thread's scheduling policy and real-time priority.
+type Policy = (u32, u32);
+
+/// The scheduling policy (0 normal, 1 `SCHED_FIFO`, 5 `SCHED_IDLE`) and real-time priority of
+/// the threads of process `pid` named `name` (from each task's stat: fields 41 and 40).
+fn thread_policies(pid: u32, name: &str) -> Vec<Policy> {
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return Vec::new();
+    };
+    tasks
+        .flatten()
+        .filter_map(|task| {
+            let comm = std::fs::read_to_string(task.path().join("comm")).ok()?;
+            if comm.trim_end() != name {
+                return None;
+            }
+            let stat = std::fs::read_to_string(task.path().join("stat")).ok()?;
+            let (_, rest) = stat.rsplit_once(')')?;
+            let fields: Vec<&str> = rest.split_whitespace().collect();
+            // `rest` starts at field 3.
+            Some((fields.get(38)?.parse().ok()?, fields.get(37)?.parse().ok()?))
+        })
+        .collect()
+}
+
+/// Whether this process may ask for `SCHED_FIFO` at priority 10, as its children inherit: it
+/// holds `CAP_SYS_NICE` (root, as CI runs) or its `RLIMIT_RTPRIO` is at least 10.
+fn may_run_fifo() -> bool {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap();
+    let cap_eff = status
+        .lines()
+        .find_map(|l| l.strip_prefix("CapEff:"))
+        .and_then(|v| u64::from_str_radix(v.trim(), 16).ok())
+        .unwrap_or(0);
+    let limits = std::fs::read_to_string("/proc/self/limits").unwrap();
+    let rtprio = limits
+        .lines()
+        .find(|l| l.starts_with("Max realtime priority"))
+        .and_then(|l| l.split_whitespace().nth(3))
+        .and_then(|v| v.parse::<u64>().ok())
+        .unwrap_or(0);
+    cap_eff & (1 << 23) != 0 || rtprio >= 10
+}
+
+/// A headless session with `extra` arguments; returns the (policy, priority) seen of the app's
+/// haptic thread and of the embedded device's control loop while it ran, and its output.
+fn session_threads(name: &str, extra: &[&str]) -> (Vec<Policy>, Vec<Policy>, String) {
+    let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let app = Command::new(env!("CARGO_BIN_EXE_rehab"))
+        .args(["session", "--headless", "--device", "sim:planar"])
+        .args(["--exercise", "clock_planar", "--duration", "5"])
+        .args(extra)
+        .arg("--out")
+        .arg(tmp.join("session.mcap"))
+        .arg("--data-dir")
+        .arg(tmp.join("data"))
+        .env("RUST_LOG", "warn")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    let (mut haptic, mut control) = (Vec::new(), Vec::new());
+    while started.elapsed() < Duration::from_secs(4) && (haptic.is_empty() || control.is_empty()) {
+        std::thread::sleep(Duration::from_millis(200));
+        haptic = thread_policies(app.id(), "haptic");
+        control = children(app.id())
+            .into_iter()
+            .flat_map(|c| thread_policies(c, "control-loop"))
+            .collect();
+    }
+    let out = app.wait_with_output().unwrap();
+    let log = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{log}");
+    (haptic, control, log)
+}
+
+#[test]
+fn the_haptic_thread_and_the_device_loop_run_sched_fifo_where_the_system_grants_it() {
+    let (haptic, control, log) = session_threads("realtime_default", &[]);
+    assert_eq!(haptic.len(), 1, "the haptic thread: {haptic:?}\n{log}");
+    assert_eq!(control.len(), 1, "the control loop: {control:?}\n{log}");
+    if may_run_fifo() {
+        assert_eq!(haptic, [(1, 10)], "{log}");
+        assert_eq!(control, [(1, 10)], "{log}");
+        assert!(
+            log.contains("overruns") && log.contains("SCHED_FIFO"),
+            "{log}"
+        );
+    } else {
+        // Refused: both run on at their normal priority, and the log says so.
+        assert_eq!(haptic, [(0, 0)], "{log}");
+        assert_eq!(control, [(0, 0)], "{log}");
+        assert!(log.contains("refused SCHED_FIFO"), "{log}");
+        assert!(log.contains("normal priority"), "{log}");
+    }
+    // Asked not to: the haptic thread stays in the normal class whatever the system allows.
+    let (haptic, _, log) = session_threads("realtime_normal", &["--haptic-priority", "normal"]);
+    assert_eq!(haptic, [(0, 0)], "{log}");
+    assert!(log.contains("normal priority"), "{log}");
 }

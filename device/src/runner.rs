@@ -14,6 +14,7 @@ use crate::profile::MAX_DOF;
 use crate::protocol::{PROTOCOL_VERSION, StatsMsg};
 use crate::sim::SimFault;
 use crate::stats::LoopStatistics;
+use crate::thread_priority::RealtimePolicy;
 use crate::timekeeping::{MonotonicClock, set_timer_slack};
 use crossbeam_queue::ArrayQueue;
 use std::sync::Arc;
@@ -124,6 +125,8 @@ pub struct RunnerConfig {
     pub duration: Option<f64>,
     /// Faults to inject at device times (s), for tests of the safety layer.
     pub faults: Vec<(f64, SimFault)>,
+    /// The loop thread's scheduling class (`SCHED_FIFO` where granted, by default).
+    pub priority: RealtimePolicy,
 }
 
 /// What the loop reports when it ends.
@@ -213,6 +216,7 @@ fn run_loop(
     publisher: Option<&Thread>,
 ) -> (LoopStatistics, u64) {
     set_timer_slack(1);
+    crate::thread_priority::apply_realtime_policy(config.priority, "the control loop");
     let clock = MonotonicClock::new();
     let period = 1.0 / config.rate_hz;
     let mut statistics = LoopStatistics::default();
@@ -426,6 +430,7 @@ mod tests {
                 spin: 0.0,
                 duration: Some(duration),
                 faults: Vec::new(),
+                priority: RealtimePolicy::Normal,
             },
             channels.clone(),
             None,

@@ -1,15 +1,58 @@
-//! Thread priorities on Linux: a CPU rasteriser's worker threads (Mesa's llvmpipe, under lavapipe
-//! or GL, when the window has no GPU) are given a lower one, so that on a machine with two cores
-//! the frames never take the CPU from the ticks of the app's haptic thread and the device's loop.
+//! Thread priorities on Linux: the real-time threads (the app's haptic thread, the device's
+//! control loop) run under `SCHED_FIFO` where the system grants it, and a CPU rasteriser's worker
+//! threads (Mesa's llvmpipe, under lavapipe or GL, when the window has no GPU) are given a lower
+//! priority, so that on a machine with two cores the frames never take the CPU from the ticks.
 //!
 //! Lowering is always allowed, and for the rasteriser it goes further than a nice value:
 //! `SCHED_IDLE`. Measured on a 2-core VM (issue 22, BENCHMARKS.md), a waking haptic thread still
 //! waited behind llvmpipe threads at nice 19 (the scheduler lets a running thread finish its
 //! slice, whatever its weight), while a `SCHED_IDLE` thread is preempted by any other at once.
-//! Raising the real-time threads instead (nice −10, which needs `CAP_SYS_NICE` or an
-//! `RLIMIT_NICE`) changed nothing measurable in the same runs, so nothing is raised; `SCHED_FIFO`
-//! (a class a bug or a spinning wait could turn into a frozen machine, never granted to an
-//! unprivileged user) is not used.
+//! Raising a real-time thread's nice value (−10) changed nothing measurable in the same runs; what
+//! is left of its late ticks is waiting behind the other nice-0 threads (zenoh's, the window's),
+//! which only a real-time class preempts at once. So the real-time threads ask for `SCHED_FIFO`
+//! at a low real-time priority ([`REALTIME_PRIORITY`]; [`RealtimePolicy`]): granted to root or
+//! `CAP_SYS_NICE`, and to a user whose `RLIMIT_RTPRIO` allows it (`rtprio` in
+//! `/etc/security/limits.conf`, as audio workstations set it); refused otherwise, in which case the
+//! thread stays as it was and the log says so once. A bug that made such a thread spin cannot
+//! freeze the machine: Linux's real-time throttling (`/proc/sys/kernel/sched_rt_runtime_us`, by
+//! default 0.95 s of every second) leaves the rest to the other threads.
+
+/// The `SCHED_FIFO` priority (1–99) of the real-time threads: low among real-time ones, so the
+/// kernel's own (threaded interrupts at 50) stay above them.
+pub const REALTIME_PRIORITY: i32 = 10;
+
+/// How a real-time thread asks for the CPU (`--haptic-priority` of `rehab`, `--loop-priority` of
+/// `rehab-device`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum RealtimePolicy {
+    /// `SCHED_FIFO` at [`REALTIME_PRIORITY`] where the system grants it, as it was otherwise.
+    #[default]
+    Fifo,
+    /// The normal time-sharing class, as the thread started.
+    Normal,
+}
+
+/// Applies `policy` to the calling thread, `what` naming it in the log (once, never per tick):
+/// returns whether it now runs under `SCHED_FIFO`. A refusal is a warning, not an error: the
+/// thread runs on at its normal priority.
+pub fn apply_realtime_policy(policy: RealtimePolicy, what: &str) -> bool {
+    if policy == RealtimePolicy::Normal {
+        return false;
+    }
+    match make_current_thread_realtime(REALTIME_PRIORITY) {
+        Ok(()) => {
+            tracing::info!("{what}: SCHED_FIFO at real-time priority {REALTIME_PRIORITY}");
+            true
+        }
+        Err(e) => {
+            tracing::warn!(
+                "{what}: runs at its normal priority, {e}; its ticks may be late while other \
+                 threads take the cores"
+            );
+            false
+        }
+    }
+}
 
 /// The nice value given to a CPU rasteriser's worker threads by default.
 pub const RASTERISER_NICE: i32 = 10;
@@ -31,6 +74,20 @@ pub enum PriorityError {
     Refused {
         /// The value asked for.
         nice: i32,
+        /// The system's error.
+        source: std::io::Error,
+    },
+    /// The real-time priority is outside 1…99.
+    #[error("real-time priority {0} is outside 1..=99")]
+    RealtimeOutOfRange(i32),
+    /// The system refused the real-time class.
+    #[error(
+        "the system refused SCHED_FIFO at priority {priority}: {source} (it needs root, \
+         CAP_SYS_NICE or an RLIMIT_RTPRIO of at least {priority} for this user)"
+    )]
+    RealtimeRefused {
+        /// The priority asked for.
+        priority: i32,
         /// The system's error.
         source: std::io::Error,
     },
@@ -167,6 +224,58 @@ fn set_idle_policy(tid: i32) -> std::io::Result<()> {
     }
 }
 
+/// Puts the calling thread under `SCHED_FIFO` at `priority` (1…99).
+#[cfg(target_os = "linux")]
+#[allow(unsafe_code)]
+pub fn make_current_thread_realtime(priority: i32) -> Result<(), PriorityError> {
+    if !(1..=99).contains(&priority) {
+        return Err(PriorityError::RealtimeOutOfRange(priority));
+    }
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: `param` is a valid, initialised `sched_param` that outlives the call, which only
+    // reads it; pid 0 is the calling thread.
+    let r = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+    if r == 0 {
+        Ok(())
+    } else {
+        Err(PriorityError::RealtimeRefused {
+            priority,
+            source: std::io::Error::last_os_error(),
+        })
+    }
+}
+
+/// Puts the calling thread under `SCHED_FIFO` (not supported here).
+#[cfg(not(target_os = "linux"))]
+pub fn make_current_thread_realtime(priority: i32) -> Result<(), PriorityError> {
+    if !(1..=99).contains(&priority) {
+        return Err(PriorityError::RealtimeOutOfRange(priority));
+    }
+    Err(PriorityError::Unsupported)
+}
+
+/// The calling thread's `SCHED_FIFO` priority, if it runs under that class.
+#[cfg(target_os = "linux")]
+#[allow(unsafe_code)]
+pub fn current_thread_realtime_priority() -> Option<i32> {
+    // SAFETY: pid 0 is the calling thread; `param` is written by the call on success only.
+    unsafe {
+        if libc::sched_getscheduler(0) != libc::SCHED_FIFO {
+            return None;
+        }
+        let mut param = libc::sched_param { sched_priority: 0 };
+        (libc::sched_getparam(0, &mut param) == 0).then_some(param.sched_priority)
+    }
+}
+
+/// The calling thread's `SCHED_FIFO` priority (never, here).
+#[cfg(not(target_os = "linux"))]
+pub fn current_thread_realtime_priority() -> Option<i32> {
+    None
+}
+
 /// Whether the calling thread runs under `SCHED_IDLE`.
 #[cfg(target_os = "linux")]
 #[allow(unsafe_code)]
@@ -238,6 +347,118 @@ mod tests {
         assert!(seen_rx.recv().unwrap());
         worker.join().unwrap();
         assert!(!current_thread_is_idle());
+    }
+
+    /// Runs `f` on a thread of its own (its scheduling class is per thread) and returns its result.
+    #[allow(clippy::unwrap_used)] // A test's helper: a failed spawn or a panic fails the test.
+    fn on_thread<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+        std::thread::Builder::new()
+            .name("rt-test".into())
+            .spawn(f)
+            .unwrap()
+            .join()
+            .unwrap()
+    }
+
+    /// Whether this process may raise a thread to `SCHED_FIFO` at `priority` without a capability
+    /// (its `RLIMIT_RTPRIO`).
+    #[allow(unsafe_code)]
+    fn rlimit_allows(priority: i32) -> bool {
+        let mut limit = libc::rlimit {
+            rlim_cur: 0,
+            rlim_max: 0,
+        };
+        // SAFETY: `limit` is a valid `rlimit` the call writes.
+        let r = unsafe { libc::getrlimit(libc::RLIMIT_RTPRIO, &mut limit) };
+        r == 0 && limit.rlim_cur >= priority as libc::rlim_t
+    }
+
+    /// Drops `CAP_SYS_NICE` from the calling thread's effective capabilities (Linux keeps them
+    /// per thread), as an unprivileged user's thread is.
+    #[allow(unsafe_code)]
+    fn drop_sys_nice() {
+        const CAP_SYS_NICE: u32 = 23;
+        const VERSION_3: u32 = 0x2008_0522;
+        #[repr(C)]
+        struct Header {
+            version: u32,
+            pid: i32,
+        }
+        #[repr(C)]
+        #[derive(Clone, Copy)]
+        struct Data {
+            effective: u32,
+            permitted: u32,
+            inheritable: u32,
+        }
+        let mut header = Header {
+            version: VERSION_3,
+            pid: 0,
+        };
+        let mut data = [Data {
+            effective: 0,
+            permitted: 0,
+            inheritable: 0,
+        }; 2];
+        // SAFETY: the header and the two data words of version 3 are what capget and capset take;
+        // both outlive the calls.
+        unsafe {
+            assert_eq!(
+                libc::syscall(libc::SYS_capget, &mut header, data.as_mut_ptr()),
+                0
+            );
+            data[0].effective &= !(1 << CAP_SYS_NICE);
+            assert_eq!(libc::syscall(libc::SYS_capset, &header, data.as_ptr()), 0);
+        }
+    }
+
+    #[test]
+    fn a_real_time_thread_is_granted_sched_fifo_where_it_may_and_told_where_not() {
+        let privileged = on_thread(|| {
+            let granted = apply_realtime_policy(RealtimePolicy::Fifo, "test thread");
+            (granted, current_thread_realtime_priority())
+        });
+        // Root (as CI runs) or a user with the rlimit is granted; anyone else is refused.
+        match privileged {
+            (true, Some(REALTIME_PRIORITY)) => {}
+            (false, None) => assert!(!rlimit_allows(REALTIME_PRIORITY)),
+            other => panic!("SCHED_FIFO applied but not in force, or the reverse: {other:?}"),
+        }
+        // The same request from a thread without CAP_SYS_NICE: refused, saying what it needs,
+        // and the thread runs on in its normal class.
+        let unprivileged = on_thread(|| {
+            drop_sys_nice();
+            let r = make_current_thread_realtime(REALTIME_PRIORITY);
+            let granted = apply_realtime_policy(RealtimePolicy::Fifo, "test thread");
+            (r, granted, current_thread_realtime_priority())
+        });
+        if rlimit_allows(REALTIME_PRIORITY) {
+            assert!(unprivileged.0.is_ok() && unprivileged.1);
+        } else {
+            let (r, granted, priority) = unprivileged;
+            let e = r.unwrap_err();
+            assert!(matches!(
+                e,
+                PriorityError::RealtimeRefused { priority: 10, .. }
+            ));
+            assert!(e.to_string().contains("RLIMIT_RTPRIO"), "{e}");
+            assert!(!granted);
+            assert_eq!(priority, None);
+        }
+        // Normal asks for nothing; priorities out of 1..=99 are refused before the system sees them.
+        let normal = on_thread(|| {
+            (
+                apply_realtime_policy(RealtimePolicy::Normal, "test thread"),
+                current_thread_realtime_priority(),
+            )
+        });
+        assert_eq!(normal, (false, None));
+        for p in [0, 100] {
+            assert!(matches!(
+                make_current_thread_realtime(p),
+                Err(PriorityError::RealtimeOutOfRange(q)) if q == p
+            ));
+        }
     }
 
     #[test]

@@ -38,6 +38,8 @@ pub struct SessionOptions {
     pub limbs: Option<rehab_games::body::LimbLengths>,
     /// A Foxglove live server's channels: the session is also served there as it runs.
     pub live: Option<crate::recording::live::LiveChannels>,
+    /// The haptic thread's scheduling class (`--haptic-priority`).
+    pub priority: rehab_device::thread_priority::RealtimePolicy,
 }
 
 /// What a session did.
@@ -108,10 +110,15 @@ impl std::fmt::Display for SessionSummary {
         )?;
         write!(
             f,
-            "haptic thread: {} ticks, {} overruns, max late {:.0} µs",
+            "haptic thread: {} ticks, {} overruns, max late {:.0} µs, {}",
             self.haptic.ticks,
             self.haptic.overruns,
-            self.haptic.lateness_max * 1e6
+            self.haptic.lateness_max * 1e6,
+            if self.haptic.realtime {
+                "SCHED_FIFO"
+            } else {
+                "normal priority"
+            }
         )
     }
 }
@@ -158,7 +165,10 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             HapticCommand::PatientLimbs(options.limbs),
             HapticCommand::Start(game),
         ],
-        |shared| shared.sound.set_neglect(options.neglect),
+        |shared| {
+            shared.sound.set_neglect(options.neglect);
+            shared.set_priority(options.priority);
+        },
     )?;
     let shared = Arc::clone(&station.shared);
 

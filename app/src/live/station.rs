@@ -70,10 +70,16 @@ pub struct Station {
 }
 
 impl Station {
-    /// Connects to the device `choice` names and starts the haptic thread; see [`Self::spawn`].
-    pub fn start(choice: &DeviceChoice) -> Result<Self, StationError> {
+    /// Connects to the device `choice` names and starts the haptic thread under `priority`; see
+    /// [`Self::spawn`].
+    pub fn start(
+        choice: &DeviceChoice,
+        priority: rehab_device::thread_priority::RealtimePolicy,
+    ) -> Result<Self, StationError> {
         let (link, streams) = connect(choice)?;
-        Self::spawn(link, streams, Vec::new())
+        Self::spawn_configured(link, streams, Vec::new(), |shared| {
+            shared.set_priority(priority);
+        })
     }
 
     /// Starts the haptic thread on `link`, with `first` queued before its first tick (a game and

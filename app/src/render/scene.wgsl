@@ -198,11 +198,41 @@ fn blit_fs(in: BlitOut) -> @location(0) vec4<f32> {
     return textureLoad(image, texel, 0);
 }
 
-// An opaque fill of the window's target (egui's panels' background without egui's blended fill:
-// a CPU rasteriser draws it several times faster). The colour as the target takes it.
-@group(0) @binding(0) var<uniform> fill_colour: vec4<f32>;
+// An opaque fill of the window's target: a panel's background without egui's blended
+// fill (a CPU rasteriser draws it several times faster). Its colour comes as the draw's first
+// instance, egui's sRGB-encoded bytes `r | g << 8 | b << 16`: no buffer to write, so each fill of
+// a frame has its own colour.
+
+struct FillOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) colour: vec4<f32>,
+};
+
+fn fill_corner(index: u32) -> vec4<f32> {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
+}
+
+// Into a non-sRGB target (egui's usual): the encoded values as they are.
+@vertex
+fn fill_vs(@builtin(vertex_index) index: u32, @builtin(instance_index) packed: u32) -> FillOut {
+    var out: FillOut;
+    out.clip = fill_corner(index);
+    out.colour = vec4<f32>(unpack4x8unorm(packed).rgb, 1.0);
+    return out;
+}
+
+// Into an sRGB target: decoded to linear (the target encodes them again), per vertex.
+@vertex
+fn fill_linear_vs(@builtin(vertex_index) index: u32, @builtin(instance_index) packed: u32) -> FillOut {
+    let c = unpack4x8unorm(packed).rgb;
+    var out: FillOut;
+    out.clip = fill_corner(index);
+    out.colour = vec4<f32>(select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045)), 1.0);
+    return out;
+}
 
 @fragment
-fn fill_fs(in: BlitOut) -> @location(0) vec4<f32> {
-    return fill_colour;
+fn fill_fs(in: FillOut) -> @location(0) vec4<f32> {
+    return in.colour;
 }

@@ -12,10 +12,8 @@ pub struct WindowScene {
     /// The target is not sRGB: blit the image's encoded bytes (its non-sRGB view).
     encoded_copy: bool,
     blit_group: Option<wgpu::BindGroup>,
+    /// The opaque fill ([`FillCallback`]): no bindings, its colour in the draw's first instance.
     fill: wgpu::RenderPipeline,
-    /// The fill's colour (a `vec4<f32>` uniform), as the target takes it.
-    fill_colour: wgpu::Buffer,
-    fill_group: wgpu::BindGroup,
 }
 
 impl WindowScene {
@@ -43,37 +41,20 @@ impl WindowScene {
                 count: None,
             }],
         });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("blit pipeline layout"),
-            bind_group_layouts: &[Some(&blit_layout)],
-            immediate_size: 0,
-        });
-        let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("blit"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("blit_vs"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("blit_fs"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: target_format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let (fill, fill_colour, fill_group) = fill_pipeline(device, &shader, target_format);
+        let target = WindowTarget {
+            device,
+            shader: &shader,
+            format: target_format,
+        };
+        let blit = target.pipeline("blit", &[Some(&blit_layout)], ("blit_vs", "blit_fs"));
+        // A non-sRGB target (egui's choice) takes the colour's encoded values, an sRGB one its
+        // linear values.
+        let fill_vs = if target_format.is_srgb() {
+            "fill_linear_vs"
+        } else {
+            "fill_vs"
+        };
+        let fill = target.pipeline("fill", &[], (fill_vs, "fill_fs"));
         Self {
             renderer: SceneRenderer::new(device, quality),
             blit,
@@ -81,111 +62,81 @@ impl WindowScene {
             encoded_copy: !target_format.is_srgb(),
             blit_group: None,
             fill,
-            fill_colour,
-            fill_group,
         }
     }
 }
 
-/// The opaque fill's pipeline (no blending: the target's pixels are written, not read), its
-/// colour's uniform buffer and their bind group.
-fn fill_pipeline(
-    device: &wgpu::Device,
-    shader: &wgpu::ShaderModule,
-    target_format: wgpu::TextureFormat,
-) -> (wgpu::RenderPipeline, wgpu::Buffer, wgpu::BindGroup) {
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("fill layout"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        }],
-    });
-    let colour = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("fill colour"),
-        size: 16,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("fill group"),
-        layout: &layout,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: colour.as_entire_binding(),
-        }],
-    });
-    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("fill pipeline layout"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("fill"),
-        layout: Some(&pipeline_layout),
-        vertex: wgpu::VertexState {
-            module: shader,
-            entry_point: Some("blit_vs"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: None,
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: shader,
-            entry_point: Some("fill_fs"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: target_format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    (pipeline, colour, group)
+/// The window's target, for the pipelines that draw a full-screen triangle into it.
+struct WindowTarget<'a> {
+    device: &'a wgpu::Device,
+    shader: &'a wgpu::ShaderModule,
+    format: wgpu::TextureFormat,
+}
+
+impl WindowTarget<'_> {
+    /// A pipeline of `scene.wgsl`'s `entry_points` (vertex, fragment) over `groups`, writing the
+    /// target without blending (its pixels are written, not read: what a CPU rasteriser draws
+    /// fastest).
+    fn pipeline(
+        &self,
+        label: &str,
+        groups: &[Option<&wgpu::BindGroupLayout>],
+        (vertex, fragment): (&str, &str),
+    ) -> wgpu::RenderPipeline {
+        let layout = self
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: groups,
+                immediate_size: 0,
+            });
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: self.shader,
+                    entry_point: Some(vertex),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: self.shader,
+                    entry_point: Some(fragment),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: self.format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
 }
 
 /// egui paint callback filling its rectangle with an opaque colour, written without blending:
-/// a panel's background. egui's own fill is blended, and llvmpipe took ~15–20 ms a frame to
-/// blend the console's panel at 1280×720 (BENCHMARKS.md, issue 22). One colour a frame (the
-/// last callback's), which is what the console's panel needs.
+/// a panel's background. egui's own fill is blended, and llvmpipe took ~15–20 ms a
+/// frame to blend the console's panel at 1280×720 (BENCHMARKS.md, issue 22). Each fill has its
+/// own colour: it travels as the draw's first instance (no buffer written between fills).
 pub struct FillCallback {
-    /// The colour (opaque).
+    /// The colour (its alpha is ignored: the fill is opaque).
     pub colour: egui::Color32,
 }
 
-impl egui_wgpu::CallbackTrait for FillCallback {
-    fn prepare(
-        &self,
-        _device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        _screen: &egui_wgpu::ScreenDescriptor,
-        _encoder: &mut wgpu::CommandEncoder,
-        resources: &mut egui_wgpu::CallbackResources,
-    ) -> Vec<wgpu::CommandBuffer> {
-        let Some(window) = resources.get::<WindowScene>() else {
-            return Vec::new();
-        };
-        // A non-sRGB target (egui's choice) takes the colour's gamma-encoded values, an sRGB one
-        // its linear values.
-        let colour = if window.encoded_copy {
-            self.colour.to_normalized_gamma_f32()
-        } else {
-            egui::Rgba::from(self.colour).to_array()
-        };
-        queue.write_buffer(&window.fill_colour, 0, bytemuck::cast_slice(&colour));
-        Vec::new()
+impl FillCallback {
+    /// The colour's sRGB-encoded bytes as `scene.wgsl`'s `fill_vs` unpacks them.
+    fn packed(&self) -> u32 {
+        let [r, g, b, _] = self.colour.to_srgba_unmultiplied();
+        u32::from(r) | u32::from(g) << 8 | u32::from(b) << 16
     }
+}
 
+impl egui_wgpu::CallbackTrait for FillCallback {
     fn paint(
         &self,
         _info: egui::PaintCallbackInfo,
@@ -195,9 +146,9 @@ impl egui_wgpu::CallbackTrait for FillCallback {
         let Some(window) = resources.get::<WindowScene>() else {
             return;
         };
+        let packed = self.packed();
         render_pass.set_pipeline(&window.fill);
-        render_pass.set_bind_group(0, &window.fill_group, &[]);
-        render_pass.draw(0..3, 0..1);
+        render_pass.draw(0..3, packed..packed + 1);
     }
 }
 

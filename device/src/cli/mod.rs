@@ -10,6 +10,7 @@ use crate::profile::{DeviceProfile, default_profile_dir};
 use crate::protocol::DeviceKeys;
 use crate::runner::{LoopChannels, RunnerConfig, spawn_control_loop};
 use crate::sim::{SimFault, SimulatedRobot};
+use crate::thread_priority::RealtimePolicy;
 use crate::zenoh_config::{DEFAULT_DEVICE_ENDPOINT, ZenohArgs};
 
 mod daq_tools;
@@ -65,6 +66,11 @@ pub struct DeviceArgs {
     /// with 4 or more cores, 0 on a smaller one (where the spin takes what the app's threads need).
     #[arg(long = "spin-us")]
     pub spin_us: Option<f64>,
+    /// The control loop's scheduling class: `fifo` asks for SCHED_FIFO at a low real-time
+    /// priority (granted to root, CAP_SYS_NICE or an RLIMIT_RTPRIO; refused otherwise, with a
+    /// warning, and the loop runs at its normal priority), `normal` leaves it as it started.
+    #[arg(long = "loop-priority", value_enum, default_value_t = RealtimePolicy::Fifo)]
+    pub loop_priority: RealtimePolicy,
     /// Stop after this many seconds.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -300,6 +306,7 @@ pub fn run(args: &DeviceArgs) -> anyhow::Result<()> {
             spin: spin_us * 1e-6,
             duration: args.duration,
             faults,
+            priority: args.loop_priority,
         },
         channels.clone(),
         node.publisher(),

@@ -17,6 +17,7 @@ use crate::recording::{Record, RecorderHandle};
 use crossbeam_queue::ArrayQueue;
 use rehab_device::client::DeviceClient;
 use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg};
+use rehab_device::thread_priority::RealtimePolicy;
 use rehab_games::body::ArmGeometry;
 use rehab_games::clock::HandState;
 use rehab_games::event::GameEvent;
@@ -208,9 +209,17 @@ pub struct HapticShared {
     pub stop: AtomicBool,
     /// Haptic time of the latest tick, ns (the UI stamps what it records with it).
     pub time_ns: AtomicU64,
+    /// Whether the thread asks for `SCHED_FIFO` when it starts (read once; `--haptic-priority`).
+    pub realtime: AtomicBool,
 }
 
 impl HapticShared {
+    /// The scheduling class the thread asks for when it starts.
+    pub fn set_priority(&self, priority: RealtimePolicy) {
+        self.realtime
+            .store(priority == RealtimePolicy::Fifo, Ordering::Relaxed);
+    }
+
     /// Haptic time of the latest tick, s.
     pub fn haptic_time(&self) -> f64 {
         self.time_ns.load(Ordering::Relaxed) as f64 * 1e-9
@@ -229,6 +238,7 @@ impl Default for HapticShared {
             dropped: AtomicU64::new(0),
             stop: AtomicBool::new(false),
             time_ns: AtomicU64::new(0),
+            realtime: AtomicBool::new(true),
         }
     }
 }
@@ -244,6 +254,8 @@ pub struct HapticStats {
     pub lateness_max: f64,
     /// Mean work per tick, s.
     pub work_mean: f64,
+    /// Whether the thread runs under `SCHED_FIFO` (the system granted it).
+    pub realtime: bool,
 }
 
 /// The arm's reconstruction on the haptic thread: the device it runs on and the tracker for the
@@ -284,6 +296,13 @@ pub fn run_haptic_loop(
     let mut recorder: Option<RecorderHandle> = None;
     let clock = rehab_device::timekeeping::MonotonicClock::new();
     rehab_device::timekeeping::set_timer_slack(1_000);
+    let policy = if shared.realtime.load(Ordering::Relaxed) {
+        RealtimePolicy::Fifo
+    } else {
+        RealtimePolicy::Normal
+    };
+    let realtime =
+        rehab_device::thread_priority::apply_realtime_policy(policy, "the haptic thread");
     // Sleep, then spin to the deadline only where a core is spare (`default_spin`).
     let spin = rehab_device::timekeeping::default_spin();
     let dt = 1.0 / HAPTIC_RATE_HZ;
@@ -293,7 +312,10 @@ pub fn run_haptic_loop(
     let mut latest: Option<DeviceStateMsg> = None;
     let mut since_snapshot = f64::INFINITY;
     let mut since_plot = f64::INFINITY;
-    let mut period = HapticStats::default();
+    let mut period = HapticStats {
+        realtime,
+        ..HapticStats::default()
+    };
     let mut work_sum = 0.0;
     let mut assistance_latch = AssistanceLatch::default();
     let mut cues = sound::CueStage::default();
@@ -446,7 +468,7 @@ pub fn run_haptic_loop(
             }
         }
         work_sum += clock.now() - woke;
-        if period.ticks % 1000 == 0 {
+        if period.ticks.is_multiple_of(1000) {
             period.work_mean = work_sum / period.ticks as f64;
             let _ = stats.force_push(period);
         }

@@ -8,6 +8,7 @@ mod console_window;
 pub use console_window::{CONSOLE_WINDOW_TITLE, WindowLayout};
 mod drain;
 mod frame;
+mod pacing;
 mod patient_view;
 mod session_records;
 
@@ -57,6 +58,8 @@ pub struct WindowOptions {
     pub frame_profile: Option<crate::ui::frame_profile::FrameProfile>,
     /// The priority given to a CPU rasteriser's threads (none: left as they are).
     pub rasteriser: Option<rehab_device::thread_priority::LowerPriority>,
+    /// The haptic thread's scheduling class.
+    pub haptic_priority: rehab_device::thread_priority::RealtimePolicy,
     /// Do not draw the 3D scene (text and console only): low-power PCs and benchmarks.
     pub no_scene: bool,
     /// The scene's rendering quality (`Auto`: by the window's adapter).
@@ -141,6 +144,7 @@ pub struct RehabApp {
     /// Frame intervals, s (for the summary at exit).
     frame_times: Vec<f64>,
     last_frame_at: Option<f64>,
+    pacer: pacing::FramePacer,
     screenshot_dir_shots: u8,
     recording: Option<ActiveRecording>,
     /// When the recording of a finished game ends (a second after the end, on record).
@@ -231,6 +235,7 @@ impl RehabApp {
             mouse_target: None,
             frame_times: Vec::new(),
             last_frame_at: None,
+            pacer: pacing::FramePacer::default(),
             screenshot_dir_shots: 0,
             recording: None,
             recording_ends_at: None,
@@ -277,7 +282,9 @@ impl RehabApp {
         self.end_recording();
         self.running = None;
         self.decoration = Default::default();
-        match Station::start(&self.options.device).map_err(|e| e.to_string()) {
+        match Station::start(&self.options.device, self.options.haptic_priority)
+            .map_err(|e| e.to_string())
+        {
             Ok(r) => {
                 self.console.device = DeviceView {
                     id: r.link.client.keys().id.clone(),
@@ -491,6 +498,7 @@ impl Drop for RehabApp {
                 haptic_overruns = h.overruns,
                 haptic_max_late_us = h.lateness_max * 1e6,
                 haptic_work_us = h.work_mean * 1e6,
+                haptic_sched_fifo = h.realtime,
                 "session summary"
             );
             if let Some(profile) = &self.options.frame_profile {
@@ -498,6 +506,18 @@ impl Drop for RehabApp {
                 tracing::info!("{}", profile.report(t.len(), interval_ms, 0.2));
             }
         }
+    }
+}
+
+impl RehabApp {
+    /// The interval between frames the content needs, s (start to start; `pacing`).
+    fn frame_period(&self) -> f64 {
+        let rate = if self.console_running() {
+            GAME_FRAME_RATE_HZ
+        } else {
+            IDLE_FRAME_RATE_HZ
+        };
+        1.0 / rate
     }
 }
 
@@ -522,6 +542,7 @@ impl eframe::App for RehabApp {
             self.frame_times.push(now - last);
         }
         self.last_frame_at = Some(now);
+        self.pacer.frame_starts(self.frame_period());
         if self.restart_pending {
             self.restart_pending = false;
             self.connect(&ctx);
@@ -561,11 +582,6 @@ impl eframe::App for RehabApp {
         // Frames at the rate the content needs (input repaints at once as well): a game moves at
         // 30 Hz, the room at rest, the plots and the console's numbers at 10 Hz. The frames are
         // the UI thread's; the haptic thread never waits for them.
-        let rate = if self.console_running() {
-            GAME_FRAME_RATE_HZ
-        } else {
-            IDLE_FRAME_RATE_HZ
-        };
-        ctx.request_repaint_after(std::time::Duration::from_secs_f64(1.0 / rate));
+        ctx.request_repaint_after(self.pacer.delay(self.frame_period()));
     }
 }

@@ -19,6 +19,7 @@ use rehab_device::patient::PatientPreset;
 use rehab_device::profile::{DeviceProfile, MAX_DOF, default_profile_dir};
 use rehab_device::protocol::DeviceKeys;
 use rehab_device::runner::{LoopChannels, RunnerConfig, spawn_control_loop};
+use rehab_device::thread_priority::RealtimePolicy;
 use rehab_device::timekeeping::MonotonicClock;
 use rehab_device::zenoh_config::ZenohArgs;
 use std::sync::Arc;
@@ -31,6 +32,7 @@ fn config(seconds: f64) -> RunnerConfig {
         spin: 200e-6,
         duration: Some(seconds),
         faults: Vec::new(),
+        priority: RealtimePolicy::Fifo,
     }
 }
 

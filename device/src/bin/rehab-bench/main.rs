@@ -28,6 +28,7 @@ use rehab_device::protocol::DeviceKeys;
 use rehab_device::runner::{LoopChannels, RunnerConfig, spawn_control_loop};
 use rehab_device::sim::SimulatedRobot;
 use rehab_device::stats::LoopStatistics;
+use rehab_device::thread_priority::RealtimePolicy;
 use rehab_device::timekeeping::{MonotonicClock, set_timer_slack};
 use rehab_device::zenoh_config::ZenohArgs;
 use std::time::{Duration, Instant};
@@ -207,6 +208,7 @@ fn loop_jitter(rate: f64, seconds: f64) -> anyhow::Result<()> {
             spin: 200e-6,
             duration: Some(seconds),
             faults: vec![],
+            priority: RealtimePolicy::Fifo,
         },
         channels.clone(),
         Some(consumer.thread().clone()),
@@ -508,6 +510,7 @@ fn daq(samples: usize, seconds: f64, t7_latency_ms: f64) -> anyhow::Result<()> {
                 spin: 200e-6,
                 duration: Some(seconds),
                 faults: Vec::new(),
+                priority: RealtimePolicy::Fifo,
             },
             channels.clone(),
             None,
