@@ -10,7 +10,7 @@
 
 use std::os::unix::fs::PermissionsExt as _;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 #[path = "support/procfs.rs"]
@@ -70,21 +70,17 @@ fn tcp_listen_inodes() -> Vec<String> {
     out
 }
 
-#[test]
-fn the_embedded_device_listens_on_a_private_unix_socket_only() {
-    let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("embedded_link");
+/// Starts `rehab session --headless` on `sim:planar` (a healthy virtual patient, the planar
+/// clock) for `seconds`, with `extra` arguments, recording under a folder `name` of its own.
+fn start_session(name: &str, seconds: &str, extra: &[&str]) -> Child {
+    let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).unwrap();
-    let app = Command::new(env!("CARGO_BIN_EXE_rehab"))
-        .args([
-            "session",
-            "--headless",
-            "--device",
-            "sim:planar",
-            "--patient",
-            "healthy",
-        ])
-        .args(["--exercise", "clock_planar", "--duration", "6"])
+    Command::new(env!("CARGO_BIN_EXE_rehab"))
+        .args(["session", "--headless", "--device", "sim:planar"])
+        .args(["--patient", "healthy", "--exercise", "clock_planar"])
+        .args(["--duration", seconds])
+        .args(extra)
         .arg("--out")
         .arg(tmp.join("session.mcap"))
         .arg("--data-dir")
@@ -94,7 +90,24 @@ fn the_embedded_device_listens_on_a_private_unix_socket_only() {
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .unwrap();
+        .unwrap()
+}
+
+/// Waits for the session to end, checks it succeeded and returns what it printed.
+fn finish(app: Child) -> String {
+    let out = app.wait_with_output().unwrap();
+    let log = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{log}");
+    log
+}
+
+#[test]
+fn the_embedded_device_listens_on_a_private_unix_socket_only() {
+    let app = start_session("embedded_link", "6", &[]);
     let started = Instant::now();
     let mut checked: Option<PathBuf> = None;
     while started.elapsed() < Duration::from_secs(5) && checked.is_none() {
@@ -134,13 +147,7 @@ fn the_embedded_device_listens_on_a_private_unix_socket_only() {
         );
         checked = Some(dir);
     }
-    let out = app.wait_with_output().unwrap();
-    let log = format!(
-        "{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "{log}");
+    let log = finish(app);
     let dir = checked.unwrap_or_else(|| panic!("never saw the embedded device listening:\n{log}"));
     assert!(!dir.exists(), "{} left behind", dir.display());
 }
@@ -192,23 +199,7 @@ fn may_run_fifo() -> bool {
 /// A headless session with `extra` arguments; returns the (policy, priority) seen of the app's
 /// haptic thread and of the embedded device's control loop while it ran, and its output.
 fn session_threads(name: &str, extra: &[&str]) -> (Vec<Policy>, Vec<Policy>, String) {
-    let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp).unwrap();
-    let app = Command::new(env!("CARGO_BIN_EXE_rehab"))
-        .args(["session", "--headless", "--device", "sim:planar"])
-        .args(["--exercise", "clock_planar", "--duration", "5"])
-        .args(extra)
-        .arg("--out")
-        .arg(tmp.join("session.mcap"))
-        .arg("--data-dir")
-        .arg(tmp.join("data"))
-        .env("RUST_LOG", "warn")
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let app = start_session(name, "5", extra);
     let started = Instant::now();
     let (mut haptic, mut control) = (Vec::new(), Vec::new());
     while started.elapsed() < Duration::from_secs(4) && (haptic.is_empty() || control.is_empty()) {
@@ -219,14 +210,7 @@ fn session_threads(name: &str, extra: &[&str]) -> (Vec<Policy>, Vec<Policy>, Str
             .flat_map(|c| thread_policies(c, "control-loop"))
             .collect();
     }
-    let out = app.wait_with_output().unwrap();
-    let log = format!(
-        "{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "{log}");
-    (haptic, control, log)
+    (haptic, control, finish(app))
 }
 
 #[test]
