@@ -96,6 +96,14 @@ pub enum PriorityError {
     Unsupported,
 }
 
+fn check_realtime(priority: i32) -> Result<(), PriorityError> {
+    if (1..=99).contains(&priority) {
+        Ok(())
+    } else {
+        Err(PriorityError::RealtimeOutOfRange(priority))
+    }
+}
+
 fn check(nice: i32) -> Result<(), PriorityError> {
     if (-20..=19).contains(&nice) {
         Ok(())
@@ -228,9 +236,7 @@ fn set_idle_policy(tid: i32) -> std::io::Result<()> {
 #[cfg(target_os = "linux")]
 #[allow(unsafe_code)]
 pub fn make_current_thread_realtime(priority: i32) -> Result<(), PriorityError> {
-    if !(1..=99).contains(&priority) {
-        return Err(PriorityError::RealtimeOutOfRange(priority));
-    }
+    check_realtime(priority)?;
     let param = libc::sched_param {
         sched_priority: priority,
     };
@@ -250,30 +256,8 @@ pub fn make_current_thread_realtime(priority: i32) -> Result<(), PriorityError> 
 /// Puts the calling thread under `SCHED_FIFO` (not supported here).
 #[cfg(not(target_os = "linux"))]
 pub fn make_current_thread_realtime(priority: i32) -> Result<(), PriorityError> {
-    if !(1..=99).contains(&priority) {
-        return Err(PriorityError::RealtimeOutOfRange(priority));
-    }
+    check_realtime(priority)?;
     Err(PriorityError::Unsupported)
-}
-
-/// The calling thread's `SCHED_FIFO` priority, if it runs under that class.
-#[cfg(target_os = "linux")]
-#[allow(unsafe_code)]
-pub fn current_thread_realtime_priority() -> Option<i32> {
-    // SAFETY: pid 0 is the calling thread; `param` is written by the call on success only.
-    unsafe {
-        if libc::sched_getscheduler(0) != libc::SCHED_FIFO {
-            return None;
-        }
-        let mut param = libc::sched_param { sched_priority: 0 };
-        (libc::sched_getparam(0, &mut param) == 0).then_some(param.sched_priority)
-    }
-}
-
-/// The calling thread's `SCHED_FIFO` priority (never, here).
-#[cfg(not(target_os = "linux"))]
-pub fn current_thread_realtime_priority() -> Option<i32> {
-    None
 }
 
 /// Whether the calling thread runs under `SCHED_IDLE`.
@@ -347,6 +331,19 @@ mod tests {
         assert!(seen_rx.recv().unwrap());
         worker.join().unwrap();
         assert!(!current_thread_is_idle());
+    }
+
+    /// The calling thread's `SCHED_FIFO` priority, if it runs under that class.
+    #[allow(unsafe_code)]
+    fn current_thread_realtime_priority() -> Option<i32> {
+        // SAFETY: pid 0 is the calling thread; `param` is written by the call on success only.
+        unsafe {
+            if libc::sched_getscheduler(0) != libc::SCHED_FIFO {
+                return None;
+            }
+            let mut param = libc::sched_param { sched_priority: 0 };
+            (libc::sched_getparam(0, &mut param) == 0).then_some(param.sched_priority)
+        }
     }
 
     /// Runs `f` on a thread of its own (its scheduling class is per thread) and returns its result.

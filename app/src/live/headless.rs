@@ -165,10 +165,8 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
             HapticCommand::PatientLimbs(options.limbs),
             HapticCommand::Start(game),
         ],
-        |shared| {
-            shared.sound.set_neglect(options.neglect);
-            shared.set_priority(options.priority);
-        },
+        options.priority,
+        |shared| shared.sound.set_neglect(options.neglect),
     )?;
     let shared = Arc::clone(&station.shared);
 

@@ -14,6 +14,7 @@ use rehab_device::protocol::{
     ArmJointsMsg, ControlAction, EmgBlockMsg, InputMsg, PROTOCOL_VERSION, RejectedMsg,
     SessionRequestMsg, SessionSummaryMsg, StatsMsg, StatusMsg,
 };
+use rehab_device::thread_priority::RealtimePolicy;
 use rehab_games::body::ArmGeometry;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -72,14 +73,9 @@ pub struct Station {
 impl Station {
     /// Connects to the device `choice` names and starts the haptic thread under `priority`; see
     /// [`Self::spawn`].
-    pub fn start(
-        choice: &DeviceChoice,
-        priority: rehab_device::thread_priority::RealtimePolicy,
-    ) -> Result<Self, StationError> {
+    pub fn start(choice: &DeviceChoice, priority: RealtimePolicy) -> Result<Self, StationError> {
         let (link, streams) = connect(choice)?;
-        Self::spawn_configured(link, streams, Vec::new(), |shared| {
-            shared.set_priority(priority);
-        })
+        Self::spawn_configured(link, streams, Vec::new(), priority, |_| {})
     }
 
     /// Starts the haptic thread on `link`, with `first` queued before its first tick (a game and
@@ -89,16 +85,17 @@ impl Station {
         streams: DeviceStreams,
         first: Vec<HapticCommand>,
     ) -> Result<Self, StationError> {
-        Self::spawn_configured(link, streams, first, |_| {})
+        Self::spawn_configured(link, streams, first, RealtimePolicy::default(), |_| {})
     }
 
-    /// [`Self::spawn`], with the shared controls set by `configure` before the thread's first
-    /// tick (a headless session's neglected side). NeReBot's rhythm is on on a wire-driven
-    /// robot (001 §V) unless `configure` says otherwise.
+    /// [`Self::spawn`], the thread under `priority`, with the shared controls set by `configure`
+    /// before the thread's first tick (a headless session's neglected side). NeReBot's rhythm is
+    /// on on a wire-driven robot (001 §V) unless `configure` says otherwise.
     pub fn spawn_configured(
         link: DeviceLink,
         streams: DeviceStreams,
         first: Vec<HapticCommand>,
+        priority: RealtimePolicy,
         configure: impl FnOnce(&HapticShared),
     ) -> Result<Self, StationError> {
         let shared = Arc::new(HapticShared::default());
@@ -122,7 +119,16 @@ impl Station {
         #[allow(clippy::disallowed_methods)] // The haptic thread is the app's one real-time thread.
         let thread = std::thread::Builder::new()
             .name("haptic".into())
-            .spawn(move || run_haptic_loop(&thread_shared, &client, &state, &thread_stats, arm))
+            .spawn(move || {
+                run_haptic_loop(
+                    &thread_shared,
+                    &client,
+                    &state,
+                    &thread_stats,
+                    arm,
+                    priority,
+                );
+            })
             .map_err(StationError::Thread)?;
         let mut station = Self {
             link,

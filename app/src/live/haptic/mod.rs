@@ -209,17 +209,9 @@ pub struct HapticShared {
     pub stop: AtomicBool,
     /// Haptic time of the latest tick, ns (the UI stamps what it records with it).
     pub time_ns: AtomicU64,
-    /// Whether the thread asks for `SCHED_FIFO` when it starts (read once; `--haptic-priority`).
-    pub realtime: AtomicBool,
 }
 
 impl HapticShared {
-    /// The scheduling class the thread asks for when it starts.
-    pub fn set_priority(&self, priority: RealtimePolicy) {
-        self.realtime
-            .store(priority == RealtimePolicy::Fifo, Ordering::Relaxed);
-    }
-
     /// Haptic time of the latest tick, s.
     pub fn haptic_time(&self) -> f64 {
         self.time_ns.load(Ordering::Relaxed) as f64 * 1e-9
@@ -238,7 +230,6 @@ impl Default for HapticShared {
             dropped: AtomicU64::new(0),
             stop: AtomicBool::new(false),
             time_ns: AtomicU64::new(0),
-            realtime: AtomicBool::new(true),
         }
     }
 }
@@ -285,24 +276,21 @@ impl ArmSetup {
 
 /// Runs the haptic loop until `shared.stop` is set. `client` sends to the device; `state` is the
 /// client's state stream. While a recorder is given ([`HapticCommand::Record`]) it receives every
-/// state, tick, command, event and snapshot (never blocking).
+/// state, tick, command, event and snapshot (never blocking). The thread first asks for the
+/// scheduling class `priority`.
 pub fn run_haptic_loop(
     shared: &HapticShared,
     client: &DeviceClient,
     state: &mpsc::Receiver<DeviceStateMsg>,
     stats: &ArrayQueue<HapticStats>,
     mut arm: ArmSetup,
+    priority: RealtimePolicy,
 ) {
     let mut recorder: Option<RecorderHandle> = None;
     let clock = rehab_device::timekeeping::MonotonicClock::new();
     rehab_device::timekeeping::set_timer_slack(1_000);
-    let policy = if shared.realtime.load(Ordering::Relaxed) {
-        RealtimePolicy::Fifo
-    } else {
-        RealtimePolicy::Normal
-    };
     let realtime =
-        rehab_device::thread_priority::apply_realtime_policy(policy, "the haptic thread");
+        rehab_device::thread_priority::apply_realtime_policy(priority, "the haptic thread");
     // Sleep, then spin to the deadline only where a core is spare (`default_spin`).
     let spin = rehab_device::timekeeping::default_spin();
     let dt = 1.0 / HAPTIC_RATE_HZ;

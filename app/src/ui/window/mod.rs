@@ -143,7 +143,6 @@ pub struct RehabApp {
     /// Arm once the device reports idle (it needs our heartbeats first).
     /// Frame intervals, s (for the summary at exit).
     frame_times: Vec<f64>,
-    last_frame_at: Option<f64>,
     pacer: pacing::FramePacer,
     screenshot_dir_shots: u8,
     recording: Option<ActiveRecording>,
@@ -234,7 +233,6 @@ impl RehabApp {
             restart_pending: false,
             mouse_target: None,
             frame_times: Vec::new(),
-            last_frame_at: None,
             pacer: pacing::FramePacer::default(),
             screenshot_dir_shots: 0,
             recording: None,
@@ -538,11 +536,9 @@ impl eframe::App for RehabApp {
         if self.started_at == 0.0 {
             self.started_at = now;
         }
-        if let Some(last) = self.last_frame_at {
-            self.frame_times.push(now - last);
+        if let Some(interval) = self.pacer.frame_starts(self.frame_period()) {
+            self.frame_times.push(interval);
         }
-        self.last_frame_at = Some(now);
-        self.pacer.frame_starts(self.frame_period());
         if self.restart_pending {
             self.restart_pending = false;
             self.connect(&ctx);

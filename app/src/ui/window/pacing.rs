@@ -33,13 +33,15 @@ impl Default for FramePacer {
 
 impl FramePacer {
     /// A frame starts: learns from the interval since the previous start how far the frames ran
-    /// over `period`.
-    pub(super) fn frame_starts(&mut self, period: f64) {
+    /// over `period`, and returns that interval, s (none for the first frame).
+    pub(super) fn frame_starts(&mut self, period: f64) -> Option<f64> {
         let now = self.clock.now();
-        if let Some(previous) = self.started {
-            self.learn(now - previous, period);
+        let interval = self.started.map(|previous| now - previous);
+        if let Some(i) = interval {
+            self.learn(i, period);
         }
         self.started = Some(now);
+        interval
     }
 
     /// The delay to ask for at the end of this frame's UI pass so that the next one starts
