@@ -1,7 +1,8 @@
 //! The window's frame pacing. egui's `request_repaint_after` counts from when it is called, and
 //! eframe starts the next frame that long after this one's UI pass, so a delay of one period
 //! after the pass gave frames a period plus the pass, tessellation and event loop apart: at 30 Hz
-//! they came every ~35 ms, 28.6 a second (BENCHMARKS.md, issue 22). [`FramePacer`] asks for the
+//! they came every 33.9 ms where a frame had time to spare, 29.5 a second (BENCHMARKS.md, issue
+//! 22). [`FramePacer`] asks for the
 //! period less the time the frame has already taken, less what the last frames ran over.
 
 use rehab_device::timekeeping::MonotonicClock;
@@ -86,7 +87,7 @@ mod tests {
     #[test]
     fn frames_settle_at_the_period_where_they_take_less() {
         let period = 1.0 / 30.0;
-        // Without pacing: period + pass + after = 35 ms, as measured.
+        // Without pacing: period + pass + after, ~34.9 ms here.
         let paced = intervals(0.001, 0.0006, 0.010, 60);
         let last = paced.last().copied().unwrap_or_default();
         assert!((last - period).abs() < 1e-4, "{last}");
