@@ -218,6 +218,15 @@ fn the_haptic_thread_and_the_device_loop_run_sched_fifo_where_the_system_grants_
     let (haptic, control, log) = session_threads("realtime_default", &[]);
     assert_eq!(haptic.len(), 1, "the haptic thread: {haptic:?}\n{log}");
     assert_eq!(control.len(), 1, "the control loop: {control:?}\n{log}");
+    // The summary puts the device loop's late ticks beside the haptic thread's, as the device
+    // process published them (a 5 s session: thousands of its 1 kHz ticks).
+    let device_ticks: u64 = log
+        .lines()
+        .find_map(|l| l.strip_prefix("device loop: "))
+        .and_then(|l| l.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0);
+    assert!(device_ticks > 2000, "{log}");
     if may_run_fifo() {
         assert_eq!(haptic, [(1, 10)], "{log}");
         assert_eq!(control, [(1, 10)], "{log}");

@@ -1,6 +1,7 @@
 //! The control core does not allocate per tick: one 3-axis tick of every law the device loop runs
 //! (admittance + PD, virtual coupling, hybrid impedance, dead-band assistance, minimum-jerk and
-//! spline references, passivity controller, limits) is counted by a global allocator after warm-up.
+//! spline references, passivity controller, limits) is counted by a global allocator after warm-up;
+//! so are the device loop, the DAQ driver and a reach's SPARC (scored on the haptic thread).
 
 // A counting global allocator needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
 #![allow(unsafe_code)]
@@ -238,4 +239,51 @@ fn the_modbus_feedback_driver_allocates_nothing_per_tick() {
             "allocations in 1000 ticks of the feedback driver (pipelined: {pipelined})"
         );
     }
+}
+
+#[test]
+fn a_reachs_sparc_allocates_nothing_once_prepared_or_scored_once() {
+    use rehab_games::metrics::smoothness::{SparcParams, prepare_sparc, sparc};
+    // A 2 s reach at 1 kHz (a 32 768-point transform), scored on the haptic thread at its end.
+    let reach = |samples: u32| -> Vec<f64> {
+        (0..samples)
+            .map(|i| {
+                let t = f64::from(i) / f64::from(samples);
+                30.0 * t * t * (1.0 - t) * (1.0 - t)
+            })
+            .collect()
+    };
+    // 1 500 samples: the same transform's length as 2 000; 700: half of it.
+    let (long, shorter, short) = (reach(2000), reach(1500), reach(700));
+    let p = SparcParams::default();
+    // Scored once, the same reach again and a shorter one of the same transform's length fit
+    // what the first left.
+    let first = sparc(&long, 1000.0, p).unwrap();
+    let mut again = 0.0;
+    let allocations = count_allocations(|| {
+        again = sparc(&long, 1000.0, p).unwrap();
+        std::hint::black_box(sparc(&shorter, 1000.0, p).unwrap());
+    });
+    assert_eq!(
+        allocations, 0,
+        "allocations in a reach's SPARC after warm-up"
+    );
+    assert_eq!(again.to_bits(), first.to_bits());
+    // Prepared (the haptic thread, before its loop), a thread scores its first reaches of any
+    // length up to the prepared one without allocating.
+    let prepared = std::thread::Builder::new()
+        .spawn(move || {
+            prepare_sparc(2000, p);
+            count_allocations(|| {
+                std::hint::black_box(sparc(&short, 1000.0, p).unwrap());
+                std::hint::black_box(sparc(&long, 1000.0, p).unwrap());
+            })
+        })
+        .unwrap()
+        .join()
+        .unwrap();
+    assert_eq!(
+        prepared, 0,
+        "allocations in the first reaches after prepare_sparc"
+    );
 }

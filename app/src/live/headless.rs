@@ -8,7 +8,7 @@ use crate::live::haptic::{HapticCommand, HapticStats};
 use crate::live::station::{Station, session_summary};
 use crate::recording::{Recorder, RecordingSummary, SessionInfo, recording_path};
 use rehab_device::control_loop::SafetyState;
-use rehab_device::protocol::SessionAction;
+use rehab_device::protocol::{SessionAction, StatsMsg};
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
 use std::path::PathBuf;
@@ -67,6 +67,9 @@ pub struct SessionSummary {
     pub file: PathBuf,
     /// The haptic thread's period statistics.
     pub haptic: HapticStats,
+    /// The device's control loop's, as it last published them (since the device started);
+    /// `None` if none arrived.
+    pub device_loop: Option<StatsMsg>,
     /// Sound cues sequenced (silent here: a headless session has no audio; they are recorded).
     pub cues: u64,
 }
@@ -108,7 +111,7 @@ impl std::fmt::Display for SessionSummary {
             self.recording.cpu_seconds,
             self.recording.cpu_seconds / self.seconds.max(1e-9) * 100.0
         )?;
-        write!(
+        writeln!(
             f,
             "haptic thread: {} ticks, {} overruns, max late {:.0} µs, {}",
             self.haptic.ticks,
@@ -119,7 +122,17 @@ impl std::fmt::Display for SessionSummary {
             } else {
                 "normal priority"
             }
-        )
+        )?;
+        match &self.device_loop {
+            Some(s) => write!(
+                f,
+                "device loop: {} ticks, {} overruns, max late {:.0} µs (since the device started)",
+                s.ticks,
+                s.overruns,
+                s.lateness_max * 1e6
+            ),
+            None => write!(f, "device loop: no statistics received"),
+        }
     }
 }
 
@@ -179,6 +192,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
     let exercise_name = &game_kind;
     let mut last_snapshot = None;
     let mut cues = 0_u64;
+    let mut device_loop = None;
     while clock.now() < limit {
         #[allow(clippy::disallowed_methods)] // The supervisor polls at 50 Hz.
         std::thread::sleep(Duration::from_millis(20));
@@ -194,7 +208,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
                     tracing::warn!(state = %s.state, cause = %s.cause, "the device stopped");
                 }
             },
-            |_| {},
+            |s| device_loop = Some(*s),
         );
         // A headless session is run by its command line: a console on the ward may end it
         // early; what else it asks is logged and left.
@@ -280,6 +294,7 @@ pub fn run_session(options: &SessionOptions) -> anyhow::Result<SessionSummary> {
         recording_failure,
         file: out,
         haptic,
+        device_loop,
         events,
         cues,
     })

@@ -26,6 +26,25 @@ impl Default for SparcParams {
     }
 }
 
+/// A thread's SPARC work space, kept between calls: the FFT plans (rustfft's planner caches them
+/// by size) and the transform's buffers. A game scores each reach on the haptic thread; built
+/// anew there, the plan and half a megabyte of buffers mapped, zeroed and unmapped cost ~1.5 ms
+/// a reach, a missed 1 kHz tick (BENCHMARKS.md, issue 22). Kept, a reach's SPARC allocates
+/// nothing once the thread has scored one as long.
+struct SparcWork {
+    planner: FftPlanner<f64>,
+    buffer: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
+thread_local! {
+    static SPARC_WORK: std::cell::RefCell<SparcWork> = std::cell::RefCell::new(SparcWork {
+        planner: FftPlanner::new(),
+        buffer: Vec::new(),
+        scratch: Vec::new(),
+    });
+}
+
 /// Spectral arc length of the speed profile `speed` sampled at `fs` Hz (more negative = less smooth).
 pub fn sparc(speed: &[f64], fs: f64, params: SparcParams) -> Result<f64, MetricError> {
     if speed.len() < 2 {
@@ -40,52 +59,96 @@ pub fn sparc(speed: &[f64], fs: f64, params: SparcParams) -> Result<f64, MetricE
             "SPARC: sample rate {fs} Hz must be positive"
         )));
     }
-    let bits = (speed.len() as f64).log2().ceil() as u32 + params.padding_level;
-    let nfft = 1_usize << bits.min(30);
-    let mut buffer: Vec<Complex<f64>> = speed.iter().map(|&v| Complex::new(v, 0.0)).collect();
-    buffer.resize(nfft, Complex::new(0.0, 0.0));
-    FftPlanner::new()
-        .plan_fft_forward(nfft)
-        .process(&mut buffer);
-    let magnitude: Vec<f64> = buffer.iter().map(|c| c.norm()).collect();
-    let peak = magnitude.iter().cloned().fold(0.0, f64::max);
+    let nfft = transform_len(speed.len(), params);
+    SPARC_WORK.with_borrow_mut(|work| {
+        let fft = work.planner.plan_fft_forward(nfft);
+        work.buffer.clear();
+        work.buffer
+            .extend(speed.iter().map(|&v| Complex::new(v, 0.0)));
+        work.buffer.resize(nfft, Complex::new(0.0, 0.0));
+        work.scratch
+            .resize(fft.get_inplace_scratch_len(), Complex::new(0.0, 0.0));
+        fft.process_with_scratch(&mut work.buffer, &mut work.scratch);
+        // The input is real, so the spectrum is symmetric (|X(k)| = |X(nfft − k)|): its peak is
+        // in the first half.
+        let half = work.buffer.get(..=nfft / 2).unwrap_or(&work.buffer);
+        arc_length(half, fs / nfft as f64, params)
+    })
+}
+
+/// SPARC's transform length for `samples` samples: 2^(ceil(log2 N) + padding level).
+fn transform_len(samples: usize, params: SparcParams) -> usize {
+    let bits = (samples.max(1) as f64).log2().ceil() as u32 + params.padding_level;
+    1_usize << bits.min(30)
+}
+
+/// Plans SPARC's transforms for speed profiles of 2 to `longest` samples and sizes its buffers,
+/// on the calling thread: a thread that scores reaches inside a real-time loop calls it before
+/// the loop, so that no reach up to that length plans a transform or allocates in a tick
+/// (planning a 32 768-point transform takes ~0.5 ms).
+pub fn prepare_sparc(longest: usize, params: SparcParams) {
+    let top = transform_len(longest.max(2), params);
+    SPARC_WORK.with_borrow_mut(|work| {
+        let mut n = transform_len(2, params);
+        let mut scratch = 0;
+        while n <= top {
+            scratch = scratch.max(work.planner.plan_fft_forward(n).get_inplace_scratch_len());
+            n <<= 1;
+        }
+        work.buffer.reserve(top.saturating_sub(work.buffer.len()));
+        work.scratch
+            .reserve(scratch.saturating_sub(work.scratch.len()));
+    });
+}
+
+/// The arc length of the normalised spectrum `spectrum` (bins `df` Hz apart, from 0 Hz) between
+/// its first and last bins at or above the amplitude threshold, up to the cut-off.
+fn arc_length(spectrum: &[Complex<f64>], df: f64, params: SparcParams) -> Result<f64, MetricError> {
+    // The peak bin found by its squared magnitude (no square root per bin), then measured.
+    let peak = spectrum
+        .iter()
+        .max_by(|a, b| a.norm_sqr().total_cmp(&b.norm_sqr()))
+        .map_or(0.0, |c| c.norm());
     if peak <= 0.0 {
         return Err(MetricError::NoMovement(
             "SPARC: the speed profile is zero".into(),
         ));
     }
-    let df = fs / nfft as f64;
     // Bins with f ≤ fc, normalised.
-    let selected: Vec<(f64, f64)> = magnitude
+    let bins = spectrum
         .iter()
         .enumerate()
-        .map(|(i, m)| (i as f64 * df, m / peak))
-        .take_while(|(f, _)| *f <= params.cutoff)
-        .collect();
-    let first = selected
-        .iter()
-        .position(|(_, m)| *m >= params.amplitude_threshold);
-    let last = selected
-        .iter()
-        .rposition(|(_, m)| *m >= params.amplitude_threshold);
+        .map(|(i, c)| (i as f64 * df, c.norm() / peak))
+        .take_while(|(f, _)| *f <= params.cutoff);
+    let above = |(_, m): &(f64, f64)| *m >= params.amplitude_threshold;
+    let first = bins.clone().position(|b| above(&b));
+    let last = bins
+        .clone()
+        .enumerate()
+        .filter(|(_, b)| above(b))
+        .last()
+        .map(|(i, _)| i);
     let (Some(first), Some(last)) = (first, last) else {
         return Err(MetricError::NoMovement(
             "SPARC: no spectrum above the amplitude threshold".into(),
         ));
     };
-    let band = &selected[first..=last];
-    let span = band[band.len() - 1].0 - band[0].0;
+    let span = last as f64 * df - first as f64 * df;
     if span <= 0.0 {
         return Ok(0.0);
     }
-    Ok(-band
-        .windows(2)
-        .map(|w| {
-            let dfn = (w[1].0 - w[0].0) / span;
-            let dm = w[1].1 - w[0].1;
-            (dfn * dfn + dm * dm).sqrt()
-        })
-        .sum::<f64>())
+    let band = bins.skip(first).take(last - first + 1);
+    let mut length = 0.0;
+    let mut previous: Option<(f64, f64)> = None;
+    for (f, m) in band {
+        if let Some((f0, m0)) = previous {
+            let dfn = (f - f0) / span;
+            let dm = m - m0;
+            length += (dfn * dfn + dm * dm).sqrt();
+        }
+        previous = Some((f, m));
+    }
+    Ok(-length)
 }
 
 /// Dimensionless jerk of a speed profile, as the reference code computes it:
@@ -173,6 +236,26 @@ mod tests {
     fn golden_sparc() {
         let s = sparc(&gaussian_speed(), 100.0, SparcParams::default()).unwrap();
         assert!((s - -1.41403).abs() < 1e-4, "SPARC {s}");
+    }
+
+    #[test]
+    fn the_kept_work_space_gives_what_a_fresh_one_does() {
+        // A longer profile first leaves longer buffers behind; a shorter one after it must come
+        // out bit for bit as on a thread that never scored anything.
+        let long: Vec<f64> = (0..3000)
+            .map(|i| (f64::from(i) * 0.003).sin().abs())
+            .collect();
+        let on_a_fresh_thread = std::thread::Builder::new()
+            .spawn(|| sparc(&gaussian_speed(), 100.0, SparcParams::default()))
+            .unwrap()
+            .join()
+            .unwrap()
+            .unwrap();
+        let long_first = sparc(&long, 1000.0, SparcParams::default()).unwrap();
+        let after = sparc(&gaussian_speed(), 100.0, SparcParams::default()).unwrap();
+        assert_eq!(after.to_bits(), on_a_fresh_thread.to_bits());
+        let again = sparc(&long, 1000.0, SparcParams::default()).unwrap();
+        assert_eq!(again.to_bits(), long_first.to_bits());
     }
 
     #[test]

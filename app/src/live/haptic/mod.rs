@@ -274,6 +274,10 @@ impl ArmSetup {
     }
 }
 
+/// The longest reach whose scoring the haptic thread prepares before its loop, s: a longer one
+/// plans its SPARC transform in the tick it ends (once per transform length).
+const PREPARED_REACH_S: f64 = 8.0;
+
 /// Runs the haptic loop until `shared.stop` is set. `client` sends to the device; `state` is the
 /// client's state stream. While a recorder is given ([`HapticCommand::Record`]) it receives every
 /// state, tick, command, event and snapshot (never blocking). The thread first asks for the
@@ -294,6 +298,11 @@ pub fn run_haptic_loop(
     // Sleep, then spin to the deadline only where a core is spare (`default_spin`).
     let spin = rehab_device::timekeeping::default_spin();
     let dt = 1.0 / HAPTIC_RATE_HZ;
+    // A reach is scored in the tick it ends: its SPARC's transforms planned and buffers sized here.
+    rehab_games::metrics::smoothness::prepare_sparc(
+        (PREPARED_REACH_S * HAPTIC_RATE_HZ) as usize,
+        rehab_games::metrics::hand::HandOptions::default().sparc,
+    );
     let mut core = HapticCore::default();
     let mut sequence = 0_u64;
     let mut next = clock.now();

@@ -100,6 +100,7 @@ impl RehabApp {
         let rec = self.recording.as_ref().map(|a| &a.handle);
         let language = self.console.language;
         let (status, device) = (&mut self.status, &mut self.console.device);
+        let loop_stats = &mut self.device_loop_stats;
         r.poll_device(
             now,
             rec,
@@ -111,6 +112,7 @@ impl RehabApp {
                 *status = Some(s.clone());
             },
             |s| {
+                *loop_stats = *s;
                 let n = |x: f64| language.number(x, 0);
                 let values = [
                     ("rate", n(s.rate_hz)),

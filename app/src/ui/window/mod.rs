@@ -20,7 +20,9 @@ use crate::recording::{Recorder, RecorderHandle, RecordingSummary, SessionInfo, 
 use crate::render::{Camera, SceneCallback, WindowScene};
 use crate::ui::console::{ConsoleAction, ConsolePanel, DeviceView, save_preset};
 use egui::{Color32, RichText};
-use rehab_device::protocol::{ControlAction, SessionAction, SessionRequestMsg, StatusMsg};
+use rehab_device::protocol::{
+    ControlAction, SessionAction, SessionRequestMsg, StatsMsg, StatusMsg,
+};
 use rehab_games::activity::Activity;
 use rehab_games::event::{EventKind, GameEvent};
 use rehab_games::exercise::Exercise;
@@ -115,6 +117,8 @@ pub struct RehabApp {
     status: Option<StatusMsg>,
     last_state_at: f64,
     haptic_stats: HapticStats,
+    /// The device's control loop's statistics as it last published them (since it started).
+    device_loop_stats: StatsMsg,
     camera: Option<CameraPreset>,
     left_handed_view: bool,
     /// Whether the scene renderer is registered with egui-wgpu, so the console's panel can be
@@ -215,6 +219,7 @@ impl RehabApp {
             status: None,
             last_state_at: 0.0,
             haptic_stats: HapticStats::default(),
+            device_loop_stats: StatsMsg::default(),
             camera: None,
             left_handed_view: false,
             opaque_fills,
@@ -497,6 +502,9 @@ impl Drop for RehabApp {
                 haptic_max_late_us = h.lateness_max * 1e6,
                 haptic_work_us = h.work_mean * 1e6,
                 haptic_sched_fifo = h.realtime,
+                device_ticks = self.device_loop_stats.ticks,
+                device_overruns = self.device_loop_stats.overruns,
+                device_max_late_us = self.device_loop_stats.lateness_max * 1e6,
                 "session summary"
             );
             if let Some(profile) = &self.options.frame_profile {
