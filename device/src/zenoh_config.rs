@@ -33,7 +33,9 @@ pub struct ZenohArgs {
     /// A zenoh JSON5 configuration file; the flags above override it.
     #[arg(long = "zenoh-config")]
     pub config_file: Option<PathBuf>,
-    /// zenoh's low-latency unicast transport (QoS off): lower round trip, no priorities.
+    /// zenoh's low-latency unicast transport (QoS off): lower round trip, no priorities. Each put
+    /// then writes the socket on the caller's thread and waits while the other end does not read
+    /// (docs/protocol.md): not for a station whose haptic thread must never block.
     #[arg(long = "low-latency")]
     pub low_latency: bool,
     /// Any zenoh setting, KEY:VALUE with VALUE in JSON5 (repeatable).
