@@ -3,9 +3,12 @@
 # headless clock session played by its virtual patient (low spin), a probe station with no app,
 # and `rehab-bench ward` as the console through the router.
 #   scripts/bench_ward.sh [N] [SECONDS]     (release build: cargo build --release first)
+# PRIORITY=normal runs the stations' control loops and haptic threads in the normal class instead
+# of SCHED_FIFO (`--loop-priority`, `--haptic-priority`): the same run without real-time threads.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${1:-6}
+PRIORITY=${PRIORITY:-fifo}
 SECONDS_RUN=${2:-120}
 BIN=${BIN:-target/release}
 export REHAB_ASSETS="$PWD/assets"
@@ -36,6 +39,7 @@ LAST=$((SECONDS_RUN + 40))
 for i in $(seq 1 "$N"); do
   P=$((PORT + 1 + i))
   "$D" --sim planar --patient healthy --id "bed$i" --listen "tcp/127.0.0.1:$P" --spin-us 0 \
+    --loop-priority "$PRIORITY" \
     --duration "$LAST" --ward "zenoh/station-bed$i.json5" 2> "bed$i.log" &
 done
 sleep 2
@@ -43,6 +47,7 @@ for i in $(seq 1 "$N"); do
   P=$((PORT + 1 + i))
   "$R" --connect "tcp/127.0.0.1:$P" --data-dir "data$i" session --headless --device "id:bed$i" \
     --exercise clock_planar --duration $((SECONDS_RUN + 20)) --patient-id "p-$i" \
+    --haptic-priority "$PRIORITY" \
     > "session$i.log" 2>&1 &
 done
 sleep 5
