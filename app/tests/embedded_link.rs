@@ -246,3 +246,48 @@ fn the_haptic_thread_and_the_device_loop_run_sched_fifo_where_the_system_grants_
     assert_eq!(haptic, [(0, 0)], "{log}");
     assert!(log.contains("normal priority"), "{log}");
 }
+
+/// The names of `pid`'s threads.
+fn thread_names(pid: u32) -> Vec<String> {
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return Vec::new();
+    };
+    tasks
+        .flatten()
+        .filter_map(|t| std::fs::read_to_string(t.path().join("comm")).ok())
+        .map(|c| c.trim_end().to_owned())
+        .collect()
+}
+
+#[test]
+fn the_app_and_its_device_run_zenoh_with_no_separate_receive_and_transmit_threads() {
+    // `zenoh_config::STATION_ZENOH_RUNTIME`: the links' rx and tx tasks on the network runtime,
+    // so neither process has zenoh's `rx-N` / `tx-N` worker threads (zenoh's own layout has both).
+    let app = start_session("zenoh_runtime", "4", &[]);
+    let started = Instant::now();
+    let (mut own, mut device) = (Vec::new(), Vec::new());
+    while started.elapsed() < Duration::from_secs(3) && (own.is_empty() || device.is_empty()) {
+        std::thread::sleep(Duration::from_millis(200));
+        own = thread_names(app.id());
+        device = children(app.id())
+            .into_iter()
+            .flat_map(thread_names)
+            .collect();
+        if !own.iter().any(|n| n == "haptic") || !device.iter().any(|n| n == "control-loop") {
+            (own, device) = (Vec::new(), Vec::new());
+        }
+    }
+    let log = finish(app);
+    for (who, names) in [("the app", &own), ("the device", &device)] {
+        assert!(
+            names.iter().any(|n| n.starts_with("net-")),
+            "{who}: {names:?}\n{log}"
+        );
+        assert!(
+            !names
+                .iter()
+                .any(|n| n.starts_with("rx-") || n.starts_with("tx-")),
+            "{who}: {names:?}\n{log}"
+        );
+    }
+}

@@ -15,6 +15,34 @@
 use clap::Args;
 use std::path::PathBuf;
 
+/// The environment variable zenoh reads its runtimes' layout from, once, when it first starts
+/// one (zenoh-runtime's `ZENOH_RUNTIME`, a RON struct).
+pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
+
+/// This project's layout of zenoh's runtimes: the links' receive and transmit tasks handed over
+/// to the network runtime, whose one worker also polls the sockets. With zenoh's own layout a
+/// message read wakes the network runtime's poller, which wakes a receive worker, and a `put`
+/// wakes a transmit worker: here the thread that sees the socket ready reads it and runs the
+/// subscriber, and one thread transmits. Measured on one machine: the app–device round trip's
+/// p50 about halved, its p99 ~35 % lower (BENCHMARKS.md, issue 22). Subscriber callbacks then
+/// share that thread with transmission: they must not block (ours only queue or `put` with
+/// congestion control drop).
+pub const STATION_ZENOH_RUNTIME: &str = "(rx: (handover: net), tx: (handover: net))";
+
+/// Sets [`ZENOH_RUNTIME_ENV`] to [`STATION_ZENOH_RUNTIME`] unless the user has set it (zenoh's own
+/// layout: `ZENOH_RUNTIME='()'`). Returns the layout in use. Call it first in `main`, before the
+/// process starts a thread; the children it starts (the embedded device) inherit it.
+#[allow(unsafe_code)]
+pub fn use_station_zenoh_runtime() -> String {
+    if let Some(set) = std::env::var_os(ZENOH_RUNTIME_ENV) {
+        return set.to_string_lossy().into_owned();
+    }
+    // SAFETY: called first thing in `main`, before any other thread exists, so nothing reads or
+    // writes the environment concurrently.
+    unsafe { std::env::set_var(ZENOH_RUNTIME_ENV, STATION_ZENOH_RUNTIME) };
+    STATION_ZENOH_RUNTIME.to_owned()
+}
+
 /// Default endpoint a device listens on (each device on a machine needs its own).
 pub const DEFAULT_DEVICE_ENDPOINT: &str = "tcp/127.0.0.1:7450";
 

@@ -546,6 +546,8 @@ fn daq(samples: usize, seconds: f64, t7_latency_ms: f64) -> anyhow::Result<()> {
 }
 
 fn main() -> anyhow::Result<()> {
+    // zenoh's runtimes as the stations run them (`ZENOH_RUNTIME='()'`: zenoh's own, to compare).
+    let runtime = rehab_device::zenoh_config::use_station_zenoh_runtime();
     match Args::parse().bench {
         Bench::LoopJitter { rate, seconds } => loop_jitter(rate, seconds)?,
         Bench::Rtt {
@@ -555,6 +557,7 @@ fn main() -> anyhow::Result<()> {
         } => {
             // The same run: the raw baseline, then zenoh over TCP on loopback and over a
             // Unix-domain socket (the embedded device's link).
+            println!("zenoh runtimes: {runtime}");
             println!(
                 "raw UDP          {}",
                 percentiles(udp_rtt(samples, interval)?)
