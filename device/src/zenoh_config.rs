@@ -25,8 +25,8 @@ pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
 /// wakes a transmit worker: here the thread that sees the socket ready reads it and runs the
 /// subscriber, and one thread transmits. Measured on one machine: the app–device round trip's
 /// p50 about halved, its p99 ~35 % lower (BENCHMARKS.md, issue 22). Subscriber callbacks then
-/// share that thread with transmission: they must not block (ours only queue or `put` with
-/// congestion control drop).
+/// share that thread with transmission: they must not block (ours queue, `put` with congestion
+/// control drop, or answer a query once per client).
 pub const STATION_ZENOH_RUNTIME: &str = "(rx: (handover: net), tx: (handover: net))";
 
 /// Sets [`ZENOH_RUNTIME_ENV`] to [`STATION_ZENOH_RUNTIME`] unless the user has set it (zenoh's own
