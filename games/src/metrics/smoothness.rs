@@ -114,41 +114,38 @@ fn arc_length(spectrum: &[Complex<f64>], df: f64, params: SparcParams) -> Result
             "SPARC: the speed profile is zero".into(),
         ));
     }
-    // Bins with f ≤ fc, normalised.
-    let bins = spectrum
+    let magnitude = |c: &Complex<f64>| c.norm() / peak;
+    // Bins with f ≤ fc.
+    let within = spectrum
         .iter()
         .enumerate()
-        .map(|(i, c)| (i as f64 * df, c.norm() / peak))
-        .take_while(|(f, _)| *f <= params.cutoff);
-    let above = |(_, m): &(f64, f64)| *m >= params.amplitude_threshold;
-    let first = bins.clone().position(|b| above(&b));
-    let last = bins
-        .clone()
-        .enumerate()
-        .filter(|(_, b)| above(b))
-        .last()
-        .map(|(i, _)| i);
-    let (Some(first), Some(last)) = (first, last) else {
+        .take_while(|(i, _)| *i as f64 * df <= params.cutoff)
+        .count();
+    let within = spectrum.get(..within).unwrap_or(spectrum);
+    let above = |c: &Complex<f64>| magnitude(c) >= params.amplitude_threshold;
+    let (Some(first), Some(last)) = (
+        within.iter().position(above),
+        within.iter().rposition(above),
+    ) else {
         return Err(MetricError::NoMovement(
             "SPARC: no spectrum above the amplitude threshold".into(),
         ));
     };
-    let span = last as f64 * df - first as f64 * df;
+    let frequency = |i: usize| i as f64 * df;
+    let span = frequency(last) - frequency(first);
     if span <= 0.0 {
         return Ok(0.0);
     }
-    let band = bins.skip(first).take(last - first + 1);
-    let mut length = 0.0;
-    let mut previous: Option<(f64, f64)> = None;
-    for (f, m) in band {
-        if let Some((f0, m0)) = previous {
-            let dfn = (f - f0) / span;
-            let dm = m - m0;
-            length += (dfn * dfn + dm * dm).sqrt();
-        }
-        previous = Some((f, m));
-    }
-    Ok(-length)
+    let band = within.get(first..=last).unwrap_or_default();
+    Ok(-band
+        .windows(2)
+        .enumerate()
+        .map(|(k, w)| {
+            let dfn = (frequency(first + k + 1) - frequency(first + k)) / span;
+            let dm = magnitude(&w[1]) - magnitude(&w[0]);
+            (dfn * dfn + dm * dm).sqrt()
+        })
+        .sum::<f64>())
 }
 
 /// Dimensionless jerk of a speed profile, as the reference code computes it:
