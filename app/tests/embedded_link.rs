@@ -155,9 +155,8 @@ fn the_embedded_device_listens_on_a_private_unix_socket_only() {
 /// A thread's scheduling policy and real-time priority.
 type Policy = (u32, u32);
 
-/// The scheduling policy (0 normal, 1 `SCHED_FIFO`, 5 `SCHED_IDLE`) and real-time priority of
-/// the threads of process `pid` named `name` (from each task's stat: fields 41 and 40).
-fn thread_policies(pid: u32, name: &str) -> Vec<Policy> {
+/// The threads of process `pid`: each one's name and its `/proc/<pid>/task/<tid>` directory.
+fn tasks(pid: u32) -> Vec<(String, PathBuf)> {
     let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
         return Vec::new();
     };
@@ -165,10 +164,24 @@ fn thread_policies(pid: u32, name: &str) -> Vec<Policy> {
         .flatten()
         .filter_map(|task| {
             let comm = std::fs::read_to_string(task.path().join("comm")).ok()?;
-            if comm.trim_end() != name {
-                return None;
-            }
-            let stat = std::fs::read_to_string(task.path().join("stat")).ok()?;
+            Some((comm.trim_end().to_owned(), task.path()))
+        })
+        .collect()
+}
+
+/// The names of `pid`'s threads.
+fn thread_names(pid: u32) -> Vec<String> {
+    tasks(pid).into_iter().map(|(name, _)| name).collect()
+}
+
+/// The scheduling policy (0 normal, 1 `SCHED_FIFO`, 5 `SCHED_IDLE`) and real-time priority of
+/// the threads of process `pid` named `name` (from each task's stat: fields 41 and 40).
+fn thread_policies(pid: u32, name: &str) -> Vec<Policy> {
+    tasks(pid)
+        .into_iter()
+        .filter(|(comm, _)| comm == name)
+        .filter_map(|(_, task)| {
+            let stat = std::fs::read_to_string(task.join("stat")).ok()?;
             let (_, rest) = stat.rsplit_once(')')?;
             let fields: Vec<&str> = rest.split_whitespace().collect();
             // `rest` starts at field 3.
@@ -247,37 +260,26 @@ fn the_haptic_thread_and_the_device_loop_run_sched_fifo_where_the_system_grants_
     assert!(log.contains("normal priority"), "{log}");
 }
 
-/// The names of `pid`'s threads.
-fn thread_names(pid: u32) -> Vec<String> {
-    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
-        return Vec::new();
-    };
-    tasks
-        .flatten()
-        .filter_map(|t| std::fs::read_to_string(t.path().join("comm")).ok())
-        .map(|c| c.trim_end().to_owned())
-        .collect()
-}
-
 #[test]
 fn the_app_and_its_device_run_zenoh_with_no_separate_receive_and_transmit_threads() {
     // `zenoh_config::STATION_ZENOH_RUNTIME`: the links' rx and tx tasks on the network runtime,
     // so neither process has zenoh's `rx-N` / `tx-N` worker threads (zenoh's own layout has both).
     let app = start_session("zenoh_runtime", "4", &[]);
     let started = Instant::now();
+    let running = |own: &[String], device: &[String]| {
+        own.iter().any(|n| n == "haptic") && device.iter().any(|n| n == "control-loop")
+    };
     let (mut own, mut device) = (Vec::new(), Vec::new());
-    while started.elapsed() < Duration::from_secs(3) && (own.is_empty() || device.is_empty()) {
+    while started.elapsed() < Duration::from_secs(3) && !running(&own, &device) {
         std::thread::sleep(Duration::from_millis(200));
         own = thread_names(app.id());
         device = children(app.id())
             .into_iter()
             .flat_map(thread_names)
             .collect();
-        if !own.iter().any(|n| n == "haptic") || !device.iter().any(|n| n == "control-loop") {
-            (own, device) = (Vec::new(), Vec::new());
-        }
     }
     let log = finish(app);
+    assert!(running(&own, &device), "{own:?} {device:?}\n{log}");
     for (who, names) in [("the app", &own), ("the device", &device)] {
         assert!(
             names.iter().any(|n| n.starts_with("net-")),
