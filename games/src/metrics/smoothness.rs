@@ -28,8 +28,9 @@ impl Default for SparcParams {
 
 /// A thread's SPARC work space, kept between calls: the FFT plans (rustfft's planner caches them
 /// by size) and the transform's buffers. A game scores each reach on the haptic thread; built
-/// anew there, the plan and half a megabyte of buffers mapped, zeroed and unmapped cost ~1.5 ms
-/// a reach, a missed 1 kHz tick (BENCHMARKS.md, issue 22). Kept, a reach's SPARC allocates
+/// anew there, the plan and ~1.3 MB of buffers mapped, zeroed and unmapped cost ~1.4 ms a reach
+/// (the session_metrics bench over 300 reaches, before and after), a missed 1 kHz tick
+/// (BENCHMARKS.md, issue 22). Kept, a reach's SPARC allocates
 /// nothing once the thread has scored one as long.
 struct SparcWork {
     planner: FftPlanner<f64>,
@@ -84,8 +85,8 @@ fn transform_len(samples: usize, params: SparcParams) -> usize {
 
 /// Plans SPARC's transforms for speed profiles of 2 to `longest` samples and sizes its buffers,
 /// on the calling thread: a thread that scores reaches inside a real-time loop calls it before
-/// the loop, so that no reach up to that length plans a transform or allocates in a tick
-/// (planning a 32 768-point transform takes ~0.5 ms).
+/// the loop, so that no reach up to that length plans a transform (its twiddle factors) or
+/// allocates in a tick.
 pub fn prepare_sparc(longest: usize, params: SparcParams) {
     let top = transform_len(longest.max(2), params);
     SPARC_WORK.with_borrow_mut(|work| {
