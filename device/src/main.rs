@@ -14,7 +14,7 @@ struct Args {
 
 fn main() -> anyhow::Result<()> {
     // Before any thread: zenoh's runtimes as a station runs them.
-    rehab_device::zenoh_config::use_station_zenoh_runtime();
+    rehab_device::zenoh_config::use_station_zenoh_runtime()?;
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()

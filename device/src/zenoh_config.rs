@@ -29,18 +29,86 @@ pub const ZENOH_RUNTIME_ENV: &str = "ZENOH_RUNTIME";
 /// control drop, or answer a query once per client).
 pub const STATION_ZENOH_RUNTIME: &str = "(rx: (handover: net), tx: (handover: net))";
 
+/// A `ZENOH_RUNTIME` that zenoh could not read (zenoh would panic at its first session).
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{ZENOH_RUNTIME_ENV}={value:?} is not a layout of zenoh's runtimes: {reason}. It is a RON \
+     struct of the runtimes app, acc, tx, rx and net, each with worker_threads (at least 1), \
+     max_blocking_threads (at least 1) or handover (another runtime's name), e.g. \
+     {STATION_ZENOH_RUNTIME:?} (this project's); '()' is zenoh's own layout; unset it for ours"
+)]
+pub struct ZenohRuntimeError {
+    /// The variable's value as set.
+    pub value: String,
+    /// What is wrong with it.
+    pub reason: String,
+}
+
+/// The layout `ZENOH_RUNTIME` holds: one optional parameter set per runtime of zenoh-runtime's
+/// `ZRuntime` (its serde names; a unit test checks the list against zenoh's), each read by
+/// zenoh's own `RuntimeParam`.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RuntimeLayout {
+    #[serde(default)]
+    app: Option<zenoh_runtime::RuntimeParam>,
+    #[serde(default)]
+    acc: Option<zenoh_runtime::RuntimeParam>,
+    #[serde(default)]
+    tx: Option<zenoh_runtime::RuntimeParam>,
+    #[serde(default)]
+    rx: Option<zenoh_runtime::RuntimeParam>,
+    #[serde(default)]
+    net: Option<zenoh_runtime::RuntimeParam>,
+}
+
+/// Reads `value` as zenoh reads `ZENOH_RUNTIME` (RON, implicit `Some`) and checks what tokio
+/// would refuse (no worker or no blocking thread).
+pub fn check_zenoh_runtime(value: &str) -> Result<(), ZenohRuntimeError> {
+    let error = |reason: String| ZenohRuntimeError {
+        value: value.to_owned(),
+        reason,
+    };
+    let layout: RuntimeLayout = ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_str(value)
+        .map_err(|e| error(e.to_string()))?;
+    let runtimes = [
+        ("app", &layout.app),
+        ("acc", &layout.acc),
+        ("tx", &layout.tx),
+        ("rx", &layout.rx),
+        ("net", &layout.net),
+    ];
+    for (name, param) in runtimes {
+        if let Some(p) = param
+            && (p.worker_threads == 0 || p.max_blocking_threads == 0)
+        {
+            return Err(error(format!(
+                "{name} has {} worker and {} blocking threads; each needs at least one",
+                p.worker_threads, p.max_blocking_threads
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Sets [`ZENOH_RUNTIME_ENV`] to [`STATION_ZENOH_RUNTIME`] unless the user has set it (zenoh's own
-/// layout: `ZENOH_RUNTIME='()'`). Returns the layout in use. Call it first in `main`, before the
-/// process starts a thread; the children it starts (the embedded device) inherit it.
+/// layout: `ZENOH_RUNTIME='()'`), in which case it checks the user's value
+/// ([`check_zenoh_runtime`]): a malformed one is an error here, at start, not zenoh's panic at
+/// its first session. Returns the layout in use. Call it first in `main`, before the process
+/// starts a thread; the children it starts (the embedded device) inherit it.
 #[allow(unsafe_code)]
-pub fn use_station_zenoh_runtime() -> String {
+pub fn use_station_zenoh_runtime() -> Result<String, ZenohRuntimeError> {
     if let Some(set) = std::env::var_os(ZENOH_RUNTIME_ENV) {
-        return set.to_string_lossy().into_owned();
+        let value = set.to_string_lossy().into_owned();
+        check_zenoh_runtime(&value)?;
+        return Ok(value);
     }
     // SAFETY: called first thing in `main`, before any other thread exists, so nothing reads or
     // writes the environment concurrently.
     unsafe { std::env::set_var(ZENOH_RUNTIME_ENV, STATION_ZENOH_RUNTIME) };
-    STATION_ZENOH_RUNTIME.to_owned()
+    Ok(STATION_ZENOH_RUNTIME.to_owned())
 }
 
 /// Default endpoint a device listens on (each device on a machine needs its own).
@@ -450,5 +518,48 @@ mod tests {
             ..Default::default()
         };
         assert!(bad.config().unwrap_err().to_string().contains("KEY:VALUE"));
+    }
+
+    #[test]
+    fn zenoh_runtime_layouts_zenoh_reads_pass_and_malformed_ones_say_what_is_wrong() {
+        for good in [
+            STATION_ZENOH_RUNTIME,
+            "()",
+            // zenoh-runtime's own example.
+            "(rx: (handover: app), acc: (handover: app), app: (worker_threads: 2), \
+             tx: (max_blocking_threads: 1))",
+        ] {
+            assert!(check_zenoh_runtime(good).is_ok(), "{good}");
+        }
+        for (bad, what) in [
+            ("(rx: handover)", "rx: handover"),
+            ("fast please", "fast please"),
+            ("(bogus: ())", "bogus"),
+            ("(rx: (handover: nowhere))", "nowhere"),
+            ("(rx: (workers: 2))", "workers"),
+            ("(app: (worker_threads: 0))", "app has 0 worker"),
+            (
+                "(net: (max_blocking_threads: 0))",
+                "net has 1 worker and 0 blocking",
+            ),
+        ] {
+            let e = check_zenoh_runtime(bad).expect_err(bad).to_string();
+            assert!(
+                e.starts_with(&format!("ZENOH_RUNTIME={bad:?} is not a layout")),
+                "{e}"
+            );
+            assert!(e.contains(what), "{bad}: {e}");
+            assert!(e.contains(STATION_ZENOH_RUNTIME), "the way out: {e}");
+        }
+    }
+
+    #[test]
+    fn the_layout_names_every_runtime_zenoh_has() {
+        // A runtime added to zenoh (or renamed) must be added here, or its layouts are refused.
+        for runtime in zenoh_runtime::ZRuntime::iter() {
+            let layout = format!("({runtime}: (worker_threads: 1))");
+            assert!(check_zenoh_runtime(&layout).is_ok(), "{layout}");
+        }
+        assert_eq!(zenoh_runtime::ZRuntime::iter().count(), 5);
     }
 }

@@ -455,3 +455,30 @@ fn listening_off_loopback_needs_insecure_network_and_the_status_says_so() {
         Some(format!("tcp/0.0.0.0:{port}").as_str())
     );
 }
+
+#[test]
+fn a_malformed_zenoh_runtime_is_refused_at_start_with_the_reason_not_a_panic() {
+    // The device process and the app (whose embedded device inherits the variable).
+    for binary in [
+        rehab_tests::process::device_binary(),
+        rehab_tests::process::rehab_binary(),
+    ] {
+        let out = std::process::Command::new(&binary)
+            .arg("--help")
+            .env("ZENOH_RUNTIME", "(rx: handover)")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success(),
+            "{} started: {stderr}",
+            binary.display()
+        );
+        assert!(
+            stderr.contains("ZENOH_RUNTIME=\"(rx: handover)\" is not a layout of zenoh's runtimes")
+                && !stderr.contains("panicked"),
+            "{}: {stderr}",
+            binary.display()
+        );
+    }
+}

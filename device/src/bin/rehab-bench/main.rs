@@ -547,7 +547,7 @@ fn daq(samples: usize, seconds: f64, t7_latency_ms: f64) -> anyhow::Result<()> {
 
 fn main() -> anyhow::Result<()> {
     // zenoh's runtimes as the stations run them (`ZENOH_RUNTIME='()'`: zenoh's own, to compare).
-    let runtime = rehab_device::zenoh_config::use_station_zenoh_runtime();
+    let runtime = rehab_device::zenoh_config::use_station_zenoh_runtime()?;
     match Args::parse().bench {
         Bench::LoopJitter { rate, seconds } => loop_jitter(rate, seconds)?,
         Bench::Rtt {
