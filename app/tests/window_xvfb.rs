@@ -2,7 +2,9 @@
 //! patient plays a short 3D clock game to the end, and the screenshots of the patient view and
 //! the therapist console show what they should (not blank; the target, the path, the plots, the
 //! neglect arrow of `--neglect right` towards a target on the right).
-//! Needs `xvfb-run` and Mesa's Vulkan drivers (`scripts/test` installs them).
+//! And the same window on OpenGL (`WGPU_BACKEND=gl`, wgpu's fallback where there is no Vulkan),
+//! whose textures have no second view format: the scene's colours come out the same.
+//! Needs `xvfb-run`, Mesa's Vulkan drivers and its EGL/OpenGL (`scripts/test` installs them).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -18,6 +20,56 @@ fn count(
         .enumerate_pixels()
         .filter(|(px, _, p)| x.contains(px) && test(p.0))
         .count()
+}
+
+/// The patient view's yellow target (the clock's waiting target; sRGB-encoded as the screen shows
+/// it: an image left in linear values would be darker and fail this).
+fn is_target_yellow(p: [u8; 4]) -> bool {
+    p[0] > 200 && p[1] > 160 && p[2] < 120
+}
+
+#[test]
+fn the_window_draws_the_scene_on_opengl_too() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("window_gl_xvfb");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_window_test.toml");
+    let output = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x720x24"])
+        .arg(env!("CARGO_BIN_EXE_rehab"))
+        .args(["--profile", "endpoint3d", "--autostart", "--quit-after", "8"])
+        .arg("--exercise")
+        .arg(&exercise)
+        .arg("--screenshot-dir")
+        .arg(&out)
+        .arg("--data-dir")
+        .arg(out.join("data"))
+        .args(["--no-record"])
+        .env("WGPU_BACKEND", "gl")
+        .env("RUST_LOG", "warn,egui_wgpu=info")
+        .output()
+        .expect("xvfb-run is needed for the window test (Debian package xvfb; scripts/test installs it)");
+    let log = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "rehab on OpenGL exited with {}: {log}",
+        output.status
+    );
+    assert!(!log.contains("panicked"), "{log}");
+    let playing = image::open(out.join("playing.png"))
+        .expect("no playing.png")
+        .to_rgba8();
+    let (w, h) = playing.dimensions();
+    let yellow = count(&playing, 0..(w * 6 / 10), is_target_yellow);
+    assert!(yellow > 100, "target: {yellow} yellow pixels on OpenGL");
+    let panel = egui::Visuals::dark().panel_fill.to_array();
+    let console = (w * 65 / 100)..w;
+    let background = count(&playing, console.clone(), |p| p == panel);
+    let area = ((console.end - console.start) * h) as usize;
+    assert!(
+        background * 2 > area,
+        "console background on OpenGL: {background} of {area} pixels are {panel:?}"
+    );
 }
 
 #[test]
@@ -54,9 +106,7 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     let distinct: std::collections::HashSet<[u8; 4]> = playing.pixels().map(|p| p.0).collect();
     assert!(distinct.len() > 200, "only {} colours", distinct.len());
     // The patient view: the yellow target and the red desired path.
-    let yellow = count(&playing, view.clone(), |p| {
-        p[0] > 200 && p[1] > 160 && p[2] < 120
-    });
+    let yellow = count(&playing, view.clone(), is_target_yellow);
     let red = count(&playing, view.clone(), |p| {
         p[0] > 180 && p[1] < 110 && p[2] < 110
     });
@@ -74,7 +124,7 @@ fn a_clock_game_plays_to_the_end_in_the_window() {
     let left_edge = count(&playing, 0..(w * 15 / 100), arrow);
     let yellow_x: Vec<u32> = playing
         .enumerate_pixels()
-        .filter(|(x, _, p)| view.contains(x) && p.0[0] > 200 && p.0[1] > 160 && p.0[2] < 120)
+        .filter(|(x, _, p)| view.contains(x) && is_target_yellow(p.0))
         .map(|(x, _, _)| x)
         .collect();
     let target_x = yellow_x.iter().map(|&x| f64::from(x)).sum::<f64>() / yellow_x.len() as f64;

@@ -61,7 +61,7 @@ impl OffscreenRenderer {
             ..wgpu::DeviceDescriptor::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;
-        let renderer = SceneRenderer::new(&device, quality);
+        let renderer = SceneRenderer::new(&adapter, &device, quality);
         Ok(Self {
             device,
             queue,

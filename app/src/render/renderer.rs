@@ -15,8 +15,9 @@ struct Target {
     depth_view: wgpu::TextureView,
     resolved: wgpu::Texture,
     resolved_view: wgpu::TextureView,
-    /// `resolved` as [`ENCODED_COLOR_FORMAT`].
-    encoded_view: wgpu::TextureView,
+    /// `resolved` as [`ENCODED_COLOR_FORMAT`] (none where the adapter has no view formats:
+    /// OpenGL ES / WebGL).
+    encoded_view: Option<wgpu::TextureView>,
     size: [u32; 2],
     /// Fast quality: the room alone, as the frames start from it.
     background: Option<Background>,
@@ -43,14 +44,17 @@ pub struct SceneRenderer {
     meshes: [GpuMesh; 3],
     target: Option<Target>,
     quality: RenderQuality,
+    /// Whether the adapter can view a texture in another format (`DownlevelFlags::VIEW_FORMATS`;
+    /// not on OpenGL): the image's encoded view needs it.
+    view_formats: bool,
     /// Items skipped in the last frame (unsupported shapes, or over [`MAX_INSTANCES`]).
     pub skipped: usize,
 }
 
 impl SceneRenderer {
-    /// Builds the pipelines on `device` for `quality` (resolved: not [`RenderQuality::Auto`],
-    /// which draws as full).
-    pub fn new(device: &wgpu::Device, quality: RenderQuality) -> Self {
+    /// Builds the pipelines on `device` (of `adapter`) for `quality` (resolved: not
+    /// [`RenderQuality::Auto`], which draws as full).
+    pub fn new(adapter: &wgpu::Adapter, device: &wgpu::Device, quality: RenderQuality) -> Self {
         use wgpu::util::DeviceExt;
         let instances = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("instances"),
@@ -81,6 +85,10 @@ impl SceneRenderer {
             ],
             target: None,
             quality,
+            view_formats: adapter
+                .get_downlevel_capabilities()
+                .flags
+                .contains(wgpu::DownlevelFlags::VIEW_FORMATS),
             skipped: 0,
         }
     }
@@ -100,9 +108,15 @@ impl SceneRenderer {
         self.target.as_ref().map(|t| &t.resolved_view)
     }
 
-    /// The same texture viewed as [`ENCODED_COLOR_FORMAT`]: its sRGB-encoded bytes, not decoded.
+    /// The same texture viewed as [`ENCODED_COLOR_FORMAT`]: its sRGB-encoded bytes, not decoded
+    /// (none where the adapter cannot view a texture in another format).
     pub fn encoded_color_view(&self) -> Option<&wgpu::TextureView> {
-        self.target.as_ref().map(|t| &t.encoded_view)
+        self.target.as_ref().and_then(|t| t.encoded_view.as_ref())
+    }
+
+    /// Whether [`Self::encoded_color_view`] exists on this adapter.
+    pub fn has_encoded_view(&self) -> bool {
+        self.view_formats
     }
 
     fn ensure_target(&mut self, device: &wgpu::Device, size: [u32; 2]) {
@@ -144,7 +158,11 @@ impl SceneRenderer {
             1,
             COLOR_FORMAT,
             attachment | wgpu::TextureUsages::TEXTURE_BINDING | copies,
-            &[ENCODED_COLOR_FORMAT],
+            if self.view_formats {
+                &[ENCODED_COLOR_FORMAT]
+            } else {
+                &[]
+            },
         );
         let background = (self.quality == RenderQuality::Fast).then(|| {
             let colour = texture("room colour", 1, COLOR_FORMAT, attachment | copies, &[]);
@@ -160,9 +178,11 @@ impl SceneRenderer {
             msaa_view: msaa.as_ref().map(view),
             depth_view: view(&depth),
             resolved_view: view(&resolved),
-            encoded_view: resolved.create_view(&wgpu::TextureViewDescriptor {
-                format: Some(ENCODED_COLOR_FORMAT),
-                ..wgpu::TextureViewDescriptor::default()
+            encoded_view: self.view_formats.then(|| {
+                resolved.create_view(&wgpu::TextureViewDescriptor {
+                    format: Some(ENCODED_COLOR_FORMAT),
+                    ..wgpu::TextureViewDescriptor::default()
+                })
             }),
             resolved,
             size,

@@ -191,11 +191,24 @@ fn blit_vs(@builtin(vertex_index) index: u32) -> BlitOut {
     return out;
 }
 
-@fragment
-fn blit_fs(in: BlitOut) -> @location(0) vec4<f32> {
+fn blit_texel(in: BlitOut) -> vec4<f32> {
     let size = vec2<i32>(textureDimensions(image));
     let texel = clamp(vec2<i32>(in.uv * vec2<f32>(size)), vec2<i32>(0), size - vec2<i32>(1));
     return textureLoad(image, texel, 0);
+}
+
+@fragment
+fn blit_fs(in: BlitOut) -> @location(0) vec4<f32> {
+    return blit_texel(in);
+}
+
+// Into a non-sRGB target where the image has no non-sRGB view (OpenGL: no view formats): the
+// texel is decoded on load, so it is encoded again here, per pixel.
+@fragment
+fn blit_encode_fs(in: BlitOut) -> @location(0) vec4<f32> {
+    let c = blit_texel(in);
+    let encoded = select(1.055 * pow(c.rgb, vec3<f32>(1.0 / 2.4)) - 0.055, c.rgb * 12.92, c.rgb <= vec3<f32>(0.0031308));
+    return vec4<f32>(encoded, c.a);
 }
 
 // An opaque fill of the window's target: a panel's background without egui's blended

@@ -20,10 +20,21 @@ impl WindowScene {
     /// Builds the renderer (at `quality`, resolved for the window's adapter) and the blit into
     /// egui's target format.
     pub fn new(
+        adapter: &wgpu::Adapter,
         device: &wgpu::Device,
         target_format: wgpu::TextureFormat,
         quality: RenderQuality,
     ) -> Self {
+        let renderer = SceneRenderer::new(adapter, device, quality);
+        // Into a non-sRGB target (egui's choice) the image's encoded bytes: copied through its
+        // non-sRGB view, or, where the adapter has no such view (OpenGL), decoded on load and
+        // encoded again by the blit. Into an sRGB target its decoded values.
+        let encoded_copy = !target_format.is_srgb() && renderer.has_encoded_view();
+        let blit_fs = if target_format.is_srgb() || encoded_copy {
+            "blit_fs"
+        } else {
+            "blit_encode_fs"
+        };
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("blit shader"),
             source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
@@ -46,7 +57,7 @@ impl WindowScene {
             shader: &shader,
             format: target_format,
         };
-        let blit = target.pipeline("blit", &[Some(&blit_layout)], ("blit_vs", "blit_fs"));
+        let blit = target.pipeline("blit", &[Some(&blit_layout)], ("blit_vs", blit_fs));
         // A non-sRGB target (egui's choice) takes the colour's encoded values, an sRGB one its
         // linear values.
         let fill_vs = if target_format.is_srgb() {
@@ -56,10 +67,10 @@ impl WindowScene {
         };
         let fill = target.pipeline("fill", &[], (fill_vs, "fill_fs"));
         Self {
-            renderer: SceneRenderer::new(device, quality),
+            renderer,
             blit,
             blit_layout,
-            encoded_copy: !target_format.is_srgb(),
+            encoded_copy,
             blit_group: None,
             fill,
         }

@@ -331,7 +331,7 @@ fn register_scene(
         let info = rs.adapter.get_info();
         let quality = quality.resolve(info.device_type);
         tracing::info!(adapter = %info.name, quality = quality.name(), "the patient view's scene");
-        let scene = WindowScene::new(&rs.device, rs.target_format, quality);
+        let scene = WindowScene::new(&rs.adapter, &rs.device, rs.target_format, quality);
         rs.renderer.write().callback_resources.insert(scene);
         if info.device_type == wgpu::DeviceType::Cpu
             && let Some(lower) = rasteriser
