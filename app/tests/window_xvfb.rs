@@ -28,22 +28,38 @@ fn is_target_yellow(p: [u8; 4]) -> bool {
     p[0] > 200 && p[1] > 160 && p[2] < 120
 }
 
-#[test]
-fn the_window_draws_the_scene_on_opengl_too() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("window_gl_xvfb");
+/// `rehab` under Xvfb at 1280 × 720 playing the test's clock on the 3D profile, its screenshots
+/// and data in a fresh folder `name` of the target's temporary directory (returned), quitting
+/// after `quit_after` s; the caller adds its own flags and environment.
+fn window_in_xvfb(name: &str, quit_after: &str) -> (Command, std::path::PathBuf) {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&out);
     std::fs::create_dir_all(&out).unwrap();
     let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_window_test.toml");
-    let output = Command::new("xvfb-run")
+    let mut command = Command::new("xvfb-run");
+    command
         .args(["-a", "-s", "-screen 0 1280x720x24"])
         .arg(env!("CARGO_BIN_EXE_rehab"))
-        .args(["--profile", "endpoint3d", "--autostart", "--quit-after", "8"])
+        .args([
+            "--profile",
+            "endpoint3d",
+            "--autostart",
+            "--quit-after",
+            quit_after,
+        ])
         .arg("--exercise")
         .arg(&exercise)
         .arg("--screenshot-dir")
         .arg(&out)
         .arg("--data-dir")
-        .arg(out.join("data"))
+        .arg(out.join("data"));
+    (command, out)
+}
+
+#[test]
+fn the_window_draws_the_scene_on_opengl_too() {
+    let (mut command, out) = window_in_xvfb("window_gl_xvfb", "8");
+    let output = command
         .args(["--no-record"])
         .env("WGPU_BACKEND", "gl")
         .env("RUST_LOG", "warn,egui_wgpu=info")
@@ -74,20 +90,8 @@ fn the_window_draws_the_scene_on_opengl_too() {
 
 #[test]
 fn a_clock_game_plays_to_the_end_in_the_window() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("window_xvfb");
-    let _ = std::fs::remove_dir_all(&out);
-    std::fs::create_dir_all(&out).unwrap();
-    let exercise = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/clock_window_test.toml");
-    let status = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1280x720x24"])
-        .arg(env!("CARGO_BIN_EXE_rehab"))
-        .args(["--profile", "endpoint3d", "--autostart", "--quit-after", "240"])
-        .arg("--exercise")
-        .arg(&exercise)
-        .arg("--screenshot-dir")
-        .arg(&out)
-        .arg("--data-dir")
-        .arg(out.join("data"))
+    let (mut command, out) = window_in_xvfb("window_xvfb", "240");
+    let status = command
         .args(["--patient-id", "P-window", "--neglect", "right"])
         .env("RUST_LOG", "warn")
         .status()
