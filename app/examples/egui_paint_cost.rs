@@ -132,7 +132,7 @@ fn console_frame() -> (Vec<egui::ClippedPrimitive>, egui::TexturesDelta) {
             )),
             ..Default::default()
         };
-        let out = ctx.run_ui(input, |ui| {
+        let mut out = ctx.run_ui(input, |ui| {
             egui::Panel::right("console")
                 .exact_size(CONSOLE_WIDTH)
                 .frame(egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT))
@@ -143,7 +143,7 @@ fn console_frame() -> (Vec<egui::ClippedPrimitive>, egui::TexturesDelta) {
                     });
                 });
         });
-        textures.append(out.textures_delta.clone());
+        textures.append(std::mem::take(&mut out.textures_delta));
         output = Some(out);
     }
     let output = output.expect("four passes ran");
@@ -269,19 +269,25 @@ impl QuadLayer {
                 uniform_entry(2),
             ],
         );
-        let uniform = |label, contents: &[u8]| {
+        let buffer = |label, contents: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
                 contents,
-                usage: wgpu::BufferUsages::UNIFORM,
+                usage,
             })
         };
+        let [right, bottom] = WINDOW.map(|side| side as f32);
         // Locals: the screen's size in points, dithering on, predictable filtering off (eframe's).
-        let locals = uniform(
+        let locals = buffer(
             "locals",
-            bytemuck::cast_slice(&[1280.0f32.to_bits(), 720.0f32.to_bits(), 1, 0]),
+            bytemuck::cast_slice(&[right.to_bits(), bottom.to_bits(), 1, 0]),
+            wgpu::BufferUsages::UNIFORM,
         );
-        let flags = uniform("texture flags", bytemuck::cast_slice(&[0u32; 4]));
+        let flags = buffer(
+            "texture flags",
+            bytemuck::cast_slice(&[0u32; 4]),
+            wgpu::BufferUsages::UNIFORM,
+        );
         let (width, height) = (2048, 256);
         let texture = device.create_texture_with_data(
             queue,
@@ -327,8 +333,8 @@ impl QuadLayer {
         });
         // The console's area, at epaint's white texel, in the console's panel colour.
         let (u, v) = (0.5 / width as f32, 0.5 / height as f32);
-        let left = WINDOW[0] as f32 - CONSOLE_WIDTH;
-        let corners = [(left, 0.0), (1280.0, 0.0), (1280.0, 720.0), (left, 720.0)];
+        let left = right - CONSOLE_WIDTH;
+        let corners = [(left, 0.0), (right, 0.0), (right, bottom), (left, bottom)];
         let vertices: Vec<u32> = corners
             .iter()
             .flat_map(|&(x, y): &(f32, f32)| {
@@ -341,13 +347,6 @@ impl QuadLayer {
                 ]
             })
             .collect();
-        let buffer = |label, contents: &[u8], usage| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage,
-            })
-        };
         Self {
             layout,
             groups,
