@@ -71,8 +71,8 @@ fn headless_session_records_replays_and_verifies() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(frames.join("contact_sheet.png").exists());
     assert!(frames.join("frame_00000.png").exists());
+    assert_contact_sheet_shows_the_frames(&frames);
     // Several renderers at once (frame k by renderer k mod n) write the same frames, bit for
     // bit, as one; a count out of range is refused.
     for n in ["1", "3"] {
@@ -315,4 +315,43 @@ fn a_nerebot_session_replays_with_an_arrow_per_wire() {
     ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("ultra"));
+}
+
+/// The contact sheet in `frames` is a 4 × 4 grid of quarter-size thumbnails of evenly spaced
+/// frames (the first top left, the last at the end), as the frames' files hold them.
+fn assert_contact_sheet_shows_the_frames(frames: &Path) {
+    let sheet = image::open(frames.join("contact_sheet.png"))
+        .unwrap()
+        .to_rgba8();
+    let total = std::fs::read_dir(frames)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with("frame_")
+        })
+        .count();
+    let n = total.min(16);
+    assert!(n > 1, "{total} frames");
+    let first = image::open(frames.join("frame_00000.png"))
+        .unwrap()
+        .to_rgba8();
+    let (tw, th) = (first.width() / 4, first.height() / 4);
+    assert_eq!(sheet.dimensions(), (tw * 4, th * 4));
+    let mut tiles = Vec::new();
+    for i in [0, n / 2, n - 1] {
+        let k = i * (total - 1) / (n - 1);
+        let frame = image::open(frames.join(format!("frame_{k:05}.png")))
+            .unwrap()
+            .to_rgba8();
+        let thumbnail = image::imageops::thumbnail(&frame, tw, th);
+        let (x, y) = ((i % 4) as u32 * tw, (i / 4) as u32 * th);
+        let tile = image::imageops::crop_imm(&sheet, x, y, tw, th).to_image();
+        assert!(tile == thumbnail, "tile {i} is not frame {k}");
+        tiles.push(tile);
+    }
+    // A session's frames move: the first and the last differ.
+    assert!(tiles.first() != tiles.last(), "the first tile is the last");
 }

@@ -89,17 +89,19 @@ pub fn render_frames(
         path: out.to_owned(),
         message: format!("starting the {what}: {e}"),
     };
-    std::thread::scope(|s| -> Result<(), ReplayError> {
+    let sheet = std::thread::scope(|s| -> Result<ContactSheet, ReplayError> {
         // PNG encoding on a writer thread while the next frames render (a bounded hand-over of
         // two frames, so memory stays flat).
         let (to_writer, from_renderers) = std::sync::mpsc::sync_channel::<Frame>(2);
         let writer = std::thread::Builder::new()
             .name("png writer".into())
-            .spawn_scoped(s, move || -> Result<(), ReplayError> {
+            .spawn_scoped(s, move || -> Result<ContactSheet, ReplayError> {
+                let mut sheet = ContactSheet::new(total, options.size);
                 for (k, image) in from_renderers {
+                    sheet.offer(k, &image);
                     write_png(&frame_path(k), &image)?;
                 }
-                Ok(())
+                Ok(sheet)
             })
             .map_err(|e| stopped("PNG writer", e))?;
         let mut feeds = Vec::new();
@@ -145,14 +147,14 @@ pub fn render_frames(
             .map(|w| w.join().unwrap_or_else(|_| Err(panicked("renderer"))))
             .collect();
         // The writer's error first: a renderer stops when the writer has.
-        writer
+        let sheet = writer
             .join()
             .unwrap_or_else(|_| Err(panicked("PNG writer")))?;
-        rendered.into_iter().collect()
+        rendered.into_iter().collect::<Result<(), ReplayError>>()?;
+        Ok(sheet)
     })?;
-    let frames: Vec<PathBuf> = (0..total).map(frame_path).collect();
-    contact_sheet(&frames, &out.join("contact_sheet.png"))?;
-    Ok(frames.len())
+    sheet.write(&out.join("contact_sheet.png"))?;
+    Ok(total)
 }
 
 /// The most renderers a replay runs at once (`--renderers`).
@@ -296,35 +298,65 @@ pub fn clear_and_read_back(
     Ok((clock.now(), renderer.quality()))
 }
 
-/// A 4 × 4 grid of evenly spaced frames, each a quarter size.
-fn contact_sheet(frames: &[PathBuf], path: &Path) -> Result<(), ReplayError> {
-    let Some(first) = frames.first() else {
-        return Ok(());
-    };
-    let out = |e: String| ReplayError::Output {
-        path: path.to_owned(),
-        message: e,
-    };
-    let (w, h) = image::image_dimensions(first).map_err(|e| out(e.to_string()))?;
-    let (tw, th) = (w / 4, h / 4);
-    let mut sheet = image::RgbaImage::new(tw * 4, th * 4);
-    let n = frames.len().min(16);
-    for i in 0..n {
-        let k = if n > 1 {
-            i * (frames.len() - 1) / (n - 1)
-        } else {
-            0
-        };
-        let img = image::open(&frames[k]).map_err(|e| out(e.to_string()))?;
-        let thumb = img.thumbnail_exact(tw, th).to_rgba8();
-        image::imageops::overlay(
-            &mut sheet,
-            &thumb,
-            i64::from((i % 4) as u32 * tw),
-            i64::from((i / 4) as u32 * th),
-        );
+/// The contact sheet: a 4 × 4 grid of evenly spaced frames, each a quarter size, gathered by the
+/// PNG writer as the frames pass it (not read back from their files: decoding 16 full frames cost
+/// a replay about as much as drawing 16 more).
+struct ContactSheet {
+    /// The frames shown, in order (evenly spaced over `total`, the first and the last included).
+    shown: Vec<usize>,
+    /// Their thumbnails, as they come.
+    thumbnails: Vec<Option<image::RgbaImage>>,
+    /// A thumbnail's size, pixels.
+    tile: [u32; 2],
+}
+
+impl ContactSheet {
+    /// The sheet of `total` frames of `size` pixels.
+    fn new(total: usize, size: [u32; 2]) -> Self {
+        let n = total.min(16);
+        let shown: Vec<usize> = (0..n)
+            .map(|i| if n > 1 { i * (total - 1) / (n - 1) } else { 0 })
+            .collect();
+        Self {
+            thumbnails: vec![None; shown.len()],
+            shown,
+            tile: [size[0] / 4, size[1] / 4],
+        }
     }
-    sheet.save(path).map_err(|e| out(e.to_string()))
+
+    /// Keeps frame `k`'s thumbnail where the sheet shows it.
+    fn offer(&mut self, k: usize, frame: &image::RgbaImage) {
+        let [tw, th] = self.tile;
+        for (_, slot) in self
+            .shown
+            .iter()
+            .zip(&mut self.thumbnails)
+            .filter(|(s, _)| **s == k)
+        {
+            *slot = Some(image::imageops::thumbnail(frame, tw, th));
+        }
+    }
+
+    /// Writes the sheet to `path` (nothing where there were no frames).
+    fn write(&self, path: &Path) -> Result<(), ReplayError> {
+        if self.shown.is_empty() {
+            return Ok(());
+        }
+        let [tw, th] = self.tile;
+        let mut sheet = image::RgbaImage::new(tw * 4, th * 4);
+        let tiles = self.shown.iter().zip(&self.thumbnails).enumerate();
+        for (i, (k, thumbnail)) in tiles {
+            let Some(thumbnail) = thumbnail else {
+                return Err(ReplayError::Output {
+                    path: path.to_owned(),
+                    message: format!("frame {k} never reached the contact sheet"),
+                });
+            };
+            let (x, y) = ((i % 4) as u32 * tw, (i / 4) as u32 * th);
+            image::imageops::overlay(&mut sheet, thumbnail, i64::from(x), i64::from(y));
+        }
+        write_png(path, &sheet)
+    }
 }
 
 /// Outcome of a verification.
