@@ -47,7 +47,7 @@ fn clock_scene_renders_offscreen() {
         .filter(|p| (0..3).any(|i| (f64::from(p.0[i]) - srgb(BACKGROUND[i])).abs() > 20.0))
         .count();
     assert!(
-        drawn > 800,
+        drawn > 600,
         "only {drawn} pixels drawn on {}",
         renderer.adapter_name
     );

@@ -118,7 +118,19 @@ pub(super) fn light_view_projection(
     (gl_to_wgpu() * projection * view).cast::<f32>()
 }
 
-/// Centre and half extents of the scene's items, m.
+/// Items the camera does not frame although the scene does ([`Scene::framed_items`]): the
+/// patient's own hand and the force arrow at it. Framed, they moved the whole view (the room
+/// included) whenever the hand left the task's plane or the robot pushed: the room swayed with
+/// the patient's movement, and a CPU rasteriser drew the room's background again on a quarter of
+/// a replay's frames (BENCHMARKS.md, issue 22).
+const UNFRAMED: [&str; 2] = ["hand", "force"];
+
+/// How far (m) about its centre a sphere is framed, whatever its radius now: the target waiting
+/// to be reached pulses (±15 %), and the view must not breathe with it. A larger sphere reaches
+/// past the framing by the rest of its radius, which the presets' margins hold.
+const FRAMED_SPHERE_REACH: f64 = 0.02;
+
+/// Centre and half extents of what the camera frames of the scene, m.
 fn bounds(scene: &Scene) -> ([f64; 3], [f64; 3]) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -128,13 +140,16 @@ fn bounds(scene: &Scene) -> ([f64; 3], [f64; 3]) {
             hi[i] = hi[i].max(p[i] + r);
         }
     };
-    for item in scene.framed_items() {
+    let framed = scene
+        .framed_items()
+        .filter(|i| !UNFRAMED.contains(&i.name.as_str()));
+    for item in framed {
         match &item.shape {
             Shape::Segment { from, to, width } => {
                 grow(*from, *width);
                 grow(*to, *width);
             }
-            Shape::Sphere { radius } => grow(item.position, *radius),
+            Shape::Sphere { .. } => grow(item.position, FRAMED_SPHERE_REACH),
             Shape::Cuboid { half_extents } => grow(
                 item.position,
                 half_extents[0].max(half_extents[1]).max(half_extents[2]),
@@ -162,4 +177,78 @@ fn bounds(scene: &Scene) -> ([f64; 3], [f64; 3]) {
             (hi[2] - lo[2]) / 2.0,
         ],
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rehab_games::scene::{Colour, SceneItem};
+
+    fn sphere(name: &str, position: [f64; 3], radius: f64) -> SceneItem {
+        SceneItem {
+            name: name.into(),
+            shape: Shape::Sphere { radius },
+            position,
+            colour: Colour::TARGET,
+            material: Default::default(),
+        }
+    }
+
+    /// A clock's targets, the waiting one (3 o'clock) of `pulse` radius, the hand at `hand` and
+    /// a force arrow to `force_to` (none: `None`).
+    fn clock(pulse: f64, hand: [f64; 3], force_to: Option<[f64; 3]>) -> Scene {
+        let mut items = vec![
+            sphere("target_3", [0.15, 0.3, 0.0], pulse),
+            sphere("target_6", [0.0, 0.3, -0.15], 0.01),
+            sphere("target_9", [-0.15, 0.3, 0.0], 0.01),
+            sphere("target_12", [0.0, 0.3, 0.15], 0.01),
+            sphere("hand", hand, 0.008),
+        ];
+        if let Some(to) = force_to {
+            items.push(SceneItem {
+                name: "force".into(),
+                shape: Shape::Segment {
+                    from: hand,
+                    to,
+                    width: 0.004,
+                },
+                position: hand,
+                colour: Colour::TARGET,
+                material: Default::default(),
+            });
+        }
+        Scene {
+            items,
+            ..Scene::default()
+        }
+    }
+
+    #[test]
+    fn the_view_stays_while_the_hand_moves_the_robot_pushes_and_the_target_pulses() {
+        let at_rest = clock(0.01, [0.0, 0.3, 0.0], None);
+        let moved = [
+            // The hand off the clock's plane and past its rim, the robot pushing it back.
+            clock(0.01, [0.2, 0.25, 0.05], Some([0.1, 0.4, 0.0])),
+            // The waiting target at the top of its pulse.
+            clock(0.0115, [0.0, 0.3, 0.0], None),
+        ];
+        for preset in [
+            CameraPreset::Top,
+            CameraPreset::Perspective,
+            CameraPreset::ThirdPerson,
+            CameraPreset::FirstPerson,
+        ] {
+            let still = Camera::for_scene(preset, &at_rest);
+            for scene in &moved {
+                assert_eq!(Camera::for_scene(preset, scene), still, "{preset:?}");
+            }
+        }
+        // What the task holds still moves it: a target further out.
+        let mut wider = at_rest.clone();
+        wider.items[0].position[0] = 0.25;
+        assert_ne!(
+            Camera::for_scene(CameraPreset::FirstPerson, &wider),
+            Camera::for_scene(CameraPreset::FirstPerson, &at_rest)
+        );
+    }
 }
