@@ -377,9 +377,11 @@ impl Scene {
         self
     }
 
-    /// The items a camera frames: the task's, not the room's (`room_…`), the patient's arm
-    /// (`arm_…`: it reaches back to the shoulder, out of the task's space) nor the passing effects
-    /// (`fx_…`: a burst would make the camera jump).
+    /// The task's items: not the room's (`room_…`), the patient's arm (`arm_…`: it reaches back
+    /// to the shoulder, out of the task's space) nor the passing effects (`fx_…`: a burst would
+    /// make the camera jump). A camera is framed on them (the app's leaves out the patient's hand
+    /// and the force arrow as well: they move with the patient), and a target's side is measured
+    /// against them ([`Self::target_offset_x`]).
     pub fn framed_items(&self) -> impl Iterator<Item = &SceneItem> {
         self.items.iter().filter(|i| {
             !i.name.starts_with("room_")

@@ -299,8 +299,8 @@ pub fn clear_and_read_back(
 }
 
 /// The contact sheet: a 4 × 4 grid of evenly spaced frames, each a quarter size, gathered by the
-/// PNG writer as the frames pass it (not read back from their files: decoding 16 full frames cost
-/// a replay about as much as drawing 16 more).
+/// PNG writer as the frames pass it, not decoded back from their files after the last frame, and
+/// written as the frames are ([`write_png`]) (BENCHMARKS.md, issue 22).
 struct ContactSheet {
     /// The frames shown, in order (evenly spaced over `total`, the first and the last included).
     shown: Vec<usize>,
