@@ -63,6 +63,22 @@ impl Camera {
         }
     }
 
+    /// The pixels that a metre at `point`, across the line of sight, spans on a screen `height`
+    /// pixels high (infinite at the eye or behind it).
+    pub fn pixels_per_metre(&self, point: Vector3<f64>, height: u32) -> f64 {
+        let half_height_px = f64::from(height) / 2.0;
+        if let Some(h) = self.orthographic_half_height {
+            return half_height_px / h;
+        }
+        let eye = Vector3::from(self.eye);
+        let forward = (Vector3::from(self.target) - eye).normalize();
+        let depth = (point - eye).dot(&forward);
+        if depth.is_nan() || depth <= 1e-3 {
+            return f64::INFINITY;
+        }
+        half_height_px / (depth * (std::f64::consts::FRAC_PI_4 / 2.0).tan())
+    }
+
     /// View-projection for wgpu's clip space (z in 0–1), column-major f32.
     pub fn view_projection(&self, aspect: f64) -> Matrix4<f32> {
         let eye = Point3::from(self.eye);
@@ -183,6 +199,50 @@ fn bounds(scene: &Scene) -> ([f64; 3], [f64; 3]) {
 mod tests {
     use super::*;
     use rehab_games::scene::{Colour, SceneItem};
+
+    /// A centimetre across the line of sight, projected by the camera's own view-projection,
+    /// spans the pixels `pixels_per_metre` says, in perspective and from above.
+    #[test]
+    fn pixels_per_metre_agrees_with_the_projection() {
+        let [w, h] = [1280_u32, 720];
+        let to_pixels = |camera: &Camera, p: Vector3<f64>| {
+            let clip = camera
+                .view_projection(f64::from(w) / f64::from(h))
+                .cast::<f64>()
+                * p.push(1.0);
+            let ndc = clip.xyz() / clip.w;
+            Vector3::new(ndc.x * f64::from(w) / 2.0, ndc.y * f64::from(h) / 2.0, 0.0)
+        };
+        let perspective = Camera {
+            eye: [0.1, -0.6, 0.5],
+            target: [0.0, 0.3, 0.0],
+            up: [0.0, 0.0, 1.0],
+            orthographic_half_height: None,
+        };
+        let top = Camera {
+            eye: [0.0, 0.0, 2.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            orthographic_half_height: Some(0.3),
+        };
+        for camera in [perspective, top] {
+            let eye = Vector3::from(camera.eye);
+            let forward = (Vector3::from(camera.target) - eye).normalize();
+            let across = forward.cross(&Vector3::from(camera.up)).normalize();
+            let p = Vector3::from(camera.target);
+            let spanned = (to_pixels(&camera, p + across * 0.01) - to_pixels(&camera, p)).norm();
+            let said = 0.01 * camera.pixels_per_metre(p, h);
+            assert!(
+                (spanned - said).abs() < 1e-3 * said,
+                "{spanned} px, said {said}"
+            );
+        }
+        assert!(
+            perspective
+                .pixels_per_metre(Vector3::from(perspective.eye), h)
+                .is_infinite()
+        );
+    }
 
     fn sphere(name: &str, position: [f64; 3], radius: f64) -> SceneItem {
         SceneItem {

@@ -142,8 +142,13 @@ mod tests {
 
     #[test]
     fn meshes_face_outward() {
-        outward(sphere(12, 8));
+        // Every division the renderer uses (`MeshKind::build`).
+        for (sectors, stacks) in [(24, 16), (16, 10), (12, 8), (8, 6)] {
+            outward(sphere(sectors, stacks));
+        }
         outward(cube());
-        outward(cylinder(12));
+        for sectors in [32, 16, 12, 8] {
+            outward(cylinder(sectors));
+        }
     }
 }

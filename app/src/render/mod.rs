@@ -27,7 +27,7 @@ mod renderer;
 mod window;
 
 pub use camera::Camera;
-pub use offscreen::OffscreenRenderer;
+pub use offscreen::{FramePixels, OffscreenRenderer};
 use pipelines::Pipelines;
 pub use quality::RenderQuality;
 pub use renderer::SceneRenderer;
@@ -93,12 +93,100 @@ struct Instance {
     material: [f32; 4],
 }
 
-/// Which mesh an item uses.
+/// Which mesh an item uses: its shape and, for the round ones, how finely it is divided (by its
+/// radius on the screen: [`MeshKind::for_radius_on_screen`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum MeshKind {
+    /// 24 sectors × 16 stacks (768 triangles).
     Sphere,
+    /// 16 × 10 (320 triangles).
+    Sphere16,
+    /// 12 × 8 (192 triangles).
+    Sphere12,
+    /// 8 × 6 (96 triangles).
+    Sphere8,
     Cube,
+    /// 32 sectors (128 triangles).
     Cylinder,
+    /// 16 sectors.
+    Cylinder16,
+    /// 8 sectors.
+    Cylinder8,
+}
+
+impl MeshKind {
+    /// Every mesh, in the order of the renderer's table of them (their discriminants').
+    const ALL: [MeshKind; 8] = [
+        MeshKind::Sphere,
+        MeshKind::Sphere16,
+        MeshKind::Sphere12,
+        MeshKind::Sphere8,
+        MeshKind::Cube,
+        MeshKind::Cylinder,
+        MeshKind::Cylinder16,
+        MeshKind::Cylinder8,
+    ];
+
+    /// The unit mesh: vertices and triangles' indices.
+    fn build(self) -> (Vec<mesh::Vertex>, Vec<u32>) {
+        match self {
+            MeshKind::Sphere => mesh::sphere(24, 16),
+            MeshKind::Sphere16 => mesh::sphere(16, 10),
+            MeshKind::Sphere12 => mesh::sphere(12, 8),
+            MeshKind::Sphere8 => mesh::sphere(8, 6),
+            MeshKind::Cube => mesh::cube(),
+            MeshKind::Cylinder => mesh::cylinder(32),
+            MeshKind::Cylinder16 => mesh::cylinder(16),
+            MeshKind::Cylinder8 => mesh::cylinder(8),
+        }
+    }
+
+    /// The chords of the mesh's outline around a full turn, the fewest it shows from any side (a
+    /// sphere's sectors, fewer than twice its stacks); none for the cube.
+    fn outline_chords(self) -> Option<u32> {
+        match self {
+            MeshKind::Sphere => Some(24),
+            MeshKind::Cylinder => Some(32),
+            MeshKind::Sphere16 | MeshKind::Cylinder16 => Some(16),
+            MeshKind::Sphere12 => Some(12),
+            MeshKind::Sphere8 | MeshKind::Cylinder8 => Some(8),
+            MeshKind::Cube => None,
+        }
+    }
+
+    /// The meshes of the same shape, coarsest first.
+    fn ladder(self) -> &'static [MeshKind] {
+        match self {
+            MeshKind::Sphere | MeshKind::Sphere16 | MeshKind::Sphere12 | MeshKind::Sphere8 => &[
+                MeshKind::Sphere8,
+                MeshKind::Sphere12,
+                MeshKind::Sphere16,
+                MeshKind::Sphere,
+            ],
+            MeshKind::Cylinder | MeshKind::Cylinder16 | MeshKind::Cylinder8 => &[
+                MeshKind::Cylinder8,
+                MeshKind::Cylinder16,
+                MeshKind::Cylinder,
+            ],
+            MeshKind::Cube => &[MeshKind::Cube],
+        }
+    }
+
+    /// The coarsest mesh of the same shape whose outline, for a radius of `px` pixels on the
+    /// screen, strays from the circle by at most `error_px` (n chords stray r (1 − cos(π/n))),
+    /// the finest where none does. On a CPU rasteriser a small item's time goes by its
+    /// triangles, not its pixels: the 3D clock's replay spent about a third of its CPU time on
+    /// spheres' triangles of a pixel or two (BENCHMARKS.md, issue 22).
+    fn for_radius_on_screen(self, px: f64, error_px: f64) -> MeshKind {
+        let ladder = self.ladder();
+        let fits = |m: &&MeshKind| {
+            m.outline_chords().is_some_and(|n| {
+                px * (1.0 - (std::f64::consts::PI / f64::from(n)).cos()) <= error_px
+            })
+        };
+        let finest = ladder.last().copied().unwrap_or(self);
+        ladder.iter().find(fits).copied().unwrap_or(finest)
+    }
 }
 
 /// One drawable: mesh, transform, colour.
@@ -239,6 +327,54 @@ struct GpuMesh {
 mod tests {
     use super::*;
     use rehab_games::scene::{Colour, Material, SceneItem};
+
+    #[test]
+    fn the_mesh_table_is_in_the_order_of_the_kinds() {
+        for (i, kind) in MeshKind::ALL.iter().enumerate() {
+            assert_eq!(*kind as usize, i, "{kind:?}");
+        }
+    }
+
+    /// Whatever a round item's size on the screen, its mesh's outline strays from the circle by
+    /// no more than the quality allows, or it is the finest there is; small items get coarse
+    /// meshes, large ones the finest.
+    #[test]
+    fn a_round_items_mesh_is_as_coarse_as_its_size_on_the_screen_allows() {
+        for error in [
+            RenderQuality::Fast.outline_error_px(),
+            RenderQuality::Full.outline_error_px(),
+        ] {
+            for kind in [MeshKind::Sphere, MeshKind::Cylinder] {
+                let mut previous_chords = 0;
+                for step in 0..400 {
+                    let px = f64::from(step) * 0.25;
+                    let mesh = kind.for_radius_on_screen(px, error);
+                    let n = mesh.outline_chords().unwrap();
+                    let stray = px * (1.0 - (std::f64::consts::PI / f64::from(n)).cos());
+                    let finest = kind.ladder().last().copied() == Some(mesh);
+                    assert!(stray <= error || finest, "{px} px: {mesh:?} strays {stray}");
+                    assert!(
+                        n >= previous_chords,
+                        "coarser for a larger radius at {px} px"
+                    );
+                    previous_chords = n;
+                    assert_eq!(mesh.ladder(), kind.ladder(), "the shape kept");
+                }
+            }
+            assert_eq!(
+                MeshKind::Sphere.for_radius_on_screen(2.0, error),
+                MeshKind::Sphere8
+            );
+            assert_eq!(
+                MeshKind::Sphere.for_radius_on_screen(200.0, error),
+                MeshKind::Sphere
+            );
+        }
+        assert_eq!(
+            MeshKind::Cube.for_radius_on_screen(1.0, 0.5),
+            MeshKind::Cube
+        );
+    }
 
     #[test]
     fn segments_become_cylinders_along_them() {

@@ -79,28 +79,32 @@ impl OffscreenRenderer {
     }
 
     /// Renders `scene` at `size` and returns the image (sRGB RGBA8). A frame still in flight from
-    /// [`Self::submit`] is read back and dropped first.
+    /// [`Self::submit_then`] is read back and dropped first.
     pub fn render(
         &mut self,
         scene: &Scene,
         camera: &Camera,
         size: [u32; 2],
     ) -> Result<image::RgbaImage, RenderError> {
-        self.finish()?;
-        self.submit(scene, camera, size)?;
-        self.finish()?
-            .ok_or_else(|| RenderError::Readback("no frame in flight".into()))
+        self.finish_then(|_| ())?;
+        self.submit_then(scene, camera, size, |_| ())?;
+        self.finish_then(|pixels| pixels.to_image())?
+            .ok_or_else(|| RenderError::Readback("no frame in flight".into()))?
+            .ok_or_else(|| RenderError::Readback("short image".into()))
     }
 
-    /// Submits `scene` at `size` for rendering and returns the frame submitted before it, read
-    /// back while this one renders (two read-back buffers in turn; [`Self::finish`] gives the
-    /// last). A CPU rasteriser renders on its own threads meanwhile: the replay's frames overlap.
-    pub fn submit(
+    /// Submits `scene` at `size` for rendering, then reads back the frame submitted before it
+    /// while this one renders (two read-back buffers in turn) and gives its pixels to `read`
+    /// where they lie, in the mapped buffer: a replay encodes them from there, no copy
+    /// ([`Self::finish_then`] gives the last frame). A CPU rasteriser renders on its own threads
+    /// meanwhile: the frames overlap. `None` when no frame was in flight.
+    pub fn submit_then<R>(
         &mut self,
         scene: &Scene,
         camera: &Camera,
         size: [u32; 2],
-    ) -> Result<Option<image::RgbaImage>, RenderError> {
+        read: impl FnOnce(FramePixels<'_>) -> R,
+    ) -> Result<Option<R>, RenderError> {
         let [w, h] = size;
         if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
             return Err(RenderError::Size(w, h));
@@ -160,16 +164,27 @@ impl OffscreenRenderer {
             padded,
             mapped: rx,
         });
-        previous.map(|f| self.read_back(f)).transpose()
+        previous.map(|f| self.read_back(f, read)).transpose()
     }
 
-    /// The frame still in flight, read back (`None` when there is none).
-    pub fn finish(&mut self) -> Result<Option<image::RgbaImage>, RenderError> {
-        self.in_flight.take().map(|f| self.read_back(f)).transpose()
+    /// The frame still in flight, read back and given to `read` (`None` when there is none).
+    pub fn finish_then<R>(
+        &mut self,
+        read: impl FnOnce(FramePixels<'_>) -> R,
+    ) -> Result<Option<R>, RenderError> {
+        self.in_flight
+            .take()
+            .map(|f| self.read_back(f, read))
+            .transpose()
     }
 
-    /// Waits for `frame`'s submission (not the later ones) and copies its pixels out.
-    fn read_back(&self, frame: InFlight) -> Result<image::RgbaImage, RenderError> {
+    /// Waits for `frame`'s submission (not the later ones) and gives its pixels to `read` in the
+    /// mapped buffer, unmapped after.
+    fn read_back<R>(
+        &self,
+        frame: InFlight,
+        read: impl FnOnce(FramePixels<'_>) -> R,
+    ) -> Result<R, RenderError> {
         let err = |e: String| RenderError::Readback(e);
         let Some((buffer, _)) = &self.readback[frame.slot] else {
             return Err(err("no read-back buffer".into()));
@@ -186,14 +201,74 @@ impl OffscreenRenderer {
             .map_err(|e| err(e.to_string()))?
             .map_err(|e| err(e.to_string()))?;
         let [w, h] = frame.size;
-        let slice = buffer.slice(..);
-        let mapped = slice.get_mapped_range().map_err(|e| err(e.to_string()))?;
-        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
-        for row in mapped.chunks(frame.padded as usize).take(h as usize) {
-            pixels.extend_from_slice(row.get(..(w * 4) as usize).unwrap_or(row));
-        }
+        let mapped = buffer
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| err(e.to_string()))?;
+        let stride = frame.padded as usize;
+        let needed = stride * (h as usize - 1) + w as usize * 4;
+        let result = match mapped.get(..needed) {
+            Some(data) => Ok(read(FramePixels {
+                data,
+                size: frame.size,
+                stride,
+            })),
+            None => Err(err(format!(
+                "the read-back buffer holds {} bytes, the frame needs {needed}",
+                mapped.len()
+            ))),
+        };
         drop(mapped);
         buffer.unmap();
-        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| err("short image".into()))
+        result
+    }
+}
+
+/// A frame's pixels as read back (sRGB RGBA8), where they lie in the mapped read-back buffer:
+/// each row's `4 × width` bytes `stride` bytes after the row before (a row is padded to a
+/// multiple of 256 bytes there).
+pub struct FramePixels<'a> {
+    data: &'a [u8],
+    size: [u32; 2],
+    stride: usize,
+}
+
+impl<'a> FramePixels<'a> {
+    /// Width and height, pixels.
+    pub fn size(&self) -> [u32; 2] {
+        self.size
+    }
+
+    /// The rows packed end to end as one slice, where the buffer holds them so (no padding: a
+    /// width whose row of 4 × width bytes is a multiple of 256, as 1280 and 1920 are); `None`
+    /// otherwise.
+    pub fn packed(&self) -> Option<&'a [u8]> {
+        let [w, h] = self.size;
+        (self.stride == w as usize * 4).then(|| self.data.get(..self.stride * h as usize))?
+    }
+
+    /// The rows, top first, each `4 × width` bytes.
+    pub fn rows(&self) -> impl Iterator<Item = &'a [u8]> + use<'a> {
+        let row = self.size[0] as usize * 4;
+        let data: &'a [u8] = self.data;
+        data.chunks(self.stride)
+            .take(self.size[1] as usize)
+            .map(move |r| r.get(..row).unwrap_or(r))
+    }
+
+    /// The rows packed into `out` (cleared first; its capacity kept from frame to frame).
+    pub fn pack_into(&self, out: &mut Vec<u8>) {
+        out.clear();
+        for row in self.rows() {
+            out.extend_from_slice(row);
+        }
+    }
+
+    /// A copy as an image (`None` were the rows short of the size).
+    pub fn to_image(&self) -> Option<image::RgbaImage> {
+        let mut pixels = Vec::with_capacity(self.size[0] as usize * 4 * self.size[1] as usize);
+        self.pack_into(&mut pixels);
+        let [w, h] = self.size;
+        image::RgbaImage::from_raw(w, h, pixels)
     }
 }

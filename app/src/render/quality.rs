@@ -54,6 +54,17 @@ impl RenderQuality {
         }
     }
 
+    /// How far a round item's outline may stray from its circle on the screen, pixels: the
+    /// meshes are divided no finer than that ([`super::MeshKind`]). Fast half a pixel: without
+    /// multisampling an edge already falls on the pixel grid, up to half a pixel off. Full a
+    /// fifth of a pixel, below what 4× MSAA's edges show.
+    pub fn outline_error_px(self) -> f64 {
+        match self {
+            Self::Fast => 0.5,
+            Self::Auto | Self::Full => 0.2,
+        }
+    }
+
     /// Its name on the command line and in logs.
     pub fn name(self) -> &'static str {
         match self {

@@ -41,7 +41,7 @@ fn is_room(b: &Batch) -> bool {
 pub struct SceneRenderer {
     pipelines: Pipelines,
     instances: wgpu::Buffer,
-    meshes: [GpuMesh; 3],
+    meshes: [GpuMesh; MeshKind::ALL.len()],
     target: Option<Target>,
     quality: RenderQuality,
     /// Whether the adapter can view a texture in another format (`DownlevelFlags::VIEW_FORMATS`;
@@ -78,11 +78,7 @@ impl SceneRenderer {
         Self {
             pipelines: Pipelines::new(device, quality),
             instances,
-            meshes: [
-                upload(mesh::sphere(24, 16)),
-                upload(mesh::cube()),
-                upload(mesh::cylinder(32)),
-            ],
+            meshes: MeshKind::ALL.map(|kind| upload(kind.build())),
             target: None,
             quality,
             view_formats: adapter
@@ -205,6 +201,15 @@ impl SceneRenderer {
         let (mut items, skipped) = drawables(scene);
         self.skipped = skipped + items.len().saturating_sub(MAX_INSTANCES);
         items.truncate(MAX_INSTANCES);
+        for d in &mut items {
+            // A round item's radius: its model's scale across its axis (x).
+            let radius = d.model.fixed_view::<3, 1>(0, 0).norm();
+            let centre = d.model.column(3).xyz();
+            let px = radius * camera.pixels_per_metre(centre, size[1]);
+            d.mesh = d
+                .mesh
+                .for_radius_on_screen(px, self.quality.outline_error_px());
+        }
         // Opaque first (grouped by mesh), then translucent farthest first.
         let eye = Vector3::from(camera.eye);
         let (opaque, mut translucent): (Vec<Drawable>, Vec<Drawable>) =
@@ -214,7 +219,7 @@ impl SceneRenderer {
         let mut batches: Vec<Batch> = Vec::new();
         let mut data: Vec<Instance> = Vec::with_capacity(opaque.len() + translucent.len());
         for casts_shadow in [true, false] {
-            for mesh in [MeshKind::Sphere, MeshKind::Cube, MeshKind::Cylinder] {
+            for mesh in MeshKind::ALL {
                 let start = data.len() as u32;
                 data.extend(
                     opaque
@@ -437,7 +442,7 @@ fn opaque_bounds<'a>(opaque: impl Iterator<Item = &'a Drawable>) -> (Vector3<f64
 fn draw_room(
     encoder: &mut wgpu::CommandEncoder,
     pipelines: &Pipelines,
-    meshes: &[GpuMesh; 3],
+    meshes: &[GpuMesh; MeshKind::ALL.len()],
     instances: &wgpu::Buffer,
     background: &Background,
     batches: &[Batch],
@@ -473,7 +478,7 @@ fn draw_room(
 }
 
 /// One batch's instances with its mesh (the instance buffer is bound at slot 1).
-fn draw_batch(pass: &mut wgpu::RenderPass<'_>, meshes: &[GpuMesh; 3], b: &Batch) {
+fn draw_batch(pass: &mut wgpu::RenderPass<'_>, meshes: &[GpuMesh; MeshKind::ALL.len()], b: &Batch) {
     let mesh = &meshes[b.mesh as usize];
     pass.set_vertex_buffer(0, mesh.vertices.slice(..));
     pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);

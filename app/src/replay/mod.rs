@@ -9,11 +9,14 @@ use crate::live::game::{Game, proxy_command};
 use crate::live::haptic::{AssistanceLatch, HapticCommand, HapticCore};
 use crate::patient::decoration::{DecorationState, SceneDecoration};
 use crate::recording::reader::{ReadError, Recording};
-use crate::render::{Camera, OffscreenRenderer, RenderError, RenderQuality};
+use crate::render::{RenderError, RenderQuality};
 use rehab_device::protocol::{AssistanceMsg, DeviceStateMsg, ProxyCommandMsg, encode_cdr};
 use rehab_games::scene::{CameraPreset, Scene};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+mod frames;
+pub use frames::{MAX_RENDERERS, clear_and_read_back, render_frames};
 
 /// Errors replaying.
 #[derive(Debug, thiserror::Error)]
@@ -52,139 +55,6 @@ pub struct RenderOptions {
     /// How many renderers draw frames at once, each with its own device (`None`: two on a CPU
     /// rasteriser, one on a GPU; at most [`MAX_RENDERERS`]).
     pub renderers: Option<usize>,
-}
-
-/// Renders frames to `out/frame_NNNNN.png` and `out/contact_sheet.png`; returns the frame count.
-/// `progress` is called with (done, total).
-///
-/// The frames are drawn by [`RenderOptions::renderers`] renderers at once, each with its own
-/// device on its own thread (frame k by renderer k mod n), and encoded as PNG on a writer thread.
-/// On a CPU rasteriser two devices fill the cores that one leaves idle: lavapipe runs a device's
-/// copies and its draws' setup on that device's one queue thread while its rasteriser threads
-/// wait, and the other device's frame is rasterised meanwhile (BENCHMARKS.md, issue 22).
-pub fn render_frames(
-    recording: &Recording,
-    out: &Path,
-    options: &RenderOptions,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<usize, ReplayError> {
-    std::fs::create_dir_all(out).map_err(|e| ReplayError::Output {
-        path: out.to_owned(),
-        message: e.to_string(),
-    })?;
-    let first = OffscreenRenderer::with_quality(options.quality)?;
-    let count = options
-        .renderers
-        .unwrap_or(if first.on_cpu { 2 } else { 1 })
-        .clamp(1, MAX_RENDERERS);
-    let mut renderers = vec![first];
-    for _ in 1..count {
-        renderers.push(OffscreenRenderer::with_quality(options.quality)?);
-    }
-    let end = options.to.unwrap_or_else(|| recording.duration());
-    let total = (((end - options.from) * options.fps).floor().max(0.0) as usize) + 1;
-    let mut scenes = ReplayedScenes::new(recording);
-    let frame_path = |k: usize| out.join(format!("frame_{k:05}.png"));
-    let stopped = |what: &str, e: std::io::Error| ReplayError::Output {
-        path: out.to_owned(),
-        message: format!("starting the {what}: {e}"),
-    };
-    let sheet = std::thread::scope(|s| -> Result<ContactSheet, ReplayError> {
-        // PNG encoding on a writer thread while the next frames render (a bounded hand-over of
-        // two frames, so memory stays flat).
-        let (to_writer, from_renderers) = std::sync::mpsc::sync_channel::<Frame>(2);
-        let writer = std::thread::Builder::new()
-            .name("png writer".into())
-            .spawn_scoped(s, move || -> Result<ContactSheet, ReplayError> {
-                let mut sheet = ContactSheet::new(total, options.size);
-                for (k, image) in from_renderers {
-                    sheet.offer(k, &image);
-                    write_png(&frame_path(k), &image)?;
-                }
-                Ok(sheet)
-            })
-            .map_err(|e| stopped("PNG writer", e))?;
-        let mut feeds = Vec::new();
-        let mut workers = Vec::new();
-        for (i, renderer) in renderers.into_iter().enumerate() {
-            let (feed, frames) = std::sync::mpsc::sync_channel(1);
-            let to_writer = to_writer.clone();
-            let size = options.size;
-            let worker = std::thread::Builder::new()
-                .name(format!("replay renderer {i}"))
-                .spawn_scoped(s, move || {
-                    render_worker(renderer, size, &frames, &to_writer)
-                })
-                .map_err(|e| stopped("renderer", e))?;
-            feeds.push(feed);
-            workers.push(worker);
-        }
-        drop(to_writer);
-        for k in 0..total {
-            let t = options.from + k as f64 / options.fps;
-            let mut scene = scenes.at((t * 1e9) as u64);
-            let preset = options.view.unwrap_or(scene.camera);
-            if !scene.items.is_empty() {
-                scene = scene.with_room(preset);
-            }
-            let camera = Camera::for_scene(preset, &scene);
-            // A renderer stops only on an error (its own, or the writer's): said below.
-            let Some(feed) = feeds.get(k % feeds.len()) else {
-                break;
-            };
-            if feed.send((k, scene, camera)).is_err() {
-                break;
-            }
-            progress(k + 1, total);
-        }
-        drop(feeds);
-        let panicked = |what: &str| ReplayError::Output {
-            path: out.to_owned(),
-            message: format!("the {what} panicked"),
-        };
-        let rendered: Vec<Result<(), ReplayError>> = workers
-            .into_iter()
-            .map(|w| w.join().unwrap_or_else(|_| Err(panicked("renderer"))))
-            .collect();
-        // The writer's error first: a renderer stops when the writer has.
-        let sheet = writer
-            .join()
-            .unwrap_or_else(|_| Err(panicked("PNG writer")))?;
-        rendered.into_iter().collect::<Result<(), ReplayError>>()?;
-        Ok(sheet)
-    })?;
-    sheet.write(&out.join("contact_sheet.png"))?;
-    Ok(total)
-}
-
-/// The most renderers a replay runs at once (`--renderers`).
-pub const MAX_RENDERERS: usize = 8;
-
-/// A frame's number and its pixels, on their way to the PNG writer.
-type Frame = (usize, image::RgbaImage);
-
-/// One renderer's frames: each submitted while the one before it is read back and handed to the
-/// writer. Ends when the frames do, or the writer stopped.
-fn render_worker(
-    mut renderer: OffscreenRenderer,
-    size: [u32; 2],
-    frames: &std::sync::mpsc::Receiver<(usize, Scene, Camera)>,
-    to_writer: &std::sync::mpsc::SyncSender<Frame>,
-) -> Result<(), ReplayError> {
-    let mut in_flight = None;
-    for (k, scene, camera) in frames {
-        let previous = in_flight.replace(k);
-        if let (Some(image), Some(previous)) = (renderer.submit(&scene, &camera, size)?, previous)
-            && to_writer.send((previous, image)).is_err()
-        {
-            return Ok(());
-        }
-    }
-    if let (Some(image), Some(last)) = (renderer.finish()?, in_flight) {
-        // The writer gone: its own error says why.
-        let _ = to_writer.send((last, image));
-    }
-    Ok(())
 }
 
 /// The scene the window showed at a time of the recording: the recorded game scene decorated
@@ -253,109 +123,6 @@ impl<'a> ReplayedScenes<'a> {
 fn latest<T>(cursor: &mut usize, samples: &[(u64, T)], ns: u64) {
     while samples.get(*cursor + 1).is_some_and(|(t, _)| *t <= ns) {
         *cursor += 1;
-    }
-}
-
-/// Writes a frame as PNG with fast compression and the Sub filter: replays favour speed; the
-/// files come out about a fifth larger than with the defaults (BENCHMARKS.md).
-fn write_png(path: &Path, image: &image::RgbaImage) -> Result<(), ReplayError> {
-    use image::ImageEncoder;
-    let err = |message: String| ReplayError::Output {
-        path: path.to_owned(),
-        message,
-    };
-    let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
-    image::codecs::png::PngEncoder::new_with_quality(
-        std::io::BufWriter::new(file),
-        image::codecs::png::CompressionType::Fast,
-        image::codecs::png::FilterType::Sub,
-    )
-    .write_image(
-        image.as_raw(),
-        image.width(),
-        image.height(),
-        image::ExtendedColorType::Rgba8,
-    )
-    .map_err(|e| err(e.to_string()))
-}
-
-/// The replay benchmark's baseline: clears and reads back `frames` frames of `size` with the same
-/// renderer at the same quality (an empty scene: no drawing, no PNG); returns the seconds taken
-/// and the quality it resolved to.
-pub fn clear_and_read_back(
-    frames: usize,
-    size: [u32; 2],
-    quality: RenderQuality,
-) -> Result<(f64, RenderQuality), ReplayError> {
-    let mut renderer = OffscreenRenderer::with_quality(quality)?;
-    let scene = Scene::default();
-    let camera = Camera::for_scene(CameraPreset::Top, &scene);
-    let clock = rehab_device::timekeeping::MonotonicClock::new();
-    for _ in 0..frames {
-        let image = renderer.render(&scene, &camera, size)?;
-        std::hint::black_box(image);
-    }
-    Ok((clock.now(), renderer.quality()))
-}
-
-/// The contact sheet: a 4 × 4 grid of evenly spaced frames, each a quarter size, gathered by the
-/// PNG writer as the frames pass it, not decoded back from their files after the last frame, and
-/// written as the frames are ([`write_png`]) (BENCHMARKS.md, issue 22).
-struct ContactSheet {
-    /// The frames shown, in order (evenly spaced over `total`, the first and the last included).
-    shown: Vec<usize>,
-    /// Their thumbnails, as they come.
-    thumbnails: Vec<Option<image::RgbaImage>>,
-    /// A thumbnail's size, pixels.
-    tile: [u32; 2],
-}
-
-impl ContactSheet {
-    /// The sheet of `total` frames of `size` pixels.
-    fn new(total: usize, size: [u32; 2]) -> Self {
-        let n = total.min(16);
-        let shown: Vec<usize> = (0..n)
-            .map(|i| if n > 1 { i * (total - 1) / (n - 1) } else { 0 })
-            .collect();
-        Self {
-            thumbnails: vec![None; shown.len()],
-            shown,
-            tile: [size[0] / 4, size[1] / 4],
-        }
-    }
-
-    /// Keeps frame `k`'s thumbnail where the sheet shows it.
-    fn offer(&mut self, k: usize, frame: &image::RgbaImage) {
-        let [tw, th] = self.tile;
-        for (_, slot) in self
-            .shown
-            .iter()
-            .zip(&mut self.thumbnails)
-            .filter(|(s, _)| **s == k)
-        {
-            *slot = Some(image::imageops::thumbnail(frame, tw, th));
-        }
-    }
-
-    /// Writes the sheet to `path` (nothing where there were no frames).
-    fn write(&self, path: &Path) -> Result<(), ReplayError> {
-        if self.shown.is_empty() {
-            return Ok(());
-        }
-        let [tw, th] = self.tile;
-        let mut sheet = image::RgbaImage::new(tw * 4, th * 4);
-        let tiles = self.shown.iter().zip(&self.thumbnails).enumerate();
-        for (i, (k, thumbnail)) in tiles {
-            let Some(thumbnail) = thumbnail else {
-                return Err(ReplayError::Output {
-                    path: path.to_owned(),
-                    message: format!("frame {k} never reached the contact sheet"),
-                });
-            };
-            let (x, y) = ((i % 4) as u32 * tw, (i / 4) as u32 * th);
-            image::imageops::overlay(&mut sheet, thumbnail, i64::from(x), i64::from(y));
-        }
-        write_png(path, &sheet)
     }
 }
 
