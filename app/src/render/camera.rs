@@ -3,6 +3,9 @@
 
 use super::*;
 
+/// A perspective camera's vertical field of view, rad (45°).
+pub const FIELD_OF_VIEW_Y: f64 = std::f64::consts::FRAC_PI_4;
+
 /// Where the camera is and what it sees.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
@@ -12,7 +15,7 @@ pub struct Camera {
     pub target: [f64; 3],
     /// The direction that is up on the screen.
     pub up: [f64; 3],
-    /// `Some(half height, m)`: orthographic; `None`: perspective with a 45° field of view.
+    /// `Some(half height, m)`: orthographic; `None`: perspective ([`FIELD_OF_VIEW_Y`]).
     pub orthographic_half_height: Option<f64>,
 }
 
@@ -76,7 +79,7 @@ impl Camera {
         if depth.is_nan() || depth <= 1e-3 {
             return f64::INFINITY;
         }
-        half_height_px / (depth * (std::f64::consts::FRAC_PI_4 / 2.0).tan())
+        half_height_px / (depth * (FIELD_OF_VIEW_Y / 2.0).tan())
     }
 
     /// View-projection for wgpu's clip space (z in 0–1), column-major f32.
@@ -90,13 +93,8 @@ impl Camera {
                 Orthographic3::new(-h * aspect, h * aspect, -h, h, 0.01, distance * 4.0 + 1.0)
                     .to_homogeneous()
             }
-            None => Perspective3::new(
-                aspect,
-                std::f64::consts::FRAC_PI_4,
-                0.01,
-                distance * 6.0 + 2.0,
-            )
-            .to_homogeneous(),
+            None => Perspective3::new(aspect, FIELD_OF_VIEW_Y, 0.01, distance * 6.0 + 2.0)
+                .to_homogeneous(),
         };
         (gl_to_wgpu() * projection * view).cast::<f32>()
     }

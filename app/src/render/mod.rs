@@ -26,7 +26,7 @@ mod quality;
 mod renderer;
 mod window;
 
-pub use camera::Camera;
+pub use camera::{Camera, FIELD_OF_VIEW_Y};
 pub use offscreen::{FramePixels, OffscreenRenderer};
 use pipelines::Pipelines;
 pub use quality::RenderQuality;
