@@ -20,6 +20,16 @@ use clap::{Parser, Subcommand};
 use rehab_device::thread_priority::RealtimePolicy;
 use std::path::PathBuf;
 
+/// The haptic thread's options: the window's and the headless session's alike.
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct HapticArgs {
+    /// The haptic thread's scheduling class: `fifo` asks for SCHED_FIFO at a low real-time
+    /// priority (granted to root, CAP_SYS_NICE or an RLIMIT_RTPRIO; refused otherwise, with a
+    /// warning, and the thread runs at its normal priority), `normal` leaves it as it started.
+    #[arg(long = "haptic-priority", value_enum, default_value_t = RealtimePolicy::Fifo)]
+    pub haptic_priority: RealtimePolicy,
+}
+
 /// Open-source rehabilitation frontend. Without a subcommand: the bedside patient view and the
 /// therapist console, on an embedded simulated device (or a running one with --device-id).
 #[derive(Debug, Parser)]
@@ -91,11 +101,8 @@ pub struct Args {
     /// (`SCHED_IDLE`: they draw with what the ticks leave), low (nice 10) or normal (as they are).
     #[arg(long = "rasteriser-priority", value_enum, default_value_t = RasteriserPriority::Idle)]
     pub rasteriser_priority: RasteriserPriority,
-    /// The haptic thread's scheduling class: `fifo` asks for SCHED_FIFO at a low real-time
-    /// priority (granted to root, CAP_SYS_NICE or an RLIMIT_RTPRIO; refused otherwise, with a
-    /// warning, and the thread runs at its normal priority), `normal` leaves it as it started.
-    #[arg(long = "haptic-priority", value_enum, default_value_t = RealtimePolicy::Fifo)]
-    pub haptic_priority: RealtimePolicy,
+    #[command(flatten)]
+    pub(crate) haptic: HapticArgs,
     /// Benchmarks: time the window thread's work by phase and log the tree of mean milliseconds
     /// per frame when the window closes (egui's and wgpu's own phases too in a build with the
     /// `frame-profile` feature).

@@ -2,7 +2,6 @@
 //! written to the records of a registered patient.
 
 use super::load_exercise;
-use rehab_device::thread_priority::RealtimePolicy;
 use std::path::PathBuf;
 
 /// A complete closed-loop session with no window, recorded to MCAP; prints a summary.
@@ -55,11 +54,8 @@ pub struct SessionArgs {
     #[arg(long = "foxglove-live", value_name = "ADDR", num_args = 0..=1,
           default_missing_value = crate::recording::live::DEFAULT_LIVE_ADDR)]
     pub foxglove_live: Option<String>,
-    /// The haptic thread's scheduling class: `fifo` asks for SCHED_FIFO at a low real-time
-    /// priority (granted to root, CAP_SYS_NICE or an RLIMIT_RTPRIO; refused otherwise, with a
-    /// warning, and the thread runs at its normal priority), `normal` leaves it as it started.
-    #[arg(long = "haptic-priority", value_enum, default_value_t = RealtimePolicy::Fifo)]
-    pub haptic_priority: RealtimePolicy,
+    #[command(flatten)]
+    pub(crate) haptic: super::HapticArgs,
 }
 
 /// Starts the Foxglove live server `--foxglove-live` asks for (and says where it listens).
@@ -98,7 +94,7 @@ pub fn run(
         ward_recordings,
         neglect,
         foxglove_live,
-        haptic_priority,
+        haptic,
         ..
     } = args;
     let live = start_live(foxglove_live.as_deref(), zenoh.config_file.is_some())?;
@@ -165,7 +161,7 @@ pub fn run(
         live: live
             .as_ref()
             .map(crate::recording::live::LiveServer::channels),
-        priority: haptic_priority,
+        priority: haptic.haptic_priority,
     })?;
     println!("{summary}");
     if summary.recording_failure.is_none() {

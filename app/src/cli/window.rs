@@ -48,7 +48,7 @@ pub fn run(
         screenshot_dir: args.screenshot_dir.clone(),
         quit_after: args.quit_after,
         rasteriser: args.rasteriser_priority.lower(),
-        haptic_priority: args.haptic_priority,
+        haptic_priority: args.haptic.haptic_priority,
         frame_profile,
         no_scene: args.no_scene,
         quality: args.quality,
