@@ -176,7 +176,7 @@ impl MeshKind {
     /// screen, strays from the circle by at most `error_px` (n chords stray r (1 − cos(π/n))),
     /// the finest where none does. On a CPU rasteriser a small item's time goes by its
     /// triangles, not its pixels: the 3D clock's replay spent about a third of its CPU time on
-    /// spheres' triangles of a pixel or two (BENCHMARKS.md, issue 22).
+    /// round items' triangles of a few pixels each (BENCHMARKS.md, issue 22).
     fn for_radius_on_screen(self, px: f64, error_px: f64) -> MeshKind {
         let ladder = self.ladder();
         let fits = |m: &&MeshKind| {
