@@ -345,52 +345,8 @@ pub fn free_loopback_port() -> std::io::Result<u16> {
         .port())
 }
 
-/// A Unix-domain socket endpoint in a directory of its own that only this user may enter (mode
-/// 0700, under `$XDG_RUNTIME_DIR` where set, else the temporary directory): the link between a
-/// station's app and the device it embeds. The directory, and the socket in it, go when this is
-/// dropped.
-#[derive(Debug)]
-pub struct LocalSocket {
-    dir: PathBuf,
-    /// The endpoint, `unixsock-stream//DIR/device.sock`.
-    pub endpoint: String,
-}
-
-impl LocalSocket {
-    /// Creates the directory for a socket named after `name` (and this process and a counter).
-    #[cfg(unix)]
-    pub fn new(name: &str) -> std::io::Result<Self> {
-        use std::os::unix::fs::DirBuilderExt as _;
-        use std::sync::atomic::{AtomicU32, Ordering};
-        static COUNTER: AtomicU32 = AtomicU32::new(0);
-        let base = std::env::var_os("XDG_RUNTIME_DIR")
-            .map(PathBuf::from)
-            .filter(|p| p.is_dir())
-            .unwrap_or_else(std::env::temp_dir);
-        let dir = base.join(format!(
-            "rehab-{name}-{}-{}",
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::DirBuilder::new().mode(0o700).create(&dir)?;
-        let endpoint = format!("{UNIXSOCK}/{}", dir.join("device.sock").display());
-        Ok(Self { dir, endpoint })
-    }
-
-    /// Unix-domain sockets are not available here.
-    #[cfg(not(unix))]
-    pub fn new(_name: &str) -> std::io::Result<Self> {
-        Err(std::io::Error::other(
-            "no Unix-domain sockets on this system",
-        ))
-    }
-}
-
-impl Drop for LocalSocket {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
+mod local_socket;
+pub use local_socket::LocalSocket;
 
 #[cfg(test)]
 mod tests {
