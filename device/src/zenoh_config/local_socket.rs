@@ -29,11 +29,7 @@ impl LocalSocket {
     pub fn new(name: &str) -> std::io::Result<Self> {
         use std::os::unix::fs::DirBuilderExt as _;
         use std::sync::atomic::Ordering;
-        let base = std::env::var_os("XDG_RUNTIME_DIR")
-            .map(PathBuf::from)
-            .filter(|p| p.is_dir())
-            .unwrap_or_else(std::env::temp_dir);
-        let mut taken = None;
+        let base = base_directory();
         for _ in 0..LOCAL_SOCKET_ATTEMPTS {
             let dir = base.join(format!(
                 "rehab-{name}-{}-{}",
@@ -45,7 +41,7 @@ impl LocalSocket {
                     let endpoint = format!("{UNIXSOCK}/{}", dir.join("device.sock").display());
                     return Ok(Self { dir, endpoint });
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => taken = Some(dir),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
                 Err(e) => {
                     return Err(std::io::Error::new(
                         e.kind(),
@@ -57,8 +53,9 @@ impl LocalSocket {
         Err(std::io::Error::new(
             std::io::ErrorKind::AlreadyExists,
             format!(
-                "{LOCAL_SOCKET_ATTEMPTS} socket directories taken, the last {}",
-                taken.map_or_else(String::new, |d| d.display().to_string())
+                "{LOCAL_SOCKET_ATTEMPTS} socket directory names taken in {} (rehab-{name}-{}-N)",
+                base.display(),
+                std::process::id()
             ),
         ))
     }
@@ -70,6 +67,16 @@ impl LocalSocket {
             "no Unix-domain sockets on this system",
         ))
     }
+}
+
+/// Where the socket directories go: `$XDG_RUNTIME_DIR` where it is a directory, else the
+/// temporary directory.
+#[cfg(unix)]
+fn base_directory() -> PathBuf {
+    std::env::var_os("XDG_RUNTIME_DIR")
+        .map(PathBuf::from)
+        .filter(|p| p.is_dir())
+        .unwrap_or_else(std::env::temp_dir)
 }
 
 impl Drop for LocalSocket {
@@ -88,10 +95,7 @@ mod tests {
     #[test]
     fn a_socket_directory_left_behind_under_the_same_name_is_passed_over() {
         use std::sync::atomic::Ordering;
-        let base = std::env::var_os("XDG_RUNTIME_DIR")
-            .map(PathBuf::from)
-            .filter(|p| p.is_dir())
-            .unwrap_or_else(std::env::temp_dir);
+        let base = base_directory();
         let next = LOCAL_SOCKET_COUNTER.load(Ordering::Relaxed);
         let stale: Vec<PathBuf> = (next..next + 8)
             .map(|n| base.join(format!("rehab-stale-{}-{n}", std::process::id())))
